@@ -1,0 +1,58 @@
+cmake_minimum_required(VERSION 3.25)
+project(cubist VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+
+option(CUBIST_NATIVE "Tune for this machine's processor (-march=native)" OFF)
+option(CUBIST_WERROR "Treat warnings as errors" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+
+add_library(cubist_warnings INTERFACE)
+target_compile_options(cubist_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       -Wnon-virtual-dtor -Wconversion -Wno-sign-conversion
+                       $<$<BOOL:${CUBIST_WERROR}>:-Werror>)
+
+add_library(cubist_core
+  src/atomic_file.cpp
+  src/cotmatrix.cpp
+  src/energy.cpp
+  src/error.cpp
+  src/global_step.cpp
+  src/local_step.cpp
+  src/mesh.cpp
+  src/mesh_io.cpp
+  src/sample_meshes.cpp
+  src/spokes_and_rims.cpp
+  src/stylizer.cpp
+  src/subdivide.cpp
+  src/vertex_geometry.cpp
+)
+target_include_directories(cubist_core PUBLIC src)
+target_link_libraries(cubist_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE cubist_warnings)
+target_compile_definitions(cubist_core PUBLIC EIGEN_NO_DEBUG)
+if(CUBIST_NATIVE)
+  target_compile_options(cubist_core PUBLIC -march=native)
+endif()
+
+add_executable(cubist
+  tools/cubist.cpp
+  tools/commands.cpp
+  tools/report.cpp
+  tools/bench.cpp
+)
+target_link_libraries(cubist PRIVATE cubist_core CLI11::CLI11 nlohmann_json::nlohmann_json cubist_warnings)
+target_compile_definitions(cubist PRIVATE CUBIST_VERSION="${PROJECT_VERSION}")
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,56 @@
+#include "energy.h"
+
+#include "cotmatrix.h"
+#include "local_step.h"
+#include "spokes_and_rims.h"
+#include "vertex_geometry.h"
+
+namespace cubist {
+
+AdmmParameters evaluation_admm() {
+  AdmmParameters p;
+  p.eps_abs = 1e-9;
+  p.eps_rel = 1e-7;
+  p.max_iterations = 2000;
+  return p;
+}
+
+EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertices& U,
+                                 double lambda, const AdmmParameters& admm) {
+  const int n = static_cast<int>(V.rows());
+  const FaceWeights C = cotangent_weights(V, F);
+  const SpokesAndRims edges = spokes_and_rims(V, F, cotangent_laplacian(n, F, C));
+  const Vertices N = area_weighted_vertex_normals(V, F);
+  const Eigen::VectorXd A = barycentric_areas(V, F);
+  Eigen::VectorXd arap(n), l1(n);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (int i = 0; i < n; ++i) {
+    double unused = 0.0;
+    const Eigen::Matrix3d S_pre = gather_covariance(edges, i, U, unused);
+    const Eigen::Vector3d normal = N.row(i);
+    const Eigen::Matrix3d R0 = svd3::closest_rotation(S_pre);
+    AdmmState state{R0 * normal, Eigen::Vector3d::Zero(), admm.rho0};
+    AdmmOutcome outcome;
+    const Eigen::Matrix3d R =
+        fit_rotation_admm(S_pre, normal, lambda * A(i), state, admm, outcome);
+    // Summed term by term rather than through tr(R S_pre), which would cancel digits.
+    double sum = 0.0;
+    for (int t = edges.offsets[i]; t < edges.offsets[i + 1]; ++t) {
+      const EdgeTerm& term = edges.terms[t];
+      const Eigen::Vector3d d = Eigen::Vector3d(V.row(term.b) - V.row(term.a));
+      const Eigen::Vector3d e = Eigen::Vector3d(U.row(term.b) - U.row(term.a));
+      sum += term.weight * (R * d - e).squaredNorm();
+    }
+    arap(i) = 0.5 * sum;
+    l1(i) = lambda * A(i) * (R * normal).lpNorm<1>();
+  }
+  EnergyEvaluation result;
+  for (int i = 0; i < n; ++i) {  // in vertex order: the same sum on any thread count
+    result.arap += arap(i);
+    result.l1 += l1(i);
+  }
+  result.cubeness = cubeness(U, F);
+  return result;
+}
+
+}  // namespace cubist

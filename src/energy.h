@@ -1,0 +1,27 @@
+// An independent evaluation of the cubic-stylization energy of a deformed mesh, for comparing
+// results (ours, the authors') by one yardstick.
+#pragma once
+
+#include "admm.h"
+#include "mesh.h"
+
+namespace cubist {
+
+struct EnergyEvaluation {
+  double arap = 0.0, l1 = 0.0;
+  double energy() const { return arap + l1; }
+  double cubeness = 0.0;  // area-weighted mean |n_f|_1 of the deformed mesh
+};
+
+// The ADMM settings of the evaluator: tight enough that the fitted rotations, not the solver's
+// tolerances, decide the figure (as in shared/reference/README.md).
+AdmmParameters evaluation_admm();
+
+// E(U, R) with each R_i refitted for U: ADMM started from the pure-ARAP rotation R0
+// (z = R0 n, u = 0, rho = rho0), then arap = sum_i 1/2 sum_{E_i} w |R_i d - e|^2 and
+// l1 = sum_i lambda a_i |R_i n_i|_1. V and U are #V by 3, in the same (normalised) frame.
+EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertices& U,
+                                 double lambda,
+                                 const AdmmParameters& admm = evaluation_admm());
+
+}  // namespace cubist

@@ -1,0 +1,130 @@
+#include "global_step.h"
+
+#include <numeric>
+
+#include "error.h"
+
+namespace cubist {
+
+namespace {
+int find_root(std::vector<int>& parent, int x) {
+  while (parent[x] != x) x = parent[x] = parent[parent[x]];
+  return x;
+}
+}  // namespace
+
+std::vector<int> default_pinned_vertices(int vertex_count, const Faces& F, const FaceWeights& C) {
+  std::vector<int> parent(vertex_count);
+  std::iota(parent.begin(), parent.end(), 0);
+  std::vector<bool> touched(vertex_count, false);
+  auto live = [&](Eigen::Index f) { return C.row(f).cwiseAbs().maxCoeff() > 0.0; };
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    if (!live(f)) continue;
+    for (int k = 0; k < 3; ++k) touched[F(f, k)] = true;
+    const int r0 = find_root(parent, F(f, 0));
+    for (int k = 1; k < 3; ++k) parent[find_root(parent, F(f, k))] = r0;
+  }
+  std::vector<bool> component_pinned(vertex_count, false);
+  std::vector<int> pinned;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    if (!live(f)) continue;
+    const int root = find_root(parent, F(f, 0));
+    if (component_pinned[root]) continue;
+    component_pinned[root] = true;
+    pinned.push_back(F(f, 0));
+  }
+  for (int v = 0; v < vertex_count; ++v)
+    if (!touched[v]) pinned.push_back(v);
+  return pinned;
+}
+
+void average_face_rotations(const Faces& F, const std::vector<Eigen::Matrix3d>& R,
+                            std::vector<Eigen::Matrix3d>& face_rotations) {
+  const int m = static_cast<int>(F.rows());
+#pragma omp parallel for schedule(static)
+  for (int f = 0; f < m; ++f)
+    face_rotations[f] = (R[F(f, 0)] + R[F(f, 1)] + R[F(f, 2)]) / 3.0;
+}
+
+void arap_rhs(const RhsGather& gather, const std::vector<Eigen::Matrix3d>& face_rotations,
+              Vertices& b) {
+  const int n = static_cast<int>(gather.offsets.size()) - 1;
+#pragma omp parallel for schedule(static)
+  for (int v = 0; v < n; ++v) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (int t = gather.offsets[v]; t < gather.offsets[v + 1]; ++t) {
+      const FaceTerm& term = gather.terms[t];
+      sum += face_rotations[term.face] * Eigen::Map<const Eigen::Vector3d>(term.rest);
+    }
+    b.row(v) = sum.transpose();
+  }
+}
+
+GlobalSolver::GlobalSolver(const Eigen::SparseMatrix<double>& L, std::vector<int> pinned,
+                           const Vertices& targets)
+    : pinned_(std::move(pinned)) {
+  const int n = static_cast<int>(L.rows());
+  std::vector<int> reduced(n, 0);  // vertex -> reduced index, or -1 for pinned
+  for (int v : pinned_) {
+    check(v >= 0 && v < n, "pinned vertex out of range");
+    reduced[v] = -1;
+  }
+  for (int v = 0; v < n; ++v)
+    if (reduced[v] == 0) {
+      reduced[v] = static_cast<int>(free_.size());
+      free_.push_back(v);
+    }
+  std::vector<int> pinned_slot(n, -1);
+  for (size_t k = 0; k < pinned_.size(); ++k) pinned_slot[pinned_[k]] = static_cast<int>(k);
+
+  std::vector<Eigen::Triplet<double>> ff, fp;
+  for (int col = 0; col < n; ++col)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(L, col); it; ++it) {
+      const int row = static_cast<int>(it.row());
+      if (reduced[row] < 0) continue;
+      if (reduced[col] >= 0)
+        ff.emplace_back(reduced[row], reduced[col], it.value());
+      else
+        fp.emplace_back(reduced[row], pinned_slot[col], it.value());
+    }
+  const int nf = static_cast<int>(free_.size());
+  Eigen::SparseMatrix<double> L_ff(nf, nf);
+  L_ff.setFromTriplets(ff.begin(), ff.end());
+  L_fp_.resize(nf, static_cast<int>(pinned_.size()));
+  L_fp_.setFromTriplets(fp.begin(), fp.end());
+  factor_.compute(L_ff);
+  if (factor_.info() != Eigen::Success || (nf > 0 && !(factor_.vectorD().minCoeff() > 0.0)))
+    throw InternalError("the reduced Laplacian is not positive definite; is every connected "
+                        "component pinned?");
+  rhs_.resize(nf, 3);
+  solution_.resize(nf, 3);
+  set_targets(targets);
+}
+
+void GlobalSolver::set_targets(const Vertices& targets) {
+  check(targets.rows() == static_cast<Eigen::Index>(pinned_.size()), "one target per pin");
+  targets_ = targets;
+  pinned_rhs_ = L_fp_ * targets_;
+}
+
+void GlobalSolver::solve(const Vertices& b, Vertices& U) {
+  const int nf = static_cast<int>(free_.size());
+  for (int k = 0; k < nf; ++k) rhs_.row(k) = b.row(free_[k]) - pinned_rhs_.row(k);
+  // The three coordinates are independent solves with the same factor. Written out as
+  // P^T L^-T D^-1 L^-1 P b in preallocated columns: Eigen's solve() allocates temporaries.
+  const auto& P = factor_.permutationP().indices();
+#pragma omp parallel for schedule(static, 1)
+  for (int c = 0; c < 3; ++c) {
+    auto rhs = rhs_.col(c);
+    auto x = solution_.col(c);
+    for (int k = 0; k < nf; ++k) x(P(k)) = rhs(k);
+    factor_.matrixL().solveInPlace(x);
+    x.array() /= factor_.vectorD().array();
+    factor_.matrixU().solveInPlace(x);
+    for (int k = 0; k < nf; ++k) rhs(k) = x(P(k));
+  }
+  for (int k = 0; k < nf; ++k) U.row(free_[k]) = rhs_.row(k);
+  for (size_t k = 0; k < pinned_.size(); ++k) U.row(pinned_[k]) = targets_.row(k);
+}
+
+}  // namespace cubist

@@ -1,0 +1,53 @@
+// The global step: positions that minimise the spokes-and-rims ARAP energy for fixed rotations,
+// with pinned vertices held at their targets (Dirichlet conditions).
+#pragma once
+
+#include <vector>
+
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+
+#include "cotmatrix.h"
+#include "mesh.h"
+#include "spokes_and_rims.h"
+
+namespace cubist {
+
+// One vertex per connected component of the non-degenerate faces (the first corner of the
+// component's first face, which for a single component is the authors' choice), plus every vertex
+// that no non-degenerate face touches: those have an empty row in L.
+std::vector<int> default_pinned_vertices(int vertex_count, const Faces& F, const FaceWeights& C);
+
+// Rbar_f = (R_x + R_y + R_z) / 3 over the corners of each face.
+void average_face_rotations(const Faces& F, const std::vector<Eigen::Matrix3d>& R,
+                            std::vector<Eigen::Matrix3d>& face_rotations);
+
+// b_v = sum over v's incident faces of Rbar_f g_vf (see RhsGather): libigl's arap_rhs for
+// spokes and rims applied to the rotations, one independent gather per vertex.
+void arap_rhs(const RhsGather& gather, const std::vector<Eigen::Matrix3d>& face_rotations,
+              Vertices& b);
+
+// The reduced Laplacian L_ff factored once. Changing targets needs no new factorisation.
+class GlobalSolver {
+public:
+  // Throws InternalError if the reduced system is not positive definite.
+  GlobalSolver(const Eigen::SparseMatrix<double>& L, std::vector<int> pinned,
+               const Vertices& targets);
+
+  // U_f = L_ff^-1 (b_f - L_fp U_p); pinned rows of U are set to their targets.
+  void solve(const Vertices& b, Vertices& U);
+
+  // #pinned by 3 new positions of the pinned vertices, in the order given to the constructor.
+  void set_targets(const Vertices& targets);
+  const std::vector<int>& pinned() const { return pinned_; }
+
+private:
+  std::vector<int> pinned_;
+  std::vector<int> free_;                     // reduced index -> vertex
+  Eigen::SparseMatrix<double> L_fp_;
+  Vertices targets_, pinned_rhs_;             // L_fp * targets, #free by 3
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> factor_;
+  Eigen::MatrixXd rhs_, solution_;            // #free by 3 work space
+};
+
+}  // namespace cubist

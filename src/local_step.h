@@ -1,0 +1,51 @@
+// The local step: one rotation per vertex by ADMM, all vertices independent.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "admm.h"
+#include "mesh.h"
+#include "spokes_and_rims.h"
+
+namespace cubist {
+
+// What the rest mesh fixes for the local step.
+struct LocalStepData {
+  SpokesAndRims edges;
+  Vertices normals;              // #V unit rest normals n_i (zero where undefined)
+  Eigen::VectorXd cubic_weight;  // #V lambda_i a_i
+};
+
+// Per-vertex results of one local step. Allocated once; a step overwrites them.
+struct LocalStepBuffers {
+  std::vector<Eigen::Matrix3d> rotations;  // R_i
+  std::vector<AdmmState> admm;             // warm-start state z, u, rho
+  Eigen::VectorXd arap, l1;                // per-vertex energy terms at the current U and R
+  Eigen::VectorXi iterations;              // ADMM iterations
+  Eigen::Array<bool, Eigen::Dynamic, 1> capped;  // hit the iteration cap
+  Eigen::VectorXd primal, dual;                  // last ADMM residuals
+
+  void reset(const LocalStepData& data, const AdmmParameters& p);  // deterministic start
+};
+
+// Sums of a local step, in vertex order so that they do not depend on the thread count.
+struct LocalStepSummary {
+  double arap = 0.0, l1 = 0.0;
+  double mean_iterations = 0.0;
+  int max_iterations = 0;
+  int capped = 0;
+};
+
+// S_pre_i = sum over E_i of w d e^T at positions U, and 1/2 sum w |e|^2.
+Eigen::Matrix3d gather_covariance(const SpokesAndRims& edges, int i, const Vertices& U,
+                                  double& half_deformed_energy);
+
+// Fits every rotation at positions U, warm-started from and updating `buffers.admm`.
+LocalStepSummary local_step(const LocalStepData& data, const Vertices& U,
+                            const AdmmParameters& p, LocalStepBuffers& buffers);
+
+LocalStepSummary summarise(const LocalStepBuffers& buffers);
+
+}  // namespace cubist

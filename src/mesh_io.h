@@ -1,0 +1,53 @@
+// Reading and writing OBJ and OFF meshes. An OBJ is kept line by line so that writing it back
+// changes only what the solver changed: positions, and the vertex normals that depend on them.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "mesh.h"
+
+namespace cubist {
+
+enum class MeshFormat { obj, off };
+
+// The format named by a path's extension (case-insensitive); throws InputError for others.
+MeshFormat format_from_extension(const std::string& path);
+
+struct MeshFile {
+  std::string path;
+  MeshFormat format = MeshFormat::obj;
+  Vertices V;                         // positions as read
+  std::vector<int> polygon_offsets;   // polygon p has corners [offsets[p], offsets[p+1])
+  std::vector<int> polygon_corners;   // 0-based vertex index of each corner
+  Faces F;                            // fan triangulation of the polygons, for the solver
+
+  // OBJ only: the file's lines, and for each line what it holds.
+  std::vector<std::string> lines;
+  std::vector<int> line_vertex;       // vertex index on a `v` line, else -1
+  std::vector<int> line_normal;       // normal index on a `vn` line, else -1
+  std::vector<std::string> vertex_tail;  // what follows x y z on a `v` line (w, or r g b)
+  std::vector<int> corner_normal;     // per polygon corner: 0-based normal index, or -1
+  int normal_count = 0;
+
+  int polygon_count() const { return static_cast<int>(polygon_offsets.size()) - 1; }
+};
+
+// Throws InputError naming the file (and the line, where there is one) for anything it cannot
+// read: a missing file, a malformed line, an index out of range, a face with fewer than three
+// corners, a non-finite coordinate, no faces at all.
+MeshFile read_mesh(const std::string& path);
+
+// Writes `source` with positions U to `path` in the format of its extension. An OBJ source
+// written as OBJ keeps every line but `v` and `vn`; vertex normals are recomputed from U as the
+// area-weighted normals of the polygons whose corners use them. Writes to a temporary file in the
+// same folder and renames it over `path`, so `path` is either untouched or complete.
+void write_mesh(const std::string& path, const MeshFile& source, const Vertices& U);
+
+// Writes `contents` to `path` by temporary file and rename (see write_mesh).
+void write_file_atomically(const std::string& path, const std::string& contents);
+
+// A mesh with only vertices and triangles, as a generator makes it.
+MeshFile make_mesh_file(const Vertices& V, const Faces& F);
+
+}  // namespace cubist

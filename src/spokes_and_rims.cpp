@@ -1,0 +1,87 @@
+#include "spokes_and_rims.h"
+
+#include <algorithm>
+#include <utility>
+
+namespace cubist {
+
+namespace {
+// CSR of the faces incident to each vertex, with the corner at which the vertex sits.
+struct IncidentFaces {
+  std::vector<int> offsets, face, corner;
+};
+
+IncidentFaces incident_faces(int vertex_count, const Faces& F) {
+  IncidentFaces inc;
+  inc.offsets.assign(vertex_count + 1, 0);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) ++inc.offsets[F(f, k) + 1];
+  for (int i = 0; i < vertex_count; ++i) inc.offsets[i + 1] += inc.offsets[i];
+  inc.face.resize(inc.offsets.back());
+  inc.corner.resize(inc.offsets.back());
+  std::vector<int> fill(inc.offsets.begin(), inc.offsets.end() - 1);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int slot = fill[F(f, k)]++;
+      inc.face[slot] = static_cast<int>(f);
+      inc.corner[slot] = k;
+    }
+  return inc;
+}
+}  // namespace
+
+SpokesAndRims spokes_and_rims(const Vertices& V, const Faces& F,
+                              const Eigen::SparseMatrix<double>& L) {
+  const int n = static_cast<int>(V.rows());
+  const IncidentFaces inc = incident_faces(n, F);
+  SpokesAndRims sr;
+  sr.offsets.assign(n + 1, 0);
+  sr.rest_energy = Eigen::VectorXd::Zero(n);
+  std::vector<std::pair<int, int>> edges;
+  for (int i = 0; i < n; ++i) {
+    edges.clear();
+    for (int slot = inc.offsets[i]; slot < inc.offsets[i + 1]; ++slot) {
+      const int f = inc.face[slot];
+      for (int k = 0; k < 3; ++k) {
+        const int a = F(f, k), b = F(f, (k + 1) % 3);
+        edges.emplace_back(std::min(a, b), std::max(a, b));
+      }
+    }
+    // Equal undirected edges become one term with the copies' weights added (see header).
+    std::sort(edges.begin(), edges.end());
+    for (size_t e = 0; e < edges.size();) {
+      size_t copies = 1;
+      while (e + copies < edges.size() && edges[e + copies] == edges[e]) ++copies;
+      const auto [a, b] = edges[e];
+      const double w = a == b ? 0.0 : -L.coeff(a, b) * static_cast<double>(copies);
+      e += copies;
+      if (w == 0.0) continue;
+      const Eigen::Vector3d d = V.row(b) - V.row(a);
+      EdgeTerm term{a, b, w, {w * d.x(), w * d.y(), w * d.z()}};
+      sr.terms.push_back(term);
+      sr.rest_energy(i) += 0.5 * w * d.squaredNorm();
+    }
+    sr.offsets[i + 1] = static_cast<int>(sr.terms.size());
+  }
+  return sr;
+}
+
+RhsGather rhs_gather(const Vertices& V, const Faces& F, const FaceWeights& C) {
+  const int n = static_cast<int>(V.rows());
+  const IncidentFaces inc = incident_faces(n, F);
+  RhsGather g;
+  g.offsets = inc.offsets;
+  g.terms.resize(inc.face.size());
+  for (size_t slot = 0; slot < inc.face.size(); ++slot) {
+    const int f = inc.face[slot], k = inc.corner[slot];
+    const int next = F(f, (k + 1) % 3), prev = F(f, (k + 2) % 3), v = F(f, k);
+    // Edge (prev -> v) ends at v and is opposite corner k+1; edge (v -> next) starts at v and is
+    // opposite corner k+2.
+    const Eigen::Vector3d d_in = V.row(v) - V.row(prev), d_out = V.row(next) - V.row(v);
+    const Eigen::Vector3d rest = C(f, (k + 1) % 3) * d_in - C(f, (k + 2) % 3) * d_out;
+    g.terms[slot] = FaceTerm{f, {rest.x(), rest.y(), rest.z()}};
+  }
+  return g;
+}
+
+}  // namespace cubist

@@ -1,0 +1,49 @@
+// Flat per-vertex edge lists for the local step and the right-hand side of the global step.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/SparseCore>
+
+#include "cotmatrix.h"
+#include "mesh.h"
+
+namespace cubist {
+
+// One rest edge of a vertex's spokes-and-rims set. `weighted_rest` = w * (v_b - v_a).
+struct EdgeTerm {
+  int a, b;
+  double weight;
+  double weighted_rest[3];
+};
+
+// Vertex i's edge set E_i: the three edges of every face incident to i, each with the full
+// cotangent weight w_ab of its edge (as the authors' local step has it). A spoke (i, j) occurs
+// once in each of its two faces with opposite directions; since d e^T is the same for both
+// directions, the two copies are merged into one term of weight 2 w_ij. That leaves about 12
+// terms per vertex instead of 18 and changes no sum.
+// Terms of vertex i are terms[offsets[i] .. offsets[i+1]).
+struct SpokesAndRims {
+  std::vector<int> offsets;
+  std::vector<EdgeTerm> terms;
+  Eigen::VectorXd rest_energy;  // per vertex: 1/2 sum w |d|^2, the constant part of ARAP_i
+};
+
+// L is the cotangent Laplacian of (V, F), which supplies w_ab = -L(a, b).
+SpokesAndRims spokes_and_rims(const Vertices& V, const Faces& F,
+                              const Eigen::SparseMatrix<double>& L);
+
+// Corner terms of the spokes-and-rims right-hand side, per vertex over its incident faces:
+// b_v = sum over (f, g) in the list of v of Rbar_f g, where g = c_in d_in - c_out d_out for the
+// face's edge that ends at v (in) and the one that starts at v (out), c = C(f, opposite corner).
+struct FaceTerm {
+  int face;
+  double rest[3];
+};
+struct RhsGather {
+  std::vector<int> offsets;
+  std::vector<FaceTerm> terms;
+};
+RhsGather rhs_gather(const Vertices& V, const Faces& F, const FaceWeights& C);
+
+}  // namespace cubist

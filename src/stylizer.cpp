@@ -1,0 +1,148 @@
+#include "stylizer.h"
+
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "cotmatrix.h"
+#include "error.h"
+#include "vertex_geometry.h"
+
+namespace cubist {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double milliseconds_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+void require_finite_nonnegative(double value, const char* name) {
+  if (!std::isfinite(value) || value < 0.0)
+    throw InputError(std::string(name) + " must be a finite number >= 0, got " +
+                     std::to_string(value));
+}
+
+void validate_mesh(const Vertices& V, const Faces& F) {
+  if (F.rows() == 0) throw InputError("the mesh has no faces");
+  if (!V.allFinite()) throw InputError("the mesh has non-finite vertex coordinates");
+  if (F.size() > 0 && (F.minCoeff() < 0 || F.maxCoeff() >= V.rows()))
+    throw InputError("a face index is out of range");
+}
+}  // namespace
+
+void StylizeOptions::validate() const {
+  require_finite_nonnegative(lambda, "lambda");
+  require_finite_nonnegative(tolerance, "tolerance");
+  if (max_iterations < 0) throw InputError("max iterations must be >= 0");
+  if (!(admm.rho0 > 0.0) || !std::isfinite(admm.rho0)) throw InputError("rho0 must be > 0");
+  require_finite_nonnegative(admm.eps_abs, "eps_abs");
+  require_finite_nonnegative(admm.eps_rel, "eps_rel");
+  if (!(admm.mu > 1.0) || !(admm.tau > 1.0)) throw InputError("mu and tau must be > 1");
+  if (admm.max_iterations < 1) throw InputError("ADMM iterations must be >= 1");
+}
+
+Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& options)
+    : options_(options), V_input_(V), F_(F) {
+  options_.validate();
+  validate_mesh(V, F);
+  frame_ = normalising_frame(V, F);
+  referenced_ = referenced_vertices(static_cast<int>(V.rows()), F);
+  V_ = frame_.to_normalised(V);
+  U_ = V_;
+  U_prev_ = V_;
+  b_ = Vertices::Zero(V.rows(), 3);
+
+  const FaceWeights C = cotangent_weights(V_, F_);
+  const Eigen::SparseMatrix<double> L = cotangent_laplacian(static_cast<int>(V_.rows()), F_, C);
+  data_.edges = spokes_and_rims(V_, F_, L);
+  data_.normals = area_weighted_vertex_normals(V_, F_);
+  areas_ = barycentric_areas(V_, F_);
+  rhs_ = rhs_gather(V_, F_, C);
+  std::vector<int> pinned = default_pinned_vertices(static_cast<int>(V_.rows()), F_, C);
+  Vertices targets(pinned.size(), 3);
+  for (size_t k = 0; k < pinned.size(); ++k) targets.row(k) = V_.row(pinned[k]);
+  solver_.emplace(L, std::move(pinned), targets);
+  set_lambda(options_.lambda);
+  local_.reset(data_, options_.admm);
+  face_rotations_.assign(F_.rows(), Eigen::Matrix3d::Identity());
+  history_.reserve(options_.max_iterations);
+}
+
+void Stylizer::set_lambda(double lambda) {
+  require_finite_nonnegative(lambda, "lambda");
+  options_.lambda = lambda;
+  data_.cubic_weight = lambda * areas_;
+  converged_ = false;
+}
+
+void Stylizer::set_lambda(const Eigen::VectorXd& per_vertex_lambda) {
+  if (per_vertex_lambda.size() != V_.rows())
+    throw InputError("per-vertex lambda has " + std::to_string(per_vertex_lambda.size()) +
+                     " values for " + std::to_string(V_.rows()) + " vertices");
+  for (Eigen::Index i = 0; i < per_vertex_lambda.size(); ++i)
+    require_finite_nonnegative(per_vertex_lambda(i), "lambda");
+  data_.cubic_weight = per_vertex_lambda.cwiseProduct(areas_);
+  converged_ = false;
+}
+
+bool Stylizer::finished() const {
+  return converged_ || iterations() >= options_.max_iterations;
+}
+
+const IterationRecord& Stylizer::step() {
+  IterationRecord record;
+  record.iteration = iterations() + 1;
+
+  auto start = Clock::now();
+  const LocalStepSummary local = local_step(data_, U_, options_.admm, local_);
+  record.local_ms = milliseconds_since(start);
+  record.arap = local.arap;
+  record.l1 = local.l1;
+  record.energy = local.arap + local.l1;
+  record.admm_mean = local.mean_iterations;
+  record.admm_max = local.max_iterations;
+  record.admm_capped = local.capped;
+
+  start = Clock::now();
+  U_prev_ = U_;
+  average_face_rotations(F_, local_.rotations, face_rotations_);
+  arap_rhs(rhs_, face_rotations_, b_);
+  solver_->solve(b_, U_);
+  record.global_ms = milliseconds_since(start);
+
+  const double moved = (U_ - V_).cwiseAbs().maxCoeff();
+  const double change = (U_ - U_prev_).cwiseAbs().maxCoeff();
+  // Nothing has moved from rest (lambda 0, say): the rest shape is the answer.
+  record.reldV = moved > 0.0 ? change / moved : 0.0;
+  if (!std::isfinite(record.reldV) || !std::isfinite(record.energy))
+    throw InternalError("the solve produced non-finite values at iteration " +
+                        std::to_string(record.iteration));
+  converged_ = record.reldV < options_.tolerance;
+  history_.push_back(record);
+  return history_.back();
+}
+
+void Stylizer::run() {
+  while (!finished()) step();
+}
+
+Vertices Stylizer::positions() const {
+  Vertices U = frame_.to_input(U_);
+  for (Eigen::Index i = 0; i < U.rows(); ++i)
+    if (!referenced_(i)) U.row(i) = V_input_.row(i);
+  return U;
+}
+
+EnergyTerms Stylizer::energy() const {
+  LocalStepBuffers scratch = local_;
+  const LocalStepSummary s = local_step(data_, U_, options_.admm, scratch);
+  return {s.arap, s.l1};
+}
+
+StylizeResult stylize(const Vertices& V, const Faces& F, const StylizeOptions& options) {
+  Stylizer stylizer(V, F, options);
+  stylizer.run();
+  return {stylizer.positions(), stylizer.history(), stylizer.converged(), stylizer.energy()};
+}
+
+}  // namespace cubist

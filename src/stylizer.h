@@ -1,0 +1,102 @@
+// Cubic stylization (Liu and Jacobson 2019): the stateful solver and the one-call function.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "admm.h"
+#include "global_step.h"
+#include "local_step.h"
+#include "mesh.h"
+
+namespace cubist {
+
+struct StylizeOptions {
+  double lambda = 0.2;         // cubeness; the same meaning on any input size (normalised frame)
+  double tolerance = 1e-3;     // stop when reldV < tolerance
+  int max_iterations = 1000;   // outer local-global iterations
+  AdmmParameters admm;         // the authors' ADMM constants
+  void validate() const;       // throws InputError for negative or non-finite values
+};
+
+// One outer iteration. The energy is that of the positions the iteration started from, with the
+// rotations its local step fitted to them.
+struct IterationRecord {
+  int iteration = 0;  // 1-based
+  double energy = 0.0, arap = 0.0, l1 = 0.0;
+  double reldV = 0.0;  // max |U - U_prev| / max |U - V| after the global step
+  double admm_mean = 0.0;
+  int admm_max = 0, admm_capped = 0;
+  double local_ms = 0.0, global_ms = 0.0;
+};
+
+struct EnergyTerms {
+  double arap = 0.0, l1 = 0.0;
+  double total() const { return arap + l1; }
+};
+
+// Owns the precomputation (geometry, the factorised Laplacian) and the ADMM warm-start state, so
+// a caller can run it one iteration at a time and change lambda between iterations.
+class Stylizer {
+public:
+  // V: #V by 3 rest positions in the input's frame; F: #F by 3 triangles. Throws InputError for
+  // a mesh it cannot work on.
+  Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& options = {});
+
+  // One local-global iteration; returns its record (also appended to history()).
+  const IterationRecord& step();
+  // Steps until converged() or the iteration limit.
+  void run();
+
+  bool converged() const { return converged_; }
+  bool finished() const;
+  int iterations() const { return static_cast<int>(history_.size()); }
+  const std::vector<IterationRecord>& history() const { return history_; }
+
+  // Changes the cubeness for the following iterations; the warm start is kept.
+  void set_lambda(double lambda);
+  void set_lambda(const Eigen::VectorXd& per_vertex_lambda);
+
+  // Current positions in the input's frame; vertices no face uses are copied through bit for bit.
+  Vertices positions() const;
+  // Current positions in the normalised frame.
+  const Vertices& normalised_positions() const { return U_; }
+  const Vertices& normalised_rest() const { return V_; }
+  const Frame& frame() const { return frame_; }
+  const Faces& faces() const { return F_; }
+  const std::vector<int>& pinned() const { return solver_->pinned(); }
+  const std::vector<Eigen::Matrix3d>& rotations() const { return local_.rotations; }
+
+  // Energy of the current positions with rotations fitted as the local step fits them (from a
+  // copy of the warm start; the solver's state is not touched).
+  EnergyTerms energy() const;
+
+private:
+  StylizeOptions options_;
+  Vertices V_input_, V_, U_, U_prev_, b_;
+  Faces F_;
+  Frame frame_;
+  Eigen::Array<bool, Eigen::Dynamic, 1> referenced_;
+  Eigen::VectorXd areas_;
+  LocalStepData data_;
+  RhsGather rhs_;
+  std::optional<GlobalSolver> solver_;
+  LocalStepBuffers local_;
+  std::vector<Eigen::Matrix3d> face_rotations_;
+  std::vector<IterationRecord> history_;
+  bool converged_ = false;
+};
+
+struct StylizeResult {
+  Vertices U;  // input frame
+  std::vector<IterationRecord> history;
+  bool converged = false;
+  EnergyTerms energy;  // of U, normalised frame
+};
+
+// Runs a Stylizer to the end.
+StylizeResult stylize(const Vertices& V, const Faces& F, const StylizeOptions& options = {});
+
+}  // namespace cubist

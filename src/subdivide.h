@@ -1,0 +1,18 @@
+// Midpoint subdivision: each triangle becomes four, the vertex count grows about fourfold.
+#pragma once
+
+#include "mesh.h"
+
+namespace cubist {
+
+struct TriangleMesh {
+  Vertices V;
+  Faces F;
+};
+
+// One step: a new vertex at the midpoint of every edge (shared by the faces of that edge), each
+// face split into its three corner triangles and the middle one, orientation kept. The shape does
+// not change, which makes it the way to grow a test mesh for scaling work.
+TriangleMesh subdivide_midpoint(const Vertices& V, const Faces& F);
+
+}  // namespace cubist

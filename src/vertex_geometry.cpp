@@ -1,0 +1,58 @@
+#include "vertex_geometry.h"
+
+namespace cubist {
+
+namespace {
+Eigen::Vector3d doubled_area_normal(const Vertices& V, const Faces& F, Eigen::Index f) {
+  const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+  return (b - a).cross(c - a);
+}
+}  // namespace
+
+Vertices face_normals(const Vertices& V, const Faces& F) {
+  Vertices N(F.rows(), 3);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d n = doubled_area_normal(V, F, f);
+    const double length = n.norm();
+    N.row(f) = length > 0.0 ? Eigen::Vector3d(n / length) : Eigen::Vector3d::Zero();
+  }
+  return N;
+}
+
+Eigen::VectorXd face_areas(const Vertices& V, const Faces& F) {
+  Eigen::VectorXd A(F.rows());
+  for (Eigen::Index f = 0; f < F.rows(); ++f) A(f) = 0.5 * doubled_area_normal(V, F, f).norm();
+  return A;
+}
+
+Vertices area_weighted_vertex_normals(const Vertices& V, const Faces& F) {
+  Vertices N = Vertices::Zero(V.rows(), 3);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::RowVector3d n = doubled_area_normal(V, F, f).transpose();
+    for (int k = 0; k < 3; ++k) N.row(F(f, k)) += n;
+  }
+  for (Eigen::Index i = 0; i < N.rows(); ++i) {
+    const double length = N.row(i).norm();
+    if (length > 0.0) N.row(i) /= length;
+  }
+  return N;
+}
+
+Eigen::VectorXd barycentric_areas(const Vertices& V, const Faces& F) {
+  Eigen::VectorXd A = Eigen::VectorXd::Zero(V.rows());
+  const Eigen::VectorXd areas = face_areas(V, F);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) A(F(f, k)) += areas(f) / 3.0;
+  return A;
+}
+
+double cubeness(const Vertices& V, const Faces& F) {
+  const Vertices N = face_normals(V, F);
+  const Eigen::VectorXd A = face_areas(V, F);
+  double weighted = 0.0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) weighted += A(f) * N.row(f).lpNorm<1>();
+  const double total = A.sum();
+  return total > 0.0 ? weighted / total : 0.0;
+}
+
+}  // namespace cubist

@@ -1,0 +1,27 @@
+// Per-vertex quantities of the rest mesh that the cubic term needs.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "mesh.h"
+
+namespace cubist {
+
+// #V by 3 unit vertex normals, each the normalised sum of its faces' area-weighted normals
+// (libigl's PER_VERTEX_NORMALS_WEIGHTING_TYPE_AREA). A vertex whose faces all have zero area,
+// or that no face references, gets the zero vector: its cubic term then vanishes instead of
+// becoming NaN.
+Vertices area_weighted_vertex_normals(const Vertices& V, const Faces& F);
+
+// #V barycentric areas: one third of the areas of the faces incident to each vertex
+// (libigl's massmatrix with MASSMATRIX_TYPE_BARYCENTRIC, diagonal).
+Eigen::VectorXd barycentric_areas(const Vertices& V, const Faces& F);
+
+// #F unit face normals (zero for degenerate faces) and #F face areas.
+Vertices face_normals(const Vertices& V, const Faces& F);
+Eigen::VectorXd face_areas(const Vertices& V, const Faces& F);
+
+// Area-weighted mean over faces of |n_f|_1: 1 when every face faces an axis, sqrt(3) at most.
+double cubeness(const Vertices& V, const Faces& F);
+
+}  // namespace cubist

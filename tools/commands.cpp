@@ -1,0 +1,140 @@
+#include "commands.h"
+
+#include <omp.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+
+#include "energy.h"
+#include "error.h"
+#include "mesh_io.h"
+#include "report.h"
+#include "sample_meshes.h"
+#include "stylizer.h"
+#include "subdivide.h"
+#include "vertex_geometry.h"
+
+namespace cubist::cli {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+int apply_threads(int threads) {
+  if (threads > 0) omp_set_num_threads(threads);
+  return omp_get_max_threads();
+}
+
+// Fails before any work when an output could not be written at the end, so a long run is not
+// lost to a typo in a path.
+void check_writable_mesh_path(const std::string& path) { format_from_extension(path); }
+}  // namespace
+
+int run_stylize(const StylizeArgs& args) {
+  check_writable_mesh_path(args.output);
+  RunReport report;
+  report.threads = apply_threads(args.threads);
+  report.input = args.input;
+  report.output = args.output;
+  report.options.lambda = args.lambda;
+  report.options.tolerance = args.tolerance;
+  report.options.max_iterations = args.max_iterations;
+  report.options.validate();
+
+  auto start = Clock::now();
+  const MeshFile mesh = read_mesh(args.input);
+  report.seconds.read = seconds_since(start);
+  report.vertices = static_cast<int>(mesh.V.rows());
+  report.faces = static_cast<int>(mesh.F.rows());
+  report.polygons = mesh.polygon_count();
+
+  start = Clock::now();
+  Stylizer stylizer = [&] {
+    try {
+      return Stylizer(mesh.V, mesh.F, report.options);
+    } catch (const InputError& error) {
+      throw InputError(args.input + ": " + error.what());
+    }
+  }();
+  report.seconds.setup = seconds_since(start);
+
+  start = Clock::now();
+  stylizer.run();
+  report.seconds.iterate = seconds_since(start);
+  report.converged = stylizer.converged();
+  report.iterations = stylizer.iterations();
+  report.final_reldV = stylizer.iterations() > 0 ? stylizer.history().back().reldV : 0.0;
+
+  start = Clock::now();
+  const Vertices U = stylizer.positions();
+  write_mesh(args.output, mesh, U);
+  report.seconds.write = seconds_since(start);
+
+  // Measured after the output is safe, and outside the timings above.
+  report.energy = stylizer.energy();
+  report.rest_cubeness = cubeness(mesh.V, mesh.F);
+  report.result_cubeness = cubeness(U, mesh.F);
+  if (!args.stats.empty())
+    write_file_atomically(args.stats, stats_json(report, stylizer).dump(1) + "\n");
+  if (!args.quiet) std::fputs(summary_text(report, stylizer).c_str(), stdout);
+  return 0;
+}
+
+int run_energy(const EnergyArgs& args) {
+  if (!std::isfinite(args.lambda) || args.lambda < 0.0)
+    throw InputError("lambda must be a finite number >= 0");
+  const MeshFile rest = read_mesh(args.rest);
+  const MeshFile deformed = read_mesh(args.deformed);
+  if (rest.V.rows() != deformed.V.rows() || rest.F.rows() != deformed.F.rows())
+    throw InputError(args.deformed + ": has " + std::to_string(deformed.V.rows()) +
+                     " vertices and " + std::to_string(deformed.F.rows()) + " triangles, " +
+                     args.rest + " has " + std::to_string(rest.V.rows()) + " and " +
+                     std::to_string(rest.F.rows()));
+  if (rest.F != deformed.F)
+    throw InputError(args.deformed + ": its faces differ from those of " + args.rest);
+  const Frame frame = normalising_frame(rest.V, rest.F);
+  std::string chosen = args.frame;
+  if (chosen == "auto") {
+    // A result keeps roughly its rest size: pick the frame whose scale it is nearer to.
+    const double extent = (deformed.V.colwise().maxCoeff() - deformed.V.colwise().minCoeff()).maxCoeff();
+    chosen = std::abs(std::log(extent)) < std::abs(std::log(extent / frame.scale)) ? "normalized"
+                                                                                   : "input";
+  }
+  const Vertices V = frame.to_normalised(rest.V);
+  const Vertices U = chosen == "input" ? frame.to_normalised(deformed.V) : deformed.V;
+  const EnergyEvaluation e = evaluate_energy(V, rest.F, U, args.lambda);
+  const nlohmann::json out = {{"rest", args.rest},         {"deformed", args.deformed},
+                              {"frame", chosen},           {"vertices", rest.V.rows()},
+                              {"faces", rest.F.rows()},    {"lambda", args.lambda},
+                              {"energy", e.energy()},      {"arap", e.arap},
+                              {"l1", e.l1},                {"cubeness", e.cubeness}};
+  std::puts(out.dump(1).c_str());
+  return 0;
+}
+
+int run_generate(const GenerateArgs& args) {
+  check_writable_mesh_path(args.output);
+  const TriangleMesh m = sample_mesh(args.shape, args.detail);
+  write_mesh(args.output, make_mesh_file(m.V, m.F), m.V);
+  std::printf("wrote %s (%s, %lld vertices, %lld faces)\n", args.output.c_str(), args.shape.c_str(),
+              static_cast<long long>(m.V.rows()), static_cast<long long>(m.F.rows()));
+  return 0;
+}
+
+int run_subdivide(const SubdivideArgs& args) {
+  check_writable_mesh_path(args.output);
+  const MeshFile mesh = read_mesh(args.input);
+  TriangleMesh m{mesh.V, mesh.F};
+  for (int level = 0; level < args.levels; ++level) m = subdivide_midpoint(m.V, m.F);
+  write_mesh(args.output, make_mesh_file(m.V, m.F), m.V);
+  std::printf("wrote %s (%lld vertices, %lld faces)\n", args.output.c_str(),
+              static_cast<long long>(m.V.rows()), static_cast<long long>(m.F.rows()));
+  return 0;
+}
+
+}  // namespace cubist::cli

@@ -1,0 +1,48 @@
+// The subcommands of the `cubist` program. Each returns the process exit code; errors are thrown
+// as cubist::InputError / InternalError and reported by main.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace cubist::cli {
+
+struct StylizeArgs {
+  std::string input, output, stats;
+  double lambda = 0.2, tolerance = 1e-3;
+  int max_iterations = 1000, threads = 0;
+  bool quiet = false;
+};
+int run_stylize(const StylizeArgs& args);
+
+struct EnergyArgs {
+  std::string rest, deformed;
+  double lambda = 0.2;
+  std::string frame = "auto";  // auto | input | normalized
+};
+int run_energy(const EnergyArgs& args);
+
+struct GenerateArgs {
+  std::string shape = "blob", output;
+  int detail = 4;
+};
+int run_generate(const GenerateArgs& args);
+
+struct SubdivideArgs {
+  std::string input, output;
+  int levels = 1;
+};
+int run_subdivide(const SubdivideArgs& args);
+
+struct BenchArgs {
+  std::string shared_dir;      // holds meshes/ and reference/
+  std::vector<std::string> meshes;  // names in shared/meshes; empty: all in reference.json
+  std::string scaling_mesh = "rockerArm";
+  std::vector<int> scaling_levels = {1, 2, 3};  // midpoint steps of rockerArm: about 40k, 160k, 640k vertices
+  int scaling_max_iterations = 50;
+  int threads = 0;
+  std::string json;            // optional: the table as JSON
+};
+int run_bench(const BenchArgs& args);
+
+}  // namespace cubist::cli

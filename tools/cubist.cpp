@@ -1,0 +1,115 @@
+// The `cubist` command line: cubic stylization of triangle meshes.
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.h"
+#include "error.h"
+
+namespace {
+
+// CLI11's own validators accept "nan" and "inf"; the solver checks ranges again, but a clear
+// message at parse time is friendlier.
+const CLI::Validator finite_nonnegative = CLI::Validator(
+    [](const std::string& text) -> std::string {
+      try {
+        size_t used = 0;
+        const double value = std::stod(text, &used);
+        if (used != text.size() || !std::isfinite(value) || value < 0.0)
+          return "must be a finite number >= 0, got '" + text + "'";
+      } catch (const std::exception&) {
+        return "must be a finite number >= 0, got '" + text + "'";
+      }
+      return {};
+    },
+    "NUMBER>=0");
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace cubist::cli;
+  CLI::App app{"cubist: cubic stylization of triangle meshes (Liu & Jacobson 2019)", "cubist"};
+  app.set_version_flag("--version", std::string("cubist ") + CUBIST_VERSION);
+  app.require_subcommand(1);
+
+  StylizeArgs stylize;
+  auto* s = app.add_subcommand("stylize", "Cubify a mesh (OBJ or OFF in, OBJ or OFF out)");
+  s->add_option("input", stylize.input, "Input mesh (.obj or .off)")->required();
+  s->add_option("-o,--output", stylize.output, "Output mesh; format from its extension")->required();
+  s->add_option("--lambda", stylize.lambda, "Cubeness (0: unchanged; authors' default 0.2)")
+      ->check(finite_nonnegative)->capture_default_str();
+  s->add_option("--tol", stylize.tolerance, "Stop when max|U - U_prev| / max|U - V| < tol")
+      ->check(finite_nonnegative)->capture_default_str();
+  s->add_option("--max-iters", stylize.max_iterations, "Most local-global iterations")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  s->add_option("--threads", stylize.threads, "Threads (0: all cores)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  s->add_option("--stats", stylize.stats, "Write run statistics and per-iteration records as JSON");
+  s->add_flag("-q,--quiet", stylize.quiet, "Print nothing but errors");
+
+  EnergyArgs energy;
+  auto* e = app.add_subcommand(
+      "energy", "Energy of DEFORMED against REST with rotations refitted, as JSON (normalised frame)");
+  e->add_option("rest", energy.rest, "Rest mesh")->required();
+  e->add_option("deformed", energy.deformed, "Deformed mesh with the same vertices")->required();
+  e->add_option("--lambda", energy.lambda, "Cubeness")->check(finite_nonnegative)->capture_default_str();
+  e->add_option("--frame", energy.frame,
+                "Frame of DEFORMED: input (as REST), normalized (as the authors write it), or auto")
+      ->check(CLI::IsMember({"auto", "input", "normalized"}))->capture_default_str();
+
+  GenerateArgs generate;
+  auto* g = app.add_subcommand("generate", "Write one of cubist's own sample meshes");
+  g->add_option("shape", generate.shape, "blob, sphere, torus or grid")->capture_default_str();
+  g->add_option("-o,--output", generate.output, "Output mesh (.obj or .off)")->required();
+  g->add_option("--detail", generate.detail, "Subdivision level (blob and sphere: 10*4^N+2 vertices)")
+      ->check(CLI::Range(0, 8))->capture_default_str();
+
+  SubdivideArgs subdivide;
+  auto* d = app.add_subcommand("subdivide", "Midpoint-subdivide a triangle mesh (4x the faces per level)");
+  d->add_option("input", subdivide.input, "Input mesh")->required();
+  d->add_option("-o,--output", subdivide.output, "Output mesh")->required();
+  d->add_option("--levels", subdivide.levels, "Subdivision steps")->check(CLI::Range(1, 6))
+      ->capture_default_str();
+
+  BenchArgs bench;
+  auto* b = app.add_subcommand("bench", "Time the stylizer on the shared meshes and on subdivided ones");
+  b->add_option("--shared", bench.shared_dir, "Folder with meshes/ and reference/ (default: ../shared)");
+  b->add_option("--meshes", bench.meshes, "Shared meshes to run (default: all)")->delimiter(',');
+  b->add_option("--scaling-mesh", bench.scaling_mesh, "Shared mesh to subdivide")->capture_default_str();
+  b->add_option("--scaling-levels", bench.scaling_levels, "Midpoint subdivision steps (empty: none)")
+      ->delimiter(',');
+  b->add_option("--scaling-max-iters", bench.scaling_max_iterations,
+                "Iteration cap on subdivided meshes")->capture_default_str();
+  b->add_option("--threads", bench.threads, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  b->add_option("--json", bench.json, "Also write the table as JSON");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& help) {
+    return app.exit(help);
+  } catch (const CLI::CallForAllHelp& help) {
+    return app.exit(help);
+  } catch (const CLI::CallForVersion& version) {
+    return app.exit(version);
+  } catch (const CLI::ParseError& error) {
+    std::fprintf(stderr, "cubist: error: %s (see cubist --help)\n", error.what());
+    return 2;
+  }
+
+  try {
+    if (*s) return run_stylize(stylize);
+    if (*e) return run_energy(energy);
+    if (*g) return run_generate(generate);
+    if (*d) return run_subdivide(subdivide);
+    if (*b) return run_bench(bench);
+  } catch (const cubist::InputError& error) {
+    std::fprintf(stderr, "cubist: error: %s\n", error.what());
+    return 1;
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "cubist: internal error: %s\n", error.what());
+    return 3;
+  }
+  return 2;
+}

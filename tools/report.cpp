@@ -1,0 +1,85 @@
+#include "report.h"
+
+#include <cstdio>
+
+namespace cubist::cli {
+
+namespace {
+std::string format(const char* pattern, auto... values) {
+  char buffer[512];
+  std::snprintf(buffer, sizeof buffer, pattern, values...);
+  return buffer;
+}
+
+double sum_ms(const Stylizer& stylizer, double IterationRecord::*field) {
+  double total = 0.0;
+  for (const IterationRecord& r : stylizer.history()) total += r.*field;
+  return total;
+}
+}  // namespace
+
+std::string stop_reason(const RunReport& report) {
+  if (report.converged) return "reldV";
+  return "max_iterations";
+}
+
+std::string summary_text(const RunReport& r, const Stylizer& stylizer) {
+  std::string text;
+  text += format("%s: %d vertices, %d faces, lambda %g\n", r.input.c_str(), r.vertices, r.faces,
+                 r.options.lambda);
+  text += r.converged
+              ? format("converged after %d iterations (reldV %.3g < %g)\n", r.iterations,
+                       r.final_reldV, r.options.tolerance)
+              : format("stopped at the iteration limit, %d iterations (reldV %.3g, tol %g)\n",
+                       r.iterations, r.final_reldV, r.options.tolerance);
+  text += format("time %.3f s: read %.3f, setup %.3f, iterations %.3f (local %.3f, global %.3f), "
+                 "write %.3f; %d threads\n",
+                 r.seconds.total(), r.seconds.read, r.seconds.setup, r.seconds.iterate,
+                 sum_ms(stylizer, &IterationRecord::local_ms) / 1e3,
+                 sum_ms(stylizer, &IterationRecord::global_ms) / 1e3, r.seconds.write, r.threads);
+  text += format("energy %.6g (arap %.6g, cubic %.6g), cubeness %.4f -> %.4f\n", r.energy.total(),
+                 r.energy.arap, r.energy.l1, r.rest_cubeness, r.result_cubeness);
+  text += format("wrote %s\n", r.output.c_str());
+  return text;
+}
+
+nlohmann::json iteration_json(const IterationRecord& record) {
+  return {{"iteration", record.iteration},   {"energy", record.energy},
+          {"arap", record.arap},             {"l1", record.l1},
+          {"reldV", record.reldV},           {"admm_mean", record.admm_mean},
+          {"admm_max", record.admm_max},     {"admm_capped", record.admm_capped},
+          {"local_ms", record.local_ms},     {"global_ms", record.global_ms}};
+}
+
+nlohmann::json stats_json(const RunReport& r, const Stylizer& stylizer) {
+  nlohmann::json history = nlohmann::json::array();
+  for (const IterationRecord& record : stylizer.history()) history.push_back(iteration_json(record));
+  const AdmmParameters& admm = r.options.admm;
+  return {
+      {"cubist_version", CUBIST_VERSION},
+      {"input", r.input},
+      {"output", r.output},
+      {"mesh", {{"vertices", r.vertices}, {"faces", r.faces}, {"polygons", r.polygons},
+                {"pinned", stylizer.pinned().size()}}},
+      {"options", {{"lambda", r.options.lambda}, {"tolerance", r.options.tolerance},
+                   {"max_iterations", r.options.max_iterations}, {"threads", r.threads},
+                   {"admm", {{"rho0", admm.rho0}, {"eps_abs", admm.eps_abs},
+                             {"eps_rel", admm.eps_rel}, {"mu", admm.mu}, {"tau", admm.tau},
+                             {"max_iterations", admm.max_iterations}}}}},
+      {"iterations", r.iterations},
+      {"converged", r.converged},
+      {"stop_reason", stop_reason(r)},
+      {"final_reldV", r.final_reldV},
+      {"energy", {{"energy", r.energy.total()}, {"arap", r.energy.arap}, {"l1", r.energy.l1},
+                  {"frame", "normalized"}}},
+      {"cubeness", {{"rest", r.rest_cubeness}, {"result", r.result_cubeness}}},
+      {"seconds", {{"total", r.seconds.total()}, {"read", r.seconds.read},
+                   {"setup", r.seconds.setup}, {"iterations", r.seconds.iterate},
+                   {"local", sum_ms(stylizer, &IterationRecord::local_ms) / 1e3},
+                   {"global", sum_ms(stylizer, &IterationRecord::global_ms) / 1e3},
+                   {"write", r.seconds.write}}},
+      {"history", history},
+  };
+}
+
+}  // namespace cubist::cli

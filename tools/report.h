@@ -1,0 +1,35 @@
+// What `cubist stylize` tells the user: the summary lines and the --stats JSON.
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "stylizer.h"
+
+namespace cubist::cli {
+
+struct RunTimes {
+  double read = 0.0, setup = 0.0, iterate = 0.0, write = 0.0;  // seconds
+  double total() const { return read + setup + iterate + write; }
+};
+
+struct RunReport {
+  std::string input, output;
+  int vertices = 0, faces = 0, polygons = 0;
+  StylizeOptions options;
+  int threads = 0;
+  bool converged = false;
+  int iterations = 0;
+  double final_reldV = 0.0;
+  EnergyTerms energy;
+  double rest_cubeness = 0.0, result_cubeness = 0.0;
+  RunTimes seconds;
+};
+
+std::string stop_reason(const RunReport& report);
+std::string summary_text(const RunReport& report, const Stylizer& stylizer);
+nlohmann::json stats_json(const RunReport& report, const Stylizer& stylizer);
+nlohmann::json iteration_json(const IterationRecord& record);
+
+}  // namespace cubist::cli
