@@ -22,13 +22,16 @@ struct AdmmParameters {
 };
 
 // What a vertex keeps between outer iterations. The deterministic start is z = n, u = 0.
+// `basis` is the V of the last SVD, the warm start of the next: S changes little from one ADMM
+// iteration, or one outer iteration, to the next, so its Jacobi sweeps start nearly diagonal.
 struct AdmmState {
   Eigen::Vector3d z, u;
   double rho;
+  Eigen::Matrix3d basis = Eigen::Matrix3d::Identity();
 };
 
 inline AdmmState initial_admm_state(const Eigen::Vector3d& n, const AdmmParameters& p) {
-  return {n, Eigen::Vector3d::Zero(), p.rho0};
+  return {n, Eigen::Vector3d::Zero(), p.rho0, Eigen::Matrix3d::Identity()};
 }
 
 struct AdmmOutcome {
@@ -50,10 +53,10 @@ inline Eigen::Matrix3d fit_rotation_admm(const Eigen::Matrix3d& S_pre, const Eig
                                          double cubic_weight, AdmmState& state,
                                          const AdmmParameters& p, AdmmOutcome& outcome) {
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-  auto& [z, u, rho] = state;
+  auto& [z, u, rho, basis] = state;
   outcome = AdmmOutcome{};
   for (int k = 0; k < p.max_iterations; ++k) {
-    R = svd3::closest_rotation(S_pre + rho * n * (z - u).transpose());
+    R = svd3::closest_rotation(S_pre + rho * n * (z - u).transpose(), basis);
     const Eigen::Vector3d Rn = R * n;
     const Eigen::Vector3d z_old = z;
     z = shrink(Rn + u, cubic_weight / rho);

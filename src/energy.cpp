@@ -28,8 +28,9 @@ EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertic
     double unused = 0.0;
     const Eigen::Matrix3d S_pre = gather_covariance(edges, i, U, unused);
     const Eigen::Vector3d normal = N.row(i);
-    const Eigen::Matrix3d R0 = svd3::closest_rotation(S_pre);
-    AdmmState state{R0 * normal, Eigen::Vector3d::Zero(), admm.rho0};
+    Eigen::Matrix3d basis = Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d R0 = svd3::closest_rotation(S_pre, basis);
+    AdmmState state{R0 * normal, Eigen::Vector3d::Zero(), admm.rho0, basis};
     AdmmOutcome outcome;
     const Eigen::Matrix3d R =
         fit_rotation_admm(S_pre, normal, lambda * A(i), state, admm, outcome);

@@ -96,8 +96,10 @@ GlobalSolver::GlobalSolver(const Eigen::SparseMatrix<double>& L, std::vector<int
   if (factor_.info() != Eigen::Success || (nf > 0 && !(factor_.vectorD().minCoeff() > 0.0)))
     throw InternalError("the reduced Laplacian is not positive definite; is every connected "
                         "component pinned?");
+  inverse_diagonal_ = factor_.vectorD().cwiseInverse();  // vectorD() returns a copy
   rhs_.resize(nf, 3);
-  solution_.resize(nf, 3);
+  xy_.resize(nf, 2);
+  z_.resize(nf);
   set_targets(targets);
 }
 
@@ -107,21 +109,50 @@ void GlobalSolver::set_targets(const Vertices& targets) {
   pinned_rhs_ = L_fp_ * targets_;
 }
 
+template <int count>
+void GlobalSolver::substitute(double* y) const {
+  const Eigen::SparseMatrix<double>& L = factor_.matrixL().nestedExpression();
+  const int n = static_cast<int>(L.cols());
+  const int* start = L.outerIndexPtr();
+  const int* row = L.innerIndexPtr();
+  const double* value = L.valuePtr();
+  const double* inverse_D = inverse_diagonal_.data();
+  for (int j = 0; j < n; ++j) {  // L y = b, column by column (unit diagonal, not stored)
+    double yj[count];
+    for (int c = 0; c < count; ++c) yj[c] = y[count * j + c];
+    for (int p = start[j]; p < start[j + 1]; ++p)
+      for (int c = 0; c < count; ++c) y[count * row[p] + c] -= value[p] * yj[c];
+  }
+  for (int j = 0; j < n; ++j)
+    for (int c = 0; c < count; ++c) y[count * j + c] *= inverse_D[j];
+  for (int j = n - 1; j >= 0; --j) {  // L^T x = y, one dot product per column
+    double sum[count];
+    for (int c = 0; c < count; ++c) sum[c] = y[count * j + c];
+    for (int p = start[j]; p < start[j + 1]; ++p)
+      for (int c = 0; c < count; ++c) sum[c] -= value[p] * y[count * row[p] + c];
+    for (int c = 0; c < count; ++c) y[count * j + c] = sum[c];
+  }
+}
+
 void GlobalSolver::solve(const Vertices& b, Vertices& U) {
   const int nf = static_cast<int>(free_.size());
   for (int k = 0; k < nf; ++k) rhs_.row(k) = b.row(free_[k]) - pinned_rhs_.row(k);
-  // The three coordinates are independent solves with the same factor. Written out as
-  // P^T L^-T D^-1 L^-1 P b in preallocated columns: Eigen's solve() allocates temporaries.
+  // x = P^T L^-T D^-1 L^-1 P b, written out over the factor's CSC arrays: one pass over L
+  // serves x and y together on one thread while the other solves z, each in its own buffer so
+  // the threads share no cache lines. Eigen's solve() would make a pass per coordinate and
+  // allocate temporaries.
   const auto& P = factor_.permutationP().indices();
-#pragma omp parallel for schedule(static, 1)
-  for (int c = 0; c < 3; ++c) {
-    auto rhs = rhs_.col(c);
-    auto x = solution_.col(c);
-    for (int k = 0; k < nf; ++k) x(P(k)) = rhs(k);
-    factor_.matrixL().solveInPlace(x);
-    x.array() /= factor_.vectorD().array();
-    factor_.matrixU().solveInPlace(x);
-    for (int k = 0; k < nf; ++k) rhs(k) = x(P(k));
+#pragma omp parallel for schedule(static, 1) num_threads(2)
+  for (int part = 0; part < 2; ++part) {
+    if (part == 0) {
+      for (int k = 0; k < nf; ++k) xy_.row(P(k)) = rhs_.row(k).head<2>();
+      substitute<2>(xy_.data());
+      for (int k = 0; k < nf; ++k) rhs_.row(k).head<2>() = xy_.row(P(k));
+    } else {
+      for (int k = 0; k < nf; ++k) z_(P(k)) = rhs_(k, 2);
+      substitute<1>(z_.data());
+      for (int k = 0; k < nf; ++k) rhs_(k, 2) = z_(P(k));
+    }
   }
   for (int k = 0; k < nf; ++k) U.row(free_[k]) = rhs_.row(k);
   for (size_t k = 0; k < pinned_.size(); ++k) U.row(pinned_[k]) = targets_.row(k);

@@ -42,12 +42,20 @@ public:
   const std::vector<int>& pinned() const { return pinned_; }
 
 private:
+  // Forward and back substitution with the factor, in place, on `count` right-hand sides
+  // stored interleaved (#free by count, row-major).
+  template <int count>
+  void substitute(double* y) const;
+
   std::vector<int> pinned_;
   std::vector<int> free_;                     // reduced index -> vertex
   Eigen::SparseMatrix<double> L_fp_;
   Vertices targets_, pinned_rhs_;             // L_fp * targets, #free by 3
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> factor_;
-  Eigen::MatrixXd rhs_, solution_;            // #free by 3 work space
+  Eigen::VectorXd inverse_diagonal_;          // D^-1 of L D L^T
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> rhs_;  // #free by 3
+  Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor> xy_;    // permuted x and y
+  Eigen::VectorXd z_;                                               // permuted z
 };
 
 }  // namespace cubist
