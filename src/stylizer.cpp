@@ -112,8 +112,9 @@ const IterationRecord& Stylizer::step() {
 
   const double moved = (U_ - V_).cwiseAbs().maxCoeff();
   const double change = (U_ - U_prev_).cwiseAbs().maxCoeff();
-  // Nothing has moved from rest (lambda 0, say): the rest shape is the answer.
-  record.reldV = moved > 0.0 ? change / moved : 0.0;
+  // Nothing has moved from rest beyond rounding (lambda 0, say): the rest shape is the answer.
+  // The frame is normalised, so the threshold is absolute.
+  record.reldV = moved > 1e-12 ? change / moved : 0.0;
   if (!std::isfinite(record.reldV) || !std::isfinite(record.energy))
     throw InternalError("the solve produced non-finite values at iteration " +
                         std::to_string(record.iteration));

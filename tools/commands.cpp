@@ -98,15 +98,20 @@ int run_energy(const EnergyArgs& args) {
   if (rest.F != deformed.F)
     throw InputError(args.deformed + ": its faces differ from those of " + args.rest);
   const Frame frame = normalising_frame(rest.V, rest.F);
+  const Vertices V = frame.to_normalised(rest.V);
+  const Vertices as_input = frame.to_normalised(deformed.V);
   std::string chosen = args.frame;
   if (chosen == "auto") {
-    // A result keeps roughly its rest size: pick the frame whose scale it is nearer to.
-    const double extent = (deformed.V.colwise().maxCoeff() - deformed.V.colwise().minCoeff()).maxCoeff();
-    chosen = std::abs(std::log(extent)) < std::abs(std::log(extent / frame.scale)) ? "normalized"
-                                                                                   : "input";
+    // A result stays close to its rest shape vertex by vertex: take the reading of DEFORMED's
+    // coordinates that puts it nearer to the normalised rest mesh.
+    const double normalized_gap = (deformed.V - V).squaredNorm();
+    const double input_gap = (as_input - V).squaredNorm();
+    chosen = normalized_gap < input_gap ? "normalized" : "input";
+    if (std::max(normalized_gap, input_gap) < 4.0 * std::min(normalized_gap, input_gap))
+      std::fprintf(stderr, "cubist: note: %s could be in either frame, read as %s; pass --frame "
+                           "to choose\n", args.deformed.c_str(), chosen.c_str());
   }
-  const Vertices V = frame.to_normalised(rest.V);
-  const Vertices U = chosen == "input" ? frame.to_normalised(deformed.V) : deformed.V;
+  const Vertices& U = chosen == "input" ? as_input : deformed.V;
   const EnergyEvaluation e = evaluate_energy(V, rest.F, U, args.lambda);
   const nlohmann::json out = {{"rest", args.rest},         {"deformed", args.deformed},
                               {"frame", chosen},           {"vertices", rest.V.rows()},

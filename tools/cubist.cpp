@@ -26,6 +26,18 @@ const CLI::Validator finite_nonnegative = CLI::Validator(
     },
     "NUMBER>=0");
 
+const CLI::Validator whole_nonnegative = CLI::Validator(
+    [](const std::string& text) -> std::string {
+      try {
+        size_t used = 0;
+        const long value = std::stol(text, &used);
+        if (used == text.size() && value >= 0 && value <= 1'000'000'000) return {};
+      } catch (const std::exception&) {
+      }
+      return "must be a whole number >= 0, got '" + text + "'";
+    },
+    "INTEGER>=0");
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -43,9 +55,9 @@ int main(int argc, char** argv) {
   s->add_option("--tol", stylize.tolerance, "Stop when max|U - U_prev| / max|U - V| < tol")
       ->check(finite_nonnegative)->capture_default_str();
   s->add_option("--max-iters", stylize.max_iterations, "Most local-global iterations")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(whole_nonnegative)->capture_default_str();
   s->add_option("--threads", stylize.threads, "Threads (0: all cores)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(whole_nonnegative)->capture_default_str();
   s->add_option("--stats", stylize.stats, "Write run statistics and per-iteration records as JSON");
   s->add_flag("-q,--quiet", stylize.quiet, "Print nothing but errors");
 
@@ -82,7 +94,7 @@ int main(int argc, char** argv) {
       ->delimiter(',');
   b->add_option("--scaling-max-iters", bench.scaling_max_iterations,
                 "Iteration cap on subdivided meshes")->capture_default_str();
-  b->add_option("--threads", bench.threads, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  b->add_option("--threads", bench.threads, "Threads (0: all cores)")->check(whole_nonnegative);
   b->add_option("--json", bench.json, "Also write the table as JSON");
 
   try {

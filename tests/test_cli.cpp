@@ -1,0 +1,144 @@
+// The `cubist` program as a user meets it: exit codes, one-line errors, no partial outputs.
+#include <filesystem>
+
+#include <doctest/doctest.h>
+#include <nlohmann/json.hpp>
+
+#include "test_files.h"
+
+using cubist::testing::Run;
+using cubist::testing::TempDir;
+using cubist::testing::read_text;
+using cubist::testing::run_cubist;
+using cubist::testing::write_text;
+
+namespace {
+int line_count(const std::string& text) {
+  int lines = 0;
+  for (char c : text) lines += c == '\n';
+  return lines;
+}
+
+// A failed run: non-zero exit, one line naming the problem, no output written.
+void check_refused(const std::string& arguments, const std::string& expected,
+                   const std::string& output_path) {
+  const Run run = run_cubist(arguments);
+  CAPTURE(arguments);
+  CAPTURE(run.output);
+  CHECK(run.exit_code != 0);
+  CHECK(line_count(run.output) == 1);
+  CHECK(run.output.find(expected) != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(output_path));
+}
+}  // namespace
+
+TEST_CASE("help and version exit 0") {
+  for (const char* arguments : {"--help", "--version", "stylize --help", "energy --help",
+                                "generate --help", "subdivide --help", "bench --help"}) {
+    const Run run = run_cubist(arguments);
+    CAPTURE(arguments);
+    CHECK(run.exit_code == 0);
+    CHECK(!run.output.empty());
+  }
+  CHECK(run_cubist("--version").output.find("cubist 0.") == 0);
+  CHECK(run_cubist("stylize --help").output.find("--lambda") != std::string::npos);
+}
+
+TEST_CASE("generate, stylize with stats, and energy on cubist's own sample") {
+  TempDir dir;
+  const std::string sample = dir.file("blob.obj"), out = dir.file("cube.obj"), stats = dir.file("s.json");
+  REQUIRE(run_cubist("generate blob --detail 3 -o '" + sample + "'").exit_code == 0);
+  const Run run = run_cubist("stylize '" + sample + "' -o '" + out + "' --stats '" + stats + "'");
+  CAPTURE(run.output);
+  REQUIRE(run.exit_code == 0);
+  CHECK(run.output.find("converged after") != std::string::npos);
+  CHECK(run.output.find("wrote " + out) != std::string::npos);
+  const nlohmann::json s = nlohmann::json::parse(read_text(stats));
+  CHECK(s["converged"] == true);
+  CHECK(s["stop_reason"] == "reldV");
+  CHECK(s["history"].size() == s["iterations"].get<size_t>());
+  CHECK(s["cubeness"]["result"].get<double>() < s["cubeness"]["rest"].get<double>());
+  const Run energy = run_cubist("energy '" + sample + "' '" + out + "' --lambda 0.2");
+  REQUIRE(energy.exit_code == 0);
+  const nlohmann::json e = nlohmann::json::parse(energy.output);
+  CHECK(e["frame"] == "input");
+  // The evaluator refits rotations tightly: at most the solver's own figure, and close to it.
+  CHECK(e["energy"].get<double>() <= s["energy"]["energy"].get<double>() * (1 + 1e-6));
+  CHECK(e["energy"].get<double>() >= s["energy"]["energy"].get<double>() * 0.99);
+  // --quiet prints nothing.
+  CHECK(run_cubist("stylize -q '" + sample + "' -o '" + dir.file("q.off") + "'").output.empty());
+}
+
+TEST_CASE("bad input: a clear one-line error, a non-zero exit and no output") {
+  TempDir dir;
+  const std::string out = dir.file("out.obj");
+  const std::string good = dir.file("good.obj");
+  REQUIRE(run_cubist("generate sphere --detail 1 -o '" + good + "'").exit_code == 0);
+  check_refused("stylize '" + dir.file("missing.obj") + "' -o '" + out + "'", "no such file", out);
+  write_text(dir.file("malformed.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 zz\nf 1 2 3\n");
+  check_refused("stylize '" + dir.file("malformed.obj") + "' -o '" + out + "'",
+                "malformed.obj:3: cannot read coordinate 'zz'", out);
+  write_text(dir.file("range.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
+  check_refused("stylize '" + dir.file("range.obj") + "' -o '" + out + "'", "range.obj:4: vertex index", out);
+  write_text(dir.file("line.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n");
+  check_refused("stylize '" + dir.file("line.obj") + "' -o '" + out + "'", "at least 3 vertices", out);
+  write_text(dir.file("inf.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 inf\nf 1 2 3\n");
+  check_refused("stylize '" + dir.file("inf.obj") + "' -o '" + out + "'", "non-finite coordinate", out);
+  write_text(dir.file("empty.obj"), "# nothing\nv 0 0 0\n");
+  check_refused("stylize '" + dir.file("empty.obj") + "' -o '" + out + "'", "no faces", out);
+  write_text(dir.file("flat.obj"), "v 1 1 1\nv 1 1 1\nv 1 1 1\nf 1 2 3\n");
+  check_refused("stylize '" + dir.file("flat.obj") + "' -o '" + out + "'", "coincide", out);
+  for (const char* option : {"--lambda -1", "--lambda nan", "--lambda inf", "--tol -0.5",
+                             "--tol nan", "--max-iters -3", "--lambda abc"})
+    check_refused("stylize '" + good + "' -o '" + out + "' " + option, "must be", out);
+  check_refused("stylize '" + good + "' -o '" + dir.file("out.stl") + "'", "unknown mesh format",
+                dir.file("out.stl"));
+  check_refused("stylize '" + good + "'", "--output is required", out);
+  check_refused("energy '" + good + "' '" + dir.file("missing.obj") + "'", "no such file", out);
+}
+
+TEST_CASE("a failed run does not clobber an existing output") {
+  TempDir dir;
+  const std::string out = dir.file("keep.obj");
+  write_text(out, "precious\n");
+  write_text(dir.file("bad.obj"), "v 0 0 0\nf 1 2 3\n");
+  const Run run = run_cubist("stylize '" + dir.file("bad.obj") + "' -o '" + out + "'");
+  CHECK(run.exit_code != 0);
+  CHECK(read_text(out) == "precious\n");
+  CHECK(dir.entry_count() == 2);  // no temporary left beside it
+}
+
+TEST_CASE("OBJ extras survive a stylize run; quads stay quads") {
+  TempDir dir;
+  // A unit cube of quads with texture coordinates and a group.
+  std::string cube = "# cube\nmtllib m.mtl\ng cube\n";
+  for (int i = 0; i < 8; ++i)
+    cube += "v " + std::to_string(i & 1) + " " + std::to_string((i >> 1) & 1) + " " +
+            std::to_string((i >> 2) & 1) + "\n";
+  cube += "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl paint\n";
+  cube += "f 1/1 3/2 4/3 2/4\nf 5/1 6/2 8/3 7/4\nf 1/1 2/2 6/3 5/4\n"
+          "f 3/1 7/2 8/3 4/4\nf 1/1 5/2 7/3 3/4\nf 2/1 4/2 8/3 6/4\n";
+  write_text(dir.file("cube.obj"), cube);
+  const std::string out = dir.file("out.obj");
+  const Run run = run_cubist("stylize '" + dir.file("cube.obj") + "' -o '" + out + "' --lambda 0.5");
+  CAPTURE(run.output);
+  REQUIRE(run.exit_code == 0);
+  const std::string written = read_text(out);
+  CHECK(written.find("mtllib m.mtl\ng cube\n") != std::string::npos);
+  CHECK(written.find("usemtl paint\n") != std::string::npos);
+  CHECK(written.find("f 1/1 3/2 4/3 2/4\n") != std::string::npos);
+  CHECK(written.find("vt 1 1\n") != std::string::npos);
+}
+
+TEST_CASE("the non-manifold Klein bottle stylizes or fails cleanly") {
+  const auto shared = cubist::testing::shared_dir();
+  if (shared.empty()) return;
+  TempDir dir;
+  const std::string out = dir.file("klein.obj");
+  const Run run = run_cubist("stylize '" + (shared / "meshes" / "kleinBottle.obj").string() +
+                             "' -o '" + out + "' --stats '" + dir.file("k.json") + "'");
+  CAPTURE(run.output);
+  CHECK(run.exit_code == 0);
+  CHECK(std::filesystem::exists(out));
+  CHECK(run.output.find("nan") == std::string::npos);
+}

@@ -1,0 +1,141 @@
+// OBJ and OFF reading, writing and round trips; bad files get errors naming file and line.
+#include <doctest/doctest.h>
+
+#include "error.h"
+#include "mesh_io.h"
+#include "test_files.h"
+
+using namespace cubist;
+using cubist::testing::TempDir;
+using cubist::testing::read_text;
+using cubist::testing::write_text;
+
+namespace {
+const char* textured_quad_obj =
+    "# a textured cube corner\n"
+    "mtllib box.mtl\n"
+    "o Box\n"
+    "v 0 0 0\n"
+    "v 1 0 0\n"
+    "v 1 1 0 0.5 0.25 1\n"
+    "v 0 1 0\n"
+    "v 0 0 1\n"
+    "vt 0 0\n"
+    "vt 1 0\n"
+    "vt 1 1\n"
+    "vt 0 1\n"
+    "vn 0 0 -1\n"
+    "vn 7 7 7\n"
+    "g bottom\n"
+    "usemtl wood\n"
+    "s off\n"
+    "f 1/1/1 4/4/1 3/3/1 2/2/1\n"
+    "g sides\n"
+    "f -5/1 -4/2 -1/3\n"
+    "f 1//1 5//1 4//1\n";
+
+std::string error_of(const std::string& path) {
+  try {
+    read_mesh(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+}  // namespace
+
+TEST_CASE("OBJ: polygons, texture coordinates, relative indices, vertex colours") {
+  TempDir dir;
+  write_text(dir.file("box.obj"), textured_quad_obj);
+  const MeshFile mesh = read_mesh(dir.file("box.obj"));
+  CHECK(mesh.V.rows() == 5);
+  CHECK(mesh.polygon_count() == 3);
+  CHECK(mesh.F.rows() == 4);  // the quad became two triangles
+  CHECK(mesh.F.row(0) == Eigen::RowVector3i(0, 3, 2));
+  CHECK(mesh.F.row(1) == Eigen::RowVector3i(0, 2, 1));
+  CHECK(mesh.F.row(2) == Eigen::RowVector3i(0, 1, 4));  // -5, -4, -1 of 5 vertices
+  CHECK(mesh.V.row(2) == Eigen::RowVector3d(1, 1, 0));
+  CHECK(mesh.normal_count == 2);
+}
+
+TEST_CASE("OBJ written back keeps every line but positions and stale normals") {
+  TempDir dir;
+  write_text(dir.file("box.obj"), textured_quad_obj);
+  const MeshFile mesh = read_mesh(dir.file("box.obj"));
+  Vertices U = mesh.V;
+  U.col(2) *= 2.0;  // the quad face stays in z = 0, its normal -z
+  U(4, 2) = 3.5;
+  write_mesh(dir.file("out.obj"), mesh, U);
+  const std::string out = read_text(dir.file("out.obj"));
+  CHECK(out.find("# a textured cube corner\n") != std::string::npos);
+  CHECK(out.find("mtllib box.mtl\no Box\n") != std::string::npos);
+  CHECK(out.find("usemtl wood\n") != std::string::npos);
+  CHECK(out.find("f 1/1/1 4/4/1 3/3/1 2/2/1\n") != std::string::npos);  // the quad stays a quad
+  CHECK(out.find("f -5/1 -4/2 -1/3\n") != std::string::npos);
+  CHECK(out.find("vt 1 1\n") != std::string::npos);
+  CHECK(out.find("v 0 0 3.5\n") != std::string::npos);
+  CHECK(out.find("v 1 1 0 0.5 0.25 1\n") != std::string::npos);  // colours kept
+  CHECK(out.find("vn 7 7 7\n") != std::string::npos);  // no corner uses it: left as it was
+  // Normal 1 is used by the quad and by the third face (a side face, normal -x): recomputed.
+  CHECK(out.find("vn 0 0 -1\n") == std::string::npos);
+  const MeshFile back = read_mesh(dir.file("out.obj"));
+  CHECK(back.V == U);  // shortest round-trip formatting loses nothing
+  CHECK(back.F == mesh.F);
+}
+
+TEST_CASE("OFF in and out, and format conversion") {
+  TempDir dir;
+  write_text(dir.file("tet.off"),
+             "OFF\n# a tetrahedron\n4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
+             "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3 255 0 0\n");
+  const MeshFile tet = read_mesh(dir.file("tet.off"));
+  CHECK(tet.V.rows() == 4);
+  CHECK(tet.F.rows() == 4);
+  write_mesh(dir.file("tet.obj"), tet, tet.V);
+  const MeshFile as_obj = read_mesh(dir.file("tet.obj"));
+  CHECK(as_obj.V == tet.V);
+  CHECK(as_obj.F == tet.F);
+  write_mesh(dir.file("again.off"), as_obj, as_obj.V);
+  CHECK(read_mesh(dir.file("again.off")).F == tet.F);
+}
+
+TEST_CASE("bad files name the file, the line and the problem") {
+  TempDir dir;
+  auto check_error = [&](const char* name, const std::string& text, const std::string& expected) {
+    const std::string path = dir.file(name);
+    write_text(path, text);
+    const std::string message = error_of(path);
+    CAPTURE(message);
+    CHECK(message.find(path) == 0);
+    CHECK(message.find(expected) != std::string::npos);
+  };
+  check_error("bad_number.obj", "v 0 0 0\nv 1 x 0\nv 0 1 0\nf 1 2 3\n", ":2: cannot read coordinate 'x'");
+  check_error("short_vertex.obj", "v 0 0\n", ":1: a vertex needs three coordinates");
+  check_error("nan.obj", "v 0 0 0\nv 1 0 0\nv 0 nan 0\nf 1 2 3\n", ":3: non-finite coordinate");
+  check_error("inf.obj", "v 0 0 0\nv 1e999 0 0\nv 0 1 0\nf 1 2 3\n", ":2: cannot read coordinate");
+  check_error("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", ":4: vertex index out of range");
+  check_error("zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", ":4: vertex index 0");
+  check_error("two.obj", "v 0 0 0\nv 1 0 0\nf 1 2\n", ":3: a face needs at least 3 vertices");
+  check_error("vt.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/1 2/1 3/1\n", ":4: texture coordinate index");
+  check_error("noface.obj", "v 0 0 0\nv 1 0 0\n", ": no faces");
+  check_error("off_count.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n", "the file ends before that");
+  check_error("off_index.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n",
+              ":6: vertex index 7 out of range");
+  check_error("off_header.off", "PLY\n", ":1: not an OFF file");
+  CHECK(error_of(dir.file("missing.obj")).find("no such file") != std::string::npos);
+  CHECK(error_of(dir.file("mesh.stl")).find("unknown mesh format") != std::string::npos);
+}
+
+TEST_CASE("atomic writes leave no temporary file and keep the old file on failure") {
+  TempDir dir;
+  write_file_atomically(dir.file("a.txt"), "first");
+  write_file_atomically(dir.file("a.txt"), "second");
+  CHECK(read_text(dir.file("a.txt")) == "second");
+  CHECK(dir.entry_count() == 1);
+  CHECK_THROWS_AS(write_file_atomically(dir.file("no/such/folder/b.txt"), "x"), InputError);
+  const MeshFile tiny = make_mesh_file(Vertices::Identity(3, 3), Faces(Eigen::RowVector3i(0, 1, 2)));
+  Vertices bad = tiny.V;
+  bad(0, 0) = std::nan("");
+  CHECK_THROWS(write_mesh(dir.file("a.txt.obj"), tiny, bad));
+  CHECK(dir.entry_count() == 1);
+}

@@ -1,0 +1,261 @@
+// The local and global steps and the Stylizer, checked against direct assemblies of the energy.
+#include <omp.h>
+
+#include <random>
+
+#include <doctest/doctest.h>
+
+#include "cotmatrix.h"
+#include "energy.h"
+#include "error.h"
+#include "global_step.h"
+#include "local_step.h"
+#include "sample_meshes.h"
+#include "stylizer.h"
+#include "vertex_geometry.h"
+
+using namespace cubist;
+
+namespace {
+
+std::vector<Eigen::Matrix3d> random_rotations(int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> gauss;
+  std::vector<Eigen::Matrix3d> R(n);
+  for (auto& r : R)
+    r = Eigen::Quaterniond(gauss(rng), gauss(rng), gauss(rng), gauss(rng)).normalized().toRotationMatrix();
+  return R;
+}
+
+// The energy the global step minimises: 1/2 sum_f sum_{e in f} c_e^f |e - Rbar_f d|^2.
+double global_energy(const Vertices& V, const Faces& F, const FaceWeights& C,
+                     const std::vector<Eigen::Matrix3d>& Rbar, const Vertices& U) {
+  double E = 0.0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = F(f, (k + 1) % 3), b = F(f, (k + 2) % 3);
+      const Eigen::Vector3d d = V.row(b) - V.row(a), e = U.row(b) - U.row(a);
+      E += 0.5 * C(f, k) * (e - Rbar[f] * d).squaredNorm();
+    }
+  return E;
+}
+
+struct Setup {
+  TriangleMesh m = blob(2);
+  FaceWeights C = cotangent_weights(m.V, m.F);
+  Eigen::SparseMatrix<double> L = cotangent_laplacian(static_cast<int>(m.V.rows()), m.F, C);
+  std::vector<Eigen::Matrix3d> R = random_rotations(static_cast<int>(m.V.rows()), 3);
+  std::vector<Eigen::Matrix3d> Rbar = std::vector<Eigen::Matrix3d>(m.F.rows());
+  Setup() { average_face_rotations(m.F, R, Rbar); }
+};
+
+}  // namespace
+
+TEST_CASE("the per-vertex RHS gather equals the scattered gradient of the global energy") {
+  Setup s;
+  Vertices b(s.m.V.rows(), 3);
+  arap_rhs(rhs_gather(s.m.V, s.m.F, s.C), s.Rbar, b);
+  // Direct assembly, face by face: b = -grad E at U = 0, scattered to both ends of every edge.
+  Vertices direct = Vertices::Zero(s.m.V.rows(), 3);
+  for (Eigen::Index f = 0; f < s.m.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = s.m.F(f, (k + 1) % 3), bb = s.m.F(f, (k + 2) % 3);
+      const Eigen::RowVector3d g =
+          s.C(f, k) * (s.Rbar[f] * Eigen::Vector3d(s.m.V.row(bb) - s.m.V.row(a))).transpose();
+      direct.row(bb) += g;
+      direct.row(a) -= g;
+    }
+  CHECK((b - direct).cwiseAbs().maxCoeff() < 1e-13);
+  // And L U - b is the gradient of the global energy: check it by finite differences.
+  Vertices U = s.m.V * 1.1;
+  const Vertices gradient = s.L * U - b;
+  const double h = 1e-6;
+  for (int i : {0, 5, 17}) {
+    for (int c = 0; c < 3; ++c) {
+      Vertices plus = U, minus = U;
+      plus(i, c) += h;
+      minus(i, c) -= h;
+      const double fd = (global_energy(s.m.V, s.m.F, s.C, s.Rbar, plus) -
+                         global_energy(s.m.V, s.m.F, s.C, s.Rbar, minus)) / (2 * h);
+      CHECK(fd == doctest::Approx(gradient(i, c)).epsilon(1e-6));
+    }
+  }
+}
+
+TEST_CASE("the global step minimises the energy for fixed rotations, pins held") {
+  Setup s;
+  Vertices b(s.m.V.rows(), 3);
+  arap_rhs(rhs_gather(s.m.V, s.m.F, s.C), s.Rbar, b);
+  const std::vector<int> pinned = {0, 9};
+  Vertices targets(2, 3);
+  targets << s.m.V.row(0), s.m.V.row(9) + Eigen::RowVector3d(0.1, 0, 0);
+  GlobalSolver solver(s.L, pinned, targets);
+  Vertices U(s.m.V.rows(), 3);
+  solver.solve(b, U);
+  CHECK(U.row(0) == targets.row(0));
+  CHECK(U.row(9) == targets.row(1));
+  const double E0 = global_energy(s.m.V, s.m.F, s.C, s.Rbar, U);
+  auto slope = [&](const Vertices& at, const Vertices& direction, double h) {
+    return (global_energy(s.m.V, s.m.F, s.C, s.Rbar, at + h * direction) -
+            global_energy(s.m.V, s.m.F, s.C, s.Rbar, at - h * direction)) / (2 * h);
+  };
+  std::mt19937 rng(5);
+  std::normal_distribution<double> gauss;
+  for (int trial = 0; trial < 20; ++trial) {
+    Vertices direction = Vertices::Zero(U.rows(), 3);
+    for (Eigen::Index i = 0; i < U.rows(); ++i)
+      if (i != 0 && i != 9) direction.row(i) << gauss(rng), gauss(rng), gauss(rng);
+    // The slope at the solution vanishes next to the slope a small step away from it.
+    const double away = std::abs(slope(U + 1e-3 * direction, direction, 1e-4));
+    CHECK(away > 0.0);
+    CHECK(std::abs(slope(U, direction, 1e-4)) < 1e-4 * away);
+    CHECK(global_energy(s.m.V, s.m.F, s.C, s.Rbar, U + 1e-3 * direction) > E0);
+    CHECK(global_energy(s.m.V, s.m.F, s.C, s.Rbar, U - 1e-3 * direction) > E0);
+  }
+  // Moving a target needs no refactorisation and lands exactly.
+  targets.row(1) += Eigen::RowVector3d(0, 0.2, 0);
+  solver.set_targets(targets);
+  solver.solve(b, U);
+  CHECK(U.row(9) == targets.row(1));
+}
+
+TEST_CASE("the local step's energy terms match a direct evaluation with its rotations") {
+  const TriangleMesh m = blob(2);
+  const FaceWeights C = cotangent_weights(m.V, m.F);
+  LocalStepData data;
+  data.edges = spokes_and_rims(m.V, m.F, cotangent_laplacian(static_cast<int>(m.V.rows()), m.F, C));
+  data.normals = area_weighted_vertex_normals(m.V, m.F);
+  data.cubic_weight = 0.2 * barycentric_areas(m.V, m.F);
+  LocalStepBuffers buffers;
+  const AdmmParameters p;
+  buffers.reset(data, p);
+  Vertices U = m.V;
+  U.col(1) *= 0.8;
+  const LocalStepSummary summary = local_step(data, U, p, buffers);
+  double arap = 0.0, l1 = 0.0;
+  for (Eigen::Index i = 0; i < m.V.rows(); ++i) {
+    const Eigen::Matrix3d& R = buffers.rotations[i];
+    CHECK(R.determinant() == doctest::Approx(1.0));
+    for (int t = data.edges.offsets[i]; t < data.edges.offsets[i + 1]; ++t) {
+      const EdgeTerm& term = data.edges.terms[t];
+      const Eigen::Vector3d d = m.V.row(term.b) - m.V.row(term.a), e = U.row(term.b) - U.row(term.a);
+      arap += 0.5 * term.weight * (R * d - e).squaredNorm();
+    }
+    l1 += data.cubic_weight(i) * (R * Eigen::Vector3d(data.normals.row(i))).lpNorm<1>();
+  }
+  CHECK(summary.arap == doctest::Approx(arap).epsilon(1e-9));
+  CHECK(summary.l1 == doctest::Approx(l1).epsilon(1e-12));
+  CHECK(summary.mean_iterations >= 1.0);
+}
+
+TEST_CASE("ADMM rotations are no worse than the pure-ARAP rotation on the local energy") {
+  const TriangleMesh m = blob(2);
+  Vertices U = m.V;
+  U.col(0) *= 1.2;
+  const EnergyEvaluation tight = evaluate_energy(m.V, m.F, U, 0.5);
+  AdmmParameters none = evaluation_admm();
+  none.max_iterations = 1;
+  const EnergyEvaluation loose = evaluate_energy(m.V, m.F, U, 0.5, none);
+  CHECK(tight.energy() <= loose.energy() + 1e-12);
+}
+
+TEST_CASE("stylize converges, lowers the energy and makes the blob cubic") {
+  const TriangleMesh m = blob(3);
+  StylizeOptions options;
+  options.lambda = 0.2;
+  const StylizeResult result = stylize(m.V, m.F, options);
+  CHECK(result.converged);
+  REQUIRE(result.history.size() > 2);
+  CHECK(result.history.back().energy < result.history.front().energy);
+  CHECK(cubeness(result.U, m.F) < cubeness(m.V, m.F) - 0.05);
+  CHECK(result.U.allFinite());
+}
+
+TEST_CASE("results do not depend on the thread count") {
+  const TriangleMesh m = blob(3);
+  StylizeOptions options;
+  options.max_iterations = 30;
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const StylizeResult one = stylize(m.V, m.F, options);
+  omp_set_num_threads(2);
+  const StylizeResult two = stylize(m.V, m.F, options);
+  omp_set_num_threads(before);
+  CHECK(one.U == two.U);  // bit for bit
+  CHECK(one.energy.total() == two.energy.total());
+}
+
+TEST_CASE("Stylizer: stepping equals running, lambda can change, lambda 0 keeps the shape") {
+  const TriangleMesh m = blob(2);
+  StylizeOptions options;
+  options.max_iterations = 25;
+  Stylizer a(m.V, m.F, options);
+  a.run();
+  Stylizer b(m.V, m.F, options);
+  for (int k = 0; k < 25; ++k) b.step();
+  CHECK(a.positions() == b.positions());
+  CHECK(b.iterations() == 25);
+
+  // A larger lambda from here on cubifies further.
+  const double cube_before = cubeness(b.positions(), m.F);
+  b.set_lambda(1.0);
+  for (int k = 0; k < 40; ++k) b.step();
+  CHECK(cubeness(b.positions(), m.F) < cube_before);
+
+  StylizeOptions zero;
+  zero.lambda = 0.0;
+  const StylizeResult still = stylize(m.V, m.F, zero);
+  CHECK((still.U - m.V).cwiseAbs().maxCoeff() < 1e-9);
+  CHECK(still.converged);
+
+  Eigen::VectorXd per_vertex = Eigen::VectorXd::Constant(m.V.rows(), 0.2);
+  Stylizer c(m.V, m.F, options);
+  c.set_lambda(per_vertex);
+  c.run();
+  CHECK(c.positions() == a.positions());
+  CHECK_THROWS_AS(c.set_lambda(Eigen::VectorXd::Constant(3, 0.2)), InputError);
+  CHECK_THROWS_AS(c.set_lambda(-1.0), InputError);
+}
+
+TEST_CASE("the output sits in the input's frame; unreferenced vertices pass through") {
+  TriangleMesh m = blob(2);
+  const Eigen::Index n = m.V.rows();
+  Vertices V(n + 1, 3);
+  V << (m.V * 37.0).rowwise() + Eigen::RowVector3d(100, -5, 2), Eigen::RowVector3d(1e3, 2e3, 3e3);
+  StylizeOptions options;
+  options.max_iterations = 40;
+  const StylizeResult big = stylize(V, m.F, options);
+  const StylizeResult small = stylize(m.V, m.F, options);
+  CHECK(big.U.row(n) == V.row(n));
+  // Scale invariance: the same shape, scaled and moved back.
+  const Vertices expected = (small.U * 37.0).rowwise() + Eigen::RowVector3d(100, -5, 2);
+  CHECK((big.U.topRows(n) - expected).cwiseAbs().maxCoeff() < 1e-8 * 37.0);
+}
+
+TEST_CASE("degenerate faces produce no NaN") {
+  TriangleMesh m = blob(2);
+  // Collapse one face to a point and add a sliver.
+  const int a = m.F(0, 0), b = m.F(0, 1);
+  m.V.row(b) = m.V.row(a);
+  Faces F(m.F.rows() + 1, 3);
+  F << m.F, Eigen::RowVector3i(m.F(5, 0), m.F(5, 0), m.F(5, 1));
+  const StylizeResult result = stylize(m.V, F, StylizeOptions{});
+  CHECK(result.U.allFinite());
+  CHECK(std::isfinite(result.energy.total()));
+}
+
+TEST_CASE("bad options and meshes are refused with InputError") {
+  const TriangleMesh m = blob(1);
+  StylizeOptions bad;
+  bad.lambda = -0.1;
+  CHECK_THROWS_AS(Stylizer(m.V, m.F, bad), InputError);
+  bad.lambda = std::nan("");
+  CHECK_THROWS_AS(Stylizer(m.V, m.F, bad), InputError);
+  StylizeOptions bad_tol;
+  bad_tol.tolerance = std::numeric_limits<double>::infinity();
+  CHECK_THROWS_AS(Stylizer(m.V, m.F, bad_tol), InputError);
+  CHECK_THROWS_AS(Stylizer(m.V, Faces(0, 3)), InputError);
+  Vertices nan_V = m.V;
+  nan_V(3, 1) = std::nan("");
+  CHECK_THROWS_AS(Stylizer(nan_V, m.F), InputError);
+}
