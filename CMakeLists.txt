@@ -19,6 +19,7 @@ find_package(nlohmann_json 3.11 REQUIRED)
 add_library(cubist_warnings INTERFACE)
 target_compile_options(cubist_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        -Wnon-virtual-dtor -Wconversion -Wno-sign-conversion
+                       -Wno-psabi  # Lanes are passed by value only between inline functions
                        $<$<BOOL:${CUBIST_WERROR}>:-Werror>)
 
 add_library(cubist_core
@@ -38,6 +39,8 @@ add_library(cubist_core
 )
 target_include_directories(cubist_core PUBLIC src)
 target_link_libraries(cubist_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE cubist_warnings)
+# -fno-math-errno: sqrt becomes one instruction (and vectorises); nothing here reads errno.
+target_compile_options(cubist_core PUBLIC -Wno-psabi -fno-math-errno)
 target_compile_definitions(cubist_core PUBLIC EIGEN_NO_DEBUG)
 if(CUBIST_NATIVE)
   target_compile_options(cubist_core PUBLIC -march=native)

@@ -2,9 +2,9 @@
 //   min_R  -tr(R S_pre) + lambda a |z|_1   subject to  z = R n,
 // with Boyd et al.'s adaptive penalty (Distributed Optimization and Statistical Learning via
 // ADMM, 2011, section 3.4.1) and warm start. The algorithm is DESIGN.md's, step for step.
+// Written once over T = double (one vertex) or Lanes (several side by side, each with its own
+// stopping test: a lane that has stopped is frozen while the others go on).
 #pragma once
-
-#include <cmath>
 
 #include <Eigen/Core>
 
@@ -34,53 +34,96 @@ inline AdmmState initial_admm_state(const Eigen::Vector3d& n, const AdmmParamete
   return {n, Eigen::Vector3d::Zero(), p.rho0, Eigen::Matrix3d::Identity()};
 }
 
-struct AdmmOutcome {
-  int iterations = 0;
-  bool converged = false;
-  double primal = 0.0, dual = 0.0;  // last residuals r and s
+template <class T>
+struct AdmmVariables {
+  Vec3<T> z, u;
+  T rho;
+  Mat3<T> basis;
+};
+
+template <class T>
+struct AdmmResult {
+  Mat3<T> R;
+  T iterations, primal, dual;  // last residuals r and s
+  MaskOf<T> converged;
 };
 
 // Soft thresholding, the proximal operator of k |x|_1: sign(x) max(|x| - k, 0) per component.
-inline Eigen::Vector3d shrink(const Eigen::Vector3d& x, double k) {
-  Eigen::Vector3d y;
-  for (int c = 0; c < 3; ++c) y(c) = std::copysign(std::max(std::abs(x(c)) - k, 0.0), x(c));
+template <class T>
+[[gnu::always_inline]] inline Vec3<T> shrink(const Vec3<T>& x, T k) {
+  Vec3<T> y;
+  for (int c = 0; c < 3; ++c) y.e[c] = copysign(max(abs(x.e[c]) - k, constant<T>(0.0)), x.e[c]);
   return y;
+}
+
+inline Eigen::Vector3d shrink(const Eigen::Vector3d& x, double k) {
+  return to_eigen(shrink(from_eigen(x), k));
 }
 
 // Runs ADMM from `state` and returns the last rotation iterate, also when the iteration cap is
 // hit (the authors keep none in that case). `cubic_weight` is lambda_i a_i.
+template <class T>
+[[gnu::always_inline]] inline AdmmResult<T> fit_rotation_admm(const Mat3<T>& S_pre, const Vec3<T>& n, T cubic_weight,
+                                AdmmVariables<T>& state, const AdmmParameters& p) {
+  const T zero = constant<T>(0.0);
+  AdmmResult<T> out{identity3<T>(), zero, zero, zero, zero < zero};
+  auto active = zero == zero;
+  auto& [z, u, rho, basis] = state;
+  for (int k = 0; k < p.max_iterations; ++k) {
+    Mat3<T> S = S_pre;
+    const Vec3<T> target = z - u;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) S.e[r][c] = S.e[r][c] + rho * n.e[r] * target.e[c];
+    Mat3<T> new_basis = basis;
+    const Mat3<T> R = svd3::closest_rotation(S, new_basis);
+    const Vec3<T> Rn = R * n;
+    const Vec3<T> z_new = shrink(Rn + u, cubic_weight / rho);
+    Vec3<T> u_new = u + Rn - z_new;
+    const T r_norm = norm(z_new - Rn);
+    const T s_norm = rho * norm(z_new - z);
+    const auto raise = r_norm > p.mu * s_norm;
+    const auto lower = mask_and(mask_not(raise), s_norm > p.mu * r_norm);
+    const T rho_new = select(raise, rho * p.tau, select(lower, rho / p.tau, rho));
+    u_new = select(raise, Vec3<T>{{u_new.e[0] / p.tau, u_new.e[1] / p.tau, u_new.e[2] / p.tau}},
+                   select(lower, Vec3<T>{{u_new.e[0] * p.tau, u_new.e[1] * p.tau, u_new.e[2] * p.tau}},
+                          u_new));
+    const T eps_primal = 2.449489742783178 * p.eps_abs + p.eps_rel * max(norm(Rn), norm(z_new));
+    const Vec3<T> scaled_u{{rho_new * u_new.e[0], rho_new * u_new.e[1], rho_new * u_new.e[2]}};
+    const T eps_dual = 1.7320508075688772 * p.eps_abs + p.eps_rel * norm(scaled_u);  // sqrt 3
+    // Commit this iteration where the lane was still running.
+    out.R = select(active, R, out.R);
+    basis = select(active, new_basis, basis);
+    z = select(active, z_new, z);
+    u = select(active, u_new, u);
+    rho = select(active, rho_new, rho);
+    out.iterations = select(active, out.iterations + 1.0, out.iterations);
+    out.primal = select(active, r_norm, out.primal);
+    out.dual = select(active, s_norm, out.dual);
+    const auto stop = mask_and(active, mask_and(r_norm < eps_primal, s_norm < eps_dual));
+    out.converged = mask_or(out.converged, stop);
+    active = mask_and(active, mask_not(stop));
+    if (!any(active)) break;
+  }
+  return out;
+}
+
+struct AdmmOutcome {
+  int iterations = 0;
+  bool converged = false;
+  double primal = 0.0, dual = 0.0;
+};
+
+// The same for one vertex, on Eigen types.
 inline Eigen::Matrix3d fit_rotation_admm(const Eigen::Matrix3d& S_pre, const Eigen::Vector3d& n,
                                          double cubic_weight, AdmmState& state,
                                          const AdmmParameters& p, AdmmOutcome& outcome) {
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-  auto& [z, u, rho, basis] = state;
-  outcome = AdmmOutcome{};
-  for (int k = 0; k < p.max_iterations; ++k) {
-    R = svd3::closest_rotation(S_pre + rho * n * (z - u).transpose(), basis);
-    const Eigen::Vector3d Rn = R * n;
-    const Eigen::Vector3d z_old = z;
-    z = shrink(Rn + u, cubic_weight / rho);
-    u += Rn - z;
-    const double r = (z - Rn).norm();
-    const double s = rho * (z - z_old).norm();
-    if (r > p.mu * s) {
-      rho *= p.tau;
-      u /= p.tau;
-    } else if (s > p.mu * r) {
-      rho /= p.tau;
-      u *= p.tau;
-    }
-    const double eps_primal = std::sqrt(6.0) * p.eps_abs + p.eps_rel * std::max(Rn.norm(), z.norm());
-    const double eps_dual = std::sqrt(3.0) * p.eps_abs + p.eps_rel * (rho * u).norm();
-    outcome.iterations = k + 1;
-    outcome.primal = r;
-    outcome.dual = s;
-    if (r < eps_primal && s < eps_dual) {
-      outcome.converged = true;
-      break;
-    }
-  }
-  return R;
+  AdmmVariables<double> v{from_eigen(state.z), from_eigen(state.u), state.rho,
+                          from_eigen(state.basis)};
+  const AdmmResult<double> result = fit_rotation_admm(from_eigen(S_pre), from_eigen(n),
+                                                      cubic_weight, v, p);
+  state = {to_eigen(v.z), to_eigen(v.u), v.rho, to_eigen(v.basis)};
+  outcome = {static_cast<int>(result.iterations), result.converged, result.primal, result.dual};
+  return to_eigen(result.R);
 }
 
 }  // namespace cubist

@@ -35,22 +35,59 @@ Eigen::Matrix3d gather_covariance(const SpokesAndRims& edges, int i, const Verti
 LocalStepSummary local_step(const LocalStepData& data, const Vertices& U,
                             const AdmmParameters& p, LocalStepBuffers& buffers) {
   const int n = static_cast<int>(data.normals.rows());
-#pragma omp parallel for schedule(dynamic, 256)
-  for (int i = 0; i < n; ++i) {
-    double half_deformed = 0.0;
-    const Eigen::Matrix3d S_pre = gather_covariance(data.edges, i, U, half_deformed);
-    const Eigen::Vector3d normal = data.normals.row(i);
-    AdmmOutcome outcome;
-    const Eigen::Matrix3d R =
-        fit_rotation_admm(S_pre, normal, data.cubic_weight(i), buffers.admm[i], p, outcome);
-    buffers.rotations[i] = R;
-    // 1/2 sum w |R d - e|^2 = 1/2 sum w |d|^2 + 1/2 sum w |e|^2 - tr(R S_pre)
-    buffers.arap(i) = data.edges.rest_energy(i) + half_deformed - (R * S_pre).trace();
-    buffers.l1(i) = data.cubic_weight(i) * (R * normal).lpNorm<1>();
-    buffers.iterations(i) = outcome.iterations;
-    buffers.capped(i) = !outcome.converged;
-    buffers.primal(i) = outcome.primal;
-    buffers.dual(i) = outcome.dual;
+  const int blocks = (n + lane_count - 1) / lane_count;
+  // Vertices go through ADMM lane_count at a time, in fixed blocks: each lane computes exactly
+  // what the one-vertex kernel would, so neither the blocking nor the thread count changes a bit.
+#pragma omp parallel for schedule(dynamic, 32)
+  for (int block = 0; block < blocks; ++block) {
+    Mat3<Lanes> S_pre;
+    Vec3<Lanes> normal;
+    Lanes cubic_weight;
+    AdmmVariables<Lanes> state;
+    double half_deformed[lane_count];
+    Eigen::Matrix3d covariance[lane_count];
+    for (int k = 0; k < lane_count; ++k) {
+      const int i = block * lane_count + k;
+      // A lane past the last vertex solves S = 0, n = 0: it stops after one iteration.
+      covariance[k] = i < n ? gather_covariance(data.edges, i, U, half_deformed[k])
+                            : Eigen::Matrix3d::Zero();
+      const AdmmState st = i < n ? buffers.admm[i] : AdmmState{{0, 0, 0}, {0, 0, 0}, 1.0};
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) {
+          S_pre.e[r][c][k] = covariance[k](r, c);
+          state.basis.e[r][c][k] = st.basis(r, c);
+        }
+        normal.e[r][k] = i < n ? data.normals(i, r) : 0.0;
+        state.z.e[r][k] = st.z(r);
+        state.u.e[r][k] = st.u(r);
+      }
+      state.rho[k] = st.rho;
+      cubic_weight[k] = i < n ? data.cubic_weight(i) : 0.0;
+    }
+    const AdmmResult<Lanes> result = fit_rotation_admm(S_pre, normal, cubic_weight, state, p);
+    for (int k = 0; k < lane_count; ++k) {
+      const int i = block * lane_count + k;
+      if (i >= n) break;
+      Eigen::Matrix3d R;
+      AdmmState& st = buffers.admm[i];
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) {
+          R(r, c) = result.R.e[r][c][k];
+          st.basis(r, c) = state.basis.e[r][c][k];
+        }
+        st.z(r) = state.z.e[r][k];
+        st.u(r) = state.u.e[r][k];
+      }
+      st.rho = state.rho[k];
+      buffers.rotations[i] = R;
+      // 1/2 sum w |R d - e|^2 = 1/2 sum w |d|^2 + 1/2 sum w |e|^2 - tr(R S_pre)
+      buffers.arap(i) = data.edges.rest_energy(i) + half_deformed[k] - (R * covariance[k]).trace();
+      buffers.l1(i) = data.cubic_weight(i) * (R * data.normals.row(i).transpose()).lpNorm<1>();
+      buffers.iterations(i) = static_cast<int>(result.iterations[k]);
+      buffers.capped(i) = result.converged[k] == 0;
+      buffers.primal(i) = result.primal[k];
+      buffers.dual(i) = result.dual[k];
+    }
   }
   return summarise(buffers);
 }

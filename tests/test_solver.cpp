@@ -148,6 +148,36 @@ TEST_CASE("the local step's energy terms match a direct evaluation with its rota
   CHECK(summary.mean_iterations >= 1.0);
 }
 
+TEST_CASE("the batched local step computes exactly what the one-vertex kernel computes") {
+  const TriangleMesh m = blob(2);
+  const FaceWeights C = cotangent_weights(m.V, m.F);
+  LocalStepData data;
+  data.edges = spokes_and_rims(m.V, m.F, cotangent_laplacian(static_cast<int>(m.V.rows()), m.F, C));
+  data.normals = area_weighted_vertex_normals(m.V, m.F);
+  data.cubic_weight = 0.5 * barycentric_areas(m.V, m.F);
+  const AdmmParameters p;
+  LocalStepBuffers batched;
+  batched.reset(data, p);
+  std::vector<AdmmState> single = batched.admm;
+  Vertices U = m.V;
+  U.col(2) *= 0.7;
+  for (int round = 0; round < 3; ++round) {
+    local_step(data, U, p, batched);
+    for (Eigen::Index i = 0; i < m.V.rows(); ++i) {
+      double unused = 0.0;
+      AdmmOutcome outcome;
+      const Eigen::Matrix3d R = fit_rotation_admm(
+          gather_covariance(data.edges, static_cast<int>(i), U, unused), data.normals.row(i).transpose(),
+          data.cubic_weight(i), single[i], p, outcome);
+      CHECK(R == batched.rotations[i]);
+      CHECK(single[i].z == batched.admm[i].z);
+      CHECK(single[i].rho == batched.admm[i].rho);
+      CHECK(outcome.iterations == batched.iterations(i));
+    }
+    U.col(0) *= 1.05;
+  }
+}
+
 TEST_CASE("ADMM rotations are no worse than the pure-ARAP rotation on the local energy") {
   const TriangleMesh m = blob(2);
   Vertices U = m.V;
