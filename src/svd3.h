@@ -29,11 +29,14 @@ template <class T>
 
 // Rotates columns p and q of M (and of V) so that they become orthogonal: the Jacobi rotation of
 // the symmetric 2x2 block [a c; c b] of M^T M. Where they already are orthogonal to the
-// tolerance the rotation is the identity, and the returned mask is false.
+// tolerance the rotation is the identity. The returned mask is false where the pair was already
+// orthogonal to sqrt(tolerance): Jacobi converges quadratically, so after this rotation it is
+// orthogonal to the tolerance.
 template <class T>
 [[gnu::always_inline]] inline MaskOf<T> jacobi_rotate(Mat3<T>& M, Mat3<T>& V, int p, int q) {
   const T a = column_dot(M, p, p), b = column_dot(M, q, q), c = column_dot(M, p, q);
   const auto rotate = c * c > (jacobi_tolerance * jacobi_tolerance) * a * b;
+  const auto far = c * c > jacobi_tolerance * a * b;
   // The smaller root t = tan(theta) = sign(h) g / k with k = |h| + sqrt(h^2 + g^2), so
   // |theta| <= pi/4; then cos = k / sqrt(k^2 + g^2), and k^2 + g^2 = 2 k sqrt(h^2 + g^2):
   // one division on the dependency chain.
@@ -52,11 +55,12 @@ template <class T>
     V.e[r][p] = cos * vp - sin * vq;
     V.e[r][q] = sin * vp + cos * vq;
   }
-  return rotate;
+  return far;
 }
 
-// Cyclic sweeps over the pairs (0,1), (0,2), (1,2) until a sweep rotates nothing (in any lane).
-// On return the columns of M = A V are orthogonal and V is still a rotation.
+// Cyclic sweeps over the pairs (0,1), (0,2), (1,2) until a sweep found every pair nearly
+// orthogonal (in every lane), which leaves them orthogonal to the tolerance. On return the
+// columns of M = A V are orthogonal and V is still a rotation.
 template <class T>
 [[gnu::always_inline]] inline void orthogonalise_columns(Mat3<T>& M, Mat3<T>& V) {
   for (int sweep = 0; sweep < max_jacobi_sweeps; ++sweep) {
