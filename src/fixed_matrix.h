@@ -26,9 +26,21 @@ using MaskOf = decltype(T{} < T{});
 [[gnu::always_inline]] inline bool mask_and(bool a, bool b) { return a && b; }
 [[gnu::always_inline]] inline bool mask_or(bool a, bool b) { return a || b; }
 [[gnu::always_inline]] inline bool mask_not(bool a) { return !a; }
-[[gnu::always_inline]] inline LaneMask mask_and(LaneMask a, LaneMask b) { return a & b; }
-[[gnu::always_inline]] inline LaneMask mask_or(LaneMask a, LaneMask b) { return a | b; }
-[[gnu::always_inline]] inline LaneMask mask_not(LaneMask a) { return ~a; }
+template <class M>
+  requires is_lane_mask<M>
+[[gnu::always_inline]] inline M mask_and(M a, M b) {
+  return a & b;
+}
+template <class M>
+  requires is_lane_mask<M>
+[[gnu::always_inline]] inline M mask_or(M a, M b) {
+  return a | b;
+}
+template <class M>
+  requires is_lane_mask<M>
+[[gnu::always_inline]] inline M mask_not(M a) {
+  return ~a;
+}
 
 template <class T>
 [[gnu::always_inline]] inline T constant(double x) {

@@ -32,61 +32,109 @@ Eigen::Matrix3d gather_covariance(const SpokesAndRims& edges, int i, const Verti
   return S;
 }
 
-LocalStepSummary local_step(const LocalStepData& data, const Vertices& U,
-                            const AdmmParameters& p, LocalStepBuffers& buffers) {
-  const int n = static_cast<int>(data.normals.rows());
-  const int blocks = (n + lane_count - 1) / lane_count;
-  // Vertices go through ADMM lane_count at a time, in fixed blocks: each lane computes exactly
-  // what the one-vertex kernel would, so neither the blocking nor the thread count changes a bit.
-#pragma omp parallel for schedule(dynamic, 32)
-  for (int block = 0; block < blocks; ++block) {
-    Mat3<Lanes> S_pre;
-    Vec3<Lanes> normal;
-    Lanes cubic_weight;
-    AdmmVariables<Lanes> state;
-    double half_deformed[lane_count];
-    Eigen::Matrix3d covariance[lane_count];
-    for (int k = 0; k < lane_count; ++k) {
-      const int i = block * lane_count + k;
-      // A lane past the last vertex solves S = 0, n = 0: it stops after one iteration.
-      covariance[k] = i < n ? gather_covariance(data.edges, i, U, half_deformed[k])
-                            : Eigen::Matrix3d::Zero();
-      const AdmmState st = i < n ? buffers.admm[i] : AdmmState{{0, 0, 0}, {0, 0, 0}, 1.0};
-      for (int r = 0; r < 3; ++r) {
-        for (int c = 0; c < 3; ++c) {
-          S_pre.e[r][c][k] = covariance[k](r, c);
-          state.basis.e[r][c][k] = st.basis(r, c);
-        }
-        normal.e[r][k] = i < n ? data.normals(i, r) : 0.0;
-        state.z.e[r][k] = st.z(r);
-        state.u.e[r][k] = st.u(r);
+namespace {
+
+constexpr int chunk_size = 64;  // vertices per task; a multiple of every lane width
+
+struct Chunk {
+  const LocalStepData& data;
+  const AdmmParameters& p;
+  LocalStepBuffers& buffers;
+  int first, last;
+  const Eigen::Matrix3d* covariance;  // S_pre of vertices first .. last - 1
+};
+
+// ADMM for vertices first .. first + width - 1, one per lane of L. A lane past the chunk's last
+// vertex solves S = 0, n = 0, which stops after one iteration; its results are dropped.
+template <class L>
+[[gnu::always_inline]] inline void fit_block(const Chunk& chunk, int first) {
+  constexpr int width = width_of<L>;
+  LocalStepBuffers& out = chunk.buffers;
+  Mat3<L> S_pre{};
+  Vec3<L> normal{};
+  L cubic_weight{};
+  AdmmVariables<L> state{};
+  for (int k = 0; k < width; ++k) {
+    const int i = first + k;
+    const bool real = i < chunk.last;
+    const AdmmState st = real ? out.admm[i] : AdmmState{{0, 0, 0}, {0, 0, 0}, 1.0};
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        S_pre.e[r][c][k] = real ? chunk.covariance[i - chunk.first](r, c) : 0.0;
+        state.basis.e[r][c][k] = st.basis(r, c);
       }
-      state.rho[k] = st.rho;
-      cubic_weight[k] = i < n ? data.cubic_weight(i) : 0.0;
+      normal.e[r][k] = real ? chunk.data.normals(i, r) : 0.0;
+      state.z.e[r][k] = st.z(r);
+      state.u.e[r][k] = st.u(r);
     }
-    const AdmmResult<Lanes> result = fit_rotation_admm(S_pre, normal, cubic_weight, state, p);
-    for (int k = 0; k < lane_count; ++k) {
-      const int i = block * lane_count + k;
-      if (i >= n) break;
-      Eigen::Matrix3d R;
-      AdmmState& st = buffers.admm[i];
-      for (int r = 0; r < 3; ++r) {
-        for (int c = 0; c < 3; ++c) {
-          R(r, c) = result.R.e[r][c][k];
-          st.basis(r, c) = state.basis.e[r][c][k];
-        }
-        st.z(r) = state.z.e[r][k];
-        st.u(r) = state.u.e[r][k];
+    state.rho[k] = st.rho;
+    cubic_weight[k] = real ? chunk.data.cubic_weight(i) : 0.0;
+  }
+  const AdmmResult<L> result = fit_rotation_admm(S_pre, normal, cubic_weight, state, chunk.p);
+  for (int k = 0; k < width && first + k < chunk.last; ++k) {
+    const int i = first + k;
+    AdmmState& st = out.admm[i];
+    Eigen::Matrix3d& R = out.rotations[i];
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        R(r, c) = result.R.e[r][c][k];
+        st.basis(r, c) = state.basis.e[r][c][k];
       }
-      st.rho = state.rho[k];
-      buffers.rotations[i] = R;
+      st.z(r) = state.z.e[r][k];
+      st.u(r) = state.u.e[r][k];
+    }
+    st.rho = state.rho[k];
+    out.iterations(i) = static_cast<int>(result.iterations[k]);
+    out.capped(i) = result.converged[k] == 0;
+    out.primal(i) = result.primal[k];
+    out.dual(i) = result.dual[k];
+  }
+}
+
+template <class L>
+[[gnu::always_inline]] inline void fit_chunk(const Chunk& chunk) {
+  for (int i = chunk.first; i < chunk.last; i += width_of<L>) fit_block<L>(chunk, i);
+}
+
+// The same kernel compiled twice: for SSE2, which every x86-64 has, and for AVX2, whose 16
+// 256-bit registers hold four vertices' matrices. Only what is inlined here gets AVX2, so the
+// rest of the program runs anywhere; nothing here calls out, which would cost AVX-SSE switches.
+void fit_chunk_sse2(const Chunk& chunk) { fit_chunk<Lanes2>(chunk); }
+__attribute__((target("avx2"))) void fit_chunk_avx2(const Chunk& chunk) { fit_chunk<Lanes4>(chunk); }
+
+bool use_avx2(LaneWidth lanes) {
+  if (lanes == LaneWidth::two) return false;
+  static const bool available = __builtin_cpu_supports("avx2");
+  return available;
+}
+
+}  // namespace
+
+LocalStepSummary local_step(const LocalStepData& data, const Vertices& U,
+                            const AdmmParameters& p, LocalStepBuffers& buffers, LaneWidth lanes) {
+  const int n = static_cast<int>(data.normals.rows());
+  const bool wide = use_avx2(lanes);
+  // Fixed chunks: each lane computes exactly what the one-vertex kernel would, so neither the
+  // lane width nor the thread count changes a bit of the result.
+  const int chunks = (n + chunk_size - 1) / chunk_size;
+#pragma omp parallel for schedule(dynamic, 2)
+  for (int c = 0; c < chunks; ++c) {
+    const int first = c * chunk_size, last = std::min(n, first + chunk_size);
+    Eigen::Matrix3d covariance[chunk_size];
+    double half_deformed[chunk_size];
+    for (int i = first; i < last; ++i)
+      covariance[i - first] = gather_covariance(data.edges, i, U, half_deformed[i - first]);
+    const Chunk chunk{data, p, buffers, first, last, covariance};
+    if (wide)
+      fit_chunk_avx2(chunk);
+    else
+      fit_chunk_sse2(chunk);
+    for (int i = first; i < last; ++i) {
+      const Eigen::Matrix3d& R = buffers.rotations[i];
       // 1/2 sum w |R d - e|^2 = 1/2 sum w |d|^2 + 1/2 sum w |e|^2 - tr(R S_pre)
-      buffers.arap(i) = data.edges.rest_energy(i) + half_deformed[k] - (R * covariance[k]).trace();
+      buffers.arap(i) = data.edges.rest_energy(i) + half_deformed[i - first] -
+                        (R * covariance[i - first]).trace();
       buffers.l1(i) = data.cubic_weight(i) * (R * data.normals.row(i).transpose()).lpNorm<1>();
-      buffers.iterations(i) = static_cast<int>(result.iterations[k]);
-      buffers.capped(i) = result.converged[k] == 0;
-      buffers.primal(i) = result.primal[k];
-      buffers.dual(i) = result.dual[k];
     }
   }
   return summarise(buffers);

@@ -42,9 +42,14 @@ struct LocalStepSummary {
 Eigen::Matrix3d gather_covariance(const SpokesAndRims& edges, int i, const Vertices& U,
                                   double& half_deformed_energy);
 
+// How many vertices the kernel fits side by side: four where the processor has AVX2, else two.
+// The results are the same bit for bit; `two` is there to test that.
+enum class LaneWidth { automatic, two };
+
 // Fits every rotation at positions U, warm-started from and updating `buffers.admm`.
 LocalStepSummary local_step(const LocalStepData& data, const Vertices& U,
-                            const AdmmParameters& p, LocalStepBuffers& buffers);
+                            const AdmmParameters& p, LocalStepBuffers& buffers,
+                            LaneWidth lanes = LaneWidth::automatic);
 
 LocalStepSummary summarise(const LocalStepBuffers& buffers);
 

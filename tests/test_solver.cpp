@@ -156,14 +156,18 @@ TEST_CASE("the batched local step computes exactly what the one-vertex kernel co
   data.normals = area_weighted_vertex_normals(m.V, m.F);
   data.cubic_weight = 0.5 * barycentric_areas(m.V, m.F);
   const AdmmParameters p;
-  LocalStepBuffers batched;
+  LocalStepBuffers batched, narrow;
   batched.reset(data, p);
+  narrow.reset(data, p);
   std::vector<AdmmState> single = batched.admm;
   Vertices U = m.V;
   U.col(2) *= 0.7;
   for (int round = 0; round < 3; ++round) {
     local_step(data, U, p, batched);
+    local_step(data, U, p, narrow, LaneWidth::two);
     for (Eigen::Index i = 0; i < m.V.rows(); ++i) {
+      CHECK(narrow.rotations[i] == batched.rotations[i]);
+      CHECK(narrow.admm[i].basis == batched.admm[i].basis);
       double unused = 0.0;
       AdmmOutcome outcome;
       const Eigen::Matrix3d R = fit_rotation_admm(
