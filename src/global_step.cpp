@@ -97,7 +97,6 @@ GlobalSolver::GlobalSolver(const Eigen::SparseMatrix<double>& L, std::vector<int
     throw InternalError("the reduced Laplacian is not positive definite; is every connected "
                         "component pinned?");
   inverse_diagonal_ = factor_.vectorD().cwiseInverse();  // vectorD() returns a copy
-  rhs_.resize(nf, 3);
   xy_.resize(nf, 2);
   z_.resize(nf);
   set_targets(targets);
@@ -134,28 +133,34 @@ void GlobalSolver::substitute(double* y) const {
   }
 }
 
-void GlobalSolver::solve(const Vertices& b, Vertices& U) {
+GlobalSolver::Movement GlobalSolver::solve(const Vertices& b, Vertices& U, const Vertices& rest) {
   const int nf = static_cast<int>(free_.size());
-  for (int k = 0; k < nf; ++k) rhs_.row(k) = b.row(free_[k]) - pinned_rhs_.row(k);
-  // x = P^T L^-T D^-1 L^-1 P b, written out over the factor's CSC arrays: one pass over L
-  // serves x and y together on one thread while the other solves z, each in its own buffer so
-  // the threads share no cache lines. Eigen's solve() would make a pass per coordinate and
-  // allocate temporaries.
+  // x = P^T L^-T D^-1 L^-1 P (b_f - L_fp U_p), written out over the factor's CSC arrays: one
+  // pass over L serves x and y together on one thread while the other solves z, each in its own
+  // buffer so the threads share no cache lines. Eigen's solve() would make a pass per
+  // coordinate and allocate temporaries.
   const auto& P = factor_.permutationP().indices();
 #pragma omp parallel for schedule(static, 1) num_threads(2)
   for (int part = 0; part < 2; ++part) {
     if (part == 0) {
-      for (int k = 0; k < nf; ++k) xy_.row(P(k)) = rhs_.row(k).head<2>();
+      for (int k = 0; k < nf; ++k)
+        xy_.row(P(k)) = b.row(free_[k]).head<2>() - pinned_rhs_.row(k).head<2>();
       substitute<2>(xy_.data());
-      for (int k = 0; k < nf; ++k) rhs_.row(k).head<2>() = xy_.row(P(k));
     } else {
-      for (int k = 0; k < nf; ++k) z_(P(k)) = rhs_(k, 2);
+      for (int k = 0; k < nf; ++k) z_(P(k)) = b(free_[k], 2) - pinned_rhs_(k, 2);
       substitute<1>(z_.data());
-      for (int k = 0; k < nf; ++k) rhs_(k, 2) = z_(P(k));
     }
   }
-  for (int k = 0; k < nf; ++k) U.row(free_[k]) = rhs_.row(k);
-  for (size_t k = 0; k < pinned_.size(); ++k) U.row(pinned_[k]) = targets_.row(k);
+  // One pass writes U and measures the step, so no copy of the old U is needed.
+  Movement m;
+  auto place = [&](int v, const Eigen::RowVector3d& position) {
+    m.change = std::max(m.change, (position - U.row(v)).cwiseAbs().maxCoeff());
+    m.displacement = std::max(m.displacement, (position - rest.row(v)).cwiseAbs().maxCoeff());
+    U.row(v) = position;
+  };
+  for (int k = 0; k < nf; ++k) place(free_[k], {xy_(P(k), 0), xy_(P(k), 1), z_(P(k))});
+  for (size_t k = 0; k < pinned_.size(); ++k) place(pinned_[k], targets_.row(k));
+  return m;
 }
 
 }  // namespace cubist

@@ -34,8 +34,13 @@ public:
   GlobalSolver(const Eigen::SparseMatrix<double>& L, std::vector<int> pinned,
                const Vertices& targets);
 
-  // U_f = L_ff^-1 (b_f - L_fp U_p); pinned rows of U are set to their targets.
-  void solve(const Vertices& b, Vertices& U);
+  // U_f = L_ff^-1 (b_f - L_fp U_p); pinned rows of U are set to their targets. Returns how far
+  // the step moved U (max |U_new - U_old| over all coordinates) and how far U now is from `rest`
+  // (max |U_new - rest|): the two halves of reldV.
+  struct Movement {
+    double change = 0.0, displacement = 0.0;
+  };
+  Movement solve(const Vertices& b, Vertices& U, const Vertices& rest);
 
   // #pinned by 3 new positions of the pinned vertices, in the order given to the constructor.
   void set_targets(const Vertices& targets);
@@ -53,7 +58,6 @@ private:
   Vertices targets_, pinned_rhs_;             // L_fp * targets, #free by 3
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> factor_;
   Eigen::VectorXd inverse_diagonal_;          // D^-1 of L D L^T
-  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> rhs_;  // #free by 3
   Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor> xy_;    // permuted x and y
   Eigen::VectorXd z_;                                               // permuted z
 };

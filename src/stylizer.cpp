@@ -49,7 +49,6 @@ Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& opti
   referenced_ = referenced_vertices(static_cast<int>(V.rows()), F);
   V_ = frame_.to_normalised(V);
   U_ = V_;
-  U_prev_ = V_;
   b_ = Vertices::Zero(V.rows(), 3);
 
   const FaceWeights C = cotangent_weights(V_, F_);
@@ -104,17 +103,14 @@ const IterationRecord& Stylizer::step() {
   record.admm_capped = local.capped;
 
   start = Clock::now();
-  U_prev_ = U_;
   average_face_rotations(F_, local_.rotations, face_rotations_);
   arap_rhs(rhs_, face_rotations_, b_);
-  solver_->solve(b_, U_);
+  const GlobalSolver::Movement moved = solver_->solve(b_, U_, V_);
   record.global_ms = milliseconds_since(start);
 
-  const double moved = (U_ - V_).cwiseAbs().maxCoeff();
-  const double change = (U_ - U_prev_).cwiseAbs().maxCoeff();
   // Nothing has moved from rest beyond rounding (lambda 0, say): the rest shape is the answer.
   // The frame is normalised, so the threshold is absolute.
-  record.reldV = moved > 1e-12 ? change / moved : 0.0;
+  record.reldV = moved.displacement > 1e-12 ? moved.change / moved.displacement : 0.0;
   if (!std::isfinite(record.reldV) || !std::isfinite(record.energy))
     throw InternalError("the solve produced non-finite values at iteration " +
                         std::to_string(record.iteration));

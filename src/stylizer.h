@@ -75,7 +75,7 @@ public:
 
 private:
   StylizeOptions options_;
-  Vertices V_input_, V_, U_, U_prev_, b_;
+  Vertices V_input_, V_, U_, b_;
   Faces F_;
   Frame frame_;
   Eigen::Array<bool, Eigen::Dynamic, 1> referenced_;

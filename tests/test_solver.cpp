@@ -91,7 +91,7 @@ TEST_CASE("the global step minimises the energy for fixed rotations, pins held")
   targets << s.m.V.row(0), s.m.V.row(9) + Eigen::RowVector3d(0.1, 0, 0);
   GlobalSolver solver(s.L, pinned, targets);
   Vertices U(s.m.V.rows(), 3);
-  solver.solve(b, U);
+  solver.solve(b, U, s.m.V);
   CHECK(U.row(0) == targets.row(0));
   CHECK(U.row(9) == targets.row(1));
   const double E0 = global_energy(s.m.V, s.m.F, s.C, s.Rbar, U);
@@ -115,7 +115,7 @@ TEST_CASE("the global step minimises the energy for fixed rotations, pins held")
   // Moving a target needs no refactorisation and lands exactly.
   targets.row(1) += Eigen::RowVector3d(0, 0.2, 0);
   solver.set_targets(targets);
-  solver.solve(b, U);
+  solver.solve(b, U, s.m.V);
   CHECK(U.row(9) == targets.row(1));
 }
 

@@ -88,9 +88,9 @@ Row run_scaling(const TriangleMesh& m, const std::string& name, int max_iteratio
 }
 
 void print_header() {
-  std::printf("%-22s %8s %6s %9s %8s %9s %9s %11s | %7s %8s %11s %7s\n", "mesh", "vertices",
+  std::printf("%-22s %8s %6s %9s %8s %9s %9s %11s | %7s %8s %11s %7s %7s\n", "mesh", "vertices",
               "iters", "total_s", "setup_s", "local_ms", "global_ms", "energy", "a_iters",
-              "a_wall_s", "a_energy", "speedup");
+              "a_wall_s", "a_energy", "speedup", "per_it");
 }
 
 void print_row(const Row& r) {
@@ -98,8 +98,9 @@ void print_row(const Row& r) {
               r.iterations, r.converged ? " " : "*", r.total_s, r.setup_s, r.local_ms,
               r.global_ms, r.energy);
   if (r.authors_s > 0.0)
-    std::printf(" | %7d %8.3f %11.6g %6.1fx\n", r.authors_iterations, r.authors_s,
-                r.authors_energy, r.authors_s / r.total_s);
+    std::printf(" | %7d %8.3f %11.6g %6.1fx %6.1fx\n", r.authors_iterations, r.authors_s,
+                r.authors_energy, r.authors_s / r.total_s,
+                (r.authors_s / r.authors_iterations) / (r.total_s / r.iterations));
   else
     std::printf(" |\n");
   std::fflush(stdout);
@@ -126,7 +127,8 @@ int run_bench(const BenchArgs& args) {
 
   std::printf("cubist bench: %d threads; lambda 0.2, tol 1e-3 unless named; * = iteration cap hit\n"
               "total_s: read + setup + iterations + write (as the authors' wall_s); energy by "
-              "`cubist energy`'s evaluator\n",
+              "`cubist energy`'s evaluator;\nspeedup: a_wall_s / total_s; per_it: the same per "
+              "iteration; a_*: the authors' run (shared/reference)\n",
               omp_get_max_threads());
   print_header();
   nlohmann::json rows = nlohmann::json::array();
