@@ -18,22 +18,21 @@ AdmmParameters evaluation_admm() {
 EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertices& U,
                                  double lambda, const AdmmParameters& admm) {
   const int n = static_cast<int>(V.rows());
-  const FaceWeights C = cotangent_weights(V, F);
-  const SpokesAndRims edges = spokes_and_rims(V, F, cotangent_laplacian(n, F, C));
-  const Vertices N = area_weighted_vertex_normals(V, F);
-  const Eigen::VectorXd A = barycentric_areas(V, F);
+  const LocalStepData data =
+      local_step_data(V, F, cotangent_laplacian(n, F, cotangent_weights(V, F)), lambda);
+  const SpokesAndRims& edges = data.edges;
   Eigen::VectorXd arap(n), l1(n);
 #pragma omp parallel for schedule(dynamic, 256)
   for (int i = 0; i < n; ++i) {
     double unused = 0.0;
     const Eigen::Matrix3d S_pre = gather_covariance(edges, i, U, unused);
-    const Eigen::Vector3d normal = N.row(i);
+    const Eigen::Vector3d normal = data.normals.row(i);
     Eigen::Matrix3d basis = Eigen::Matrix3d::Identity();
     const Eigen::Matrix3d R0 = svd3::closest_rotation(S_pre, basis);
     AdmmState state{R0 * normal, Eigen::Vector3d::Zero(), admm.rho0, basis};
     AdmmOutcome outcome;
     const Eigen::Matrix3d R =
-        fit_rotation_admm(S_pre, normal, lambda * A(i), state, admm, outcome);
+        fit_rotation_admm(S_pre, normal, data.cubic_weight(i), state, admm, outcome);
     // Summed term by term rather than through tr(R S_pre), which would cancel digits.
     double sum = 0.0;
     for (int t = edges.offsets[i]; t < edges.offsets[i + 1]; ++t) {
@@ -43,7 +42,7 @@ EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertic
       sum += term.weight * (R * d - e).squaredNorm();
     }
     arap(i) = 0.5 * sum;
-    l1(i) = lambda * A(i) * (R * normal).lpNorm<1>();
+    l1(i) = data.cubic_weight(i) * (R * normal).lpNorm<1>();
   }
   EnergyEvaluation result;
   for (int i = 0; i < n; ++i) {  // in vertex order: the same sum on any thread count

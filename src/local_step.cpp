@@ -2,7 +2,18 @@
 
 #include <algorithm>
 
+#include "vertex_geometry.h"
+
 namespace cubist {
+
+LocalStepData local_step_data(const Vertices& V, const Faces& F,
+                              const Eigen::SparseMatrix<double>& L, double lambda) {
+  LocalStepData data;
+  data.edges = spokes_and_rims(V, F, L);
+  data.normals = area_weighted_vertex_normals(V, F);
+  data.cubic_weight = lambda * barycentric_areas(V, F);
+  return data;
+}
 
 void LocalStepBuffers::reset(const LocalStepData& data, const AdmmParameters& p) {
   const Eigen::Index n = data.normals.rows();

@@ -18,6 +18,11 @@ struct LocalStepData {
   Eigen::VectorXd cubic_weight;  // #V lambda_i a_i
 };
 
+// The local step's data for rest mesh (V, F) with cotangent Laplacian L and one cubeness for
+// all vertices.
+LocalStepData local_step_data(const Vertices& V, const Faces& F,
+                              const Eigen::SparseMatrix<double>& L, double lambda);
+
 // Per-vertex results of one local step. Allocated once; a step overwrites them.
 struct LocalStepBuffers {
   std::vector<Eigen::Matrix3d> rotations;  // R_i

@@ -53,8 +53,7 @@ Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& opti
 
   const FaceWeights C = cotangent_weights(V_, F_);
   const Eigen::SparseMatrix<double> L = cotangent_laplacian(static_cast<int>(V_.rows()), F_, C);
-  data_.edges = spokes_and_rims(V_, F_, L);
-  data_.normals = area_weighted_vertex_normals(V_, F_);
+  data_ = local_step_data(V_, F_, L, options_.lambda);
   areas_ = barycentric_areas(V_, F_);
   rhs_ = rhs_gather(V_, F_, C);
   std::vector<int> pinned = default_pinned_vertices(static_cast<int>(V_.rows()), F_, C);

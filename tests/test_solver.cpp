@@ -121,11 +121,9 @@ TEST_CASE("the global step minimises the energy for fixed rotations, pins held")
 
 TEST_CASE("the local step's energy terms match a direct evaluation with its rotations") {
   const TriangleMesh m = blob(2);
-  const FaceWeights C = cotangent_weights(m.V, m.F);
-  LocalStepData data;
-  data.edges = spokes_and_rims(m.V, m.F, cotangent_laplacian(static_cast<int>(m.V.rows()), m.F, C));
-  data.normals = area_weighted_vertex_normals(m.V, m.F);
-  data.cubic_weight = 0.2 * barycentric_areas(m.V, m.F);
+  const LocalStepData data = local_step_data(
+      m.V, m.F, cotangent_laplacian(static_cast<int>(m.V.rows()), m.F, cotangent_weights(m.V, m.F)),
+      0.2);
   LocalStepBuffers buffers;
   const AdmmParameters p;
   buffers.reset(data, p);
@@ -150,11 +148,9 @@ TEST_CASE("the local step's energy terms match a direct evaluation with its rota
 
 TEST_CASE("the batched local step computes exactly what the one-vertex kernel computes") {
   const TriangleMesh m = blob(2);
-  const FaceWeights C = cotangent_weights(m.V, m.F);
-  LocalStepData data;
-  data.edges = spokes_and_rims(m.V, m.F, cotangent_laplacian(static_cast<int>(m.V.rows()), m.F, C));
-  data.normals = area_weighted_vertex_normals(m.V, m.F);
-  data.cubic_weight = 0.5 * barycentric_areas(m.V, m.F);
+  const LocalStepData data = local_step_data(
+      m.V, m.F, cotangent_laplacian(static_cast<int>(m.V.rows()), m.F, cotangent_weights(m.V, m.F)),
+      0.5);
   const AdmmParameters p;
   LocalStepBuffers batched, narrow;
   batched.reset(data, p);

@@ -33,7 +33,10 @@ struct Row {
   int authors_iterations = 0;
 };
 
-void average_step_times(const Stylizer& s, Row& row) {
+// Iterations, convergence and mean step times of a finished run.
+void record_run(const Stylizer& s, Row& row) {
+  row.iterations = s.iterations();
+  row.converged = s.converged();
   for (const IterationRecord& r : s.history()) {
     row.local_ms += r.local_ms;
     row.global_ms += r.global_ms;
@@ -61,9 +64,7 @@ Row run_shared(const std::string& path, const std::string& name, double lambda) 
   row.total_s = seconds_since(start);
   std::filesystem::remove(out);
   row.vertices = static_cast<int>(mesh.V.rows());
-  row.iterations = stylizer.iterations();
-  row.converged = stylizer.converged();
-  average_step_times(stylizer, row);
+  record_run(stylizer, row);
   row.energy = evaluate_energy(stylizer.normalised_rest(), mesh.F, stylizer.normalised_positions(),
                                lambda).energy();
   return row;
@@ -80,9 +81,7 @@ Row run_scaling(const TriangleMesh& m, const std::string& name, int max_iteratio
   row.setup_s = seconds_since(start);
   stylizer.run();
   row.total_s = seconds_since(start);
-  row.iterations = stylizer.iterations();
-  row.converged = stylizer.converged();
-  average_step_times(stylizer, row);
+  record_run(stylizer, row);
   row.energy = stylizer.energy().total();
   return row;
 }
