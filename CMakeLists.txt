@@ -15,6 +15,9 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
+# METIS orders large factorisations (Debian ships no CMake package for it).
+find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
+find_library(METIS_LIBRARY metis REQUIRED)
 
 add_library(cubist_warnings INTERFACE)
 target_compile_options(cubist_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
@@ -37,8 +40,9 @@ add_library(cubist_core
   src/subdivide.cpp
   src/vertex_geometry.cpp
 )
-target_include_directories(cubist_core PUBLIC src)
-target_link_libraries(cubist_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE cubist_warnings)
+target_include_directories(cubist_core PUBLIC src PRIVATE ${METIS_INCLUDE_DIR})
+target_link_libraries(cubist_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX ${METIS_LIBRARY}
+                      PRIVATE cubist_warnings)
 # -fno-math-errno: sqrt becomes one instruction (and vectorises); nothing here reads errno.
 target_compile_options(cubist_core PUBLIC -Wno-psabi -fno-math-errno)
 target_compile_definitions(cubist_core PUBLIC EIGEN_NO_DEBUG)

@@ -1,6 +1,10 @@
 #include "global_step.h"
 
+#include <iostream>  // Eigen/MetisSupport uses std::cerr without including it
 #include <numeric>
+
+#include <Eigen/MetisSupport>
+#include <Eigen/OrderingMethods>
 
 #include "error.h"
 
@@ -38,23 +42,14 @@ std::vector<int> default_pinned_vertices(int vertex_count, const Faces& F, const
   return pinned;
 }
 
-void average_face_rotations(const Faces& F, const std::vector<Eigen::Matrix3d>& R,
-                            std::vector<Eigen::Matrix3d>& face_rotations) {
-  const int m = static_cast<int>(F.rows());
-#pragma omp parallel for schedule(static)
-  for (int f = 0; f < m; ++f)
-    face_rotations[f] = (R[F(f, 0)] + R[F(f, 1)] + R[F(f, 2)]) / 3.0;
-}
-
-void arap_rhs(const RhsGather& gather, const std::vector<Eigen::Matrix3d>& face_rotations,
-              Vertices& b) {
+void arap_rhs(const RhsGather& gather, const std::vector<Eigen::Matrix3d>& R, Vertices& b) {
   const int n = static_cast<int>(gather.offsets.size()) - 1;
 #pragma omp parallel for schedule(static)
   for (int v = 0; v < n; ++v) {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     for (int t = gather.offsets[v]; t < gather.offsets[v + 1]; ++t) {
-      const FaceTerm& term = gather.terms[t];
-      sum += face_rotations[term.face] * Eigen::Map<const Eigen::Vector3d>(term.rest);
+      const RotationTerm& term = gather.terms[t];
+      sum += R[term.vertex] * Eigen::Map<const Eigen::Vector3d>(term.rest);
     }
     b.row(v) = sum.transpose();
   }
@@ -92,7 +87,17 @@ GlobalSolver::GlobalSolver(const Eigen::SparseMatrix<double>& L, std::vector<int
   L_ff.setFromTriplets(ff.begin(), ff.end());
   L_fp_.resize(nf, static_cast<int>(pinned_.size()));
   L_fp_.setFromTriplets(fp.begin(), fp.end());
-  factor_.compute(L_ff);
+  // The orderings return the inverse of the permutation to apply (as Eigen's own solvers use it).
+  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P_inverse;
+  if (nf > nested_dissection_threshold)
+    Eigen::MetisOrdering<int>()(L_ff, P_inverse);
+  else
+    Eigen::AMDOrdering<int>()(L_ff.selfadjointView<Eigen::Lower>(), P_inverse);
+  const Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P = P_inverse.inverse();
+  permutation_ = P.indices();
+  Eigen::SparseMatrix<double> ordered(nf, nf);
+  ordered = L_ff.selfadjointView<Eigen::Lower>().twistedBy(P);
+  factor_.compute(ordered);
   if (factor_.info() != Eigen::Success || (nf > 0 && !(factor_.vectorD().minCoeff() > 0.0)))
     throw InternalError("the reduced Laplacian is not positive definite; is every connected "
                         "component pinned?");
@@ -139,7 +144,7 @@ GlobalSolver::Movement GlobalSolver::solve(const Vertices& b, Vertices& U, const
   // pass over L serves x and y together on one thread while the other solves z, each in its own
   // buffer so the threads share no cache lines. Eigen's solve() would make a pass per
   // coordinate and allocate temporaries.
-  const auto& P = factor_.permutationP().indices();
+  const Eigen::VectorXi& P = permutation_;
 #pragma omp parallel for schedule(static, 1) num_threads(2)
   for (int part = 0; part < 2; ++part) {
     if (part == 0) {

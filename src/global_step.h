@@ -18,14 +18,9 @@ namespace cubist {
 // that no non-degenerate face touches: those have an empty row in L.
 std::vector<int> default_pinned_vertices(int vertex_count, const Faces& F, const FaceWeights& C);
 
-// Rbar_f = (R_x + R_y + R_z) / 3 over the corners of each face.
-void average_face_rotations(const Faces& F, const std::vector<Eigen::Matrix3d>& R,
-                            std::vector<Eigen::Matrix3d>& face_rotations);
-
-// b_v = sum over v's incident faces of Rbar_f g_vf (see RhsGather): libigl's arap_rhs for
-// spokes and rims applied to the rotations, one independent gather per vertex.
-void arap_rhs(const RhsGather& gather, const std::vector<Eigen::Matrix3d>& face_rotations,
-              Vertices& b);
+// b_v = sum over x of R_x h_vx (see RhsGather): libigl's arap_rhs for spokes and rims applied
+// to the rotations, one independent gather per vertex.
+void arap_rhs(const RhsGather& gather, const std::vector<Eigen::Matrix3d>& R, Vertices& b);
 
 // The reduced Laplacian L_ff factored once. Changing targets needs no new factorisation.
 class GlobalSolver {
@@ -47,6 +42,12 @@ public:
   const std::vector<int>& pinned() const { return pinned_; }
 
 private:
+  // Below this many free vertices AMD orders the factor; above, METIS (nested dissection), whose
+  // fill grows more slowly: on rockerArm subdivided to 643k vertices it leaves 26M nonzeros in L
+  // instead of 39M and factors in 6.9 s instead of 13.3 s, while on 10k vertices AMD factors
+  // faster for the same fill.
+  static constexpr int nested_dissection_threshold = 50000;
+
   // Forward and back substitution with the factor, in place, on `count` right-hand sides
   // stored interleaved (#free by count, row-major).
   template <int count>
@@ -56,7 +57,9 @@ private:
   std::vector<int> free_;                     // reduced index -> vertex
   Eigen::SparseMatrix<double> L_fp_;
   Vertices targets_, pinned_rhs_;             // L_fp * targets, #free by 3
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> factor_;
+  Eigen::VectorXi permutation_;  // reduced index -> row of the factor, as Eigen's P.indices()
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower,
+                        Eigen::NaturalOrdering<int>> factor_;  // of P L_ff P^T
   Eigen::VectorXd inverse_diagonal_;          // D^-1 of L D L^T
   Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor> xy_;    // permuted x and y
   Eigen::VectorXd z_;                                               // permuted z

@@ -70,16 +70,28 @@ RhsGather rhs_gather(const Vertices& V, const Faces& F, const FaceWeights& C) {
   const int n = static_cast<int>(V.rows());
   const IncidentFaces inc = incident_faces(n, F);
   RhsGather g;
-  g.offsets = inc.offsets;
-  g.terms.resize(inc.face.size());
-  for (size_t slot = 0; slot < inc.face.size(); ++slot) {
-    const int f = inc.face[slot], k = inc.corner[slot];
-    const int next = F(f, (k + 1) % 3), prev = F(f, (k + 2) % 3), v = F(f, k);
-    // Edge (prev -> v) ends at v and is opposite corner k+1; edge (v -> next) starts at v and is
-    // opposite corner k+2.
-    const Eigen::Vector3d d_in = V.row(v) - V.row(prev), d_out = V.row(next) - V.row(v);
-    const Eigen::Vector3d rest = C(f, (k + 1) % 3) * d_in - C(f, (k + 2) % 3) * d_out;
-    g.terms[slot] = FaceTerm{f, {rest.x(), rest.y(), rest.z()}};
+  g.offsets.assign(n + 1, 0);
+  std::vector<std::pair<int, Eigen::Vector3d>> contributions;
+  for (int v = 0; v < n; ++v) {
+    contributions.clear();
+    for (int slot = inc.offsets[v]; slot < inc.offsets[v + 1]; ++slot) {
+      const int f = inc.face[slot], k = inc.corner[slot];
+      const int next = F(f, (k + 1) % 3), prev = F(f, (k + 2) % 3);
+      // Edge (prev -> v) ends at v and is opposite corner k+1; edge (v -> next) starts at v and
+      // is opposite corner k+2.
+      const Eigen::Vector3d d_in = V.row(v) - V.row(prev), d_out = V.row(next) - V.row(v);
+      const Eigen::Vector3d rest = C(f, (k + 1) % 3) * d_in - C(f, (k + 2) % 3) * d_out;
+      for (int corner = 0; corner < 3; ++corner) contributions.emplace_back(F(f, corner), rest / 3.0);
+    }
+    std::sort(contributions.begin(), contributions.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (size_t c = 0; c < contributions.size();) {
+      Eigen::Vector3d h = Eigen::Vector3d::Zero();
+      const int x = contributions[c].first;
+      for (; c < contributions.size() && contributions[c].first == x; ++c) h += contributions[c].second;
+      g.terms.push_back(RotationTerm{x, {h.x(), h.y(), h.z()}});
+    }
+    g.offsets[v + 1] = static_cast<int>(g.terms.size());
   }
   return g;
 }

@@ -33,16 +33,19 @@ struct SpokesAndRims {
 SpokesAndRims spokes_and_rims(const Vertices& V, const Faces& F,
                               const Eigen::SparseMatrix<double>& L);
 
-// Corner terms of the spokes-and-rims right-hand side, per vertex over its incident faces:
-// b_v = sum over (f, g) in the list of v of Rbar_f g, where g = c_in d_in - c_out d_out for the
-// face's edge that ends at v (in) and the one that starts at v (out), c = C(f, opposite corner).
-struct FaceTerm {
-  int face;
-  double rest[3];
+// The spokes-and-rims right-hand side as a gather over vertex rotations. DESIGN.md writes it per
+// face: b_v = sum over faces f at v of Rbar_f g_vf, with Rbar_f the mean of the rotations of f's
+// corners and g_vf = c_in d_in - c_out d_out for the edge of f that ends at v (in) and the one
+// that starts at v (out), c = C(f, opposite corner). Expanding Rbar_f gives the same sum as
+// b_v = sum over x of R_x h_vx with h_vx = sum over the faces f holding both v and x of g_vf / 3:
+// about 7 terms per vertex (v and its neighbours), and no per-face rotations to form and store.
+struct RotationTerm {
+  int vertex;  // x
+  double rest[3];  // h_vx
 };
 struct RhsGather {
   std::vector<int> offsets;
-  std::vector<FaceTerm> terms;
+  std::vector<RotationTerm> terms;
 };
 RhsGather rhs_gather(const Vertices& V, const Faces& F, const FaceWeights& C);
 

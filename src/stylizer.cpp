@@ -62,7 +62,6 @@ Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& opti
   solver_.emplace(L, std::move(pinned), targets);
   set_lambda(options_.lambda);
   local_.reset(data_, options_.admm);
-  face_rotations_.assign(F_.rows(), Eigen::Matrix3d::Identity());
   history_.reserve(options_.max_iterations);
 }
 
@@ -102,8 +101,7 @@ const IterationRecord& Stylizer::step() {
   record.admm_capped = local.capped;
 
   start = Clock::now();
-  average_face_rotations(F_, local_.rotations, face_rotations_);
-  arap_rhs(rhs_, face_rotations_, b_);
+  arap_rhs(rhs_, local_.rotations, b_);
   const GlobalSolver::Movement moved = solver_->solve(b_, U_, V_);
   record.global_ms = milliseconds_since(start);
 

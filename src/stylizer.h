@@ -84,7 +84,6 @@ private:
   RhsGather rhs_;
   std::optional<GlobalSolver> solver_;
   LocalStepBuffers local_;
-  std::vector<Eigen::Matrix3d> face_rotations_;
   std::vector<IterationRecord> history_;
   bool converged_ = false;
 };

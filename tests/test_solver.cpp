@@ -46,15 +46,18 @@ struct Setup {
   Eigen::SparseMatrix<double> L = cotangent_laplacian(static_cast<int>(m.V.rows()), m.F, C);
   std::vector<Eigen::Matrix3d> R = random_rotations(static_cast<int>(m.V.rows()), 3);
   std::vector<Eigen::Matrix3d> Rbar = std::vector<Eigen::Matrix3d>(m.F.rows());
-  Setup() { average_face_rotations(m.F, R, Rbar); }
+  Setup() {
+    for (Eigen::Index f = 0; f < m.F.rows(); ++f)
+      Rbar[f] = (R[m.F(f, 0)] + R[m.F(f, 1)] + R[m.F(f, 2)]) / 3.0;
+  }
 };
 
 }  // namespace
 
-TEST_CASE("the per-vertex RHS gather equals the scattered gradient of the global energy") {
+TEST_CASE("the per-vertex RHS gather equals DESIGN's per-face sum and the energy's gradient") {
   Setup s;
   Vertices b(s.m.V.rows(), 3);
-  arap_rhs(rhs_gather(s.m.V, s.m.F, s.C), s.Rbar, b);
+  arap_rhs(rhs_gather(s.m.V, s.m.F, s.C), s.R, b);
   // Direct assembly, face by face: b = -grad E at U = 0, scattered to both ends of every edge.
   Vertices direct = Vertices::Zero(s.m.V.rows(), 3);
   for (Eigen::Index f = 0; f < s.m.F.rows(); ++f)
@@ -85,7 +88,7 @@ TEST_CASE("the per-vertex RHS gather equals the scattered gradient of the global
 TEST_CASE("the global step minimises the energy for fixed rotations, pins held") {
   Setup s;
   Vertices b(s.m.V.rows(), 3);
-  arap_rhs(rhs_gather(s.m.V, s.m.F, s.C), s.Rbar, b);
+  arap_rhs(rhs_gather(s.m.V, s.m.F, s.C), s.R, b);
   const std::vector<int> pinned = {0, 9};
   Vertices targets(2, 3);
   targets << s.m.V.row(0), s.m.V.row(9) + Eigen::RowVector3d(0.1, 0, 0);

@@ -6,6 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config
   libeigen3-dev       # dense and sparse linear algebra, sparse Cholesky
+  libmetis-dev        # nested-dissection ordering of large factorisations
   doctest-dev         # unit tests
   libcli11-dev        # command-line parsing
   nlohmann-json3-dev  # --stats and `cubist energy` JSON
