@@ -75,6 +75,8 @@ TEST_CASE("bad input: a clear one-line error, a non-zero exit and no output") {
   const std::string good = dir.file("good.obj");
   REQUIRE(run_cubist("generate sphere --detail 1 -o '" + good + "'").exit_code == 0);
   check_refused("stylize '" + dir.file("missing.obj") + "' -o '" + out + "'", "no such file", out);
+  std::filesystem::create_directory(dir.file("folder.obj"));
+  check_refused("stylize '" + dir.file("folder.obj") + "' -o '" + out + "'", "is a directory", out);
   write_text(dir.file("malformed.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 zz\nf 1 2 3\n");
   check_refused("stylize '" + dir.file("malformed.obj") + "' -o '" + out + "'",
                 "malformed.obj:3: cannot read coordinate 'zz'", out);
