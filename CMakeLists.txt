@@ -36,6 +36,7 @@ add_library(cubist_core
   src/mesh_io.cpp
   src/sample_meshes.cpp
   src/spokes_and_rims.cpp
+  src/step_backend.cpp
   src/stylizer.cpp
   src/subdivide.cpp
   src/vertex_geometry.cpp

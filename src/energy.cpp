@@ -17,9 +17,14 @@ AdmmParameters evaluation_admm() {
 
 EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertices& U,
                                  double lambda, const AdmmParameters& admm) {
+  return evaluate_energy(V, F, U, Eigen::VectorXd::Constant(V.rows(), lambda), admm);
+}
+
+EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertices& U,
+                                 const Eigen::VectorXd& lambda, const AdmmParameters& admm) {
   const int n = static_cast<int>(V.rows());
-  const LocalStepData data =
-      local_step_data(V, F, cotangent_laplacian(n, F, cotangent_weights(V, F)), lambda);
+  LocalStepData data = local_step_data(V, F, cotangent_laplacian(n, F, cotangent_weights(V, F)), 1.0);
+  data.cubic_weight = data.cubic_weight.cwiseProduct(lambda);
   const SpokesAndRims& edges = data.edges;
   Eigen::VectorXd arap(n), l1(n);
 #pragma omp parallel for schedule(dynamic, 256)

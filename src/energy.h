@@ -23,5 +23,9 @@ AdmmParameters evaluation_admm();
 EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertices& U,
                                  double lambda,
                                  const AdmmParameters& admm = evaluation_admm());
+// The same with one lambda per vertex.
+EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertices& U,
+                                 const Eigen::VectorXd& lambda,
+                                 const AdmmParameters& admm = evaluation_admm());
 
 }  // namespace cubist

@@ -6,6 +6,7 @@
 
 #include "cotmatrix.h"
 #include "error.h"
+#include "energy.h"
 #include "vertex_geometry.h"
 
 namespace cubist {
@@ -41,7 +42,8 @@ void StylizeOptions::validate() const {
   if (admm.max_iterations < 1) throw InputError("ADMM iterations must be >= 1");
 }
 
-Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& options)
+Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& options,
+                   const BackendFactory& backend)
     : options_(options), V_input_(V), F_(F) {
   options_.validate();
   validate_mesh(V, F);
@@ -61,7 +63,7 @@ Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& opti
   for (size_t k = 0; k < pinned.size(); ++k) targets.row(k) = V_.row(pinned[k]);
   solver_.emplace(L, std::move(pinned), targets);
   set_lambda(options_.lambda);
-  local_.reset(data_, options_.admm);
+  backend_ = backend(StepInput{data_, rhs_, options_.admm});
   history_.reserve(options_.max_iterations);
 }
 
@@ -69,6 +71,7 @@ void Stylizer::set_lambda(double lambda) {
   require_finite_nonnegative(lambda, "lambda");
   options_.lambda = lambda;
   data_.cubic_weight = lambda * areas_;
+  if (backend_) backend_->set_cubic_weight(data_.cubic_weight);
   converged_ = false;
 }
 
@@ -79,6 +82,7 @@ void Stylizer::set_lambda(const Eigen::VectorXd& per_vertex_lambda) {
   for (Eigen::Index i = 0; i < per_vertex_lambda.size(); ++i)
     require_finite_nonnegative(per_vertex_lambda(i), "lambda");
   data_.cubic_weight = per_vertex_lambda.cwiseProduct(areas_);
+  backend_->set_cubic_weight(data_.cubic_weight);
   converged_ = false;
 }
 
@@ -91,8 +95,9 @@ const IterationRecord& Stylizer::step() {
   record.iteration = iterations() + 1;
 
   auto start = Clock::now();
-  const LocalStepSummary local = local_step(data_, U_, options_.admm, local_);
+  const StepSums local = backend_->run(U_, b_);
   record.local_ms = milliseconds_since(start);
+  record.transfer_ms = local.transfer_ms;
   record.arap = local.arap;
   record.l1 = local.l1;
   record.energy = local.arap + local.l1;
@@ -101,7 +106,6 @@ const IterationRecord& Stylizer::step() {
   record.admm_capped = local.capped;
 
   start = Clock::now();
-  arap_rhs(rhs_, local_.rotations, b_);
   const GlobalSolver::Movement moved = solver_->solve(b_, U_, V_);
   record.global_ms = milliseconds_since(start);
 
@@ -128,13 +132,16 @@ Vertices Stylizer::positions() const {
 }
 
 EnergyTerms Stylizer::energy() const {
-  LocalStepBuffers scratch = local_;
-  const LocalStepSummary s = local_step(data_, U_, options_.admm, scratch);
-  return {s.arap, s.l1};
+  Eigen::VectorXd lambda = data_.cubic_weight.cwiseQuotient(areas_);
+  for (Eigen::Index i = 0; i < lambda.size(); ++i)
+    if (!(areas_(i) > 0.0)) lambda(i) = 0.0;  // no area: no cubic term, whatever lambda is
+  const EnergyEvaluation e = evaluate_energy(V_, F_, U_, lambda);
+  return {e.arap, e.l1};
 }
 
-StylizeResult stylize(const Vertices& V, const Faces& F, const StylizeOptions& options) {
-  Stylizer stylizer(V, F, options);
+StylizeResult stylize(const Vertices& V, const Faces& F, const StylizeOptions& options,
+                      const BackendFactory& backend) {
+  Stylizer stylizer(V, F, options, backend);
   stylizer.run();
   return {stylizer.positions(), stylizer.history(), stylizer.converged(), stylizer.energy()};
 }

@@ -6,10 +6,15 @@
 
 #include <Eigen/Core>
 
+#include <functional>
+#include <memory>
+#include <string>
+
 #include "admm.h"
 #include "global_step.h"
 #include "local_step.h"
 #include "mesh.h"
+#include "step_backend.h"
 
 namespace cubist {
 
@@ -29,8 +34,13 @@ struct IterationRecord {
   double reldV = 0.0;  // max |U - U_prev| / max |U - V| after the global step
   double admm_mean = 0.0;
   int admm_max = 0, admm_capped = 0;
-  double local_ms = 0.0, global_ms = 0.0;
+  double local_ms = 0.0;     // rotations and right-hand side (on the backend)
+  double transfer_ms = 0.0;  // the part of local_ms spent moving data to and from a device
+  double global_ms = 0.0;    // the sparse solve
 };
+
+// Makes the backend of the per-vertex half of each iteration; the CPU one by default.
+using BackendFactory = std::function<std::unique_ptr<StepBackend>(const StepInput&)>;
 
 struct EnergyTerms {
   double arap = 0.0, l1 = 0.0;
@@ -43,7 +53,8 @@ class Stylizer {
 public:
   // V: #V by 3 rest positions in the input's frame; F: #F by 3 triangles. Throws InputError for
   // a mesh it cannot work on.
-  Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& options = {});
+  Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& options = {},
+           const BackendFactory& backend = make_cpu_backend);
 
   // One local-global iteration; returns its record (also appended to history()).
   const IterationRecord& step();
@@ -67,10 +78,11 @@ public:
   const Frame& frame() const { return frame_; }
   const Faces& faces() const { return F_; }
   const std::vector<int>& pinned() const { return solver_->pinned(); }
-  const std::vector<Eigen::Matrix3d>& rotations() const { return local_.rotations; }
+  std::vector<Eigen::Matrix3d> rotations() const { return backend_->rotations(); }
+  std::string backend_name() const { return backend_->name(); }
 
-  // Energy of the current positions with rotations fitted as the local step fits them (from a
-  // copy of the warm start; the solver's state is not touched).
+  // Energy of the current positions with rotations refitted tightly, as `cubist energy` does
+  // (evaluate_energy); the solver's state is not touched.
   EnergyTerms energy() const;
 
 private:
@@ -83,7 +95,7 @@ private:
   LocalStepData data_;
   RhsGather rhs_;
   std::optional<GlobalSolver> solver_;
-  LocalStepBuffers local_;
+  std::unique_ptr<StepBackend> backend_;
   std::vector<IterationRecord> history_;
   bool converged_ = false;
 };
@@ -96,6 +108,7 @@ struct StylizeResult {
 };
 
 // Runs a Stylizer to the end.
-StylizeResult stylize(const Vertices& V, const Faces& F, const StylizeOptions& options = {});
+StylizeResult stylize(const Vertices& V, const Faces& F, const StylizeOptions& options = {},
+                      const BackendFactory& backend = make_cpu_backend);
 
 }  // namespace cubist

@@ -1,0 +1,74 @@
+// Shared between C++ (host/) and GLSL (shaders/): binding numbers, workgroup size and the
+// layouts of every buffer element and push-constant block. std430 throughout, with vec4 rather
+// than vec3 in arrays (a bare vec3 array element is padded to 16 bytes in std430 but not in C++).
+// The host side static_asserts the sizes and offsets.
+#ifndef CUBIST_SHADERS_LAYOUT_H
+#define CUBIST_SHADERS_LAYOUT_H
+
+#ifdef __cplusplus
+#include <cstdint>
+namespace cubist::gpu {
+using uint = std::uint32_t;
+struct vec4 {
+  float x, y, z, w;
+};
+#define CUBIST_CONST inline constexpr
+#else
+#define CUBIST_CONST const
+#endif
+
+CUBIST_CONST uint kWorkgroupSize = 64;
+
+// Descriptor bindings of the one descriptor set both kernels share.
+CUBIST_CONST uint kBindingEdgeTerms = 0;     // EdgeTerm[], vertex i's at [edge_offset(i), edge_offset(i+1))
+CUBIST_CONST uint kBindingRhsTerms = 1;      // RotationTerm[], likewise with rhs_offset
+CUBIST_CONST uint kBindingOffsets = 2;       // uint[2n+2]: edge offsets (n+1), then rhs offsets (n+1)
+CUBIST_CONST uint kBindingVertexData = 3;    // vec4[n]: rest normal xyz, cubic weight lambda_i a_i
+CUBIST_CONST uint kBindingPositions = 4;     // vec4[n]: current positions xyz (uploaded each iteration)
+CUBIST_CONST uint kBindingState = 5;         // AdmmState[n]: the warm start, kept on the device
+CUBIST_CONST uint kBindingRotations = 6;     // vec4[3n]: rows of R_i
+CUBIST_CONST uint kBindingCovariance = 7;    // vec4[3n]: rows of S_pre_i (read back by tests only)
+CUBIST_CONST uint kBindingRhs = 8;           // vec4[n]: b_v xyz (downloaded each iteration)
+CUBIST_CONST uint kBindingPartials = 9;      // Partial[workgroups]: per-workgroup sums
+CUBIST_CONST uint kBindingCount = 10;
+
+// One term of vertex i's spokes-and-rims set: rest edge d = v_b - v_a and its weight w.
+struct EdgeTerm {
+  vec4 rest_weight;  // xyz d, w the weight
+  uint a, b, pad0, pad1;
+};
+
+// One term of the right-hand side gather: b_v += R_x h_vx.
+struct RotationTerm {
+  vec4 rest;  // xyz h_vx
+  uint vertex, pad0, pad1, pad2;
+};
+
+struct AdmmState {
+  vec4 z_rho;   // xyz z, w rho
+  vec4 u;       // xyz u
+  vec4 basis0;  // rows of the last SVD's V, the warm start of the next
+  vec4 basis1;
+  vec4 basis2;
+};
+
+// What a workgroup's vertices add up to: ARAP and cubic energy, ADMM iterations (sum, max) and
+// how many vertices hit the iteration cap.
+struct Partial {
+  vec4 sums;  // x arap, y l1, z iterations, w capped
+  uint max_iterations, pad0, pad1, pad2;
+};
+
+struct LocalStepPush {
+  uint vertex_count;
+  uint max_iterations;
+  float eps_abs;
+  float eps_rel;
+  float mu;
+  float tau;
+};
+
+#ifdef __cplusplus
+}  // namespace cubist::gpu
+#endif
+#endif

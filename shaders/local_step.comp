@@ -1,0 +1,83 @@
+#version 450
+// The local step for one vertex per invocation (DESIGN.md): gather S_pre from the vertex's
+// spokes-and-rims terms and the current positions, fit R by ADMM from the warm start, write R and
+// the new warm start, add the vertex's energy terms to its workgroup's partial sums.
+#extension GL_GOOGLE_include_directive : require
+#include "layout.h"
+#include "svd3.glsl"
+#include "admm.glsl"
+
+layout(local_size_x = kWorkgroupSize) in;
+
+layout(std430, binding = kBindingEdgeTerms) readonly buffer EdgeTerms { EdgeTerm edge_terms[]; };
+layout(std430, binding = kBindingOffsets) readonly buffer Offsets { uint offsets[]; };
+layout(std430, binding = kBindingVertexData) readonly buffer VertexData { vec4 vertex_data[]; };
+layout(std430, binding = kBindingPositions) readonly buffer Positions { vec4 positions[]; };
+layout(std430, binding = kBindingState) buffer State { AdmmState state[]; };
+layout(std430, binding = kBindingRotations) writeonly buffer Rotations { vec4 rotations[]; };
+layout(std430, binding = kBindingCovariance) writeonly buffer Covariance { vec4 covariance[]; };
+layout(std430, binding = kBindingPartials) writeonly buffer Partials { Partial partials[]; };
+layout(push_constant) uniform Push { LocalStepPush push; };
+
+shared vec4 shared_sums[kWorkgroupSize];
+shared uint shared_max[kWorkgroupSize];
+
+mat3 from_rows(vec4 r0, vec4 r1, vec4 r2) { return transpose(mat3(r0.xyz, r1.xyz, r2.xyz)); }
+
+void main() {
+  uint i = gl_GlobalInvocationID.x;
+  vec4 sums = vec4(0.0);
+  uint iterations = 0u;
+  if (i < push.vertex_count) {
+    uint first = offsets[i], last = offsets[i + 1u];
+    mat3 S_pre = mat3(0.0);
+    for (uint t = first; t < last; ++t) {
+      EdgeTerm term = edge_terms[t];
+      vec3 e = positions[term.b].xyz - positions[term.a].xyz;
+      S_pre += outerProduct(term.rest_weight.w * term.rest_weight.xyz, e);
+    }
+    AdmmState s = state[i];
+    vec3 z = s.z_rho.xyz, u = s.u.xyz;
+    float rho = s.z_rho.w;
+    mat3 basis = from_rows(s.basis0, s.basis1, s.basis2);
+    vec3 n = vertex_data[i].xyz;
+    float cubic_weight = vertex_data[i].w;
+    AdmmResult fit = fit_rotation_admm(S_pre, n, cubic_weight, z, u, rho, basis,
+                                       push.max_iterations, push.eps_abs, push.eps_rel, push.mu,
+                                       push.tau);
+    mat3 R = fit.R;
+    // Energy term by term: in float, 1/2 sum w |d|^2 + 1/2 sum w |e|^2 - tr(R S) would cancel.
+    float arap = 0.0;
+    for (uint t = first; t < last; ++t) {
+      EdgeTerm term = edge_terms[t];
+      vec3 e = positions[term.b].xyz - positions[term.a].xyz;
+      vec3 r = R * term.rest_weight.xyz - e;
+      arap += 0.5 * term.rest_weight.w * dot(r, r);
+    }
+    vec3 Rn = R * n;
+    sums = vec4(arap, cubic_weight * (abs(Rn.x) + abs(Rn.y) + abs(Rn.z)), float(fit.iterations),
+                fit.converged ? 0.0 : 1.0);
+    iterations = fit.iterations;
+
+    mat3 Rt = transpose(R), St = transpose(S_pre), Vt = transpose(basis);
+    for (int r = 0; r < 3; ++r) {
+      rotations[3u * i + uint(r)] = vec4(Rt[r], 0.0);
+      covariance[3u * i + uint(r)] = vec4(St[r], 0.0);
+    }
+    state[i] = AdmmState(vec4(z, rho), vec4(u, 0.0), vec4(Vt[0], 0.0), vec4(Vt[1], 0.0),
+                         vec4(Vt[2], 0.0));
+  }
+  // Workgroup sums by halving; the host adds the workgroups up in double.
+  uint lane = gl_LocalInvocationID.x;
+  shared_sums[lane] = sums;
+  shared_max[lane] = iterations;
+  barrier();  // every invocation's figures are in shared memory
+  for (uint stride = kWorkgroupSize / 2u; stride > 0u; stride /= 2u) {
+    if (lane < stride) {
+      shared_sums[lane] += shared_sums[lane + stride];
+      shared_max[lane] = max(shared_max[lane], shared_max[lane + stride]);
+    }
+    barrier();  // this halving is complete before the next reads it
+  }
+  if (lane == 0u) partials[gl_WorkGroupID.x] = Partial(shared_sums[0], shared_max[0], 0u, 0u, 0u);
+}

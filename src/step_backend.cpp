@@ -1,0 +1,41 @@
+#include "step_backend.h"
+
+#include <string>
+
+#include "global_step.h"
+
+namespace cubist {
+
+namespace {
+class CpuBackend final : public StepBackend {
+public:
+  explicit CpuBackend(const StepInput& input)
+      : data_(input.local), rhs_(input.rhs), admm_(input.admm) {
+    buffers_.reset(data_, admm_);
+  }
+
+  StepSums run(const Vertices& U, Vertices& b) override {
+    const LocalStepSummary s = local_step(data_, U, admm_, buffers_);
+    arap_rhs(rhs_, buffers_.rotations, b);
+    return {s.arap, s.l1, s.mean_iterations, s.max_iterations, s.capped, 0.0};
+  }
+
+  // data_ is the Stylizer's own, which already holds the new weights.
+  void set_cubic_weight(const Eigen::VectorXd&) override {}
+
+  std::vector<Eigen::Matrix3d> rotations() const override { return buffers_.rotations; }
+  std::string name() const override { return "cpu"; }
+
+private:
+  const LocalStepData& data_;
+  const RhsGather& rhs_;
+  AdmmParameters admm_;
+  LocalStepBuffers buffers_;
+};
+}  // namespace
+
+std::unique_ptr<StepBackend> make_cpu_backend(const StepInput& input) {
+  return std::make_unique<CpuBackend>(input);
+}
+
+}  // namespace cubist

@@ -1,0 +1,50 @@
+// The per-vertex half of an iteration, behind an interface so that it can run on the CPU (here)
+// or on a GPU (host/, through Vulkan) while the sparse solve stays on the CPU.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "admm.h"
+#include "local_step.h"
+#include "mesh.h"
+#include "spokes_and_rims.h"
+
+namespace cubist {
+
+// What the rest mesh fixes, as the Stylizer precomputed it. It outlives the backend, and the
+// Stylizer changes local.cubic_weight before it calls set_cubic_weight().
+struct StepInput {
+  const LocalStepData& local;
+  const RhsGather& rhs;
+  const AdmmParameters& admm;
+};
+
+// Sums over the vertices of one local step.
+struct StepSums {
+  double arap = 0.0, l1 = 0.0;
+  double mean_iterations = 0.0;
+  int max_iterations = 0, capped = 0;
+  double transfer_ms = 0.0;  // of the time spent, moving data to and from a device
+};
+
+class StepBackend {
+public:
+  virtual ~StepBackend() = default;
+  // Fits every vertex's rotation at positions U (normalised frame), warm-started, and writes the
+  // spokes-and-rims right-hand side b for those rotations.
+  virtual StepSums run(const Vertices& U, Vertices& b) = 0;
+  // input.local.cubic_weight changed to this: the warm start is kept.
+  virtual void set_cubic_weight(const Eigen::VectorXd& cubic_weight) = 0;
+  // The rotations of the last run.
+  virtual std::vector<Eigen::Matrix3d> rotations() const = 0;
+  // "cpu", or the device's name.
+  virtual std::string name() const = 0;
+};
+
+// The reference: local_step() and arap_rhs() in double precision.
+std::unique_ptr<StepBackend> make_cpu_backend(const StepInput& input);
+
+}  // namespace cubist
