@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(cubist VERSION 0.1.0 LANGUAGES CXX)
+project(cubist VERSION 0.1.0 LANGUAGES C CXX)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -51,13 +51,56 @@ if(CUBIST_NATIVE)
   target_compile_options(cubist_core PUBLIC -march=native)
 endif()
 
+# The Vulkan compute path (host/, shaders/). Shaders are compiled to SPIR-V at build time and
+# embedded in the binary as uint32_t arrays: there are no shader files to find at run time.
+option(CUBIST_VULKAN "Build the Vulkan compute path" ON)
+if(CUBIST_VULKAN)
+  find_package(Vulkan REQUIRED)  # headers; the loader itself is opened at run time by volk
+  find_file(VOLK_SOURCE volk.c PATHS /usr/include REQUIRED)  # Debian: libvulkan-volk-dev
+  find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)  # Debian: glslang-tools
+  set(shader_dir ${PROJECT_SOURCE_DIR}/shaders)
+  set(shader_out ${PROJECT_BINARY_DIR}/shaders)
+  file(MAKE_DIRECTORY ${shader_out})
+  set(shader_headers)
+  foreach(kernel local_step rhs svd_test)
+    add_custom_command(
+      OUTPUT ${shader_out}/${kernel}.spv.h
+      COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 -I${shader_dir}
+              --vn ${kernel}_spirv -o ${shader_out}/${kernel}.spv.h ${shader_dir}/${kernel}.comp
+      DEPENDS ${shader_dir}/${kernel}.comp ${shader_dir}/layout.h ${shader_dir}/svd3.glsl
+              ${shader_dir}/admm.glsl
+      COMMENT "glslang: ${kernel}.comp")
+    list(APPEND shader_headers ${shader_out}/${kernel}.spv.h)
+  endforeach()
+  add_custom_target(cubist_shaders DEPENDS ${shader_headers})
+
+  add_library(cubist_vulkan
+    ${VOLK_SOURCE}
+    host/vulkan_backend.cpp
+    host/vulkan_buffer.cpp
+    host/vulkan_context.cpp
+    host/vulkan_error.cpp
+    host/vulkan_kernel.cpp
+  )
+  add_dependencies(cubist_vulkan cubist_shaders)
+  target_include_directories(cubist_vulkan PUBLIC host shaders ${shader_out})
+  target_compile_definitions(cubist_vulkan PUBLIC VK_NO_PROTOTYPES CUBIST_HAVE_VULKAN)
+  target_link_libraries(cubist_vulkan PUBLIC cubist_core Vulkan::Headers ${CMAKE_DL_LIBS})
+  set_source_files_properties(${VOLK_SOURCE} PROPERTIES LANGUAGE C)
+  # {sType} initialisers zero the rest of a Vulkan struct on purpose.
+  target_compile_options(cubist_vulkan PRIVATE
+                         $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wshadow -Wno-missing-field-initializers>)
+endif()
+
 add_executable(cubist
   tools/cubist.cpp
   tools/commands.cpp
   tools/report.cpp
   tools/bench.cpp
+  tools/backend_choice.cpp
 )
-target_link_libraries(cubist PRIVATE cubist_core CLI11::CLI11 nlohmann_json::nlohmann_json cubist_warnings)
+target_link_libraries(cubist PRIVATE cubist_core CLI11::CLI11 nlohmann_json::nlohmann_json cubist_warnings
+                      $<$<BOOL:${CUBIST_VULKAN}>:cubist_vulkan>)
 target_compile_definitions(cubist PRIVATE CUBIST_VERSION="${PROJECT_VERSION}")
 
 include(CTest)

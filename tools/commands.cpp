@@ -53,10 +53,14 @@ int run_stylize(const StylizeArgs& args) {
   report.faces = static_cast<int>(mesh.F.rows());
   report.polygons = mesh.polygon_count();
 
+  const BackendChoice backend = choose_backend(args.backend);
+  if (!backend.note.empty() && !args.quiet) std::fprintf(stderr, "cubist: note: %s\n", backend.note.c_str());
+  report.backend = backend.name;
+
   start = Clock::now();
   Stylizer stylizer = [&] {
     try {
-      return Stylizer(mesh.V, mesh.F, report.options);
+      return Stylizer(mesh.V, mesh.F, report.options, backend.factory);
     } catch (const InputError& error) {
       throw InputError(args.input + ": " + error.what());
     }
@@ -82,6 +86,8 @@ int run_stylize(const StylizeArgs& args) {
   if (!args.stats.empty())
     write_file_atomically(args.stats, stats_json(report, stylizer).dump(1) + "\n");
   if (!args.quiet) std::fputs(summary_text(report, stylizer).c_str(), stdout);
+  if (const int errors = backend.validation_errors(); errors > 0)
+    throw InternalError(std::to_string(errors) + " Vulkan validation errors (see above)");
   return 0;
 }
 

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "backend_choice.h"
+
 namespace cubist::cli {
 
 struct StylizeArgs {
@@ -12,6 +14,7 @@ struct StylizeArgs {
   double lambda = 0.2, tolerance = 1e-3;
   int max_iterations = 1000, threads = 0;
   bool quiet = false;
+  BackendRequest backend;
 };
 int run_stylize(const StylizeArgs& args);
 
@@ -42,6 +45,7 @@ struct BenchArgs {
   int scaling_max_iterations = 50;
   int threads = 0;
   std::string json;            // optional: the table as JSON
+  BackendRequest backend;      // cpu, or vulkan to add the Vulkan columns
 };
 int run_bench(const BenchArgs& args);
 

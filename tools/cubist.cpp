@@ -60,6 +60,16 @@ int main(int argc, char** argv) {
       ->check(whole_nonnegative)->capture_default_str();
   s->add_option("--stats", stylize.stats, "Write run statistics and per-iteration records as JSON");
   s->add_flag("-q,--quiet", stylize.quiet, "Print nothing but errors");
+  auto add_backend_options = [](CLI::App* command, cubist::cli::BackendRequest& request) {
+    command->add_option("--backend", request.backend,
+                        "Where the local step runs: auto (a GPU if there is one), cpu or vulkan")
+        ->check(CLI::IsMember({"auto", "cpu", "vulkan"}))->capture_default_str();
+    command->add_option("--device", request.device, "Vulkan device index (see cubist devices)")
+        ->check(CLI::NonNegativeNumber);
+    command->add_flag("--validation", request.validation,
+                      "Enable the Vulkan validation layer; fail on any error it reports");
+  };
+  add_backend_options(s, stylize.backend);
 
   EnergyArgs energy;
   auto* e = app.add_subcommand(
@@ -96,6 +106,9 @@ int main(int argc, char** argv) {
                 "Iteration cap on subdivided meshes")->capture_default_str();
   b->add_option("--threads", bench.threads, "Threads (0: all cores)")->check(whole_nonnegative);
   b->add_option("--json", bench.json, "Also write the table as JSON");
+  add_backend_options(b, bench.backend);
+
+  auto* v = app.add_subcommand("devices", "List the Vulkan devices with type, driver and limits");
 
   try {
     app.parse(argc, argv);
@@ -116,6 +129,7 @@ int main(int argc, char** argv) {
     if (*g) return run_generate(generate);
     if (*d) return run_subdivide(subdivide);
     if (*b) return run_bench(bench);
+    if (*v) return run_devices();
   } catch (const cubist::InputError& error) {
     std::fprintf(stderr, "cubist: error: %s\n", error.what());
     return 1;

@@ -25,8 +25,8 @@ std::string stop_reason(const RunReport& report) {
 
 std::string summary_text(const RunReport& r, const Stylizer& stylizer) {
   std::string text;
-  text += format("%s: %d vertices, %d faces, lambda %g\n", r.input.c_str(), r.vertices, r.faces,
-                 r.options.lambda);
+  text += format("%s: %d vertices, %d faces, lambda %g, backend %s\n", r.input.c_str(), r.vertices,
+                 r.faces, r.options.lambda, r.backend.c_str());
   text += r.converged
               ? format("converged after %d iterations (reldV %.3g < %g)\n", r.iterations,
                        r.final_reldV, r.options.tolerance)
@@ -48,7 +48,8 @@ nlohmann::json iteration_json(const IterationRecord& record) {
           {"arap", record.arap},             {"l1", record.l1},
           {"reldV", record.reldV},           {"admm_mean", record.admm_mean},
           {"admm_max", record.admm_max},     {"admm_capped", record.admm_capped},
-          {"local_ms", record.local_ms},     {"global_ms", record.global_ms}};
+          {"local_ms", record.local_ms},     {"transfer_ms", record.transfer_ms},
+          {"global_ms", record.global_ms}};
 }
 
 nlohmann::json stats_json(const RunReport& r, const Stylizer& stylizer) {
@@ -58,6 +59,7 @@ nlohmann::json stats_json(const RunReport& r, const Stylizer& stylizer) {
   return {
       {"cubist_version", CUBIST_VERSION},
       {"input", r.input},
+      {"backend", r.backend},
       {"output", r.output},
       {"mesh", {{"vertices", r.vertices}, {"faces", r.faces}, {"polygons", r.polygons},
                 {"pinned", stylizer.pinned().size()}}},

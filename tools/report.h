@@ -15,7 +15,7 @@ struct RunTimes {
 };
 
 struct RunReport {
-  std::string input, output;
+  std::string input, output, backend = "cpu";
   int vertices = 0, faces = 0, polygons = 0;
   StylizeOptions options;
   int threads = 0;

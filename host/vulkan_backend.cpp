@@ -1,0 +1,279 @@
+#include "vulkan_backend.h"
+
+#include <chrono>
+#include <cstddef>
+
+#include "layout.h"
+#include "local_step.spv.h"
+#include "rhs.spv.h"
+#include "vulkan_error.h"
+
+namespace cubist::vk {
+
+namespace {
+static_assert(sizeof(gpu::vec4) == 16);
+static_assert(sizeof(gpu::EdgeTerm) == 32 && offsetof(gpu::EdgeTerm, a) == 16);
+static_assert(sizeof(gpu::RotationTerm) == 32 && offsetof(gpu::RotationTerm, vertex) == 16);
+static_assert(sizeof(gpu::AdmmState) == 80 && offsetof(gpu::AdmmState, basis0) == 32);
+static_assert(sizeof(gpu::Partial) == 32 && offsetof(gpu::Partial, max_iterations) == 16);
+static_assert(sizeof(gpu::LocalStepPush) == 24);
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+gpu::vec4 to_vec4(const Eigen::Vector3d& v, double w = 0.0) {
+  return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z()),
+          static_cast<float>(w)};
+}
+
+// A storage buffer larger than the device's maxStorageBufferRange cannot be bound.
+void check_fits(const Context& context, const char* what, size_t bytes) {
+  if (bytes > context.info().max_storage_buffer_range)
+    throw VulkanUnavailable(std::string("the mesh is too large for ") + context.info().name + ": " +
+                            what + " needs " + std::to_string(bytes >> 20) + " MiB, the device binds " +
+                            std::to_string(context.info().max_storage_buffer_range >> 20) +
+                            " MiB at most");
+}
+
+template <class T>
+Buffer device_buffer(const Context& context, const std::vector<T>& contents) {
+  Buffer buffer(context, contents.size() * sizeof(T), MemoryUse::device);
+  write_buffer(context, buffer, contents.data(), contents.size() * sizeof(T));
+  return buffer;
+}
+
+std::vector<gpu::vec4> vertex_data(const LocalStepData& data) {
+  std::vector<gpu::vec4> out(data.normals.rows());
+  for (Eigen::Index i = 0; i < data.normals.rows(); ++i)
+    out[i] = to_vec4(data.normals.row(i).transpose(), data.cubic_weight(i));
+  return out;
+}
+
+// Makes writes of `src_stage` visible to accesses of `dst_stage`.
+void memory_barrier(VkCommandBuffer commands, VkPipelineStageFlags src_stage, VkAccessFlags src,
+                    VkPipelineStageFlags dst_stage, VkAccessFlags dst) {
+  VkMemoryBarrier barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+  barrier.srcAccessMask = src;
+  barrier.dstAccessMask = dst;
+  vkCmdPipelineBarrier(commands, src_stage, dst_stage, 0, 1, &barrier, 0, nullptr, 0, nullptr);
+}
+}  // namespace
+
+VulkanBackend::VulkanBackend(const StepInput& input, std::shared_ptr<Context> context)
+    : context_(std::move(context)),
+      data_(input.local),
+      n_(static_cast<int>(input.local.normals.rows())),
+      groups_(static_cast<uint32_t>((n_ + gpu::kWorkgroupSize - 1) / gpu::kWorkgroupSize)),
+      admm_(input.admm) {
+  const Context& c = *context_;
+  const SpokesAndRims& edges = data_.edges;
+  std::vector<gpu::EdgeTerm> edge_terms(edges.terms.size());
+  for (size_t t = 0; t < edges.terms.size(); ++t) {
+    const EdgeTerm& e = edges.terms[t];
+    const Eigen::Vector3d d = Eigen::Vector3d(e.weighted_rest[0], e.weighted_rest[1], e.weighted_rest[2]) / e.weight;
+    edge_terms[t] = {to_vec4(d, e.weight), static_cast<uint32_t>(e.a), static_cast<uint32_t>(e.b), 0, 0};
+  }
+  std::vector<gpu::RotationTerm> rhs_terms(input.rhs.terms.size());
+  for (size_t t = 0; t < rhs_terms.size(); ++t) {
+    const RotationTerm& r = input.rhs.terms[t];
+    rhs_terms[t] = {to_vec4(Eigen::Vector3d(r.rest[0], r.rest[1], r.rest[2])),
+                    static_cast<uint32_t>(r.vertex), 0, 0, 0};
+  }
+  std::vector<uint32_t> offsets;
+  offsets.reserve(2 * n_ + 2);
+  for (int o : edges.offsets) offsets.push_back(static_cast<uint32_t>(o));
+  for (int o : input.rhs.offsets) offsets.push_back(static_cast<uint32_t>(o));
+  std::vector<gpu::AdmmState> state(n_);
+  for (int i = 0; i < n_; ++i)  // the deterministic start z = n, u = 0, rho = rho0, V = I
+    state[i] = {to_vec4(data_.normals.row(i).transpose(), admm_.rho0), {0, 0, 0, 0},
+                {1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}};
+
+  check_fits(c, "the edge terms", edge_terms.size() * sizeof(gpu::EdgeTerm));
+  check_fits(c, "the right-hand side terms", rhs_terms.size() * sizeof(gpu::RotationTerm));
+  check_fits(c, "the warm-start state", state.size() * sizeof(gpu::AdmmState));
+  edge_terms_ = device_buffer(c, edge_terms);
+  rhs_terms_ = device_buffer(c, rhs_terms);
+  offsets_ = device_buffer(c, offsets);
+  vertex_data_ = device_buffer(c, vertex_data(data_));
+  state_ = device_buffer(c, state);
+  const VkDeviceSize vec4s = sizeof(gpu::vec4) * static_cast<VkDeviceSize>(n_);
+  positions_ = Buffer(c, vec4s, MemoryUse::device);
+  rotations_ = Buffer(c, 3 * vec4s, MemoryUse::device);
+  covariance_ = Buffer(c, 3 * vec4s, MemoryUse::device);
+  rhs_ = Buffer(c, vec4s, MemoryUse::device);
+  partials_ = Buffer(c, sizeof(gpu::Partial) * groups_, MemoryUse::device);
+  positions_upload_ = Buffer(c, vec4s, MemoryUse::upload);
+  rhs_readback_ = Buffer(c, vec4s, MemoryUse::readback);
+  partials_readback_ = Buffer(c, sizeof(gpu::Partial) * groups_, MemoryUse::readback);
+
+  set_.emplace(c, gpu::kBindingCount);
+  set_->bind(gpu::kBindingEdgeTerms, edge_terms_);
+  set_->bind(gpu::kBindingRhsTerms, rhs_terms_);
+  set_->bind(gpu::kBindingOffsets, offsets_);
+  set_->bind(gpu::kBindingVertexData, vertex_data_);
+  set_->bind(gpu::kBindingPositions, positions_);
+  set_->bind(gpu::kBindingState, state_);
+  set_->bind(gpu::kBindingRotations, rotations_);
+  set_->bind(gpu::kBindingCovariance, covariance_);
+  set_->bind(gpu::kBindingRhs, rhs_);
+  set_->bind(gpu::kBindingPartials, partials_);
+  local_kernel_.emplace(c, std::span<const uint32_t>(local_step_spirv), *set_,
+                        static_cast<uint32_t>(sizeof(gpu::LocalStepPush)));
+  rhs_kernel_.emplace(c, std::span<const uint32_t>(rhs_spirv), *set_,
+                      static_cast<uint32_t>(sizeof(gpu::LocalStepPush)));
+
+  VkPhysicalDeviceProperties properties;
+  vkGetPhysicalDeviceProperties(c.physical_device(), &properties);
+  timestamp_ms_ = properties.limits.timestampPeriod * 1e-6;
+  if (properties.limits.timestampComputeAndGraphics) {
+    VkQueryPoolCreateInfo pool{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+    pool.queryType = VK_QUERY_TYPE_TIMESTAMP;
+    pool.queryCount = 4;
+    VK_CHECK(vkCreateQueryPool(c.device(), &pool, nullptr, &timestamps_));
+  }
+  VkFenceCreateInfo fence{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  VK_CHECK(vkCreateFence(c.device(), &fence, nullptr, &fence_));
+  VkCommandBufferAllocateInfo allocate{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+  allocate.commandPool = c.command_pool();
+  allocate.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  allocate.commandBufferCount = 1;
+  VK_CHECK(vkAllocateCommandBuffers(c.device(), &allocate, &commands_));
+  record();
+}
+
+VulkanBackend::~VulkanBackend() {
+  const VkDevice device = context_->device();
+  vkDeviceWaitIdle(device);
+  if (commands_) vkFreeCommandBuffers(device, context_->command_pool(), 1, &commands_);
+  if (fence_) vkDestroyFence(device, fence_, nullptr);
+  if (timestamps_) vkDestroyQueryPool(device, timestamps_, nullptr);
+}
+
+// Recorded once, submitted every iteration.
+void VulkanBackend::record() {
+  VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  VK_CHECK(vkBeginCommandBuffer(commands_, &begin));
+  const gpu::LocalStepPush push{static_cast<uint32_t>(n_), static_cast<uint32_t>(admm_.max_iterations),
+                                static_cast<float>(admm_.eps_abs), static_cast<float>(admm_.eps_rel),
+                                static_cast<float>(admm_.mu), static_cast<float>(admm_.tau)};
+  const VkDeviceSize vec4s = sizeof(gpu::vec4) * static_cast<VkDeviceSize>(n_);
+  if (timestamps_) {
+    vkCmdResetQueryPool(commands_, timestamps_, 0, 4);
+    vkCmdWriteTimestamp(commands_, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps_, 0);
+  }
+  // The previous submission is done with everything this one touches: its kernels read the
+  // positions and wrote the warm start, its copies read b and the partial sums.
+  memory_barrier(commands_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                 VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
+                 VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                 VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+  const VkBufferCopy positions{0, 0, vec4s};
+  vkCmdCopyBuffer(commands_, positions_upload_.handle(), positions_.handle(), 1, &positions);
+  if (timestamps_) vkCmdWriteTimestamp(commands_, VK_PIPELINE_STAGE_TRANSFER_BIT, timestamps_, 1);
+  // The new positions are in place before the local step reads them.
+  memory_barrier(commands_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                 VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+  local_kernel_->record(commands_, *set_, &push, groups_);
+  // Every rotation is written before the right-hand side gathers its neighbours'.
+  memory_barrier(commands_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                 VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+  rhs_kernel_->record(commands_, *set_, &push, groups_);
+  // b and the partial sums are complete before they are copied out.
+  memory_barrier(commands_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                 VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+  if (timestamps_) vkCmdWriteTimestamp(commands_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, timestamps_, 2);
+  const VkBufferCopy rhs{0, 0, vec4s};
+  vkCmdCopyBuffer(commands_, rhs_.handle(), rhs_readback_.handle(), 1, &rhs);
+  const VkBufferCopy partials{0, 0, sizeof(gpu::Partial) * groups_};
+  vkCmdCopyBuffer(commands_, partials_.handle(), partials_readback_.handle(), 1, &partials);
+  // The copies' results are visible to the host once the fence signals.
+  memory_barrier(commands_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                 VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+  if (timestamps_) vkCmdWriteTimestamp(commands_, VK_PIPELINE_STAGE_TRANSFER_BIT, timestamps_, 3);
+  VK_CHECK(vkEndCommandBuffer(commands_));
+}
+
+StepSums VulkanBackend::run(const Vertices& U, Vertices& b) {
+  StepSums sums;
+  auto start = Clock::now();
+  auto* up = static_cast<gpu::vec4*>(positions_upload_.mapped());
+  for (int i = 0; i < n_; ++i) up[i] = to_vec4(U.row(i).transpose());
+  double host_ms = ms_since(start);
+
+  VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  submit.commandBufferCount = 1;
+  submit.pCommandBuffers = &commands_;
+  VK_CHECK(vkQueueSubmit(context_->queue(), 1, &submit, fence_));
+  VK_CHECK(vkWaitForFences(context_->device(), 1, &fence_, VK_TRUE, UINT64_MAX));
+  VK_CHECK(vkResetFences(context_->device(), 1, &fence_));
+
+  start = Clock::now();
+  const auto* down = static_cast<const gpu::vec4*>(rhs_readback_.mapped());
+  for (int i = 0; i < n_; ++i) b.row(i) << down[i].x, down[i].y, down[i].z;
+  const auto* partial = static_cast<const gpu::Partial*>(partials_readback_.mapped());
+  double iterations = 0.0;
+  for (uint32_t g = 0; g < groups_; ++g) {  // in workgroup order: the same sum every time
+    sums.arap += partial[g].sums.x;
+    sums.l1 += partial[g].sums.y;
+    iterations += partial[g].sums.z;
+    sums.capped += static_cast<int>(partial[g].sums.w);
+    sums.max_iterations = std::max(sums.max_iterations, static_cast<int>(partial[g].max_iterations));
+  }
+  sums.mean_iterations = n_ > 0 ? iterations / n_ : 0.0;
+  host_ms += ms_since(start);
+
+  sums.transfer_ms = host_ms;
+  if (timestamps_) {
+    uint64_t ticks[4];
+    if (vkGetQueryPoolResults(context_->device(), timestamps_, 0, 4, sizeof ticks, ticks,
+                              sizeof(uint64_t), VK_QUERY_RESULT_64_BIT) == VK_SUCCESS)
+      sums.transfer_ms += static_cast<double>((ticks[1] - ticks[0]) + (ticks[3] - ticks[2])) * timestamp_ms_;
+  }
+  return sums;
+}
+
+void VulkanBackend::set_cubic_weight(const Eigen::VectorXd&) {
+  const std::vector<gpu::vec4> contents = vertex_data(data_);  // data_ holds the new weights
+  write_buffer(*context_, vertex_data_, contents.data(), contents.size() * sizeof(gpu::vec4));
+}
+
+std::vector<Eigen::Matrix3d> VulkanBackend::read_matrices(const Buffer& rows) const {
+  std::vector<gpu::vec4> values(3 * static_cast<size_t>(n_));
+  read_buffer(*context_, rows, values.data(), values.size() * sizeof(gpu::vec4));
+  std::vector<Eigen::Matrix3d> out(n_);
+  for (int i = 0; i < n_; ++i)
+    for (int r = 0; r < 3; ++r) {
+      const gpu::vec4& v = values[3 * i + r];
+      out[i].row(r) << v.x, v.y, v.z;
+    }
+  return out;
+}
+
+std::vector<Eigen::Matrix3d> VulkanBackend::rotations() const { return read_matrices(rotations_); }
+std::vector<Eigen::Matrix3d> VulkanBackend::covariances() const { return read_matrices(covariance_); }
+
+void VulkanBackend::rhs_for(const std::vector<Eigen::Matrix3d>& R, Vertices& b) {
+  std::vector<gpu::vec4> rows(3 * static_cast<size_t>(n_));
+  for (int i = 0; i < n_; ++i)
+    for (int r = 0; r < 3; ++r) rows[3 * i + r] = to_vec4(R[i].row(r).transpose());
+  write_buffer(*context_, rotations_, rows.data(), rows.size() * sizeof(gpu::vec4));
+  const gpu::LocalStepPush push{static_cast<uint32_t>(n_), 0, 0, 0, 0, 0};
+  run_once(*context_, [&](VkCommandBuffer commands) {
+    rhs_kernel_->record(commands, *set_, &push, groups_);
+  });
+  std::vector<gpu::vec4> values(n_);
+  read_buffer(*context_, rhs_, values.data(), values.size() * sizeof(gpu::vec4));
+  for (int i = 0; i < n_; ++i) b.row(i) << values[i].x, values[i].y, values[i].z;
+}
+
+std::string VulkanBackend::name() const { return "vulkan: " + context_->info().name; }
+
+BackendFactory vulkan_backend(std::shared_ptr<Context> context) {
+  return [context](const StepInput& input) -> std::unique_ptr<StepBackend> {
+    return std::make_unique<VulkanBackend>(input, context);
+  };
+}
+
+}  // namespace cubist::vk

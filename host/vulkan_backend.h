@@ -1,0 +1,58 @@
+// The local step and the right-hand side on a Vulkan device (shaders/local_step.comp,
+// shaders/rhs.comp), in float; the sparse solve stays on the CPU.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "step_backend.h"
+#include "stylizer.h"
+#include "vulkan_buffer.h"
+#include "vulkan_context.h"
+#include "vulkan_kernel.h"
+
+namespace cubist::vk {
+
+// Buffers are allocated once per mesh and the command buffer recorded once; each run() uploads
+// the positions (4n floats), runs both kernels, waits on one fence and downloads the right-hand
+// side (4n floats) and one small partial sum per workgroup.
+class VulkanBackend final : public StepBackend {
+public:
+  VulkanBackend(const StepInput& input, std::shared_ptr<Context> context);
+  ~VulkanBackend() override;
+
+  StepSums run(const Vertices& U, Vertices& b) override;
+  void set_cubic_weight(const Eigen::VectorXd& cubic_weight) override;
+  std::vector<Eigen::Matrix3d> rotations() const override;
+  std::string name() const override;
+
+  // For tests: S_pre of every vertex from the last run, and the right-hand side for given
+  // rotations (uploaded, then only rhs.comp runs).
+  std::vector<Eigen::Matrix3d> covariances() const;
+  void rhs_for(const std::vector<Eigen::Matrix3d>& R, Vertices& b);
+
+private:
+  void record();
+  std::vector<Eigen::Matrix3d> read_matrices(const Buffer& rows) const;
+
+  std::shared_ptr<Context> context_;
+  const LocalStepData& data_;
+  int n_;
+  uint32_t groups_;
+  AdmmParameters admm_;
+  Buffer edge_terms_, rhs_terms_, offsets_, vertex_data_, positions_, state_, rotations_,
+      covariance_, rhs_, partials_;
+  Buffer positions_upload_, rhs_readback_, partials_readback_;
+  std::optional<BufferSet> set_;
+  std::optional<Kernel> local_kernel_, rhs_kernel_;
+  VkCommandBuffer commands_ = VK_NULL_HANDLE;
+  VkFence fence_ = VK_NULL_HANDLE;
+  VkQueryPool timestamps_ = VK_NULL_HANDLE;
+  double timestamp_ms_ = 0.0;  // milliseconds per timestamp tick
+};
+
+// A factory for Stylizer: every Stylizer made with it runs on `context`'s device.
+BackendFactory vulkan_backend(std::shared_ptr<Context> context);
+
+}  // namespace cubist::vk

@@ -1,0 +1,122 @@
+#include "vulkan_buffer.h"
+
+#include <cstring>
+#include <utility>
+
+#include "vulkan_error.h"
+
+namespace cubist::vk {
+
+namespace {
+int find_memory_type(const VkPhysicalDeviceMemoryProperties& memory, uint32_t allowed,
+                     VkMemoryPropertyFlags wanted) {
+  for (uint32_t t = 0; t < memory.memoryTypeCount; ++t)
+    if ((allowed & (1u << t)) && (memory.memoryTypes[t].propertyFlags & wanted) == wanted)
+      return static_cast<int>(t);
+  return -1;
+}
+}  // namespace
+
+Buffer::Buffer(const Context& context, VkDeviceSize size, MemoryUse use)
+    : device_(context.device()), size_(size) {
+  VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+  info.size = size > 0 ? size : 16;  // a zero-sized buffer is invalid; keep bindings valid
+  info.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+               VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+  VK_CHECK(vkCreateBuffer(device_, &info, nullptr, &buffer_));
+  try {
+    VkMemoryRequirements needs;
+    vkGetBufferMemoryRequirements(device_, buffer_, &needs);
+    const VkMemoryPropertyFlags visible =
+        VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+    int type = -1;
+    switch (use) {
+      case MemoryUse::device:
+        type = find_memory_type(context.memory(), needs.memoryTypeBits,
+                                VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+        break;
+      case MemoryUse::upload:
+        type = find_memory_type(context.memory(), needs.memoryTypeBits, visible);
+        break;
+      case MemoryUse::readback:
+        type = find_memory_type(context.memory(), needs.memoryTypeBits,
+                                visible | VK_MEMORY_PROPERTY_HOST_CACHED_BIT);
+        if (type < 0) type = find_memory_type(context.memory(), needs.memoryTypeBits, visible);
+        break;
+    }
+    if (type < 0) type = find_memory_type(context.memory(), needs.memoryTypeBits, 0);
+    if (type < 0) throw VulkanError(VK_ERROR_FEATURE_NOT_PRESENT, "find_memory_type");
+    VkMemoryAllocateInfo allocate{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    allocate.allocationSize = needs.size;
+    allocate.memoryTypeIndex = static_cast<uint32_t>(type);
+    VK_CHECK(vkAllocateMemory(device_, &allocate, nullptr, &memory_));
+    VK_CHECK(vkBindBufferMemory(device_, buffer_, memory_, 0));
+    const VkMemoryPropertyFlags flags = context.memory().memoryTypes[type].propertyFlags;
+    if ((flags & visible) == visible) VK_CHECK(vkMapMemory(device_, memory_, 0, VK_WHOLE_SIZE, 0, &mapped_));
+  } catch (...) {
+    release();
+    throw;
+  }
+}
+
+Buffer::~Buffer() { release(); }
+
+void Buffer::release() {
+  if (mapped_) vkUnmapMemory(device_, memory_);
+  if (buffer_) vkDestroyBuffer(device_, buffer_, nullptr);
+  if (memory_) vkFreeMemory(device_, memory_, nullptr);
+  mapped_ = nullptr;
+  buffer_ = VK_NULL_HANDLE;
+  memory_ = VK_NULL_HANDLE;
+}
+
+Buffer::Buffer(Buffer&& other) noexcept { *this = std::move(other); }
+
+Buffer& Buffer::operator=(Buffer&& other) noexcept {
+  if (this != &other) {
+    release();
+    device_ = std::exchange(other.device_, VK_NULL_HANDLE);
+    buffer_ = std::exchange(other.buffer_, VK_NULL_HANDLE);
+    memory_ = std::exchange(other.memory_, VK_NULL_HANDLE);
+    size_ = std::exchange(other.size_, 0);
+    mapped_ = std::exchange(other.mapped_, nullptr);
+  }
+  return *this;
+}
+
+void write_buffer(const Context& context, Buffer& buffer, const void* data, size_t bytes) {
+  if (bytes == 0) return;
+  if (buffer.mapped()) {
+    std::memcpy(buffer.mapped(), data, bytes);
+    return;
+  }
+  Buffer staging(context, bytes, MemoryUse::upload);
+  std::memcpy(staging.mapped(), data, bytes);
+  run_once(context, [&](VkCommandBuffer commands) {
+    const VkBufferCopy region{0, 0, bytes};
+    vkCmdCopyBuffer(commands, staging.handle(), buffer.handle(), 1, &region);
+  });
+}
+
+void read_buffer(const Context& context, const Buffer& buffer, void* data, size_t bytes) {
+  if (bytes == 0) return;
+  if (buffer.mapped()) {
+    std::memcpy(data, buffer.mapped(), bytes);
+    return;
+  }
+  Buffer staging(context, bytes, MemoryUse::readback);
+  run_once(context, [&](VkCommandBuffer commands) {
+    const VkBufferCopy region{0, 0, bytes};
+    vkCmdCopyBuffer(commands, buffer.handle(), staging.handle(), 1, &region);
+    // The copy's writes become visible to the host read below.
+    VkMemoryBarrier barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+    barrier.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    barrier.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+    vkCmdPipelineBarrier(commands, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1,
+                         &barrier, 0, nullptr, 0, nullptr);
+  });
+  std::memcpy(data, staging.mapped(), bytes);
+}
+
+}  // namespace cubist::vk

@@ -1,0 +1,55 @@
+// Storage buffers and one-off transfers.
+#pragma once
+
+#include <cstddef>
+
+#include <volk.h>
+
+#include "vulkan_context.h"
+
+namespace cubist::vk {
+
+enum class MemoryUse {
+  device,    // read and written by shaders only: device-local where there is such memory
+  upload,    // written by the host every iteration, read by a copy: host-visible, coherent
+  readback,  // written by a copy, read by the host: host-visible, coherent, cached if possible
+};
+
+// A buffer with its own memory. Move-only; destroyed with its memory.
+class Buffer {
+public:
+  Buffer() = default;
+  Buffer(const Context& context, VkDeviceSize size, MemoryUse use);
+  ~Buffer();
+  Buffer(Buffer&& other) noexcept;
+  Buffer& operator=(Buffer&& other) noexcept;
+  Buffer(const Buffer&) = delete;
+  Buffer& operator=(const Buffer&) = delete;
+
+  VkBuffer handle() const { return buffer_; }
+  VkDeviceSize size() const { return size_; }
+  // Host pointer for upload and readback buffers (and device buffers in host-visible memory).
+  void* mapped() const { return mapped_; }
+
+private:
+  void release();
+  VkDevice device_ = VK_NULL_HANDLE;
+  VkBuffer buffer_ = VK_NULL_HANDLE;
+  VkDeviceMemory memory_ = VK_NULL_HANDLE;
+  VkDeviceSize size_ = 0;
+  void* mapped_ = nullptr;
+};
+
+// Copies bytes into or out of a buffer whatever its memory: directly when it is mapped, else
+// through a temporary staging buffer and a copy on the queue (waited for). For set-up and tests,
+// not for the per-iteration path.
+void write_buffer(const Context& context, Buffer& buffer, const void* data, size_t bytes);
+void read_buffer(const Context& context, const Buffer& buffer, void* data, size_t bytes);
+
+// Records and runs one command buffer, waiting for it.
+template <class Record>
+void run_once(const Context& context, Record record);
+
+}  // namespace cubist::vk
+
+#include "vulkan_buffer_inl.h"

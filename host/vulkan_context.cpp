@@ -1,0 +1,252 @@
+#include "vulkan_context.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+
+#include "vulkan_error.h"
+
+namespace cubist::vk {
+
+namespace {
+
+void load_loader() {
+  static const VkResult loaded = volkInitialize();
+  if (loaded != VK_SUCCESS)
+    throw VulkanUnavailable("no Vulkan loader (libvulkan.so.1); install libvulkan1 and a driver, "
+                            "for example mesa-vulkan-drivers");
+}
+
+bool has_layer(const char* name) {
+  uint32_t count = 0;
+  vkEnumerateInstanceLayerProperties(&count, nullptr);
+  std::vector<VkLayerProperties> layers(count);
+  vkEnumerateInstanceLayerProperties(&count, layers.data());
+  return std::any_of(layers.begin(), layers.end(),
+                     [&](const VkLayerProperties& l) { return std::strcmp(l.layerName, name) == 0; });
+}
+
+VkInstance create_instance(bool validation) {
+  VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
+  app.pApplicationName = "cubist";
+  app.apiVersion = VK_API_VERSION_1_1;
+  VkInstanceCreateInfo info{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+  info.pApplicationInfo = &app;
+  const char* layer = "VK_LAYER_KHRONOS_validation";
+  const char* extension = VK_EXT_DEBUG_UTILS_EXTENSION_NAME;
+  if (validation) {
+    if (!has_layer(layer))
+      throw VulkanUnavailable("validation requested but VK_LAYER_KHRONOS_validation is not "
+                              "installed (Debian: vulkan-validationlayers)");
+    info.enabledLayerCount = 1;
+    info.ppEnabledLayerNames = &layer;
+    info.enabledExtensionCount = 1;
+    info.ppEnabledExtensionNames = &extension;
+  }
+  VkInstance instance = VK_NULL_HANDLE;
+  const VkResult result = vkCreateInstance(&info, nullptr, &instance);
+  if (result == VK_ERROR_INCOMPATIBLE_DRIVER || result == VK_ERROR_INITIALIZATION_FAILED)
+    throw VulkanUnavailable(std::string("no Vulkan driver (vkCreateInstance: ") +
+                            result_name(result) + "); install mesa-vulkan-drivers or a GPU driver");
+  VK_CHECK(result);
+  volkLoadInstance(instance);
+  return instance;
+}
+
+const char* type_name(VkPhysicalDeviceType type) {
+  switch (type) {
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return "discrete GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return "integrated GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return "virtual GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_CPU: return "CPU";
+    default: return "other";
+  }
+}
+
+// Higher is better: discrete, integrated, virtual, then a CPU implementation.
+int preference(VkPhysicalDeviceType type) {
+  switch (type) {
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 4;
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return 3;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return 2;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU: return 1;
+    default: return 0;
+  }
+}
+
+int compute_queue_family(VkPhysicalDevice device) {
+  uint32_t count = 0;
+  vkGetPhysicalDeviceQueueFamilyProperties(device, &count, nullptr);
+  std::vector<VkQueueFamilyProperties> families(count);
+  vkGetPhysicalDeviceQueueFamilyProperties(device, &count, families.data());
+  for (uint32_t f = 0; f < count; ++f)
+    if (families[f].queueFlags & VK_QUEUE_COMPUTE_BIT) return static_cast<int>(f);
+  return -1;
+}
+
+DeviceInfo describe(VkPhysicalDevice device, int index) {
+  VkPhysicalDeviceProperties p;
+  vkGetPhysicalDeviceProperties(device, &p);
+  VkPhysicalDeviceMemoryProperties memory;
+  vkGetPhysicalDeviceMemoryProperties(device, &memory);
+  DeviceInfo info;
+  info.index = index;
+  info.name = p.deviceName;
+  info.type = type_name(p.deviceType);
+  info.real_gpu = p.deviceType == VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU ||
+                  p.deviceType == VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU;
+  info.api_version = std::to_string(VK_API_VERSION_MAJOR(p.apiVersion)) + "." +
+                     std::to_string(VK_API_VERSION_MINOR(p.apiVersion)) + "." +
+                     std::to_string(VK_API_VERSION_PATCH(p.apiVersion));
+  info.driver = std::to_string(p.driverVersion);
+  VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
+  if (p.apiVersion >= VK_API_VERSION_1_2 && vkGetPhysicalDeviceProperties2) {
+    VkPhysicalDeviceProperties2 p2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+    p2.pNext = &driver;
+    vkGetPhysicalDeviceProperties2(device, &p2);
+    info.driver = std::string(driver.driverName) + " " + driver.driverInfo;
+  }
+  info.max_workgroup_invocations = p.limits.maxComputeWorkGroupInvocations;
+  info.max_storage_buffer_range = p.limits.maxStorageBufferRange;
+  for (uint32_t h = 0; h < memory.memoryHeapCount; ++h)
+    if (memory.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
+      info.device_local_bytes += memory.memoryHeaps[h].size;
+  if (p.apiVersion < VK_API_VERSION_1_1)
+    info.rejected_because = "Vulkan " + info.api_version + " < 1.1";
+  else if (compute_queue_family(device) < 0)
+    info.rejected_because = "no compute queue";
+  else if (p.limits.maxComputeWorkGroupSize[0] < 64 || p.limits.maxComputeWorkGroupInvocations < 64)
+    info.rejected_because = "workgroups of 64 invocations not supported";
+  else if (p.limits.maxPerStageDescriptorStorageBuffers < 10)
+    info.rejected_because = "fewer than 10 storage buffers per shader stage";
+  info.usable = info.rejected_because.empty();
+  return info;
+}
+
+std::vector<VkPhysicalDevice> physical_devices(VkInstance instance) {
+  uint32_t count = 0;
+  VK_CHECK(vkEnumeratePhysicalDevices(instance, &count, nullptr));
+  std::vector<VkPhysicalDevice> devices(count);
+  VK_CHECK(vkEnumeratePhysicalDevices(instance, &count, devices.data()));
+  return devices;
+}
+
+std::string rejection_summary(const std::vector<DeviceInfo>& infos) {
+  if (infos.empty()) return "the Vulkan loader found no device";
+  std::string text;
+  for (const DeviceInfo& d : infos)
+    text += (text.empty() ? "" : "; ") + ("device " + std::to_string(d.index) + " (" + d.name +
+                                           "): " + (d.usable ? "usable" : d.rejected_because));
+  return text;
+}
+
+}  // namespace
+
+std::vector<DeviceInfo> list_devices() {
+  load_loader();
+  const VkInstance instance = create_instance(false);
+  std::vector<DeviceInfo> infos;
+  try {
+    const auto devices = physical_devices(instance);
+    for (size_t i = 0; i < devices.size(); ++i) infos.push_back(describe(devices[i], static_cast<int>(i)));
+  } catch (...) {
+    vkDestroyInstance(instance, nullptr);
+    throw;
+  }
+  vkDestroyInstance(instance, nullptr);
+  return infos;
+}
+
+VKAPI_ATTR VkBool32 VKAPI_CALL Context::on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                   VkDebugUtilsMessageTypeFlagsEXT,
+                                                   const VkDebugUtilsMessengerCallbackDataEXT* data,
+                                                   void* self) {
+  if (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) {
+    ++static_cast<Context*>(self)->validation_errors_;
+    std::fprintf(stderr, "cubist: Vulkan validation error: %s\n", data->pMessage);
+  } else if (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) {
+    std::fprintf(stderr, "cubist: Vulkan validation warning: %s\n", data->pMessage);
+  }
+  return VK_FALSE;
+}
+
+Context::Context(const ContextOptions& options) {
+  load_loader();
+  instance_ = create_instance(options.validation);
+  try {
+    if (options.validation) {
+      VkDebugUtilsMessengerCreateInfoEXT info{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+      info.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT |
+                             VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT;
+      info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
+                         VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                         VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+      info.pfnUserCallback = on_message;
+      info.pUserData = this;
+      VK_CHECK(vkCreateDebugUtilsMessengerEXT(instance_, &info, nullptr, &messenger_));
+    }
+    const auto devices = physical_devices(instance_);
+    std::vector<DeviceInfo> infos;
+    for (size_t i = 0; i < devices.size(); ++i) infos.push_back(describe(devices[i], static_cast<int>(i)));
+    int chosen = -1;
+    if (options.device_index >= 0) {
+      if (options.device_index >= static_cast<int>(infos.size()))
+        throw VulkanUnavailable("--device " + std::to_string(options.device_index) +
+                                ": there are " + std::to_string(infos.size()) + " Vulkan devices");
+      if (!infos[options.device_index].usable)
+        throw VulkanUnavailable("device " + std::to_string(options.device_index) + " (" +
+                                infos[options.device_index].name +
+                                ") cannot be used: " + infos[options.device_index].rejected_because);
+      chosen = options.device_index;
+    } else {
+      int best = 0;
+      for (const DeviceInfo& d : infos) {
+        if (!d.usable) continue;
+        VkPhysicalDeviceProperties p;
+        vkGetPhysicalDeviceProperties(devices[d.index], &p);
+        if (preference(p.deviceType) + 1 > best) {
+          best = preference(p.deviceType) + 1;
+          chosen = d.index;
+        }
+      }
+      if (chosen < 0) throw VulkanUnavailable("no usable Vulkan device: " + rejection_summary(infos));
+    }
+    physical_ = devices[chosen];
+    info_ = infos[chosen];
+    vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
+
+    const float priority = 1.0f;
+    VkDeviceQueueCreateInfo queue{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+    queue.queueFamilyIndex = static_cast<uint32_t>(compute_queue_family(physical_));
+    queue.queueCount = 1;
+    queue.pQueuePriorities = &priority;
+    VkDeviceCreateInfo device{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
+    device.queueCreateInfoCount = 1;
+    device.pQueueCreateInfos = &queue;
+    VK_CHECK(vkCreateDevice(physical_, &device, nullptr, &device_));
+    volkLoadDevice(device_);
+    vkGetDeviceQueue(device_, queue.queueFamilyIndex, 0, &queue_);
+    VkCommandPoolCreateInfo pool{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+    pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+    pool.queueFamilyIndex = queue.queueFamilyIndex;
+    VK_CHECK(vkCreateCommandPool(device_, &pool, nullptr, &pool_));
+  } catch (...) {
+    release();
+    throw;
+  }
+}
+
+Context::~Context() { release(); }
+
+void Context::release() {
+  if (pool_) vkDestroyCommandPool(device_, pool_, nullptr);
+  if (device_) vkDestroyDevice(device_, nullptr);
+  if (messenger_) vkDestroyDebugUtilsMessengerEXT(instance_, messenger_, nullptr);
+  if (instance_) vkDestroyInstance(instance_, nullptr);
+  pool_ = VK_NULL_HANDLE;
+  device_ = VK_NULL_HANDLE;
+  messenger_ = VK_NULL_HANDLE;
+  instance_ = VK_NULL_HANDLE;
+}
+
+}  // namespace cubist::vk

@@ -1,0 +1,68 @@
+// A Vulkan instance and one logical device with a compute queue: what the GPU path needs.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <volk.h>
+
+namespace cubist::vk {
+
+struct DeviceInfo {
+  int index = -1;             // in the loader's enumeration: what --device takes
+  std::string name, type, driver;
+  std::string api_version;
+  bool usable = false;
+  std::string rejected_because;  // when not usable
+  bool real_gpu = false;         // discrete or integrated (not a CPU implementation such as lavapipe)
+  unsigned max_workgroup_invocations = 0;
+  unsigned long long max_storage_buffer_range = 0;
+  unsigned long long device_local_bytes = 0;
+};
+
+struct ContextOptions {
+  int device_index = -1;    // -1: the best usable device
+  bool validation = false;  // enable VK_LAYER_KHRONOS_validation and count its errors
+};
+
+// Owns the instance, device and a command pool, destroyed in reverse order of creation.
+// Move-only. Throws VulkanUnavailable when there is no loader, driver or suitable device.
+class Context {
+public:
+  explicit Context(const ContextOptions& options = {});
+  ~Context();
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+
+  VkDevice device() const { return device_; }
+  VkPhysicalDevice physical_device() const { return physical_; }
+  VkQueue queue() const { return queue_; }
+  VkCommandPool command_pool() const { return pool_; }
+  const DeviceInfo& info() const { return info_; }
+  const VkPhysicalDeviceMemoryProperties& memory() const { return memory_; }
+  // Messages of severity error the validation layer reported so far (0 without validation).
+  int validation_errors() const { return validation_errors_; }
+
+private:
+  void release();  // destroys the handles in reverse order of creation
+  static VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                   VkDebugUtilsMessageTypeFlagsEXT,
+                                                   const VkDebugUtilsMessengerCallbackDataEXT* data,
+                                                   void* self);
+
+  VkInstance instance_ = VK_NULL_HANDLE;
+  VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+  VkPhysicalDevice physical_ = VK_NULL_HANDLE;
+  VkDevice device_ = VK_NULL_HANDLE;
+  VkQueue queue_ = VK_NULL_HANDLE;
+  VkCommandPool pool_ = VK_NULL_HANDLE;
+  VkPhysicalDeviceMemoryProperties memory_{};
+  DeviceInfo info_;
+  int validation_errors_ = 0;
+};
+
+// Every Vulkan device with what it is and why it would not do; throws VulkanUnavailable when
+// there is no loader or no driver at all.
+std::vector<DeviceInfo> list_devices();
+
+}  // namespace cubist::vk

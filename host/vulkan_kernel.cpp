@@ -1,0 +1,84 @@
+#include "vulkan_kernel.h"
+
+#include "vulkan_error.h"
+
+namespace cubist::vk {
+
+BufferSet::BufferSet(const Context& context, uint32_t binding_count) : device_(context.device()) {
+  std::vector<VkDescriptorSetLayoutBinding> bindings(binding_count);
+  for (uint32_t b = 0; b < binding_count; ++b)
+    bindings[b] = {b, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+  VkDescriptorSetLayoutCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  info.bindingCount = binding_count;
+  info.pBindings = bindings.data();
+  VK_CHECK(vkCreateDescriptorSetLayout(device_, &info, nullptr, &layout_));
+  const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, binding_count};
+  VkDescriptorPoolCreateInfo pool{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  pool.maxSets = 1;
+  pool.poolSizeCount = 1;
+  pool.pPoolSizes = &size;
+  VK_CHECK(vkCreateDescriptorPool(device_, &pool, nullptr, &pool_));
+  VkDescriptorSetAllocateInfo allocate{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  allocate.descriptorPool = pool_;
+  allocate.descriptorSetCount = 1;
+  allocate.pSetLayouts = &layout_;
+  VK_CHECK(vkAllocateDescriptorSets(device_, &allocate, &set_));
+}
+
+BufferSet::~BufferSet() {
+  if (pool_) vkDestroyDescriptorPool(device_, pool_, nullptr);  // frees the set
+  if (layout_) vkDestroyDescriptorSetLayout(device_, layout_, nullptr);
+}
+
+void BufferSet::bind(uint32_t binding, const Buffer& buffer) {
+  const VkDescriptorBufferInfo info{buffer.handle(), 0, VK_WHOLE_SIZE};
+  VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+  write.dstSet = set_;
+  write.dstBinding = binding;
+  write.descriptorCount = 1;
+  write.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+  write.pBufferInfo = &info;
+  vkUpdateDescriptorSets(device_, 1, &write, 0, nullptr);
+}
+
+Kernel::Kernel(const Context& context, std::span<const uint32_t> spirv, const BufferSet& buffers,
+               uint32_t push_constant_bytes)
+    : device_(context.device()), push_bytes_(push_constant_bytes) {
+  VkShaderModuleCreateInfo module{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  module.codeSize = spirv.size_bytes();
+  module.pCode = spirv.data();
+  VK_CHECK(vkCreateShaderModule(device_, &module, nullptr, &module_));
+  const VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_constant_bytes};
+  VkPipelineLayoutCreateInfo layout{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  const VkDescriptorSetLayout set_layout = buffers.layout();
+  layout.setLayoutCount = 1;
+  layout.pSetLayouts = &set_layout;
+  layout.pushConstantRangeCount = push_constant_bytes > 0 ? 1 : 0;
+  layout.pPushConstantRanges = &range;
+  VK_CHECK(vkCreatePipelineLayout(device_, &layout, nullptr, &layout_));
+  VkComputePipelineCreateInfo pipeline{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+  pipeline.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+  pipeline.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+  pipeline.stage.module = module_;
+  pipeline.stage.pName = "main";
+  pipeline.layout = layout_;
+  VK_CHECK(vkCreateComputePipelines(device_, VK_NULL_HANDLE, 1, &pipeline, nullptr, &pipeline_));
+}
+
+Kernel::~Kernel() {
+  if (pipeline_) vkDestroyPipeline(device_, pipeline_, nullptr);
+  if (layout_) vkDestroyPipelineLayout(device_, layout_, nullptr);
+  if (module_) vkDestroyShaderModule(device_, module_, nullptr);
+}
+
+void Kernel::record(VkCommandBuffer commands, const BufferSet& buffers, const void* push,
+                    uint32_t groups) const {
+  vkCmdBindPipeline(commands, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
+  const VkDescriptorSet set = buffers.set();
+  vkCmdBindDescriptorSets(commands, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &set, 0, nullptr);
+  if (push_bytes_ > 0)
+    vkCmdPushConstants(commands, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes_, push);
+  vkCmdDispatch(commands, groups, 1, 1);
+}
+
+}  // namespace cubist::vk

@@ -1,0 +1,55 @@
+// A compute pipeline over one descriptor set of storage buffers and a push-constant block.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <volk.h>
+
+#include "vulkan_buffer.h"
+#include "vulkan_context.h"
+
+namespace cubist::vk {
+
+// A descriptor set layout with `binding_count` storage buffers (bindings 0 .. count-1) and a
+// set allocated from its own pool: the buffers several kernels share.
+class BufferSet {
+public:
+  BufferSet(const Context& context, uint32_t binding_count);
+  ~BufferSet();
+  BufferSet(const BufferSet&) = delete;
+  BufferSet& operator=(const BufferSet&) = delete;
+
+  void bind(uint32_t binding, const Buffer& buffer);
+  VkDescriptorSetLayout layout() const { return layout_; }
+  VkDescriptorSet set() const { return set_; }
+
+private:
+  VkDevice device_;
+  VkDescriptorSetLayout layout_ = VK_NULL_HANDLE;
+  VkDescriptorPool pool_ = VK_NULL_HANDLE;
+  VkDescriptorSet set_ = VK_NULL_HANDLE;
+};
+
+class Kernel {
+public:
+  Kernel(const Context& context, std::span<const uint32_t> spirv, const BufferSet& buffers,
+         uint32_t push_constant_bytes);
+  ~Kernel();
+  Kernel(const Kernel&) = delete;
+  Kernel& operator=(const Kernel&) = delete;
+
+  // Binds the pipeline and the set, pushes the constants, dispatches `groups` workgroups.
+  void record(VkCommandBuffer commands, const BufferSet& buffers, const void* push,
+              uint32_t groups) const;
+
+private:
+  VkDevice device_;
+  uint32_t push_bytes_;
+  VkShaderModule module_ = VK_NULL_HANDLE;
+  VkPipelineLayout layout_ = VK_NULL_HANDLE;
+  VkPipeline pipeline_ = VK_NULL_HANDLE;
+};
+
+}  // namespace cubist::vk

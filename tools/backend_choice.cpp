@@ -1,0 +1,74 @@
+#include "backend_choice.h"
+
+#include <cstdio>
+
+#include "error.h"
+
+#ifdef CUBIST_HAVE_VULKAN
+#include "vulkan_backend.h"
+#include "vulkan_context.h"
+#include "vulkan_error.h"
+#endif
+
+namespace cubist::cli {
+
+BackendChoice choose_backend(const BackendRequest& request) {
+  BackendChoice choice;
+  if (request.backend == "cpu") return choice;
+#ifdef CUBIST_HAVE_VULKAN
+  try {
+    auto context = std::make_shared<vk::Context>(vk::ContextOptions{request.device, request.validation});
+    if (request.backend == "auto" && !context->info().real_gpu && request.device < 0) {
+      choice.note = "no GPU (only " + context->info().name + ", a " + context->info().type +
+                    " implementation); using the CPU";
+      return choice;
+    }
+    choice.factory = vk::vulkan_backend(context);
+    choice.name = "vulkan: " + context->info().name;
+    choice.validation_errors = [context] { return context->validation_errors(); };
+    choice.keep_alive = context;
+    return choice;
+  } catch (const vk::VulkanUnavailable& why) {
+    if (request.backend == "vulkan") throw InputError(std::string("--backend vulkan: ") + why.what());
+    choice.note = std::string("no Vulkan device (") + why.what() + "); using the CPU";
+    return choice;
+  }
+#else
+  if (request.backend == "vulkan")
+    throw InputError("--backend vulkan: this cubist was built without Vulkan (CUBIST_VULKAN=OFF)");
+  choice.note = "built without Vulkan; using the CPU";
+  return choice;
+#endif
+}
+
+int run_devices() {
+#ifdef CUBIST_HAVE_VULKAN
+  std::vector<vk::DeviceInfo> devices;
+  try {
+    devices = vk::list_devices();
+  } catch (const vk::VulkanUnavailable& why) {
+    throw InputError(why.what());
+  }
+  if (devices.empty()) {
+    std::puts("no Vulkan devices");
+    return 0;
+  }
+  for (const vk::DeviceInfo& d : devices) {
+    std::printf("%d: %s (%s)\n", d.index, d.name.c_str(), d.type.c_str());
+    std::printf("   driver %s, Vulkan %s\n", d.driver.c_str(), d.api_version.c_str());
+    std::printf("   max workgroup invocations %u, max storage buffer %llu MiB, device-local memory "
+                "%llu MiB\n",
+                d.max_workgroup_invocations, d.max_storage_buffer_range >> 20,
+                d.device_local_bytes >> 20);
+    std::printf("   %s\n", d.usable ? (d.real_gpu ? "usable; chosen by --backend auto"
+                                                  : "usable with --backend vulkan (auto prefers "
+                                                    "the CPU path over a CPU implementation)")
+                                    : ("not usable: " + d.rejected_because).c_str());
+  }
+  return 0;
+#else
+  throw InputError("this cubist was built without Vulkan (CUBIST_VULKAN=OFF)");
+#endif
+}
+
+}  // namespace cubist::cli
