@@ -66,6 +66,8 @@ VulkanBackend::VulkanBackend(const StepInput& input, std::shared_ptr<Context> co
       data_(input.local),
       n_(static_cast<int>(input.local.normals.rows())),
       groups_(static_cast<uint32_t>((n_ + gpu::kWorkgroupSize - 1) / gpu::kWorkgroupSize)),
+      partial_count_(groups_ * ((gpu::kWorkgroupSize + context_->info().subgroup_size - 1) /
+                                context_->info().subgroup_size)),
       admm_(input.admm) {
   const Context& c = *context_;
   const SpokesAndRims& edges = data_.edges;
@@ -103,10 +105,11 @@ VulkanBackend::VulkanBackend(const StepInput& input, std::shared_ptr<Context> co
   rotations_ = Buffer(c, 3 * vec4s, MemoryUse::device);
   covariance_ = Buffer(c, 3 * vec4s, MemoryUse::device);
   rhs_ = Buffer(c, vec4s, MemoryUse::device);
-  partials_ = Buffer(c, sizeof(gpu::Partial) * groups_, MemoryUse::device);
+  // Zeroed once: a subgroup slot that no subgroup writes (none, when subgroups are full) adds 0.
+  partials_ = device_buffer(c, std::vector<gpu::Partial>(partial_count_, gpu::Partial{}));
   positions_upload_ = Buffer(c, vec4s, MemoryUse::upload);
   rhs_readback_ = Buffer(c, vec4s, MemoryUse::readback);
-  partials_readback_ = Buffer(c, sizeof(gpu::Partial) * groups_, MemoryUse::readback);
+  partials_readback_ = Buffer(c, sizeof(gpu::Partial) * partial_count_, MemoryUse::readback);
 
   set_.emplace(c, gpu::kBindingCount);
   set_->bind(gpu::kBindingEdgeTerms, edge_terms_);
@@ -186,7 +189,7 @@ void VulkanBackend::record() {
   if (timestamps_) vkCmdWriteTimestamp(commands_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, timestamps_, 2);
   const VkBufferCopy rhs{0, 0, vec4s};
   vkCmdCopyBuffer(commands_, rhs_.handle(), rhs_readback_.handle(), 1, &rhs);
-  const VkBufferCopy partials{0, 0, sizeof(gpu::Partial) * groups_};
+  const VkBufferCopy partials{0, 0, sizeof(gpu::Partial) * partial_count_};
   vkCmdCopyBuffer(commands_, partials_.handle(), partials_readback_.handle(), 1, &partials);
   // The copies' results are visible to the host once the fence signals.
   memory_barrier(commands_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
@@ -214,7 +217,7 @@ StepSums VulkanBackend::run(const Vertices& U, Vertices& b) {
   for (int i = 0; i < n_; ++i) b.row(i) << down[i].x, down[i].y, down[i].z;
   const auto* partial = static_cast<const gpu::Partial*>(partials_readback_.mapped());
   double iterations = 0.0;
-  for (uint32_t g = 0; g < groups_; ++g) {  // in workgroup order: the same sum every time
+  for (uint32_t g = 0; g < partial_count_; ++g) {  // in a fixed order: the same sum every time
     sums.arap += partial[g].sums.x;
     sums.l1 += partial[g].sums.y;
     iterations += partial[g].sums.z;

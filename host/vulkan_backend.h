@@ -40,6 +40,7 @@ private:
   const LocalStepData& data_;
   int n_;
   uint32_t groups_;
+  uint32_t partial_count_;  // subgroups in all workgroups
   AdmmParameters admm_;
   Buffer edge_terms_, rhs_terms_, offsets_, vertex_data_, positions_, state_, rotations_,
       covariance_, rhs_, partials_;

@@ -106,6 +106,15 @@ DeviceInfo describe(VkPhysicalDevice device, int index) {
     vkGetPhysicalDeviceProperties2(device, &p2);
     info.driver = std::string(driver.driverName) + " " + driver.driverInfo;
   }
+  VkPhysicalDeviceSubgroupProperties subgroup{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
+  if (p.apiVersion >= VK_API_VERSION_1_1) {
+    VkPhysicalDeviceProperties2 p2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+    p2.pNext = &subgroup;
+    vkGetPhysicalDeviceProperties2(device, &p2);
+  }
+  info.subgroup_size = subgroup.subgroupSize;
+  const bool subgroup_sums = (subgroup.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT) &&
+                             (subgroup.supportedOperations & VK_SUBGROUP_FEATURE_ARITHMETIC_BIT);
   info.max_workgroup_invocations = p.limits.maxComputeWorkGroupInvocations;
   info.max_storage_buffer_range = p.limits.maxStorageBufferRange;
   for (uint32_t h = 0; h < memory.memoryHeapCount; ++h)
@@ -119,6 +128,8 @@ DeviceInfo describe(VkPhysicalDevice device, int index) {
     info.rejected_because = "workgroups of 64 invocations not supported";
   else if (p.limits.maxPerStageDescriptorStorageBuffers < 10)
     info.rejected_because = "fewer than 10 storage buffers per shader stage";
+  else if (!subgroup_sums || subgroup.subgroupSize == 0)
+    info.rejected_because = "no subgroup arithmetic in compute shaders";
   info.usable = info.rejected_because.empty();
   return info;
 }

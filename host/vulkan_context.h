@@ -18,6 +18,7 @@ struct DeviceInfo {
   unsigned max_workgroup_invocations = 0;
   unsigned long long max_storage_buffer_range = 0;
   unsigned long long device_local_bytes = 0;
+  unsigned subgroup_size = 0;
 };
 
 struct ContextOptions {

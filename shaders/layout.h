@@ -29,7 +29,7 @@ CUBIST_CONST uint kBindingState = 5;         // AdmmState[n]: the warm start, ke
 CUBIST_CONST uint kBindingRotations = 6;     // vec4[3n]: rows of R_i
 CUBIST_CONST uint kBindingCovariance = 7;    // vec4[3n]: rows of S_pre_i (read back by tests only)
 CUBIST_CONST uint kBindingRhs = 8;           // vec4[n]: b_v xyz (downloaded each iteration)
-CUBIST_CONST uint kBindingPartials = 9;      // Partial[workgroups]: per-workgroup sums
+CUBIST_CONST uint kBindingPartials = 9;      // Partial[workgroups * subgroups per workgroup]
 CUBIST_CONST uint kBindingCount = 10;
 
 // One term of vertex i's spokes-and-rims set: rest edge d = v_b - v_a and its weight w.
@@ -52,7 +52,7 @@ struct AdmmState {
   vec4 basis2;
 };
 
-// What a workgroup's vertices add up to: ARAP and cubic energy, ADMM iterations (sum, max) and
+// What a subgroup's vertices add up to: ARAP and cubic energy, ADMM iterations (sum, max) and
 // how many vertices hit the iteration cap.
 struct Partial {
   vec4 sums;  // x arap, y l1, z iterations, w capped

@@ -3,6 +3,7 @@
 // spokes-and-rims terms and the current positions, fit R by ADMM from the warm start, write R and
 // the new warm start, add the vertex's energy terms to its workgroup's partial sums.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
 #include "layout.h"
 #include "svd3.glsl"
 #include "admm.glsl"
@@ -18,9 +19,6 @@ layout(std430, binding = kBindingRotations) writeonly buffer Rotations { vec4 ro
 layout(std430, binding = kBindingCovariance) writeonly buffer Covariance { vec4 covariance[]; };
 layout(std430, binding = kBindingPartials) writeonly buffer Partials { Partial partials[]; };
 layout(push_constant) uniform Push { LocalStepPush push; };
-
-shared vec4 shared_sums[kWorkgroupSize];
-shared uint shared_max[kWorkgroupSize];
 
 mat3 from_rows(vec4 r0, vec4 r1, vec4 r2) { return transpose(mat3(r0.xyz, r1.xyz, r2.xyz)); }
 
@@ -67,17 +65,12 @@ void main() {
     state[i] = AdmmState(vec4(z, rho), vec4(u, 0.0), vec4(Vt[0], 0.0), vec4(Vt[1], 0.0),
                          vec4(Vt[2], 0.0));
   }
-  // Workgroup sums by halving; the host adds the workgroups up in double.
-  uint lane = gl_LocalInvocationID.x;
-  shared_sums[lane] = sums;
-  shared_max[lane] = iterations;
-  barrier();  // every invocation's figures are in shared memory
-  for (uint stride = kWorkgroupSize / 2u; stride > 0u; stride /= 2u) {
-    if (lane < stride) {
-      shared_sums[lane] += shared_sums[lane + stride];
-      shared_max[lane] = max(shared_max[lane], shared_max[lane + stride]);
-    }
-    barrier();  // this halving is complete before the next reads it
-  }
-  if (lane == 0u) partials[gl_WorkGroupID.x] = Partial(shared_sums[0], shared_max[0], 0u, 0u, 0u);
+  // Sums per subgroup, written by one of its invocations; the host adds them up in double.
+  // Subgroup operations rather than a shared-memory tree: a barrier() makes llvmpipe switch
+  // between the invocations of a workgroup, which cost more than the whole ADMM (see
+  // docs/vulkan.md).
+  vec4 total = subgroupAdd(sums);
+  uint most = subgroupMax(iterations);
+  if (subgroupElect())
+    partials[gl_WorkGroupID.x * gl_NumSubgroups + gl_SubgroupID] = Partial(total, most, 0u, 0u, 0u);
 }

@@ -54,7 +54,6 @@ int run_stylize(const StylizeArgs& args) {
   report.polygons = mesh.polygon_count();
 
   const BackendChoice backend = choose_backend(args.backend);
-  if (!backend.note.empty() && !args.quiet) std::fprintf(stderr, "cubist: note: %s\n", backend.note.c_str());
   report.backend = backend.name;
 
   start = Clock::now();
@@ -85,6 +84,8 @@ int run_stylize(const StylizeArgs& args) {
   report.result_cubeness = cubeness(U, mesh.F);
   if (!args.stats.empty())
     write_file_atomically(args.stats, stats_json(report, stylizer).dump(1) + "\n");
+  // The note comes once the run succeeded, so that a failing run prints its one error line only.
+  if (!backend.note.empty() && !args.quiet) std::fprintf(stderr, "cubist: note: %s\n", backend.note.c_str());
   if (!args.quiet) std::fputs(summary_text(report, stylizer).c_str(), stdout);
   if (const int errors = backend.validation_errors(); errors > 0)
     throw InternalError(std::to_string(errors) + " Vulkan validation errors (see above)");
