@@ -26,6 +26,7 @@ public:
   void set_cubic_weight(const Eigen::VectorXd& cubic_weight) override;
   std::vector<Eigen::Matrix3d> rotations() const override;
   std::string name() const override;
+  bool shares_host_cores() const override { return context_->info().type == "CPU"; }
 
   // For tests: S_pre of every vertex from the last run, and the right-hand side for given
   // rotations (uploaded, then only rhs.comp runs).

@@ -145,7 +145,7 @@ GlobalSolver::Movement GlobalSolver::solve(const Vertices& b, Vertices& U, const
   // buffer so the threads share no cache lines. Eigen's solve() would make a pass per
   // coordinate and allocate temporaries.
   const Eigen::VectorXi& P = permutation_;
-#pragma omp parallel for schedule(static, 1) num_threads(2)
+#pragma omp parallel for schedule(static, 1) num_threads(threads_)
   for (int part = 0; part < 2; ++part) {
     if (part == 0) {
       for (int k = 0; k < nf; ++k)

@@ -40,6 +40,8 @@ public:
   // #pinned by 3 new positions of the pinned vertices, in the order given to the constructor.
   void set_targets(const Vertices& targets);
   const std::vector<int>& pinned() const { return pinned_; }
+  // 2 (default): x and y on one thread, z on another; 1: all on the calling thread.
+  void set_threads(int threads) { threads_ = threads; }
 
 private:
   // Below this many free vertices AMD orders the factor; above, METIS (nested dissection), whose
@@ -53,6 +55,7 @@ private:
   template <int count>
   void substitute(double* y) const;
 
+  int threads_ = 2;
   std::vector<int> pinned_;
   std::vector<int> free_;                     // reduced index -> vertex
   Eigen::SparseMatrix<double> L_fp_;

@@ -42,6 +42,9 @@ public:
   virtual std::vector<Eigen::Matrix3d> rotations() const = 0;
   // "cpu", or the device's name.
   virtual std::string name() const = 0;
+  // True when the backend's device computes on the host's own cores (lavapipe): then the rest
+  // of the iteration should leave them alone rather than keep OpenMP threads spinning.
+  virtual bool shares_host_cores() const { return false; }
 };
 
 // The reference: local_step() and arap_rhs() in double precision.

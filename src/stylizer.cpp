@@ -64,6 +64,7 @@ Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& opti
   solver_.emplace(L, std::move(pinned), targets);
   set_lambda(options_.lambda);
   backend_ = backend(StepInput{data_, rhs_, options_.admm});
+  if (backend_->shares_host_cores()) solver_->set_threads(1);
   history_.reserve(options_.max_iterations);
 }
 

@@ -2,6 +2,7 @@
 // subdivided meshes for scaling. Figures, not pass/fail: the machines are shared and noisy.
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "backend_choice.h"
 #include "commands.h"
 #include "energy.h"
 #include "error.h"
@@ -105,6 +107,61 @@ void print_row(const Row& r) {
   std::fflush(stdout);
 }
 
+double median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  return values[values.size() / 2];
+}
+
+struct StepTimes {
+  double local_ms = 0.0, transfer_ms = 0.0, global_ms = 0.0;  // medians over iterations
+  double setup_s = 0.0;
+};
+
+// A fixed number of iterations (no stopping test), so both backends do the same work.
+StepTimes time_steps(const TriangleMesh& m, int iterations, const BackendFactory& backend) {
+  StylizeOptions options;
+  options.max_iterations = iterations;
+  options.tolerance = 0.0;
+  const auto start = Clock::now();
+  Stylizer stylizer(m.V, m.F, options, backend);
+  StepTimes t;
+  t.setup_s = seconds_since(start);
+  stylizer.run();
+  std::vector<double> local, transfer, global;
+  for (const IterationRecord& r : stylizer.history()) {
+    local.push_back(r.local_ms);
+    transfer.push_back(r.transfer_ms);
+    global.push_back(r.global_ms);
+  }
+  t.local_ms = median(local);
+  t.transfer_ms = median(transfer);
+  t.global_ms = median(global);
+  return t;
+}
+
+// CPU against the chosen Vulkan device, per iteration: local step (with the right-hand side),
+// the transfers inside it, and the CPU solve.
+void compare_backends(const std::string& name, const TriangleMesh& m, int iterations,
+                      const BackendChoice& vulkan, nlohmann::json& rows) {
+  const StepTimes cpu = time_steps(m, iterations, make_cpu_backend);
+  std::printf("%-22s %9lld %11.3f", name.c_str(), static_cast<long long>(m.V.rows()), cpu.local_ms);
+  std::fflush(stdout);
+  nlohmann::json row = {{"mesh", name}, {"vertices", m.V.rows()}, {"cpu_local_ms", cpu.local_ms},
+                        {"cpu_global_ms", cpu.global_ms}};
+  try {
+    const StepTimes gpu = time_steps(m, iterations, vulkan.factory);
+    std::printf(" %11.3f %11.3f %10.3f %10.3f %8.2f\n", gpu.local_ms, gpu.transfer_ms, cpu.global_ms,
+                gpu.global_ms, gpu.local_ms / cpu.local_ms);
+    row.update({{"vulkan_local_ms", gpu.local_ms}, {"vulkan_transfer_ms", gpu.transfer_ms},
+                {"vulkan_global_ms", gpu.global_ms}});
+  } catch (const std::exception& e) {  // a mesh too large for the device, say
+    std::printf("  vulkan: %s\n", e.what());
+    row["vulkan_error"] = e.what();
+  }
+  rows.push_back(row);
+}
+
 nlohmann::json row_json(const Row& r) {
   return {{"mesh", r.mesh},         {"vertices", r.vertices},   {"iterations", r.iterations},
           {"converged", r.converged}, {"total_s", r.total_s},   {"setup_s", r.setup_s},
@@ -155,6 +212,30 @@ int run_bench(const BenchArgs& args) {
                                   args.scaling_max_iterations);
       print_row(row);
       rows.push_back(row_json(row));
+    }
+  }
+  if (args.backend.backend == "vulkan") {
+    const BackendChoice vulkan = choose_backend(args.backend);
+    std::printf("\nper iteration, medians of %d iterations at lambda 0.2; vulkan on %s; local "
+                "includes the right-hand side and, for vulkan, the transfers\n",
+                args.scaling_max_iterations, vulkan.name.c_str());
+    std::printf("%-22s %9s %11s %11s %11s %10s %10s %8s\n", "mesh", "vertices", "cpu_local", "vk_local",
+                "vk_transfer", "cpu_global", "vk_global", "vk/cpu");
+    for (const auto& entry : reference) {
+      const std::string name = entry.at("mesh");
+      if (entry.at("lambda") != 0.2) continue;
+      if (!args.meshes.empty() && std::find(args.meshes.begin(), args.meshes.end(), name) == args.meshes.end())
+        continue;
+      const MeshFile mesh = read_mesh((shared / "meshes" / (name + ".obj")).string());
+      compare_backends(name, TriangleMesh{mesh.V, mesh.F}, args.scaling_max_iterations, vulkan, rows);
+    }
+    const MeshFile mesh = read_mesh((shared / "meshes" / (args.scaling_mesh + ".obj")).string());
+    TriangleMesh m{mesh.V, mesh.F};
+    int done = 0;
+    for (int level : args.scaling_levels) {
+      for (; done < level; ++done) m = subdivide_midpoint(m.V, m.F);
+      compare_backends(args.scaling_mesh + "/sub" + std::to_string(level), m,
+                       args.scaling_max_iterations, vulkan, rows);
     }
   }
   if (!args.json.empty()) write_file_atomically(args.json, rows.dump(1) + "\n");

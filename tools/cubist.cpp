@@ -100,7 +100,8 @@ int main(int argc, char** argv) {
   b->add_option("--shared", bench.shared_dir, "Folder with meshes/ and reference/ (default: ../shared)");
   b->add_option("--meshes", bench.meshes, "Shared meshes to run (default: all)")->delimiter(',');
   b->add_option("--scaling-mesh", bench.scaling_mesh, "Shared mesh to subdivide")->capture_default_str();
-  b->add_option("--scaling-levels", bench.scaling_levels, "Midpoint subdivision steps (empty: none)")
+  b->add_option("--scaling-levels", bench.scaling_levels,
+                "Midpoint subdivision steps (default 1,2,3; add 4 for about 2.5M vertices)")
       ->delimiter(',');
   b->add_option("--scaling-max-iters", bench.scaling_max_iterations,
                 "Iteration cap on subdivided meshes")->capture_default_str();
