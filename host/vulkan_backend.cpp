@@ -32,7 +32,7 @@ gpu::vec4 to_vec4(const Eigen::Vector3d& v, double w = 0.0) {
 void check_fits(const Context& context, const char* what, size_t bytes) {
   if (bytes > context.info().max_storage_buffer_range)
     throw VulkanUnavailable(std::string("the mesh is too large for ") + context.info().name + ": " +
-                            what + " needs " + std::to_string(bytes >> 20) + " MiB, the device binds " +
+                            what + " need " + std::to_string(bytes >> 20) + " MiB, the device binds " +
                             std::to_string(context.info().max_storage_buffer_range >> 20) +
                             " MiB at most");
 }
