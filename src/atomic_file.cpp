@@ -44,7 +44,10 @@ void write_file_atomically(const std::string& path, const std::string& contents)
   const std::filesystem::path target(path);
   const std::filesystem::path folder =
       target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
-  std::string temp = (folder / ("." + target.filename().string() + ".XXXXXX")).string();
+  // Built by appending: GCC 12 warns falsely (-Wrestrict, its bug 105329) on "." + string.
+  std::string hidden_name(1, '.');
+  hidden_name.append(target.filename().string()).append(".XXXXXX");
+  std::string temp = (folder / hidden_name).string();
   if (temp.size() >= sizeof(pending_path)) throw InputError("output path too long: " + path);
   const int fd = mkstemp(temp.data());
   if (fd < 0) fail(path, "cannot create a temporary file in " + folder.string(), errno);
