@@ -5,6 +5,15 @@
 namespace cubist::vk {
 
 BufferSet::BufferSet(const Context& context, uint32_t binding_count) : device_(context.device()) {
+  try {
+    create(binding_count);
+  } catch (...) {
+    release();
+    throw;
+  }
+}
+
+void BufferSet::create(uint32_t binding_count) {
   std::vector<VkDescriptorSetLayoutBinding> bindings(binding_count);
   for (uint32_t b = 0; b < binding_count; ++b)
     bindings[b] = {b, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
@@ -25,9 +34,13 @@ BufferSet::BufferSet(const Context& context, uint32_t binding_count) : device_(c
   VK_CHECK(vkAllocateDescriptorSets(device_, &allocate, &set_));
 }
 
-BufferSet::~BufferSet() {
+BufferSet::~BufferSet() { release(); }
+
+void BufferSet::release() {
   if (pool_) vkDestroyDescriptorPool(device_, pool_, nullptr);  // frees the set
   if (layout_) vkDestroyDescriptorSetLayout(device_, layout_, nullptr);
+  pool_ = VK_NULL_HANDLE;
+  layout_ = VK_NULL_HANDLE;
 }
 
 void BufferSet::bind(uint32_t binding, const Buffer& buffer) {
@@ -44,6 +57,16 @@ void BufferSet::bind(uint32_t binding, const Buffer& buffer) {
 Kernel::Kernel(const Context& context, std::span<const uint32_t> spirv, const BufferSet& buffers,
                uint32_t push_constant_bytes)
     : device_(context.device()), push_bytes_(push_constant_bytes) {
+  try {
+    create(spirv, buffers);
+  } catch (...) {
+    release();
+    throw;
+  }
+}
+
+void Kernel::create(std::span<const uint32_t> spirv, const BufferSet& buffers) {
+  const uint32_t push_constant_bytes = push_bytes_;
   VkShaderModuleCreateInfo module{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
   module.codeSize = spirv.size_bytes();
   module.pCode = spirv.data();
@@ -65,10 +88,15 @@ Kernel::Kernel(const Context& context, std::span<const uint32_t> spirv, const Bu
   VK_CHECK(vkCreateComputePipelines(device_, VK_NULL_HANDLE, 1, &pipeline, nullptr, &pipeline_));
 }
 
-Kernel::~Kernel() {
+Kernel::~Kernel() { release(); }
+
+void Kernel::release() {
   if (pipeline_) vkDestroyPipeline(device_, pipeline_, nullptr);
   if (layout_) vkDestroyPipelineLayout(device_, layout_, nullptr);
   if (module_) vkDestroyShaderModule(device_, module_, nullptr);
+  pipeline_ = VK_NULL_HANDLE;
+  layout_ = VK_NULL_HANDLE;
+  module_ = VK_NULL_HANDLE;
 }
 
 void Kernel::record(VkCommandBuffer commands, const BufferSet& buffers, const void* push,

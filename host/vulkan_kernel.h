@@ -26,6 +26,8 @@ public:
   VkDescriptorSet set() const { return set_; }
 
 private:
+  void create(uint32_t binding_count);
+  void release();
   VkDevice device_;
   VkDescriptorSetLayout layout_ = VK_NULL_HANDLE;
   VkDescriptorPool pool_ = VK_NULL_HANDLE;
@@ -45,6 +47,8 @@ public:
               uint32_t groups) const;
 
 private:
+  void create(std::span<const uint32_t> spirv, const BufferSet& buffers);
+  void release();
   VkDevice device_;
   uint32_t push_bytes_;
   VkShaderModule module_ = VK_NULL_HANDLE;
