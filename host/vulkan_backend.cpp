@@ -15,7 +15,7 @@ static_assert(sizeof(gpu::vec4) == 16);
 static_assert(sizeof(gpu::EdgeTerm) == 32 && offsetof(gpu::EdgeTerm, a) == 16);
 static_assert(sizeof(gpu::RotationTerm) == 32 && offsetof(gpu::RotationTerm, vertex) == 16);
 static_assert(sizeof(gpu::AdmmState) == 80 && offsetof(gpu::AdmmState, basis0) == 32);
-static_assert(sizeof(gpu::Partial) == 32 && offsetof(gpu::Partial, max_iterations) == 16);
+static_assert(sizeof(gpu::Partial) == 48 && offsetof(gpu::Partial, max_iterations) == 32);
 static_assert(sizeof(gpu::LocalStepPush) == 24);
 
 using Clock = std::chrono::steady_clock;
@@ -87,10 +87,7 @@ VulkanBackend::VulkanBackend(const StepInput& input, std::shared_ptr<Context> co
   offsets.reserve(2 * n_ + 2);
   for (int o : edges.offsets) offsets.push_back(static_cast<uint32_t>(o));
   for (int o : input.rhs.offsets) offsets.push_back(static_cast<uint32_t>(o));
-  std::vector<gpu::AdmmState> state(n_);
-  for (int i = 0; i < n_; ++i)  // the deterministic start z = n, u = 0, rho = rho0, V = I
-    state[i] = {to_vec4(data_.normals.row(i).transpose(), admm_.rho0), {0, 0, 0, 0},
-                {1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}};
+  const std::vector<gpu::AdmmState> state = initial_state();
 
   check_fits(c, "the edge terms", edge_terms.size() * sizeof(gpu::EdgeTerm));
   check_fits(c, "the right-hand side terms", rhs_terms.size() * sizeof(gpu::RotationTerm));
@@ -144,6 +141,20 @@ VulkanBackend::VulkanBackend(const StepInput& input, std::shared_ptr<Context> co
   allocate.commandBufferCount = 1;
   VK_CHECK(vkAllocateCommandBuffers(c.device(), &allocate, &commands_));
   record();
+}
+
+// The deterministic start z = n, u = 0, rho = rho0, V = I.
+std::vector<gpu::AdmmState> VulkanBackend::initial_state() const {
+  std::vector<gpu::AdmmState> state(n_);
+  for (int i = 0; i < n_; ++i)
+    state[i] = {to_vec4(data_.normals.row(i).transpose(), admm_.rho0), {0, 0, 0, 0},
+                {1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}};
+  return state;
+}
+
+void VulkanBackend::reset_warm_start() {
+  const std::vector<gpu::AdmmState> state = initial_state();
+  write_buffer(*context_, state_, state.data(), state.size() * sizeof(gpu::AdmmState));
 }
 
 VulkanBackend::~VulkanBackend() {
@@ -223,8 +234,14 @@ StepSums VulkanBackend::run(const Vertices& U, Vertices& b) {
     iterations += partial[g].sums.z;
     sums.capped += static_cast<int>(partial[g].sums.w);
     sums.max_iterations = std::max(sums.max_iterations, static_cast<int>(partial[g].max_iterations));
+    sums.primal_mean += partial[g].residuals.x;
+    sums.dual_mean += partial[g].residuals.y;
+    sums.primal_max = std::max(sums.primal_max, static_cast<double>(partial[g].residuals.z));
+    sums.dual_max = std::max(sums.dual_max, static_cast<double>(partial[g].residuals.w));
   }
   sums.mean_iterations = n_ > 0 ? iterations / n_ : 0.0;
+  sums.primal_mean /= std::max(n_, 1);
+  sums.dual_mean /= std::max(n_, 1);
   host_ms += ms_since(start);
 
   sums.transfer_ms = host_ms;

@@ -6,6 +6,7 @@
 #include <optional>
 #include <vector>
 
+#include "layout.h"
 #include "step_backend.h"
 #include "stylizer.h"
 #include "vulkan_buffer.h"
@@ -24,6 +25,7 @@ public:
 
   StepSums run(const Vertices& U, Vertices& b) override;
   void set_cubic_weight(const Eigen::VectorXd& cubic_weight) override;
+  void reset_warm_start() override;
   std::vector<Eigen::Matrix3d> rotations() const override;
   std::string name() const override;
   bool shares_host_cores() const override { return context_->info().type == "CPU"; }
@@ -35,6 +37,7 @@ public:
 
 private:
   void record();
+  std::vector<gpu::AdmmState> initial_state() const;
   std::vector<Eigen::Matrix3d> read_matrices(const Buffer& rows) const;
 
   std::shared_ptr<Context> context_;

@@ -6,12 +6,13 @@ struct AdmmResult {
   mat3 R;
   uint iterations;
   bool converged;
+  float primal, dual;  // last residuals r and s
 };
 
 AdmmResult fit_rotation_admm(mat3 S_pre, vec3 n, float cubic_weight, inout vec3 z, inout vec3 u,
                              inout float rho, inout mat3 basis, uint max_iterations,
                              float eps_abs, float eps_rel, float mu, float tau) {
-  AdmmResult result = AdmmResult(mat3(1.0), 0u, false);
+  AdmmResult result = AdmmResult(mat3(1.0), 0u, false, 0.0, 0.0);
   for (uint k = 0u; k < max_iterations; ++k) {
     mat3 S = S_pre + rho * outerProduct(n, z - u);
     mat3 R = closest_rotation(S, basis);
@@ -32,6 +33,8 @@ AdmmResult fit_rotation_admm(mat3 S_pre, vec3 n, float cubic_weight, inout vec3 
     float eps_dual = sqrt(3.0) * eps_abs + eps_rel * length(rho * u);
     result.R = R;
     result.iterations = k + 1u;
+    result.primal = r_norm;
+    result.dual = s_norm;
     if (r_norm < eps_primal && s_norm < eps_dual) {
       result.converged = true;
       break;

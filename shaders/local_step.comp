@@ -25,6 +25,7 @@ mat3 from_rows(vec4 r0, vec4 r1, vec4 r2) { return transpose(mat3(r0.xyz, r1.xyz
 void main() {
   uint i = gl_GlobalInvocationID.x;
   vec4 sums = vec4(0.0);
+  vec2 residuals = vec2(0.0);
   uint iterations = 0u;
   if (i < push.vertex_count) {
     uint first = offsets[i], last = offsets[i + 1u];
@@ -56,6 +57,7 @@ void main() {
     sums = vec4(arap, cubic_weight * (abs(Rn.x) + abs(Rn.y) + abs(Rn.z)), float(fit.iterations),
                 fit.converged ? 0.0 : 1.0);
     iterations = fit.iterations;
+    residuals = vec2(fit.primal, fit.dual);
 
     mat3 Rt = transpose(R), St = transpose(S_pre), Vt = transpose(basis);
     for (int r = 0; r < 3; ++r) {
@@ -70,7 +72,9 @@ void main() {
   // between the invocations of a workgroup, which cost more than the whole ADMM (see
   // docs/vulkan.md).
   vec4 total = subgroupAdd(sums);
+  vec4 residual = vec4(subgroupAdd(residuals), subgroupMax(residuals));
   uint most = subgroupMax(iterations);
   if (subgroupElect())
-    partials[gl_WorkGroupID.x * gl_NumSubgroups + gl_SubgroupID] = Partial(total, most, 0u, 0u, 0u);
+    partials[gl_WorkGroupID.x * gl_NumSubgroups + gl_SubgroupID] =
+        Partial(total, residual, most, 0u, 0u, 0u);
 }

@@ -17,8 +17,15 @@ public:
   StepSums run(const Vertices& U, Vertices& b) override {
     const LocalStepSummary s = local_step(data_, U, admm_, buffers_);
     arap_rhs(rhs_, buffers_.rotations, b);
-    return {s.arap, s.l1, s.mean_iterations, s.max_iterations, s.capped, 0.0};
+    StepSums sums{s.arap, s.l1, s.mean_iterations, s.max_iterations, s.capped};
+    sums.primal_mean = buffers_.primal.mean();
+    sums.primal_max = buffers_.primal.maxCoeff();
+    sums.dual_mean = buffers_.dual.mean();
+    sums.dual_max = buffers_.dual.maxCoeff();
+    return sums;
   }
+
+  void reset_warm_start() override { buffers_.reset(data_, admm_); }
 
   // data_ is the Stylizer's own, which already holds the new weights.
   void set_cubic_weight(const Eigen::VectorXd&) override {}

@@ -31,9 +31,22 @@ void validate_mesh(const Vertices& V, const Faces& F) {
 }
 }  // namespace
 
+const char* to_string(StopReason reason) {
+  switch (reason) {
+    case StopReason::running: return "running";
+    case StopReason::reldV: return "reldV";
+    case StopReason::energy: return "energy";
+    case StopReason::time_budget: return "time_budget";
+    case StopReason::max_iterations: return "max_iterations";
+  }
+  return "?";
+}
+
 void StylizeOptions::validate() const {
   require_finite_nonnegative(lambda, "lambda");
   require_finite_nonnegative(tolerance, "tolerance");
+  require_finite_nonnegative(energy_tolerance, "energy tolerance");
+  require_finite_nonnegative(time_budget_s, "time budget");
   if (max_iterations < 0) throw InputError("max iterations must be >= 0");
   if (!(admm.rho0 > 0.0) || !std::isfinite(admm.rho0)) throw InputError("rho0 must be > 0");
   require_finite_nonnegative(admm.eps_abs, "eps_abs");
@@ -73,7 +86,7 @@ void Stylizer::set_lambda(double lambda) {
   options_.lambda = lambda;
   data_.cubic_weight = lambda * areas_;
   if (backend_) backend_->set_cubic_weight(data_.cubic_weight);
-  converged_ = false;
+  stop_ = StopReason::running;
 }
 
 void Stylizer::set_lambda(const Eigen::VectorXd& per_vertex_lambda) {
@@ -84,18 +97,16 @@ void Stylizer::set_lambda(const Eigen::VectorXd& per_vertex_lambda) {
     require_finite_nonnegative(per_vertex_lambda(i), "lambda");
   data_.cubic_weight = per_vertex_lambda.cwiseProduct(areas_);
   backend_->set_cubic_weight(data_.cubic_weight);
-  converged_ = false;
-}
-
-bool Stylizer::finished() const {
-  return converged_ || iterations() >= options_.max_iterations;
+  stop_ = StopReason::running;
 }
 
 const IterationRecord& Stylizer::step() {
   IterationRecord record;
   record.iteration = iterations() + 1;
 
-  auto start = Clock::now();
+  const auto step_start = Clock::now();
+  auto start = step_start;
+  if (!options_.warm_start) backend_->reset_warm_start();
   const StepSums local = backend_->run(U_, b_);
   record.local_ms = milliseconds_since(start);
   record.transfer_ms = local.transfer_ms;
@@ -105,6 +116,14 @@ const IterationRecord& Stylizer::step() {
   record.admm_mean = local.mean_iterations;
   record.admm_max = local.max_iterations;
   record.admm_capped = local.capped;
+  record.primal_mean = local.primal_mean;
+  record.primal_max = local.primal_max;
+  record.dual_mean = local.dual_mean;
+  record.dual_max = local.dual_max;
+  record.energy_change = history_.empty()
+                             ? std::nan("")
+                             : std::abs(record.energy - history_.back().energy) /
+                                   std::abs(history_.back().energy);
 
   start = Clock::now();
   const GlobalSolver::Movement moved = solver_->solve(b_, U_, V_);
@@ -116,7 +135,15 @@ const IterationRecord& Stylizer::step() {
   if (!std::isfinite(record.reldV) || !std::isfinite(record.energy))
     throw InternalError("the solve produced non-finite values at iteration " +
                         std::to_string(record.iteration));
-  converged_ = record.reldV < options_.tolerance;
+  elapsed_s_ += std::chrono::duration<double>(Clock::now() - step_start).count();
+  if (record.reldV < options_.tolerance)
+    stop_ = StopReason::reldV;
+  else if (options_.energy_tolerance > 0.0 && record.energy_change < options_.energy_tolerance)
+    stop_ = StopReason::energy;
+  else if (options_.time_budget_s > 0.0 && elapsed_s_ >= options_.time_budget_s)
+    stop_ = StopReason::time_budget;
+  else if (record.iteration >= options_.max_iterations)
+    stop_ = StopReason::max_iterations;
   history_.push_back(record);
   return history_.back();
 }

@@ -18,13 +18,21 @@
 
 namespace cubist {
 
+// Stopping rules combine: the run stops at the first one met. reldV (the authors') and the
+// iteration cap are always on; the energy rule and the time budget are off at 0.
 struct StylizeOptions {
-  double lambda = 0.2;         // cubeness; the same meaning on any input size (normalised frame)
-  double tolerance = 1e-3;     // stop when reldV < tolerance
-  int max_iterations = 1000;   // outer local-global iterations
-  AdmmParameters admm;         // the authors' ADMM constants
-  void validate() const;       // throws InputError for negative or non-finite values
+  double lambda = 0.2;            // cubeness; the same meaning on any input size (normalised frame)
+  double tolerance = 1e-3;        // stop when reldV < tolerance
+  int max_iterations = 1000;      // outer local-global iterations
+  double energy_tolerance = 0.0;  // stop when |E_k - E_k-1| / E_k-1 < this (0: off)
+  double time_budget_s = 0.0;     // stop once the iterations took this long (0: off)
+  bool warm_start = true;         // keep z, u, rho, V between iterations (off: restart each time)
+  AdmmParameters admm;            // the authors' ADMM constants
+  void validate() const;          // throws InputError for negative or non-finite values
 };
+
+enum class StopReason { running, reldV, energy, time_budget, max_iterations };
+const char* to_string(StopReason reason);
 
 // One outer iteration. The energy is that of the positions the iteration started from, with the
 // rotations its local step fitted to them.
@@ -32,8 +40,11 @@ struct IterationRecord {
   int iteration = 0;  // 1-based
   double energy = 0.0, arap = 0.0, l1 = 0.0;
   double reldV = 0.0;  // max |U - U_prev| / max |U - V| after the global step
+  double energy_change = 0.0;  // |E - E_prev| / E_prev (NaN at the first iteration)
   double admm_mean = 0.0;
   int admm_max = 0, admm_capped = 0;
+  double primal_mean = 0.0, primal_max = 0.0;  // last ADMM residuals r = |z - R n| per vertex
+  double dual_mean = 0.0, dual_max = 0.0;      // and s = rho |z - z_prev|
   double local_ms = 0.0;     // rotations and right-hand side (on the backend)
   double transfer_ms = 0.0;  // the part of local_ms spent moving data to and from a device
   double global_ms = 0.0;    // the sparse solve
@@ -61,8 +72,17 @@ public:
   // Steps until converged() or the iteration limit.
   void run();
 
-  bool converged() const { return converged_; }
-  bool finished() const;
+  // Met the reldV or the energy rule.
+  bool converged() const { return stop_ == StopReason::reldV || stop_ == StopReason::energy; }
+  bool finished() const {
+    return stop_ != StopReason::running || iterations() >= options_.max_iterations;
+  }
+  StopReason stop_reason() const {
+    return stop_ == StopReason::running && iterations() >= options_.max_iterations
+               ? StopReason::max_iterations
+               : stop_;
+  }
+  double elapsed_s() const { return elapsed_s_; }  // in step(), summed
   int iterations() const { return static_cast<int>(history_.size()); }
   const std::vector<IterationRecord>& history() const { return history_; }
 
@@ -97,7 +117,8 @@ private:
   std::optional<GlobalSolver> solver_;
   std::unique_ptr<StepBackend> backend_;
   std::vector<IterationRecord> history_;
-  bool converged_ = false;
+  StopReason stop_ = StopReason::running;
+  double elapsed_s_ = 0.0;
 };
 
 struct StylizeResult {

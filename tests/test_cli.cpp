@@ -144,3 +144,54 @@ TEST_CASE("the non-manifold Klein bottle stylizes or fails cleanly") {
   CHECK(std::filesystem::exists(out));
   CHECK(run.output.find("nan") == std::string::npos);
 }
+
+TEST_CASE("stopping rules, the CSV log, per-vertex lambda and the warm start switch") {
+  TempDir dir;
+  const std::string sample = dir.file("blob.obj");
+  REQUIRE(run_cubist("generate blob --detail 3 -o '" + sample + "'").exit_code == 0);
+  auto stats_of = [&](const std::string& options) {
+    const std::string stats = dir.file("s.json");
+    const Run run = run_cubist("stylize -q '" + sample + "' -o '" + dir.file("o.obj") + "' --stats '" +
+                               stats + "' " + options);
+    CAPTURE(options);
+    CAPTURE(run.output);
+    REQUIRE(run.exit_code == 0);
+    return nlohmann::json::parse(read_text(stats));
+  };
+  const nlohmann::json plain = stats_of("--log '" + dir.file("log.csv") + "'");
+  CHECK(plain["stop_reason"] == "reldV");
+  const std::string csv = read_text(dir.file("log.csv"));
+  CHECK(csv.rfind("iteration,energy,arap,l1,reldV,energy_change,admm_mean,admm_max,admm_capped,"
+                  "primal_mean,primal_max,dual_mean,dual_max,local_ms,transfer_ms,global_ms\n", 0) == 0);
+  CHECK(line_count(csv) == plain["iterations"].get<int>() + 1);
+  CHECK(plain["history"][0]["energy_change"].is_null());
+  CHECK(plain["history"][1]["energy_change"].get<double>() > 0.0);
+
+  const nlohmann::json by_energy = stats_of("--energy-tol 1e-3");
+  CHECK(by_energy["stop_reason"] == "energy");
+  CHECK(by_energy["iterations"].get<int>() < plain["iterations"].get<int>());
+  const auto& h = by_energy["history"];
+  CHECK(h[h.size() - 1]["energy_change"].get<double>() < 1e-3);
+
+  CHECK(stats_of("--time-budget 1e-9")["stop_reason"] == "time_budget");
+  CHECK(stats_of("--max-iters 7")["stop_reason"] == "max_iterations");
+
+  const nlohmann::json cold = stats_of("--no-warm-start --max-iters 30");
+  const nlohmann::json warm = stats_of("--max-iters 30");
+  CHECK(cold["history"][29]["admm_mean"].get<double>() > 2.0 * warm["history"][29]["admm_mean"].get<double>());
+
+  // Per-vertex lambda: all zero keeps the shape; a wrong count or a bad value is refused.
+  const int n = plain["mesh"]["vertices"];
+  std::string zeros;
+  for (int i = 0; i < n; ++i) zeros += "0\n";
+  write_text(dir.file("zero.txt"), zeros);
+  CHECK(stats_of("--lambda-file '" + dir.file("zero.txt") + "'")["energy"]["energy"].get<double>() < 1e-12);
+  write_text(dir.file("short.txt"), "0.2\n0.3\n");
+  check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --lambda-file '" +
+                    dir.file("short.txt") + "'",
+                "2 values for " + std::to_string(n) + " vertices", dir.file("x.obj"));
+  write_text(dir.file("bad.txt"), "0.2\n-1\n");
+  check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --lambda-file '" +
+                    dir.file("bad.txt") + "'",
+                "bad.txt:2: lambda must be finite and >= 0", dir.file("x.obj"));
+}

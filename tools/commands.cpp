@@ -1,6 +1,10 @@
 #include "commands.h"
 
 #include <omp.h>
+#include <unistd.h>
+
+#include <charconv>
+#include <fstream>
 
 #include <chrono>
 #include <cmath>
@@ -30,6 +34,82 @@ int apply_threads(int threads) {
   return omp_get_max_threads();
 }
 
+// One value per line, one line per vertex; blank lines and # comments are skipped.
+Eigen::VectorXd read_vertex_values(const std::string& path, int vertex_count) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open for reading");
+  std::vector<double> values;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    const size_t hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    const size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos) continue;
+    const size_t last = line.find_last_not_of(" \t\r");
+    const std::string token = line.substr(first, last - first + 1);
+    double value = 0.0;
+    const auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), value);
+    if (error != std::errc() || end != token.data() + token.size())
+      throw InputError(path + ":" + std::to_string(number) + ": cannot read a lambda from '" + token + "'");
+    if (!std::isfinite(value) || value < 0.0)
+      throw InputError(path + ":" + std::to_string(number) + ": lambda must be finite and >= 0, got " + token);
+    values.push_back(value);
+  }
+  if (static_cast<int>(values.size()) != vertex_count)
+    throw InputError(path + ": " + std::to_string(values.size()) + " values for " +
+                     std::to_string(vertex_count) + " vertices");
+  return Eigen::Map<const Eigen::VectorXd>(values.data(), vertex_count);
+}
+
+// A one-line display on a terminal, rewritten at most ten times a second.
+class Progress {
+public:
+  Progress(bool enabled, const StylizeOptions& options) : enabled_(enabled), options_(options) {}
+
+  void show(const IterationRecord& r, double elapsed_s) {
+    if (!enabled_) return;
+    if (r.reldV > 0.0) log_reldV_.push_back(std::log(r.reldV));
+    const auto now = Clock::now();
+    if (now - last_ < std::chrono::milliseconds(100)) return;
+    last_ = now;
+    std::printf("\r  iteration %5d  reldV %.3g  energy %.6g  %.1f s  %s   ", r.iteration, r.reldV,
+                r.energy, elapsed_s, remaining(r, elapsed_s).c_str());
+    std::fflush(stdout);
+    shown_ = true;
+  }
+
+  void clear() {
+    if (shown_) std::printf("\r%*s\r", 90, "");
+    std::fflush(stdout);
+  }
+
+private:
+  // reldV falls about geometrically: extrapolate the last 20 iterations' trend to the
+  // tolerance, and bound by the iteration cap and the time budget.
+  std::string remaining(const IterationRecord& r, double elapsed_s) const {
+    const double per_iteration = elapsed_s / r.iteration;
+    double iterations = options_.max_iterations - r.iteration;
+    const size_t k = log_reldV_.size();
+    if (k < 20) return "estimating time left";
+    {
+      const double slope = (log_reldV_[k - 1] - log_reldV_[k - 20]) / 19.0;
+      if (slope < 0.0)
+        iterations = std::min(iterations, (std::log(options_.tolerance) - log_reldV_[k - 1]) / slope);
+    }
+    double seconds = std::max(0.0, iterations) * per_iteration;
+    if (options_.time_budget_s > 0.0) seconds = std::min(seconds, options_.time_budget_s - elapsed_s);
+    char text[48];
+    std::snprintf(text, sizeof text, "about %.1f s left", std::max(0.0, seconds));
+    return text;
+  }
+
+  bool enabled_;
+  bool shown_ = false;
+  StylizeOptions options_;
+  std::vector<double> log_reldV_;
+  Clock::time_point last_{};
+};
+
 // Fails before any work when an output could not be written at the end, so a long run is not
 // lost to a typo in a path.
 void check_writable_mesh_path(const std::string& path) { format_from_extension(path); }
@@ -37,6 +117,8 @@ void check_writable_mesh_path(const std::string& path) { format_from_extension(p
 
 int run_stylize(const StylizeArgs& args) {
   check_writable_mesh_path(args.output);
+  if (args.mu <= 1.0) throw InputError("--mu must be > 1, got " + std::to_string(args.mu));
+  if (!(args.rho0 > 0.0)) throw InputError("--rho0 must be > 0");
   RunReport report;
   report.threads = apply_threads(args.threads);
   report.input = args.input;
@@ -44,6 +126,11 @@ int run_stylize(const StylizeArgs& args) {
   report.options.lambda = args.lambda;
   report.options.tolerance = args.tolerance;
   report.options.max_iterations = args.max_iterations;
+  report.options.energy_tolerance = args.energy_tolerance;
+  report.options.time_budget_s = args.time_budget_s;
+  report.options.warm_start = !args.no_warm_start;
+  report.options.admm.rho0 = args.rho0;
+  report.options.admm.mu = args.mu;
   report.options.validate();
 
   auto start = Clock::now();
@@ -64,12 +151,17 @@ int run_stylize(const StylizeArgs& args) {
       throw InputError(args.input + ": " + error.what());
     }
   }();
+  if (!args.lambda_file.empty())
+    stylizer.set_lambda(read_vertex_values(args.lambda_file, static_cast<int>(mesh.V.rows())));
   report.seconds.setup = seconds_since(start);
 
   start = Clock::now();
-  stylizer.run();
+  Progress progress(!args.quiet && isatty(fileno(stdout)), report.options);
+  while (!stylizer.finished()) progress.show(stylizer.step(), stylizer.elapsed_s());
+  progress.clear();
   report.seconds.iterate = seconds_since(start);
   report.converged = stylizer.converged();
+  report.stop_reason = to_string(stylizer.stop_reason());
   report.iterations = stylizer.iterations();
   report.final_reldV = stylizer.iterations() > 0 ? stylizer.history().back().reldV : 0.0;
 
@@ -84,6 +176,7 @@ int run_stylize(const StylizeArgs& args) {
   report.result_cubeness = cubeness(U, mesh.F);
   if (!args.stats.empty())
     write_file_atomically(args.stats, stats_json(report, stylizer).dump(1) + "\n");
+  if (!args.log.empty()) write_file_atomically(args.log, history_csv(stylizer));
   // The note comes once the run succeeded, so that a failing run prints its one error line only.
   if (!backend.note.empty() && !args.quiet) std::fprintf(stderr, "cubist: note: %s\n", backend.note.c_str());
   if (!args.quiet) std::fputs(summary_text(report, stylizer).c_str(), stdout);

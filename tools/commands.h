@@ -10,10 +10,11 @@
 namespace cubist::cli {
 
 struct StylizeArgs {
-  std::string input, output, stats;
-  double lambda = 0.2, tolerance = 1e-3;
+  std::string input, output, stats, log, lambda_file;
+  double lambda = 0.2, tolerance = 1e-3, energy_tolerance = 0.0, time_budget_s = 0.0;
+  double rho0 = 1e-3, mu = 10.0;
   int max_iterations = 1000, threads = 0;
-  bool quiet = false;
+  bool quiet = false, no_warm_start = false;
   BackendRequest backend;
 };
 int run_stylize(const StylizeArgs& args);

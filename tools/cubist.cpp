@@ -58,7 +58,22 @@ int main(int argc, char** argv) {
       ->check(whole_nonnegative)->capture_default_str();
   s->add_option("--threads", stylize.threads, "Threads (0: all cores)")
       ->check(whole_nonnegative)->capture_default_str();
+  s->add_option("--energy-tol", stylize.energy_tolerance,
+                "Also stop when the relative energy change of an iteration is below this (0: off)")
+      ->check(finite_nonnegative)->capture_default_str();
+  s->add_option("--time-budget", stylize.time_budget_s,
+                "Also stop once the iterations took this many seconds (0: off)")
+      ->check(finite_nonnegative)->capture_default_str();
+  s->add_option("--lambda-file", stylize.lambda_file,
+                "Per-vertex cubeness: one number per line, one line per vertex (overrides --lambda)");
+  s->add_option("--rho0", stylize.rho0, "ADMM's initial penalty")->check(finite_nonnegative)
+      ->capture_default_str();
+  s->add_option("--mu", stylize.mu, "ADMM's residual ratio for a penalty change (> 1)")
+      ->check(finite_nonnegative)->capture_default_str();
+  s->add_flag("--no-warm-start", stylize.no_warm_start,
+              "Restart ADMM from z = n, u = 0, rho0 every iteration (for studies)");
   s->add_option("--stats", stylize.stats, "Write run statistics and per-iteration records as JSON");
+  s->add_option("--log", stylize.log, "Write the per-iteration records as CSV");
   s->add_flag("-q,--quiet", stylize.quiet, "Print nothing but errors");
   auto add_backend_options = [](CLI::App* command, cubist::cli::BackendRequest& request) {
     command->add_option("--backend", request.backend,

@@ -1,5 +1,6 @@
 #include "report.h"
 
+#include <cmath>
 #include <cstdio>
 
 namespace cubist::cli {
@@ -18,20 +19,25 @@ double sum_ms(const Stylizer& stylizer, double IterationRecord::*field) {
 }
 }  // namespace
 
-std::string stop_reason(const RunReport& report) {
-  if (report.converged) return "reldV";
-  return "max_iterations";
-}
+// JSON has no NaN: the first iteration's energy change is null.
+nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); }
 
 std::string summary_text(const RunReport& r, const Stylizer& stylizer) {
   std::string text;
   text += format("%s: %d vertices, %d faces, lambda %g, backend %s\n", r.input.c_str(), r.vertices,
                  r.faces, r.options.lambda, r.backend.c_str());
-  text += r.converged
-              ? format("converged after %d iterations (reldV %.3g < %g)\n", r.iterations,
-                       r.final_reldV, r.options.tolerance)
-              : format("stopped at the iteration limit, %d iterations (reldV %.3g, tol %g)\n",
-                       r.iterations, r.final_reldV, r.options.tolerance);
+  if (r.stop_reason == "reldV")
+    text += format("converged after %d iterations (reldV %.3g < %g)\n", r.iterations,
+                   r.final_reldV, r.options.tolerance);
+  else if (r.stop_reason == "energy")
+    text += format("converged after %d iterations (relative energy change < %g; reldV %.3g)\n",
+                   r.iterations, r.options.energy_tolerance, r.final_reldV);
+  else if (r.stop_reason == "time_budget")
+    text += format("stopped at the time budget of %g s after %d iterations (reldV %.3g, tol %g)\n",
+                   r.options.time_budget_s, r.iterations, r.final_reldV, r.options.tolerance);
+  else
+    text += format("stopped at the iteration limit, %d iterations (reldV %.3g, tol %g)\n",
+                   r.iterations, r.final_reldV, r.options.tolerance);
   text += format("time %.3f s: read %.3f, setup %.3f, iterations %.3f (local %.3f, global %.3f), "
                  "write %.3f; %d threads\n",
                  r.seconds.total(), r.seconds.read, r.seconds.setup, r.seconds.iterate,
@@ -44,12 +50,36 @@ std::string summary_text(const RunReport& r, const Stylizer& stylizer) {
 }
 
 nlohmann::json iteration_json(const IterationRecord& record) {
-  return {{"iteration", record.iteration},   {"energy", record.energy},
-          {"arap", record.arap},             {"l1", record.l1},
-          {"reldV", record.reldV},           {"admm_mean", record.admm_mean},
-          {"admm_max", record.admm_max},     {"admm_capped", record.admm_capped},
-          {"local_ms", record.local_ms},     {"transfer_ms", record.transfer_ms},
+  return {{"iteration", record.iteration},
+          {"energy", record.energy},
+          {"arap", record.arap},
+          {"l1", record.l1},
+          {"reldV", record.reldV},
+          {"energy_change", number_or_null(record.energy_change)},
+          {"admm_mean", record.admm_mean},
+          {"admm_max", record.admm_max},
+          {"admm_capped", record.admm_capped},
+          {"primal_mean", record.primal_mean},
+          {"primal_max", record.primal_max},
+          {"dual_mean", record.dual_mean},
+          {"dual_max", record.dual_max},
+          {"local_ms", record.local_ms},
+          {"transfer_ms", record.transfer_ms},
           {"global_ms", record.global_ms}};
+}
+
+std::string history_csv(const Stylizer& stylizer) {
+  std::string csv =
+      "iteration,energy,arap,l1,reldV,energy_change,admm_mean,admm_max,admm_capped,primal_mean,"
+      "primal_max,dual_mean,dual_max,local_ms,transfer_ms,global_ms\n";
+  for (const IterationRecord& r : stylizer.history()) {
+    const std::string change = std::isfinite(r.energy_change) ? format("%.9g", r.energy_change) : "";
+    csv += format("%d,%.12g,%.12g,%.12g,%.9g,%s,%.6g,%d,%d,%.6g,%.6g,%.6g,%.6g,%.4f,%.4f,%.4f\n",
+                  r.iteration, r.energy, r.arap, r.l1, r.reldV, change.c_str(), r.admm_mean,
+                  r.admm_max, r.admm_capped, r.primal_mean, r.primal_max, r.dual_mean, r.dual_max,
+                  r.local_ms, r.transfer_ms, r.global_ms);
+  }
+  return csv;
 }
 
 nlohmann::json stats_json(const RunReport& r, const Stylizer& stylizer) {
@@ -64,13 +94,16 @@ nlohmann::json stats_json(const RunReport& r, const Stylizer& stylizer) {
       {"mesh", {{"vertices", r.vertices}, {"faces", r.faces}, {"polygons", r.polygons},
                 {"pinned", stylizer.pinned().size()}}},
       {"options", {{"lambda", r.options.lambda}, {"tolerance", r.options.tolerance},
-                   {"max_iterations", r.options.max_iterations}, {"threads", r.threads},
+                   {"max_iterations", r.options.max_iterations},
+                   {"energy_tolerance", r.options.energy_tolerance},
+                   {"time_budget_s", r.options.time_budget_s},
+                   {"warm_start", r.options.warm_start}, {"threads", r.threads},
                    {"admm", {{"rho0", admm.rho0}, {"eps_abs", admm.eps_abs},
                              {"eps_rel", admm.eps_rel}, {"mu", admm.mu}, {"tau", admm.tau},
                              {"max_iterations", admm.max_iterations}}}}},
       {"iterations", r.iterations},
       {"converged", r.converged},
-      {"stop_reason", stop_reason(r)},
+      {"stop_reason", r.stop_reason},
       {"final_reldV", r.final_reldV},
       {"energy", {{"energy", r.energy.total()}, {"arap", r.energy.arap}, {"l1", r.energy.l1},
                   {"frame", "normalized"}}},

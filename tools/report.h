@@ -20,6 +20,7 @@ struct RunReport {
   StylizeOptions options;
   int threads = 0;
   bool converged = false;
+  std::string stop_reason = "running";
   int iterations = 0;
   double final_reldV = 0.0;
   EnergyTerms energy;
@@ -27,7 +28,8 @@ struct RunReport {
   RunTimes seconds;
 };
 
-std::string stop_reason(const RunReport& report);
+// The per-iteration records as CSV, one row per iteration.
+std::string history_csv(const Stylizer& stylizer);
 std::string summary_text(const RunReport& report, const Stylizer& stylizer);
 nlohmann::json stats_json(const RunReport& report, const Stylizer& stylizer);
 nlohmann::json iteration_json(const IterationRecord& record);
