@@ -12,6 +12,7 @@ packages=(
   nlohmann-json3-dev  # --stats and `cubist energy` JSON
   libvulkan-dev libvulkan-volk-dev glslang-tools  # the Vulkan compute path
   mesa-vulkan-drivers vulkan-validationlayers     # lavapipe and the validation layer, for tests
+  python3-matplotlib  # tools/plot_convergence.py, with Debian's /usr/bin/python3
 )
 
 missing=()
