@@ -16,7 +16,7 @@ static_assert(sizeof(gpu::EdgeTerm) == 32 && offsetof(gpu::EdgeTerm, a) == 16);
 static_assert(sizeof(gpu::RotationTerm) == 32 && offsetof(gpu::RotationTerm, vertex) == 16);
 static_assert(sizeof(gpu::AdmmState) == 80 && offsetof(gpu::AdmmState, basis0) == 32);
 static_assert(sizeof(gpu::Partial) == 48 && offsetof(gpu::Partial, max_iterations) == 32);
-static_assert(sizeof(gpu::LocalStepPush) == 24);
+static_assert(sizeof(gpu::LocalStepPush) == 88 && offsetof(gpu::LocalStepPush, vertex_count) == 64);
 
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point start) {
@@ -143,11 +143,11 @@ VulkanBackend::VulkanBackend(const StepInput& input, std::shared_ptr<Context> co
   record();
 }
 
-// The deterministic start z = n, u = 0, rho = rho0, V = I.
+// The deterministic start z = A^T n, u = 0, rho = rho0, V = I.
 std::vector<gpu::AdmmState> VulkanBackend::initial_state() const {
   std::vector<gpu::AdmmState> state(n_);
   for (int i = 0; i < n_; ++i)
-    state[i] = {to_vec4(data_.normals.row(i).transpose(), admm_.rho0), {0, 0, 0, 0},
+    state[i] = {to_vec4(data_.cube.axes.transpose() * data_.normals.row(i).transpose(), admm_.rho0), {0, 0, 0, 0},
                 {1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}};
   return state;
 }
@@ -169,7 +169,10 @@ VulkanBackend::~VulkanBackend() {
 void VulkanBackend::record() {
   VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   VK_CHECK(vkBeginCommandBuffer(commands_, &begin));
-  const gpu::LocalStepPush push{static_cast<uint32_t>(n_), static_cast<uint32_t>(admm_.max_iterations),
+  const Eigen::Matrix3d& A = data_.cube.axes;
+  const gpu::LocalStepPush push{to_vec4(A.row(0).transpose()), to_vec4(A.row(1).transpose()),
+                                to_vec4(A.row(2).transpose()), to_vec4(data_.cube.weights),
+                                static_cast<uint32_t>(n_), static_cast<uint32_t>(admm_.max_iterations),
                                 static_cast<float>(admm_.eps_abs), static_cast<float>(admm_.eps_rel),
                                 static_cast<float>(admm_.mu), static_cast<float>(admm_.tau)};
   const VkDeviceSize vec4s = sizeof(gpu::vec4) * static_cast<VkDeviceSize>(n_);
@@ -279,7 +282,8 @@ void VulkanBackend::rhs_for(const std::vector<Eigen::Matrix3d>& R, Vertices& b) 
   for (int i = 0; i < n_; ++i)
     for (int r = 0; r < 3; ++r) rows[3 * i + r] = to_vec4(R[i].row(r).transpose());
   write_buffer(*context_, rotations_, rows.data(), rows.size() * sizeof(gpu::vec4));
-  const gpu::LocalStepPush push{static_cast<uint32_t>(n_), 0, 0, 0, 0, 0};
+  gpu::LocalStepPush push{};
+  push.vertex_count = static_cast<uint32_t>(n_);
   run_once(*context_, [&](VkCommandBuffer commands) {
     rhs_kernel_->record(commands, *set_, &push, groups_);
   });

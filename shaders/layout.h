@@ -61,6 +61,10 @@ struct Partial {
 };
 
 struct LocalStepPush {
+  vec4 axes0;  // rows of the cube's axes A (columns are the axes), see src/admm.h
+  vec4 axes1;
+  vec4 axes2;
+  vec4 axis_weights;
   uint vertex_count;
   uint max_iterations;
   float eps_abs;

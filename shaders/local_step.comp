@@ -41,9 +41,11 @@ void main() {
     mat3 basis = from_rows(s.basis0, s.basis1, s.basis2);
     vec3 n = vertex_data[i].xyz;
     float cubic_weight = vertex_data[i].w;
+    mat3 A = transpose(mat3(push.axes0.xyz, push.axes1.xyz, push.axes2.xyz));
+    vec3 W = push.axis_weights.xyz;
     AdmmResult fit = fit_rotation_admm(S_pre, n, cubic_weight, z, u, rho, basis,
                                        push.max_iterations, push.eps_abs, push.eps_rel, push.mu,
-                                       push.tau);
+                                       push.tau, A, W);
     mat3 R = fit.R;
     // Energy term by term: in float, 1/2 sum w |d|^2 + 1/2 sum w |e|^2 - tr(R S) would cancel.
     float arap = 0.0;
@@ -53,8 +55,8 @@ void main() {
       vec3 r = R * term.rest_weight.xyz - e;
       arap += 0.5 * term.rest_weight.w * dot(r, r);
     }
-    vec3 Rn = R * n;
-    sums = vec4(arap, cubic_weight * (abs(Rn.x) + abs(Rn.y) + abs(Rn.z)), float(fit.iterations),
+    vec3 y = transpose(A) * (R * n);
+    sums = vec4(arap, cubic_weight * dot(W, abs(y)), float(fit.iterations),
                 fit.converged ? 0.0 : 1.0);
     iterations = fit.iterations;
     residuals = vec2(fit.primal, fit.dual);

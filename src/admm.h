@@ -21,6 +21,16 @@ struct AdmmParameters {
   int max_iterations = 100;
 };
 
+// The cube the L1 term pulls toward: lambda a |W (A^T R n)|_1 with A's columns the cube's axes
+// (a rotation of the coordinate axes; the identity by default) and W a weight per axis. The
+// split variable is z = A^T R n, so the R-step fits S = S_pre + rho n (A (z - u))^T and the z-step
+// shrinks each component by its own weight. With A = I and W = 1 every operation reduces to
+// DESIGN.md's exactly, bit for bit.
+struct CubeAxes {
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d weights = Eigen::Vector3d::Ones();
+};
+
 // What a vertex keeps between outer iterations. The deterministic start is z = n, u = 0.
 // `basis` is the V of the last SVD, the warm start of the next: S changes little from one ADMM
 // iteration, or one outer iteration, to the next, so its Jacobi sweeps start nearly diagonal.
@@ -62,22 +72,65 @@ inline Eigen::Vector3d shrink(const Eigen::Vector3d& x, double k) {
 
 // Runs ADMM from `state` and returns the last rotation iterate, also when the iteration cap is
 // hit (the authors keep none in that case). `cubic_weight` is lambda_i a_i.
+// Soft thresholding with a threshold per component, k w_c.
+template <class T>
+[[gnu::always_inline]] inline Vec3<T> shrink(const Vec3<T>& x, T k, const Vec3<T>& w) {
+  Vec3<T> y;
+  for (int c = 0; c < 3; ++c)
+    y.e[c] = copysign(max(abs(x.e[c]) - k * w.e[c], constant<T>(0.0)), x.e[c]);
+  return y;
+}
+
+template <class T>
+[[gnu::always_inline]] inline Vec3<T> transpose_times(const Mat3<T>& A, const Vec3<T>& x) {
+  Vec3<T> y;
+  for (int c = 0; c < 3; ++c) y.e[c] = A.e[0][c] * x.e[0] + A.e[1][c] * x.e[1] + A.e[2][c] * x.e[2];
+  return y;
+}
+
+// The axes and weights broadcast to T.
+template <class T>
+struct CubeAxesOf {
+  Mat3<T> axes;
+  Vec3<T> weights;
+};
+
+template <class T>
+CubeAxesOf<T> broadcast_axes(const CubeAxes& cube) {
+  CubeAxesOf<T> out;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) out.axes.e[r][c] = constant<T>(cube.axes(r, c));
+    out.weights.e[r] = constant<T>(cube.weights(r));
+  }
+  return out;
+}
+
+// lambda a |W (A^T R n)|_1
+template <class T>
+[[gnu::always_inline]] inline T cubic_term(const Mat3<T>& R, const Vec3<T>& n, T cubic_weight,
+                                           const CubeAxesOf<T>& cube) {
+  const Vec3<T> y = transpose_times(cube.axes, R * n);
+  return cubic_weight * (cube.weights.e[0] * abs(y.e[0]) + cube.weights.e[1] * abs(y.e[1]) +
+                         cube.weights.e[2] * abs(y.e[2]));
+}
+
 template <class T>
 [[gnu::always_inline]] inline AdmmResult<T> fit_rotation_admm(const Mat3<T>& S_pre, const Vec3<T>& n, T cubic_weight,
-                                AdmmVariables<T>& state, const AdmmParameters& p) {
+                                AdmmVariables<T>& state, const AdmmParameters& p,
+                                const CubeAxesOf<T>& cube) {
   const T zero = constant<T>(0.0);
   AdmmResult<T> out{identity3<T>(), zero, zero, zero, zero < zero};
   auto active = zero == zero;
   auto& [z, u, rho, basis] = state;
   for (int k = 0; k < p.max_iterations; ++k) {
     Mat3<T> S = S_pre;
-    const Vec3<T> target = z - u;
+    const Vec3<T> target = cube.axes * (z - u);
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) S.e[r][c] = S.e[r][c] + rho * n.e[r] * target.e[c];
     Mat3<T> new_basis = basis;
     const Mat3<T> R = svd3::closest_rotation(S, new_basis);
-    const Vec3<T> Rn = R * n;
-    const Vec3<T> z_new = shrink(Rn + u, cubic_weight / rho);
+    const Vec3<T> Rn = transpose_times(cube.axes, R * n);  // A^T R n
+    const Vec3<T> z_new = shrink(Rn + u, cubic_weight / rho, cube.weights);
     Vec3<T> u_new = u + Rn - z_new;
     const T r_norm = norm(z_new - Rn);
     const T s_norm = rho * norm(z_new - z);
@@ -116,11 +169,12 @@ struct AdmmOutcome {
 // The same for one vertex, on Eigen types.
 inline Eigen::Matrix3d fit_rotation_admm(const Eigen::Matrix3d& S_pre, const Eigen::Vector3d& n,
                                          double cubic_weight, AdmmState& state,
-                                         const AdmmParameters& p, AdmmOutcome& outcome) {
+                                         const AdmmParameters& p, AdmmOutcome& outcome,
+                                         const CubeAxes& cube = {}) {
   AdmmVariables<double> v{from_eigen(state.z), from_eigen(state.u), state.rho,
                           from_eigen(state.basis)};
   const AdmmResult<double> result = fit_rotation_admm(from_eigen(S_pre), from_eigen(n),
-                                                      cubic_weight, v, p);
+                                                      cubic_weight, v, p, broadcast_axes<double>(cube));
   state = {to_eigen(v.z), to_eigen(v.u), v.rho, to_eigen(v.basis)};
   outcome = {static_cast<int>(result.iterations), result.converged, result.primal, result.dual};
   return to_eigen(result.R);

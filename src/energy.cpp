@@ -21,10 +21,12 @@ EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertic
 }
 
 EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertices& U,
-                                 const Eigen::VectorXd& lambda, const AdmmParameters& admm) {
+                                 const Eigen::VectorXd& lambda, const AdmmParameters& admm,
+                                 const CubeAxes& cube) {
   const int n = static_cast<int>(V.rows());
   LocalStepData data = local_step_data(V, F, cotangent_laplacian(n, F, cotangent_weights(V, F)), 1.0);
   data.cubic_weight = data.cubic_weight.cwiseProduct(lambda);
+  data.cube = cube;
   const SpokesAndRims& edges = data.edges;
   Eigen::VectorXd arap(n), l1(n);
 #pragma omp parallel for schedule(dynamic, 256)
@@ -34,10 +36,10 @@ EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertic
     const Eigen::Vector3d normal = data.normals.row(i);
     Eigen::Matrix3d basis = Eigen::Matrix3d::Identity();
     const Eigen::Matrix3d R0 = svd3::closest_rotation(S_pre, basis);
-    AdmmState state{R0 * normal, Eigen::Vector3d::Zero(), admm.rho0, basis};
+    AdmmState state{cube.axes.transpose() * (R0 * normal), Eigen::Vector3d::Zero(), admm.rho0, basis};
     AdmmOutcome outcome;
     const Eigen::Matrix3d R =
-        fit_rotation_admm(S_pre, normal, data.cubic_weight(i), state, admm, outcome);
+        fit_rotation_admm(S_pre, normal, data.cubic_weight(i), state, admm, outcome, cube);
     // Summed term by term rather than through tr(R S_pre), which would cancel digits.
     double sum = 0.0;
     for (int t = edges.offsets[i]; t < edges.offsets[i + 1]; ++t) {
@@ -47,7 +49,7 @@ EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertic
       sum += term.weight * (R * d - e).squaredNorm();
     }
     arap(i) = 0.5 * sum;
-    l1(i) = data.cubic_weight(i) * (R * normal).lpNorm<1>();
+    l1(i) = cubic_energy(data, i, R);
   }
   EnergyEvaluation result;
   for (int i = 0; i < n; ++i) {  // in vertex order: the same sum on any thread count

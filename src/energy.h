@@ -26,6 +26,7 @@ EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertic
 // The same with one lambda per vertex.
 EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertices& U,
                                  const Eigen::VectorXd& lambda,
-                                 const AdmmParameters& admm = evaluation_admm());
+                                 const AdmmParameters& admm = evaluation_admm(),
+                                 const CubeAxes& cube = {});
 
 }  // namespace cubist

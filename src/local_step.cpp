@@ -15,11 +15,18 @@ LocalStepData local_step_data(const Vertices& V, const Faces& F,
   return data;
 }
 
+double cubic_energy(const LocalStepData& data, int i, const Eigen::Matrix3d& R) {
+  const Eigen::Vector3d y = data.cube.axes.transpose() * (R * data.normals.row(i).transpose());
+  return data.cubic_weight(i) * data.cube.weights.dot(y.cwiseAbs());
+}
+
 void LocalStepBuffers::reset(const LocalStepData& data, const AdmmParameters& p) {
   const Eigen::Index n = data.normals.rows();
   rotations.assign(n, Eigen::Matrix3d::Identity());
   admm.resize(n);
-  for (Eigen::Index i = 0; i < n; ++i) admm[i] = initial_admm_state(data.normals.row(i), p);
+  // z = A^T n: the split variable lives in the cube's frame.
+  for (Eigen::Index i = 0; i < n; ++i)
+    admm[i] = initial_admm_state(data.cube.axes.transpose() * data.normals.row(i).transpose(), p);
   arap = l1 = primal = dual = Eigen::VectorXd::Zero(n);
   iterations = Eigen::VectorXi::Zero(n);
   capped = Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(n, false);
@@ -81,7 +88,8 @@ template <class L>
     state.rho[k] = st.rho;
     cubic_weight[k] = real ? chunk.data.cubic_weight(i) : 0.0;
   }
-  const AdmmResult<L> result = fit_rotation_admm(S_pre, normal, cubic_weight, state, chunk.p);
+  const AdmmResult<L> result =
+      fit_rotation_admm(S_pre, normal, cubic_weight, state, chunk.p, broadcast_axes<L>(chunk.data.cube));
   for (int k = 0; k < width && first + k < chunk.last; ++k) {
     const int i = first + k;
     AdmmState& st = out.admm[i];
@@ -145,7 +153,7 @@ LocalStepSummary local_step(const LocalStepData& data, const Vertices& U,
       // 1/2 sum w |R d - e|^2 = 1/2 sum w |d|^2 + 1/2 sum w |e|^2 - tr(R S_pre)
       buffers.arap(i) = data.edges.rest_energy(i) + half_deformed[i - first] -
                         (R * covariance[i - first]).trace();
-      buffers.l1(i) = data.cubic_weight(i) * (R * data.normals.row(i).transpose()).lpNorm<1>();
+      buffers.l1(i) = cubic_energy(data, i, R);
     }
   }
   return summarise(buffers);

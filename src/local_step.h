@@ -16,7 +16,11 @@ struct LocalStepData {
   SpokesAndRims edges;
   Vertices normals;              // #V unit rest normals n_i (zero where undefined)
   Eigen::VectorXd cubic_weight;  // #V lambda_i a_i
+  CubeAxes cube;                 // the cube's axes and per-axis weights
 };
+
+// lambda_i a_i |W (A^T R n)|_1 for one vertex.
+double cubic_energy(const LocalStepData& data, int i, const Eigen::Matrix3d& R);
 
 // The local step's data for rest mesh (V, F) with cotangent Laplacian L and one cubeness for
 // all vertices.

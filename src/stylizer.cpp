@@ -53,6 +53,10 @@ void StylizeOptions::validate() const {
   require_finite_nonnegative(admm.eps_rel, "eps_rel");
   if (!(admm.mu > 1.0) || !(admm.tau > 1.0)) throw InputError("mu and tau must be > 1");
   if (admm.max_iterations < 1) throw InputError("ADMM iterations must be >= 1");
+  const Eigen::Matrix3d& A = cube.axes;
+  if (!A.allFinite() || !(A.transpose() * A).isIdentity(1e-9) || !(std::abs(A.determinant() - 1.0) < 1e-9))
+    throw InputError("the cube's axes must be a rotation");
+  for (int k = 0; k < 3; ++k) require_finite_nonnegative(cube.weights(k), "axis weight");
 }
 
 Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& options,
@@ -69,6 +73,7 @@ Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& opti
   const FaceWeights C = cotangent_weights(V_, F_);
   const Eigen::SparseMatrix<double> L = cotangent_laplacian(static_cast<int>(V_.rows()), F_, C);
   data_ = local_step_data(V_, F_, L, options_.lambda);
+  data_.cube = options_.cube;
   areas_ = barycentric_areas(V_, F_);
   rhs_ = rhs_gather(V_, F_, C);
   std::vector<int> pinned = default_pinned_vertices(static_cast<int>(V_.rows()), F_, C);
@@ -163,7 +168,7 @@ EnergyTerms Stylizer::energy() const {
   Eigen::VectorXd lambda = data_.cubic_weight.cwiseQuotient(areas_);
   for (Eigen::Index i = 0; i < lambda.size(); ++i)
     if (!(areas_(i) > 0.0)) lambda(i) = 0.0;  // no area: no cubic term, whatever lambda is
-  const EnergyEvaluation e = evaluate_energy(V_, F_, U_, lambda);
+  const EnergyEvaluation e = evaluate_energy(V_, F_, U_, lambda, evaluation_admm(), data_.cube);
   return {e.arap, e.l1};
 }
 

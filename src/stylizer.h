@@ -27,6 +27,7 @@ struct StylizeOptions {
   double energy_tolerance = 0.0;  // stop when |E_k - E_k-1| / E_k-1 < this (0: off)
   double time_budget_s = 0.0;     // stop once the iterations took this long (0: off)
   bool warm_start = true;         // keep z, u, rho, V between iterations (off: restart each time)
+  CubeAxes cube;                  // orientation of the cube and per-axis weights of the L1 term
   AdmmParameters admm;            // the authors' ADMM constants
   void validate() const;          // throws InputError for negative or non-finite values
 };

@@ -22,6 +22,8 @@ Vertices face_normals(const Vertices& V, const Faces& F);
 Eigen::VectorXd face_areas(const Vertices& V, const Faces& F);
 
 // Area-weighted mean over faces of |n_f|_1: 1 when every face faces an axis, sqrt(3) at most.
-double cubeness(const Vertices& V, const Faces& F);
+// `axes` (columns) measures it against a rotated cube.
+double cubeness(const Vertices& V, const Faces& F,
+                const Eigen::Matrix3d& axes = Eigen::Matrix3d::Identity());
 
 }  // namespace cubist
