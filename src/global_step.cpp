@@ -17,7 +17,8 @@ int find_root(std::vector<int>& parent, int x) {
 }
 }  // namespace
 
-std::vector<int> default_pinned_vertices(int vertex_count, const Faces& F, const FaceWeights& C) {
+std::vector<int> pinned_vertices(int vertex_count, const Faces& F, const FaceWeights& C,
+                                 const std::vector<int>& user_pins) {
   std::vector<int> parent(vertex_count);
   std::iota(parent.begin(), parent.end(), 0);
   std::vector<bool> touched(vertex_count, false);
@@ -28,17 +29,24 @@ std::vector<int> default_pinned_vertices(int vertex_count, const Faces& F, const
     const int r0 = find_root(parent, F(f, 0));
     for (int k = 1; k < 3; ++k) parent[find_root(parent, F(f, k))] = r0;
   }
-  std::vector<bool> component_pinned(vertex_count, false);
+  std::vector<bool> component_pinned(vertex_count, false), is_pinned(vertex_count, false);
   std::vector<int> pinned;
+  for (int v : user_pins) {
+    check(v >= 0 && v < vertex_count && !is_pinned[v], "pins must be distinct vertex indices");
+    is_pinned[v] = true;
+    component_pinned[find_root(parent, v)] = true;
+    pinned.push_back(v);
+  }
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     if (!live(f)) continue;
     const int root = find_root(parent, F(f, 0));
     if (component_pinned[root]) continue;
     component_pinned[root] = true;
+    is_pinned[F(f, 0)] = true;
     pinned.push_back(F(f, 0));
   }
   for (int v = 0; v < vertex_count; ++v)
-    if (!touched[v]) pinned.push_back(v);
+    if (!touched[v] && !is_pinned[v]) pinned.push_back(v);
   return pinned;
 }
 

@@ -13,10 +13,12 @@
 
 namespace cubist {
 
-// One vertex per connected component of the non-degenerate faces (the first corner of the
-// component's first face, which for a single component is the authors' choice), plus every vertex
-// that no non-degenerate face touches: those have an empty row in L.
-std::vector<int> default_pinned_vertices(int vertex_count, const Faces& F, const FaceWeights& C);
+// The pinned vertices: first `user_pins` in their order, then one vertex for each connected
+// component of the non-degenerate faces that holds no user pin (the first corner of the
+// component's first face, which for a single component is the authors' choice), then every
+// vertex that no non-degenerate face touches: those have an empty row in L.
+std::vector<int> pinned_vertices(int vertex_count, const Faces& F, const FaceWeights& C,
+                                 const std::vector<int>& user_pins = {});
 
 // b_v = sum over x of R_x h_vx (see RhsGather): libigl's arap_rhs for spokes and rims applied
 // to the rotations, one independent gather per vertex.

@@ -70,16 +70,15 @@ Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& opti
   U_ = V_;
   b_ = Vertices::Zero(V.rows(), 3);
 
-  const FaceWeights C = cotangent_weights(V_, F_);
-  const Eigen::SparseMatrix<double> L = cotangent_laplacian(static_cast<int>(V_.rows()), F_, C);
+  C_ = cotangent_weights(V_, F_);
+  L_ = cotangent_laplacian(static_cast<int>(V_.rows()), F_, C_);
+  const FaceWeights& C = C_;
+  const Eigen::SparseMatrix<double>& L = L_;
   data_ = local_step_data(V_, F_, L, options_.lambda);
   data_.cube = options_.cube;
   areas_ = barycentric_areas(V_, F_);
   rhs_ = rhs_gather(V_, F_, C);
-  std::vector<int> pinned = default_pinned_vertices(static_cast<int>(V_.rows()), F_, C);
-  Vertices targets(pinned.size(), 3);
-  for (size_t k = 0; k < pinned.size(); ++k) targets.row(k) = V_.row(pinned[k]);
-  solver_.emplace(L, std::move(pinned), targets);
+  set_pins({}, Vertices(0, 3));
   set_lambda(options_.lambda);
   backend_ = backend(StepInput{data_, rhs_, options_.admm});
   if (backend_->shares_host_cores()) solver_->set_threads(1);
@@ -157,10 +156,51 @@ void Stylizer::run() {
   while (!finished()) step();
 }
 
+void Stylizer::set_pins(const std::vector<int>& vertices, const Vertices& targets) {
+  const int n = static_cast<int>(V_.rows());
+  if (targets.rows() != static_cast<Eigen::Index>(vertices.size()))
+    throw InputError("one target per pinned vertex");
+  if (!targets.allFinite()) throw InputError("a pin target is not finite");
+  std::vector<bool> seen(n, false);
+  for (int v : vertices) {
+    if (v < 0 || v >= n)
+      throw InputError("pinned vertex " + std::to_string(v) + " out of range (the mesh has " +
+                       std::to_string(n) + " vertices, numbered from 0)");
+    if (seen[v]) throw InputError("vertex " + std::to_string(v) + " is pinned twice");
+    seen[v] = true;
+  }
+  user_pins_ = vertices;
+  user_targets_ = targets;
+  std::vector<int> pinned = pinned_vertices(n, F_, C_, user_pins_);
+  Vertices normalised_targets(pinned.size(), 3);
+  for (size_t k = 0; k < pinned.size(); ++k)
+    normalised_targets.row(k) = k < user_pins_.size()
+                                    ? frame_.to_normalised(user_targets_.row(k)).row(0)
+                                    : V_.row(pinned[k]);
+  solver_.emplace(L_, std::move(pinned), normalised_targets);
+  if (backend_ && backend_->shares_host_cores()) solver_->set_threads(1);
+  stop_ = StopReason::running;
+}
+
+void Stylizer::set_pin_targets(const Vertices& targets) {
+  if (targets.rows() != static_cast<Eigen::Index>(user_pins_.size()))
+    throw InputError("set_pin_targets: " + std::to_string(targets.rows()) + " targets for " +
+                     std::to_string(user_pins_.size()) + " pins");
+  if (!targets.allFinite()) throw InputError("a pin target is not finite");
+  user_targets_ = targets;
+  Vertices all(solver_->pinned().size(), 3);
+  for (size_t k = 0; k < solver_->pinned().size(); ++k)
+    all.row(k) = k < user_pins_.size() ? frame_.to_normalised(user_targets_.row(k)).row(0)
+                                       : V_.row(solver_->pinned()[k]);
+  solver_->set_targets(all);
+  stop_ = StopReason::running;
+}
+
 Vertices Stylizer::positions() const {
   Vertices U = frame_.to_input(U_);
   for (Eigen::Index i = 0; i < U.rows(); ++i)
     if (!referenced_(i)) U.row(i) = V_input_.row(i);
+  for (size_t k = 0; k < user_pins_.size(); ++k) U.row(user_pins_[k]) = user_targets_.row(k);
   return U;
 }
 

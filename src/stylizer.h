@@ -91,7 +91,15 @@ public:
   void set_lambda(double lambda);
   void set_lambda(const Eigen::VectorXd& per_vertex_lambda);
 
-  // Current positions in the input's frame; vertices no face uses are copied through bit for bit.
+  // Pins `vertices` at `targets` (#pins by 3, the input's frame) from the next iteration on.
+  // Every connected component without a pin keeps its default one, vertices no face uses stay
+  // where they are. A new set of pins refactors the Laplacian; set_pin_targets() only moves them.
+  // Throws InputError for an index out of range, a repeated index or a non-finite target.
+  void set_pins(const std::vector<int>& vertices, const Vertices& targets);
+  void set_pin_targets(const Vertices& targets);
+
+  // Current positions in the input's frame; vertices no face uses are copied through bit for bit,
+  // and pinned vertices sit exactly at their targets.
   Vertices positions() const;
   // Current positions in the normalised frame.
   const Vertices& normalised_positions() const { return U_; }
@@ -112,6 +120,10 @@ private:
   Faces F_;
   Frame frame_;
   Eigen::Array<bool, Eigen::Dynamic, 1> referenced_;
+  Eigen::SparseMatrix<double> L_;
+  FaceWeights C_;
+  std::vector<int> user_pins_;
+  Vertices user_targets_;  // input frame
   Eigen::VectorXd areas_;
   LocalStepData data_;
   RhsGather rhs_;

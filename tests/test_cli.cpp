@@ -195,3 +195,33 @@ TEST_CASE("stopping rules, the CSV log, per-vertex lambda and the warm start swi
                     dir.file("bad.txt") + "'",
                 "bad.txt:2: lambda must be finite and >= 0", dir.file("x.obj"));
 }
+
+TEST_CASE("--orientation, --axis-weights and --pin from the command line") {
+  TempDir dir;
+  const std::string sample = dir.file("blob.obj"), out = dir.file("o.obj");
+  REQUIRE(run_cubist("generate blob --detail 2 -o '" + sample + "'").exit_code == 0);
+  write_text(dir.file("pins.txt"), "# two pins\n0 0.5 0.5 0.5\n7\n");
+  const Run run = run_cubist("stylize -q '" + sample + "' -o '" + out + "' --orientation 0,0,30 " +
+                             "--axis-weights 1,1,0.5 --pin '" + dir.file("pins.txt") + "' --stats '" +
+                             dir.file("s.json") + "'");
+  CAPTURE(run.output);
+  REQUIRE(run.exit_code == 0);
+  const nlohmann::json s = nlohmann::json::parse(read_text(dir.file("s.json")));
+  CHECK(s["options"]["user_pins"] == 2);
+  CHECK(s["options"]["axis_weights"][2] == 0.5);
+  CHECK(s["options"]["cube_axes"][0][1].get<double>() == doctest::Approx(-0.5));  // -sin 30
+  CHECK(read_text(out).rfind("v 0.5 0.5 0.5\n", 0) == 0);  // vertex 0, the first line, at its target
+  auto refused = [&](const std::string& pins, const std::string& expected) {
+    write_text(dir.file("bad.txt"), pins);
+    check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --pin '" + dir.file("bad.txt") + "'",
+                  expected, dir.file("x.obj"));
+  };
+  refused("0\n999999\n", "bad.txt:2: vertex 999999 out of range");
+  refused("1 2 3\n", "bad.txt:1: expected 'index' or 'index x y z'");
+  refused("4\n4\n", "bad.txt:2: vertex 4 is pinned twice");
+  refused("4 0 nan 0\n", "bad.txt:1: cannot read a finite coordinate");
+  check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --orientation-axis 0,0,0,30",
+                "non-zero direction", dir.file("x.obj"));
+  check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --axis-weights 1,-1,1",
+                "axis weight must be", dir.file("x.obj"));
+}

@@ -142,9 +142,16 @@ TEST_CASE("one pinned vertex per connected component, and every isolated vertex"
   both.F.resize(2 * two.F.rows(), 3);
   both.F << two.F, (two.F.array() + static_cast<int>(n)).matrix();
   const FaceWeights C = cotangent_weights(both.V, both.F);
-  const std::vector<int> pinned = default_pinned_vertices(static_cast<int>(both.V.rows()), both.F, C);
+  const std::vector<int> pinned = pinned_vertices(static_cast<int>(both.V.rows()), both.F, C);
   REQUIRE(pinned.size() == 3);
   CHECK(pinned[0] == both.F(0, 0));
   CHECK(pinned[1] == both.F(two.F.rows(), 0));
   CHECK(pinned[2] == 2 * n);  // the unreferenced vertex
+  // A user pin in the second sphere replaces that sphere's default pin only.
+  const int user = static_cast<int>(n) + 5;
+  const std::vector<int> with_user = pinned_vertices(static_cast<int>(both.V.rows()), both.F, C, {user});
+  REQUIRE(with_user.size() == 3);
+  CHECK(with_user[0] == user);
+  CHECK(with_user[1] == both.F(0, 0));
+  CHECK(with_user[2] == 2 * n);
 }

@@ -1,6 +1,7 @@
 // The local and global steps and the Stylizer, checked against direct assemblies of the energy.
 #include <omp.h>
 
+#include <numbers>
 #include <random>
 
 #include <doctest/doctest.h>
@@ -291,4 +292,72 @@ TEST_CASE("bad options and meshes are refused with InputError") {
   Vertices nan_V = m.V;
   nan_V(3, 1) = std::nan("");
   CHECK_THROWS_AS(Stylizer(nan_V, m.F), InputError);
+}
+
+TEST_CASE("cube orientation: a cube turned 45 degrees about z is what the shape aligns to") {
+  const TriangleMesh m = blob(3);
+  StylizeOptions turned;
+  turned.cube.axes = Eigen::AngleAxisd(std::numbers::pi / 4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const StylizeResult straight = stylize(m.V, m.F, StylizeOptions{});
+  const StylizeResult rotated = stylize(m.V, m.F, turned);
+  const Eigen::Matrix3d& A = turned.cube.axes;
+  MESSAGE("cubeness straight run: " << cubeness(straight.U, m.F) << " (coordinate axes), "
+          << cubeness(straight.U, m.F, A) << " (turned axes); turned run: " << cubeness(rotated.U, m.F)
+          << ", " << cubeness(rotated.U, m.F, A));
+  CHECK(cubeness(rotated.U, m.F, A) < cubeness(rotated.U, m.F) - 0.05);
+  CHECK(cubeness(straight.U, m.F) < cubeness(straight.U, m.F, A) - 0.05);
+  // About as cubic against its own axes as the straight run is against the coordinate axes.
+  CHECK(cubeness(rotated.U, m.F, A) == doctest::Approx(cubeness(straight.U, m.F)).epsilon(0.03));
+}
+
+TEST_CASE("per-axis weights scale the cubic term axis by axis") {
+  const TriangleMesh m = blob(2);
+  StylizeOptions none;
+  none.cube.weights = Eigen::Vector3d::Zero();
+  CHECK((stylize(m.V, m.F, none).U - m.V).cwiseAbs().maxCoeff() < 1e-9);
+  StylizeOptions doubled;
+  doubled.lambda = 0.1;
+  doubled.cube.weights = Eigen::Vector3d::Constant(2.0);
+  StylizeOptions plain;
+  plain.lambda = 0.2;
+  CHECK(stylize(m.V, m.F, doubled).energy.total() ==
+        doctest::Approx(stylize(m.V, m.F, plain).energy.total()).epsilon(1e-4));
+  // Only z weighted: the normals line up with z more than with x.
+  StylizeOptions only_z;
+  only_z.lambda = 0.6;
+  only_z.cube.weights = Eigen::Vector3d(0, 0, 1);
+  const StylizeResult z = stylize(m.V, m.F, only_z);
+  const Vertices N = face_normals(z.U, m.F), N0 = face_normals(m.V, m.F);
+  const Eigen::VectorXd A = face_areas(z.U, m.F);
+  double l1_z = 0, l1_z_rest = 0;
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
+    l1_z += A(f) * std::abs(N(f, 2));
+    l1_z_rest += A(f) * std::abs(N0(f, 2));
+  }
+  CHECK(l1_z < l1_z_rest);
+  StylizeOptions bad;
+  bad.cube.axes << 1, 0, 0, 0, 1, 0, 0, 0, -1;  // a reflection
+  CHECK_THROWS_AS(Stylizer(m.V, m.F, bad), InputError);
+}
+
+TEST_CASE("pins: targets are met exactly, other components keep their default pin") {
+  const TriangleMesh m = blob(2);
+  Stylizer s(m.V, m.F, StylizeOptions{});
+  Vertices targets(2, 3);
+  targets << m.V.row(3) + Eigen::RowVector3d(0.2, 0, 0), m.V.row(40);
+  s.set_pins({3, 40}, targets);
+  CHECK(s.pinned().size() == 2);  // one component, both pins are the user's
+  s.run();
+  const Vertices U = s.positions();
+  CHECK(U.row(3) == targets.row(0));
+  CHECK(U.row(40) == targets.row(1));
+  CHECK(U.allFinite());
+  // Moving a target keeps the factorisation and moves the vertex.
+  targets.row(0) += Eigen::RowVector3d(0, 0.1, 0);
+  s.set_pin_targets(targets);
+  for (int k = 0; k < 5; ++k) s.step();
+  CHECK(s.positions().row(3) == targets.row(0));
+  CHECK_THROWS_AS(s.set_pins({3, 3}, Vertices::Zero(2, 3)), InputError);
+  CHECK_THROWS_AS(s.set_pins({static_cast<int>(m.V.rows())}, Vertices::Zero(1, 3)), InputError);
+  CHECK_THROWS_AS(s.set_pin_targets(Vertices::Zero(3, 3)), InputError);
 }

@@ -233,3 +233,25 @@ TEST_CASE("the command line: --backend vulkan without a driver fails clearly, au
   CHECK(fallback == 0);
   CHECK(note.find("using the CPU") != std::string::npos);
 }
+
+TEST_CASE("the GPU follows a turned, weighted cube and pins as the CPU does") {
+  const auto context = device();
+  if (!context) return;
+  const TriangleMesh m = blob(3);
+  StylizeOptions options;
+  options.cube.axes = Eigen::AngleAxisd(0.6, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  options.cube.weights = Eigen::Vector3d(1.0, 0.5, 1.5);
+  Stylizer cpu(m.V, m.F, options), gpu(m.V, m.F, options, vk::vulkan_backend(context));
+  Vertices targets(1, 3);
+  targets << m.V.row(11) * 1.1;
+  cpu.set_pins({11}, targets);
+  gpu.set_pins({11}, targets);
+  cpu.run();
+  gpu.run();
+  const double difference = (gpu.positions() - cpu.positions()).cwiseAbs().maxCoeff() / diagonal(m.V);
+  MESSAGE("turned cube: energy cpu " << cpu.energy().total() << " gpu " << gpu.energy().total()
+                                     << ", position difference " << difference << " of the diagonal");
+  CHECK(gpu.energy().total() == doctest::Approx(cpu.energy().total()).epsilon(5e-3));
+  CHECK(difference < 1e-3);
+  CHECK(gpu.positions().row(11) == targets.row(0));
+}

@@ -3,7 +3,11 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <charconv>
+#include <sstream>
+
+#include <Eigen/Geometry>
 #include <fstream>
 
 #include <chrono>
@@ -59,6 +63,63 @@ Eigen::VectorXd read_vertex_values(const std::string& path, int vertex_count) {
     throw InputError(path + ": " + std::to_string(values.size()) + " values for " +
                      std::to_string(vertex_count) + " vertices");
   return Eigen::Map<const Eigen::VectorXd>(values.data(), vertex_count);
+}
+
+// Lines "index" or "index x y z"; blank lines and # comments are skipped.
+void read_pins(const std::string& path, const Vertices& V, std::vector<int>& vertices, Vertices& targets) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open for reading");
+  std::vector<Eigen::RowVector3d> positions;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    if (const size_t hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+    std::istringstream fields(line);
+    std::vector<std::string> tokens;
+    for (std::string t; fields >> t;) tokens.push_back(t);
+    if (tokens.empty()) continue;
+    const std::string where = path + ":" + std::to_string(number) + ": ";
+    if (tokens.size() != 1 && tokens.size() != 4)
+      throw InputError(where + "expected 'index' or 'index x y z', got " + std::to_string(tokens.size()) + " fields");
+    long index = -1;
+    const auto [end, error] = std::from_chars(tokens[0].data(), tokens[0].data() + tokens[0].size(), index);
+    if (error != std::errc() || end != tokens[0].data() + tokens[0].size())
+      throw InputError(where + "cannot read a vertex index from '" + tokens[0] + "'");
+    if (index < 0 || index >= V.rows())
+      throw InputError(where + "vertex " + tokens[0] + " out of range (the mesh has " +
+                       std::to_string(V.rows()) + " vertices, numbered from 0)");
+    Eigen::RowVector3d p = V.row(index);
+    for (size_t c = 1; c < tokens.size(); ++c) {
+      const auto [e2, err2] = std::from_chars(tokens[c].data(), tokens[c].data() + tokens[c].size(), p(c - 1));
+      if (err2 != std::errc() || e2 != tokens[c].data() + tokens[c].size() || !std::isfinite(p(c - 1)))
+        throw InputError(where + "cannot read a finite coordinate from '" + tokens[c] + "'");
+    }
+    if (std::find(vertices.begin(), vertices.end(), static_cast<int>(index)) != vertices.end())
+      throw InputError(where + "vertex " + tokens[0] + " is pinned twice");
+    vertices.push_back(static_cast<int>(index));
+    positions.push_back(p);
+  }
+  targets.resize(static_cast<Eigen::Index>(positions.size()), 3);
+  for (size_t k = 0; k < positions.size(); ++k) targets.row(static_cast<Eigen::Index>(k)) = positions[k];
+}
+
+// The cube's axes from --orientation (Euler, degrees) or --orientation-axis.
+Eigen::Matrix3d cube_axes(const StylizeArgs& args) {
+  constexpr double degree = 3.14159265358979323846 / 180.0;
+  if (!args.orientation.empty()) {
+    for (double a : args.orientation)
+      if (!std::isfinite(a)) throw InputError("--orientation: angles must be finite");
+    return (Eigen::AngleAxisd(args.orientation[2] * degree, Eigen::Vector3d::UnitZ()) *
+            Eigen::AngleAxisd(args.orientation[1] * degree, Eigen::Vector3d::UnitY()) *
+            Eigen::AngleAxisd(args.orientation[0] * degree, Eigen::Vector3d::UnitX()))
+        .toRotationMatrix();
+  }
+  if (!args.orientation_axis.empty()) {
+    const Eigen::Vector3d axis(args.orientation_axis[0], args.orientation_axis[1], args.orientation_axis[2]);
+    if (!axis.allFinite() || !(axis.norm() > 1e-12) || !std::isfinite(args.orientation_axis[3]))
+      throw InputError("--orientation-axis: the axis must be a finite, non-zero direction");
+    return Eigen::AngleAxisd(args.orientation_axis[3] * degree, axis.normalized()).toRotationMatrix();
+  }
+  return Eigen::Matrix3d::Identity();
 }
 
 // A one-line display on a terminal, rewritten at most ten times a second.
@@ -131,6 +192,9 @@ int run_stylize(const StylizeArgs& args) {
   report.options.warm_start = !args.no_warm_start;
   report.options.admm.rho0 = args.rho0;
   report.options.admm.mu = args.mu;
+  report.options.cube.axes = cube_axes(args);
+  if (!args.axis_weights.empty())
+    report.options.cube.weights = Eigen::Vector3d(args.axis_weights[0], args.axis_weights[1], args.axis_weights[2]);
   report.options.validate();
 
   auto start = Clock::now();
@@ -153,6 +217,13 @@ int run_stylize(const StylizeArgs& args) {
   }();
   if (!args.lambda_file.empty())
     stylizer.set_lambda(read_vertex_values(args.lambda_file, static_cast<int>(mesh.V.rows())));
+  if (!args.pin_file.empty()) {
+    std::vector<int> pins;
+    Vertices targets;
+    read_pins(args.pin_file, mesh.V, pins, targets);
+    stylizer.set_pins(pins, targets);
+    report.user_pins = static_cast<int>(pins.size());
+  }
   report.seconds.setup = seconds_since(start);
 
   start = Clock::now();
@@ -172,8 +243,9 @@ int run_stylize(const StylizeArgs& args) {
 
   // Measured after the output is safe, and outside the timings above.
   report.energy = stylizer.energy();
-  report.rest_cubeness = cubeness(mesh.V, mesh.F);
-  report.result_cubeness = cubeness(U, mesh.F);
+  // Against the cube the run aimed at (the rotated one under --orientation).
+  report.rest_cubeness = cubeness(mesh.V, mesh.F, report.options.cube.axes);
+  report.result_cubeness = cubeness(U, mesh.F, report.options.cube.axes);
   if (!args.stats.empty())
     write_file_atomically(args.stats, stats_json(report, stylizer).dump(1) + "\n");
   if (!args.log.empty()) write_file_atomically(args.log, history_csv(stylizer));

@@ -66,6 +66,18 @@ int main(int argc, char** argv) {
       ->check(finite_nonnegative)->capture_default_str();
   s->add_option("--lambda-file", stylize.lambda_file,
                 "Per-vertex cubeness: one number per line, one line per vertex (overrides --lambda)");
+  s->add_option("--orientation", stylize.orientation,
+                "Rotate the cube's axes by Euler angles in degrees, RX,RY,RZ (R = Rz Ry Rx)")
+      ->delimiter(',')->expected(3);
+  s->add_option("--orientation-axis", stylize.orientation_axis,
+                "Rotate the cube's axes about an axis: AX,AY,AZ,DEGREES")
+      ->delimiter(',')->expected(4)->excludes("--orientation");
+  s->add_option("--axis-weights", stylize.axis_weights,
+                "Cubeness per cube axis WX,WY,WZ (multiplies lambda; default 1,1,1)")
+      ->delimiter(',')->expected(3);
+  s->add_option("--pin", stylize.pin_file,
+                "Pin vertices: lines 'index' (held at rest) or 'index x y z' (moved there); indices "
+                "from 0, positions in the input's frame. Default: one pin per connected component");
   s->add_option("--rho0", stylize.rho0, "ADMM's initial penalty")->check(finite_nonnegative)
       ->capture_default_str();
   s->add_option("--mu", stylize.mu, "ADMM's residual ratio for a penalty change (> 1)")

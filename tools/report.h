@@ -16,7 +16,7 @@ struct RunTimes {
 
 struct RunReport {
   std::string input, output, backend = "cpu";
-  int vertices = 0, faces = 0, polygons = 0;
+  int vertices = 0, faces = 0, polygons = 0, user_pins = 0;
   StylizeOptions options;
   int threads = 0;
   bool converged = false;
