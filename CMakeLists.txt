@@ -31,6 +31,7 @@ add_library(cubist_core
   src/energy.cpp
   src/error.cpp
   src/global_step.cpp
+  src/lambda_field.cpp
   src/local_step.cpp
   src/mesh.cpp
   src/mesh_io.cpp

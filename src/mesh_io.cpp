@@ -108,7 +108,8 @@ MeshFile read_obj(const std::string& path) {
   mesh.path = path;
   mesh.format = MeshFormat::obj;
   mesh.lines = split_lines(read_whole_file(path));
-  std::vector<double> xyz;
+  std::vector<double> xyz, rgb;
+  bool all_coloured = true;
   std::vector<int> polygon_line;  // for error messages found after the whole file is read
   long texcoord_count = 0;
   mesh.polygon_offsets.push_back(0);
@@ -127,6 +128,10 @@ MeshFile read_obj(const std::string& path) {
       if (tokens.size() < 4) reader.fail(line, "a vertex needs three coordinates");
       for (int c = 1; c <= 3; ++c) xyz.push_back(reader.number(tokens[c], line, "coordinate"));
       for (size_t c = 4; c < tokens.size(); ++c) reader.number(tokens[c], line, "vertex value");
+      if (tokens.size() == 7)
+        for (int c = 4; c <= 6; ++c) rgb.push_back(reader.number(tokens[c], line, "colour"));
+      else
+        all_coloured = false;
       const size_t tail = tokens[3].data() + tokens[3].size() - mesh.lines[l].data();
       mesh.line_vertex[l] = static_cast<int>(mesh.vertex_tail.size());
       mesh.vertex_tail.emplace_back(mesh.lines[l].substr(tail));
@@ -181,6 +186,7 @@ MeshFile read_obj(const std::string& path) {
                                          std::to_string(n) + " vertices)");
   if (mesh.polygon_count() == 0) reader.fail("no faces");
   mesh.V = Eigen::Map<const Vertices>(xyz.data(), n, 3);
+  if (all_coloured && n > 0) mesh.colours = Eigen::Map<const Vertices>(rgb.data(), n, 3);
   mesh.F = triangulate(mesh.polygon_offsets, mesh.polygon_corners);
   return mesh;
 }

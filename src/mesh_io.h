@@ -28,6 +28,7 @@ struct MeshFile {
   std::vector<int> line_normal;       // normal index on a `vn` line, else -1
   std::vector<std::string> vertex_tail;  // what follows x y z on a `v` line (w, or r g b)
   std::vector<int> corner_normal;     // per polygon corner: 0-based normal index, or -1
+  Vertices colours;                   // OBJ `v x y z r g b`: #V by 3, or empty if any v lacks them
   int normal_count = 0;
 
   int polygon_count() const { return static_cast<int>(polygon_offsets.size()) - 1; }

@@ -1,9 +1,13 @@
 // The `cubist` program as a user meets it: exit codes, one-line errors, no partial outputs.
+#include <cmath>
 #include <filesystem>
+
+#include <Eigen/Geometry>
 
 #include <doctest/doctest.h>
 #include <nlohmann/json.hpp>
 
+#include "mesh_io.h"
 #include "test_files.h"
 
 using cubist::testing::Run;
@@ -224,4 +228,55 @@ TEST_CASE("--orientation, --axis-weights and --pin from the command line") {
                 "non-zero direction", dir.file("x.obj"));
   check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --axis-weights 1,-1,1",
                 "axis weight must be", dir.file("x.obj"));
+}
+
+TEST_CASE("non-uniform cubeness: a lambda-0 region stays near its rest shape, colours feed lambda") {
+  TempDir dir;
+  const std::string sample = dir.file("blob.obj"), out = dir.file("o.obj");
+  REQUIRE(run_cubist("generate blob --detail 3 -o '" + sample + "'").exit_code == 0);
+  const Run run = run_cubist("stylize -q '" + sample + "' -o '" + out +
+                             "' --lambda 0.6 --lambda-region sphere:0.9,0,0,0.7,0,0.2");
+  CAPTURE(run.output);
+  REQUIRE(run.exit_code == 0);
+  const cubist::MeshFile rest = cubist::read_mesh(sample), result = cubist::read_mesh(out);
+  // How far a patch of radius 0.5 around `centre` is from a rigid motion of its rest shape.
+  auto shape_change = [&](const Eigen::RowVector3d& centre) {
+    std::vector<Eigen::Index> patch;
+    for (Eigen::Index i = 0; i < rest.V.rows(); ++i)
+      if ((rest.V.row(i) - centre).norm() < 0.5) patch.push_back(i);
+    REQUIRE(patch.size() > 10);
+    Eigen::Matrix3Xd from(3, patch.size()), to(3, patch.size());
+    for (size_t k = 0; k < patch.size(); ++k) {
+      from.col(k) = rest.V.row(patch[k]).transpose();
+      to.col(k) = result.V.row(patch[k]).transpose();
+    }
+    const Eigen::Matrix4d T = Eigen::umeyama(from, to, false);
+    const Eigen::Matrix3Xd fitted = (T.topLeftCorner<3, 3>() * from).colwise() + T.topRightCorner<3, 1>();
+    return std::sqrt((fitted - to).squaredNorm() / static_cast<double>(patch.size()));
+  };
+  const double inside = shape_change({0.9, 0, 0}), outside = shape_change({-0.9, 0, 0});
+  MESSAGE("RMS distance from a rigid motion of the rest patch: inside the lambda-0 region " << inside
+          << ", on the far side " << outside);
+  CHECK(inside < 0.5 * outside);
+
+  // Vertex colours: red 0 everywhere means lambda 0 everywhere; no colours is an error.
+  std::string coloured;
+  for (Eigen::Index i = 0; i < rest.V.rows(); ++i)
+    coloured += "v " + std::to_string(rest.V(i, 0)) + " " + std::to_string(rest.V(i, 1)) + " " +
+                std::to_string(rest.V(i, 2)) + " 0 0.5 1\n";
+  for (int p = 0; p < rest.polygon_count(); ++p)
+    coloured += "f " + std::to_string(rest.polygon_corners[3 * p] + 1) + " " +
+                std::to_string(rest.polygon_corners[3 * p + 1] + 1) + " " +
+                std::to_string(rest.polygon_corners[3 * p + 2] + 1) + "\n";
+  write_text(dir.file("coloured.obj"), coloured);
+  const Run red = run_cubist("stylize -q '" + dir.file("coloured.obj") + "' -o '" + dir.file("r.obj") +
+                             "' --lambda-colour red --stats '" + dir.file("r.json") + "'");
+  REQUIRE(red.exit_code == 0);
+  CHECK(nlohmann::json::parse(read_text(dir.file("r.json")))["energy"]["energy"].get<double>() < 1e-12);
+  check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --lambda-colour blue",
+                "needs a colour on every vertex", dir.file("x.obj"));
+  check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --lambda-region cone:1,2",
+                "expected sphere:", dir.file("x.obj"));
+  check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --lambda-region sphere:0,0,0,-1,0",
+                "the radius must be > 0", dir.file("x.obj"));
 }

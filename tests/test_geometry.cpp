@@ -7,7 +7,9 @@
 
 #include "admm.h"
 #include "cotmatrix.h"
+#include "error.h"
 #include "global_step.h"
+#include "lambda_field.h"
 #include "sample_meshes.h"
 #include "spokes_and_rims.h"
 #include "vertex_geometry.h"
@@ -154,4 +156,22 @@ TEST_CASE("one pinned vertex per connected component, and every isolated vertex"
   CHECK(with_user[0] == user);
   CHECK(with_user[1] == both.F(0, 0));
   CHECK(with_user[2] == 2 * n);
+}
+
+TEST_CASE("lambda regions: inside, falloff, outside") {
+  const LambdaRegion sphere = parse_lambda_region("sphere:0,0,0,1,0.5,2");
+  CHECK(region_weight(sphere, {0.5, 0, 0}) == 1.0);
+  CHECK(region_weight(sphere, {2.0, 0, 0}) == doctest::Approx(0.5));  // halfway through the falloff
+  CHECK(region_weight(sphere, {3.5, 0, 0}) == 0.0);
+  const LambdaRegion box = parse_lambda_region("box:1,1,1,-1,-1,-1,0");
+  CHECK(region_weight(box, {0.9, -0.9, 0.2}) == 1.0);
+  CHECK(region_weight(box, {1.1, 0, 0}) == 0.0);  // sharp edge without falloff
+  Vertices V(2, 3);
+  V << 0, 0, 0, 5, 5, 5;
+  Eigen::VectorXd lambda = Eigen::VectorXd::Constant(2, 0.2);
+  apply_regions(V, {box}, lambda);
+  CHECK(lambda(0) == 0.0);
+  CHECK(lambda(1) == 0.2);
+  CHECK_THROWS_AS(parse_lambda_region("box:0,0,0,1,1,0,0.3"), InputError);  // flat
+  CHECK_THROWS_AS(parse_lambda_region("sphere:0,0,0,1"), InputError);
 }

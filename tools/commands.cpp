@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <optional>
 #include <sstream>
 
 #include <Eigen/Geometry>
@@ -17,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "energy.h"
+#include "lambda_field.h"
 #include "error.h"
 #include "mesh_io.h"
 #include "report.h"
@@ -100,6 +102,34 @@ void read_pins(const std::string& path, const Vertices& V, std::vector<int>& ver
   }
   targets.resize(static_cast<Eigen::Index>(positions.size()), 3);
   for (size_t k = 0; k < positions.size(); ++k) targets.row(static_cast<Eigen::Index>(k)) = positions[k];
+}
+
+// Per-vertex lambda, where any of its options is given. Precedence: --lambda everywhere, then
+// --lambda-colour (lambda times a colour channel) or --lambda-file replace it (the file wins if
+// both are given), then each --lambda-region blends over the result in command-line order.
+std::optional<Eigen::VectorXd> vertex_lambdas(const StylizeArgs& args, const MeshFile& mesh) {
+  if (args.lambda_colour.empty() && args.lambda_file.empty() && args.lambda_regions.empty()) return {};
+  const int n = static_cast<int>(mesh.V.rows());
+  Eigen::VectorXd lambda = Eigen::VectorXd::Constant(n, args.lambda);
+  if (!args.lambda_colour.empty()) {
+    if (mesh.colours.rows() != n)
+      throw InputError(args.input + ": --lambda-colour needs a colour on every vertex (v x y z r g b)");
+    const double scale = mesh.colours.maxCoeff() > 1.0 ? 1.0 / 255.0 : 1.0;
+    for (int i = 0; i < n; ++i) {
+      const Eigen::RowVector3d c = mesh.colours.row(i) * scale;
+      const double value = args.lambda_colour == "red"     ? c(0)
+                           : args.lambda_colour == "green" ? c(1)
+                           : args.lambda_colour == "blue"  ? c(2)
+                                                           : 0.2126 * c(0) + 0.7152 * c(1) + 0.0722 * c(2);
+      if (!(value >= 0.0)) throw InputError(args.input + ": vertex " + std::to_string(i) + " has a negative colour");
+      lambda(i) = args.lambda * value;
+    }
+  }
+  if (!args.lambda_file.empty()) lambda = read_vertex_values(args.lambda_file, n);
+  std::vector<LambdaRegion> regions;
+  for (const std::string& text : args.lambda_regions) regions.push_back(parse_lambda_region(text));
+  apply_regions(mesh.V, regions, lambda);
+  return lambda;
 }
 
 // The cube's axes from --orientation (Euler, degrees) or --orientation-axis.
@@ -215,8 +245,7 @@ int run_stylize(const StylizeArgs& args) {
       throw InputError(args.input + ": " + error.what());
     }
   }();
-  if (!args.lambda_file.empty())
-    stylizer.set_lambda(read_vertex_values(args.lambda_file, static_cast<int>(mesh.V.rows())));
+  if (std::optional<Eigen::VectorXd> lambda = vertex_lambdas(args, mesh)) stylizer.set_lambda(*lambda);
   if (!args.pin_file.empty()) {
     std::vector<int> pins;
     Vertices targets;
