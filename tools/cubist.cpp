@@ -65,7 +65,8 @@ int main(int argc, char** argv) {
                 "Also stop once the iterations took this many seconds (0: off)")
       ->check(finite_nonnegative)->capture_default_str();
   s->add_option("--lambda-file", stylize.lambda_file,
-                "Per-vertex cubeness: one number per line, one line per vertex (overrides --lambda)");
+                "Per-vertex cubeness: one number per line, one line per vertex (replaces --lambda and "
+                "--lambda-colour)");
   s->add_option("--lambda-colour", stylize.lambda_colour,
                 "Per-vertex cubeness from OBJ vertex colours (v x y z r g b): lambda times the "
                 "channel (0..1, or 0..255 if any value exceeds 1)")
@@ -74,7 +75,7 @@ int main(int argc, char** argv) {
                 "Lambda inside a region, blended over what is outside: sphere:CX,CY,CZ,R,LAMBDA[,FALLOFF] "
                 "or box:X0,Y0,Z0,X1,Y1,Z1,LAMBDA[,FALLOFF], input coordinates; repeatable, applied in "
                 "order after --lambda, --lambda-colour and --lambda-file")
-      ->take_all();
+      ->expected(1)->allow_extra_args(false)->take_all();
   s->add_option("--orientation", stylize.orientation,
                 "Rotate the cube's axes by Euler angles in degrees, RX,RY,RZ (R = Rz Ry Rx)")
       ->delimiter(',')->expected(3);
