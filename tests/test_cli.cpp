@@ -275,6 +275,9 @@ TEST_CASE("non-uniform cubeness: a lambda-0 region stays near its rest shape, co
   CHECK(nlohmann::json::parse(read_text(dir.file("r.json")))["energy"]["energy"].get<double>() < 1e-12);
   check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --lambda-colour blue",
                 "needs a colour on every vertex", dir.file("x.obj"));
+  // Options that take lists leave the input path alone wherever they stand.
+  CHECK(run_cubist("stylize -q --lambda-region sphere:0,0,0,0.3,0 --orientation 0,0,10 '" + sample +
+                   "' -o '" + dir.file("y.obj") + "' --max-iters 2").exit_code == 0);
   check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --lambda-region cone:1,2",
                 "expected sphere:", dir.file("x.obj"));
   check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --lambda-region sphere:0,0,0,-1,0",
