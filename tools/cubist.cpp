@@ -78,13 +78,13 @@ int main(int argc, char** argv) {
       ->expected(1)->allow_extra_args(false)->take_all();
   s->add_option("--orientation", stylize.orientation,
                 "Rotate the cube's axes by Euler angles in degrees, RX,RY,RZ (R = Rz Ry Rx)")
-      ->delimiter(',')->expected(3);
+      ->delimiter(',')->expected(3)->allow_extra_args(false);
   s->add_option("--orientation-axis", stylize.orientation_axis,
                 "Rotate the cube's axes about an axis: AX,AY,AZ,DEGREES")
-      ->delimiter(',')->expected(4)->excludes("--orientation");
+      ->delimiter(',')->expected(4)->allow_extra_args(false)->excludes("--orientation");
   s->add_option("--axis-weights", stylize.axis_weights,
                 "Cubeness per cube axis WX,WY,WZ (multiplies lambda; default 1,1,1)")
-      ->delimiter(',')->expected(3);
+      ->delimiter(',')->expected(3)->allow_extra_args(false);
   s->add_option("--pin", stylize.pin_file,
                 "Pin vertices: lines 'index' (held at rest) or 'index x y z' (moved there); indices "
                 "from 0, positions in the input's frame. Default: one pin per connected component");
@@ -135,7 +135,8 @@ int main(int argc, char** argv) {
   BenchArgs bench;
   auto* b = app.add_subcommand("bench", "Time the stylizer on the shared meshes and on subdivided ones");
   b->add_option("--shared", bench.shared_dir, "Folder with meshes/ and reference/ (default: ../shared)");
-  b->add_option("--meshes", bench.meshes, "Shared meshes to run (default: all)")->delimiter(',');
+  b->add_option("--meshes", bench.meshes, "Shared meshes to run (default: all)")
+      ->delimiter(',')->allow_extra_args(false);
   b->add_option("--scaling-mesh", bench.scaling_mesh, "Shared mesh to subdivide")->capture_default_str();
   b->add_option("--scaling-levels", bench.scaling_levels,
                 "Midpoint subdivision steps (default 1,2,3; add 4 for about 2.5M vertices)")
