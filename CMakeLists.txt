@@ -99,6 +99,7 @@ add_executable(cubist
   tools/report.cpp
   tools/bench.cpp
   tools/backend_choice.cpp
+  tools/stylize_inputs.cpp
 )
 target_link_libraries(cubist PRIVATE cubist_core CLI11::CLI11 nlohmann_json::nlohmann_json cubist_warnings
                       $<$<BOOL:${CUBIST_VULKAN}>:cubist_vulkan>)

@@ -1,0 +1,130 @@
+// What `cubist stylize` reads besides the mesh: per-vertex lambda, pins, the cube's orientation.
+#include "stylize_inputs.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <Eigen/Geometry>
+
+#include "error.h"
+#include "lambda_field.h"
+
+namespace cubist::cli {
+
+// One value per line, one line per vertex; blank lines and # comments are skipped.
+Eigen::VectorXd read_vertex_values(const std::string& path, int vertex_count) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open for reading");
+  std::vector<double> values;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    const size_t hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    const size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos) continue;
+    const size_t last = line.find_last_not_of(" \t\r");
+    const std::string token = line.substr(first, last - first + 1);
+    double value = 0.0;
+    const auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), value);
+    if (error != std::errc() || end != token.data() + token.size())
+      throw InputError(path + ":" + std::to_string(number) + ": cannot read a lambda from '" + token + "'");
+    if (!std::isfinite(value) || value < 0.0)
+      throw InputError(path + ":" + std::to_string(number) + ": lambda must be finite and >= 0, got " + token);
+    values.push_back(value);
+  }
+  if (static_cast<int>(values.size()) != vertex_count)
+    throw InputError(path + ": " + std::to_string(values.size()) + " values for " +
+                     std::to_string(vertex_count) + " vertices");
+  return Eigen::Map<const Eigen::VectorXd>(values.data(), vertex_count);
+}
+
+// Lines "index" or "index x y z"; blank lines and # comments are skipped.
+void read_pins(const std::string& path, const Vertices& V, std::vector<int>& vertices, Vertices& targets) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open for reading");
+  std::vector<Eigen::RowVector3d> positions;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    if (const size_t hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+    std::istringstream fields(line);
+    std::vector<std::string> tokens;
+    for (std::string t; fields >> t;) tokens.push_back(t);
+    if (tokens.empty()) continue;
+    const std::string where = path + ":" + std::to_string(number) + ": ";
+    if (tokens.size() != 1 && tokens.size() != 4)
+      throw InputError(where + "expected 'index' or 'index x y z', got " + std::to_string(tokens.size()) + " fields");
+    long index = -1;
+    const auto [end, error] = std::from_chars(tokens[0].data(), tokens[0].data() + tokens[0].size(), index);
+    if (error != std::errc() || end != tokens[0].data() + tokens[0].size())
+      throw InputError(where + "cannot read a vertex index from '" + tokens[0] + "'");
+    if (index < 0 || index >= V.rows())
+      throw InputError(where + "vertex " + tokens[0] + " out of range (the mesh has " +
+                       std::to_string(V.rows()) + " vertices, numbered from 0)");
+    Eigen::RowVector3d p = V.row(index);
+    for (size_t c = 1; c < tokens.size(); ++c) {
+      const auto [e2, err2] = std::from_chars(tokens[c].data(), tokens[c].data() + tokens[c].size(), p(c - 1));
+      if (err2 != std::errc() || e2 != tokens[c].data() + tokens[c].size() || !std::isfinite(p(c - 1)))
+        throw InputError(where + "cannot read a finite coordinate from '" + tokens[c] + "'");
+    }
+    if (std::find(vertices.begin(), vertices.end(), static_cast<int>(index)) != vertices.end())
+      throw InputError(where + "vertex " + tokens[0] + " is pinned twice");
+    vertices.push_back(static_cast<int>(index));
+    positions.push_back(p);
+  }
+  targets.resize(static_cast<Eigen::Index>(positions.size()), 3);
+  for (size_t k = 0; k < positions.size(); ++k) targets.row(static_cast<Eigen::Index>(k)) = positions[k];
+}
+
+// Per-vertex lambda, where any of its options is given. Precedence: --lambda everywhere, then
+// --lambda-colour (lambda times a colour channel) or --lambda-file replace it (the file wins if
+// both are given), then each --lambda-region blends over the result in command-line order.
+std::optional<Eigen::VectorXd> vertex_lambdas(const StylizeArgs& args, const MeshFile& mesh) {
+  if (args.lambda_colour.empty() && args.lambda_file.empty() && args.lambda_regions.empty()) return {};
+  const int n = static_cast<int>(mesh.V.rows());
+  Eigen::VectorXd lambda = Eigen::VectorXd::Constant(n, args.lambda);
+  if (!args.lambda_colour.empty()) {
+    if (mesh.colours.rows() != n)
+      throw InputError(args.input + ": --lambda-colour needs a colour on every vertex (v x y z r g b)");
+    const double scale = mesh.colours.maxCoeff() > 1.0 ? 1.0 / 255.0 : 1.0;
+    for (int i = 0; i < n; ++i) {
+      const Eigen::RowVector3d c = mesh.colours.row(i) * scale;
+      const double value = args.lambda_colour == "red"     ? c(0)
+                           : args.lambda_colour == "green" ? c(1)
+                           : args.lambda_colour == "blue"  ? c(2)
+                                                           : 0.2126 * c(0) + 0.7152 * c(1) + 0.0722 * c(2);
+      if (!(value >= 0.0)) throw InputError(args.input + ": vertex " + std::to_string(i) + " has a negative colour");
+      lambda(i) = args.lambda * value;
+    }
+  }
+  if (!args.lambda_file.empty()) lambda = read_vertex_values(args.lambda_file, n);
+  std::vector<LambdaRegion> regions;
+  for (const std::string& text : args.lambda_regions) regions.push_back(parse_lambda_region(text));
+  apply_regions(mesh.V, regions, lambda);
+  return lambda;
+}
+
+// The cube's axes from --orientation (Euler, degrees) or --orientation-axis.
+Eigen::Matrix3d cube_axes(const StylizeArgs& args) {
+  constexpr double degree = 3.14159265358979323846 / 180.0;
+  if (!args.orientation.empty()) {
+    for (double a : args.orientation)
+      if (!std::isfinite(a)) throw InputError("--orientation: angles must be finite");
+    return (Eigen::AngleAxisd(args.orientation[2] * degree, Eigen::Vector3d::UnitZ()) *
+            Eigen::AngleAxisd(args.orientation[1] * degree, Eigen::Vector3d::UnitY()) *
+            Eigen::AngleAxisd(args.orientation[0] * degree, Eigen::Vector3d::UnitX()))
+        .toRotationMatrix();
+  }
+  if (!args.orientation_axis.empty()) {
+    const Eigen::Vector3d axis(args.orientation_axis[0], args.orientation_axis[1], args.orientation_axis[2]);
+    if (!axis.allFinite() || !(axis.norm() > 1e-12) || !std::isfinite(args.orientation_axis[3]))
+      throw InputError("--orientation-axis: the axis must be a finite, non-zero direction");
+    return Eigen::AngleAxisd(args.orientation_axis[3] * degree, axis.normalized()).toRotationMatrix();
+  }
+  return Eigen::Matrix3d::Identity();
+}
+
+
+}  // namespace cubist::cli

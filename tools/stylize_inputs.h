@@ -1,0 +1,29 @@
+// What `cubist stylize` reads besides the mesh. Every reader throws InputError naming the file
+// and line of a problem.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "commands.h"
+#include "mesh_io.h"
+
+namespace cubist::cli {
+
+// One value per line, one line per vertex; blank lines and # comments are skipped.
+Eigen::VectorXd read_vertex_values(const std::string& path, int vertex_count);
+
+// Lines "index" (held at rest) or "index x y z" (moved there), indices from 0.
+void read_pins(const std::string& path, const Vertices& V, std::vector<int>& vertices, Vertices& targets);
+
+// The per-vertex lambda of --lambda-colour, --lambda-file and --lambda-region over --lambda, or
+// nothing when none of them is given.
+std::optional<Eigen::VectorXd> vertex_lambdas(const StylizeArgs& args, const MeshFile& mesh);
+
+// The cube's axes from --orientation (Euler, degrees) or --orientation-axis; the identity.
+Eigen::Matrix3d cube_axes(const StylizeArgs& args);
+
+}  // namespace cubist::cli
