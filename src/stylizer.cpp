@@ -1,5 +1,6 @@
 #include "stylizer.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -72,17 +73,14 @@ Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& opti
 
   C_ = cotangent_weights(V_, F_);
   L_ = cotangent_laplacian(static_cast<int>(V_.rows()), F_, C_);
-  const FaceWeights& C = C_;
-  const Eigen::SparseMatrix<double>& L = L_;
-  data_ = local_step_data(V_, F_, L, options_.lambda);
+  data_ = local_step_data(V_, F_, L_, options_.lambda);
   data_.cube = options_.cube;
   areas_ = barycentric_areas(V_, F_);
-  rhs_ = rhs_gather(V_, F_, C);
+  rhs_ = rhs_gather(V_, F_, C_);
   set_pins({}, Vertices(0, 3));
-  set_lambda(options_.lambda);
   backend_ = backend(StepInput{data_, rhs_, options_.admm});
   if (backend_->shares_host_cores()) solver_->set_threads(1);
-  history_.reserve(options_.max_iterations);
+  history_.reserve(std::min(options_.max_iterations, 10000));  // the cap may be huge
 }
 
 void Stylizer::set_lambda(double lambda) {
