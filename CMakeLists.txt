@@ -35,6 +35,7 @@ add_library(cubist_core
   src/local_step.cpp
   src/mesh.cpp
   src/mesh_io.cpp
+  src/ply_io.cpp
   src/sample_meshes.cpp
   src/spokes_and_rims.cpp
   src/step_backend.cpp

@@ -186,7 +186,12 @@ MeshFile read_obj(const std::string& path) {
                                          std::to_string(n) + " vertices)");
   if (mesh.polygon_count() == 0) reader.fail("no faces");
   mesh.V = Eigen::Map<const Vertices>(xyz.data(), n, 3);
-  if (all_coloured && n > 0) mesh.colours = Eigen::Map<const Vertices>(rgb.data(), n, 3);
+  if (all_coloured && n > 0) {
+    mesh.colours = Eigen::Map<const Vertices>(rgb.data(), n, 3);
+    mesh.vertex_attributes["red"] = mesh.colours.col(0);
+    mesh.vertex_attributes["green"] = mesh.colours.col(1);
+    mesh.vertex_attributes["blue"] = mesh.colours.col(2);
+  }
   mesh.F = triangulate(mesh.polygon_offsets, mesh.polygon_corners);
   return mesh;
 }
@@ -352,18 +357,34 @@ MeshFormat format_from_extension(const std::string& path) {
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
   if (ext == ".obj") return MeshFormat::obj;
   if (ext == ".off") return MeshFormat::off;
-  throw InputError(path + ": unknown mesh format '" + ext + "' (cubist reads and writes .obj and .off)");
+  if (ext == ".ply") return MeshFormat::ply;
+  throw InputError(path + ": unknown mesh format '" + ext + "' (cubist reads and writes .obj, .off and .ply)");
 }
 
 MeshFile read_mesh(const std::string& path) {
-  return format_from_extension(path) == MeshFormat::obj ? read_obj(path) : read_off(path);
+  switch (format_from_extension(path)) {
+    case MeshFormat::obj: return read_obj(path);
+    case MeshFormat::off: return read_off(path);
+    case MeshFormat::ply: break;
+  }
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(path + ": no such file");
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a directory");
+  MeshFile mesh;
+  mesh.path = path;
+  mesh.format = MeshFormat::ply;
+  read_ply(path, mesh);
+  mesh.F = triangulate(mesh.polygon_offsets, mesh.polygon_corners);
+  return mesh;
 }
 
 void write_mesh(const std::string& path, const MeshFile& source, const Vertices& U) {
   if (U.rows() != source.V.rows()) throw InternalError("positions do not match the mesh");
   if (!U.allFinite()) throw InternalError("refusing to write non-finite positions");
   const MeshFormat format = format_from_extension(path);
-  write_file_atomically(path, format == MeshFormat::obj ? obj_text(source, U) : off_text(source, U));
+  write_file_atomically(path, format == MeshFormat::obj   ? obj_text(source, U)
+                              : format == MeshFormat::off ? off_text(source, U)
+                                                          : ply_bytes(source, U));
 }
 
 MeshFile make_mesh_file(const Vertices& V, const Faces& F) {

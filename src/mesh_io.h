@@ -2,14 +2,17 @@
 // changes only what the solver changed: positions, and the vertex normals that depend on them.
 #pragma once
 
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "mesh.h"
+#include "ply_io.h"
 
 namespace cubist {
 
-enum class MeshFormat { obj, off };
+enum class MeshFormat { obj, off, ply };
 
 // The format named by a path's extension (case-insensitive); throws InputError for others.
 MeshFormat format_from_extension(const std::string& path);
@@ -29,6 +32,11 @@ struct MeshFile {
   std::vector<std::string> vertex_tail;  // what follows x y z on a `v` line (w, or r g b)
   std::vector<int> corner_normal;     // per polygon corner: 0-based normal index, or -1
   Vertices colours;                   // OBJ `v x y z r g b`: #V by 3, or empty if any v lacks them
+
+  // Per-vertex values by name: PLY vertex properties (x, red, quality, ...), and for an OBJ with
+  // vertex colours "red", "green", "blue".
+  std::map<std::string, Eigen::VectorXd> vertex_attributes;
+  std::shared_ptr<const PlyData> ply;  // PLY only: every element, kept for writing back
   int normal_count = 0;
 
   int polygon_count() const { return static_cast<int>(polygon_offsets.size()) - 1; }

@@ -283,3 +283,30 @@ TEST_CASE("non-uniform cubeness: a lambda-0 region stays near its rest shape, co
   check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --lambda-region sphere:0,0,0,-1,0",
                 "the radius must be > 0", dir.file("x.obj"));
 }
+
+TEST_CASE("PLY in and out, with lambda from a vertex property") {
+  TempDir dir;
+  REQUIRE(run_cubist("generate blob --detail 2 -o '" + dir.file("blob.obj") + "'").exit_code == 0);
+  const cubist::MeshFile blob = cubist::read_mesh(dir.file("blob.obj"));
+  std::string ply = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(blob.V.rows()) +
+                    "\nproperty double x\nproperty double y\nproperty double z\nproperty float quality\n"
+                    "element face " + std::to_string(blob.F.rows()) +
+                    "\nproperty list uchar int vertex_indices\nend_header\n";
+  for (Eigen::Index i = 0; i < blob.V.rows(); ++i)
+    ply += std::to_string(blob.V(i, 0)) + " " + std::to_string(blob.V(i, 1)) + " " +
+           std::to_string(blob.V(i, 2)) + (blob.V(i, 2) > 0 ? " 0.8\n" : " 0\n");
+  for (Eigen::Index f = 0; f < blob.F.rows(); ++f)
+    ply += "3 " + std::to_string(blob.F(f, 0)) + " " + std::to_string(blob.F(f, 1)) + " " +
+           std::to_string(blob.F(f, 2)) + "\n";
+  write_text(dir.file("blob.ply"), ply);
+  const Run run = run_cubist("stylize -q '" + dir.file("blob.ply") + "' -o '" + dir.file("out.ply") +
+                             "' --lambda-attribute quality");
+  CAPTURE(run.output);
+  REQUIRE(run.exit_code == 0);
+  const cubist::MeshFile out = cubist::read_mesh(dir.file("out.ply"));
+  CHECK(out.V.rows() == blob.V.rows());
+  CHECK(out.vertex_attributes.at("quality")(0) == doctest::Approx(blob.V(0, 2) > 0 ? 0.8 : 0.0));
+  CHECK((out.V - cubist::read_mesh(dir.file("blob.ply")).V).cwiseAbs().maxCoeff() > 1e-3);
+  check_refused("stylize '" + dir.file("blob.ply") + "' -o '" + dir.file("x.ply") + "' --lambda-attribute nope",
+                "no vertex attribute 'nope'", dir.file("x.ply"));
+}

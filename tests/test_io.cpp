@@ -139,3 +139,101 @@ TEST_CASE("atomic writes leave no temporary file and keep the old file on failur
   CHECK_THROWS(write_mesh(dir.file("a.txt.obj"), tiny, bad));
   CHECK(dir.entry_count() == 1);
 }
+
+namespace {
+const char* ascii_ply =
+    "ply\n"
+    "format ascii 1.0\n"
+    "comment a tetrahedron with a quad base\n"
+    "element vertex 5\n"
+    "property float x\nproperty float y\nproperty float z\n"
+    "property float nx\nproperty float ny\nproperty float nz\n"
+    "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+    "property float quality\n"
+    "element face 5\n"
+    "property list uchar int vertex_indices\n"
+    "element camera 1\n"
+    "property float view_px\n"
+    "end_header\n"
+    "0 0 0 0 0 1 255 0 0 0.1\n"
+    "1 0 0 0 0 1 0 255 0 0.2\n"
+    "1 1 0 0 0 1 0 0 255 0.3\n"
+    "0 1 0 0 0 1 10 20 30 0.4\n"
+    "0.5 0.5 1 0 0 1 1 2 3 0.5\n"
+    "4 0 3 2 1\n"
+    "3 0 1 4\n3 1 2 4\n3 2 3 4\n3 3 0 4\n"
+    "42.5\n";
+}  // namespace
+
+TEST_CASE("PLY (ASCII): polygons, attributes, other elements kept, normals recomputed") {
+  TempDir dir;
+  write_text(dir.file("pyramid.ply"), ascii_ply);
+  const MeshFile mesh = read_mesh(dir.file("pyramid.ply"));
+  CHECK(mesh.V.rows() == 5);
+  CHECK(mesh.polygon_count() == 5);
+  CHECK(mesh.F.rows() == 6);  // the quad became two triangles
+  CHECK(mesh.vertex_attributes.at("quality")(3) == doctest::Approx(0.4));
+  CHECK(mesh.vertex_attributes.at("green")(1) == 255.0);
+  Vertices U = mesh.V;
+  U(4, 2) = 2.0;
+  write_mesh(dir.file("out.ply"), mesh, U);
+  const std::string text = read_text(dir.file("out.ply"));
+  CHECK(text.find("comment a tetrahedron with a quad base\n") != std::string::npos);
+  CHECK(text.find("element camera 1\nproperty float view_px\nend_header\n") != std::string::npos);
+  CHECK(text.find("\n42.5\n") != std::string::npos);
+  CHECK(text.find("\n4 0 3 2 1\n") != std::string::npos);  // the quad stays a quad
+  const MeshFile back = read_mesh(dir.file("out.ply"));
+  CHECK(back.V == U);
+  CHECK(back.vertex_attributes.at("red")(0) == 255.0);
+  CHECK(back.vertex_attributes.at("quality")(4) == doctest::Approx(0.5));
+  // The apex normal was (0, 0, 1) as read: recomputed from the new shape, still unit.
+  const Eigen::Vector3d n(back.vertex_attributes.at("nx")(0), back.vertex_attributes.at("ny")(0),
+                          back.vertex_attributes.at("nz")(0));
+  CHECK(n.norm() == doctest::Approx(1.0).epsilon(1e-6));
+  CHECK(n.z() < 0.0);  // vertex 0's faces face down and outward, not up
+  write_mesh(dir.file("as.obj"), mesh, U);
+  CHECK(read_mesh(dir.file("as.obj")).F == mesh.F);
+}
+
+TEST_CASE("PLY (binary little-endian) round trip, and bad PLY files") {
+  TempDir dir;
+  std::string bytes =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
+      "property double z\nproperty uchar red\nelement face 1\nproperty list uchar uint vertex_indices\n"
+      "end_header\n";
+  const double xyz[3][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  for (const auto& v : xyz) {
+    bytes.append(reinterpret_cast<const char*>(v), sizeof v);
+    bytes.push_back(static_cast<char>(200));
+  }
+  bytes.push_back(3);
+  const uint32_t corners[3] = {0, 1, 2};
+  bytes.append(reinterpret_cast<const char*>(corners), sizeof corners);
+  write_text(dir.file("tri.ply"), bytes);
+  const MeshFile mesh = read_mesh(dir.file("tri.ply"));
+  CHECK(mesh.V(1, 0) == 1.0);
+  CHECK(mesh.vertex_attributes.at("red")(2) == 200.0);
+  Vertices U = mesh.V * 2.0;
+  write_mesh(dir.file("out.ply"), mesh, U);
+  const std::string out = read_text(dir.file("out.ply"));
+  CHECK(out.size() == bytes.size());
+  CHECK(read_mesh(dir.file("out.ply")).V == U);
+
+  auto error_of = [&](const std::string& text) {
+    write_text(dir.file("bad.ply"), text);
+    try {
+      read_mesh(dir.file("bad.ply"));
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  CHECK(error_of("ply\nformat binary_big_endian 1.0\nend_header\n").find(":2: binary_big_endian") != std::string::npos);
+  CHECK(error_of("ply\nformat ascii 1.0\nelement vertex 1\n").find("no end_header") != std::string::npos);
+  CHECK(error_of("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                 "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n")
+            .find("vertex index 7 out of range") != std::string::npos);
+  CHECK(error_of("ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
+                 "end_header\n0 0 0\n1 0\n").find("ends inside the vertex data") != std::string::npos);
+  CHECK(error_of("plx\n").find(":1: not a PLY file") != std::string::npos);
+}

@@ -47,8 +47,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   StylizeArgs stylize;
-  auto* s = app.add_subcommand("stylize", "Cubify a mesh (OBJ or OFF in, OBJ or OFF out)");
-  s->add_option("input", stylize.input, "Input mesh (.obj or .off)")->required();
+  auto* s = app.add_subcommand("stylize", "Cubify a mesh (OBJ, OFF or PLY in; the format of OUT's extension out)");
+  s->add_option("input", stylize.input, "Input mesh (.obj, .off or .ply)")->required();
   s->add_option("-o,--output", stylize.output, "Output mesh; format from its extension")->required();
   s->add_option("--lambda", stylize.lambda, "Cubeness (0: unchanged; authors' default 0.2)")
       ->check(finite_nonnegative)->capture_default_str();
@@ -71,6 +71,9 @@ int main(int argc, char** argv) {
                 "Per-vertex cubeness from OBJ vertex colours (v x y z r g b): lambda times the "
                 "channel (0..1, or 0..255 if any value exceeds 1)")
       ->check(CLI::IsMember({"red", "green", "blue", "luminance"}));
+  s->add_option("--lambda-attribute", stylize.lambda_attribute,
+                "Per-vertex cubeness from a PLY vertex property (or OBJ colour channel) by name, "
+                "taken as lambda");
   s->add_option("--lambda-region", stylize.lambda_regions,
                 "Lambda inside a region, blended over what is outside: sphere:CX,CY,CZ,R,LAMBDA[,FALLOFF] "
                 "or box:X0,Y0,Z0,X1,Y1,Z1,LAMBDA[,FALLOFF], input coordinates; repeatable, applied in "

@@ -79,25 +79,42 @@ void read_pins(const std::string& path, const Vertices& V, std::vector<int>& ver
 }
 
 // Per-vertex lambda, where any of its options is given. Precedence: --lambda everywhere, then
-// --lambda-colour (lambda times a colour channel) or --lambda-file replace it (the file wins if
-// both are given), then each --lambda-region blends over the result in command-line order.
+// --lambda-colour (lambda times a colour channel), --lambda-attribute (a vertex property taken as
+// lambda) and --lambda-file replace it, each over the one before, then each --lambda-region
+// blends over the result in command-line order.
 std::optional<Eigen::VectorXd> vertex_lambdas(const StylizeArgs& args, const MeshFile& mesh) {
-  if (args.lambda_colour.empty() && args.lambda_file.empty() && args.lambda_regions.empty()) return {};
+  if (args.lambda_colour.empty() && args.lambda_attribute.empty() && args.lambda_file.empty() &&
+      args.lambda_regions.empty())
+    return {};
   const int n = static_cast<int>(mesh.V.rows());
   Eigen::VectorXd lambda = Eigen::VectorXd::Constant(n, args.lambda);
+  auto attribute = [&](const std::string& name) -> const Eigen::VectorXd& {
+    const auto found = mesh.vertex_attributes.find(name);
+    if (found == mesh.vertex_attributes.end() || found->second.size() != n)
+      throw InputError(args.input + ": no vertex attribute '" + name +
+                       "' (OBJ: colours as v x y z r g b; PLY: a vertex property)");
+    return found->second;
+  };
   if (!args.lambda_colour.empty()) {
-    if (mesh.colours.rows() != n)
-      throw InputError(args.input + ": --lambda-colour needs a colour on every vertex (v x y z r g b)");
-    const double scale = mesh.colours.maxCoeff() > 1.0 ? 1.0 / 255.0 : 1.0;
-    for (int i = 0; i < n; ++i) {
-      const Eigen::RowVector3d c = mesh.colours.row(i) * scale;
-      const double value = args.lambda_colour == "red"     ? c(0)
-                           : args.lambda_colour == "green" ? c(1)
-                           : args.lambda_colour == "blue"  ? c(2)
-                                                           : 0.2126 * c(0) + 0.7152 * c(1) + 0.0722 * c(2);
-      if (!(value >= 0.0)) throw InputError(args.input + ": vertex " + std::to_string(i) + " has a negative colour");
-      lambda(i) = args.lambda * value;
-    }
+    Eigen::Matrix<double, Eigen::Dynamic, 3> rgb(n, 3);
+    if (mesh.vertex_attributes.count("red") == 0)
+      throw InputError(args.input + ": --lambda-colour needs a colour on every vertex (OBJ v x y z r g b, "
+                       "or PLY red/green/blue)");
+    rgb << attribute("red"), attribute("green"), attribute("blue");
+    const double scale = rgb.maxCoeff() > 1.0 ? 1.0 / 255.0 : 1.0;
+    const Eigen::Vector3d mix = args.lambda_colour == "red"     ? Eigen::Vector3d(1, 0, 0)
+                                : args.lambda_colour == "green" ? Eigen::Vector3d(0, 1, 0)
+                                : args.lambda_colour == "blue"  ? Eigen::Vector3d(0, 0, 1)
+                                                                : Eigen::Vector3d(0.2126, 0.7152, 0.0722);
+    lambda = args.lambda * scale * (rgb * mix);
+    if (!(lambda.minCoeff() >= 0.0)) throw InputError(args.input + ": a vertex colour is negative");
+  }
+  if (!args.lambda_attribute.empty()) {
+    lambda = attribute(args.lambda_attribute);
+    for (int i = 0; i < n; ++i)
+      if (!std::isfinite(lambda(i)) || lambda(i) < 0.0)
+        throw InputError(args.input + ": vertex " + std::to_string(i) + " has " + args.lambda_attribute +
+                         " = " + std::to_string(lambda(i)) + ", not a lambda (finite, >= 0)");
   }
   if (!args.lambda_file.empty()) lambda = read_vertex_values(args.lambda_file, n);
   std::vector<LambdaRegion> regions;

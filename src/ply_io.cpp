@@ -1,0 +1,322 @@
+#include "ply_io.h"
+
+#include <bit>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "error.h"
+#include "mesh_io.h"
+
+namespace cubist {
+
+namespace {
+
+struct ScalarType {
+  const char* name;
+  const char* alias;
+  int bytes;
+  bool integer;
+};
+constexpr ScalarType kTypes[] = {{"char", "int8", 1, true},     {"uchar", "uint8", 1, true},
+                                 {"short", "int16", 2, true},   {"ushort", "uint16", 2, true},
+                                 {"int", "int32", 4, true},     {"uint", "uint32", 4, true},
+                                 {"float", "float32", 4, false}, {"double", "float64", 8, false}};
+
+int type_index(const std::string& name) {
+  for (int t = 0; t < 8; ++t)
+    if (name == kTypes[t].name || name == kTypes[t].alias) return t;
+  return -1;
+}
+
+static_assert(std::endian::native == std::endian::little, "binary PLY I/O assumes a little-endian host");
+
+double read_scalar(const char*& p, const char* end, int type) {
+  if (end - p < kTypes[type].bytes) throw std::out_of_range("truncated");
+  double v = 0.0;
+  switch (type) {
+    case 0: { int8_t x; std::memcpy(&x, p, 1); v = x; break; }
+    case 1: { uint8_t x; std::memcpy(&x, p, 1); v = x; break; }
+    case 2: { int16_t x; std::memcpy(&x, p, 2); v = x; break; }
+    case 3: { uint16_t x; std::memcpy(&x, p, 2); v = x; break; }
+    case 4: { int32_t x; std::memcpy(&x, p, 4); v = x; break; }
+    case 5: { uint32_t x; std::memcpy(&x, p, 4); v = x; break; }
+    case 6: { float x; std::memcpy(&x, p, 4); v = x; break; }
+    case 7: { std::memcpy(&v, p, 8); break; }
+  }
+  p += kTypes[type].bytes;
+  return v;
+}
+
+void write_scalar(std::string& out, double v, int type) {
+  char bytes[8];
+  switch (type) {
+    case 0: { const auto x = static_cast<int8_t>(v); std::memcpy(bytes, &x, 1); break; }
+    case 1: { const auto x = static_cast<uint8_t>(v); std::memcpy(bytes, &x, 1); break; }
+    case 2: { const auto x = static_cast<int16_t>(v); std::memcpy(bytes, &x, 2); break; }
+    case 3: { const auto x = static_cast<uint16_t>(v); std::memcpy(bytes, &x, 2); break; }
+    case 4: { const auto x = static_cast<int32_t>(v); std::memcpy(bytes, &x, 4); break; }
+    case 5: { const auto x = static_cast<uint32_t>(v); std::memcpy(bytes, &x, 4); break; }
+    case 6: { const auto x = static_cast<float>(v); std::memcpy(bytes, &x, 4); break; }
+    case 7: std::memcpy(bytes, &v, 8); break;
+  }
+  out.append(bytes, kTypes[type].bytes);
+}
+
+void append_ascii(std::string& out, double v, int type) {
+  char buffer[32];
+  const auto result = kTypes[type].integer
+                          ? std::to_chars(buffer, buffer + sizeof buffer, static_cast<long long>(v))
+                          : std::to_chars(buffer, buffer + sizeof buffer, v);
+  out.append(buffer, result.ptr);
+}
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open for reading");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Area-weighted vertex normals of the polygons at positions U.
+Vertices polygon_vertex_normals(const MeshFile& mesh, const Vertices& U) {
+  Vertices N = Vertices::Zero(U.rows(), 3);
+  for (int p = 0; p < mesh.polygon_count(); ++p) {
+    Eigen::RowVector3d area = Eigen::RowVector3d::Zero();
+    const int begin = mesh.polygon_offsets[p], end = mesh.polygon_offsets[p + 1];
+    for (int k = begin; k < end; ++k)
+      area += U.row(mesh.polygon_corners[k]).cross(U.row(mesh.polygon_corners[k + 1 < end ? k + 1 : begin]));
+    for (int k = begin; k < end; ++k) N.row(mesh.polygon_corners[k]) += area;
+  }
+  for (Eigen::Index i = 0; i < N.rows(); ++i)
+    if (N.row(i).norm() > 0.0) N.row(i).normalize();
+  return N;
+}
+
+}  // namespace
+
+void read_ply(const std::string& path, MeshFile& mesh) {
+  const std::string bytes = read_all(path);
+  auto data = std::make_shared<PlyData>();
+  // Header: lines up to end_header.
+  size_t pos = 0;
+  int line_number = 0;
+  auto next_line = [&]() {
+    const size_t end = bytes.find('\n', pos);
+    if (end == std::string::npos) throw InputError(path + ": the header has no end_header line");
+    std::string line = bytes.substr(pos, end - pos);
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    pos = end + 1;
+    ++line_number;
+    return line;
+  };
+  auto fail = [&](const std::string& what) -> void {
+    throw InputError(path + ":" + std::to_string(line_number) + ": " + what);
+  };
+  if (next_line() != "ply") fail("not a PLY file (expected 'ply')");
+  for (std::string line = next_line(); line != "end_header"; line = next_line()) {
+    std::istringstream words(line);
+    std::string keyword;
+    words >> keyword;
+    if (keyword == "format") {
+      std::string format;
+      words >> format;
+      if (format == "binary_little_endian") data->binary = true;
+      else if (format == "binary_big_endian") fail("binary_big_endian PLY is not supported; convert it to ASCII or little-endian");
+      else if (format != "ascii") fail("unknown PLY format '" + format + "'");
+    } else if (keyword == "element") {
+      PlyElement element;
+      long long count = -1;
+      words >> element.name >> count;
+      if (element.name.empty() || count < 0) fail("expected 'element NAME COUNT'");
+      element.count = static_cast<size_t>(count);
+      data->elements.push_back(element);
+    } else if (keyword == "property") {
+      if (data->elements.empty()) fail("a property before any element");
+      PlyProperty property;
+      std::string type;
+      words >> type;
+      if (type == "list") {
+        std::string count_type, item_type;
+        words >> count_type >> item_type >> property.name;
+        property.count_type = type_index(count_type);
+        property.type = type_index(item_type);
+        if (property.count_type < 0 || property.type < 0 || !kTypes[property.count_type].integer)
+          fail("bad list property '" + line + "'");
+      } else {
+        property.type = type_index(type);
+        words >> property.name;
+        if (property.type < 0) fail("unknown property type '" + type + "'");
+      }
+      data->elements.back().properties.push_back(property);
+    } else if (keyword != "comment" && keyword != "obj_info" && !keyword.empty()) {
+      fail("unexpected header line '" + line + "'");
+    }
+    data->header_lines.push_back(line);
+  }
+  // Body.
+  const char* p = bytes.data() + pos;
+  const char* end = bytes.data() + bytes.size();
+  std::istringstream ascii(data->binary ? std::string() : bytes.substr(pos));
+  auto value_of = [&](int type, const std::string& element) -> double {
+    if (data->binary) {
+      try {
+        return read_scalar(p, end, type);
+      } catch (const std::out_of_range&) {
+        throw InputError(path + ": the file ends inside the " + element + " data");
+      }
+    }
+    std::string token;
+    if (!(ascii >> token)) throw InputError(path + ": the file ends inside the " + element + " data");
+    double v = 0.0;
+    const auto [ptr, error] = std::from_chars(token.data(), token.data() + token.size(), v);
+    if (error != std::errc() || ptr != token.data() + token.size() || !std::isfinite(v))
+      throw InputError(path + ": cannot read a finite number from '" + token + "' in the " + element + " data");
+    return v;
+  };
+  for (PlyElement& element : data->elements) {
+    element.records.resize(element.count);
+    for (auto& record : element.records)
+      for (const PlyProperty& property : element.properties) {
+        if (property.count_type < 0) {
+          record.push_back(value_of(property.type, element.name));
+          continue;
+        }
+        const double count = value_of(property.count_type, element.name);
+        if (count < 0 || count > 1e6) throw InputError(path + ": bad list length in the " + element.name + " data");
+        record.push_back(count);
+        for (int k = 0; k < static_cast<int>(count); ++k) record.push_back(value_of(property.type, element.name));
+      }
+  }
+  // Vertices and faces.
+  const int n_elements = static_cast<int>(data->elements.size());
+  int face_element = -1;
+  for (int e = 0; e < n_elements; ++e) {
+    if (data->elements[e].name == "vertex") data->vertex_element = e;
+    if (data->elements[e].name == "face") face_element = e;
+  }
+  if (data->vertex_element < 0) throw InputError(path + ": no vertex element");
+  const PlyElement& vertices = data->elements[data->vertex_element];
+  for (int k = 0; k < static_cast<int>(vertices.properties.size()); ++k) {
+    const PlyProperty& property = vertices.properties[k];
+    if (property.count_type >= 0) throw InputError(path + ": list properties on vertices are not supported");
+    if (property.name == "x") data->x = k;
+    if (property.name == "y") data->y = k;
+    if (property.name == "z") data->z = k;
+    if (property.name == "nx") data->nx = k;
+    if (property.name == "ny") data->ny = k;
+    if (property.name == "nz") data->nz = k;
+  }
+  if (data->x < 0 || data->y < 0 || data->z < 0) throw InputError(path + ": vertices lack x, y or z");
+  const int n = static_cast<int>(vertices.count);
+  mesh.V.resize(n, 3);
+  for (int i = 0; i < n; ++i)
+    mesh.V.row(i) << vertices.records[i][data->x], vertices.records[i][data->y], vertices.records[i][data->z];
+  for (int k = 0; k < static_cast<int>(vertices.properties.size()); ++k) {
+    Eigen::VectorXd values(n);
+    for (int i = 0; i < n; ++i) values(i) = vertices.records[i][k];
+    mesh.vertex_attributes[vertices.properties[k].name] = values;
+  }
+  mesh.polygon_offsets.assign(1, 0);
+  if (face_element < 0 || data->elements[face_element].count == 0) throw InputError(path + ": no faces");
+  const PlyElement& faces = data->elements[face_element];
+  int list = -1;
+  for (int k = 0; k < static_cast<int>(faces.properties.size()); ++k)
+    if (faces.properties[k].count_type >= 0 &&
+        (faces.properties[k].name == "vertex_indices" || faces.properties[k].name == "vertex_index"))
+      list = k;
+  if (list < 0) throw InputError(path + ": faces have no vertex_indices list");
+  for (size_t f = 0; f < faces.count; ++f) {
+    const auto& record = faces.records[f];
+    size_t at = 0;  // the list's position in the record: after the properties before it
+    for (int k = 0; k < list; ++k) at += faces.properties[k].count_type >= 0 ? 1 + static_cast<size_t>(record[at]) : 1;
+    const int corners = static_cast<int>(record[at]);
+    if (corners < 3)
+      throw InputError(path + ": face " + std::to_string(f) + " has " + std::to_string(corners) +
+                       " vertices, a face needs at least 3");
+    for (int c = 0; c < corners; ++c) {
+      const double v = record[at + 1 + c];
+      if (v < 0 || v >= n)
+        throw InputError(path + ": face " + std::to_string(f) + " has vertex index " +
+                         std::to_string(static_cast<long long>(v)) + " out of range (" +
+                         std::to_string(n) + " vertices)");
+      mesh.polygon_corners.push_back(static_cast<int>(v));
+      mesh.corner_normal.push_back(-1);
+    }
+    mesh.polygon_offsets.push_back(static_cast<int>(mesh.polygon_corners.size()));
+  }
+  mesh.ply = data;
+}
+
+std::string ply_bytes(const MeshFile& source, const Vertices& U) {
+  std::string out = "ply\n";
+  if (!source.ply) {
+    out += "format ascii 1.0\ncomment written by cubist\nelement vertex " + std::to_string(U.rows()) +
+           "\nproperty double x\nproperty double y\nproperty double z\nelement face " +
+           std::to_string(source.polygon_count()) + "\nproperty list uchar int vertex_indices\nend_header\n";
+    for (Eigen::Index i = 0; i < U.rows(); ++i) {
+      for (int c = 0; c < 3; ++c) {
+        if (c) out += ' ';
+        append_ascii(out, U(i, c), 7);
+      }
+      out += '\n';
+    }
+    for (int p = 0; p < source.polygon_count(); ++p) {
+      out += std::to_string(source.polygon_offsets[p + 1] - source.polygon_offsets[p]);
+      for (int k = source.polygon_offsets[p]; k < source.polygon_offsets[p + 1]; ++k)
+        out += ' ' + std::to_string(source.polygon_corners[k]);
+      out += '\n';
+    }
+    return out;
+  }
+  const PlyData& data = *source.ply;
+  for (const std::string& line : data.header_lines) out += line + '\n';
+  out += "end_header\n";
+  const bool normals = data.nx >= 0 && data.ny >= 0 && data.nz >= 0;
+  const Vertices N = normals ? polygon_vertex_normals(source, U) : Vertices();
+  for (int e = 0; e < static_cast<int>(data.elements.size()); ++e) {
+    const PlyElement& element = data.elements[e];
+    for (size_t r = 0; r < element.count; ++r) {
+      std::vector<double> record = element.records[r];
+      if (e == data.vertex_element) {
+        const Eigen::Index i = static_cast<Eigen::Index>(r);
+        record[data.x] = U(i, 0);
+        record[data.y] = U(i, 1);
+        record[data.z] = U(i, 2);
+        if (normals) {
+          record[data.nx] = N(i, 0);
+          record[data.ny] = N(i, 1);
+          record[data.nz] = N(i, 2);
+        }
+      }
+      size_t at = 0;
+      bool first = true;
+      auto put = [&](double v, int type) {
+        if (data.binary) {
+          write_scalar(out, v, type);
+        } else {
+          if (!first) out += ' ';
+          append_ascii(out, v, type);
+          first = false;
+        }
+      };
+      for (const PlyProperty& property : element.properties) {
+        if (property.count_type < 0) {
+          put(record[at++], property.type);
+          continue;
+        }
+        const int count = static_cast<int>(record[at]);
+        put(record[at++], property.count_type);
+        for (int k = 0; k < count; ++k) put(record[at++], property.type);
+      }
+      if (!data.binary) out += '\n';
+    }
+  }
+  return out;
+}
+
+}  // namespace cubist
