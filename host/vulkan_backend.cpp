@@ -16,7 +16,7 @@ static_assert(sizeof(gpu::EdgeTerm) == 32 && offsetof(gpu::EdgeTerm, a) == 16);
 static_assert(sizeof(gpu::RotationTerm) == 32 && offsetof(gpu::RotationTerm, vertex) == 16);
 static_assert(sizeof(gpu::AdmmState) == 80 && offsetof(gpu::AdmmState, basis0) == 32);
 static_assert(sizeof(gpu::Partial) == 48 && offsetof(gpu::Partial, max_iterations) == 32);
-static_assert(sizeof(gpu::LocalStepPush) == 88 && offsetof(gpu::LocalStepPush, vertex_count) == 64);
+static_assert(sizeof(gpu::LocalStepPush) == 40 && offsetof(gpu::LocalStepPush, vertex_count) == 16);
 
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point start) {
@@ -92,6 +92,7 @@ VulkanBackend::VulkanBackend(const StepInput& input, std::shared_ptr<Context> co
   check_fits(c, "the edge terms", edge_terms.size() * sizeof(gpu::EdgeTerm));
   check_fits(c, "the right-hand side terms", rhs_terms.size() * sizeof(gpu::RotationTerm));
   check_fits(c, "the warm-start state", state.size() * sizeof(gpu::AdmmState));
+  check_fits(c, "the rotations", 3 * sizeof(gpu::vec4) * static_cast<size_t>(n_));
   edge_terms_ = device_buffer(c, edge_terms);
   rhs_terms_ = device_buffer(c, rhs_terms);
   offsets_ = device_buffer(c, offsets);
@@ -107,6 +108,7 @@ VulkanBackend::VulkanBackend(const StepInput& input, std::shared_ptr<Context> co
   positions_upload_ = Buffer(c, vec4s, MemoryUse::upload);
   rhs_readback_ = Buffer(c, vec4s, MemoryUse::readback);
   partials_readback_ = Buffer(c, sizeof(gpu::Partial) * partial_count_, MemoryUse::readback);
+  axes_ = device_buffer(c, axis_rows());
 
   set_.emplace(c, gpu::kBindingCount);
   set_->bind(gpu::kBindingEdgeTerms, edge_terms_);
@@ -119,6 +121,7 @@ VulkanBackend::VulkanBackend(const StepInput& input, std::shared_ptr<Context> co
   set_->bind(gpu::kBindingCovariance, covariance_);
   set_->bind(gpu::kBindingRhs, rhs_);
   set_->bind(gpu::kBindingPartials, partials_);
+  set_->bind(gpu::kBindingAxes, axes_);
   local_kernel_.emplace(c, std::span<const uint32_t>(local_step_spirv), *set_,
                         static_cast<uint32_t>(sizeof(gpu::LocalStepPush)));
   rhs_kernel_.emplace(c, std::span<const uint32_t>(rhs_spirv), *set_,
@@ -147,9 +150,23 @@ VulkanBackend::VulkanBackend(const StepInput& input, std::shared_ptr<Context> co
 std::vector<gpu::AdmmState> VulkanBackend::initial_state() const {
   std::vector<gpu::AdmmState> state(n_);
   for (int i = 0; i < n_; ++i)
-    state[i] = {to_vec4(data_.cube.axes.transpose() * data_.normals.row(i).transpose(), admm_.rho0), {0, 0, 0, 0},
+    state[i] = {to_vec4(data_.axes(i).transpose() * data_.normals.row(i).transpose(), admm_.rho0), {0, 0, 0, 0},
                 {1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}};
   return state;
+}
+
+// Rows of every vertex's cube axes.
+std::vector<gpu::vec4> VulkanBackend::axis_rows() const {
+  std::vector<gpu::vec4> rows(3 * static_cast<size_t>(n_));
+  for (int i = 0; i < n_; ++i)
+    for (int r = 0; r < 3; ++r) rows[3 * i + r] = to_vec4(data_.axes(i).row(r).transpose());
+  return rows;
+}
+
+void VulkanBackend::set_vertex_axes() {
+  const std::vector<gpu::vec4> rows = axis_rows();
+  write_buffer(*context_, axes_, rows.data(), rows.size() * sizeof(gpu::vec4));
+  reset_warm_start();
 }
 
 void VulkanBackend::reset_warm_start() {
@@ -169,10 +186,7 @@ VulkanBackend::~VulkanBackend() {
 void VulkanBackend::record() {
   VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   VK_CHECK(vkBeginCommandBuffer(commands_, &begin));
-  const Eigen::Matrix3d& A = data_.cube.axes;
-  const gpu::LocalStepPush push{to_vec4(A.row(0).transpose()), to_vec4(A.row(1).transpose()),
-                                to_vec4(A.row(2).transpose()), to_vec4(data_.cube.weights),
-                                static_cast<uint32_t>(n_), static_cast<uint32_t>(admm_.max_iterations),
+  const gpu::LocalStepPush push{to_vec4(data_.cube.weights), static_cast<uint32_t>(n_), static_cast<uint32_t>(admm_.max_iterations),
                                 static_cast<float>(admm_.eps_abs), static_cast<float>(admm_.eps_rel),
                                 static_cast<float>(admm_.mu), static_cast<float>(admm_.tau)};
   const VkDeviceSize vec4s = sizeof(gpu::vec4) * static_cast<VkDeviceSize>(n_);

@@ -26,6 +26,7 @@ public:
   StepSums run(const Vertices& U, Vertices& b) override;
   void set_cubic_weight(const Eigen::VectorXd& cubic_weight) override;
   void reset_warm_start() override;
+  void set_vertex_axes() override;
   std::vector<Eigen::Matrix3d> rotations() const override;
   std::string name() const override;
   bool shares_host_cores() const override { return context_->info().type == "CPU"; }
@@ -38,6 +39,7 @@ public:
 private:
   void record();
   std::vector<gpu::AdmmState> initial_state() const;
+  std::vector<gpu::vec4> axis_rows() const;
   std::vector<Eigen::Matrix3d> read_matrices(const Buffer& rows) const;
 
   std::shared_ptr<Context> context_;
@@ -47,7 +49,7 @@ private:
   uint32_t partial_count_;  // subgroups in all workgroups
   AdmmParameters admm_;
   Buffer edge_terms_, rhs_terms_, offsets_, vertex_data_, positions_, state_, rotations_,
-      covariance_, rhs_, partials_;
+      covariance_, rhs_, partials_, axes_;
   Buffer positions_upload_, rhs_readback_, partials_readback_;
   std::optional<BufferSet> set_;
   std::optional<Kernel> local_kernel_, rhs_kernel_;

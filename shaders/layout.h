@@ -30,7 +30,8 @@ CUBIST_CONST uint kBindingRotations = 6;     // vec4[3n]: rows of R_i
 CUBIST_CONST uint kBindingCovariance = 7;    // vec4[3n]: rows of S_pre_i (read back by tests only)
 CUBIST_CONST uint kBindingRhs = 8;           // vec4[n]: b_v xyz (downloaded each iteration)
 CUBIST_CONST uint kBindingPartials = 9;      // Partial[workgroups * subgroups per workgroup]
-CUBIST_CONST uint kBindingCount = 10;
+CUBIST_CONST uint kBindingAxes = 10;         // vec4[3n]: rows of each vertex's cube axes A_i
+CUBIST_CONST uint kBindingCount = 11;
 
 // One term of vertex i's spokes-and-rims set: rest edge d = v_b - v_a and its weight w.
 struct EdgeTerm {
@@ -61,10 +62,7 @@ struct Partial {
 };
 
 struct LocalStepPush {
-  vec4 axes0;  // rows of the cube's axes A (columns are the axes), see src/admm.h
-  vec4 axes1;
-  vec4 axes2;
-  vec4 axis_weights;
+  vec4 axis_weights;  // W of src/admm.h; the axes A_i come per vertex (kBindingAxes)
   uint vertex_count;
   uint max_iterations;
   float eps_abs;

@@ -18,6 +18,7 @@ layout(std430, binding = kBindingState) buffer State { AdmmState state[]; };
 layout(std430, binding = kBindingRotations) writeonly buffer Rotations { vec4 rotations[]; };
 layout(std430, binding = kBindingCovariance) writeonly buffer Covariance { vec4 covariance[]; };
 layout(std430, binding = kBindingPartials) writeonly buffer Partials { Partial partials[]; };
+layout(std430, binding = kBindingAxes) readonly buffer Axes { vec4 axes[]; };
 layout(push_constant) uniform Push { LocalStepPush push; };
 
 mat3 from_rows(vec4 r0, vec4 r1, vec4 r2) { return transpose(mat3(r0.xyz, r1.xyz, r2.xyz)); }
@@ -41,7 +42,7 @@ void main() {
     mat3 basis = from_rows(s.basis0, s.basis1, s.basis2);
     vec3 n = vertex_data[i].xyz;
     float cubic_weight = vertex_data[i].w;
-    mat3 A = transpose(mat3(push.axes0.xyz, push.axes1.xyz, push.axes2.xyz));
+    mat3 A = from_rows(axes[3u * i], axes[3u * i + 1u], axes[3u * i + 2u]);
     vec3 W = push.axis_weights.xyz;
     AdmmResult fit = fit_rotation_admm(S_pre, n, cubic_weight, z, u, rho, basis,
                                        push.max_iterations, push.eps_abs, push.eps_rel, push.mu,

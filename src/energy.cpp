@@ -22,11 +22,12 @@ EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertic
 
 EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertices& U,
                                  const Eigen::VectorXd& lambda, const AdmmParameters& admm,
-                                 const CubeAxes& cube) {
+                                 const CubeAxes& cube, const std::vector<Eigen::Matrix3d>& vertex_axes) {
   const int n = static_cast<int>(V.rows());
   LocalStepData data = local_step_data(V, F, cotangent_laplacian(n, F, cotangent_weights(V, F)), 1.0);
   data.cubic_weight = data.cubic_weight.cwiseProduct(lambda);
   data.cube = cube;
+  data.vertex_axes = vertex_axes;
   const SpokesAndRims& edges = data.edges;
   Eigen::VectorXd arap(n), l1(n);
 #pragma omp parallel for schedule(dynamic, 256)
@@ -36,10 +37,11 @@ EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertic
     const Eigen::Vector3d normal = data.normals.row(i);
     Eigen::Matrix3d basis = Eigen::Matrix3d::Identity();
     const Eigen::Matrix3d R0 = svd3::closest_rotation(S_pre, basis);
-    AdmmState state{cube.axes.transpose() * (R0 * normal), Eigen::Vector3d::Zero(), admm.rho0, basis};
+    const CubeAxes local{data.axes(i), cube.weights};
+    AdmmState state{local.axes.transpose() * (R0 * normal), Eigen::Vector3d::Zero(), admm.rho0, basis};
     AdmmOutcome outcome;
     const Eigen::Matrix3d R =
-        fit_rotation_admm(S_pre, normal, data.cubic_weight(i), state, admm, outcome, cube);
+        fit_rotation_admm(S_pre, normal, data.cubic_weight(i), state, admm, outcome, local);
     // Summed term by term rather than through tr(R S_pre), which would cancel digits.
     double sum = 0.0;
     for (int t = edges.offsets[i]; t < edges.offsets[i + 1]; ++t) {

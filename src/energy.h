@@ -2,6 +2,8 @@
 // results (ours, the authors') by one yardstick.
 #pragma once
 
+#include <vector>
+
 #include "admm.h"
 #include "mesh.h"
 
@@ -27,6 +29,7 @@ EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertic
 EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertices& U,
                                  const Eigen::VectorXd& lambda,
                                  const AdmmParameters& admm = evaluation_admm(),
-                                 const CubeAxes& cube = {});
+                                 const CubeAxes& cube = {},
+                                 const std::vector<Eigen::Matrix3d>& vertex_axes = {});
 
 }  // namespace cubist

@@ -18,7 +18,7 @@ std::vector<double> numbers_after(const std::string& text, size_t colon) {
     double value = 0.0;
     const auto [ptr, error] = std::from_chars(text.data() + start, text.data() + end, value);
     if (error != std::errc() || ptr != text.data() + end || !std::isfinite(value))
-      throw InputError("--lambda-region '" + text + "': cannot read a finite number from '" +
+      throw InputError("'" + text + "': cannot read a finite number from '" +
                        text.substr(start, end - start) + "'");
     values.push_back(value);
     start = end + 1;
@@ -27,35 +27,41 @@ std::vector<double> numbers_after(const std::string& text, size_t colon) {
 }
 }  // namespace
 
-LambdaRegion parse_lambda_region(const std::string& text) {
+LambdaRegion parse_region(const std::string& text, const std::string& option, int value_count,
+                          std::vector<double>& values) {
+  const std::string what = option + " '" + text + "': ";
   const size_t colon = text.find(':');
   const std::string shape = text.substr(0, colon);
   if (colon == std::string::npos || (shape != "sphere" && shape != "box"))
-    throw InputError("--lambda-region '" + text + "': expected sphere:CX,CY,CZ,R,LAMBDA[,FALLOFF] or "
-                     "box:X0,Y0,Z0,X1,Y1,Z1,LAMBDA[,FALLOFF]");
+    throw InputError(what + "expected sphere:CX,CY,CZ,R,... or box:X0,Y0,Z0,X1,Y1,Z1,...");
   const std::vector<double> v = numbers_after(text, colon);
   LambdaRegion r;
+  const size_t geometry = shape == "sphere" ? 4 : 6;
+  if (v.size() != geometry + value_count && v.size() != geometry + value_count + 1)
+    throw InputError(what + "a " + shape + " takes " + std::to_string(geometry) + " numbers, then " +
+                     std::to_string(value_count) + ", then an optional falloff");
   if (shape == "sphere") {
-    if (v.size() != 5 && v.size() != 6)
-      throw InputError("--lambda-region '" + text + "': a sphere takes CX,CY,CZ,R,LAMBDA[,FALLOFF]");
     r.shape = LambdaRegion::Shape::sphere;
     r.a = {v[0], v[1], v[2]};
     r.radius = v[3];
-    r.lambda = v[4];
-    r.falloff = v.size() == 6 ? v[5] : 0.0;
-    if (!(r.radius > 0.0)) throw InputError("--lambda-region '" + text + "': the radius must be > 0");
+    if (!(r.radius > 0.0)) throw InputError(what + "the radius must be > 0");
   } else {
-    if (v.size() != 7 && v.size() != 8)
-      throw InputError("--lambda-region '" + text + "': a box takes X0,Y0,Z0,X1,Y1,Z1,LAMBDA[,FALLOFF]");
     r.shape = LambdaRegion::Shape::box;
     r.a = Eigen::Vector3d(v[0], v[1], v[2]).cwiseMin(Eigen::Vector3d(v[3], v[4], v[5]));
     r.b = Eigen::Vector3d(v[0], v[1], v[2]).cwiseMax(Eigen::Vector3d(v[3], v[4], v[5]));
-    r.lambda = v[6];
-    r.falloff = v.size() == 8 ? v[7] : 0.0;
-    if (!((r.b - r.a).minCoeff() > 0.0)) throw InputError("--lambda-region '" + text + "': the box is flat");
+    if (!((r.b - r.a).minCoeff() > 0.0)) throw InputError(what + "the box is flat");
   }
+  values.assign(v.begin() + static_cast<long>(geometry), v.begin() + static_cast<long>(geometry + value_count));
+  r.falloff = v.size() > geometry + value_count ? v.back() : 0.0;
+  if (r.falloff < 0.0) throw InputError(what + "the falloff must be >= 0");
+  return r;
+}
+
+LambdaRegion parse_lambda_region(const std::string& text) {
+  std::vector<double> values;
+  LambdaRegion r = parse_region(text, "--lambda-region", 1, values);
+  r.lambda = values[0];
   if (r.lambda < 0.0) throw InputError("--lambda-region '" + text + "': lambda must be >= 0");
-  if (r.falloff < 0.0) throw InputError("--lambda-region '" + text + "': the falloff must be >= 0");
   return r;
 }
 

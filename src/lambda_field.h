@@ -25,6 +25,11 @@ struct LambdaRegion {
 // InputError naming what is wrong.
 LambdaRegion parse_lambda_region(const std::string& text);
 
+// The same shapes with `value_count` values where LAMBDA stands (`option` names the option in
+// errors); the values land in `values`, region.lambda is left 0.
+LambdaRegion parse_region(const std::string& text, const std::string& option, int value_count,
+                          std::vector<double>& values);
+
 // 1 inside the region, 0 at `falloff` or further outside, smooth between.
 double region_weight(const LambdaRegion& region, const Eigen::Vector3d& p);
 

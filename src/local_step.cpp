@@ -16,7 +16,7 @@ LocalStepData local_step_data(const Vertices& V, const Faces& F,
 }
 
 double cubic_energy(const LocalStepData& data, int i, const Eigen::Matrix3d& R) {
-  const Eigen::Vector3d y = data.cube.axes.transpose() * (R * data.normals.row(i).transpose());
+  const Eigen::Vector3d y = data.axes(i).transpose() * (R * data.normals.row(i).transpose());
   return data.cubic_weight(i) * data.cube.weights.dot(y.cwiseAbs());
 }
 
@@ -26,7 +26,7 @@ void LocalStepBuffers::reset(const LocalStepData& data, const AdmmParameters& p)
   admm.resize(n);
   // z = A^T n: the split variable lives in the cube's frame.
   for (Eigen::Index i = 0; i < n; ++i)
-    admm[i] = initial_admm_state(data.cube.axes.transpose() * data.normals.row(i).transpose(), p);
+    admm[i] = initial_admm_state(data.axes(static_cast<int>(i)).transpose() * data.normals.row(i).transpose(), p);
   arap = l1 = primal = dual = Eigen::VectorXd::Zero(n);
   iterations = Eigen::VectorXi::Zero(n);
   capped = Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(n, false);
@@ -88,8 +88,12 @@ template <class L>
     state.rho[k] = st.rho;
     cubic_weight[k] = real ? chunk.data.cubic_weight(i) : 0.0;
   }
-  const AdmmResult<L> result =
-      fit_rotation_admm(S_pre, normal, cubic_weight, state, chunk.p, broadcast_axes<L>(chunk.data.cube));
+  CubeAxesOf<L> cube = broadcast_axes<L>(chunk.data.cube);
+  if (!chunk.data.vertex_axes.empty())  // each lane its own vertex's axes
+    for (int k = 0; k < width && first + k < chunk.last; ++k)
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) cube.axes.e[r][c][k] = chunk.data.vertex_axes[first + k](r, c);
+  const AdmmResult<L> result = fit_rotation_admm(S_pre, normal, cubic_weight, state, chunk.p, cube);
   for (int k = 0; k < width && first + k < chunk.last; ++k) {
     const int i = first + k;
     AdmmState& st = out.admm[i];

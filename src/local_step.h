@@ -17,6 +17,9 @@ struct LocalStepData {
   Vertices normals;              // #V unit rest normals n_i (zero where undefined)
   Eigen::VectorXd cubic_weight;  // #V lambda_i a_i
   CubeAxes cube;                 // the cube's axes and per-axis weights
+  // Local orientations: per-vertex cube axes that replace cube.axes (empty: none).
+  std::vector<Eigen::Matrix3d> vertex_axes;
+  const Eigen::Matrix3d& axes(int i) const { return vertex_axes.empty() ? cube.axes : vertex_axes[i]; }
 };
 
 // lambda_i a_i |W (A^T R n)|_1 for one vertex.

@@ -26,6 +26,7 @@ public:
   }
 
   void reset_warm_start() override { buffers_.reset(data_, admm_); }
+  void set_vertex_axes() override { reset_warm_start(); }
 
   // data_ is the Stylizer's own, which already holds the new weights.
   void set_cubic_weight(const Eigen::VectorXd&) override {}

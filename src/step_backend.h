@@ -39,6 +39,9 @@ public:
   virtual StepSums run(const Vertices& U, Vertices& b) = 0;
   // Back to the deterministic start z = n, u = 0, rho = rho0 (to study the warm start's worth).
   virtual void reset_warm_start() = 0;
+  // input.local.vertex_axes changed: the split variable's frame changed, so the warm start
+  // restarts.
+  virtual void set_vertex_axes() = 0;
   // input.local.cubic_weight changed to this: the warm start is kept.
   virtual void set_cubic_weight(const Eigen::VectorXd& cubic_weight) = 0;
   // The rotations of the last run.

@@ -154,6 +154,19 @@ void Stylizer::run() {
   while (!finished()) step();
 }
 
+void Stylizer::set_vertex_axes(const std::vector<Eigen::Matrix3d>& axes) {
+  if (!axes.empty() && axes.size() != static_cast<size_t>(V_.rows()))
+    throw InputError("per-vertex orientations: " + std::to_string(axes.size()) + " for " +
+                     std::to_string(V_.rows()) + " vertices");
+  for (size_t i = 0; i < axes.size(); ++i)
+    if (!axes[i].allFinite() || !(axes[i].transpose() * axes[i]).isIdentity(1e-9) ||
+        !(std::abs(axes[i].determinant() - 1.0) < 1e-9))
+      throw InputError("the orientation of vertex " + std::to_string(i) + " is not a rotation");
+  data_.vertex_axes = axes;
+  backend_->set_vertex_axes();
+  stop_ = StopReason::running;
+}
+
 void Stylizer::set_pins(const std::vector<int>& vertices, const Vertices& targets) {
   const int n = static_cast<int>(V_.rows());
   if (targets.rows() != static_cast<Eigen::Index>(vertices.size()))
@@ -206,7 +219,8 @@ EnergyTerms Stylizer::energy() const {
   Eigen::VectorXd lambda = data_.cubic_weight.cwiseQuotient(areas_);
   for (Eigen::Index i = 0; i < lambda.size(); ++i)
     if (!(areas_(i) > 0.0)) lambda(i) = 0.0;  // no area: no cubic term, whatever lambda is
-  const EnergyEvaluation e = evaluate_energy(V_, F_, U_, lambda, evaluation_admm(), data_.cube);
+  const EnergyEvaluation e =
+      evaluate_energy(V_, F_, U_, lambda, evaluation_admm(), data_.cube, data_.vertex_axes);
   return {e.arap, e.l1};
 }
 

@@ -91,6 +91,12 @@ public:
   void set_lambda(double lambda);
   void set_lambda(const Eigen::VectorXd& per_vertex_lambda);
 
+  // Local orientations: one rotation of the cube's axes per vertex (columns are the axes),
+  // replacing options.cube.axes; an empty vector goes back to the global axes. Restarts the ADMM
+  // warm start, whose split variable lives in the cube's frame. Throws InputError for a wrong
+  // count or a matrix that is not a rotation.
+  void set_vertex_axes(const std::vector<Eigen::Matrix3d>& axes);
+
   // Pins `vertices` at `targets` (#pins by 3, the input's frame) from the next iteration on.
   // Every connected component without a pin keeps its default one, vertices no face uses stay
   // where they are. A new set of pins refactors the Laplacian; set_pin_targets() only moves them.

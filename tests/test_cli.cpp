@@ -310,3 +310,30 @@ TEST_CASE("PLY in and out, with lambda from a vertex property") {
   check_refused("stylize '" + dir.file("blob.ply") + "' -o '" + dir.file("x.ply") + "' --lambda-attribute nope",
                 "no vertex attribute 'nope'", dir.file("x.ply"));
 }
+
+TEST_CASE("--orientation-file and --orientation-region") {
+  TempDir dir;
+  const std::string sample = dir.file("blob.obj");
+  REQUIRE(run_cubist("generate blob --detail 2 -o '" + sample + "'").exit_code == 0);
+  const int n = static_cast<int>(cubist::read_mesh(sample).V.rows());
+  std::string angles;
+  for (int i = 0; i < n; ++i) angles += "0 0 45\n";
+  write_text(dir.file("angles.txt"), angles);
+  const std::string from_file = dir.file("f.obj"), global = dir.file("g.obj");
+  REQUIRE(run_cubist("stylize -q '" + sample + "' -o '" + from_file + "' --orientation-file '" +
+                     dir.file("angles.txt") + "'").exit_code == 0);
+  REQUIRE(run_cubist("stylize -q '" + sample + "' -o '" + global + "' --orientation 0,0,45").exit_code == 0);
+  CHECK(read_text(from_file) == read_text(global));  // the same axes everywhere: the same result
+  REQUIRE(run_cubist("stylize -q '" + sample + "' -o '" + dir.file("r.obj") +
+                     "' --orientation-region sphere:1,0,0,0.8,0,0,45,0.3").exit_code == 0);
+  write_text(dir.file("short.txt"), "0 0 45\n");
+  check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --orientation-file '" +
+                    dir.file("short.txt") + "'",
+                "1 orientations for " + std::to_string(n) + " vertices", dir.file("x.obj"));
+  write_text(dir.file("bad.txt"), "0 0 45\n0 x 1\n");
+  check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --orientation-file '" +
+                    dir.file("bad.txt") + "'",
+                "bad.txt:2: cannot read a finite angle from 'x'", dir.file("x.obj"));
+  check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --orientation-region sphere:0,0,0,1,45",
+                "a sphere takes 4 numbers, then 3", dir.file("x.obj"));
+}

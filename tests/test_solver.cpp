@@ -361,3 +361,49 @@ TEST_CASE("pins: targets are met exactly, other components keep their default pi
   CHECK_THROWS_AS(s.set_pins({static_cast<int>(m.V.rows())}, Vertices::Zero(1, 3)), InputError);
   CHECK_THROWS_AS(s.set_pin_targets(Vertices::Zero(3, 3)), InputError);
 }
+
+TEST_CASE("local orientations: the same axes at every vertex are the global orientation") {
+  const TriangleMesh m = blob(2);
+  StylizeOptions turned;
+  turned.max_iterations = 40;
+  turned.cube.axes = Eigen::AngleAxisd(0.7, Eigen::Vector3d(0, 1, 1).normalized()).toRotationMatrix();
+  Stylizer global(m.V, m.F, turned);
+  global.run();
+  StylizeOptions plain;
+  plain.max_iterations = 40;
+  Stylizer local(m.V, m.F, plain);
+  local.set_vertex_axes(std::vector<Eigen::Matrix3d>(m.V.rows(), turned.cube.axes));
+  local.run();
+  CHECK(local.positions() == global.positions());  // bit for bit
+  CHECK(local.energy().total() == doctest::Approx(global.energy().total()).epsilon(1e-12));
+  // Half the vertices turned 45 degrees about z: each half's faces move toward its own cube.
+  const TriangleMesh fine = blob(3);
+  const Eigen::Matrix3d turned_z = Eigen::AngleAxisd(std::numbers::pi / 4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  std::vector<Eigen::Matrix3d> halves(fine.V.rows(), Eigen::Matrix3d::Identity());
+  for (Eigen::Index i = 0; i < fine.V.rows(); ++i)
+    if (fine.V(i, 0) > 0.0) halves[i] = turned_z;
+  Stylizer split(fine.V, fine.F, StylizeOptions{});
+  split.set_vertex_axes(halves);
+  split.run();
+  const Vertices U = split.positions();
+  std::vector<Eigen::RowVector3i> right_rows, left_rows;
+  for (Eigen::Index f = 0; f < fine.F.rows(); ++f) {
+    const double x = fine.V(fine.F(f, 0), 0) + fine.V(fine.F(f, 1), 0) + fine.V(fine.F(f, 2), 0);
+    if (x > 0.9) right_rows.push_back(fine.F.row(f));
+    if (x < -0.9) left_rows.push_back(fine.F.row(f));
+  }
+  auto to_faces = [](const std::vector<Eigen::RowVector3i>& rows) {
+    Faces F(static_cast<Eigen::Index>(rows.size()), 3);
+    for (size_t k = 0; k < rows.size(); ++k) F.row(static_cast<Eigen::Index>(k)) = rows[k];
+    return F;
+  };
+  const Faces right = to_faces(right_rows), left = to_faces(left_rows);
+  // Gain in cubeness against each cube (rest minus result; larger is more aligned).
+  auto gain = [&](const Faces& F, const Eigen::Matrix3d& A) { return cubeness(fine.V, F, A) - cubeness(U, F, A); };
+  MESSAGE("right half gains " << gain(right, turned_z) << " against its turned cube, " << gain(right, Eigen::Matrix3d::Identity())
+          << " against the straight one; left half " << gain(left, Eigen::Matrix3d::Identity()) << " and "
+          << gain(left, turned_z));
+  CHECK(gain(right, turned_z) > gain(right, Eigen::Matrix3d::Identity()));
+  CHECK(gain(left, Eigen::Matrix3d::Identity()) > gain(left, turned_z));
+  CHECK_THROWS_AS(split.set_vertex_axes(std::vector<Eigen::Matrix3d>(3, Eigen::Matrix3d::Identity())), InputError);
+}

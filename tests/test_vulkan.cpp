@@ -255,3 +255,22 @@ TEST_CASE("the GPU follows a turned, weighted cube and pins as the CPU does") {
   CHECK(difference < 1e-3);
   CHECK(gpu.positions().row(11) == targets.row(0));
 }
+
+TEST_CASE("local orientations on the GPU agree with the CPU") {
+  const auto context = device();
+  if (!context) return;
+  const TriangleMesh m = blob(3);
+  std::vector<Eigen::Matrix3d> axes(m.V.rows());
+  for (Eigen::Index i = 0; i < m.V.rows(); ++i)
+    axes[i] = Eigen::AngleAxisd(0.8 * m.V(i, 2), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  Stylizer cpu(m.V, m.F, StylizeOptions{}), gpu(m.V, m.F, StylizeOptions{}, vk::vulkan_backend(context));
+  cpu.set_vertex_axes(axes);
+  gpu.set_vertex_axes(axes);
+  cpu.run();
+  gpu.run();
+  const double difference = (gpu.positions() - cpu.positions()).cwiseAbs().maxCoeff() / diagonal(m.V);
+  MESSAGE("twisted cube axes: energy cpu " << cpu.energy().total() << " gpu " << gpu.energy().total()
+                                           << ", position difference " << difference);
+  CHECK(gpu.energy().total() == doctest::Approx(cpu.energy().total()).epsilon(5e-3));
+  CHECK(difference < 1e-3);
+}

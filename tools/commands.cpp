@@ -78,6 +78,8 @@ int run_stylize(const StylizeArgs& args) {
     }
   }();
   if (std::optional<Eigen::VectorXd> lambda = vertex_lambdas(args, mesh)) stylizer.set_lambda(*lambda);
+  if (const auto axes = vertex_axes(args, mesh, report.options.cube.axes); !axes.empty())
+    stylizer.set_vertex_axes(axes);
   if (!args.pin_file.empty()) {
     std::vector<int> pins;
     Vertices targets;

@@ -85,6 +85,12 @@ int main(int argc, char** argv) {
   s->add_option("--orientation-axis", stylize.orientation_axis,
                 "Rotate the cube's axes about an axis: AX,AY,AZ,DEGREES")
       ->delimiter(',')->expected(4)->allow_extra_args(false)->excludes("--orientation");
+  s->add_option("--orientation-file", stylize.orientation_file,
+                "Local orientations: one line 'RX RY RZ' (degrees) per vertex, replacing --orientation");
+  s->add_option("--orientation-region", stylize.orientation_regions,
+                "Turn the cube inside a region: sphere:CX,CY,CZ,R,RX,RY,RZ[,FALLOFF] or "
+                "box:X0,Y0,Z0,X1,Y1,Z1,RX,RY,RZ[,FALLOFF]; blended (slerp) over the falloff; repeatable")
+      ->expected(1)->allow_extra_args(false)->take_all();
   s->add_option("--axis-weights", stylize.axis_weights,
                 "Cubeness per cube axis WX,WY,WZ (multiplies lambda; default 1,1,1)")
       ->delimiter(',')->expected(3)->allow_extra_args(false);

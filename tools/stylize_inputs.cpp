@@ -123,16 +123,24 @@ std::optional<Eigen::VectorXd> vertex_lambdas(const StylizeArgs& args, const Mes
   return lambda;
 }
 
+namespace {
+constexpr double degree = 3.14159265358979323846 / 180.0;
+
+// R = Rz Ry Rx, angles in degrees.
+Eigen::Matrix3d euler_degrees(double rx, double ry, double rz) {
+  return (Eigen::AngleAxisd(rz * degree, Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(ry * degree, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(rx * degree, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+}  // namespace
+
 // The cube's axes from --orientation (Euler, degrees) or --orientation-axis.
 Eigen::Matrix3d cube_axes(const StylizeArgs& args) {
-  constexpr double degree = 3.14159265358979323846 / 180.0;
   if (!args.orientation.empty()) {
     for (double a : args.orientation)
       if (!std::isfinite(a)) throw InputError("--orientation: angles must be finite");
-    return (Eigen::AngleAxisd(args.orientation[2] * degree, Eigen::Vector3d::UnitZ()) *
-            Eigen::AngleAxisd(args.orientation[1] * degree, Eigen::Vector3d::UnitY()) *
-            Eigen::AngleAxisd(args.orientation[0] * degree, Eigen::Vector3d::UnitX()))
-        .toRotationMatrix();
+    return euler_degrees(args.orientation[0], args.orientation[1], args.orientation[2]);
   }
   if (!args.orientation_axis.empty()) {
     const Eigen::Vector3d axis(args.orientation_axis[0], args.orientation_axis[1], args.orientation_axis[2]);
@@ -143,5 +151,48 @@ Eigen::Matrix3d cube_axes(const StylizeArgs& args) {
   return Eigen::Matrix3d::Identity();
 }
 
+
+std::vector<Eigen::Matrix3d> vertex_axes(const StylizeArgs& args, const MeshFile& mesh,
+                                         const Eigen::Matrix3d& global) {
+  if (args.orientation_file.empty() && args.orientation_regions.empty()) return {};
+  const int n = static_cast<int>(mesh.V.rows());
+  std::vector<Eigen::Matrix3d> axes(n, global);
+  if (!args.orientation_file.empty()) {
+    std::ifstream in(args.orientation_file);
+    if (!in) throw InputError(args.orientation_file + ": cannot open for reading");
+    int count = 0;
+    std::string line;
+    for (int number = 1; std::getline(in, line); ++number) {
+      if (const size_t hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+      std::istringstream fields(line);
+      std::vector<std::string> tokens;
+      for (std::string t; fields >> t;) tokens.push_back(t);
+      if (tokens.empty()) continue;
+      const std::string where = args.orientation_file + ":" + std::to_string(number) + ": ";
+      if (tokens.size() != 3) throw InputError(where + "expected 'RX RY RZ' in degrees");
+      double angle[3];
+      for (int c = 0; c < 3; ++c) {
+        const auto [ptr, error] = std::from_chars(tokens[c].data(), tokens[c].data() + tokens[c].size(), angle[c]);
+        if (error != std::errc() || ptr != tokens[c].data() + tokens[c].size() || !std::isfinite(angle[c]))
+          throw InputError(where + "cannot read a finite angle from '" + tokens[c] + "'");
+      }
+      if (count >= n) throw InputError(where + "more lines than the mesh's " + std::to_string(n) + " vertices");
+      axes[count++] = euler_degrees(angle[0], angle[1], angle[2]);
+    }
+    if (count != n)
+      throw InputError(args.orientation_file + ": " + std::to_string(count) + " orientations for " +
+                       std::to_string(n) + " vertices");
+  }
+  for (const std::string& text : args.orientation_regions) {
+    std::vector<double> angles;
+    const LambdaRegion region = parse_region(text, "--orientation-region", 3, angles);
+    const Eigen::Quaterniond target(euler_degrees(angles[0], angles[1], angles[2]));
+    for (int i = 0; i < n; ++i) {
+      const double w = region_weight(region, mesh.V.row(i).transpose());
+      if (w > 0.0) axes[i] = Eigen::Quaterniond(axes[i]).slerp(w, target).toRotationMatrix();
+    }
+  }
+  return axes;
+}
 
 }  // namespace cubist::cli

@@ -26,4 +26,10 @@ std::optional<Eigen::VectorXd> vertex_lambdas(const StylizeArgs& args, const Mes
 // The cube's axes from --orientation (Euler, degrees) or --orientation-axis; the identity.
 Eigen::Matrix3d cube_axes(const StylizeArgs& args);
 
+// Local orientations from --orientation-file (one 'RX RY RZ' line per vertex) and each
+// --orientation-region (slerped from what was there by the region's weight), starting from
+// `global`; empty when neither is given.
+std::vector<Eigen::Matrix3d> vertex_axes(const StylizeArgs& args, const MeshFile& mesh,
+                                         const Eigen::Matrix3d& global);
+
 }  // namespace cubist::cli
