@@ -212,6 +212,8 @@ TEST_CASE("--orientation, --axis-weights and --pin from the command line") {
   REQUIRE(run.exit_code == 0);
   const nlohmann::json s = nlohmann::json::parse(read_text(dir.file("s.json")));
   CHECK(s["options"]["user_pins"] == 2);
+  CHECK(s["options"]["controls"]["orientation"][2] == 30.0);
+  CHECK(s["options"]["controls"]["pin_file"].get<std::string>().find("pins.txt") != std::string::npos);
   CHECK(s["options"]["axis_weights"][2] == 0.5);
   CHECK(s["options"]["cube_axes"][0][1].get<double>() == doctest::Approx(-0.5));  // -sin 30
   CHECK(read_text(out).rfind("v 0.5 0.5 0.5\n", 0) == 0);  // vertex 0, the first line, at its target

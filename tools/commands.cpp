@@ -58,6 +58,11 @@ int run_stylize(const StylizeArgs& args) {
   if (!args.axis_weights.empty())
     report.options.cube.weights = Eigen::Vector3d(args.axis_weights[0], args.axis_weights[1], args.axis_weights[2]);
   report.options.validate();
+  report.controls = {{"lambda_file", args.lambda_file},         {"lambda_colour", args.lambda_colour},
+                     {"lambda_attribute", args.lambda_attribute}, {"lambda_regions", args.lambda_regions},
+                     {"orientation", args.orientation},           {"orientation_axis", args.orientation_axis},
+                     {"orientation_file", args.orientation_file}, {"orientation_regions", args.orientation_regions},
+                     {"axis_weights", args.axis_weights},         {"pin_file", args.pin_file}};
 
   auto start = Clock::now();
   const MeshFile mesh = read_mesh(args.input);

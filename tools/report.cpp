@@ -103,6 +103,7 @@ nlohmann::json stats_json(const RunReport& r, const Stylizer& stylizer) {
                                   {r.options.cube.axes(2, 0), r.options.cube.axes(2, 1), r.options.cube.axes(2, 2)}}},
                    {"axis_weights", {r.options.cube.weights(0), r.options.cube.weights(1), r.options.cube.weights(2)}},
                    {"user_pins", r.user_pins},
+                   {"controls", r.controls},
                    {"admm", {{"rho0", admm.rho0}, {"eps_abs", admm.eps_abs},
                              {"eps_rel", admm.eps_rel}, {"mu", admm.mu}, {"tau", admm.tau},
                              {"max_iterations", admm.max_iterations}}}}},

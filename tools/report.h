@@ -26,6 +26,7 @@ struct RunReport {
   EnergyTerms energy;
   double rest_cubeness = 0.0, result_cubeness = 0.0;
   RunTimes seconds;
+  nlohmann::json controls = nlohmann::json::object();  // the artistic controls as given
 };
 
 // The per-iteration records as CSV, one row per iteration.
