@@ -14,46 +14,52 @@
 
 namespace cubist::cli {
 
-// One value per line, one line per vertex; blank lines and # comments are skipped.
-Eigen::VectorXd read_vertex_values(const std::string& path, int vertex_count) {
+namespace {
+
+// Calls `line(tokens, where)` for each line of `path` that holds anything once its # comment is
+// cut, with `where` = "path:line: " for messages.
+template <class Line>
+void for_each_data_line(const std::string& path, Line line) {
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open for reading");
-  std::vector<double> values;
-  std::string line;
-  for (int number = 1; std::getline(in, line); ++number) {
-    const size_t hash = line.find('#');
-    if (hash != std::string::npos) line.resize(hash);
-    const size_t first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos) continue;
-    const size_t last = line.find_last_not_of(" \t\r");
-    const std::string token = line.substr(first, last - first + 1);
-    double value = 0.0;
-    const auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), value);
-    if (error != std::errc() || end != token.data() + token.size())
-      throw InputError(path + ":" + std::to_string(number) + ": cannot read a lambda from '" + token + "'");
-    if (!std::isfinite(value) || value < 0.0)
-      throw InputError(path + ":" + std::to_string(number) + ": lambda must be finite and >= 0, got " + token);
-    values.push_back(value);
+  std::string text;
+  for (int number = 1; std::getline(in, text); ++number) {
+    if (const size_t hash = text.find('#'); hash != std::string::npos) text.resize(hash);
+    std::istringstream fields(text);
+    std::vector<std::string> tokens;
+    for (std::string t; fields >> t;) tokens.push_back(t);
+    if (!tokens.empty()) line(tokens, path + ":" + std::to_string(number) + ": ");
   }
+}
+
+// A finite number, or an InputError at `where` naming `what` was expected.
+double finite_number(const std::string& token, const std::string& where, const char* what) {
+  double value = 0.0;
+  const auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), value);
+  if (error != std::errc() || end != token.data() + token.size() || !std::isfinite(value))
+    throw InputError(where + "cannot read " + what + " from '" + token + "'");
+  return value;
+}
+
+}  // namespace
+
+Eigen::VectorXd read_vertex_values(const std::string& path, int vertex_count) {
+  std::vector<double> values;
+  for_each_data_line(path, [&](const std::vector<std::string>& tokens, const std::string& where) {
+    if (tokens.size() != 1) throw InputError(where + "expected one lambda per line");
+    const double value = finite_number(tokens[0], where, "a lambda");
+    if (value < 0.0) throw InputError(where + "lambda must be finite and >= 0, got " + tokens[0]);
+    values.push_back(value);
+  });
   if (static_cast<int>(values.size()) != vertex_count)
     throw InputError(path + ": " + std::to_string(values.size()) + " values for " +
                      std::to_string(vertex_count) + " vertices");
   return Eigen::Map<const Eigen::VectorXd>(values.data(), vertex_count);
 }
 
-// Lines "index" or "index x y z"; blank lines and # comments are skipped.
 void read_pins(const std::string& path, const Vertices& V, std::vector<int>& vertices, Vertices& targets) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open for reading");
   std::vector<Eigen::RowVector3d> positions;
-  std::string line;
-  for (int number = 1; std::getline(in, line); ++number) {
-    if (const size_t hash = line.find('#'); hash != std::string::npos) line.resize(hash);
-    std::istringstream fields(line);
-    std::vector<std::string> tokens;
-    for (std::string t; fields >> t;) tokens.push_back(t);
-    if (tokens.empty()) continue;
-    const std::string where = path + ":" + std::to_string(number) + ": ";
+  for_each_data_line(path, [&](const std::vector<std::string>& tokens, const std::string& where) {
     if (tokens.size() != 1 && tokens.size() != 4)
       throw InputError(where + "expected 'index' or 'index x y z', got " + std::to_string(tokens.size()) + " fields");
     long index = -1;
@@ -64,16 +70,12 @@ void read_pins(const std::string& path, const Vertices& V, std::vector<int>& ver
       throw InputError(where + "vertex " + tokens[0] + " out of range (the mesh has " +
                        std::to_string(V.rows()) + " vertices, numbered from 0)");
     Eigen::RowVector3d p = V.row(index);
-    for (size_t c = 1; c < tokens.size(); ++c) {
-      const auto [e2, err2] = std::from_chars(tokens[c].data(), tokens[c].data() + tokens[c].size(), p(c - 1));
-      if (err2 != std::errc() || e2 != tokens[c].data() + tokens[c].size() || !std::isfinite(p(c - 1)))
-        throw InputError(where + "cannot read a finite coordinate from '" + tokens[c] + "'");
-    }
+    for (size_t c = 1; c < tokens.size(); ++c) p(c - 1) = finite_number(tokens[c], where, "a finite coordinate");
     if (std::find(vertices.begin(), vertices.end(), static_cast<int>(index)) != vertices.end())
       throw InputError(where + "vertex " + tokens[0] + " is pinned twice");
     vertices.push_back(static_cast<int>(index));
     positions.push_back(p);
-  }
+  });
   targets.resize(static_cast<Eigen::Index>(positions.size()), 3);
   for (size_t k = 0; k < positions.size(); ++k) targets.row(static_cast<Eigen::Index>(k)) = positions[k];
 }
@@ -158,27 +160,14 @@ std::vector<Eigen::Matrix3d> vertex_axes(const StylizeArgs& args, const MeshFile
   const int n = static_cast<int>(mesh.V.rows());
   std::vector<Eigen::Matrix3d> axes(n, global);
   if (!args.orientation_file.empty()) {
-    std::ifstream in(args.orientation_file);
-    if (!in) throw InputError(args.orientation_file + ": cannot open for reading");
     int count = 0;
-    std::string line;
-    for (int number = 1; std::getline(in, line); ++number) {
-      if (const size_t hash = line.find('#'); hash != std::string::npos) line.resize(hash);
-      std::istringstream fields(line);
-      std::vector<std::string> tokens;
-      for (std::string t; fields >> t;) tokens.push_back(t);
-      if (tokens.empty()) continue;
-      const std::string where = args.orientation_file + ":" + std::to_string(number) + ": ";
+    for_each_data_line(args.orientation_file, [&](const std::vector<std::string>& tokens, const std::string& where) {
       if (tokens.size() != 3) throw InputError(where + "expected 'RX RY RZ' in degrees");
       double angle[3];
-      for (int c = 0; c < 3; ++c) {
-        const auto [ptr, error] = std::from_chars(tokens[c].data(), tokens[c].data() + tokens[c].size(), angle[c]);
-        if (error != std::errc() || ptr != tokens[c].data() + tokens[c].size() || !std::isfinite(angle[c]))
-          throw InputError(where + "cannot read a finite angle from '" + tokens[c] + "'");
-      }
+      for (int c = 0; c < 3; ++c) angle[c] = finite_number(tokens[c], where, "a finite angle");
       if (count >= n) throw InputError(where + "more lines than the mesh's " + std::to_string(n) + " vertices");
       axes[count++] = euler_degrees(angle[0], angle[1], angle[2]);
-    }
+    });
     if (count != n)
       throw InputError(args.orientation_file + ": " + std::to_string(count) + " orientations for " +
                        std::to_string(n) + " vertices");
