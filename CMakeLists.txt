@@ -18,6 +18,7 @@ find_package(nlohmann_json 3.11 REQUIRED)
 # METIS orders large factorisations (Debian ships no CMake package for it).
 find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
 find_library(METIS_LIBRARY metis REQUIRED)
+find_package(PNG REQUIRED)  # cubist render
 
 add_library(cubist_warnings INTERFACE)
 target_compile_options(cubist_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
@@ -74,6 +75,15 @@ if(CUBIST_VULKAN)
       COMMENT "glslang: ${kernel}.comp")
     list(APPEND shader_headers ${shader_out}/${kernel}.spv.h)
   endforeach()
+  foreach(stage vert frag)  # the offscreen renderer's two stages
+    add_custom_command(
+      OUTPUT ${shader_out}/render_${stage}.spv.h
+      COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 --vn render_${stage}_spirv
+              -o ${shader_out}/render_${stage}.spv.h ${shader_dir}/render.${stage}
+      DEPENDS ${shader_dir}/render.${stage}
+      COMMENT "glslang: render.${stage}")
+    list(APPEND shader_headers ${shader_out}/render_${stage}.spv.h)
+  endforeach()
   add_custom_target(cubist_shaders DEPENDS ${shader_headers})
 
   add_library(cubist_vulkan
@@ -83,6 +93,7 @@ if(CUBIST_VULKAN)
     host/vulkan_context.cpp
     host/vulkan_error.cpp
     host/vulkan_kernel.cpp
+    host/vulkan_render.cpp
   )
   add_dependencies(cubist_vulkan cubist_shaders)
   target_include_directories(cubist_vulkan PUBLIC host shaders ${shader_out})
@@ -101,8 +112,9 @@ add_executable(cubist
   tools/bench.cpp
   tools/backend_choice.cpp
   tools/stylize_inputs.cpp
+  tools/png_writer.cpp
 )
-target_link_libraries(cubist PRIVATE cubist_core CLI11::CLI11 nlohmann_json::nlohmann_json cubist_warnings
+target_link_libraries(cubist PRIVATE cubist_core CLI11::CLI11 nlohmann_json::nlohmann_json PNG::PNG cubist_warnings
                       $<$<BOOL:${CUBIST_VULKAN}>:cubist_vulkan>)
 target_compile_definitions(cubist PRIVATE CUBIST_VERSION="${PROJECT_VERSION}")
 

@@ -17,12 +17,12 @@ int find_memory_type(const VkPhysicalDeviceMemoryProperties& memory, uint32_t al
 }
 }  // namespace
 
-Buffer::Buffer(const Context& context, VkDeviceSize size, MemoryUse use)
+Buffer::Buffer(const Context& context, VkDeviceSize size, MemoryUse use, VkBufferUsageFlags extra_usage)
     : device_(context.device()), size_(size) {
   VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
   info.size = size > 0 ? size : 16;  // a zero-sized buffer is invalid; keep bindings valid
   info.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
-               VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+               VK_BUFFER_USAGE_TRANSFER_DST_BIT | extra_usage;
   info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
   VK_CHECK(vkCreateBuffer(device_, &info, nullptr, &buffer_));
   try {

@@ -19,7 +19,8 @@ enum class MemoryUse {
 class Buffer {
 public:
   Buffer() = default;
-  Buffer(const Context& context, VkDeviceSize size, MemoryUse use);
+  // Storage and transfer use always; `extra_usage` adds, say, vertex or index buffer use.
+  Buffer(const Context& context, VkDeviceSize size, MemoryUse use, VkBufferUsageFlags extra_usage = 0);
   ~Buffer();
   Buffer(Buffer&& other) noexcept;
   Buffer& operator=(Buffer&& other) noexcept;

@@ -20,6 +20,7 @@
 #include "vulkan_backend.h"
 #include "vulkan_error.h"
 #include "vulkan_kernel.h"
+#include "vulkan_render.h"
 
 using namespace cubist;
 
@@ -273,4 +274,56 @@ TEST_CASE("local orientations on the GPU agree with the CPU") {
                                            << ", position difference " << difference);
   CHECK(gpu.energy().total() == doctest::Approx(cpu.energy().total()).epsilon(5e-3));
   CHECK(difference < 1e-3);
+}
+
+TEST_CASE("offscreen render: not blank, framed, and the cubified mesh looks different") {
+  const auto context = device(true);
+  if (!context) return;
+  const TriangleMesh m = blob(3);
+  const StylizeResult cubic = stylize(m.V, m.F, StylizeOptions{});
+  vk::RenderOptions options;
+  options.width = 160;
+  options.height = 120;
+  const std::vector<uint8_t> before = vk::render(*context, m.V, m.F, options);
+  const std::vector<uint8_t> after = vk::render(*context, cubic.U, m.F, options);
+  auto foreground = [&](const std::vector<uint8_t>& rgba, int x, int y) {
+    const size_t p = 4 * (static_cast<size_t>(y) * options.width + x);
+    return rgba[p] < 250 || rgba[p + 1] < 250 || rgba[p + 2] < 250;  // the background is white
+  };
+  for (const auto* image : {&before, &after}) {
+    int covered = 0;
+    bool on_border = false;
+    for (int y = 0; y < options.height; ++y)
+      for (int x = 0; x < options.width; ++x)
+        if (foreground(*image, x, y)) {
+          ++covered;
+          on_border |= x == 0 || y == 0 || x == options.width - 1 || y == options.height - 1;
+        }
+    const double fraction = static_cast<double>(covered) / (options.width * options.height);
+    MESSAGE("foreground covers " << fraction << " of the image");
+    CHECK(fraction > 0.1);
+    CHECK(fraction < 0.9);
+    CHECK_FALSE(on_border);
+  }
+  int differing = 0;
+  for (size_t p = 0; p < before.size(); p += 4) differing += before[p] != after[p];
+  CHECK(differing > 100);
+  CHECK(context->validation_errors() == 0);
+}
+
+TEST_CASE("cubist render writes a PNG and refuses bad options") {
+  const auto context = device();
+  if (!context) return;
+  cubist::testing::TempDir dir;
+  const std::string mesh = dir.file("s.obj"), png = dir.file("s.png");
+  REQUIRE(cubist::testing::run_cubist("generate sphere --detail 2 -o '" + mesh + "'").exit_code == 0);
+  const auto run = cubist::testing::run_cubist("render '" + mesh + "' -o '" + png + "' --size 64x48 --view top");
+  CAPTURE(run.output);
+  REQUIRE(run.exit_code == 0);
+  const std::string bytes = cubist::testing::read_text(png);
+  CHECK(bytes.rfind("\x89PNG\r\n\x1a\n", 0) == 0);
+  CHECK(cubist::testing::run_cubist("render '" + mesh + "' -o '" + dir.file("x.png") + "' --size 3x3").exit_code != 0);
+  CHECK(cubist::testing::run_cubist("render '" + mesh + "' -o '" + dir.file("x.png") + "' --view sideways").exit_code != 0);
+  CHECK(cubist::testing::run_cubist("render '" + mesh + "' -o '" + dir.file("x.jpg") + "'").exit_code != 0);
+  CHECK_FALSE(std::filesystem::exists(dir.file("x.png")));
 }

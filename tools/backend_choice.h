@@ -28,6 +28,10 @@ struct BackendChoice {
 // so it serves tests, not speed).
 BackendChoice choose_backend(const BackendRequest& request);
 
+struct RenderArgs;
+// `cubist render`: the mesh drawn offscreen with Vulkan into a PNG.
+int run_render(const RenderArgs& args);
+
 // `cubist devices`: the Vulkan devices with type, driver and limits.
 int run_devices();
 

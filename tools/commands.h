@@ -41,6 +41,14 @@ struct SubdivideArgs {
 };
 int run_subdivide(const SubdivideArgs& args);
 
+struct RenderArgs {
+  std::string input, output;
+  std::string size = "800x600";  // WxH
+  std::string view = "iso";      // front | side | top | iso | AZIMUTH,ELEVATION
+  int device = -1;
+};
+int run_render(const RenderArgs& args);
+
 struct BenchArgs {
   std::string shared_dir;      // holds meshes/ and reference/
   std::vector<std::string> meshes;  // names in shared/meshes; empty: all in reference.json

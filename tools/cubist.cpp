@@ -158,6 +158,15 @@ int main(int argc, char** argv) {
 
   auto* v = app.add_subcommand("devices", "List the Vulkan devices with type, driver and limits");
 
+  RenderArgs render;
+  auto* r = app.add_subcommand("render", "Draw a mesh offscreen with Vulkan into a PNG (flat shading, framed)");
+  r->add_option("mesh", render.input, "Mesh (.obj, .off or .ply)")->required();
+  r->add_option("-o,--output", render.output, "PNG to write")->required();
+  r->add_option("--size", render.size, "Image size WxH")->capture_default_str();
+  r->add_option("--view", render.view, "front, side, top, iso, or AZIMUTH,ELEVATION in degrees (z up)")
+      ->capture_default_str();
+  r->add_option("--device", render.device, "Vulkan device index (see cubist devices)")->check(CLI::NonNegativeNumber);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& help) {
@@ -178,6 +187,7 @@ int main(int argc, char** argv) {
     if (*d) return run_subdivide(subdivide);
     if (*b) return run_bench(bench);
     if (*v) return run_devices();
+    if (*r) return run_render(render);
   } catch (const cubist::InputError& error) {
     std::fprintf(stderr, "cubist: error: %s\n", error.what());
     return 1;

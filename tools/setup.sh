@@ -10,6 +10,7 @@ packages=(
   doctest-dev         # unit tests
   libcli11-dev        # command-line parsing
   nlohmann-json3-dev  # --stats and `cubist energy` JSON
+  libpng-dev          # cubist render
   libvulkan-dev libvulkan-volk-dev glslang-tools  # the Vulkan compute path
   mesa-vulkan-drivers vulkan-validationlayers     # lavapipe and the validation layer, for tests
   python3-matplotlib  # tools/plot_convergence.py, with Debian's /usr/bin/python3
