@@ -126,7 +126,7 @@ Eigen::Matrix4f view_projection(const Vertices& V, const RenderOptions& o, Eigen
 }  // namespace
 
 std::vector<uint8_t> render(const Context& c, const Vertices& V, const Faces& F,
-                            const RenderOptions& o) {
+                            const RenderOptions& o, const Vertices* framing) {
   if (o.width < 16 || o.height < 16 || o.width > 8192 || o.height > 8192)
     throw VulkanUnavailable("render size must be between 16 and 8192 pixels a side");
   Resources r{c.device()};
@@ -259,7 +259,7 @@ std::vector<uint8_t> render(const Context& c, const Vertices& V, const Faces& F,
 
   Push push{};
   Eigen::Vector3f light;
-  const Eigen::Matrix4f vp = view_projection(V, o, light);
+  const Eigen::Matrix4f vp = view_projection(framing ? *framing : V, o, light);
   std::memcpy(push.view_projection, vp.data(), sizeof push.view_projection);  // column-major
   push.light[0] = light.x();
   push.light[1] = light.y();

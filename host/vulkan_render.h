@@ -17,7 +17,8 @@ struct RenderOptions {
 
 // RGBA8 pixels, rows top to bottom: the mesh flat-shaded on white, an orthographic camera framed
 // on its bounding sphere.
+// `framing` (by default V itself) sets the camera, so that two meshes can share one.
 std::vector<uint8_t> render(const Context& context, const Vertices& V, const Faces& F,
-                            const RenderOptions& options);
+                            const RenderOptions& options, const Vertices* framing = nullptr);
 
 }  // namespace cubist::vk

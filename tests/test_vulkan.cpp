@@ -322,6 +322,12 @@ TEST_CASE("cubist render writes a PNG and refuses bad options") {
   REQUIRE(run.exit_code == 0);
   const std::string bytes = cubist::testing::read_text(png);
   CHECK(bytes.rfind("\x89PNG\r\n\x1a\n", 0) == 0);
+  // stylize --render: input and result side by side, 2 x 600 by 600 pixels.
+  const std::string pair = dir.file("pair.png");
+  REQUIRE(cubist::testing::run_cubist("stylize -q '" + mesh + "' -o '" + dir.file("c.obj") + "' --render '" +
+                                      pair + "'").exit_code == 0);
+  const std::string header = cubist::testing::read_text(pair).substr(16, 8);  // IHDR width, height
+  CHECK(header == std::string("\0\0\x04\xb0\0\0\x02\x58", 8));
   CHECK(cubist::testing::run_cubist("render '" + mesh + "' -o '" + dir.file("x.png") + "' --size 3x3").exit_code != 0);
   CHECK(cubist::testing::run_cubist("render '" + mesh + "' -o '" + dir.file("x.png") + "' --view sideways").exit_code != 0);
   CHECK(cubist::testing::run_cubist("render '" + mesh + "' -o '" + dir.file("x.jpg") + "'").exit_code != 0);

@@ -1,5 +1,6 @@
 #include "backend_choice.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -76,6 +77,36 @@ int run_render(const RenderArgs& args) {
 #else
   (void)args;
   throw InputError("this cubist was built without Vulkan (CUBIST_VULKAN=OFF), which render needs");
+#endif
+}
+
+void render_before_after(const std::string& path, const Vertices& rest, const Vertices& result,
+                         const Faces& F, int device) {
+#ifdef CUBIST_HAVE_VULKAN
+  vk::RenderOptions options;
+  options.width = 600;
+  options.height = 600;
+  options.azimuth_deg = -45;
+  options.elevation_deg = 35.264;
+  Vertices both(rest.rows() + result.rows(), 3);
+  both << rest, result;
+  try {
+    const vk::Context context(vk::ContextOptions{device, false});
+    const std::vector<uint8_t> left = vk::render(context, rest, F, options, &both);
+    const std::vector<uint8_t> right = vk::render(context, result, F, options, &both);
+    std::vector<uint8_t> pair(2 * left.size());
+    const size_t row = 4 * static_cast<size_t>(options.width);
+    for (int y = 0; y < options.height; ++y) {
+      std::copy_n(left.begin() + y * row, row, pair.begin() + 2 * y * row);
+      std::copy_n(right.begin() + y * row, row, pair.begin() + (2 * y + 1) * row);
+    }
+    write_png(path, 2 * options.width, options.height, pair);
+  } catch (const vk::VulkanUnavailable& why) {
+    throw InputError(std::string("--render needs a Vulkan device: ") + why.what());
+  }
+#else
+  (void)path, (void)rest, (void)result, (void)F, (void)device;
+  throw InputError("--render: this cubist was built without Vulkan (CUBIST_VULKAN=OFF)");
 #endif
 }
 

@@ -10,7 +10,7 @@
 namespace cubist::cli {
 
 struct StylizeArgs {
-  std::string input, output, stats, log, lambda_file, pin_file, lambda_colour, lambda_attribute;
+  std::string input, output, stats, log, lambda_file, pin_file, lambda_colour, lambda_attribute, render;
   std::vector<std::string> lambda_regions, orientation_regions;
   std::string orientation_file;
   std::vector<double> orientation, orientation_axis, axis_weights;

@@ -105,6 +105,7 @@ int main(int argc, char** argv) {
               "Restart ADMM from z = n, u = 0, rho0 every iteration (for studies)");
   s->add_option("--stats", stylize.stats, "Write run statistics and per-iteration records as JSON");
   s->add_option("--log", stylize.log, "Write the per-iteration records as CSV");
+  s->add_option("--render", stylize.render, "Also draw the input and the result side by side into this PNG (Vulkan)");
   s->add_flag("-q,--quiet", stylize.quiet, "Print nothing but errors");
   auto add_backend_options = [](CLI::App* command, cubist::cli::BackendRequest& request) {
     command->add_option("--backend", request.backend,
