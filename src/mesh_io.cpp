@@ -332,8 +332,14 @@ std::string obj_text(const MeshFile& mesh, const Vertices& U) {
 }
 
 std::string off_text(const MeshFile& mesh, const Vertices& U) {
-  std::string out = "OFF\n" + std::to_string(U.rows()) + ' ' +
-                    std::to_string(mesh.polygon_count()) + " 0\n";
+  return "OFF\n" + std::to_string(U.rows()) + ' ' + std::to_string(mesh.polygon_count()) + " 0\n" +
+         vertex_and_polygon_lines(mesh, U);
+}
+
+}  // namespace
+
+std::string vertex_and_polygon_lines(const MeshFile& mesh, const Vertices& U) {
+  std::string out;
   for (Eigen::Index i = 0; i < U.rows(); ++i) {
     for (int c = 0; c < 3; ++c) {
       if (c > 0) out += ' ';
@@ -349,8 +355,6 @@ std::string off_text(const MeshFile& mesh, const Vertices& U) {
   }
   return out;
 }
-
-}  // namespace
 
 MeshFormat format_from_extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();

@@ -56,6 +56,10 @@ void write_mesh(const std::string& path, const MeshFile& source, const Vertices&
 // Writes `contents` to `path` by temporary file and rename (see write_mesh).
 void write_file_atomically(const std::string& path, const std::string& contents);
 
+// "x y z" per vertex, then "k i0 i1 ..." per polygon (0-based): the body of an OFF file and of
+// a plain ASCII PLY.
+std::string vertex_and_polygon_lines(const MeshFile& mesh, const Vertices& U);
+
 // A mesh with only vertices and triangles, as a generator makes it.
 MeshFile make_mesh_file(const Vertices& V, const Faces& F);
 

@@ -258,20 +258,7 @@ std::string ply_bytes(const MeshFile& source, const Vertices& U) {
     out += "format ascii 1.0\ncomment written by cubist\nelement vertex " + std::to_string(U.rows()) +
            "\nproperty double x\nproperty double y\nproperty double z\nelement face " +
            std::to_string(source.polygon_count()) + "\nproperty list uchar int vertex_indices\nend_header\n";
-    for (Eigen::Index i = 0; i < U.rows(); ++i) {
-      for (int c = 0; c < 3; ++c) {
-        if (c) out += ' ';
-        append_ascii(out, U(i, c), 7);
-      }
-      out += '\n';
-    }
-    for (int p = 0; p < source.polygon_count(); ++p) {
-      out += std::to_string(source.polygon_offsets[p + 1] - source.polygon_offsets[p]);
-      for (int k = source.polygon_offsets[p]; k < source.polygon_offsets[p + 1]; ++k)
-        out += ' ' + std::to_string(source.polygon_corners[k]);
-      out += '\n';
-    }
-    return out;
+    return out + vertex_and_polygon_lines(source, U);
   }
   const PlyData& data = *source.ply;
   for (const std::string& line : data.header_lines) out += line + '\n';

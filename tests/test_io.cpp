@@ -97,6 +97,10 @@ TEST_CASE("OFF in and out, and format conversion") {
   CHECK(as_obj.F == tet.F);
   write_mesh(dir.file("again.off"), as_obj, as_obj.V);
   CHECK(read_mesh(dir.file("again.off")).F == tet.F);
+  write_mesh(dir.file("plain.ply"), as_obj, as_obj.V);  // a plain PLY from a non-PLY source
+  const MeshFile ply = read_mesh(dir.file("plain.ply"));
+  CHECK(ply.V == tet.V);
+  CHECK(ply.F == tet.F);
 }
 
 TEST_CASE("bad files name the file, the line and the problem") {
