@@ -4,6 +4,15 @@
 
 namespace cubist::vk {
 
+VkShaderModule create_shader_module(VkDevice device, std::span<const uint32_t> spirv) {
+  VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  info.codeSize = spirv.size_bytes();
+  info.pCode = spirv.data();
+  VkShaderModule module = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateShaderModule(device, &info, nullptr, &module));
+  return module;
+}
+
 BufferSet::BufferSet(const Context& context, uint32_t binding_count) : device_(context.device()) {
   try {
     create(binding_count);
@@ -67,10 +76,7 @@ Kernel::Kernel(const Context& context, std::span<const uint32_t> spirv, const Bu
 
 void Kernel::create(std::span<const uint32_t> spirv, const BufferSet& buffers) {
   const uint32_t push_constant_bytes = push_bytes_;
-  VkShaderModuleCreateInfo module{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-  module.codeSize = spirv.size_bytes();
-  module.pCode = spirv.data();
-  VK_CHECK(vkCreateShaderModule(device_, &module, nullptr, &module_));
+  module_ = create_shader_module(device_, spirv);
   const VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_constant_bytes};
   VkPipelineLayoutCreateInfo layout{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
   const VkDescriptorSetLayout set_layout = buffers.layout();

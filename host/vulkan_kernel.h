@@ -12,6 +12,9 @@
 
 namespace cubist::vk {
 
+// A shader module from embedded SPIR-V; the caller destroys it.
+VkShaderModule create_shader_module(VkDevice device, std::span<const uint32_t> spirv);
+
 // A descriptor set layout with `binding_count` storage buffers (bindings 0 .. count-1) and a
 // set allocated from its own pool: the buffers several kernels share.
 class BufferSet {

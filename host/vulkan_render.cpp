@@ -10,6 +10,7 @@
 #include "render_vert.spv.h"
 #include "vulkan_buffer.h"
 #include "vulkan_error.h"
+#include "vulkan_kernel.h"
 
 namespace cubist::vk {
 
@@ -84,15 +85,6 @@ void create_image(const Context& c, int width, int height, VkFormat format, VkIm
   view_info.format = format;
   view_info.subresourceRange = {aspect, 0, 1, 0, 1};
   VK_CHECK(vkCreateImageView(c.device(), &view_info, nullptr, &view));
-}
-
-VkShaderModule shader(const Context& c, std::span<const uint32_t> spirv) {
-  VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-  info.codeSize = spirv.size_bytes();
-  info.pCode = spirv.data();
-  VkShaderModule module = VK_NULL_HANDLE;
-  VK_CHECK(vkCreateShaderModule(c.device(), &info, nullptr, &module));
-  return module;
 }
 
 // Orthographic, framed on the bounding sphere; Vulkan clip space (y down, depth 0..1).
@@ -182,8 +174,8 @@ std::vector<uint8_t> render(const Context& c, const Vertices& V, const Faces& F,
   framebuffer.layers = 1;
   VK_CHECK(vkCreateFramebuffer(c.device(), &framebuffer, nullptr, &r.framebuffer));
 
-  r.vertex = shader(c, std::span<const uint32_t>(render_vert_spirv));
-  r.fragment = shader(c, std::span<const uint32_t>(render_frag_spirv));
+  r.vertex = create_shader_module(c.device(), std::span<const uint32_t>(render_vert_spirv));
+  r.fragment = create_shader_module(c.device(), std::span<const uint32_t>(render_frag_spirv));
   const VkPushConstantRange range{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(Push)};
   VkPipelineLayoutCreateInfo layout{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
   layout.pushConstantRangeCount = 1;
