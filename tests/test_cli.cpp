@@ -34,6 +34,15 @@ void check_refused(const std::string& arguments, const std::string& expected,
   CHECK(run.output.find(expected) != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(output_path));
 }
+
+// `option` given a file holding `contents` is refused with `expected` (the file is bad.txt).
+void check_bad_control_file(const TempDir& dir, const std::string& sample, const std::string& option,
+                            const std::string& contents, const std::string& expected) {
+  write_text(dir.file("bad.txt"), contents);
+  check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' " + option + " '" +
+                    dir.file("bad.txt") + "'",
+                expected, dir.file("x.obj"));
+}
 }  // namespace
 
 TEST_CASE("help and version exit 0") {
@@ -190,14 +199,9 @@ TEST_CASE("stopping rules, the CSV log, per-vertex lambda and the warm start swi
   for (int i = 0; i < n; ++i) zeros += "0\n";
   write_text(dir.file("zero.txt"), zeros);
   CHECK(stats_of("--lambda-file '" + dir.file("zero.txt") + "'")["energy"]["energy"].get<double>() < 1e-12);
-  write_text(dir.file("short.txt"), "0.2\n0.3\n");
-  check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --lambda-file '" +
-                    dir.file("short.txt") + "'",
-                "2 values for " + std::to_string(n) + " vertices", dir.file("x.obj"));
-  write_text(dir.file("bad.txt"), "0.2\n-1\n");
-  check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --lambda-file '" +
-                    dir.file("bad.txt") + "'",
-                "bad.txt:2: lambda must be finite and >= 0", dir.file("x.obj"));
+  check_bad_control_file(dir, sample, "--lambda-file", "0.2\n0.3\n",
+                         "2 values for " + std::to_string(n) + " vertices");
+  check_bad_control_file(dir, sample, "--lambda-file", "0.2\n-1\n", "bad.txt:2: lambda must be finite and >= 0");
 }
 
 TEST_CASE("--orientation, --axis-weights and --pin from the command line") {
@@ -218,9 +222,7 @@ TEST_CASE("--orientation, --axis-weights and --pin from the command line") {
   CHECK(s["options"]["cube_axes"][0][1].get<double>() == doctest::Approx(-0.5));  // -sin 30
   CHECK(read_text(out).rfind("v 0.5 0.5 0.5\n", 0) == 0);  // vertex 0, the first line, at its target
   auto refused = [&](const std::string& pins, const std::string& expected) {
-    write_text(dir.file("bad.txt"), pins);
-    check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --pin '" + dir.file("bad.txt") + "'",
-                  expected, dir.file("x.obj"));
+    check_bad_control_file(dir, sample, "--pin", pins, expected);
   };
   refused("0\n999999\n", "bad.txt:2: vertex 999999 out of range");
   refused("1 2 3\n", "bad.txt:1: expected 'index' or 'index x y z'");
@@ -328,14 +330,10 @@ TEST_CASE("--orientation-file and --orientation-region") {
   CHECK(read_text(from_file) == read_text(global));  // the same axes everywhere: the same result
   REQUIRE(run_cubist("stylize -q '" + sample + "' -o '" + dir.file("r.obj") +
                      "' --orientation-region sphere:1,0,0,0.8,0,0,45,0.3").exit_code == 0);
-  write_text(dir.file("short.txt"), "0 0 45\n");
-  check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --orientation-file '" +
-                    dir.file("short.txt") + "'",
-                "1 orientations for " + std::to_string(n) + " vertices", dir.file("x.obj"));
-  write_text(dir.file("bad.txt"), "0 0 45\n0 x 1\n");
-  check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --orientation-file '" +
-                    dir.file("bad.txt") + "'",
-                "bad.txt:2: cannot read a finite angle from 'x'", dir.file("x.obj"));
+  check_bad_control_file(dir, sample, "--orientation-file", "0 0 45\n",
+                         "1 orientations for " + std::to_string(n) + " vertices");
+  check_bad_control_file(dir, sample, "--orientation-file", "0 0 45\n0 x 1\n",
+                         "bad.txt:2: cannot read a finite angle from 'x'");
   check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --orientation-region sphere:0,0,0,1,45",
                 "a sphere takes 4 numbers, then 3", dir.file("x.obj"));
 }
