@@ -18,6 +18,8 @@ find_package(nlohmann_json 3.11 REQUIRED)
 # METIS orders large factorisations (Debian ships no CMake package for it).
 find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
 find_library(METIS_LIBRARY metis REQUIRED)
+# meshoptimizer simplifies meshes for the coarse levels (Debian: libmeshoptimizer-dev).
+find_library(MESHOPTIMIZER_LIBRARY meshoptimizer REQUIRED)
 find_package(PNG REQUIRED)  # cubist render
 
 add_library(cubist_warnings INTERFACE)
@@ -27,7 +29,9 @@ target_compile_options(cubist_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshad
                        $<$<BOOL:${CUBIST_WERROR}>:-Werror>)
 
 add_library(cubist_core
+  src/anderson.cpp
   src/atomic_file.cpp
+  src/coarsen.cpp
   src/cotmatrix.cpp
   src/energy.cpp
   src/error.cpp
@@ -46,7 +50,7 @@ add_library(cubist_core
   src/vertex_geometry.cpp
 )
 target_include_directories(cubist_core PUBLIC src PRIVATE ${METIS_INCLUDE_DIR})
-target_link_libraries(cubist_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX ${METIS_LIBRARY}
+target_link_libraries(cubist_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX ${METIS_LIBRARY} ${MESHOPTIMIZER_LIBRARY}
                       PRIVATE cubist_warnings)
 # -fno-math-errno: sqrt becomes one instruction (and vectorises); nothing here reads errno.
 target_compile_options(cubist_core PUBLIC -Wno-psabi -fno-math-errno)

@@ -166,13 +166,19 @@ VulkanBackend::VulkanBackend(const StepInput& input, std::shared_ptr<Context> co
   record();
 }
 
-// The deterministic start z = A^T n, u = 0, rho = rho0, V = I.
-std::vector<gpu::AdmmState> VulkanBackend::initial_state() const {
+std::vector<gpu::AdmmState> VulkanBackend::initial_state(const std::vector<Eigen::Matrix3d>& R) const {
   std::vector<gpu::AdmmState> state(n_);
-  for (int i = 0; i < n_; ++i)
-    state[i] = {to_vec4(data_.axes(i).transpose() * data_.normals.row(i).transpose(), admm_.rho0), {0, 0, 0, 0},
-                {1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}};
+  for (int i = 0; i < n_; ++i) {
+    const Eigen::Vector3d n = data_.normals.row(i).transpose();
+    const Eigen::Vector3d z = data_.axes(i).transpose() * (R.empty() ? n : Eigen::Vector3d(R[i] * n));
+    state[i] = {to_vec4(z, admm_.rho0), {0, 0, 0, 0}, {1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}};
+  }
   return state;
+}
+
+void VulkanBackend::warm_start_from(const std::vector<Eigen::Matrix3d>& R) {
+  const std::vector<gpu::AdmmState> state = initial_state(R);
+  write_buffer(*context_, state_, state.data(), state.size() * sizeof(gpu::AdmmState));
 }
 
 // Rows of every vertex's cube axes.

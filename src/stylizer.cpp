@@ -59,6 +59,8 @@ void StylizeOptions::validate() const {
   require_finite_nonnegative(admm.eps_rel, "eps_rel");
   if (!(admm.mu > 1.0) || !(admm.tau > 1.0)) throw InputError("mu and tau must be > 1");
   if (admm.max_iterations < 1) throw InputError("ADMM iterations must be >= 1");
+  if (anderson_history < 0 || anderson_history > 32)
+    throw InputError("the Anderson history must be 0 (off) .. 32");
   if (!is_rotation(cube.axes)) throw InputError("the cube's axes must be a rotation");
   for (int k = 0; k < 3; ++k) require_finite_nonnegative(cube.weights(k), "axis weight");
   if (cube.polyhedron && cube.weights != Eigen::Vector3d::Ones())
@@ -67,7 +69,12 @@ void StylizeOptions::validate() const {
 
 Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& options,
                    const BackendFactory& backend)
-    : options_(options), V_input_(V), F_(F) {
+    : Stylizer(V, F, options, backend, 0) {}
+
+Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& options,
+                   const BackendFactory& backend, int depth)
+    : options_(options), admm_(options.admm), V_input_(V), F_(F), depth_(depth) {
+  const auto setup_start = Clock::now();
   options_.validate();
   validate_mesh(V, F);
   frame_ = normalising_frame(V, F);
@@ -77,15 +84,93 @@ Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& opti
   b_ = Vertices::Zero(V.rows(), 3);
 
   C_ = cotangent_weights(V_, F_);
+  // A simplified mesh is full of obtuse triangles, whose negative cotangent weights would leave
+  // the coarse energy unbounded below; clamped, it stays a guide to the fine one.
+  if (depth_ > 0) C_ = C_.cwiseMax(0.0);
   L_ = cotangent_laplacian(static_cast<int>(V_.rows()), F_, C_);
   data_ = local_step_data(V_, F_, L_, options_.lambda);
   data_.cube = options_.cube;
   areas_ = barycentric_areas(V_, F_);
   rhs_ = rhs_gather(V_, F_, C_);
+  if (options_.admm_per_vertex_area) {
+    admm_.rho0 *= areas_.mean();
+    admm_.eps_abs *= areas_.mean();
+  }
   set_pins({}, Vertices(0, 3));
-  backend_ = backend(StepInput{data_, rhs_, options_.admm});
+  backend_ = backend(StepInput{data_, rhs_, admm_});
   if (backend_->shares_host_cores()) solver_->set_threads(1);
+  if (options_.anderson_history > 0) anderson_.emplace(options_.anderson_history, U_.size());
   history_.reserve(std::min(options_.max_iterations, 10000));  // the cap may be huge
+  setup_s_ = std::chrono::duration<double>(Clock::now() - setup_start).count();
+  build_coarse_levels(backend);
+}
+
+namespace {
+int hierarchy_levels_for(int vertices, int requested) {
+  // Each level has about an eighth of the vertices of the one above, and none goes below
+  // min_vertices, where a level's iterations cost little and a coarser one would not keep the
+  // shape's features.
+  constexpr int ratio = 8, min_vertices = 500, automatic_coarsest = 4000;
+  int levels = 0;
+  for (double n = vertices / double(ratio); n >= min_vertices; n /= ratio) {
+    if (requested == StylizeOptions::automatic_levels ? n < automatic_coarsest : levels >= requested) break;
+    ++levels;
+  }
+  return levels;
+}
+}  // namespace
+
+void Stylizer::build_coarse_levels(const BackendFactory& backend) {
+  const int levels = hierarchy_levels_for(static_cast<int>(V_.rows()), options_.hierarchy_levels);
+  if (levels == 0) return;
+  const auto start = Clock::now();
+  coarse_link_ = coarsen(V_, F_, static_cast<int>(V_.rows()) / 8);
+  StylizeOptions coarse_options = options_;
+  coarse_options.hierarchy_levels = levels - 1;
+  coarse_ = std::unique_ptr<Stylizer>(
+      new Stylizer(coarse_link_.mesh.V, coarse_link_.mesh.F, coarse_options, backend, depth_ + 1));
+  setup_s_ += std::chrono::duration<double>(Clock::now() - start).count() - coarse_->setup_s_;
+}
+
+// The user's pins on the coarse level: each at the coarse vertex nearest the pinned one, its
+// target moved by the pin's displacement (coarse vertex c is fine vertex fine_vertex[c], at the
+// same rest position in this level's normalised frame, the coarse level's input frame). Pins
+// that share a coarse vertex keep the first.
+void Stylizer::pin_coarse_level() {
+  std::vector<int> vertices;
+  std::vector<Eigen::RowVector3d> targets;
+  for (size_t k = 0; k < user_pins_.size(); ++k) {
+    const int v = user_pins_[k], c = coarse_link_.seed[v];
+    if (c < 0 || std::find(vertices.begin(), vertices.end(), c) != vertices.end()) continue;
+    const Eigen::RowVector3d target = frame_.to_normalised(user_targets_.row(k)).row(0);
+    vertices.push_back(c);
+    targets.push_back(V_.row(coarse_link_.fine_vertex[c]) + (target - V_.row(v)));
+  }
+  Vertices T(static_cast<Eigen::Index>(targets.size()), 3);
+  for (size_t k = 0; k < targets.size(); ++k) T.row(static_cast<Eigen::Index>(k)) = targets[k];
+  coarse_->set_pins(vertices, T);
+}
+
+void Stylizer::take_coarse_solution() {
+  const auto start = Clock::now();
+  std::vector<LevelSummary> coarse_levels = coarse_->levels();
+  const std::vector<Eigen::Matrix3d> R = prolong_rotations(coarse_link_, F_, coarse_->rotations());
+  arap_rhs(rhs_, R, b_);
+  U_ = V_;
+  solver_->solve(b_, U_, V_);
+  backend_->warm_start_from(R);
+  elapsed_s_ = coarse_->elapsed_s_;
+  coarse_.reset();
+  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  coarse_levels.back().seconds += seconds;
+  elapsed_s_ += seconds;
+  finished_levels_ = std::move(coarse_levels);
+}
+
+std::vector<LevelSummary> Stylizer::levels() const {
+  std::vector<LevelSummary> all = coarse_ ? coarse_->levels() : finished_levels_;
+  all.push_back({depth_, static_cast<int>(V_.rows()), level_iterations_, setup_s_, level_seconds_, stop_reason()});
+  return all;
 }
 
 void Stylizer::set_lambda(double lambda) {
@@ -93,6 +178,8 @@ void Stylizer::set_lambda(double lambda) {
   options_.lambda = lambda;
   data_.cubic_weight = lambda * areas_;
   if (backend_) backend_->set_cubic_weight(data_.cubic_weight);
+  if (coarse_) coarse_->set_lambda(lambda);
+  restart_acceleration();
   stop_ = StopReason::running;
 }
 
@@ -104,22 +191,44 @@ void Stylizer::set_lambda(const Eigen::VectorXd& per_vertex_lambda) {
     require_finite_nonnegative(per_vertex_lambda(i), "lambda");
   data_.cubic_weight = per_vertex_lambda.cwiseProduct(areas_);
   backend_->set_cubic_weight(data_.cubic_weight);
+  if (coarse_) coarse_->set_lambda(restrict_values(coarse_link_, per_vertex_lambda, areas_));
+  restart_acceleration();
   stop_ = StopReason::running;
 }
 
 const IterationRecord& Stylizer::step() {
+  if (coarse_) {
+    history_.push_back(coarse_->step());
+    if (coarse_->finished()) take_coarse_solution();
+    return history_.back();
+  }
   IterationRecord record;
-  record.iteration = iterations() + 1;
+  record.iteration = ++level_iterations_;
+  record.level = depth_;
 
   const auto step_start = Clock::now();
   auto start = step_start;
   if (!options_.warm_start) backend_->reset_warm_start();
-  const StepSums local = backend_->run(U_, b_);
+  StepSums local = backend_->run(U_, b_);
+  if (extrapolated_ && !(local.arap + local.l1 < accepted_energy_)) {
+    // Peng et al.'s safeguard: the accelerated iterate did not lower the energy, so the plain
+    // step G(x_k) is taken instead, whose energy is no higher than x_k's. The history stays:
+    // (G(x_k), G(G(x_k))) is as good a secant pair as any, and starting it again after every
+    // refusal would leave the tail of a run alternating refused and plain steps.
+    U_ = Eigen::Map<const Vertices>(anderson_->last_plain(), U_.rows(), 3);
+    const double first_transfer_ms = local.transfer_ms;
+    local = backend_->run(U_, b_);
+    local.transfer_ms += first_transfer_ms;
+    record.rejected = true;
+  }
+  record.accelerated = extrapolated_ && !record.rejected;
+  extrapolated_ = false;
   record.local_ms = milliseconds_since(start);
   record.transfer_ms = local.transfer_ms;
   record.arap = local.arap;
   record.l1 = local.l1;
   record.energy = local.arap + local.l1;
+  accepted_energy_ = record.energy;
   record.admm_mean = local.mean_iterations;
   record.admm_max = local.max_iterations;
   record.admm_capped = local.capped;
@@ -127,17 +236,17 @@ const IterationRecord& Stylizer::step() {
   record.primal_max = local.primal_max;
   record.dual_mean = local.dual_mean;
   record.dual_max = local.dual_max;
-  record.energy_change = history_.empty()
-                             ? std::nan("")
-                             : std::abs(record.energy - history_.back().energy) /
-                                   std::abs(history_.back().energy);
+  record.energy_change = std::abs(record.energy - previous_energy_) / std::abs(previous_energy_);
+  previous_energy_ = record.energy;
 
   start = Clock::now();
+  if (anderson_) anderson_x_ = U_;  // x_k: the solve writes G(x_k) over U_
   const GlobalSolver::Movement moved = solver_->solve(b_, U_, V_);
   record.global_ms = milliseconds_since(start);
 
   // Nothing has moved from rest beyond rounding (lambda 0, say): the rest shape is the answer.
-  // The frame is normalised, so the threshold is absolute.
+  // The frame is normalised, so the threshold is absolute. With Anderson acceleration this is
+  // still the plain step's movement, |G(x_k) - x_k|, so the rule means what it means without.
   record.reldV = moved.displacement > 1e-12 ? moved.change / moved.displacement : 0.0;
   if (!std::isfinite(record.reldV) || !std::isfinite(record.energy))
     throw InternalError("the solve produced non-finite values at iteration " +
@@ -151,8 +260,26 @@ const IterationRecord& Stylizer::step() {
     stop_ = StopReason::time_budget;
   else if (record.iteration >= options_.max_iterations)
     stop_ = StopReason::max_iterations;
+  // A run that stops ends on the plain step G(x_k); one that goes on takes the extrapolation.
+  if (anderson_ && stop_ == StopReason::running) {
+    start = Clock::now();
+    anderson_->extrapolate(U_.data(), anderson_x_.data());  // x_k in, x_k+1 out
+    U_.swap(anderson_x_);
+    extrapolated_ = anderson_->columns() > 0;
+    const double ms = milliseconds_since(start);
+    record.global_ms += ms;
+    elapsed_s_ += ms / 1e3;
+  }
+  level_seconds_ += (record.local_ms + record.global_ms) / 1e3;
   history_.push_back(record);
   return history_.back();
+}
+
+void Stylizer::restart_acceleration() {
+  if (!anderson_) return;
+  if (extrapolated_) U_ = Eigen::Map<const Vertices>(anderson_->last_plain(), U_.rows(), 3);
+  extrapolated_ = false;
+  anderson_->reset();
 }
 
 void Stylizer::run() {
@@ -168,6 +295,13 @@ void Stylizer::set_vertex_axes(const std::vector<Eigen::Matrix3d>& axes) {
       throw InputError("the orientation of vertex " + std::to_string(i) + " is not a rotation");
   data_.vertex_axes = axes;
   backend_->set_vertex_axes();
+  if (coarse_) {
+    std::vector<Eigen::Matrix3d> coarse;
+    for (int v : coarse_link_.fine_vertex)
+      if (!axes.empty()) coarse.push_back(axes[v]);
+    coarse_->set_vertex_axes(coarse);
+  }
+  restart_acceleration();
   stop_ = StopReason::running;
 }
 
@@ -190,6 +324,8 @@ void Stylizer::set_pins(const std::vector<int>& vertices, const Vertices& target
   const Vertices targets_normalised = pin_targets(pinned);
   solver_.emplace(L_, std::move(pinned), targets_normalised);
   if (backend_ && backend_->shares_host_cores()) solver_->set_threads(1);
+  if (coarse_) pin_coarse_level();
+  restart_acceleration();
   stop_ = StopReason::running;
 }
 
@@ -200,6 +336,8 @@ void Stylizer::set_pin_targets(const Vertices& targets) {
   if (!targets.allFinite()) throw InputError("a pin target is not finite");
   user_targets_ = targets;
   solver_->set_targets(pin_targets(solver_->pinned()));
+  if (coarse_) pin_coarse_level();
+  restart_acceleration();
   stop_ = StopReason::running;
 }
 
@@ -227,6 +365,15 @@ EnergyTerms Stylizer::energy() const {
   const EnergyEvaluation e =
       evaluate_energy(V_, F_, U_, lambda, evaluation_admm(), data_.cube, data_.vertex_axes);
   return {e.arap, e.l1};
+}
+
+StylizeOptions StylizeOptions::plain() {
+  StylizeOptions options;
+  options.anderson_history = 0;
+  options.hierarchy_levels = 0;
+  options.admm = AdmmParameters{};
+  options.admm_per_vertex_area = false;
+  return options;
 }
 
 StylizeResult stylize(const Vertices& V, const Faces& F, const StylizeOptions& options,

@@ -1,6 +1,7 @@
 // Cubic stylization (Liu and Jacobson 2019): the stateful solver and the one-call function.
 #pragma once
 
+#include <cmath>
 #include <optional>
 #include <vector>
 
@@ -11,6 +12,8 @@
 #include <string>
 
 #include "admm.h"
+#include "anderson.h"
+#include "coarsen.h"
 #include "global_step.h"
 #include "local_step.h"
 #include "mesh.h"
@@ -27,9 +30,28 @@ struct StylizeOptions {
   double energy_tolerance = 0.0;  // stop when |E_k - E_k-1| / E_k-1 < this (0: off)
   double time_budget_s = 0.0;     // stop once the iterations took this long (0: off)
   bool warm_start = true;         // keep z, u, rho, V between iterations (off: restart each time)
+  // Anderson acceleration of the outer iteration: how many past steps it combines (0: off). An
+  // accelerated iterate that does not lower the energy is replaced by the plain one.
+  int anderson_history = 3;
+  // Coarse-to-fine: how many coarser levels (each about an eighth of the vertices of the one
+  // above) are stylized first, the coarsest first, each one's rotations carried to the next as
+  // its start. 0: none; automatic_levels: as many as pay for themselves at the mesh's size.
+  static constexpr int automatic_levels = -1;
+  int hierarchy_levels = automatic_levels;
   CubeAxes cube;                  // orientation of the cube and per-axis weights of the L1 term
-  AdmmParameters admm;            // the authors' ADMM constants
+  // ADMM's constants. The authors' rho0 and eps_abs are absolute in the normalised frame, where a
+  // vertex's share of the energy shrinks with its area: the finer the mesh, the looser their
+  // tolerance in effect, until warm-started ADMM stops after one iteration everywhere and the
+  // outer iteration crawls (and stops early). With admm_per_vertex_area both are fractions of
+  // the mesh's mean vertex area instead, the same accuracy at every resolution; the defaults
+  // equal rho0 1e-4 and eps_abs 2e-6 on a mesh of mean vertex area 3e-4 (the authors' meshes).
+  AdmmParameters admm = {.rho0 = 0.33, .eps_abs = 6.7e-3};
+  bool admm_per_vertex_area = true;
   void validate() const;          // throws InputError for negative or non-finite values
+
+  // DESIGN.md's iteration exactly, as the authors run it: no Anderson acceleration, no coarse
+  // levels, their absolute ADMM constants.
+  static StylizeOptions plain();
 };
 
 enum class StopReason { running, reldV, energy, time_budget, max_iterations };
@@ -49,6 +71,19 @@ struct IterationRecord {
   double local_ms = 0.0;     // rotations and right-hand side (on the backend)
   double transfer_ms = 0.0;  // the part of local_ms spent moving data to and from a device
   double global_ms = 0.0;    // the sparse solve
+  // Anderson acceleration: the iterate of this record was extrapolated and kept (accelerated),
+  // or extrapolated, found not to lower the energy and replaced by the plain one (rejected: the
+  // record's local step ran twice).
+  bool accelerated = false, rejected = false;
+  int level = 0;  // 0: the input mesh; 1, 2, ...: the coarse levels of a coarse-to-fine solve
+};
+
+// One level of a coarse-to-fine solve, as far as it has run.
+struct LevelSummary {
+  int level = 0, vertices = 0, iterations = 0;
+  double setup_s = 0.0;    // simplifying to this level and precomputing its solver
+  double seconds = 0.0;    // its iterations, and carrying its result to the level above
+  StopReason stop = StopReason::running;
 };
 
 // Makes the backend of the per-vertex half of each iteration; the CPU one by default.
@@ -73,19 +108,24 @@ public:
   // Steps until converged() or the iteration limit.
   void run();
 
-  // Met the reldV or the energy rule.
+  // The input mesh's level met the reldV or the energy rule.
   bool converged() const { return stop_ == StopReason::reldV || stop_ == StopReason::energy; }
+  // The input mesh's level has stopped (coarse levels, if any, stopped before it).
   bool finished() const {
-    return stop_ != StopReason::running || iterations() >= options_.max_iterations;
+    return !coarse_ && (stop_ != StopReason::running || level_iterations_ >= options_.max_iterations);
   }
   StopReason stop_reason() const {
-    return stop_ == StopReason::running && iterations() >= options_.max_iterations
+    return stop_ == StopReason::running && level_iterations_ >= options_.max_iterations
                ? StopReason::max_iterations
                : stop_;
   }
-  double elapsed_s() const { return elapsed_s_; }  // in step(), summed
+  double elapsed_s() const { return coarse_ ? coarse_->elapsed_s() : elapsed_s_; }  // in step(), all levels
+  // Iterations of all levels; history() holds their records, coarsest level first.
   int iterations() const { return static_cast<int>(history_.size()); }
   const std::vector<IterationRecord>& history() const { return history_; }
+  // The levels of a coarse-to-fine solve, coarsest first, ending with the input mesh's; one
+  // entry without it.
+  std::vector<LevelSummary> levels() const;
 
   // Changes the cubeness for the following iterations; the warm start is kept.
   void set_lambda(double lambda);
@@ -121,9 +161,19 @@ public:
   EnergyTerms energy() const;
 
 private:
+  // A coarse level: V, F in the finer level's normalised frame.
+  Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& options,
+           const BackendFactory& backend, int depth);
+  void build_coarse_levels(const BackendFactory& backend);
+  // The coarse level has stopped: its rotations, carried to this mesh, start this level.
+  void take_coarse_solution();
+  void pin_coarse_level();
   Vertices pin_targets(const std::vector<int>& pinned) const;
+  // The problem changed (lambda, axes, pins): past steps no longer predict the next.
+  void restart_acceleration();
 
   StylizeOptions options_;
+  AdmmParameters admm_;  // in effect: options_.admm, scaled to this mesh where it asks for that
   Vertices V_input_, V_, U_, b_;
   Faces F_;
   Frame frame_;
@@ -137,7 +187,18 @@ private:
   RhsGather rhs_;
   std::optional<GlobalSolver> solver_;
   std::unique_ptr<StepBackend> backend_;
+  std::optional<AndersonAcceleration> anderson_;
+  Vertices anderson_x_;             // x_k while the global step writes G(x_k) into U_
+  bool extrapolated_ = false;       // U_ came from Anderson, not yet checked against the energy
+  double accepted_energy_ = 0.0;    // the energy of the last iterate kept
   std::vector<IterationRecord> history_;
+  int depth_ = 0;             // this Stylizer's level: 0 for the input mesh
+  int level_iterations_ = 0;  // of this level only
+  double previous_energy_ = std::nan("");  // of this level's last iteration
+  std::unique_ptr<Stylizer> coarse_;       // the next coarser level while it runs
+  CoarseLevel coarse_link_;
+  std::vector<LevelSummary> finished_levels_;  // coarser levels that have stopped
+  double setup_s_ = 0.0, level_seconds_ = 0.0;
   StopReason stop_ = StopReason::running;
   double elapsed_s_ = 0.0;
 };

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "backend_choice.h"
+#include "stylizer.h"
 
 namespace cubist::cli {
 
@@ -24,8 +25,10 @@ struct StylizeArgs {
   std::string orientation_file, style = "cube";
   std::vector<double> orientation, orientation_axis, axis_weights;
   double lambda = 0.2, tolerance = 1e-3, energy_tolerance = 0.0, time_budget_s = 0.0;
-  double rho0 = 1e-3, mu = 10.0;
-  int max_iterations = 1000, threads = 0;
+  double rho0 = 0.0, mu = 10.0;  // rho0 0: the options' default
+  int max_iterations = 1000, threads = 0, anderson = StylizeOptions{}.anderson_history;
+  std::string hierarchy = "auto";
+  bool plain = false;
   bool quiet = false, no_warm_start = false;
   BackendRequest backend;
   ViewArgs render_look = {.size = "600x600"};  // of --render, per panel

@@ -7,6 +7,7 @@
 
 #include "commands.h"
 #include "error.h"
+#include "stylize_inputs.h"
 
 namespace {
 
@@ -91,10 +92,32 @@ void add_solver_options(CLI::App* s, cubist::cli::StylizeArgs& stylize) {
   s->add_option("--pin", stylize.pin_file,
                 "Pin vertices: lines 'index' (held at rest) or 'index x y z' (moved there); indices "
                 "from 0, positions in the input's frame. Default: one pin per connected component");
-  s->add_option("--rho0", stylize.rho0, "ADMM's initial penalty")->check(finite_nonnegative)
-      ->capture_default_str();
+  s->add_option("--rho0", stylize.rho0,
+                "ADMM's initial penalty, absolute (the authors' 1e-3); makes ADMM's constants absolute "
+                "as under --plain (default: relative to the mesh's mean vertex area)")
+      ->check(finite_nonnegative);
   s->add_option("--mu", stylize.mu, "ADMM's residual ratio for a penalty change (> 1)")
       ->check(finite_nonnegative)->capture_default_str();
+  s->add_option("--anderson", stylize.anderson,
+                "Anderson acceleration of the outer iteration: past steps combined (0: off)")
+      ->check(CLI::Range(0, 32))->capture_default_str();
+  s->add_option("--hierarchy", stylize.hierarchy,
+                "Coarse-to-fine: stylize simplified meshes first; auto (by the mesh's size), off, or a "
+                "number of coarse levels")
+      ->check(CLI::Validator(
+          [](const std::string& text) -> std::string {
+            try {
+              cubist::cli::hierarchy_levels(text);
+            } catch (const cubist::InputError& e) {
+              return e.what();
+            }
+            return {};
+          },
+          "auto|off|N"))
+      ->capture_default_str();
+  s->add_flag("--plain", stylize.plain,
+              "DESIGN.md's iteration exactly, as the authors run it: no Anderson acceleration, no coarse "
+              "levels, their absolute ADMM constants")->excludes("--anderson")->excludes("--hierarchy");
   s->add_flag("--no-warm-start", stylize.no_warm_start,
               "Restart ADMM from z = n, u = 0, rho0 every iteration (for studies)");
 }

@@ -7,6 +7,7 @@ packages=(
   build-essential cmake pkg-config
   libeigen3-dev       # dense and sparse linear algebra, sparse Cholesky
   libmetis-dev        # nested-dissection ordering of large factorisations
+  libmeshoptimizer-dev  # mesh simplification for the coarse-to-fine solve
   doctest-dev         # unit tests
   libcli11-dev        # command-line parsing
   nlohmann-json3-dev  # --stats and `cubist energy` JSON

@@ -45,15 +45,23 @@ double finite_number(const std::string& token, const std::string& where, const c
 
 StylizeOptions stylize_options(const StylizeArgs& args) {
   if (args.mu <= 1.0) throw InputError("--mu must be > 1, got " + std::to_string(args.mu));
-  if (!(args.rho0 > 0.0)) throw InputError("--rho0 must be > 0");
-  StylizeOptions options;
+  if (args.rho0 < 0.0) throw InputError("--rho0 must be > 0");
+  StylizeOptions options = args.plain ? StylizeOptions::plain() : StylizeOptions{};
   options.lambda = args.lambda;
   options.tolerance = args.tolerance;
   options.max_iterations = args.max_iterations;
   options.energy_tolerance = args.energy_tolerance;
   options.time_budget_s = args.time_budget_s;
   options.warm_start = !args.no_warm_start;
-  options.admm.rho0 = args.rho0;
+  if (!args.plain) {
+    options.anderson_history = args.anderson;
+    options.hierarchy_levels = hierarchy_levels(args.hierarchy);
+  }
+  if (args.rho0 > 0.0) {  // an absolute penalty, as the authors' constants are
+    options.admm = AdmmParameters{};
+    options.admm_per_vertex_area = false;
+    options.admm.rho0 = args.rho0;
+  }
   options.admm.mu = args.mu;
   options.cube.axes = cube_axes(args);
   if (!args.axis_weights.empty())
@@ -63,6 +71,16 @@ StylizeOptions stylize_options(const StylizeArgs& args) {
     throw InputError("--axis-weights applies to the cube style; give a style file's faces their own distances");
   options.validate();
   return options;
+}
+
+int hierarchy_levels(const std::string& text) {
+  if (text == "auto") return StylizeOptions::automatic_levels;
+  if (text == "off") return 0;
+  int levels = -1;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), levels);
+  if (error != std::errc() || end != text.data() + text.size() || levels < 0 || levels > 8)
+    throw InputError("--hierarchy: auto, off or a number of coarse levels 0 .. 8, got '" + text + "'");
+  return levels;
 }
 
 StylizeControls read_controls(const StylizeArgs& args, const MeshFile& mesh, const StylizeOptions& options) {

@@ -19,6 +19,9 @@ namespace cubist::cli {
 // The solver options of `cubist stylize` (and `cubist preview`), validated; InputError otherwise.
 StylizeOptions stylize_options(const StylizeArgs& args);
 
+// --hierarchy: auto, off or N.
+int hierarchy_levels(const std::string& text);
+
 // What a fresh Stylizer gets from the command line beyond its options, read once: per-vertex
 // lambda, local orientations, pins.
 struct StylizeControls {

@@ -1,0 +1,48 @@
+// Anderson acceleration of a fixed-point iteration x <- G(x) (Walker and Ni 2011, "type II"), as
+// Peng, Deng, Zhang and Liu ("Anderson Acceleration for Geometry Optimization and Physics
+// Simulation", SIGGRAPH 2018) apply it to local-global solvers: the next iterate combines the last
+// m values of G so that the linearised residual G(x) - x is smallest. The caller guards it with
+// the energy (an accelerated iterate that does not lower the energy is replaced by the plain one).
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace cubist {
+
+class AndersonAcceleration {
+public:
+  // `history`: m >= 1 past differences kept; `dimension`: the length of x.
+  AndersonAcceleration(int history, Eigen::Index dimension);
+
+  // Takes x_k (in `x`) and g = G(x_k); writes the next iterate into `x`. The first call after
+  // construction or reset() returns g itself. Allocates nothing.
+  void extrapolate(const double* g, double* x);
+
+  // Forgets the history: the next call returns g. For when G changes (a new lambda, new pins) or
+  // an accelerated iterate was rejected.
+  void reset() { stored_ = 0; started_ = false; }
+
+  int history() const { return m_; }
+  // G(x_k) of the last extrapolate() call: the plain step, for when the extrapolation is refused.
+  const double* last_plain() const { return g_previous_.data(); }
+  // Columns in use, 0 .. m: how many past steps the last extrapolation combined.
+  int columns() const { return stored_; }
+
+private:
+  // sum_i a_i b_i over fixed blocks summed in order: the same bits on any thread count.
+  double dot(const double* a, const double* b) const;
+
+  int m_;
+  Eigen::Index n_;
+  Eigen::MatrixXd dF_, dG_;  // n by m: differences of successive residuals f = g - x and of g
+  Eigen::VectorXd f_, f_previous_, g_previous_;
+  Eigen::MatrixXd gram_;     // m by m: dF^T dF
+  Eigen::VectorXd projection_, gamma_;
+  mutable std::vector<double> partial_;  // per-block partial sums of dot()
+  int stored_ = 0, newest_ = -1;
+  bool started_ = false;
+};
+
+}  // namespace cubist
