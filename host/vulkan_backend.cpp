@@ -16,8 +16,8 @@ static_assert(sizeof(gpu::EdgeTerm) == 32 && offsetof(gpu::EdgeTerm, a) == 16);
 static_assert(sizeof(gpu::RotationTerm) == 32 && offsetof(gpu::RotationTerm, vertex) == 16);
 static_assert(sizeof(gpu::AdmmState) == 80 && offsetof(gpu::AdmmState, basis0) == 32);
 static_assert(sizeof(gpu::Partial) == 48 && offsetof(gpu::Partial, max_iterations) == 32);
-static_assert(sizeof(gpu::LocalStepPush) == 56 && offsetof(gpu::LocalStepPush, vertex_count) == 16 &&
-              offsetof(gpu::LocalStepPush, style_faces) == 40);
+static_assert(sizeof(gpu::LocalStepPush) == 72 && offsetof(gpu::LocalStepPush, vertex_count) == 16 &&
+              offsetof(gpu::LocalStepPush, style_faces) == 40 && offsetof(gpu::LocalStepPush, rho_max) == 56);
 
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point start) {
@@ -166,19 +166,43 @@ VulkanBackend::VulkanBackend(const StepInput& input, std::shared_ptr<Context> co
   record();
 }
 
-std::vector<gpu::AdmmState> VulkanBackend::initial_state(const std::vector<Eigen::Matrix3d>& R) const {
-  std::vector<gpu::AdmmState> state(n_);
-  for (int i = 0; i < n_; ++i) {
-    const Eigen::Vector3d n = data_.normals.row(i).transpose();
-    const Eigen::Vector3d z = data_.axes(i).transpose() * (R.empty() ? n : Eigen::Vector3d(R[i] * n));
-    state[i] = {to_vec4(z, admm_.rho0), {0, 0, 0, 0}, {1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}};
-  }
-  return state;
+// The deterministic start z = A^T n, u = 0, rho = rho0 (times the vertex's scale), V = I.
+std::vector<gpu::AdmmState> VulkanBackend::initial_state() const {
+  std::vector<AdmmState> state(n_);
+  for (int i = 0; i < n_; ++i)
+    state[i] = initial_admm_state(data_.axes(i).transpose() * data_.normals.row(i).transpose(), admm_,
+                                  data_.admm_scale_of(i));
+  return to_gpu(state);
 }
 
-void VulkanBackend::warm_start_from(const std::vector<Eigen::Matrix3d>& R) {
-  const std::vector<gpu::AdmmState> state = initial_state(R);
-  write_buffer(*context_, state_, state.data(), state.size() * sizeof(gpu::AdmmState));
+std::vector<gpu::AdmmState> VulkanBackend::to_gpu(const std::vector<AdmmState>& state) const {
+  std::vector<gpu::AdmmState> out(state.size());
+  for (size_t i = 0; i < state.size(); ++i) {
+    const AdmmState& s = state[i];
+    out[i] = {to_vec4(s.z, s.rho), to_vec4(s.u, data_.admm_scale_of(static_cast<int>(i))), to_vec4(s.basis.row(0).transpose()),
+              to_vec4(s.basis.row(1).transpose()), to_vec4(s.basis.row(2).transpose())};
+  }
+  return out;
+}
+
+std::vector<AdmmState> VulkanBackend::warm_start() const {
+  std::vector<gpu::AdmmState> state(n_);
+  read_buffer(*context_, state_, state.data(), state.size() * sizeof(gpu::AdmmState));
+  std::vector<AdmmState> out(n_);
+  for (int i = 0; i < n_; ++i) {
+    const gpu::AdmmState& s = state[i];
+    out[i].z = Eigen::Vector3d(s.z_rho.x, s.z_rho.y, s.z_rho.z);
+    out[i].rho = s.z_rho.w;
+    out[i].u = Eigen::Vector3d(s.u.x, s.u.y, s.u.z);
+    const gpu::vec4* rows[3] = {&s.basis0, &s.basis1, &s.basis2};
+    for (int r = 0; r < 3; ++r) out[i].basis.row(r) = Eigen::RowVector3d(rows[r]->x, rows[r]->y, rows[r]->z);
+  }
+  return out;
+}
+
+void VulkanBackend::set_warm_start(const std::vector<AdmmState>& state) {
+  const std::vector<gpu::AdmmState> gpu_state = to_gpu(state);
+  write_buffer(*context_, state_, gpu_state.data(), gpu_state.size() * sizeof(gpu::AdmmState));
 }
 
 // Rows of every vertex's cube axes.
@@ -218,7 +242,8 @@ void VulkanBackend::record() {
                                 static_cast<float>(admm_.eps_abs), static_cast<float>(admm_.eps_rel),
                                 static_cast<float>(admm_.mu), static_cast<float>(admm_.tau),
                                 count(style ? style->faces().size() : 0), count(style ? style->max_sides() : 0),
-                                count(style ? style->edges().size() : 0), count(style ? style->vertices().size() : 0)};
+                                count(style ? style->edges().size() : 0), count(style ? style->vertices().size() : 0),
+                                static_cast<float>(std::min(admm_.rho_growth * admm_.rho0, 3e38)), 0, 0, 0};
   const VkDeviceSize vec4s = sizeof(gpu::vec4) * static_cast<VkDeviceSize>(n_);
   if (timestamps_) {
     vkCmdResetQueryPool(commands_, timestamps_, 0, 4);

@@ -27,7 +27,8 @@ public:
   void set_cubic_weight(const Eigen::VectorXd& cubic_weight) override;
   void reset_warm_start() override;
   void set_vertex_axes() override;
-  void warm_start_from(const std::vector<Eigen::Matrix3d>& R) override;
+  std::vector<AdmmState> warm_start() const override;
+  void set_warm_start(const std::vector<AdmmState>& state) override;
   std::vector<Eigen::Matrix3d> rotations() const override;
   std::string name() const override;
   bool shares_host_cores() const override { return context_->info().type == "CPU"; }
@@ -39,8 +40,8 @@ public:
 
 private:
   void record();
-  // z = A^T R n (R = I where `R` is empty), u = 0, rho = rho0, V = I.
-  std::vector<gpu::AdmmState> initial_state(const std::vector<Eigen::Matrix3d>& R = {}) const;
+  std::vector<gpu::AdmmState> initial_state() const;
+  std::vector<gpu::AdmmState> to_gpu(const std::vector<AdmmState>& state) const;
   std::vector<gpu::vec4> axis_rows() const;
   std::vector<Eigen::Matrix3d> read_matrices(const Buffer& rows) const;
 

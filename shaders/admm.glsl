@@ -67,7 +67,8 @@ struct AdmmResult {
 // A: the cube's axes (columns), W: per-axis weights; z = A^T R n (src/admm.h).
 AdmmResult fit_rotation_admm(mat3 S_pre, vec3 n, float cubic_weight, inout vec3 z, inout vec3 u,
                              inout float rho, inout mat3 basis, uint max_iterations,
-                             float eps_abs, float eps_rel, float mu, float tau, mat3 A, vec3 W) {
+                             float eps_abs, float eps_rel, float mu, float tau, float rho_max,
+                             mat3 A, vec3 W) {
   AdmmResult result = AdmmResult(mat3(1.0), 0u, false, 0.0, 0.0);
   for (uint k = 0u; k < max_iterations; ++k) {
     mat3 S = S_pre + rho * outerProduct(n, A * (z - u));
@@ -78,7 +79,7 @@ AdmmResult fit_rotation_admm(mat3 S_pre, vec3 n, float cubic_weight, inout vec3 
     u += Rn - z;
     float r_norm = length(z - Rn);
     float s_norm = rho * length(z - z_old);
-    if (r_norm > mu * s_norm) {
+    if (r_norm > mu * s_norm && rho * tau <= rho_max) {
       rho *= tau;
       u /= tau;
     } else if (s_norm > mu * r_norm) {

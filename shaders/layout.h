@@ -48,7 +48,7 @@ struct RotationTerm {
 
 struct AdmmState {
   vec4 z_rho;   // xyz z, w rho
-  vec4 u;       // xyz u
+  vec4 u;       // xyz u, w the vertex's factor on eps_abs and rho_max (src/local_step.h admm_scale)
   vec4 basis0;  // rows of the last SVD's V, the warm start of the next
   vec4 basis1;
   vec4 basis2;
@@ -78,6 +78,8 @@ struct LocalStepPush {
   uint style_sides;
   uint style_edges;
   uint style_vertices;
+  float rho_max;  // the bound on rho, times the vertex's factor (infinite: none)
+  uint pad0, pad1, pad2;
 };
 
 #ifdef __cplusplus

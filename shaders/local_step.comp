@@ -46,9 +46,10 @@ void main() {
     float cubic_weight = vertex_data[i].w;
     mat3 A = from_rows(axes[3u * i], axes[3u * i + 1u], axes[3u * i + 2u]);
     vec3 W = push.axis_weights.xyz;
+    float scale = s.u.w;  // per vertex: eps_abs and the bound on rho scale with it
     AdmmResult fit = fit_rotation_admm(S_pre, n, cubic_weight, z, u, rho, basis,
-                                       push.max_iterations, push.eps_abs, push.eps_rel, push.mu,
-                                       push.tau, A, W);
+                                       push.max_iterations, push.eps_abs * scale, push.eps_rel, push.mu,
+                                       push.tau, push.rho_max * scale, A, W);
     mat3 R = fit.R;
     // Energy term by term: in float, 1/2 sum w |d|^2 + 1/2 sum w |e|^2 - tr(R S) would cancel.
     float arap = 0.0;
@@ -69,7 +70,7 @@ void main() {
       rotations[3u * i + uint(r)] = vec4(Rt[r], 0.0);
       covariance[3u * i + uint(r)] = vec4(St[r], 0.0);
     }
-    state[i] = AdmmState(vec4(z, rho), vec4(u, 0.0), vec4(Vt[0], 0.0), vec4(Vt[1], 0.0),
+    state[i] = AdmmState(vec4(z, rho), vec4(u, scale), vec4(Vt[0], 0.0), vec4(Vt[1], 0.0),
                          vec4(Vt[2], 0.0));
   }
   // Sums per subgroup, written by one of its invocations; the host adds them up in double.

@@ -6,6 +6,7 @@
 // stopping test: a lane that has stopped is frozen while the others go on).
 #pragma once
 
+#include <limits>
 #include <memory>
 
 #include <Eigen/Core>
@@ -22,6 +23,11 @@ struct AdmmParameters {
   double mu = 10.0;       // residual ratio that triggers a penalty change
   double tau = 2.0;       // factor of a penalty change
   int max_iterations = 100;
+  // Boyd's rule raises rho at most to rho_growth * rho0 (the authors: no bound). Left unbounded, a
+  // vertex whose start was far off can end with a penalty thousands of times what its problem
+  // needs, where z and R n agree closely but creep toward the solution by tiny steps, so that
+  // it runs to the iteration cap at every outer iteration.
+  double rho_growth = std::numeric_limits<double>::infinity();
 };
 
 // The cube the L1 term pulls toward: lambda a |W (A^T R n)|_1 with A's columns the cube's axes
@@ -46,8 +52,9 @@ struct AdmmState {
   Eigen::Matrix3d basis = Eigen::Matrix3d::Identity();
 };
 
-inline AdmmState initial_admm_state(const Eigen::Vector3d& n, const AdmmParameters& p) {
-  return {n, Eigen::Vector3d::Zero(), p.rho0, Eigen::Matrix3d::Identity()};
+// `scale`: the vertex's factor on rho0 (LocalStepData::admm_scale).
+inline AdmmState initial_admm_state(const Eigen::Vector3d& n, const AdmmParameters& p, double scale = 1.0) {
+  return {n, Eigen::Vector3d::Zero(), p.rho0 * scale, Eigen::Matrix3d::Identity()};
 }
 
 template <class T>
@@ -111,8 +118,51 @@ CubeAxesOf<T> broadcast_axes(const CubeAxes& cube) {
   return out;
 }
 
+// One ADMM iteration for the lanes in `active` (the others are left as they are): updates
+// `state` and out.R, out.iterations and the residuals, and returns the lanes that met the
+// stopping test. `cubic_weight` is lambda_i a_i; `eps_abs` and `rho_max` (the bound on rho) are
+// per lane, for vertices whose constants scale with their area.
+template <class T>
+[[gnu::always_inline]] inline MaskOf<T> admm_iteration(const Mat3<T>& S_pre, const Vec3<T>& n, T cubic_weight,
+                                                       AdmmVariables<T>& state, AdmmResult<T>& out,
+                                                       MaskOf<T> active, const AdmmParameters& p, T eps_abs,
+                                                       T rho_max, const CubeAxesOf<T>& cube) {
+  auto& [z, u, rho, basis] = state;
+  Mat3<T> S = S_pre;
+  const Vec3<T> target = cube.axes * (z - u);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) S.e[r][c] = S.e[r][c] + rho * n.e[r] * target.e[c];
+  Mat3<T> new_basis = basis;
+  const Mat3<T> R = svd3::closest_rotation(S, new_basis);
+  const Vec3<T> Rn = transpose_times(cube.axes, R * n);  // A^T R n
+  const Vec3<T> z_new = cube.polyhedron ? polyhedral_shrink(*cube.polyhedron, Rn + u, cubic_weight / rho)
+                                        : shrink(Rn + u, cubic_weight / rho, cube.weights);
+  Vec3<T> u_new = u + Rn - z_new;
+  const T r_norm = norm(z_new - Rn);
+  const T s_norm = rho * norm(z_new - z);
+  const auto raise = mask_and(r_norm > p.mu * s_norm, rho * p.tau <= rho_max);
+  const auto lower = mask_and(mask_not(raise), s_norm > p.mu * r_norm);
+  const T rho_new = select(raise, rho * p.tau, select(lower, rho / p.tau, rho));
+  u_new = select(raise, Vec3<T>{{u_new.e[0] / p.tau, u_new.e[1] / p.tau, u_new.e[2] / p.tau}},
+                 select(lower, Vec3<T>{{u_new.e[0] * p.tau, u_new.e[1] * p.tau, u_new.e[2] * p.tau}},
+                        u_new));
+  const T eps_primal = 2.449489742783178 * eps_abs + p.eps_rel * max(norm(Rn), norm(z_new));
+  const Vec3<T> scaled_u{{rho_new * u_new.e[0], rho_new * u_new.e[1], rho_new * u_new.e[2]}};
+  const T eps_dual = 1.7320508075688772 * eps_abs + p.eps_rel * norm(scaled_u);  // sqrt 3
+  // Commit this iteration where the lane was still running.
+  out.R = select(active, R, out.R);
+  basis = select(active, new_basis, basis);
+  z = select(active, z_new, z);
+  u = select(active, u_new, u);
+  rho = select(active, rho_new, rho);
+  out.iterations = select(active, out.iterations + 1.0, out.iterations);
+  out.primal = select(active, r_norm, out.primal);
+  out.dual = select(active, s_norm, out.dual);
+  return mask_and(active, mask_and(r_norm < eps_primal, s_norm < eps_dual));
+}
+
 // Runs ADMM from `state` and returns the last rotation iterate, also when the iteration cap is
-// hit (the authors keep none in that case). `cubic_weight` is lambda_i a_i.
+// hit (the authors keep none in that case).
 template <class T>
 [[gnu::always_inline]] inline AdmmResult<T> fit_rotation_admm(const Mat3<T>& S_pre, const Vec3<T>& n, T cubic_weight,
                                 AdmmVariables<T>& state, const AdmmParameters& p,
@@ -120,39 +170,9 @@ template <class T>
   const T zero = constant<T>(0.0);
   AdmmResult<T> out{identity3<T>(), zero, zero, zero, zero < zero};
   auto active = zero == zero;
-  auto& [z, u, rho, basis] = state;
   for (int k = 0; k < p.max_iterations; ++k) {
-    Mat3<T> S = S_pre;
-    const Vec3<T> target = cube.axes * (z - u);
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) S.e[r][c] = S.e[r][c] + rho * n.e[r] * target.e[c];
-    Mat3<T> new_basis = basis;
-    const Mat3<T> R = svd3::closest_rotation(S, new_basis);
-    const Vec3<T> Rn = transpose_times(cube.axes, R * n);  // A^T R n
-    const Vec3<T> z_new = cube.polyhedron ? polyhedral_shrink(*cube.polyhedron, Rn + u, cubic_weight / rho)
-                                          : shrink(Rn + u, cubic_weight / rho, cube.weights);
-    Vec3<T> u_new = u + Rn - z_new;
-    const T r_norm = norm(z_new - Rn);
-    const T s_norm = rho * norm(z_new - z);
-    const auto raise = r_norm > p.mu * s_norm;
-    const auto lower = mask_and(mask_not(raise), s_norm > p.mu * r_norm);
-    const T rho_new = select(raise, rho * p.tau, select(lower, rho / p.tau, rho));
-    u_new = select(raise, Vec3<T>{{u_new.e[0] / p.tau, u_new.e[1] / p.tau, u_new.e[2] / p.tau}},
-                   select(lower, Vec3<T>{{u_new.e[0] * p.tau, u_new.e[1] * p.tau, u_new.e[2] * p.tau}},
-                          u_new));
-    const T eps_primal = 2.449489742783178 * p.eps_abs + p.eps_rel * max(norm(Rn), norm(z_new));
-    const Vec3<T> scaled_u{{rho_new * u_new.e[0], rho_new * u_new.e[1], rho_new * u_new.e[2]}};
-    const T eps_dual = 1.7320508075688772 * p.eps_abs + p.eps_rel * norm(scaled_u);  // sqrt 3
-    // Commit this iteration where the lane was still running.
-    out.R = select(active, R, out.R);
-    basis = select(active, new_basis, basis);
-    z = select(active, z_new, z);
-    u = select(active, u_new, u);
-    rho = select(active, rho_new, rho);
-    out.iterations = select(active, out.iterations + 1.0, out.iterations);
-    out.primal = select(active, r_norm, out.primal);
-    out.dual = select(active, s_norm, out.dual);
-    const auto stop = mask_and(active, mask_and(r_norm < eps_primal, s_norm < eps_dual));
+    const auto stop = admm_iteration(S_pre, n, cubic_weight, state, out, active, p, constant<T>(p.eps_abs),
+                                     constant<T>(p.rho_growth * p.rho0), cube);
     out.converged = mask_or(out.converged, stop);
     active = mask_and(active, mask_not(stop));
     if (!any(active)) break;

@@ -27,7 +27,8 @@ void LocalStepBuffers::reset(const LocalStepData& data, const AdmmParameters& p)
   admm.resize(n);
   // z = A^T n: the split variable lives in the cube's frame.
   for (Eigen::Index i = 0; i < n; ++i)
-    admm[i] = initial_admm_state(data.axes(static_cast<int>(i)).transpose() * data.normals.row(i).transpose(), p);
+    admm[i] = initial_admm_state(data.axes(static_cast<int>(i)).transpose() * data.normals.row(i).transpose(), p,
+                                 data.admm_scale_of(static_cast<int>(i)));
   arap = l1 = primal = dual = Eigen::VectorXd::Zero(n);
   iterations = Eigen::VectorXi::Zero(n);
   capped = Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(n, false);
@@ -63,40 +64,51 @@ struct Chunk {
   const Eigen::Matrix3d* covariance;  // S_pre of vertices first .. last - 1
 };
 
-// ADMM for vertices first .. first + width - 1, one per lane of L. A lane past the chunk's last
-// vertex solves S = 0, n = 0, which stops after one iteration; its results are dropped.
+// ADMM for the chunk's vertices, `width` at a time, one per lane of L. A lane whose vertex stops
+// (converged or at the iteration cap) stores its results and takes the chunk's next vertex, so
+// a few slow vertices do not hold idle lanes: where most vertices stop after one iteration and a
+// few run tens, that is most of the work. A lane's arithmetic depends on its own vertex only, so
+// every vertex's result is the same bit for bit as the one-vertex kernel's, in whatever lane and
+// order it runs. A lane with no vertex left solves S = 0, n = 0 and is never committed.
 template <class L>
-[[gnu::always_inline]] inline void fit_block(const Chunk& chunk, int first) {
+[[gnu::always_inline]] inline void fit_chunk(const Chunk& chunk) {
   constexpr int width = width_of<L>;
   LocalStepBuffers& out = chunk.buffers;
+  const LocalStepData& data = chunk.data;
   Mat3<L> S_pre{};
   Vec3<L> normal{};
-  L cubic_weight{};
+  L cubic_weight{}, eps_abs{}, rho_max{};
   AdmmVariables<L> state{};
-  for (int k = 0; k < width; ++k) {
-    const int i = first + k;
-    const bool real = i < chunk.last;
-    const AdmmState st = real ? out.admm[i] : AdmmState{{0, 0, 0}, {0, 0, 0}, 1.0};
+  CubeAxesOf<L> cube = broadcast_axes<L>(data.cube);
+  const L zero = constant<L>(0.0);
+  AdmmResult<L> result{identity3<L>(), zero, zero, zero, zero < zero};
+  int vertex[width];
+  int next = chunk.first;
+  auto load = [&](int k) {
+    const int i = next < chunk.last ? next++ : -1;
+    vertex[k] = i;
+    const AdmmState st = i >= 0 ? out.admm[i] : AdmmState{{0, 0, 0}, {0, 0, 0}, 1.0};
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 3; ++c) {
-        S_pre.e[r][c][k] = real ? chunk.covariance[i - chunk.first](r, c) : 0.0;
+        S_pre.e[r][c][k] = i >= 0 ? chunk.covariance[i - chunk.first](r, c) : 0.0;
         state.basis.e[r][c][k] = st.basis(r, c);
+        result.R.e[r][c][k] = r == c ? 1.0 : 0.0;
       }
-      normal.e[r][k] = real ? chunk.data.normals(i, r) : 0.0;
+      normal.e[r][k] = i >= 0 ? data.normals(i, r) : 0.0;
       state.z.e[r][k] = st.z(r);
       state.u.e[r][k] = st.u(r);
     }
     state.rho[k] = st.rho;
-    cubic_weight[k] = real ? chunk.data.cubic_weight(i) : 0.0;
-  }
-  CubeAxesOf<L> cube = broadcast_axes<L>(chunk.data.cube);
-  if (!chunk.data.vertex_axes.empty())  // each lane its own vertex's axes
-    for (int k = 0; k < width && first + k < chunk.last; ++k)
+    cubic_weight[k] = i >= 0 ? data.cubic_weight(i) : 0.0;
+    eps_abs[k] = chunk.p.eps_abs * (i >= 0 ? data.admm_scale_of(i) : 1.0);
+    rho_max[k] = chunk.p.rho_growth * chunk.p.rho0 * (i >= 0 ? data.admm_scale_of(i) : 1.0);
+    result.iterations[k] = result.primal[k] = result.dual[k] = 0.0;
+    if (i >= 0 && !data.vertex_axes.empty())  // each lane its own vertex's axes
       for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) cube.axes.e[r][c][k] = chunk.data.vertex_axes[first + k](r, c);
-  const AdmmResult<L> result = fit_rotation_admm(S_pre, normal, cubic_weight, state, chunk.p, cube);
-  for (int k = 0; k < width && first + k < chunk.last; ++k) {
-    const int i = first + k;
+        for (int c = 0; c < 3; ++c) cube.axes.e[r][c][k] = data.vertex_axes[i](r, c);
+  };
+  auto store = [&](int k, bool converged) {
+    const int i = vertex[k];
     AdmmState& st = out.admm[i];
     Eigen::Matrix3d& R = out.rotations[i];
     for (int r = 0; r < 3; ++r) {
@@ -109,15 +121,27 @@ template <class L>
     }
     st.rho = state.rho[k];
     out.iterations(i) = static_cast<int>(result.iterations[k]);
-    out.capped(i) = result.converged[k] == 0;
+    out.capped(i) = !converged;
     out.primal(i) = result.primal[k];
     out.dual(i) = result.dual[k];
+  };
+  for (int k = 0; k < width; ++k) load(k);
+  const double cap = chunk.p.max_iterations;
+  for (;;) {
+    MaskOf<L> active = zero < zero;
+    bool any_vertex = false;
+    for (int k = 0; k < width; ++k) {
+      active[k] = vertex[k] >= 0 ? -1 : 0;
+      any_vertex |= vertex[k] >= 0;
+    }
+    if (!any_vertex) break;
+    const MaskOf<L> stop = admm_iteration(S_pre, normal, cubic_weight, state, result, active, chunk.p, eps_abs, rho_max, cube);
+    for (int k = 0; k < width; ++k)
+      if (vertex[k] >= 0 && (stop[k] != 0 || result.iterations[k] >= cap)) {
+        store(k, stop[k] != 0);
+        load(k);
+      }
   }
-}
-
-template <class L>
-[[gnu::always_inline]] inline void fit_chunk(const Chunk& chunk) {
-  for (int i = chunk.first; i < chunk.last; i += width_of<L>) fit_block<L>(chunk, i);
 }
 
 // The same kernel compiled twice: for SSE2, which every x86-64 has, and for AVX2, whose 16

@@ -31,13 +31,8 @@ public:
   // data_ is the Stylizer's own, which already holds the new weights.
   void set_cubic_weight(const Eigen::VectorXd&) override {}
 
-  void warm_start_from(const std::vector<Eigen::Matrix3d>& R) override {
-    for (size_t i = 0; i < buffers_.admm.size(); ++i) {
-      const int v = static_cast<int>(i);
-      buffers_.admm[i] = initial_admm_state(data_.axes(v).transpose() * (R[i] * data_.normals.row(v).transpose()), admm_);
-    }
-    buffers_.rotations = R;
-  }
+  std::vector<AdmmState> warm_start() const override { return buffers_.admm; }
+  void set_warm_start(const std::vector<AdmmState>& state) override { buffers_.admm = state; }
 
   std::vector<Eigen::Matrix3d> rotations() const override { return buffers_.rotations; }
   std::string name() const override { return "cpu"; }

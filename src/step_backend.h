@@ -44,9 +44,10 @@ public:
   virtual void set_vertex_axes() = 0;
   // input.local.cubic_weight changed to this: the warm start is kept.
   virtual void set_cubic_weight(const Eigen::VectorXd& cubic_weight) = 0;
-  // Starts ADMM from rotations R, one per vertex (z = A^T R n, u = 0, rho = rho0), as when a
-  // coarser level's solution is carried to this mesh.
-  virtual void warm_start_from(const std::vector<Eigen::Matrix3d>& R) = 0;
+  // The warm start as it is now, one state per vertex, and a replacement for it (as when a
+  // coarser level's solution is carried to this mesh).
+  virtual std::vector<AdmmState> warm_start() const = 0;
+  virtual void set_warm_start(const std::vector<AdmmState>& state) = 0;
   // The rotations of the last run.
   virtual std::vector<Eigen::Matrix3d> rotations() const = 0;
   // "cpu", or the device's name.

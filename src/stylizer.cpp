@@ -73,7 +73,7 @@ Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& opti
 
 Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& options,
                    const BackendFactory& backend, int depth)
-    : options_(options), admm_(options.admm), V_input_(V), F_(F), depth_(depth) {
+    : options_(options), V_input_(V), F_(F), depth_(depth) {
   const auto setup_start = Clock::now();
   options_.validate();
   validate_mesh(V, F);
@@ -93,11 +93,12 @@ Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& opti
   areas_ = barycentric_areas(V_, F_);
   rhs_ = rhs_gather(V_, F_, C_);
   if (options_.admm_per_vertex_area) {
-    admm_.rho0 *= areas_.mean();
-    admm_.eps_abs *= areas_.mean();
+    // A vertex of no area (degenerate faces) would get a tolerance it could never meet.
+    const double mean_area = areas_.sum() / static_cast<double>(referenced_.count());
+    data_.admm_scale = areas_.cwiseMax(1e-3 * mean_area);
   }
   set_pins({}, Vertices(0, 3));
-  backend_ = backend(StepInput{data_, rhs_, admm_});
+  backend_ = backend(StepInput{data_, rhs_, options_.admm});
   if (backend_->shares_host_cores()) solver_->set_threads(1);
   if (options_.anderson_history > 0) anderson_.emplace(options_.anderson_history, U_.size());
   history_.reserve(std::min(options_.max_iterations, 10000));  // the cap may be huge
@@ -158,7 +159,19 @@ void Stylizer::take_coarse_solution() {
   arap_rhs(rhs_, R, b_);
   U_ = V_;
   solver_->solve(b_, U_, V_);
-  backend_->warm_start_from(R);
+  // ADMM starts at the carried rotations, with the coarse vertex's penalty and scaled dual u: every
+  // term of a vertex's problem scales with its area, rho among them, while u = y / rho does not.
+  const std::vector<AdmmState> coarse_state = coarse_->backend_->warm_start();
+  std::vector<AdmmState> state(V_.rows());
+  for (int v = 0; v < static_cast<int>(V_.rows()); ++v) {
+    const Eigen::Vector3d z = data_.axes(v).transpose() * (R[v] * data_.normals.row(v).transpose());
+    state[v] = initial_admm_state(z, options_.admm, data_.admm_scale_of(v));
+    const int c = coarse_link_.seed[v];
+    if (c < 0) continue;
+    state[v].u = coarse_state[c].u;
+    state[v].rho = coarse_state[c].rho * data_.admm_scale_of(v) / coarse_->data_.admm_scale_of(c);
+  }
+  backend_->set_warm_start(state);
   elapsed_s_ = coarse_->elapsed_s_;
   coarse_.reset();
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();

@@ -42,10 +42,11 @@ struct StylizeOptions {
   // ADMM's constants. The authors' rho0 and eps_abs are absolute in the normalised frame, where a
   // vertex's share of the energy shrinks with its area: the finer the mesh, the looser their
   // tolerance in effect, until warm-started ADMM stops after one iteration everywhere and the
-  // outer iteration crawls (and stops early). With admm_per_vertex_area both are fractions of
-  // the mesh's mean vertex area instead, the same accuracy at every resolution; the defaults
-  // equal rho0 1e-4 and eps_abs 2e-6 on a mesh of mean vertex area 3e-4 (the authors' meshes).
-  AdmmParameters admm = {.rho0 = 0.33, .eps_abs = 6.7e-3};
+  // outer iteration crawls (and stops early). With admm_per_vertex_area both are multiplied by
+  // each vertex's area instead, the same accuracy at every resolution; the defaults equal rho0
+  // 1e-4 and eps_abs 2e-6 at a vertex of area 3e-4 (typical of the authors' meshes), and the
+  // penalty stays within 10 times its start.
+  AdmmParameters admm = {.rho0 = 0.33, .eps_abs = 6.7e-3, .rho_growth = 10.0};
   bool admm_per_vertex_area = true;
   void validate() const;          // throws InputError for negative or non-finite values
 
@@ -173,7 +174,6 @@ private:
   void restart_acceleration();
 
   StylizeOptions options_;
-  AdmmParameters admm_;  // in effect: options_.admm, scaled to this mesh where it asks for that
   Vertices V_input_, V_, U_, b_;
   Faces F_;
   Frame frame_;

@@ -230,9 +230,9 @@ TEST_CASE("Stylizer: stepping equals running, lambda can change, lambda 0 keeps 
   Stylizer a(m.V, m.F, options);
   a.run();
   Stylizer b(m.V, m.F, options);
-  for (int k = 0; k < 25; ++k) b.step();
+  while (!b.finished()) b.step();
   CHECK(a.positions() == b.positions());
-  CHECK(b.iterations() == 25);
+  CHECK(b.iterations() == a.iterations());
 
   // A larger lambda from here on cubifies further.
   const double cube_before = cubeness(b.positions(), m.F);
@@ -260,14 +260,19 @@ TEST_CASE("the output sits in the input's frame; unreferenced vertices pass thro
   const Eigen::Index n = m.V.rows();
   Vertices V(n + 1, 3);
   V << (m.V * 37.0).rowwise() + Eigen::RowVector3d(100, -5, 2), Eigen::RowVector3d(1e3, 2e3, 3e3);
-  StylizeOptions options;
-  options.max_iterations = 40;
-  const StylizeResult big = stylize(V, m.F, options);
-  const StylizeResult small = stylize(m.V, m.F, options);
-  CHECK(big.U.row(n) == V.row(n));
-  // Scale invariance: the same shape, scaled and moved back.
-  const Vertices expected = (small.U * 37.0).rowwise() + Eigen::RowVector3d(100, -5, 2);
-  CHECK((big.U.topRows(n) - expected).cwiseAbs().maxCoeff() < 1e-8 * 37.0);
+  // Scale invariance: the same shape, scaled and moved back. DESIGN's iteration keeps it to
+  // rounding; the accelerated one to what its energy test can tell apart, since a rounding-level
+  // difference can decide whether an extrapolated step is kept.
+  for (const bool plain : {true, false}) {
+    CAPTURE(plain);
+    StylizeOptions options = plain ? StylizeOptions::plain() : StylizeOptions{};
+    options.max_iterations = 40;
+    const StylizeResult big = stylize(V, m.F, options);
+    const StylizeResult small = stylize(m.V, m.F, options);
+    CHECK(big.U.row(n) == V.row(n));
+    const Vertices expected = (small.U * 37.0).rowwise() + Eigen::RowVector3d(100, -5, 2);
+    CHECK((big.U.topRows(n) - expected).cwiseAbs().maxCoeff() < (plain ? 1e-8 : 1e-6) * 37.0);
+  }
 }
 
 TEST_CASE("degenerate faces produce no NaN") {

@@ -16,6 +16,7 @@
 #include "stylizer.h"
 #include "svd3.h"
 #include "svd_test.spv.h"
+#include "vertex_geometry.h"
 #include "test_files.h"
 #include "vulkan_backend.h"
 #include "vulkan_error.h"
@@ -185,15 +186,24 @@ TEST_CASE("whole runs: GPU energy within 0.5% of the CPU's, positions within 1e-
   for (const char* name : {"spot", "bunny", "rockerArm"}) {
     const Mesh m = mesh_or_blob(name);
     CAPTURE(m.name);
-    const StylizeResult cpu = stylize(m.V, m.F, StylizeOptions{});
-    const StylizeResult gpu = stylize(m.V, m.F, StylizeOptions{}, vk::vulkan_backend(context));
-    CHECK(gpu.converged);
-    const double difference = (gpu.U - cpu.U).cwiseAbs().maxCoeff() / diagonal(m.V);
-    MESSAGE(m.name << ": energy cpu " << cpu.energy.total() << " gpu " << gpu.energy.total() << ", "
-                   << cpu.history.size() << " vs " << gpu.history.size()
-                   << " iterations, largest position difference " << difference << " of the diagonal");
-    CHECK(gpu.energy.total() == doctest::Approx(cpu.energy.total()).epsilon(5e-3));
-    CHECK(difference < 1e-3);
+    // DESIGN's iteration to 1e-3 of the diagonal; the accelerated default to its energy and
+    // cubeness (the same stylization) and 1e-2 of the diagonal: where it stops depends on which
+    // extrapolated steps float and double keep, and a slowly turning shape stops a little more or
+    // less turned.
+    for (const bool plain : {true, false}) {
+      CAPTURE(plain);
+      const StylizeOptions options = plain ? StylizeOptions::plain() : StylizeOptions{};
+      const StylizeResult cpu = stylize(m.V, m.F, options);
+      const StylizeResult gpu = stylize(m.V, m.F, options, vk::vulkan_backend(context));
+      CHECK(gpu.converged);
+      const double difference = (gpu.U - cpu.U).cwiseAbs().maxCoeff() / diagonal(m.V);
+      MESSAGE(m.name << (plain ? ", plain" : ", accelerated") << ": energy cpu " << cpu.energy.total() << " gpu "
+                     << gpu.energy.total() << ", " << cpu.history.size() << " vs " << gpu.history.size()
+                     << " iterations, largest position difference " << difference << " of the diagonal");
+      CHECK(gpu.energy.total() == doctest::Approx(cpu.energy.total()).epsilon(plain ? 5e-3 : 1e-3));
+      CHECK(std::abs(cubeness(gpu.U, m.F) - cubeness(cpu.U, m.F)) < 0.005);
+      CHECK(difference < (plain ? 1e-3 : 1e-2));
+    }
     if (!have_shared) break;  // the blob stands in for all three
   }
 }
@@ -239,7 +249,7 @@ TEST_CASE("the GPU follows a turned, weighted cube and pins as the CPU does") {
   const auto context = device();
   if (!context) return;
   const TriangleMesh m = blob(3);
-  StylizeOptions options;
+  StylizeOptions options = StylizeOptions::plain();
   options.cube.axes = Eigen::AngleAxisd(0.6, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   options.cube.weights = Eigen::Vector3d(1.0, 0.5, 1.5);
   Stylizer cpu(m.V, m.F, options), gpu(m.V, m.F, options, vk::vulkan_backend(context));
@@ -263,7 +273,7 @@ TEST_CASE("polyhedral styles on the GPU agree with the CPU, turned and with loca
   const TriangleMesh m = blob(3);
   for (const std::string name : {"octahedron", "dodecahedron"}) {
     CAPTURE(name);
-    StylizeOptions options;
+    StylizeOptions options = StylizeOptions::plain();
     options.lambda = 0.4;
     options.cube.polyhedron = named_style(name);
     options.cube.axes = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 0, 1).normalized()).toRotationMatrix();
@@ -292,7 +302,8 @@ TEST_CASE("local orientations on the GPU agree with the CPU") {
   std::vector<Eigen::Matrix3d> axes(m.V.rows());
   for (Eigen::Index i = 0; i < m.V.rows(); ++i)
     axes[i] = Eigen::AngleAxisd(0.8 * m.V(i, 2), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  Stylizer cpu(m.V, m.F, StylizeOptions{}), gpu(m.V, m.F, StylizeOptions{}, vk::vulkan_backend(context));
+  const StylizeOptions options = StylizeOptions::plain();
+  Stylizer cpu(m.V, m.F, options), gpu(m.V, m.F, options, vk::vulkan_backend(context));
   cpu.set_vertex_axes(axes);
   gpu.set_vertex_axes(axes);
   cpu.run();

@@ -38,6 +38,13 @@ std::string summary_text(const RunReport& r, const Stylizer& stylizer) {
   else
     text += format("stopped at the iteration limit, %d iterations (reldV %.3g, tol %g)\n",
                    r.iterations, r.final_reldV, r.options.tolerance);
+  if (const std::vector<LevelSummary> levels = stylizer.levels(); levels.size() > 1) {
+    text += "coarse to fine:";
+    for (const LevelSummary& l : levels)
+      text += format(" %d vertices %d iterations %.2f s%s", l.vertices, l.iterations, l.seconds,
+                     l.level > 0 ? " ->" : "");
+    text += "\n";
+  }
   text += format("time %.3f s: read %.3f, setup %.3f, iterations %.3f (local %.3f, global %.3f), "
                  "write %.3f; %d threads\n",
                  r.seconds.total(), r.seconds.read, r.seconds.setup, r.seconds.iterate,
@@ -54,6 +61,9 @@ std::string summary_text(const RunReport& r, const Stylizer& stylizer) {
 
 nlohmann::json iteration_json(const IterationRecord& record) {
   return {{"iteration", record.iteration},
+          {"level", record.level},
+          {"accelerated", record.accelerated},
+          {"rejected", record.rejected},
           {"energy", record.energy},
           {"arap", record.arap},
           {"l1", record.l1},
@@ -95,6 +105,15 @@ nlohmann::json style_json(const CubeAxes& cube) {
   return {{"name", P.name()}, {"directions_and_distances", faces}};
 }
 
+// The levels of a coarse-to-fine solve, coarsest first; one entry without.
+nlohmann::json levels_json(const Stylizer& stylizer) {
+  nlohmann::json levels = nlohmann::json::array();
+  for (const LevelSummary& l : stylizer.levels())
+    levels.push_back({{"level", l.level}, {"vertices", l.vertices}, {"iterations", l.iterations},
+                      {"setup_s", l.setup_s}, {"seconds", l.seconds}, {"stop_reason", to_string(l.stop)}});
+  return levels;
+}
+
 nlohmann::json stats_json(const RunReport& r, const Stylizer& stylizer) {
   nlohmann::json history = nlohmann::json::array();
   for (const IterationRecord& record : stylizer.history()) history.push_back(iteration_json(record));
@@ -111,6 +130,9 @@ nlohmann::json stats_json(const RunReport& r, const Stylizer& stylizer) {
                    {"energy_tolerance", r.options.energy_tolerance},
                    {"time_budget_s", r.options.time_budget_s},
                    {"warm_start", r.options.warm_start}, {"threads", r.threads},
+                   {"anderson_history", r.options.anderson_history},
+                   {"hierarchy_levels", r.options.hierarchy_levels},
+                   {"admm_per_vertex_area", r.options.admm_per_vertex_area},
                    {"cube_axes", {{r.options.cube.axes(0, 0), r.options.cube.axes(0, 1), r.options.cube.axes(0, 2)},
                                   {r.options.cube.axes(1, 0), r.options.cube.axes(1, 1), r.options.cube.axes(1, 2)},
                                   {r.options.cube.axes(2, 0), r.options.cube.axes(2, 1), r.options.cube.axes(2, 2)}}},
@@ -122,6 +144,7 @@ nlohmann::json stats_json(const RunReport& r, const Stylizer& stylizer) {
                              {"eps_rel", admm.eps_rel}, {"mu", admm.mu}, {"tau", admm.tau},
                              {"max_iterations", admm.max_iterations}}}}},
       {"iterations", r.iterations},
+      {"levels", levels_json(stylizer)},
       {"converged", r.converged},
       {"stop_reason", r.stop_reason},
       {"final_reldV", r.final_reldV},
