@@ -42,7 +42,8 @@ public:
   // #pinned by 3 new positions of the pinned vertices, in the order given to the constructor.
   void set_targets(const Vertices& targets);
   const std::vector<int>& pinned() const { return pinned_; }
-  // 2 (default): x and y on one thread, z on another; 1: all on the calling thread.
+  // 2 (default): the two halves of the factor side by side; 1: one after the other on the
+  // calling thread. The result is the same bit for bit.
   void set_threads(int threads) { threads_ = threads; }
 
 private:
@@ -52,10 +53,10 @@ private:
   // faster for the same fill.
   static constexpr int nested_dissection_threshold = 50000;
 
-  // Forward and back substitution with the factor, in place, on `count` right-hand sides
-  // stored interleaved (#free by count, row-major).
-  template <int count>
-  void substitute(double* y) const;
+  static Eigen::VectorXi fill_reducing_ordering(const Eigen::SparseMatrix<double>& L_ff);
+
+  void split_factor();
+  void substitute(double* y);
 
   int threads_ = 2;
   std::vector<int> pinned_;
@@ -66,8 +67,11 @@ private:
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower,
                         Eigen::NaturalOrdering<int>> factor_;  // of P L_ff P^T
   Eigen::VectorXd inverse_diagonal_;          // D^-1 of L D L^T
-  Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor> xy_;    // permuted x and y
-  Eigen::VectorXd z_;                                               // permuted z
+  Vertices y_;                                   // permuted right-hand sides, then solutions
+  std::vector<int> part_columns_[2], separator_columns_;  // split_factor()
+  std::vector<int> separator_slot_;              // column -> index in separator_columns_, or -1
+  std::vector<int> separator_start_;             // column -> where its separator rows begin
+  std::vector<double> separator_updates_[2];     // each part's updates of separator rows
 };
 
 }  // namespace cubist
