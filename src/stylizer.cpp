@@ -99,7 +99,6 @@ Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& opti
   }
   set_pins({}, Vertices(0, 3));
   backend_ = backend(StepInput{data_, rhs_, options_.admm});
-  if (backend_->shares_host_cores()) solver_->set_threads(1);
   if (options_.anderson_history > 0) anderson_.emplace(options_.anderson_history, U_.size());
   history_.reserve(std::min(options_.max_iterations, 10000));  // the cap may be huge
   setup_s_ = std::chrono::duration<double>(Clock::now() - setup_start).count();
@@ -158,7 +157,7 @@ void Stylizer::take_coarse_solution() {
   const std::vector<Eigen::Matrix3d> R = prolong_rotations(coarse_link_, F_, coarse_->rotations());
   arap_rhs(rhs_, R, b_);
   U_ = V_;
-  solver_->solve(b_, U_, V_);
+  solver().solve(b_, U_, V_);
   // ADMM starts at the carried rotations, with the coarse vertex's penalty and scaled dual u: every
   // term of a vertex's problem scales with its area, rho among them, while u = y / rho does not.
   const std::vector<AdmmState> coarse_state = coarse_->backend_->warm_start();
@@ -182,7 +181,8 @@ void Stylizer::take_coarse_solution() {
 
 std::vector<LevelSummary> Stylizer::levels() const {
   std::vector<LevelSummary> all = coarse_ ? coarse_->levels() : finished_levels_;
-  all.push_back({depth_, static_cast<int>(V_.rows()), level_iterations_, setup_s_, level_seconds_, stop_reason()});
+  all.push_back({depth_, static_cast<int>(V_.rows()), level_iterations_, setup_s_ + solver_build_s_,
+                 level_seconds_, stop_reason()});
   return all;
 }
 
@@ -209,8 +209,29 @@ void Stylizer::set_lambda(const Eigen::VectorXd& per_vertex_lambda) {
   stop_ = StopReason::running;
 }
 
+void Stylizer::start_solver_build() {
+  if (solver_ || solver_build_.valid()) return;
+  solver_build_ = std::async(std::launch::async, [this, targets = pin_targets(pinned_)] {
+    const auto start = Clock::now();
+    auto solver = std::make_unique<GlobalSolver>(L_, pinned_, targets);
+    solver_build_s_ = std::chrono::duration<double>(Clock::now() - start).count();
+    return solver;
+  });
+}
+
+GlobalSolver& Stylizer::solver() {
+  if (!solver_) {
+    start_solver_build();
+    solver_ = solver_build_.get();
+    solver_->set_targets(pin_targets(pinned_));  // targets may have moved meanwhile
+    if (backend_->shares_host_cores()) solver_->set_threads(1);
+  }
+  return *solver_;
+}
+
 const IterationRecord& Stylizer::step() {
   if (coarse_) {
+    start_solver_build();
     history_.push_back(coarse_->step());
     if (coarse_->finished()) take_coarse_solution();
     return history_.back();
@@ -254,7 +275,7 @@ const IterationRecord& Stylizer::step() {
 
   start = Clock::now();
   if (anderson_) anderson_x_ = U_;  // x_k: the solve writes G(x_k) over U_
-  const GlobalSolver::Movement moved = solver_->solve(b_, U_, V_);
+  const GlobalSolver::Movement moved = solver().solve(b_, U_, V_);
   record.global_ms = milliseconds_since(start);
 
   // Nothing has moved from rest beyond rounding (lambda 0, say): the rest shape is the answer.
@@ -333,10 +354,10 @@ void Stylizer::set_pins(const std::vector<int>& vertices, const Vertices& target
   }
   user_pins_ = vertices;
   user_targets_ = targets;
-  std::vector<int> pinned = pinned_vertices(n, F_, C_, user_pins_);
-  const Vertices targets_normalised = pin_targets(pinned);
-  solver_.emplace(L_, std::move(pinned), targets_normalised);
-  if (backend_ && backend_->shares_host_cores()) solver_->set_threads(1);
+  if (solver_build_.valid()) solver_build_.wait();  // it reads pinned_
+  solver_build_ = {};
+  solver_.reset();
+  pinned_ = pinned_vertices(n, F_, C_, user_pins_);
   if (coarse_) pin_coarse_level();
   restart_acceleration();
   stop_ = StopReason::running;
@@ -348,7 +369,7 @@ void Stylizer::set_pin_targets(const Vertices& targets) {
                      std::to_string(user_pins_.size()) + " pins");
   if (!targets.allFinite()) throw InputError("a pin target is not finite");
   user_targets_ = targets;
-  solver_->set_targets(pin_targets(solver_->pinned()));
+  if (solver_) solver_->set_targets(pin_targets(pinned_));  // else solver() does, once built
   if (coarse_) pin_coarse_level();
   restart_acceleration();
   stop_ = StopReason::running;

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include <functional>
+#include <future>
 #include <memory>
 #include <string>
 
@@ -153,7 +154,7 @@ public:
   const Vertices& normalised_rest() const { return V_; }
   const Frame& frame() const { return frame_; }
   const Faces& faces() const { return F_; }
-  const std::vector<int>& pinned() const { return solver_->pinned(); }
+  const std::vector<int>& pinned() const { return pinned_; }
   std::vector<Eigen::Matrix3d> rotations() const { return backend_->rotations(); }
   std::string backend_name() const { return backend_->name(); }
 
@@ -185,7 +186,15 @@ private:
   Eigen::VectorXd areas_;
   LocalStepData data_;
   RhsGather rhs_;
-  std::optional<GlobalSolver> solver_;
+  // The factorised Laplacian, built when first needed: where coarse levels run first, on a
+  // thread of its own while they iterate (a factorisation is one thread's work, and at a million
+  // vertices takes longer than all the coarse levels together).
+  std::vector<int> pinned_;  // the user's pins, then the default ones (pinned_vertices)
+  std::unique_ptr<GlobalSolver> solver_;
+  std::future<std::unique_ptr<GlobalSolver>> solver_build_;
+  double solver_build_s_ = 0.0;
+  GlobalSolver& solver();
+  void start_solver_build();
   std::unique_ptr<StepBackend> backend_;
   std::optional<AndersonAcceleration> anderson_;
   Vertices anderson_x_;             // x_k while the global step writes G(x_k) into U_
