@@ -1,7 +1,10 @@
 #include "sample_meshes.h"
 
 #include <cmath>
+#include <algorithm>
 #include <numbers>
+#include <unordered_map>
+#include <vector>
 
 #include "error.h"
 
@@ -58,6 +61,57 @@ TriangleMesh blob(int levels) {
   return m;
 }
 
+TriangleMesh bumpy_sphere(int n) {
+  // Lattice points (i, j, k) in [0, n]^3 on the cube's surface, each one vertex.
+  std::unordered_map<long, int> index;
+  std::vector<Eigen::RowVector3d> points;
+  auto vertex = [&](int i, int j, int k) {
+    const long key = (static_cast<long>(i) * (n + 1) + j) * (n + 1) + k;
+    const auto [it, inserted] = index.emplace(key, static_cast<int>(points.size()));
+    if (inserted) points.push_back(Eigen::RowVector3d(2.0 * i / n - 1.0, 2.0 * j / n - 1.0, 2.0 * k / n - 1.0));
+    return it->second;
+  };
+  std::vector<Eigen::RowVector3i> faces;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side < 2; ++side)
+      for (int a = 0; a < n; ++a)
+        for (int b = 0; b < n; ++b) {
+          int corner[4];
+          for (int q = 0; q < 4; ++q) {
+            int c[3];
+            c[axis] = side * n;
+            c[(axis + 1) % 3] = a + (q == 1 || q == 2);
+            c[(axis + 2) % 3] = b + (q >= 2);
+            corner[q] = vertex(c[0], c[1], c[2]);
+          }
+          // Outward: the (axis+1, axis+2) frame is right-handed about +axis.
+          if (side == 1) {
+            faces.emplace_back(corner[0], corner[1], corner[2]);
+            faces.emplace_back(corner[0], corner[2], corner[3]);
+          } else {
+            faces.emplace_back(corner[0], corner[2], corner[1]);
+            faces.emplace_back(corner[0], corner[3], corner[2]);
+          }
+        }
+  TriangleMesh m;
+  m.V.resize(static_cast<Eigen::Index>(points.size()), 3);
+  m.F.resize(static_cast<Eigen::Index>(faces.size()), 3);
+  for (size_t f = 0; f < faces.size(); ++f) m.F.row(static_cast<Eigen::Index>(f)) = faces[f];
+  const Eigen::Vector3d d[3] = {Eigen::Vector3d(0.8, 0.5, 0.33).normalized(),
+                                Eigen::Vector3d(-0.3, 0.9, 0.31).normalized(),
+                                Eigen::Vector3d(0.2, -0.4, 0.89).normalized()};
+  for (size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d p = points[i].transpose().normalized();
+    double r = 1.0;
+    double frequency = 3.0, amplitude = 0.12;
+    for (int octave = 0; octave < 7; ++octave, frequency *= 2.0, amplitude /= 1.8)
+      r += amplitude * std::sin(frequency * p.dot(d[0]) + octave) * std::sin(frequency * p.dot(d[1]) + 2.0 * octave) *
+           std::sin(frequency * p.dot(d[2]) + 0.5);
+    m.V.row(static_cast<Eigen::Index>(i)) = r * p.transpose();
+  }
+  return m;
+}
+
 TriangleMesh grid(int n) {
   TriangleMesh m;
   m.V.resize((n + 1) * (n + 1), 3);
@@ -74,15 +128,21 @@ TriangleMesh grid(int n) {
   return m;
 }
 
-std::vector<std::string> sample_mesh_names() { return {"blob", "sphere", "torus", "grid"}; }
+std::vector<std::string> sample_mesh_names() { return {"blob", "sphere", "torus", "bumpy", "grid"}; }
 
-TriangleMesh sample_mesh(const std::string& name, int detail) {
+TriangleMesh sample_mesh(const std::string& name, int detail, long vertices) {
   if (detail < 0 || detail > 8) throw InputError("detail must be between 0 and 8");
+  if (vertices > 0) {
+    if (name != "bumpy") throw InputError("--vertices sets the size of bumpy only; the others take --detail");
+    if (vertices > 50'000'000) throw InputError("--vertices: at most 50000000");
+    return bumpy_sphere(std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(vertices - 2) / 6.0)))));
+  }
+  if (name == "bumpy") return bumpy_sphere(std::min(4 << detail, 4096));
   if (name == "sphere") return icosphere(detail);
   if (name == "blob") return blob(detail);
   if (name == "torus") return torus(12 << detail, 6 << detail);
   if (name == "grid") return grid(4 << detail);
-  throw InputError("unknown sample mesh '" + name + "' (blob, sphere, torus, grid)");
+  throw InputError("unknown sample mesh '" + name + "' (blob, sphere, torus, bumpy, grid)");
 }
 
 }  // namespace cubist

@@ -157,7 +157,7 @@ int run_energy(const EnergyArgs& args) {
 
 int run_generate(const GenerateArgs& args) {
   check_writable_mesh_path(args.output);
-  const TriangleMesh m = sample_mesh(args.shape, args.detail);
+  const TriangleMesh m = sample_mesh(args.shape, args.detail, args.vertices);
   write_mesh(args.output, make_mesh_file(m.V, m.F), m.V);
   std::printf("wrote %s (%s, %lld vertices, %lld faces)\n", args.output.c_str(), args.shape.c_str(),
               static_cast<long long>(m.V.rows()), static_cast<long long>(m.F.rows()));

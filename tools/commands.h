@@ -46,6 +46,7 @@ int run_energy(const EnergyArgs& args);
 struct GenerateArgs {
   std::string shape = "blob", output;
   int detail = 4;
+  long vertices = 0;  // bumpy only: about this many (0: from detail)
 };
 int run_generate(const GenerateArgs& args);
 

@@ -176,10 +176,13 @@ int main(int argc, char** argv) {
 
   GenerateArgs generate;
   auto* g = app.add_subcommand("generate", "Write one of cubist's own sample meshes");
-  g->add_option("shape", generate.shape, "blob, sphere, torus or grid")->capture_default_str();
+  g->add_option("shape", generate.shape, "blob, sphere, torus, bumpy (bumps at seven scales) or grid")
+      ->capture_default_str();
   g->add_option("-o,--output", generate.output, "Output mesh (.obj or .off)")->required();
   g->add_option("--detail", generate.detail, "Subdivision level (blob and sphere: 10*4^N+2 vertices)")
       ->check(CLI::Range(0, 8))->capture_default_str();
+  g->add_option("--vertices", generate.vertices, "bumpy: about this many vertices (instead of --detail)")
+      ->check(CLI::Range(10L, 50'000'000L));
 
   SubdivideArgs subdivide;
   auto* d = app.add_subcommand("subdivide", "Midpoint-subdivide a triangle mesh (4x the faces per level)");
