@@ -46,6 +46,13 @@ Eigen::VectorXd barycentric_areas(const Vertices& V, const Faces& F) {
   return A;
 }
 
+int flipped_faces(const Vertices& rest, const Vertices& deformed, const Faces& F) {
+  const Vertices before = face_normals(rest, F), after = face_normals(deformed, F);
+  int flipped = 0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) flipped += before.row(f).dot(after.row(f)) < 0.0;
+  return flipped;
+}
+
 double cubeness(const Vertices& V, const Faces& F, const Eigen::Matrix3d& axes, const PolyhedralStyle* style) {
   const Vertices N = face_normals(V, F);
   const Eigen::VectorXd A = face_areas(V, F);

@@ -22,6 +22,10 @@ Eigen::VectorXd barycentric_areas(const Vertices& V, const Faces& F);
 Vertices face_normals(const Vertices& V, const Faces& F);
 Eigen::VectorXd face_areas(const Vertices& V, const Faces& F);
 
+// Faces of `deformed` that face away from where they faced on `rest` (normals at more than 90
+// degrees); degenerate faces, on either, do not count.
+int flipped_faces(const Vertices& rest, const Vertices& deformed, const Faces& F);
+
 // Area-weighted mean over faces of |n_f|_1: 1 when every face faces an axis, sqrt(3) at most.
 // `axes` (columns) measures it against a rotated cube; with a polyhedral style, the mean of
 // h_P(A^T n_f), 1 when every face faces one of P's.
