@@ -28,6 +28,14 @@ EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertic
   data.cubic_weight = data.cubic_weight.cwiseProduct(lambda);
   data.cube = cube;
   data.vertex_axes = vertex_axes;
+  return evaluate_energy(data, V, F, U, admm);
+}
+
+EnergyEvaluation evaluate_energy(const LocalStepData& data, const Vertices& V, const Faces& F,
+                                 const Vertices& U, const AdmmParameters& admm,
+                                 const std::vector<AdmmState>& start) {
+  const int n = static_cast<int>(V.rows());
+  const CubeAxes& cube = data.cube;
   const SpokesAndRims& edges = data.edges;
   Eigen::VectorXd arap(n), l1(n);
 #pragma omp parallel for schedule(dynamic, 256)
@@ -35,10 +43,15 @@ EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertic
     double unused = 0.0;
     const Eigen::Matrix3d S_pre = gather_covariance(edges, i, U, unused);
     const Eigen::Vector3d normal = data.normals.row(i);
-    Eigen::Matrix3d basis = Eigen::Matrix3d::Identity();
-    const Eigen::Matrix3d R0 = svd3::closest_rotation(S_pre, basis);
     const CubeAxes local{data.axes(i), cube.weights, cube.polyhedron};
-    AdmmState state{local.axes.transpose() * (R0 * normal), Eigen::Vector3d::Zero(), admm.rho0, basis};
+    AdmmState state;
+    if (start.empty()) {
+      Eigen::Matrix3d basis = Eigen::Matrix3d::Identity();
+      const Eigen::Matrix3d R0 = svd3::closest_rotation(S_pre, basis);
+      state = {local.axes.transpose() * (R0 * normal), Eigen::Vector3d::Zero(), admm.rho0, basis};
+    } else {
+      state = start[i];
+    }
     AdmmOutcome outcome;
     const Eigen::Matrix3d R =
         fit_rotation_admm(S_pre, normal, data.cubic_weight(i), state, admm, outcome, local);

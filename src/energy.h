@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "admm.h"
+#include "local_step.h"
 #include "mesh.h"
 
 namespace cubist {
@@ -31,5 +32,12 @@ EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertic
                                  const AdmmParameters& admm = evaluation_admm(),
                                  const CubeAxes& cube = {},
                                  const std::vector<Eigen::Matrix3d>& vertex_axes = {});
+
+// The same over precomputed local-step data (its cubic weights lambda_i a_i, cube and axes), with
+// ADMM started from `start` where given (one state per vertex, as a solver's warm start leaves
+// it: the same optimum, reached in fewer iterations) instead of from the pure-ARAP rotation.
+EnergyEvaluation evaluate_energy(const LocalStepData& data, const Vertices& V, const Faces& F,
+                                 const Vertices& U, const AdmmParameters& admm = evaluation_admm(),
+                                 const std::vector<AdmmState>& start = {});
 
 }  // namespace cubist

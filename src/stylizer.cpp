@@ -393,11 +393,11 @@ Vertices Stylizer::positions() const {
 }
 
 EnergyTerms Stylizer::energy() const {
-  Eigen::VectorXd lambda = data_.cubic_weight.cwiseQuotient(areas_);
-  for (Eigen::Index i = 0; i < lambda.size(); ++i)
-    if (!(areas_(i) > 0.0)) lambda(i) = 0.0;  // no area: no cubic term, whatever lambda is
-  const EnergyEvaluation e =
-      evaluate_energy(V_, F_, U_, lambda, evaluation_admm(), data_.cube, data_.vertex_axes);
+  // Started from this solver's ADMM state once it has run: at a million vertices that is a
+  // few seconds less than refitting from the pure-ARAP rotations, for the same optimum.
+  const EnergyEvaluation e = evaluate_energy(data_, V_, F_, U_, evaluation_admm(),
+                                             history_.empty() || coarse_ ? std::vector<AdmmState>{}
+                                                                          : backend_->warm_start());
   return {e.arap, e.l1};
 }
 
