@@ -92,7 +92,7 @@ VulkanBackend::VulkanBackend(const StepInput& input, std::shared_ptr<Context> co
   std::vector<gpu::EdgeTerm> edge_terms(edges.terms.size());
   for (size_t t = 0; t < edges.terms.size(); ++t) {
     const EdgeTerm& e = edges.terms[t];
-    const Eigen::Vector3d d = Eigen::Vector3d(e.weighted_rest[0], e.weighted_rest[1], e.weighted_rest[2]) / e.weight;
+    const Eigen::Vector3d d = (edges.rest.row(e.b) - edges.rest.row(e.a)).transpose();
     edge_terms[t] = {to_vec4(d, e.weight), static_cast<uint32_t>(e.a), static_cast<uint32_t>(e.b), 0, 0};
   }
   std::vector<gpu::RotationTerm> rhs_terms(input.rhs.terms.size());

@@ -1,5 +1,6 @@
 #include "cotmatrix.h"
 
+#include <numeric>
 #include <vector>
 
 namespace cubist {
@@ -33,20 +34,62 @@ FaceWeights cotangent_weights(const Vertices& V, const Faces& F) {
 
 Eigen::SparseMatrix<double> cotangent_laplacian(int vertex_count, const Faces& F,
                                                 const FaceWeights& C) {
-  std::vector<Eigen::Triplet<double>> entries;
-  entries.reserve(static_cast<size_t>(F.rows()) * 12);
-  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+  // Assembled column by column rather than through setFromTriplets, whose 12 triplets a face
+  // and transposed copy take five times the memory of the result. Each column's entries are
+  // summed in face order, as setFromTriplets sums them: the same matrix, bit for bit.
+  const int n = vertex_count;
+  std::vector<int> start(n + 1, 0);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) start[F(f, k) + 1] += 2;  // a corner's two edges
+  for (int v = 0; v < n; ++v) start[v + 1] += start[v];
+  std::vector<int> rows(start.back()), fill(start.begin(), start.end() - 1);
+  std::vector<double> values(start.back());
+  Eigen::VectorXd diagonal = Eigen::VectorXd::Zero(n);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
     for (int k = 0; k < 3; ++k) {
       const int a = F(f, (k + 1) % 3), b = F(f, (k + 2) % 3);
       const double w = C(f, k);
-      entries.emplace_back(a, b, -w);
-      entries.emplace_back(b, a, -w);
-      entries.emplace_back(a, a, w);
-      entries.emplace_back(b, b, w);
+      rows[fill[b]] = a, values[fill[b]++] = -w;  // L(a, b), in column b
+      rows[fill[a]] = b, values[fill[a]++] = -w;  // L(b, a), in column a
+      diagonal(a) += w;
+      diagonal(b) += w;
     }
+  // Per column: sort by row keeping face order, merge repeats, place the diagonal.
+  std::vector<int> count(n, 0);
+#pragma omp parallel for schedule(dynamic, 1024)
+  for (int v = 0; v < n; ++v) {
+    const int first = start[v], last = start[v + 1];
+    for (int i = first + 1; i < last; ++i)  // insertion sort: stable, and columns are short
+      for (int j = i; j > first && rows[j - 1] > rows[j]; --j) {
+        std::swap(rows[j - 1], rows[j]);
+        std::swap(values[j - 1], values[j]);
+      }
+    int out = first;
+    for (int i = first; i < last;) {
+      int j = i + 1;
+      double sum = values[i];
+      for (; j < last && rows[j] == rows[i]; ++j) sum += values[j];
+      if (rows[i] == v) {
+        diagonal(v) += sum;  // an edge from v to v, of a face with a repeated corner (weight 0)
+      } else {
+        rows[out] = rows[i];
+        values[out++] = sum;
+      }
+      i = j;
+    }
+    count[v] = out - first + 1;  // and the diagonal
   }
-  Eigen::SparseMatrix<double> L(vertex_count, vertex_count);
-  L.setFromTriplets(entries.begin(), entries.end());
+  Eigen::SparseMatrix<double> L(n, n);
+  L.reserve(std::accumulate(count.begin(), count.end(), Eigen::Index{0}));
+  for (int v = 0; v < n; ++v) {
+    L.startVec(v);
+    const int first = start[v], last = first + count[v] - 1;
+    int i = first;
+    for (; i < last && rows[i] < v; ++i) L.insertBack(rows[i], v) = values[i];
+    L.insertBack(v, v) = diagonal(v);
+    for (; i < last; ++i) L.insertBack(rows[i], v) = values[i];
+  }
+  L.finalize();
   return L;
 }
 

@@ -39,13 +39,17 @@ Eigen::Matrix3d gather_covariance(const SpokesAndRims& edges, int i, const Verti
   Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
   double deformed = 0.0;
   const double* u = U.data();
+  const double* v = edges.rest.data();
   for (int t = edges.offsets[i]; t < edges.offsets[i + 1]; ++t) {
     const EdgeTerm& term = edges.terms[t];
     const double* ua = u + 3 * term.a;
     const double* ub = u + 3 * term.b;
+    const double* va = v + 3 * term.a;
+    const double* vb = v + 3 * term.b;
     const double e[3] = {ub[0] - ua[0], ub[1] - ua[1], ub[2] - ua[2]};
+    const double wd[3] = {term.weight * (vb[0] - va[0]), term.weight * (vb[1] - va[1]), term.weight * (vb[2] - va[2])};
     for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) S(r, c) += term.weighted_rest[r] * e[c];
+      for (int c = 0; c < 3; ++c) S(r, c) += wd[r] * e[c];
     deformed += term.weight * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
   }
   half_deformed_energy = 0.5 * deformed;

@@ -35,6 +35,7 @@ SpokesAndRims spokes_and_rims(const Vertices& V, const Faces& F,
   const int n = static_cast<int>(V.rows());
   const IncidentFaces inc = incident_faces(n, F);
   SpokesAndRims sr;
+  sr.rest = V;
   sr.offsets.assign(n + 1, 0);
   sr.rest_energy = Eigen::VectorXd::Zero(n);
   std::vector<std::pair<int, int>> edges;
@@ -57,8 +58,7 @@ SpokesAndRims spokes_and_rims(const Vertices& V, const Faces& F,
       e += copies;
       if (w == 0.0) continue;
       const Eigen::Vector3d d = V.row(b) - V.row(a);
-      EdgeTerm term{a, b, w, {w * d.x(), w * d.y(), w * d.z()}};
-      sr.terms.push_back(term);
+      sr.terms.push_back(EdgeTerm{a, b, w});
       sr.rest_energy(i) += 0.5 * w * d.squaredNorm();
     }
     sr.offsets[i + 1] = static_cast<int>(sr.terms.size());

@@ -10,11 +10,12 @@
 
 namespace cubist {
 
-// One rest edge of a vertex's spokes-and-rims set. `weighted_rest` = w * (v_b - v_a).
+// One rest edge of a vertex's spokes-and-rims set, b - a with weight w. The rest edge itself is
+// read from SpokesAndRims::rest where it is needed: at about 12 terms a vertex, storing w d too
+// would triple the set's size, and at a million vertices that is a third of a gigabyte.
 struct EdgeTerm {
   int a, b;
   double weight;
-  double weighted_rest[3];
 };
 
 // Vertex i's edge set E_i: the three edges of every face incident to i, each with the full
@@ -26,6 +27,7 @@ struct EdgeTerm {
 struct SpokesAndRims {
   std::vector<int> offsets;
   std::vector<EdgeTerm> terms;
+  Vertices rest;                // the rest positions the terms' edges join
   Eigen::VectorXd rest_energy;  // per vertex: 1/2 sum w |d|^2, the constant part of ARAP_i
 };
 

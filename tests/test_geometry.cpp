@@ -127,7 +127,7 @@ TEST_CASE("spokes and rims: merged terms give the same covariance as all 3 edges
     Eigen::Matrix3d merged = Eigen::Matrix3d::Zero();
     for (int t = sr.offsets[i]; t < sr.offsets[i + 1]; ++t) {
       const EdgeTerm& term = sr.terms[t];
-      merged += Eigen::Vector3d(term.weighted_rest[0], term.weighted_rest[1], term.weighted_rest[2]) *
+      merged += term.weight * (sr.rest.row(term.b) - sr.rest.row(term.a)).transpose() *
                 (U.row(term.b) - U.row(term.a));
     }
     CHECK((merged - direct).cwiseAbs().maxCoeff() < 1e-12);
@@ -174,4 +174,29 @@ TEST_CASE("lambda regions: inside, falloff, outside") {
   CHECK(lambda(1) == 0.2);
   CHECK_THROWS_AS(parse_lambda_region("box:0,0,0,1,1,0,0.3"), InputError);  // flat
   CHECK_THROWS_AS(parse_lambda_region("sphere:0,0,0,1"), InputError);
+}
+
+TEST_CASE("the cotangent Laplacian, assembled column by column, equals setFromTriplets' bit for bit") {
+  TriangleMesh m = blob(3);
+  m.F.conservativeResize(m.F.rows() + 1, 3);
+  m.F.row(m.F.rows() - 1) << 4, 4, 9;  // a face with a repeated corner: weight 0 on a self-edge
+  const FaceWeights C = cotangent_weights(m.V, m.F);
+  const Eigen::SparseMatrix<double> L = cotangent_laplacian(static_cast<int>(m.V.rows()), m.F, C);
+  std::vector<Eigen::Triplet<double>> entries;
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = m.F(f, (k + 1) % 3), b = m.F(f, (k + 2) % 3);
+      entries.emplace_back(a, b, -C(f, k));
+      entries.emplace_back(b, a, -C(f, k));
+      entries.emplace_back(a, a, C(f, k));
+      entries.emplace_back(b, b, C(f, k));
+    }
+  Eigen::SparseMatrix<double> expected(m.V.rows(), m.V.rows());
+  expected.setFromTriplets(entries.begin(), entries.end());
+  REQUIRE(L.nonZeros() == expected.nonZeros());
+  CHECK(Eigen::MatrixXd(L - expected).cwiseAbs().maxCoeff() == 0.0);
+  for (Eigen::Index k = 0; k < L.nonZeros(); ++k) {
+    CHECK(L.innerIndexPtr()[k] == expected.innerIndexPtr()[k]);
+    CHECK(L.valuePtr()[k] == expected.valuePtr()[k]);
+  }
 }
