@@ -1,6 +1,9 @@
 // `cubist bench`: the stylizer on the shared meshes against the authors' published runs, and on
 // subdivided meshes for scaling. Figures, not pass/fail: the machines are shared and noisy.
 #include <omp.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -14,7 +17,9 @@
 #include "commands.h"
 #include "error.h"
 #include "mesh_io.h"
+#include "sample_meshes.h"
 #include "stylizer.h"
+#include "vertex_geometry.h"
 #include "subdivide.h"
 
 namespace cubist::cli {
@@ -160,6 +165,89 @@ void compare_backends(const std::string& name, const TriangleMesh& m, int iterat
   rows.push_back(row);
 }
 
+// A whole run to convergence in a child process: its figures and its own peak memory.
+struct LargeRun {
+  std::string mesh, mode;
+  int vertices = 0, iterations = 0;
+  bool converged = false;
+  double setup_s = 0.0, iterate_s = 0.0, total_s = 0.0, energy = 0.0, cubeness = 0.0;
+  double peak_mib = 0.0;
+  std::string levels;  // "vertices:iterations" per level, coarsest first
+};
+
+LargeRun run_large(const TriangleMesh& m, const std::string& name, bool plain) {
+  LargeRun row;
+  row.mesh = name;
+  row.mode = plain ? "plain" : "default";
+  row.vertices = static_cast<int>(m.V.rows());
+  int pipe_ends[2];
+  if (pipe(pipe_ends) != 0) throw InternalError("bench: pipe failed");
+  std::fflush(stdout);
+  const pid_t child = fork();
+  if (child < 0) throw InternalError("bench: fork failed");
+  if (child == 0) {
+    close(pipe_ends[0]);
+    nlohmann::json out;
+    try {
+      const StylizeOptions options = plain ? StylizeOptions::plain() : StylizeOptions{};
+      const auto start = Clock::now();
+      Stylizer stylizer(m.V, m.F, options);
+      const double setup = seconds_since(start);
+      stylizer.run();
+      const double total = seconds_since(start);
+      std::string levels;
+      for (const LevelSummary& l : stylizer.levels()) {
+        if (!levels.empty()) levels += ' ';
+        levels += std::to_string(l.vertices);
+        levels += ':';
+        levels += std::to_string(l.iterations);
+      }
+      out = {{"iterations", stylizer.iterations()}, {"converged", stylizer.converged()}, {"setup_s", setup},
+             {"total_s", total}, {"energy", stylizer.energy().total()},
+             {"cubeness", cubeness(stylizer.positions(), m.F)}, {"levels", levels}};
+    } catch (const std::exception& e) {
+      out = {{"error", e.what()}};
+    }
+    const std::string text = out.dump();
+    const ssize_t written = write(pipe_ends[1], text.data(), text.size());
+    _exit(written == static_cast<ssize_t>(text.size()) ? 0 : 1);
+  }
+  close(pipe_ends[1]);
+  std::string text;
+  char buffer[4096];
+  for (ssize_t got; (got = read(pipe_ends[0], buffer, sizeof buffer)) > 0;) text.append(buffer, static_cast<size_t>(got));
+  close(pipe_ends[0]);
+  int status = 0;
+  rusage usage{};
+  wait4(child, &status, 0, &usage);
+  const nlohmann::json in = nlohmann::json::parse(text, nullptr, false);
+  if (in.is_discarded() || in.contains("error"))
+    throw InternalError("bench: the run on " + name + " failed: " + (in.is_discarded() ? text : in["error"].get<std::string>()));
+  row.iterations = in["iterations"];
+  row.converged = in["converged"];
+  row.setup_s = in["setup_s"];
+  row.total_s = in["total_s"];
+  row.iterate_s = row.total_s - row.setup_s;
+  row.energy = in["energy"];
+  row.cubeness = in["cubeness"];
+  row.levels = in["levels"];
+  row.peak_mib = static_cast<double>(usage.ru_maxrss) / 1024.0;  // Linux: kilobytes
+  return row;
+}
+
+void print_large(const LargeRun& r) {
+  std::printf("%-22s %-8s %9d %6d%s %8.2f %9.2f %8.2f %9.0f %11.6g %8.4f  %s\n", r.mesh.c_str(), r.mode.c_str(),
+              r.vertices, r.iterations, r.converged ? " " : "*", r.setup_s, r.iterate_s, r.total_s, r.peak_mib,
+              r.energy, r.cubeness, r.levels.c_str());
+  std::fflush(stdout);
+}
+
+nlohmann::json large_json(const LargeRun& r) {
+  return {{"mesh", r.mesh}, {"mode", r.mode}, {"vertices", r.vertices}, {"iterations", r.iterations},
+          {"converged", r.converged}, {"setup_s", r.setup_s}, {"iterate_s", r.iterate_s}, {"total_s", r.total_s},
+          {"peak_mib", r.peak_mib}, {"energy", r.energy}, {"cubeness", r.cubeness}, {"levels", r.levels}};
+}
+
 nlohmann::json row_json(const Row& r) {
   return {{"mesh", r.mesh},         {"vertices", r.vertices},   {"iterations", r.iterations},
           {"converged", r.converged}, {"total_s", r.total_s},   {"setup_s", r.setup_s},
@@ -210,6 +298,40 @@ int run_bench(const BenchArgs& args) {
                                   args.scaling_max_iterations);
       print_row(row);
       rows.push_back(row_json(row));
+    }
+  }
+  if (!args.large_levels.empty() || args.bumpy_vertices > 0) {
+    std::printf("\nwhole runs to convergence, each in its own process (peak: its resident memory); setup "
+                "includes simplifying to the coarse levels,\niterate everything after it (the fine "
+                "factorisation runs beside the coarse levels); levels: vertices:iterations, coarsest first\n");
+    std::printf("%-22s %-8s %9s %6s %8s %9s %8s %9s %11s %8s  %s\n", "mesh", "mode", "vertices", "iters",
+                "setup_s", "iterate_s", "total_s", "peak_MiB", "energy", "cubeness", "levels");
+    const MeshFile mesh = read_mesh((shared / "meshes" / (args.scaling_mesh + ".obj")).string());
+    TriangleMesh m{mesh.V, mesh.F};
+    int done = 0;
+    std::vector<int> levels = args.large_levels;
+    std::sort(levels.begin(), levels.end());
+    for (int level : levels) {
+      for (; done < level; ++done) m = subdivide_midpoint(m.V, m.F);
+      const std::string name = args.scaling_mesh + "/sub" + std::to_string(level);
+      const LargeRun fast = run_large(m, name, false);
+      print_large(fast);
+      nlohmann::json row = large_json(fast);
+      if (std::find(args.large_plain_levels.begin(), args.large_plain_levels.end(), level) !=
+          args.large_plain_levels.end()) {
+        const LargeRun plain = run_large(m, name, true);
+        print_large(plain);
+        std::printf("%-22s plain/default: %.1fx the time, energy %+.3f%%\n", "", plain.total_s / fast.total_s,
+                    100.0 * (fast.energy - plain.energy) / plain.energy);
+        row["plain"] = large_json(plain);
+      }
+      rows.push_back(row);
+    }
+    if (args.bumpy_vertices > 0) {
+      const TriangleMesh bumpy = sample_mesh("bumpy", 0, args.bumpy_vertices);
+      const LargeRun fast = run_large(bumpy, "bumpy", false);
+      print_large(fast);
+      rows.push_back(large_json(fast));
     }
   }
   if (args.backend.backend == "vulkan") {

@@ -84,6 +84,12 @@ struct BenchArgs {
   std::string scaling_mesh = "rockerArm";
   std::vector<int> scaling_levels = {1, 2, 3};  // midpoint steps of rockerArm: about 40k, 160k, 640k vertices
   int scaling_max_iterations = 50;
+  // Whole runs to convergence on large meshes, each in a child process of its own so that its
+  // peak memory is its own: rockerArm subdivided these many times, the default against --plain
+  // where plain is listed too, and a `cubist generate bumpy` mesh of this many vertices (0: none).
+  std::vector<int> large_levels;
+  std::vector<int> large_plain_levels;
+  long bumpy_vertices = 0;
   int threads = 0;
   std::string json;            // optional: the table as JSON
   BackendRequest backend;      // cpu, or vulkan to add the Vulkan columns

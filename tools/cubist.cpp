@@ -202,6 +202,14 @@ int main(int argc, char** argv) {
       ->delimiter(',');
   b->add_option("--scaling-max-iters", bench.scaling_max_iterations,
                 "Iteration cap on subdivided meshes")->capture_default_str();
+  b->add_option("--large", bench.large_levels,
+                "Whole runs to convergence on rockerArm subdivided these many times (e.g. 2,3), each in its own "
+                "process with its peak memory")->delimiter(',');
+  b->add_option("--large-plain", bench.large_plain_levels,
+                "Of those, the levels to run with --plain too, side by side")->delimiter(',');
+  b->add_option("--bumpy", bench.bumpy_vertices,
+                "Also a whole run on `cubist generate bumpy` with about this many vertices (e.g. 1000000)")
+      ->check(CLI::Range(0L, 50'000'000L));
   b->add_option("--threads", bench.threads, "Threads (0: all cores)")->check(whole_nonnegative);
   b->add_option("--json", bench.json, "Also write the table as JSON");
   add_backend_options(b, bench.backend);
