@@ -45,9 +45,11 @@ struct StylizeOptions {
   // tolerance in effect, until warm-started ADMM stops after one iteration everywhere and the
   // outer iteration crawls (and stops early). With admm_per_vertex_area both are multiplied by
   // each vertex's area instead, the same accuracy at every resolution; the defaults equal rho0
-  // 1e-4 and eps_abs 2e-6 at a vertex of area 3e-4 (typical of the authors' meshes), and the
-  // penalty stays within 10 times its start.
-  AdmmParameters admm = {.rho0 = 0.33, .eps_abs = 6.7e-3, .rho_growth = 10.0};
+  // 1.5e-4 and eps_abs 3e-6 at a vertex of area 3e-4 (typical of the authors' meshes), and the
+  // penalty stays within 10 times its start. (Measured on the shared meshes: 3.3 and 3.3e-2,
+  // the authors' constants at that area, stop Anderson's runs up to 0.4% above the plain
+  // iteration's energy; 0.33 and 6.7e-3 cost up to twice the time per iteration.)
+  AdmmParameters admm = {.rho0 = 0.5, .eps_abs = 1e-2, .rho_growth = 10.0};
   bool admm_per_vertex_area = true;
   void validate() const;          // throws InputError for negative or non-finite values
 

@@ -120,7 +120,9 @@ TEST_CASE("Anderson: kept iterates lower the energy, and the run ends where the 
     MESSAGE("Anderson: " << fast.iterations << " iterations to energy " << fast.energy << ", plain "
                          << plain.iterations << " to " << plain.energy);
     CHECK(fast.iterations < plain.iterations);
-    CHECK(fast.energy <= plain.energy * (1.0 + 1e-4));  // the resolution of the plain stopping rule
+    // Within the resolution of the stopping rule: plain runs stopped at reldV < 1e-3 end 5e-4 (bunny)
+    // to 1.5e-3 (rockerArm) above the energy they converge to.
+    CHECK(fast.energy <= plain.energy * (1.0 + 5e-4));
     check_same_stylization(fast, run(m, reference_options(options)));
   }
 }

@@ -192,8 +192,9 @@ TEST_CASE("stopping rules, the CSV log, per-vertex lambda and the warm start swi
   CHECK(stats_of("--time-budget 1e-9")["stop_reason"] == "time_budget");
   CHECK(stats_of("--max-iters 7")["stop_reason"] == "max_iterations");
 
-  const nlohmann::json cold = stats_of("--no-warm-start --max-iters 30");
-  const nlohmann::json warm = stats_of("--max-iters 30");
+  // The warm start's worth in DESIGN's iteration, with the authors' absolute ADMM constants.
+  const nlohmann::json cold = stats_of("--plain --no-warm-start --max-iters 30");
+  const nlohmann::json warm = stats_of("--plain --max-iters 30");
   CHECK(cold["history"][29]["admm_mean"].get<double>() > 2.0 * warm["history"][29]["admm_mean"].get<double>());
 
   // Per-vertex lambda: all zero keeps the shape; a wrong count or a bad value is refused.

@@ -1,6 +1,7 @@
 // `cubist bench`: the stylizer on the shared meshes against the authors' published runs, and on
 // subdivided meshes for scaling. Figures, not pass/fail: the machines are shared and noisy.
 #include <omp.h>
+#include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -175,63 +176,49 @@ struct LargeRun {
   std::string levels;  // "vertices:iterations" per level, coarsest first
 };
 
+// `cubist stylize` on the mesh, written to a temporary OBJ, in a process of its own (a fork of this
+// one would inherit its OpenMP threads' locks): the whole process timed as a user runs it, its
+// peak memory its own, its figures from --stats.
 LargeRun run_large(const TriangleMesh& m, const std::string& name, bool plain) {
   LargeRun row;
   row.mesh = name;
   row.mode = plain ? "plain" : "default";
   row.vertices = static_cast<int>(m.V.rows());
-  int pipe_ends[2];
-  if (pipe(pipe_ends) != 0) throw InternalError("bench: pipe failed");
+  const std::filesystem::path dir = std::filesystem::temp_directory_path();
+  const std::string stem = (dir / ("cubist-bench-" + std::to_string(getpid()))).string();
+  const std::string input = stem + ".obj", output = stem + "-out.obj", stats = stem + ".json";
+  write_mesh(input, make_mesh_file(m.V, m.F), m.V);
+  std::vector<std::string> arguments = {"cubist", "stylize", input, "-o", output, "--stats", stats, "-q",
+                                        "--backend", "cpu"};
+  if (plain) arguments.push_back("--plain");
+  std::vector<char*> argv;
+  for (std::string& a : arguments) argv.push_back(a.data());
+  argv.push_back(nullptr);
   std::fflush(stdout);
-  const pid_t child = fork();
-  if (child < 0) throw InternalError("bench: fork failed");
-  if (child == 0) {
-    close(pipe_ends[0]);
-    nlohmann::json out;
-    try {
-      const StylizeOptions options = plain ? StylizeOptions::plain() : StylizeOptions{};
-      const auto start = Clock::now();
-      Stylizer stylizer(m.V, m.F, options);
-      const double setup = seconds_since(start);
-      stylizer.run();
-      const double total = seconds_since(start);
-      std::string levels;
-      for (const LevelSummary& l : stylizer.levels()) {
-        if (!levels.empty()) levels += ' ';
-        levels += std::to_string(l.vertices);
-        levels += ':';
-        levels += std::to_string(l.iterations);
-      }
-      out = {{"iterations", stylizer.iterations()}, {"converged", stylizer.converged()}, {"setup_s", setup},
-             {"total_s", total}, {"energy", stylizer.energy().total()},
-             {"cubeness", cubeness(stylizer.positions(), m.F)}, {"levels", levels}};
-    } catch (const std::exception& e) {
-      out = {{"error", e.what()}};
-    }
-    const std::string text = out.dump();
-    const ssize_t written = write(pipe_ends[1], text.data(), text.size());
-    _exit(written == static_cast<ssize_t>(text.size()) ? 0 : 1);
-  }
-  close(pipe_ends[1]);
-  std::string text;
-  char buffer[4096];
-  for (ssize_t got; (got = read(pipe_ends[0], buffer, sizeof buffer)) > 0;) text.append(buffer, static_cast<size_t>(got));
-  close(pipe_ends[0]);
+  const auto start = Clock::now();
+  pid_t child = 0;
+  if (posix_spawn(&child, "/proc/self/exe", nullptr, nullptr, argv.data(), environ) != 0)
+    throw InternalError("bench: cannot start cubist stylize");
   int status = 0;
   rusage usage{};
   wait4(child, &status, 0, &usage);
-  const nlohmann::json in = nlohmann::json::parse(text, nullptr, false);
-  if (in.is_discarded() || in.contains("error"))
-    throw InternalError("bench: the run on " + name + " failed: " + (in.is_discarded() ? text : in["error"].get<std::string>()));
-  row.iterations = in["iterations"];
-  row.converged = in["converged"];
-  row.setup_s = in["setup_s"];
-  row.total_s = in["total_s"];
-  row.iterate_s = row.total_s - row.setup_s;
-  row.energy = in["energy"];
-  row.cubeness = in["cubeness"];
-  row.levels = in["levels"];
+  row.total_s = seconds_since(start);
   row.peak_mib = static_cast<double>(usage.ru_maxrss) / 1024.0;  // Linux: kilobytes
+  std::ifstream in(stats);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  for (const std::string& path : {input, output, stats}) std::filesystem::remove(path);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || j.is_discarded())
+    throw InternalError("bench: cubist stylize failed on " + name);
+  row.iterations = j["iterations"];
+  row.converged = j["converged"];
+  row.setup_s = j["seconds"]["read"].get<double>() + j["seconds"]["setup"].get<double>();
+  row.iterate_s = j["seconds"]["iterations"];
+  row.energy = j["energy"]["energy"];
+  row.cubeness = j["cubeness"]["result"];
+  for (const auto& level : j["levels"]) {
+    if (!row.levels.empty()) row.levels += ' ';
+    row.levels += std::to_string(level["vertices"].get<int>()) + ":" + std::to_string(level["iterations"].get<int>());
+  }
   return row;
 }
 
@@ -301,9 +288,10 @@ int run_bench(const BenchArgs& args) {
     }
   }
   if (!args.large_levels.empty() || args.bumpy_vertices > 0) {
-    std::printf("\nwhole runs to convergence, each in its own process (peak: its resident memory); setup "
-                "includes simplifying to the coarse levels,\niterate everything after it (the fine "
-                "factorisation runs beside the coarse levels); levels: vertices:iterations, coarsest first\n");
+    std::printf("\nwhole runs of `cubist stylize` to convergence, each a process of its own: total_s its wall "
+                "time, peak_MiB its peak resident memory;\nsetup_s reading and set-up, iterate_s the "
+                "iterations (the fine factorisation runs beside the coarse levels); levels: vertices:iterations, "
+                "coarsest first\n");
     std::printf("%-22s %-8s %9s %6s %8s %9s %8s %9s %11s %8s  %s\n", "mesh", "mode", "vertices", "iters",
                 "setup_s", "iterate_s", "total_s", "peak_MiB", "energy", "cubeness", "levels");
     const MeshFile mesh = read_mesh((shared / "meshes" / (args.scaling_mesh + ".obj")).string());
