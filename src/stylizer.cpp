@@ -110,7 +110,7 @@ int hierarchy_levels_for(int vertices, int requested) {
   // Each level has about an eighth of the vertices of the one above, and none goes below
   // min_vertices, where a level's iterations cost little and a coarser one would not keep the
   // shape's features.
-  constexpr int ratio = 8, min_vertices = 500, automatic_coarsest = 4000;
+  constexpr int ratio = 8, min_vertices = 500, automatic_coarsest = 2000;
   int levels = 0;
   for (double n = vertices / double(ratio); n >= min_vertices; n /= ratio) {
     if (requested == StylizeOptions::automatic_levels ? n < automatic_coarsest : levels >= requested) break;

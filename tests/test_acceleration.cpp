@@ -222,7 +222,7 @@ TEST_CASE("coarse levels: none below their smallest size, and a control changed 
   options.hierarchy_levels = 3;
   Stylizer s(small.V, small.F, options);  // 642 vertices: no coarse level is worth it
   CHECK(s.levels().size() == 1);
-  // Automatic: below about 32k vertices Anderson acceleration alone is faster.
+  // Automatic: below about 16k vertices Anderson acceleration alone is faster.
   CHECK(Stylizer(small.V, small.F, StylizeOptions{}).levels().size() == 1);
   const TriangleMesh m = bumpy_sphere(32);
   StylizeOptions forced;
