@@ -197,7 +197,7 @@ TEST_CASE("whole runs: GPU energy within 0.5% of the CPU's, positions within 1e-
       const StylizeResult gpu = stylize(m.V, m.F, options, vk::vulkan_backend(context));
       CHECK(gpu.converged);
       const double difference = (gpu.U - cpu.U).cwiseAbs().maxCoeff() / diagonal(m.V);
-      MESSAGE(m.name << (plain ? ", plain" : ", accelerated") << ": energy cpu " << cpu.energy.total() << " gpu "
+      MESSAGE(m.name << std::string(plain ? ", plain" : ", accelerated") << ": energy cpu " << cpu.energy.total() << " gpu "
                      << gpu.energy.total() << ", " << cpu.history.size() << " vs " << gpu.history.size()
                      << " iterations, largest position difference " << difference << " of the diagonal");
       CHECK(gpu.energy.total() == doctest::Approx(cpu.energy.total()).epsilon(plain ? 5e-3 : 1e-3));

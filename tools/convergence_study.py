@@ -20,7 +20,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 def stylize(cubist, mesh, work, name, *options):
     stats = os.path.join(work, name + ".json")
     out = os.path.join(work, name + ".obj")
-    subprocess.run([cubist, "stylize", mesh, "-o", out, "--stats", stats, "-q", "--backend", "cpu", *options],
+    # --plain: the study is of DESIGN.md's iteration, the one the authors run.
+    subprocess.run([cubist, "stylize", mesh, "-o", out, "--stats", stats, "-q", "--backend", "cpu", "--plain", *options],
                    check=True)
     with open(stats) as f:
         run = json.load(f)
