@@ -50,8 +50,8 @@ Mesh mesh_or_blob(const std::string& name) {
     const MeshFile m = read_mesh((shared / "meshes" / (name + ".obj")).string());
     return {name, m.V, m.F};
   }
-  const TriangleMesh b = blob(4);
-  return {"blob", b.V, b.F};
+  const TriangleMesh b = bumpy_sphere(20);  // bumps at many scales, as a scanned mesh has
+  return {"bumpy", b.V, b.F};
 }
 
 Eigen::Matrix3d random_rotation(std::mt19937& rng) {
@@ -133,7 +133,7 @@ TEST_CASE("one local step on the GPU agrees with the CPU: S_pre, rotations, righ
   const auto context = device();
   if (!context) return;
   const Mesh m = mesh_or_blob("spot");
-  StylizeOptions options;
+  StylizeOptions options = StylizeOptions::plain();
   options.max_iterations = 10;
   Stylizer warm(m.V, m.F, options);
   warm.run();  // a deformed U to evaluate at
@@ -204,7 +204,7 @@ TEST_CASE("whole runs: GPU energy within 0.5% of the CPU's, positions within 1e-
       CHECK(std::abs(cubeness(gpu.U, m.F) - cubeness(cpu.U, m.F)) < 0.005);
       CHECK(difference < (plain ? 1e-3 : 2e-2));
     }
-    if (!have_shared) break;  // the blob stands in for all three
+    if (!have_shared) break;  // the bumpy sphere stands in for all three
   }
 }
 
