@@ -1,6 +1,7 @@
 // `cubist bench`: the stylizer on the shared meshes against the authors' published runs, and on
 // subdivided meshes for scaling. Figures, not pass/fail: the machines are shared and noisy.
 #include <omp.h>
+#include <signal.h>
 #include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -235,6 +236,33 @@ nlohmann::json large_json(const LargeRun& r) {
           {"peak_mib", r.peak_mib}, {"energy", r.energy}, {"cubeness", r.cubeness}, {"levels", r.levels}};
 }
 
+struct IdleRun {
+  std::string path, name;
+  double lambda, total_s;
+};
+
+// The shared meshes again with one ordinary busy loop per core running beside them (a user's
+// machine at work): the time against the idle run's, where a fair share of the cores is 2x.
+void compare_under_load(const std::vector<IdleRun>& idle, nlohmann::json& rows) {
+  const long cores = sysconf(_SC_NPROCESSORS_ONLN);
+  std::vector<pid_t> loops;
+  char sh[] = "sh", dash_c[] = "-c", loop[] = "while :; do :; done";
+  char* argv[] = {sh, dash_c, loop, nullptr};
+  for (long k = 0; k < cores; ++k) {
+    pid_t pid = 0;
+    if (posix_spawn(&pid, "/bin/sh", nullptr, nullptr, argv, environ) == 0) loops.push_back(pid);
+  }
+  std::printf("\nbeside %zu busy loops (one per core): total_s loaded, and loaded / idle\n", loops.size());
+  for (const IdleRun& run : idle) {
+    const Row loaded = run_shared(run.path, run.name, run.lambda);
+    std::printf("%-22s %9.3f %6.2fx\n", run.name.c_str(), loaded.total_s, loaded.total_s / run.total_s);
+    std::fflush(stdout);
+    rows.push_back({{"mesh", run.name}, {"loaded_total_s", loaded.total_s}, {"idle_total_s", run.total_s}});
+  }
+  for (pid_t pid : loops) kill(pid, SIGKILL);
+  for (pid_t pid : loops) waitpid(pid, nullptr, 0);
+}
+
 nlohmann::json row_json(const Row& r) {
   return {{"mesh", r.mesh},         {"vertices", r.vertices},   {"iterations", r.iterations},
           {"converged", r.converged}, {"total_s", r.total_s},   {"setup_s", r.setup_s},
@@ -261,6 +289,7 @@ int run_bench(const BenchArgs& args) {
               omp_get_max_threads());
   print_header();
   nlohmann::json rows = nlohmann::json::array();
+  std::vector<IdleRun> idle;
   for (const auto& entry : reference) {
     const std::string name = entry.at("mesh");
     const double lambda = entry.at("lambda");
@@ -273,7 +302,9 @@ int run_bench(const BenchArgs& args) {
     row.authors_iterations = entry.at("iterations");
     print_row(row);
     rows.push_back(row_json(row));
+    idle.push_back({(shared / "meshes" / (name + ".obj")).string(), row.mesh, lambda, row.total_s});
   }
+  if (args.load) compare_under_load(idle, rows);
   if (!args.scaling_levels.empty()) {
     const std::string path = (shared / "meshes" / (args.scaling_mesh + ".obj")).string();
     const MeshFile mesh = read_mesh(path);

@@ -90,6 +90,7 @@ struct BenchArgs {
   std::vector<int> large_levels;
   std::vector<int> large_plain_levels;
   long bumpy_vertices = 0;
+  bool load = false;  // the shared meshes again beside one busy loop per core
   int threads = 0;
   std::string json;            // optional: the table as JSON
   BackendRequest backend;      // cpu, or vulkan to add the Vulkan columns

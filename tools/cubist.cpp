@@ -1,5 +1,8 @@
 // The `cubist` command line: cubic stylization of triangle meshes.
+#include <unistd.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <string>
 
@@ -125,6 +128,14 @@ void add_solver_options(CLI::App* s, cubist::cli::StylizeArgs& stylize) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // OpenMP threads that wait by spinning stall whenever one of them is preempted: with one busy
+  // process per core beside it, a bunny run took 0.76-5.2 s against 0.3 s idle (0.45-0.75 s
+  // waiting passively, idle unchanged). libgomp reads the policy before main, so it is set here
+  // and the program started again, unless the user chose a policy.
+  if (!std::getenv("OMP_WAIT_POLICY") && !std::getenv("GOMP_SPINCOUNT")) {
+    setenv("OMP_WAIT_POLICY", "passive", 1);
+    execv("/proc/self/exe", argv);  // returns only on failure: then run as we are
+  }
   using namespace cubist::cli;
   CLI::App app{"cubist: cubic stylization of triangle meshes (Liu & Jacobson 2019)", "cubist"};
   app.set_version_flag("--version", std::string("cubist ") + CUBIST_VERSION);
@@ -210,6 +221,9 @@ int main(int argc, char** argv) {
   b->add_option("--bumpy", bench.bumpy_vertices,
                 "Also a whole run on `cubist generate bumpy` with about this many vertices (e.g. 1000000)")
       ->check(CLI::Range(0L, 50'000'000L));
+  b->add_flag("--load", bench.load,
+              "Run the shared meshes again beside one busy loop per core (sh -c 'while :; do :; done'), "
+              "started and stopped by the bench, and show loaded / idle");
   b->add_option("--threads", bench.threads, "Threads (0: all cores)")->check(whole_nonnegative);
   b->add_option("--json", bench.json, "Also write the table as JSON");
   add_backend_options(b, bench.backend);
