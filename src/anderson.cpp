@@ -24,48 +24,56 @@ AndersonAcceleration::AndersonAcceleration(int history, Eigen::Index dimension)
   g_previous_.resize(n_);
   gram_ = Eigen::MatrixXd::Zero(m_, m_);
   projection_.resize(m_);
-  gamma_.resize(m_);
-  partial_.resize(static_cast<size_t>((n_ + block - 1) / block));
-}
-
-double AndersonAcceleration::dot(const double* a, const double* b) const {
-  const Eigen::Index blocks = static_cast<Eigen::Index>(partial_.size());
-#pragma omp parallel for schedule(static)
-  for (Eigen::Index k = 0; k < blocks; ++k) {
-    const Eigen::Index first = k * block, last = std::min(n_, first + block);
-    double sum = 0.0;
-    for (Eigen::Index i = first; i < last; ++i) sum += a[i] * b[i];
-    partial_[k] = sum;
-  }
-  double total = 0.0;
-  for (double p : partial_) total += p;
-  return total;
+  partial_.resize(static_cast<size_t>((n_ + block - 1) / block) * 2 * max_history);
 }
 
 void AndersonAcceleration::extrapolate(const double* g, double* x) {
-  const Eigen::Map<const Eigen::VectorXd> G(g, n_);
-  Eigen::Map<Eigen::VectorXd> X(x, n_);
-  f_ = G - X;
+  const Eigen::Index blocks = static_cast<Eigen::Index>((n_ + block - 1) / block);
   if (!started_) {  // nothing to combine yet: the plain step
     started_ = true;
-    f_previous_.swap(f_);
-    g_previous_ = G;
-    X = G;
+    for (Eigen::Index i = 0; i < n_; ++i) {
+      f_previous_(i) = g[i] - x[i];
+      g_previous_(i) = g[i];
+      x[i] = g[i];
+    }
     return;
   }
   // The newest column replaces the oldest once all m are in use.
   newest_ = (newest_ + 1) % m_;
   stored_ = std::min(stored_ + 1, m_);
-  const int j = newest_;
-  dF_.col(j) = f_ - f_previous_;
-  dG_.col(j) = G - g_previous_;
-  for (int i = 0; i < stored_; ++i) {
-    gram_(i, j) = gram_(j, i) = dot(dF_.col(i).data(), dF_.col(j).data());
-    projection_(i) = dot(dF_.col(i).data(), f_.data());
+  const int j = newest_, s = stored_;
+  // One pass: the residual, the new differences, and their products with every column in use,
+  // as partial sums per block (added up in block order below). Small problems stay on one
+  // thread, where a parallel region would cost more than the work.
+#pragma omp parallel for schedule(static) if (blocks > 16)
+  for (Eigen::Index k = 0; k < blocks; ++k) {
+    const Eigen::Index first = k * block, last = std::min(n_, first + block);
+    double* partial = partial_.data() + k * 2 * max_history;
+    for (int i = 0; i < 2 * s; ++i) partial[i] = 0.0;
+    for (Eigen::Index r = first; r < last; ++r) {
+      const double f = g[r] - x[r];
+      const double df = f - f_previous_(r);
+      dF_(r, j) = df;
+      dG_(r, j) = g[r] - g_previous_(r);
+      f_(r) = f;
+      for (int i = 0; i < s; ++i) {
+        const double column = i == j ? df : dF_(r, i);
+        partial[i] += column * df;      // gram(i, j)
+        partial[s + i] += column * f;   // projection(i)
+      }
+    }
+  }
+  for (int i = 0; i < s; ++i) {
+    double gram = 0.0, projection = 0.0;
+    for (Eigen::Index k = 0; k < blocks; ++k) {
+      gram += partial_[k * 2 * max_history + i];
+      projection += partial_[k * 2 * max_history + s + i];
+    }
+    gram_(i, j) = gram_(j, i) = gram;
+    projection_(i) = projection;
   }
   // min |f - dF gamma| by the normal equations, scaled to unit diagonal and slightly
   // regularised: successive differences are often nearly parallel.
-  const int s = stored_;
   double scale[max_history], A[max_history][max_history], y[max_history];
   for (int i = 0; i < s; ++i) scale[i] = gram_(i, i) > 0.0 ? 1.0 / std::sqrt(gram_(i, i)) : 0.0;
   for (int i = 0; i < s; ++i) {
@@ -89,7 +97,7 @@ void AndersonAcceleration::extrapolate(const double* g, double* x) {
       A[i][k] = v / A[k][k];
     }
   }
-  gamma_.setZero();
+  double gamma[max_history] = {};
   if (positive) {
     for (int i = 0; i < s; ++i) {
       for (int p = 0; p < i; ++p) y[i] -= A[i][p] * y[p];
@@ -99,13 +107,20 @@ void AndersonAcceleration::extrapolate(const double* g, double* x) {
       for (int p = i + 1; p < s; ++p) y[i] -= A[p][i] * y[p];
       y[i] /= A[i][i];
     }
-    for (int i = 0; i < s; ++i) gamma_(i) = y[i] * scale[i];
+    for (int i = 0; i < s; ++i) gamma[i] = y[i] * scale[i];
   }
   f_previous_.swap(f_);
-  g_previous_ = G;
-  // x = g - dG gamma, over the columns in use.
-  X = G;
-  for (int i = 0; i < s; ++i) X.noalias() -= gamma_(i) * dG_.col(i);
+  // x = g - dG gamma over the columns in use.
+#pragma omp parallel for schedule(static) if (blocks > 16)
+  for (Eigen::Index k = 0; k < blocks; ++k) {
+    const Eigen::Index first = k * block, last = std::min(n_, first + block);
+    for (Eigen::Index r = first; r < last; ++r) {
+      double next = g[r];
+      for (int i = 0; i < s; ++i) next -= gamma[i] * dG_(r, i);
+      x[r] = next;
+      g_previous_(r) = g[r];
+    }
+  }
 }
 
 }  // namespace cubist

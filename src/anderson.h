@@ -31,16 +31,16 @@ public:
   int columns() const { return stored_; }
 
 private:
-  // sum_i a_i b_i over fixed blocks summed in order: the same bits on any thread count.
-  double dot(const double* a, const double* b) const;
 
   int m_;
   Eigen::Index n_;
   Eigen::MatrixXd dF_, dG_;  // n by m: differences of successive residuals f = g - x and of g
   Eigen::VectorXd f_, f_previous_, g_previous_;
   Eigen::MatrixXd gram_;     // m by m: dF^T dF
-  Eigen::VectorXd projection_, gamma_;
-  mutable std::vector<double> partial_;  // per-block partial sums of dot()
+  Eigen::VectorXd projection_;
+  // Per-block partial sums of the products (fixed blocks added in order: the same bits on any
+  // thread count).
+  std::vector<double> partial_;
   int stored_ = 0, newest_ = -1;
   bool started_ = false;
 };

@@ -53,7 +53,9 @@ std::vector<int> pinned_vertices(int vertex_count, const Faces& F, const FaceWei
 
 void arap_rhs(const RhsGather& gather, const std::vector<Eigen::Matrix3d>& R, Vertices& b) {
   const int n = static_cast<int>(gather.offsets.size()) - 1;
-#pragma omp parallel for schedule(static)
+  // Dynamic chunks: a thread that lost its core to another process does not hold the others up.
+  // Below some 20k vertices the work is less than waking a second thread.
+#pragma omp parallel for schedule(dynamic, 4096) if (n > 20000)
   for (int v = 0; v < n; ++v) {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     for (int t = gather.offsets[v]; t < gather.offsets[v + 1]; ++t) {
@@ -138,6 +140,9 @@ GlobalSolver::GlobalSolver(const Eigen::SparseMatrix<double>& L, std::vector<int
                         "component pinned?");
   inverse_diagonal_ = factor_.vectorD().cwiseInverse();  // vectorD() returns a copy
   y_.resize(nf, 3);
+  // Two threads pay for waking the second above some 20k unknowns; the halves are the same
+  // either way, so the result does not change.
+  parallel_ = nf > 20000;
   split_factor();
   set_targets(targets);
 }
@@ -240,7 +245,7 @@ void GlobalSolver::substitute(double* y) {
   const double* inverse_D = inverse_diagonal_.data();
   // L y = b, column by column (unit diagonal, not stored); updates of separator rows from the
   // parts go to their buffers, added in once both parts are done.
-#pragma omp parallel for schedule(static, 1) num_threads(threads_)
+#pragma omp parallel for schedule(static, 1) num_threads(threads_) if (parallel_)
   for (int part = 0; part < 2; ++part) {
     double* updates = separator_updates_[part].data();
     std::fill(separator_updates_[part].begin(), separator_updates_[part].end(), 0.0);
@@ -273,7 +278,7 @@ void GlobalSolver::substitute(double* y) {
     for (int c = 0; c < 3; ++c) y[3 * j + c] = sum[c];
   };
   for (auto j = separator_columns_.rbegin(); j != separator_columns_.rend(); ++j) back(*j);
-#pragma omp parallel for schedule(static, 1) num_threads(threads_)
+#pragma omp parallel for schedule(static, 1) num_threads(threads_) if (parallel_)
   for (int part = 0; part < 2; ++part)
     for (auto j = part_columns_[part].rbegin(); j != part_columns_[part].rend(); ++j) back(*j);
 }

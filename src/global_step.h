@@ -59,6 +59,7 @@ private:
   void substitute(double* y);
 
   int threads_ = 2;
+  bool parallel_ = true;
   std::vector<int> pinned_;
   std::vector<int> free_;                     // reduced index -> vertex
   Eigen::SparseMatrix<double> L_fp_;
