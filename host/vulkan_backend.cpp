@@ -1,5 +1,6 @@
 #include "vulkan_backend.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstddef>
 
@@ -16,8 +17,9 @@ static_assert(sizeof(gpu::EdgeTerm) == 32 && offsetof(gpu::EdgeTerm, a) == 16);
 static_assert(sizeof(gpu::RotationTerm) == 32 && offsetof(gpu::RotationTerm, vertex) == 16);
 static_assert(sizeof(gpu::AdmmState) == 80 && offsetof(gpu::AdmmState, basis0) == 32);
 static_assert(sizeof(gpu::Partial) == 48 && offsetof(gpu::Partial, max_iterations) == 32);
-static_assert(sizeof(gpu::LocalStepPush) == 72 && offsetof(gpu::LocalStepPush, vertex_count) == 16 &&
-              offsetof(gpu::LocalStepPush, style_faces) == 40 && offsetof(gpu::LocalStepPush, rho_max) == 56);
+static_assert(sizeof(gpu::LocalStepPush) == 80 && offsetof(gpu::LocalStepPush, vertex_count) == 16 &&
+              offsetof(gpu::LocalStepPush, style_faces) == 40 && offsetof(gpu::LocalStepPush, rho_max) == 56 &&
+              offsetof(gpu::LocalStepPush, rhs_base) == 72);
 
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point start) {
@@ -107,10 +109,11 @@ VulkanBackend::VulkanBackend(const StepInput& input, std::shared_ptr<Context> co
   for (int o : input.rhs.offsets) offsets.push_back(static_cast<uint32_t>(o));
   const std::vector<gpu::AdmmState> state = initial_state();
 
-  check_fits(c, "the edge terms", edge_terms.size() * sizeof(gpu::EdgeTerm));
-  check_fits(c, "the right-hand side terms", rhs_terms.size() * sizeof(gpu::RotationTerm));
-  check_fits(c, "the warm-start state", state.size() * sizeof(gpu::AdmmState));
-  check_fits(c, "the rotations", 3 * sizeof(gpu::vec4) * static_cast<size_t>(n_));
+  // What every dispatch binds whole must fit one binding; the rest is split (plan_chunks).
+  padded_n_ = groups_ * gpu::kWorkgroupSize;
+  check_fits(c, "the positions", sizeof(gpu::vec4) * padded_n_);
+  check_fits(c, "the offsets", sizeof(uint32_t) * offsets.size());
+  plan_chunks(offsets);
   edge_terms_ = device_buffer(c, edge_terms);
   rhs_terms_ = device_buffer(c, rhs_terms);
   offsets_ = device_buffer(c, offsets);
@@ -118,7 +121,7 @@ VulkanBackend::VulkanBackend(const StepInput& input, std::shared_ptr<Context> co
   state_ = device_buffer(c, state);
   const VkDeviceSize vec4s = sizeof(gpu::vec4) * static_cast<VkDeviceSize>(n_);
   positions_ = Buffer(c, vec4s, MemoryUse::device);
-  rotations_ = Buffer(c, 3 * vec4s, MemoryUse::device);
+  rotations_ = Buffer(c, 3 * sizeof(gpu::vec4) * static_cast<VkDeviceSize>(padded_n_), MemoryUse::device);
   covariance_ = Buffer(c, 3 * vec4s, MemoryUse::device);
   rhs_ = Buffer(c, vec4s, MemoryUse::device);
   // Zeroed once: a subgroup slot that no subgroup writes (none, when subgroups are full) adds 0.
@@ -129,22 +132,10 @@ VulkanBackend::VulkanBackend(const StepInput& input, std::shared_ptr<Context> co
   axes_ = device_buffer(c, axis_rows());
   style_ = device_buffer(c, style_rows(data_.cube.polyhedron.get()));
 
-  set_.emplace(c, gpu::kBindingCount);
-  set_->bind(gpu::kBindingEdgeTerms, edge_terms_);
-  set_->bind(gpu::kBindingRhsTerms, rhs_terms_);
-  set_->bind(gpu::kBindingOffsets, offsets_);
-  set_->bind(gpu::kBindingVertexData, vertex_data_);
-  set_->bind(gpu::kBindingPositions, positions_);
-  set_->bind(gpu::kBindingState, state_);
-  set_->bind(gpu::kBindingRotations, rotations_);
-  set_->bind(gpu::kBindingCovariance, covariance_);
-  set_->bind(gpu::kBindingRhs, rhs_);
-  set_->bind(gpu::kBindingPartials, partials_);
-  set_->bind(gpu::kBindingAxes, axes_);
-  set_->bind(gpu::kBindingStyle, style_);
-  local_kernel_.emplace(c, std::span<const uint32_t>(local_step_spirv), *set_,
+  bind_chunks();
+  local_kernel_.emplace(c, std::span<const uint32_t>(local_step_spirv), *sets_.front(),
                         static_cast<uint32_t>(sizeof(gpu::LocalStepPush)));
-  rhs_kernel_.emplace(c, std::span<const uint32_t>(rhs_spirv), *set_,
+  rhs_kernel_.emplace(c, std::span<const uint32_t>(rhs_spirv), *sets_.front(),
                       static_cast<uint32_t>(sizeof(gpu::LocalStepPush)));
 
   VkPhysicalDeviceProperties properties;
@@ -205,6 +196,79 @@ void VulkanBackend::set_warm_start(const std::vector<AdmmState>& state) {
   write_buffer(*context_, state_, gpu_state.data(), gpu_state.size() * sizeof(gpu::AdmmState));
 }
 
+// Chunks of whole workgroups, each as long as its windows fit one binding: the terms of its
+// vertices (from an aligned start), their warm-start states, axes and covariances.
+void VulkanBackend::plan_chunks(const std::vector<uint32_t>& offsets) {
+  const unsigned long long limit = context_->info().max_storage_buffer_range;
+  const unsigned long long alignment = std::max<unsigned long long>(context_->info().storage_offset_alignment, 1);
+  const uint32_t n = static_cast<uint32_t>(n_), block = gpu::kWorkgroupSize;
+  const uint32_t* edge = offsets.data();
+  const uint32_t* rhs = offsets.data() + n + 1;
+  // The largest term index <= first whose byte offset the device can bind at.
+  auto aligned = [&](uint32_t first, size_t size) {
+    while (first > 0 && (static_cast<unsigned long long>(first) * size) % alignment != 0) --first;
+    return first;
+  };
+  auto fits = [&](uint32_t first, uint32_t end) {
+    const uint32_t e0 = aligned(edge[first], sizeof(gpu::EdgeTerm)), r0 = aligned(rhs[first], sizeof(gpu::RotationTerm));
+    return (edge[end] - e0) * sizeof(gpu::EdgeTerm) <= limit && (rhs[end] - r0) * sizeof(gpu::RotationTerm) <= limit &&
+           (end - first) * sizeof(gpu::AdmmState) <= limit && (end - first) * 3 * sizeof(gpu::vec4) <= limit;
+  };
+  chunks_.clear();
+  for (uint32_t first = 0; first < n;) {
+    uint32_t end = std::min(n, first + block);
+    if (!fits(first, end))
+      throw VulkanUnavailable("the mesh is too large for " + context_->info().name + ": the terms of " +
+                              std::to_string(block) + " vertices do not fit one binding of " +
+                              std::to_string(limit) + " bytes");
+    while (end < n && fits(first, std::min(n, end + block))) end = std::min(n, end + block);
+    chunks_.push_back({first, end, aligned(edge[first], sizeof(gpu::EdgeTerm)), edge[end],
+                       aligned(rhs[first], sizeof(gpu::RotationTerm)), rhs[end]});
+    first = end;
+  }
+}
+
+void VulkanBackend::bind_chunks() {
+  sets_.clear();
+  const VkDeviceSize rows = sizeof(gpu::vec4) * static_cast<VkDeviceSize>(padded_n_);
+  for (const Chunk& chunk : chunks_) {
+    auto set = std::make_unique<BufferSet>(*context_, gpu::kBindingCount);
+    const VkDeviceSize count = chunk.end - chunk.first;
+    // A window of no terms still needs a range: one term (there is always one in the buffer).
+    auto window = [](uint32_t base, uint32_t end) { return VkDeviceSize{std::max(end, base + 1) - base}; };
+    set->bind(gpu::kBindingEdgeTerms, edge_terms_, sizeof(gpu::EdgeTerm) * VkDeviceSize{chunk.edge_base},
+              sizeof(gpu::EdgeTerm) * window(chunk.edge_base, chunk.edge_end));
+    set->bind(gpu::kBindingRhsTerms, rhs_terms_, sizeof(gpu::RotationTerm) * VkDeviceSize{chunk.rhs_base},
+              sizeof(gpu::RotationTerm) * window(chunk.rhs_base, chunk.rhs_end));
+    set->bind(gpu::kBindingOffsets, offsets_);
+    set->bind(gpu::kBindingVertexData, vertex_data_);
+    set->bind(gpu::kBindingPositions, positions_);
+    set->bind(gpu::kBindingState, state_, sizeof(gpu::AdmmState) * VkDeviceSize{chunk.first}, sizeof(gpu::AdmmState) * count);
+    set->bind(gpu::kBindingRotations, rotations_, 0, rows);
+    set->bind(gpu::kBindingRotations1, rotations_, rows, rows);
+    set->bind(gpu::kBindingRotations2, rotations_, 2 * rows, rows);
+    set->bind(gpu::kBindingCovariance, covariance_, 3 * sizeof(gpu::vec4) * VkDeviceSize{chunk.first},
+              3 * sizeof(gpu::vec4) * count);
+    set->bind(gpu::kBindingRhs, rhs_);
+    set->bind(gpu::kBindingPartials, partials_);
+    set->bind(gpu::kBindingAxes, axes_, 3 * sizeof(gpu::vec4) * VkDeviceSize{chunk.first}, 3 * sizeof(gpu::vec4) * count);
+    set->bind(gpu::kBindingStyle, style_);
+    sets_.push_back(std::move(set));
+  }
+}
+
+gpu::LocalStepPush VulkanBackend::push_for(const Chunk& chunk) const {
+  const PolyhedralStyle* style = data_.cube.polyhedron.get();
+  auto count = [](size_t k) { return static_cast<uint32_t>(k); };
+  return {to_vec4(data_.cube.weights), count(n_), count(admm_.max_iterations),
+          static_cast<float>(admm_.eps_abs), static_cast<float>(admm_.eps_rel),
+          static_cast<float>(admm_.mu), static_cast<float>(admm_.tau),
+          count(style ? style->faces().size() : 0), count(style ? style->max_sides() : 0),
+          count(style ? style->edges().size() : 0), count(style ? style->vertices().size() : 0),
+          static_cast<float>(std::min(admm_.rho_growth * admm_.rho0, 3e38)), chunk.first, chunk.end,
+          chunk.edge_base, chunk.rhs_base, 0};
+}
+
 // Rows of every vertex's cube axes.
 std::vector<gpu::vec4> VulkanBackend::axis_rows() const {
   std::vector<gpu::vec4> rows(3 * static_cast<size_t>(n_));
@@ -236,14 +300,6 @@ VulkanBackend::~VulkanBackend() {
 void VulkanBackend::record() {
   VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   VK_CHECK(vkBeginCommandBuffer(commands_, &begin));
-  const PolyhedralStyle* style = data_.cube.polyhedron.get();
-  auto count = [](size_t k) { return static_cast<uint32_t>(k); };
-  const gpu::LocalStepPush push{to_vec4(data_.cube.weights), count(n_), count(admm_.max_iterations),
-                                static_cast<float>(admm_.eps_abs), static_cast<float>(admm_.eps_rel),
-                                static_cast<float>(admm_.mu), static_cast<float>(admm_.tau),
-                                count(style ? style->faces().size() : 0), count(style ? style->max_sides() : 0),
-                                count(style ? style->edges().size() : 0), count(style ? style->vertices().size() : 0),
-                                static_cast<float>(std::min(admm_.rho_growth * admm_.rho0, 3e38)), 0, 0, 0};
   const VkDeviceSize vec4s = sizeof(gpu::vec4) * static_cast<VkDeviceSize>(n_);
   if (timestamps_) {
     vkCmdResetQueryPool(commands_, timestamps_, 0, 4);
@@ -261,11 +317,18 @@ void VulkanBackend::record() {
   // The new positions are in place before the local step reads them.
   memory_barrier(commands_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
-  local_kernel_->record(commands_, *set_, &push, groups_);
+  // Chunks write disjoint vertices: no barrier between them.
+  for (size_t k = 0; k < chunks_.size(); ++k) {
+    const gpu::LocalStepPush push = push_for(chunks_[k]);
+    local_kernel_->record(commands_, *sets_[k], &push, (push.vertex_end - push.vertex_first + gpu::kWorkgroupSize - 1) / gpu::kWorkgroupSize);
+  }
   // Every rotation is written before the right-hand side gathers its neighbours'.
   memory_barrier(commands_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
-  rhs_kernel_->record(commands_, *set_, &push, groups_);
+  for (size_t k = 0; k < chunks_.size(); ++k) {
+    const gpu::LocalStepPush push = push_for(chunks_[k]);
+    rhs_kernel_->record(commands_, *sets_[k], &push, (push.vertex_end - push.vertex_first + gpu::kWorkgroupSize - 1) / gpu::kWorkgroupSize);
+  }
   // b and the partial sums are complete before they are copied out.
   memory_barrier(commands_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                  VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
@@ -343,18 +406,30 @@ std::vector<Eigen::Matrix3d> VulkanBackend::read_matrices(const Buffer& rows) co
   return out;
 }
 
-std::vector<Eigen::Matrix3d> VulkanBackend::rotations() const { return read_matrices(rotations_); }
+std::vector<Eigen::Matrix3d> VulkanBackend::rotations() const {
+  std::vector<gpu::vec4> rows(3 * static_cast<size_t>(padded_n_));
+  read_buffer(*context_, rotations_, rows.data(), rows.size() * sizeof(gpu::vec4));
+  std::vector<Eigen::Matrix3d> out(n_);
+  for (int i = 0; i < n_; ++i)
+    for (int r = 0; r < 3; ++r) {
+      const gpu::vec4& v = rows[static_cast<size_t>(r) * padded_n_ + i];
+      out[i].row(r) << v.x, v.y, v.z;
+    }
+  return out;
+}
 std::vector<Eigen::Matrix3d> VulkanBackend::covariances() const { return read_matrices(covariance_); }
 
 void VulkanBackend::rhs_for(const std::vector<Eigen::Matrix3d>& R, Vertices& b) {
-  std::vector<gpu::vec4> rows(3 * static_cast<size_t>(n_));
+  std::vector<gpu::vec4> rows(3 * static_cast<size_t>(padded_n_), gpu::vec4{});
   for (int i = 0; i < n_; ++i)
-    for (int r = 0; r < 3; ++r) rows[3 * i + r] = to_vec4(R[i].row(r).transpose());
+    for (int r = 0; r < 3; ++r) rows[static_cast<size_t>(r) * padded_n_ + i] = to_vec4(R[i].row(r).transpose());
   write_buffer(*context_, rotations_, rows.data(), rows.size() * sizeof(gpu::vec4));
-  gpu::LocalStepPush push{};
-  push.vertex_count = static_cast<uint32_t>(n_);
   run_once(*context_, [&](VkCommandBuffer commands) {
-    rhs_kernel_->record(commands, *set_, &push, groups_);
+    for (size_t k = 0; k < chunks_.size(); ++k) {
+      const gpu::LocalStepPush push = push_for(chunks_[k]);
+      rhs_kernel_->record(commands, *sets_[k], &push,
+                          (push.vertex_end - push.vertex_first + gpu::kWorkgroupSize - 1) / gpu::kWorkgroupSize);
+    }
   });
   std::vector<gpu::vec4> values(n_);
   read_buffer(*context_, rhs_, values.data(), values.size() * sizeof(gpu::vec4));

@@ -36,6 +36,8 @@ public:
   // For tests: S_pre of every vertex from the last run, and the right-hand side for given
   // rotations (uploaded, then only rhs.comp runs).
   std::vector<Eigen::Matrix3d> covariances() const;
+  // How many dispatches a local step takes: 1 unless the mesh exceeds a binding (layout.h).
+  size_t dispatch_chunks() const { return chunks_.size(); }
   void rhs_for(const std::vector<Eigen::Matrix3d>& R, Vertices& b);
 
 private:
@@ -54,7 +56,18 @@ private:
   Buffer edge_terms_, rhs_terms_, offsets_, vertex_data_, positions_, state_, rotations_,
       covariance_, rhs_, partials_, axes_, style_;
   Buffer positions_upload_, rhs_readback_, partials_readback_;
-  std::optional<BufferSet> set_;
+  // A run of vertices dispatched with its own windows of the large buffers (layout.h).
+  struct Chunk {
+    uint32_t first, end;               // vertices [first, end)
+    uint32_t edge_base, edge_end;      // its window of edge terms
+    uint32_t rhs_base, rhs_end;        // and of right-hand side terms
+  };
+  void plan_chunks(const std::vector<uint32_t>& offsets);
+  void bind_chunks();
+  gpu::LocalStepPush push_for(const Chunk& chunk) const;
+  std::vector<Chunk> chunks_;
+  std::vector<std::unique_ptr<BufferSet>> sets_;  // one per chunk
+  uint32_t padded_n_ = 0;  // n rounded up to a whole workgroup: the stride of the rotation rows
   std::optional<Kernel> local_kernel_, rhs_kernel_;
   VkCommandBuffer commands_ = VK_NULL_HANDLE;
   VkFence fence_ = VK_NULL_HANDLE;

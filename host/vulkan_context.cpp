@@ -1,6 +1,9 @@
 #include "vulkan_context.h"
 
 #include <algorithm>
+#include <cstdlib>
+
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 
@@ -135,6 +138,10 @@ DeviceInfo describe(VkPhysicalDevice device, int index) {
                              (subgroup.supportedOperations & VK_SUBGROUP_FEATURE_ARITHMETIC_BIT);
   info.max_workgroup_invocations = p.limits.maxComputeWorkGroupInvocations;
   info.max_storage_buffer_range = p.limits.maxStorageBufferRange;
+  if (const char* limit = std::getenv("CUBIST_VK_MAX_STORAGE_RANGE"))
+    info.max_storage_buffer_range = std::min<unsigned long long>(info.max_storage_buffer_range,
+                                                                 std::strtoull(limit, nullptr, 10));
+  info.storage_offset_alignment = p.limits.minStorageBufferOffsetAlignment;
   for (uint32_t h = 0; h < memory.memoryHeapCount; ++h)
     if (memory.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
       info.device_local_bytes += memory.memoryHeaps[h].size;

@@ -16,7 +16,10 @@ struct DeviceInfo {
   std::string rejected_because;  // when not usable
   bool real_gpu = false;         // discrete or integrated (not a CPU implementation such as lavapipe)
   unsigned max_workgroup_invocations = 0;
+  // The device's maxStorageBufferRange, or less where CUBIST_VK_MAX_STORAGE_RANGE (bytes) says
+  // so: tests use it to run the chunked dispatch of large meshes on small ones.
   unsigned long long max_storage_buffer_range = 0;
+  unsigned long long storage_offset_alignment = 256;
   unsigned long long device_local_bytes = 0;
   unsigned subgroup_size = 0;
 };

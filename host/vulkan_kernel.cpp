@@ -52,8 +52,8 @@ void BufferSet::release() {
   layout_ = VK_NULL_HANDLE;
 }
 
-void BufferSet::bind(uint32_t binding, const Buffer& buffer) {
-  const VkDescriptorBufferInfo info{buffer.handle(), 0, VK_WHOLE_SIZE};
+void BufferSet::bind(uint32_t binding, const Buffer& buffer, VkDeviceSize offset, VkDeviceSize range) {
+  const VkDescriptorBufferInfo info{buffer.handle(), offset, range};
   VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
   write.dstSet = set_;
   write.dstBinding = binding;

@@ -24,7 +24,9 @@ public:
   BufferSet(const BufferSet&) = delete;
   BufferSet& operator=(const BufferSet&) = delete;
 
-  void bind(uint32_t binding, const Buffer& buffer);
+  // The whole buffer, or `range` bytes of it from `offset` (a multiple of the device's
+  // minStorageBufferOffsetAlignment).
+  void bind(uint32_t binding, const Buffer& buffer, VkDeviceSize offset = 0, VkDeviceSize range = VK_WHOLE_SIZE);
   VkDescriptorSetLayout layout() const { return layout_; }
   VkDescriptorSet set() const { return set_; }
 

@@ -26,13 +26,22 @@ CUBIST_CONST uint kBindingOffsets = 2;       // uint[2n+2]: edge offsets (n+1), 
 CUBIST_CONST uint kBindingVertexData = 3;    // vec4[n]: rest normal xyz, cubic weight lambda_i a_i
 CUBIST_CONST uint kBindingPositions = 4;     // vec4[n]: current positions xyz (uploaded each iteration)
 CUBIST_CONST uint kBindingState = 5;         // AdmmState[n]: the warm start, kept on the device
-CUBIST_CONST uint kBindingRotations = 6;     // vec4[3n]: rows of R_i
+CUBIST_CONST uint kBindingRotations = 6;     // vec4[n]: row 0 of each R_i (rows 1, 2: 12, 13)
 CUBIST_CONST uint kBindingCovariance = 7;    // vec4[3n]: rows of S_pre_i (read back by tests only)
 CUBIST_CONST uint kBindingRhs = 8;           // vec4[n]: b_v xyz (downloaded each iteration)
 CUBIST_CONST uint kBindingPartials = 9;      // Partial[workgroups * subgroups per workgroup]
 CUBIST_CONST uint kBindingAxes = 10;         // vec4[3n]: rows of each vertex's cube axes A_i
 CUBIST_CONST uint kBindingStyle = 11;        // vec4[]: the style polyhedron (see LocalStepPush)
-CUBIST_CONST uint kBindingCount = 12;
+CUBIST_CONST uint kBindingRotations1 = 12;   // vec4[n]: row 1 of each R_i
+CUBIST_CONST uint kBindingRotations2 = 13;   // vec4[n]: row 2 of each R_i
+CUBIST_CONST uint kBindingCount = 14;
+
+// A mesh whose arrays exceed the device's maxStorageBufferRange runs in chunks of vertices, each
+// dispatch binding windows of the large buffers: the per-vertex arrays a vertex alone reads and
+// writes (state, axes, covariance) start at the chunk's first vertex, the term arrays at
+// edge_base / rhs_base (a vertex's terms are at offsets[i] - edge_base in its window). Arrays
+// read at any vertex (positions, vertex data, offsets, the rotation rows, b) are bound whole.
+// Chunks start at multiples of kWorkgroupSize, so every window starts on a 1 KiB boundary.
 
 // One term of vertex i's spokes-and-rims set: rest edge d = v_b - v_a and its weight w.
 struct EdgeTerm {
@@ -79,7 +88,9 @@ struct LocalStepPush {
   uint style_edges;
   uint style_vertices;
   float rho_max;  // the bound on rho, times the vertex's factor (infinite: none)
-  uint pad0, pad1, pad2;
+  uint vertex_first, vertex_end;  // this dispatch's vertices (a chunk of all vertex_count)
+  uint edge_base, rhs_base;       // the first term in the bound windows of the term arrays
+  uint pad0;
 };
 
 #ifdef __cplusplus

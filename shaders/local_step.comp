@@ -14,7 +14,9 @@ layout(std430, binding = kBindingOffsets) readonly buffer Offsets { uint offsets
 layout(std430, binding = kBindingVertexData) readonly buffer VertexData { vec4 vertex_data[]; };
 layout(std430, binding = kBindingPositions) readonly buffer Positions { vec4 positions[]; };
 layout(std430, binding = kBindingState) buffer State { AdmmState state[]; };
-layout(std430, binding = kBindingRotations) writeonly buffer Rotations { vec4 rotations[]; };
+layout(std430, binding = kBindingRotations) writeonly buffer Rotations0 { vec4 rotations0[]; };
+layout(std430, binding = kBindingRotations1) writeonly buffer Rotations1 { vec4 rotations1[]; };
+layout(std430, binding = kBindingRotations2) writeonly buffer Rotations2 { vec4 rotations2[]; };
 layout(std430, binding = kBindingCovariance) writeonly buffer Covariance { vec4 covariance[]; };
 layout(std430, binding = kBindingPartials) writeonly buffer Partials { Partial partials[]; };
 layout(std430, binding = kBindingAxes) readonly buffer Axes { vec4 axes[]; };
@@ -26,25 +28,26 @@ layout(push_constant) uniform Push { LocalStepPush push; };
 mat3 from_rows(vec4 r0, vec4 r1, vec4 r2) { return transpose(mat3(r0.xyz, r1.xyz, r2.xyz)); }
 
 void main() {
-  uint i = gl_GlobalInvocationID.x;
+  uint local = gl_GlobalInvocationID.x;  // index in this chunk's windows
+  uint i = push.vertex_first + local;    // the vertex
   vec4 sums = vec4(0.0);
   vec2 residuals = vec2(0.0);
   uint iterations = 0u;
-  if (i < push.vertex_count) {
-    uint first = offsets[i], last = offsets[i + 1u];
+  if (i < push.vertex_end) {
+    uint first = offsets[i] - push.edge_base, last = offsets[i + 1u] - push.edge_base;
     mat3 S_pre = mat3(0.0);
     for (uint t = first; t < last; ++t) {
       EdgeTerm term = edge_terms[t];
       vec3 e = positions[term.b].xyz - positions[term.a].xyz;
       S_pre += outerProduct(term.rest_weight.w * term.rest_weight.xyz, e);
     }
-    AdmmState s = state[i];
+    AdmmState s = state[local];
     vec3 z = s.z_rho.xyz, u = s.u.xyz;
     float rho = s.z_rho.w;
     mat3 basis = from_rows(s.basis0, s.basis1, s.basis2);
     vec3 n = vertex_data[i].xyz;
     float cubic_weight = vertex_data[i].w;
-    mat3 A = from_rows(axes[3u * i], axes[3u * i + 1u], axes[3u * i + 2u]);
+    mat3 A = from_rows(axes[3u * local], axes[3u * local + 1u], axes[3u * local + 2u]);
     vec3 W = push.axis_weights.xyz;
     float scale = s.u.w;  // per vertex: eps_abs and the bound on rho scale with it
     AdmmResult fit = fit_rotation_admm(S_pre, n, cubic_weight, z, u, rho, basis,
@@ -66,11 +69,11 @@ void main() {
     residuals = vec2(fit.primal, fit.dual);
 
     mat3 Rt = transpose(R), St = transpose(S_pre), Vt = transpose(basis);
-    for (int r = 0; r < 3; ++r) {
-      rotations[3u * i + uint(r)] = vec4(Rt[r], 0.0);
-      covariance[3u * i + uint(r)] = vec4(St[r], 0.0);
-    }
-    state[i] = AdmmState(vec4(z, rho), vec4(u, scale), vec4(Vt[0], 0.0), vec4(Vt[1], 0.0),
+    rotations0[i] = vec4(Rt[0], 0.0);
+    rotations1[i] = vec4(Rt[1], 0.0);
+    rotations2[i] = vec4(Rt[2], 0.0);
+    for (int r = 0; r < 3; ++r) covariance[3u * local + uint(r)] = vec4(St[r], 0.0);
+    state[local] = AdmmState(vec4(z, rho), vec4(u, scale), vec4(Vt[0], 0.0), vec4(Vt[1], 0.0),
                          vec4(Vt[2], 0.0));
   }
   // Sums per subgroup, written by one of its invocations; the host adds them up in double.
@@ -81,6 +84,6 @@ void main() {
   vec4 residual = vec4(subgroupAdd(residuals), subgroupMax(residuals));
   uint most = subgroupMax(iterations);
   if (subgroupElect())
-    partials[gl_WorkGroupID.x * gl_NumSubgroups + gl_SubgroupID] =
+    partials[(push.vertex_first / kWorkgroupSize + gl_WorkGroupID.x) * gl_NumSubgroups + gl_SubgroupID] =
         Partial(total, residual, most, 0u, 0u, 0u);
 }

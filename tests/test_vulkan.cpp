@@ -404,3 +404,46 @@ TEST_CASE("cubist render writes a PNG and refuses bad options") {
   CHECK(cubist::testing::run_cubist("render '" + mesh + "' -o '" + dir.file("x.png") + "' --camera fisheye").exit_code != 0);
   CHECK_FALSE(std::filesystem::exists(dir.file("x.png")));
 }
+
+TEST_CASE("meshes past the binding limit run in chunks, the same bit for bit as in one dispatch") {
+  const TriangleMesh m = bumpy_sphere(24);  // 3458 vertices, about 40k edge terms of 32 bytes
+  std::vector<Vertices> results;
+  std::vector<double> energies;
+  for (const char* limit : {"", "65536"}) {
+    CAPTURE(limit);
+    if (*limit) setenv("CUBIST_VK_MAX_STORAGE_RANGE", limit, 1);
+    const auto context = device(true);  // validation: every window within the limit
+    unsetenv("CUBIST_VK_MAX_STORAGE_RANGE");
+    if (!context) return;
+    if (*limit) {
+      CHECK(context->info().max_storage_buffer_range == 65536);
+      const Vertices V = normalising_frame(m.V, m.F).to_normalised(m.V);
+      const FaceWeights C = cotangent_weights(V, m.F);
+      const LocalStepData data =
+          local_step_data(V, m.F, cotangent_laplacian(static_cast<int>(V.rows()), m.F, C), 0.2);
+      const RhsGather rhs = rhs_gather(V, m.F, C);
+      const AdmmParameters admm;
+      const vk::VulkanBackend split(StepInput{data, rhs, admm}, context);
+      MESSAGE("a 64 KiB binding limit: " << split.dispatch_chunks() << " dispatches a local step");
+      CHECK(split.dispatch_chunks() > 10);
+    }
+    StylizeOptions options = StylizeOptions::plain();
+    options.max_iterations = 30;
+    Stylizer gpu(m.V, m.F, options, vk::vulkan_backend(context));
+    gpu.run();
+    results.push_back(gpu.positions());
+    energies.push_back(gpu.energy().total());
+    CHECK(context->validation_errors() == 0);
+  }
+  CHECK(results[0] == results[1]);  // each vertex's arithmetic does not depend on its dispatch
+  const StylizeResult cpu = stylize(m.V, m.F, [] {
+    StylizeOptions o = StylizeOptions::plain();
+    o.max_iterations = 30;
+    return o;
+  }());
+  const double difference = (results[1] - cpu.U).cwiseAbs().maxCoeff() / diagonal(m.V);
+  MESSAGE("chunked: energy " << energies[1] << " against the CPU's " << cpu.energy.total()
+                             << ", positions within " << difference << " of the diagonal");
+  CHECK(energies[1] == doctest::Approx(cpu.energy.total()).epsilon(5e-3));
+  CHECK(difference < 1e-3);
+}
