@@ -125,7 +125,7 @@ struct StepTimes {
 
 // A fixed number of iterations (no stopping test), so both backends do the same work.
 StepTimes time_steps(const TriangleMesh& m, int iterations, const BackendFactory& backend) {
-  StylizeOptions options;
+  StylizeOptions options = StylizeOptions::plain();  // the same work per iteration on both backends
   options.max_iterations = iterations;
   options.tolerance = 0.0;
   const auto start = Clock::now();
