@@ -97,7 +97,7 @@ void add_solver_options(CLI::App* s, cubist::cli::StylizeArgs& stylize) {
                 "from 0, positions in the input's frame. Default: one pin per connected component");
   s->add_option("--rho0", stylize.rho0,
                 "ADMM's initial penalty, absolute (the authors' 1e-3); makes ADMM's constants absolute "
-                "as under --plain (default: relative to the mesh's mean vertex area)")
+                "as under --plain (default: 0.5 times each vertex's area)")
       ->check(finite_nonnegative);
   s->add_option("--mu", stylize.mu, "ADMM's residual ratio for a penalty change (> 1)")
       ->check(finite_nonnegative)->capture_default_str();

@@ -79,7 +79,7 @@ int hierarchy_levels(const std::string& text) {
   int levels = -1;
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), levels);
   if (error != std::errc() || end != text.data() + text.size() || levels < 0 || levels > 8)
-    throw InputError("--hierarchy: auto, off or a number of coarse levels 0 .. 8, got '" + text + "'");
+    throw InputError("auto, off or a number of coarse levels 0 .. 8, got '" + text + "'");
   return levels;
 }
 
