@@ -1,9 +1,11 @@
 #include "ply_io.h"
 
+#include <algorithm>
 #include <bit>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -74,6 +76,13 @@ void append_ascii(std::string& out, double v, int type) {
   out.append(buffer, result.ptr);
 }
 
+// A value as a message shows it: 7, 1.9, nan, -1e+30.
+std::string number_text(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.10g", v);
+  return buffer;
+}
+
 std::string read_all(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open for reading");
@@ -130,9 +139,13 @@ void read_ply(const std::string& path, MeshFile& mesh) {
       else if (format != "ascii") fail("unknown PLY format '" + format + "'");
     } else if (keyword == "element") {
       PlyElement element;
-      long long count = -1;
-      words >> element.name >> count;
-      if (element.name.empty() || count < 0) fail("expected 'element NAME COUNT'");
+      std::string count_text, rest;
+      words >> element.name >> count_text >> rest;
+      unsigned long long count = 0;
+      const auto [end, error] = std::from_chars(count_text.data(), count_text.data() + count_text.size(), count);
+      if (element.name.empty() || count_text.empty() || error != std::errc() ||
+          end != count_text.data() + count_text.size() || !rest.empty())
+        fail("expected 'element NAME COUNT' with a whole COUNT, got '" + line + "'");
       element.count = static_cast<size_t>(count);
       data->elements.push_back(element);
     } else if (keyword == "property") {
@@ -178,6 +191,20 @@ void read_ply(const std::string& path, MeshFile& mesh) {
       throw InputError(path + ": cannot read a finite number from '" + token + "' in the " + element + " data");
     return v;
   };
+  // Counts are capped by what the rest of the file can hold before anything is allocated: a
+  // record takes at least its fixed-size properties' bytes (binary) or a character a value
+  // (ASCII), and at least one byte even when it has no properties.
+  const size_t body_bytes = bytes.size() - pos;
+  for (const PlyElement& element : data->elements) {
+    size_t least = 0;
+    for (const PlyProperty& property : element.properties)
+      least += data->binary ? kTypes[property.count_type >= 0 ? property.count_type : property.type].bytes : 1;
+    least = std::max<size_t>(least, 1);
+    if (element.count > body_bytes / least)
+      throw InputError(path + ": the header declares " + std::to_string(element.count) + " " + element.name +
+                       " records, but the " + std::to_string(body_bytes) + " bytes after it hold at most " +
+                       std::to_string(body_bytes / least));
+  }
   for (PlyElement& element : data->elements) {
     element.records.resize(element.count);
     for (auto& record : element.records)
@@ -187,7 +214,8 @@ void read_ply(const std::string& path, MeshFile& mesh) {
           continue;
         }
         const double count = value_of(property.count_type, element.name);
-        if (count < 0 || count > 1e6) throw InputError(path + ": bad list length in the " + element.name + " data");
+        if (!(count >= 0 && count <= 1e6) || count != std::floor(count))
+          throw InputError(path + ": bad list length in the " + element.name + " data");
         record.push_back(count);
         for (int k = 0; k < static_cast<int>(count); ++k) record.push_back(value_of(property.type, element.name));
       }
@@ -240,10 +268,13 @@ void read_ply(const std::string& path, MeshFile& mesh) {
                        " vertices, a face needs at least 3");
     for (int c = 0; c < corners; ++c) {
       const double v = record[at + 1 + c];
-      if (v < 0 || v >= n)
-        throw InputError(path + ": face " + std::to_string(f) + " has vertex index " +
-                         std::to_string(static_cast<long long>(v)) + " out of range (" +
-                         std::to_string(n) + " vertices)");
+      // Written so that NaN fails too: it compares false with everything.
+      if (!(v >= 0 && v < n))
+        throw InputError(path + ": face " + std::to_string(f) + " has vertex index " + number_text(v) +
+                         " out of range (" + std::to_string(n) + " vertices)");
+      if (v != std::floor(v))
+        throw InputError(path + ": face " + std::to_string(f) + " has vertex index " + number_text(v) +
+                         ", not a whole number");
       mesh.polygon_corners.push_back(static_cast<int>(v));
       mesh.corner_normal.push_back(-1);
     }

@@ -241,3 +241,45 @@ TEST_CASE("PLY (binary little-endian) round trip, and bad PLY files") {
                  "end_header\n0 0 0\n1 0\n").find("ends inside the vertex data") != std::string::npos);
   CHECK(error_of("plx\n").find(":1: not a PLY file") != std::string::npos);
 }
+
+TEST_CASE("hostile PLY: NaN and fractional indices, counts the file cannot hold, counts that are no integer") {
+  TempDir dir;
+  auto error_of = [&](const std::string& text) {
+    write_text(dir.file("bad.ply"), text);
+    try {
+      read_mesh(dir.file("bad.ply"));
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  // A float face list holding a NaN index: NaN compares false with every bound.
+  std::string nan_index =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar float vertex_indices\nend_header\n";
+  const float xyz[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  nan_index.append(reinterpret_cast<const char*>(xyz), sizeof xyz);
+  nan_index.push_back(3);
+  const float corners[3] = {0.0f, std::nanf(""), 2.0f};
+  nan_index.append(reinterpret_cast<const char*>(corners), sizeof corners);
+  CHECK(error_of(nan_index).find("vertex index nan out of range") != std::string::npos);
+
+  const std::string header =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\nproperty list uchar float vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n";
+  CHECK(error_of(header + "3 0 1.9 2\n").find("vertex index 1.9, not a whole number") != std::string::npos);
+  CHECK(error_of(header + "3.9 0 1 2\n").find("bad list length") != std::string::npos);
+
+  // 100 million vertices declared in a file of a few hundred bytes: refused before allocating.
+  const std::string huge = "ply\nformat binary_little_endian 1.0\nelement vertex 100000000\nproperty float x\n"
+                           "property float y\nproperty float z\nelement face 1\n"
+                           "property list uchar int vertex_indices\nend_header\n0000";
+  CHECK(error_of(huge).find("declares 100000000 vertex records, but the 4 bytes after it hold at most 0") !=
+        std::string::npos);
+  CHECK(error_of("ply\nformat ascii 1.0\nelement junk 1000000000\nelement vertex 0\nend_header\n")
+            .find("declares 1000000000 junk records") != std::string::npos);
+  CHECK(error_of("ply\nformat ascii 1.0\nelement vertex 4e3\nend_header\n").find(":3: expected 'element NAME COUNT'") !=
+        std::string::npos);
+  CHECK(error_of("ply\nformat ascii 1.0\nelement vertex 18446744073709551616\nend_header\n")
+            .find("expected 'element NAME COUNT'") != std::string::npos);
+}
