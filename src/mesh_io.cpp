@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <sstream>
 #include <string_view>
@@ -73,16 +74,15 @@ std::string read_whole_file(const std::string& path) {
   return contents.str();
 }
 
+// Lines ended by LF, CR LF or a lone CR (old Mac files), without a UTF-8 byte order mark.
 std::vector<std::string> split_lines(const std::string& text) {
   std::vector<std::string> lines;
-  size_t start = 0;
+  size_t start = text.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0;
   while (start < text.size()) {
-    size_t end = text.find('\n', start);
+    size_t end = text.find_first_of("\r\n", start);
     if (end == std::string::npos) end = text.size();
-    size_t stop = end;
-    if (stop > start && text[stop - 1] == '\r') --stop;
-    lines.emplace_back(text, start, stop - start);
-    start = end + 1;
+    lines.emplace_back(text, start, end - start);
+    start = end + (text.compare(end, 2, "\r\n") == 0 ? 2 : 1);
   }
   return lines;
 }
@@ -151,7 +151,11 @@ MeshFile read_obj(const std::string& path) {
         const size_t slash = corner.find('/');
         const long v = reader.integer(corner.substr(0, slash), line, "vertex index");
         if (v == 0) reader.fail(line, "vertex index 0 (OBJ indices start at 1)");
-        mesh.polygon_corners.push_back(static_cast<int>(resolve_index(v, vertex_count)));
+        const long resolved = resolve_index(v, vertex_count);
+        if (resolved < 0 || resolved > std::numeric_limits<int>::max())  // before any narrowing
+          reader.fail(line, "vertex index " + std::string(corner.substr(0, slash)) + " out of range (" +
+                                std::to_string(vertex_count) + " vertices so far)");
+        mesh.polygon_corners.push_back(static_cast<int>(resolved));
         long normal = -1;
         if (slash != std::string_view::npos) {
           const std::string_view rest = corner.substr(slash + 1);
@@ -216,8 +220,9 @@ MeshFile read_off(const std::string& path) {
   size_t r = 0;
   auto header = rows[0].second;
   const std::string_view magic = header[0];
-  if (magic.size() < 3 || magic.substr(magic.size() - 3) != "OFF")
-    reader.fail(rows[0].first, "not an OFF file (expected 'OFF' header)");
+  if (magic != "OFF" && magic != "COFF" && magic != "NOFF" && magic != "CNOFF")
+    reader.fail(rows[0].first, "not an OFF file (expected 'OFF', 'COFF', 'NOFF' or 'CNOFF', got '" +
+                                   std::string(magic) + "')");
   std::vector<std::string_view> counts(header.begin() + 1, header.end());
   int counts_line = rows[0].first;
   if (counts.empty()) {
@@ -232,7 +237,9 @@ MeshFile read_off(const std::string& path) {
   const long n = reader.integer(counts[0], counts_line, "vertex count");
   const long m = reader.integer(counts[1], counts_line, "face count");
   if (n < 0 || m < 0) reader.fail(counts_line, "negative count");
-  if (rows.size() < r + static_cast<size_t>(n) + static_cast<size_t>(m))
+  // Each compared alone first: n + m could wrap.
+  const size_t available = rows.size() - r;
+  if (static_cast<size_t>(n) > available || static_cast<size_t>(m) > available - static_cast<size_t>(n))
     reader.fail("the header promises " + std::to_string(n) + " vertices and " + std::to_string(m) +
                 " faces, the file ends before that");
   mesh.V.resize(n, 3);

@@ -283,3 +283,30 @@ TEST_CASE("hostile PLY: NaN and fractional indices, counts the file cannot hold,
   CHECK(error_of("ply\nformat ascii 1.0\nelement vertex 18446744073709551616\nend_header\n")
             .find("expected 'element NAME COUNT'") != std::string::npos);
 }
+
+TEST_CASE("hostile OBJ and OFF: indices past int, a byte order mark, CR-only lines, bad OFF headers and counts") {
+  TempDir dir;
+  auto error_of = [&](const std::string& name, const std::string& text) {
+    write_text(dir.file(name), text);
+    try {
+      read_mesh(dir.file(name));
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string triangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  // 4294967300 is 4 once narrowed to 32 bits.
+  CHECK(error_of("big.obj", triangle + "v 1 1 0\nf 1 2 4294967300\n").find(":5: vertex index 4294967300 out of range") !=
+        std::string::npos);
+  write_text(dir.file("bom.obj"), "\xEF\xBB\xBF" + triangle + "f 1 2 3\n");
+  CHECK(read_mesh(dir.file("bom.obj")).V.rows() == 3);
+  write_text(dir.file("cr.obj"), "v 0 0 0\rv 1 0 0\rv 0 1 0\rf 1 2 3\r");
+  const MeshFile cr = read_mesh(dir.file("cr.obj"));
+  CHECK(cr.V.rows() == 3);
+  CHECK(cr.F.rows() == 1);
+  CHECK(error_of("a.off", "NOTANOFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n").find(":1: not an OFF file") != std::string::npos);
+  CHECK(error_of("b.off", "4OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n").find(":1: not an OFF file") != std::string::npos);
+  CHECK(error_of("c.off", "OFF\n9223372036854775000 9223372036854775000 0\n0 0 0\n")
+            .find("the header promises") != std::string::npos);
+}
