@@ -26,9 +26,15 @@ extern "C" void remove_pending_and_exit(int signal_number) {
   std::raise(signal_number);
 }
 
+// A signal the process inherited as ignored (nohup's SIGHUP, a shell's background SIGINT) stays
+// ignored: replacing it would let the signal kill a run the user meant to survive it.
 void install_handlers_once() {
   static const bool installed = [] {
-    for (int s : {SIGINT, SIGTERM, SIGHUP}) std::signal(s, remove_pending_and_exit);
+    for (int s : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) {
+      struct sigaction current {};
+      if (sigaction(s, nullptr, &current) == 0 && current.sa_handler == SIG_IGN) continue;
+      std::signal(s, remove_pending_and_exit);
+    }
     return true;
   }();
   (void)installed;

@@ -50,6 +50,9 @@ const char* to_string(StopReason reason) {
 
 void StylizeOptions::validate() const {
   require_finite_nonnegative(lambda, "lambda");
+  // Far past any style (1 is strong): the ARAP term would vanish below the cubic term's rounding
+  // and the iteration would not settle.
+  if (lambda > 1e4) throw InputError("lambda must be at most 10000, got " + std::to_string(lambda));
   require_finite_nonnegative(tolerance, "tolerance");
   require_finite_nonnegative(energy_tolerance, "energy tolerance");
   require_finite_nonnegative(time_budget_s, "time budget");

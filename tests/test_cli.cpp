@@ -113,6 +113,15 @@ TEST_CASE("bad input: a clear one-line error, a non-zero exit and no output") {
                 dir.file("out.stl"));
   check_refused("stylize '" + good + "'", "--output is required", out);
   check_refused("energy '" + good + "' '" + dir.file("missing.obj") + "'", "no such file", out);
+  // Every output path is checked before the work: none is written when one cannot be.
+  check_refused("stylize '" + good + "' -o '" + out + "' --log '" + out + "'", "the same file as another", out);
+  check_refused("stylize '" + good + "' -o '" + out + "' --stats '" + dir.file("missing/s.json") + "'",
+                "does not exist", out);
+  check_refused("stylize '" + good + "' -o '" + good + "'", "the same file as another input", dir.file("never"));
+  check_refused("stylize '" + good + "' -o '" + out + "' --threads 100000", "at most", out);
+  check_refused("stylize '" + good + "' -o '" + out + "' --lambda 1e300", "at most 10000", out);
+  check_refused("stylize '" + good + "' -o '" + out + "' --render '" + dir.file("r.png") + "' --size 64x64junk",
+                "expected WxH", out);
 }
 
 TEST_CASE("a failed run does not clobber an existing output") {

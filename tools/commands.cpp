@@ -3,9 +3,11 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include <nlohmann/json.hpp>
 
@@ -34,15 +36,44 @@ double seconds_since(Clock::time_point start) {
 // Fails before any work when an output could not be written at the end, so a long run is not
 // lost to a typo in a path.
 void check_writable_mesh_path(const std::string& path) { format_from_extension(path); }
+
+// Every output goes into an existing folder this process may write, no two outputs are the same
+// file, and none is the input: checked before the work, so that a run writes all or nothing.
+void check_outputs(const std::string& input, const std::vector<std::pair<std::string, std::string>>& outputs) {
+  std::vector<std::filesystem::path> seen;
+  std::error_code ec;
+  seen.push_back(std::filesystem::weakly_canonical(input, ec));
+  for (const auto& [option, path] : outputs) {
+    if (path.empty()) continue;
+    const std::filesystem::path folder = std::filesystem::path(path).parent_path().empty()
+                                             ? std::filesystem::path(".")
+                                             : std::filesystem::path(path).parent_path();
+    if (!std::filesystem::is_directory(folder, ec))
+      throw InputError(option + " " + path + ": the folder " + folder.string() + " does not exist");
+    if (access(folder.c_str(), W_OK) != 0)
+      throw InputError(option + " " + path + ": the folder " + folder.string() + " is not writable");
+    const std::filesystem::path canonical = std::filesystem::weakly_canonical(path, ec);
+    if (std::find(seen.begin(), seen.end(), canonical) != seen.end())
+      throw InputError(option + " " + path + ": the same file as another input or output of this run");
+    seen.push_back(canonical);
+  }
+}
 }  // namespace
 
 int apply_threads(int threads) {
+  // More threads than a few per core only wait on each other; far more exhaust the runtime
+  // (--threads 100000 crashed in libgomp).
+  const int most = 4 * std::max(1, omp_get_num_procs());
+  if (threads > most)
+    throw InputError("--threads " + std::to_string(threads) + ": at most " + std::to_string(most) +
+                     " (four per core)");
   if (threads > 0) omp_set_num_threads(threads);
   return omp_get_max_threads();
 }
 
 int run_stylize(const StylizeArgs& args) {
   check_writable_mesh_path(args.output);
+  check_outputs(args.input, {{"-o", args.output}, {"--stats", args.stats}, {"--log", args.log}, {"--render", args.render}});
   if (!args.render.empty()) {
     require_png_path(args.render, "--render writes a .png file");
     check_view_args(args.render_look);

@@ -48,7 +48,9 @@ void write_panels(const std::string& path, const std::vector<Panel>& panels, con
 
 vk::RenderOptions render_options(const ViewArgs& look) {
   vk::RenderOptions options;
-  if (std::sscanf(look.size.c_str(), "%dx%d", &options.width, &options.height) != 2 || options.width < 16 ||
+  int used = 0;  // the whole text, so that '64x64junk' is refused
+  if (std::sscanf(look.size.c_str(), "%dx%d%n", &options.width, &options.height, &used) != 2 ||
+      used != static_cast<int>(look.size.size()) || options.width < 16 ||
       options.height < 16 || options.width > 8192 || options.height > 8192)
     throw InputError("--size: expected WxH between 16x16 and 8192x8192, got '" + look.size + "'");
   if (look.view == "front") options.azimuth_deg = -90, options.elevation_deg = 0;
