@@ -1,5 +1,6 @@
 #include "mesh.h"
 
+#include <cmath>
 #include <limits>
 
 #include "error.h"
@@ -36,13 +37,22 @@ Frame normalising_frame(const Vertices& V, const Faces& F) {
     ++count;
   }
   if (count == 0) throw InputError("the mesh has no vertex referenced by a face");
+  Eigen::RowVector3d mean = sum / static_cast<double>(count);
+  if (!mean.allFinite()) {  // the sum of coordinates near 1e308 overflowed: a running mean cannot
+    mean.setZero();
+    Eigen::Index k = 0;
+    for (Eigen::Index i = 0; i < V.rows(); ++i)
+      if (used(i)) mean += (V.row(i) - mean) / static_cast<double>(++k);
+  }
   const double extent = (hi - lo).maxCoeff();
+  if (!std::isfinite(extent) || !mean.allFinite())
+    throw InputError("the mesh's bounding box is too large for double precision (coordinates near 1e308)");
   if (!(extent > 0.0)) throw InputError("all vertices of the mesh coincide (zero bounding box)");
   Frame frame;
   frame.scale = extent;
   // The authors translate to the box corner, scale, then subtract the mean: the same map as
   // centring at the mean of the input vertices and scaling.
-  frame.origin = sum / static_cast<double>(count);
+  frame.origin = mean;
   return frame;
 }
 

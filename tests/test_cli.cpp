@@ -119,6 +119,12 @@ TEST_CASE("bad input: a clear one-line error, a non-zero exit and no output") {
                 "does not exist", out);
   check_refused("stylize '" + good + "' -o '" + good + "'", "the same file as another input", dir.file("never"));
   check_refused("stylize '" + good + "' -o '" + out + "' --threads 100000", "at most", out);
+  // Coordinates near 1e308: the mean is taken without overflow, a box that overflows is refused.
+  write_text(dir.file("huge.obj"), "v 1e308 0 0\nv -1e308 0 0\nv 0 1e308 0\nf 1 2 3\n");
+  check_refused("stylize '" + dir.file("huge.obj") + "' -o '" + out + "'", "too large for double precision", out);
+  write_text(dir.file("far.obj"), "v 1e308 0 0\nv 0.9e308 0 0\nv 1e308 1e307 0\nf 1 2 3\n");
+  CHECK(run_cubist("stylize -q '" + dir.file("far.obj") + "' -o '" + out + "'").exit_code == 0);
+  std::filesystem::remove(out);
   check_refused("stylize '" + good + "' -o '" + out + "' --lambda 1e300", "at most 10000", out);
   check_refused("stylize '" + good + "' -o '" + out + "' --render '" + dir.file("r.png") + "' --size 64x64junk",
                 "expected WxH", out);
