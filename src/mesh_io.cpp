@@ -66,6 +66,8 @@ std::string read_whole_file(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(path + ": no such file");
   if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a directory");
+  // A device or a pipe (a link to /dev/zero, say) would be read until memory runs out.
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": not a regular file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open for reading");
   std::ostringstream contents;
@@ -381,6 +383,8 @@ MeshFile read_mesh(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(path + ": no such file");
   if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a directory");
+  // A device or a pipe (a link to /dev/zero, say) would be read until memory runs out.
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": not a regular file");
   MeshFile mesh;
   mesh.path = path;
   mesh.format = MeshFormat::ply;

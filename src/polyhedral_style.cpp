@@ -35,6 +35,10 @@ std::vector<Eigen::Vector3d> unit_directions(const std::vector<Eigen::Vector3d>&
       throw InputError(labels[k] + ": the face distance must be > 0");
     unit.push_back(directions[k].normalized());
   }
+  const auto [smallest, largest] = std::minmax_element(distances.begin(), distances.end());
+  if (*largest > 1e6 * *smallest)
+    throw InputError("the style's face distances span more than a factor of a million (" + std::to_string(*smallest) +
+                     " to " + std::to_string(*largest) + "): the far faces would never be reached");
   for (std::size_t j = 0; j < unit.size(); ++j)
     for (std::size_t k = j + 1; k < unit.size(); ++k)
       if (unit[j].cross(unit[k]).norm() < 1e-6)
@@ -121,7 +125,10 @@ PolyhedralStyle::PolyhedralStyle(std::string name, const std::vector<Eigen::Vect
             std::abs(p.normal.dot(vertices_[vb]) - p.distance) <= eps)
           across = k;
       }
-      check(across >= 0, "a style polygon side without a neighbouring face");
+      // Caused by the directions and distances given, so a problem with the input.
+      if (across < 0)
+        throw InputError("the style's faces do not close into a polyhedron (a face side has no neighbouring "
+                         "face): the distances leave it degenerate");
       neighbours.push_back(planes[across]);
       const std::pair<int, int> ends{std::min(va, vb), std::max(va, vb)};
       if (std::find(edge_ends.begin(), edge_ends.end(), ends) == edge_ends.end()) edge_ends.push_back(ends);
@@ -134,7 +141,9 @@ PolyhedralStyle::PolyhedralStyle(std::string name, const std::vector<Eigen::Vect
     for (int j = 0; j < max_sides_; ++j)
       sides_.push_back(j < static_cast<int>(neighbours.size()) ? neighbours[j] : neighbours[0]);
   for (const auto& [a, b] : edge_ends) edges_.push_back({vertices_[a], vertices_[b] - vertices_[a]});
-  check(faces_.size() >= 4 && vertices_.size() >= 4, "a style polyhedron with too few faces");
+  if (faces_.size() < 4 || vertices_.size() < 4)
+    throw InputError("the style's directions and distances make a degenerate polyhedron (" +
+                     std::to_string(faces_.size()) + " faces, " + std::to_string(vertices_.size()) + " vertices)");
 }
 
 double PolyhedralStyle::support(const Eigen::Vector3d& y) const {

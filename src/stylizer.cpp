@@ -346,7 +346,7 @@ void Stylizer::set_pins(const std::vector<int>& vertices, const Vertices& target
   const int n = static_cast<int>(V_.rows());
   if (targets.rows() != static_cast<Eigen::Index>(vertices.size()))
     throw InputError("one target per pinned vertex");
-  if (!targets.allFinite()) throw InputError("a pin target is not finite");
+  check_pin_targets(targets);
   std::vector<bool> seen(n, false);
   for (int v : vertices) {
     if (v < 0 || v >= n)
@@ -370,12 +370,20 @@ void Stylizer::set_pin_targets(const Vertices& targets) {
   if (targets.rows() != static_cast<Eigen::Index>(user_pins_.size()))
     throw InputError("set_pin_targets: " + std::to_string(targets.rows()) + " targets for " +
                      std::to_string(user_pins_.size()) + " pins");
-  if (!targets.allFinite()) throw InputError("a pin target is not finite");
+  check_pin_targets(targets);
   user_targets_ = targets;
   if (solver_) solver_->set_targets(pin_targets(pinned_));  // else solver() does, once built
   if (coarse_) pin_coarse_level();
   restart_acceleration();
   stop_ = StopReason::running;
+}
+
+// Finite and within a million mesh sizes of the mesh: farther, the solve's sums overflow or
+// lose every digit of the shape.
+void Stylizer::check_pin_targets(const Vertices& targets) const {
+  if (!targets.allFinite()) throw InputError("a pin target is not finite");
+  if (targets.rows() > 0 && !(frame_.to_normalised(targets).cwiseAbs().maxCoeff() <= 1e6))
+    throw InputError("a pin target lies more than a million times the mesh's size away from it");
 }
 
 // Where each of `pinned` (the user's pins first, then the default ones) is held, normalised frame.

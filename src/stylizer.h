@@ -172,6 +172,7 @@ private:
   // The coarse level has stopped: its rotations, carried to this mesh, start this level.
   void take_coarse_solution();
   void pin_coarse_level();
+  void check_pin_targets(const Vertices& targets) const;
   Vertices pin_targets(const std::vector<int>& pinned) const;
   // The problem changed (lambda, axes, pins): past steps no longer predict the next.
   void restart_acceleration();

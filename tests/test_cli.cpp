@@ -119,6 +119,14 @@ TEST_CASE("bad input: a clear one-line error, a non-zero exit and no output") {
                 "does not exist", out);
   check_refused("stylize '" + good + "' -o '" + good + "'", "the same file as another input", dir.file("never"));
   check_refused("stylize '" + good + "' -o '" + out + "' --threads 100000", "at most", out);
+  write_text(dir.file("far_pin.txt"), "0 1e300 0 0\n");
+  check_refused("stylize '" + good + "' -o '" + out + "' --pin '" + dir.file("far_pin.txt") + "'",
+                "a million times the mesh's size", out);
+  write_text(dir.file("flat_style.txt"), "1 0 0\n0 1 0\n0 0 1 1e300\n");
+  check_refused("stylize '" + good + "' -o '" + out + "' --style '" + dir.file("flat_style.txt") + "'",
+                "span more than a factor of a million", out);
+  std::filesystem::create_symlink("/dev/zero", dir.file("zero.obj"));  // read until memory ran out
+  check_refused("stylize '" + dir.file("zero.obj") + "' -o '" + out + "'", "not a regular file", out);
   // Coordinates near 1e308: the mean is taken without overflow, a box that overflows is refused.
   write_text(dir.file("huge.obj"), "v 1e308 0 0\nv -1e308 0 0\nv 0 1e308 0\nf 1 2 3\n");
   check_refused("stylize '" + dir.file("huge.obj") + "' -o '" + out + "'", "too large for double precision", out);
