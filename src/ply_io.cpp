@@ -286,6 +286,15 @@ void read_ply(const std::string& path, MeshFile& mesh) {
   mesh.ply = data;
 }
 
+std::vector<std::string> ply_widened_properties(const PlyData& data) {
+  std::vector<std::string> names;
+  if (data.vertex_element < 0) return names;
+  const PlyElement& vertices = data.elements[data.vertex_element];
+  for (int k : {data.x, data.y, data.z, data.nx, data.ny, data.nz})
+    if (k >= 0 && kTypes[vertices.properties[k].type].integer) names.push_back(vertices.properties[k].name);
+  return names;
+}
+
 std::string ply_bytes(const MeshFile& source, const Vertices& U) {
   std::string out = "ply\n";
   if (!source.ply) {
@@ -295,7 +304,34 @@ std::string ply_bytes(const MeshFile& source, const Vertices& U) {
     return out + vertex_and_polygon_lines(source, U);
   }
   const PlyData& data = *source.ply;
-  for (const std::string& line : data.header_lines) out += line + '\n';
+  // Positions and normals of an integer type cannot hold the new values: those properties are
+  // written as double, their header lines changed to say so (ply_widened_properties).
+  std::vector<int> type_of_vertex_property;
+  const int double_type = type_index("double");
+  if (data.vertex_element >= 0)
+    for (const PlyProperty& property : data.elements[data.vertex_element].properties)
+      type_of_vertex_property.push_back(property.type);
+  std::vector<bool> widened(type_of_vertex_property.size(), false);
+  for (int index : {data.x, data.y, data.z, data.nx, data.ny, data.nz})
+    if (index >= 0 && kTypes[type_of_vertex_property[index]].integer) {
+      widened[index] = true;
+      type_of_vertex_property[index] = double_type;
+    }
+  int header_element = -1, header_property = 0;
+  for (const std::string& line : data.header_lines) {
+    std::istringstream words(line);
+    std::string keyword;
+    words >> keyword;
+    if (keyword == "element") ++header_element, header_property = 0;
+    if (keyword == "property" && header_element == data.vertex_element) {
+      const int index = header_property++;
+      if (index < static_cast<int>(widened.size()) && widened[index]) {
+        out += "property double " + data.elements[header_element].properties[index].name + '\n';
+        continue;
+      }
+    }
+    out += line + '\n';
+  }
   out += "end_header\n";
   const bool normals = data.nx >= 0 && data.ny >= 0 && data.nz >= 0;
   const Vertices N = normals ? polygon_vertex_normals(source, U) : Vertices();
@@ -325,9 +361,10 @@ std::string ply_bytes(const MeshFile& source, const Vertices& U) {
           first = false;
         }
       };
-      for (const PlyProperty& property : element.properties) {
+      for (size_t p = 0; p < element.properties.size(); ++p) {
+        const PlyProperty& property = element.properties[p];
         if (property.count_type < 0) {
-          put(record[at++], property.type);
+          put(record[at++], e == data.vertex_element ? type_of_vertex_property[p] : property.type);
           continue;
         }
         const int count = static_cast<int>(record[at]);

@@ -43,4 +43,8 @@ void read_ply(const std::string& path, MeshFile& mesh);
 // was read from PLY, else a plain ASCII PLY of vertices and faces.
 std::string ply_bytes(const MeshFile& source, const Vertices& U);
 
+// The vertex properties among x, y, z, nx, ny, nz whose integer type cannot hold new positions:
+// ply_bytes writes them as double.
+std::vector<std::string> ply_widened_properties(const PlyData& data);
+
 }  // namespace cubist

@@ -310,3 +310,35 @@ TEST_CASE("hostile OBJ and OFF: indices past int, a byte order mark, CR-only lin
   CHECK(error_of("c.off", "OFF\n9223372036854775000 9223372036854775000 0\n0 0 0\n")
             .find("the header promises") != std::string::npos);
 }
+
+TEST_CASE("PLY positions of an integer type are written as double, not cast") {
+  TempDir dir;
+  write_text(dir.file("int.ply"),
+             "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty int x\nproperty int y\n"
+             "property short z\nproperty uchar red\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n" +
+                 [] {
+                   std::string body;
+                   const int32_t xy[3][2] = {{0, 0}, {100, 0}, {0, 100}};
+                   for (const auto& v : xy) {
+                     body.append(reinterpret_cast<const char*>(v), sizeof v);
+                     const int16_t z = 0;
+                     body.append(reinterpret_cast<const char*>(&z), sizeof z);
+                     body.push_back(9);
+                   }
+                   body.push_back(3);
+                   const int32_t corners[3] = {0, 1, 2};
+                   body.append(reinterpret_cast<const char*>(corners), sizeof corners);
+                   return body;
+                 }());
+  const MeshFile mesh = read_mesh(dir.file("int.ply"));
+  REQUIRE(mesh.ply);
+  CHECK(ply_widened_properties(*mesh.ply) == std::vector<std::string>{"x", "y", "z"});
+  Vertices U = mesh.V;
+  U.row(1) << -50.25, 300.5, 1.5;  // an int x could not hold these; a short z even less
+  write_mesh(dir.file("out.ply"), mesh, U);
+  const MeshFile back = read_mesh(dir.file("out.ply"));
+  CHECK(back.V == U);
+  CHECK(back.vertex_attributes.at("red")(1) == 9.0);
+  CHECK(read_text(dir.file("out.ply")).find("property double x\nproperty double y\nproperty double z\nproperty uchar red") !=
+        std::string::npos);
+}

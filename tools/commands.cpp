@@ -125,6 +125,13 @@ int run_stylize(const StylizeArgs& args) {
   start = Clock::now();
   const Vertices U = stylizer.positions();
   write_mesh(args.output, mesh, U);
+  if (mesh.ply && format_from_extension(args.output) == MeshFormat::ply && !args.quiet)
+    if (const std::vector<std::string> widened = ply_widened_properties(*mesh.ply); !widened.empty()) {
+      std::string names;
+      for (const std::string& name : widened) names += (names.empty() ? "" : ", ") + name;
+      std::fprintf(stderr, "cubist: note: %s: %s are integers in %s; written as double\n", args.output.c_str(),
+                   names.c_str(), args.input.c_str());
+    }
   report.seconds.write = seconds_since(start);
 
   // Measured after the output is safe, and outside the timings above.
