@@ -36,6 +36,7 @@ add_library(cubist_core
   src/energy.cpp
   src/error.cpp
   src/global_step.cpp
+  src/intrinsic_delaunay.cpp
   src/lambda_field.cpp
   src/local_step.cpp
   src/mesh.cpp

@@ -8,6 +8,7 @@
 #include "cotmatrix.h"
 #include "error.h"
 #include "energy.h"
+#include "intrinsic_delaunay.h"
 #include "vertex_geometry.h"
 
 namespace cubist {
@@ -86,15 +87,23 @@ Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& opti
   U_ = V_;
   b_ = Vertices::Zero(V.rows(), 3);
 
-  C_ = cotangent_weights(V_, F_);
   // A simplified mesh is full of obtuse triangles, whose negative cotangent weights would leave
-  // the coarse energy unbounded below; clamped, it stays a guide to the fine one.
-  if (depth_ > 0) C_ = C_.cwiseMax(0.0);
-  L_ = cotangent_laplacian(static_cast<int>(V_.rows()), F_, C_);
-  data_ = local_step_data(V_, F_, L_, options_.lambda);
-  data_.cube = options_.cube;
+  // the coarse energy unbounded below: coarse levels always use non-negative weights.
+  const Weights requested = depth_ > 0 && options_.weights == Weights::cotan ? Weights::clamped : options_.weights;
+  EdgeWeights weights = edge_weights(V_, F_, requested);
+  weights_ = {weights.scheme, weights.negative, weights.flips};
+  C_ = std::move(weights.C);
+  if (weights.scheme == WeightScheme::intrinsic) Fw_ = std::move(weights.F);
+  const Faces& Fw = weight_faces();
+  L_ = cotangent_laplacian(static_cast<int>(V_.rows()), Fw, C_);
+  // The edge sets and the right-hand side on the weights' triangles; normals and areas, which
+  // belong to the surface, on the mesh's own.
+  data_.edges = spokes_and_rims(V_, Fw, L_);
+  data_.normals = area_weighted_vertex_normals(V_, F_);
   areas_ = barycentric_areas(V_, F_);
-  rhs_ = rhs_gather(V_, F_, C_);
+  data_.cubic_weight = options_.lambda * areas_;
+  data_.cube = options_.cube;
+  rhs_ = rhs_gather(V_, Fw, C_);
   if (options_.admm_per_vertex_area) {
     // A vertex of no area (degenerate faces) would get a tolerance it could never meet.
     const double mean_area = areas_.sum() / static_cast<double>(referenced_.count());
@@ -360,7 +369,7 @@ void Stylizer::set_pins(const std::vector<int>& vertices, const Vertices& target
   if (solver_build_.valid()) solver_build_.wait();  // it reads pinned_
   solver_build_ = {};
   solver_.reset();
-  pinned_ = pinned_vertices(n, F_, C_, user_pins_);
+  pinned_ = pinned_vertices(n, weight_faces(), C_, user_pins_);
   if (coarse_) pin_coarse_level();
   restart_acceleration();
   stop_ = StopReason::running;
@@ -418,6 +427,7 @@ StylizeOptions StylizeOptions::plain() {
   options.hierarchy_levels = 0;
   options.admm = AdmmParameters{};
   options.admm_per_vertex_area = false;
+  options.weights = Weights::cotan;
   return options;
 }
 

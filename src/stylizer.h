@@ -16,6 +16,7 @@
 #include "anderson.h"
 #include "coarsen.h"
 #include "global_step.h"
+#include "intrinsic_delaunay.h"
 #include "local_step.h"
 #include "mesh.h"
 #include "step_backend.h"
@@ -40,6 +41,11 @@ struct StylizeOptions {
   static constexpr int automatic_levels = -1;
   int hierarchy_levels = automatic_levels;
   CubeAxes cube;                  // orientation of the cube and per-axis weights of the L1 term
+  // Edge weights where the mesh has obtuse triangles (intrinsic_delaunay.h). Every shared mesh
+  // has some negative cotangent weights (bunny 41 of 18510 edges, rockerArm 962 of 30132), so
+  // `automatic` (clamped where any is negative) would change every result; it stays an option
+  // until it has been measured against cotan on meshes where cotan behaves.
+  Weights weights = Weights::cotan;
   // ADMM's constants. The authors' rho0 and eps_abs are absolute in the normalised frame, where a
   // vertex's share of the energy shrinks with its area: the finer the mesh, the looser their
   // tolerance in effect, until warm-started ADMM stops after one iteration everywhere and the
@@ -156,6 +162,13 @@ public:
   const Vertices& normalised_rest() const { return V_; }
   const Frame& frame() const { return frame_; }
   const Faces& faces() const { return F_; }
+  // The weights in use: their scheme, how many of the mesh's own cotangent weights are negative,
+  // intrinsic edge flips.
+  struct WeightsInUse {
+    WeightScheme scheme = WeightScheme::cotan;
+    int negative = 0, flips = 0;
+  };
+  const WeightsInUse& weights() const { return weights_; }
   const std::vector<int>& pinned() const { return pinned_; }
   std::vector<Eigen::Matrix3d> rotations() const { return backend_->rotations(); }
   std::string backend_name() const { return backend_->name(); }
@@ -180,6 +193,9 @@ private:
   StylizeOptions options_;
   Vertices V_input_, V_, U_, b_;
   Faces F_;
+  Faces Fw_;  // the intrinsic triangles the weights are on; empty: F_
+  const Faces& weight_faces() const { return Fw_.rows() > 0 ? Fw_ : F_; }
+  WeightsInUse weights_;
   Frame frame_;
   Eigen::Array<bool, Eigen::Dynamic, 1> referenced_;
   Eigen::SparseMatrix<double> L_;

@@ -140,6 +140,7 @@ int run_stylize(const StylizeArgs& args) {
   const PolyhedralStyle* style = report.options.cube.polyhedron.get();
   report.rest_cubeness = cubeness(mesh.V, mesh.F, report.options.cube.axes, style);
   report.result_cubeness = cubeness(U, mesh.F, report.options.cube.axes, style);
+  report.flipped_faces = flipped_faces(mesh.V, U, mesh.F);
   if (!args.stats.empty())
     write_file_atomically(args.stats, stats_json(report, stylizer).dump(1) + "\n");
   if (!args.log.empty()) write_file_atomically(args.log, history_csv(stylizer));

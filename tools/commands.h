@@ -28,6 +28,7 @@ struct StylizeArgs {
   double rho0 = 0.0, mu = 10.0;  // rho0 0: the options' default
   int max_iterations = 1000, threads = 0, anderson = StylizeOptions{}.anderson_history;
   std::string hierarchy = "auto";
+  std::string weights = "cotan";
   bool plain = false;
   bool quiet = false, no_warm_start = false;
   BackendRequest backend;

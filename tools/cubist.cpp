@@ -118,6 +118,10 @@ void add_solver_options(CLI::App* s, cubist::cli::StylizeArgs& stylize) {
           },
           "auto|off|N"))
       ->capture_default_str();
+  s->add_option("--weights", stylize.weights,
+                "Edge weights: cotan, clamped (no face's share below 0), intrinsic (intrinsic Delaunay "
+                "cotangents), or auto (cotan where none is negative, else clamped)")
+      ->check(CLI::IsMember({"cotan", "clamped", "intrinsic", "auto"}))->capture_default_str();
   s->add_flag("--plain", stylize.plain,
               "DESIGN.md's iteration exactly, as the authors run it: no Anderson acceleration, no coarse "
               "levels, their absolute ADMM constants")->excludes("--anderson")->excludes("--hierarchy");

@@ -55,6 +55,12 @@ std::string summary_text(const RunReport& r, const Stylizer& stylizer) {
       r.options.cube.polyhedron ? "fit to the " + r.options.cube.polyhedron->name() : std::string("cubeness");
   text += format("energy %.6g (arap %.6g, cubic %.6g), %s %.4f -> %.4f\n", r.energy.total(), r.energy.arap,
                  r.energy.l1, measure.c_str(), r.rest_cubeness, r.result_cubeness);
+  const Stylizer::WeightsInUse& w = stylizer.weights();
+  if (w.negative > 0 || w.scheme != WeightScheme::cotan)
+    text += format("weights %s: %d of the mesh's cotangent weights are negative%s\n", to_string(w.scheme), w.negative,
+                   w.scheme == WeightScheme::cotan ? " (--weights clamped keeps every term of the energy >= 0)" : "");
+  if (r.flipped_faces > 0)
+    text += format("warning: %d faces of the result face away from where they faced on the input\n", r.flipped_faces);
   text += format("wrote %s\n", r.output.c_str());
   return text;
 }
@@ -151,6 +157,9 @@ nlohmann::json stats_json(const RunReport& r, const Stylizer& stylizer) {
       {"energy", {{"energy", r.energy.total()}, {"arap", r.energy.arap}, {"l1", r.energy.l1},
                   {"frame", "normalized"}}},
       {"cubeness", {{"rest", r.rest_cubeness}, {"result", r.result_cubeness}}},
+      {"weights", {{"scheme", to_string(stylizer.weights().scheme)}, {"negative", stylizer.weights().negative},
+                   {"intrinsic_flips", stylizer.weights().flips}}},
+      {"flipped_faces", r.flipped_faces},
       {"seconds", {{"total", r.seconds.total()}, {"read", r.seconds.read},
                    {"setup", r.seconds.setup}, {"iterations", r.seconds.iterate},
                    {"local", sum_ms(stylizer, &IterationRecord::local_ms) / 1e3},

@@ -25,6 +25,7 @@ struct RunReport {
   double final_reldV = 0.0;
   EnergyTerms energy;
   double rest_cubeness = 0.0, result_cubeness = 0.0;
+  int flipped_faces = 0;  // of the result against the rest mesh
   RunTimes seconds;
   nlohmann::json controls = nlohmann::json::object();  // the artistic controls as given
 };

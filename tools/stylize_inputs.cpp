@@ -53,6 +53,10 @@ StylizeOptions stylize_options(const StylizeArgs& args) {
   options.energy_tolerance = args.energy_tolerance;
   options.time_budget_s = args.time_budget_s;
   options.warm_start = !args.no_warm_start;
+  options.weights = args.weights == "clamped"     ? Weights::clamped
+                    : args.weights == "intrinsic" ? Weights::intrinsic
+                    : args.weights == "auto"      ? Weights::automatic
+                                                  : Weights::cotan;
   if (!args.plain) {
     options.anderson_history = args.anderson;
     options.hierarchy_levels = hierarchy_levels(args.hierarchy);
