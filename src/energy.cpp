@@ -1,6 +1,7 @@
 #include "energy.h"
 
 #include "cotmatrix.h"
+#include "intrinsic_delaunay.h"
 #include "local_step.h"
 #include "spokes_and_rims.h"
 #include "vertex_geometry.h"
@@ -22,10 +23,14 @@ EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertic
 
 EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertices& U,
                                  const Eigen::VectorXd& lambda, const AdmmParameters& admm,
-                                 const CubeAxes& cube, const std::vector<Eigen::Matrix3d>& vertex_axes) {
+                                 const CubeAxes& cube, const std::vector<Eigen::Matrix3d>& vertex_axes,
+                                 Weights weights) {
   const int n = static_cast<int>(V.rows());
-  LocalStepData data = local_step_data(V, F, cotangent_laplacian(n, F, cotangent_weights(V, F)), 1.0);
-  data.cubic_weight = data.cubic_weight.cwiseProduct(lambda);
+  const EdgeWeights w = edge_weights(V, F, weights);
+  LocalStepData data;
+  data.edges = spokes_and_rims(V, w.F, cotangent_laplacian(n, w.F, w.C));
+  data.normals = area_weighted_vertex_normals(V, F);
+  data.cubic_weight = barycentric_areas(V, F).cwiseProduct(lambda);
   data.cube = cube;
   data.vertex_axes = vertex_axes;
   return evaluate_energy(data, V, F, U, admm);

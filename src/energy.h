@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "admm.h"
+#include "intrinsic_delaunay.h"
 #include "local_step.h"
 #include "mesh.h"
 
@@ -31,7 +32,8 @@ EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertic
                                  const Eigen::VectorXd& lambda,
                                  const AdmmParameters& admm = evaluation_admm(),
                                  const CubeAxes& cube = {},
-                                 const std::vector<Eigen::Matrix3d>& vertex_axes = {});
+                                 const std::vector<Eigen::Matrix3d>& vertex_axes = {},
+                                 Weights weights = Weights::cotan);
 
 // The same over precomputed local-step data (its cubic weights lambda_i a_i, cube and axes), with
 // ADMM started from `start` where given (one state per vertex, as a solver's warm start leaves

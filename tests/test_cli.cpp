@@ -407,3 +407,24 @@ TEST_CASE("--style: named polyhedra, a style file, and bad styles refused") {
   check_bad_control_file(dir, sample, "--style", "1 0 0\n0 1 0\n1 1 0\n", "lie in one plane");
   check_bad_control_file(dir, sample, "--style", "1 0 0\n0 1 0\n0 0 1 0\n", "bad.txt:3: the face distance must be > 0");
 }
+
+TEST_CASE("--weights: the stats name the scheme and the negative weights, energy evaluates with the same weights") {
+  TempDir dir;
+  const std::string sample = dir.file("b.obj"), out = dir.file("o.obj"), stats = dir.file("s.json");
+  // A bumpy sphere at this detail has obtuse triangles where its bumps are steep.
+  REQUIRE(run_cubist("generate bumpy --detail 2 -o '" + sample + "'").exit_code == 0);
+  const Run run = run_cubist("stylize '" + sample + "' -o '" + out + "' --weights clamped --stats '" + stats + "'");
+  CAPTURE(run.output);
+  REQUIRE(run.exit_code == 0);
+  const nlohmann::json j = nlohmann::json::parse(read_text(stats));
+  CHECK(j["weights"]["scheme"] == "clamped");
+  CHECK(j["weights"]["negative"].get<int>() >= 0);
+  CHECK(j["flipped_faces"].get<int>() == 0);
+  const Run energy = run_cubist("energy '" + sample + "' '" + out + "' --frame input --weights clamped");
+  REQUIRE(energy.exit_code == 0);
+  const nlohmann::json e = nlohmann::json::parse(energy.output.substr(energy.output.find('{')));
+  CHECK(e["energy"].get<double>() == doctest::Approx(j["energy"]["energy"].get<double>()).epsilon(1e-6));
+  CHECK(e["weights"] == "clamped");
+  std::filesystem::remove(out);
+  check_refused("stylize '" + sample + "' -o '" + out + "' --weights sharp", "--weights", out);
+}

@@ -41,6 +41,7 @@ struct EnergyArgs {
   double lambda = 0.2;
   std::string style = "cube";  // as stylize's --style
   std::string frame = "auto";  // auto | input | normalized
+  std::string weights = "cotan";  // as stylize's --weights
 };
 int run_energy(const EnergyArgs& args);
 

@@ -185,6 +185,8 @@ int main(int argc, char** argv) {
   e->add_option("--lambda", energy.lambda, "Cubeness")->check(finite_nonnegative)->capture_default_str();
   e->add_option("--style", energy.style, "The style the L1 term measures against (as stylize's --style)")
       ->capture_default_str();
+  e->add_option("--weights", energy.weights, "Edge weights, as stylize's --weights")
+      ->check(CLI::IsMember({"cotan", "clamped", "intrinsic", "auto"}))->capture_default_str();
   e->add_option("--frame", energy.frame,
                 "Frame of DEFORMED: input (as REST), normalized (as the authors write it), or auto")
       ->check(CLI::IsMember({"auto", "input", "normalized"}))->capture_default_str();

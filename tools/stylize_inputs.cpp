@@ -53,10 +53,7 @@ StylizeOptions stylize_options(const StylizeArgs& args) {
   options.energy_tolerance = args.energy_tolerance;
   options.time_budget_s = args.time_budget_s;
   options.warm_start = !args.no_warm_start;
-  options.weights = args.weights == "clamped"     ? Weights::clamped
-                    : args.weights == "intrinsic" ? Weights::intrinsic
-                    : args.weights == "auto"      ? Weights::automatic
-                                                  : Weights::cotan;
+  options.weights = weights_option(args.weights);
   if (!args.plain) {
     options.anderson_history = args.anderson;
     options.hierarchy_levels = hierarchy_levels(args.hierarchy);
@@ -75,6 +72,14 @@ StylizeOptions stylize_options(const StylizeArgs& args) {
     throw InputError("--axis-weights applies to the cube style; give a style file's faces their own distances");
   options.validate();
   return options;
+}
+
+Weights weights_option(const std::string& text) {
+  if (text == "clamped") return Weights::clamped;
+  if (text == "intrinsic") return Weights::intrinsic;
+  if (text == "auto") return Weights::automatic;
+  if (text == "cotan") return Weights::cotan;
+  throw InputError("--weights: cotan, clamped, intrinsic or auto, got '" + text + "'");
 }
 
 int hierarchy_levels(const std::string& text) {

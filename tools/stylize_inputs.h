@@ -19,6 +19,9 @@ namespace cubist::cli {
 // The solver options of `cubist stylize` (and `cubist preview`), validated; InputError otherwise.
 StylizeOptions stylize_options(const StylizeArgs& args);
 
+// --weights: cotan, clamped, intrinsic or auto.
+Weights weights_option(const std::string& text);
+
 // --hierarchy: auto, off or N.
 int hierarchy_levels(const std::string& text);
 
