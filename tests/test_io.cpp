@@ -11,6 +11,17 @@ using cubist::testing::read_text;
 using cubist::testing::write_text;
 
 namespace {
+// `text` written to `path` and read: the InputError's message, or "no error".
+std::string reading_error(const std::string& path, const std::string& text) {
+  write_text(path, text);
+  try {
+    read_mesh(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
 const char* textured_quad_obj =
     "# a textured cube corner\n"
     "mtllib box.mtl\n"
@@ -223,15 +234,7 @@ TEST_CASE("PLY (binary little-endian) round trip, and bad PLY files") {
   CHECK(out.size() == bytes.size());
   CHECK(read_mesh(dir.file("out.ply")).V == U);
 
-  auto error_of = [&](const std::string& text) {
-    write_text(dir.file("bad.ply"), text);
-    try {
-      read_mesh(dir.file("bad.ply"));
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
+  auto error_of = [&](const std::string& text) { return reading_error(dir.file("bad.ply"), text); };
   CHECK(error_of("ply\nformat binary_big_endian 1.0\nend_header\n").find(":2: binary_big_endian") != std::string::npos);
   CHECK(error_of("ply\nformat ascii 1.0\nelement vertex 1\n").find("no end_header") != std::string::npos);
   CHECK(error_of("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
@@ -244,15 +247,7 @@ TEST_CASE("PLY (binary little-endian) round trip, and bad PLY files") {
 
 TEST_CASE("hostile PLY: NaN and fractional indices, counts the file cannot hold, counts that are no integer") {
   TempDir dir;
-  auto error_of = [&](const std::string& text) {
-    write_text(dir.file("bad.ply"), text);
-    try {
-      read_mesh(dir.file("bad.ply"));
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
+  auto error_of = [&](const std::string& text) { return reading_error(dir.file("bad.ply"), text); };
   // A float face list holding a NaN index: NaN compares false with every bound.
   std::string nan_index =
       "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
@@ -286,15 +281,7 @@ TEST_CASE("hostile PLY: NaN and fractional indices, counts the file cannot hold,
 
 TEST_CASE("hostile OBJ and OFF: indices past int, a byte order mark, CR-only lines, bad OFF headers and counts") {
   TempDir dir;
-  auto error_of = [&](const std::string& name, const std::string& text) {
-    write_text(dir.file(name), text);
-    try {
-      read_mesh(dir.file(name));
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
+  auto error_of = [&](const std::string& name, const std::string& text) { return reading_error(dir.file(name), text); };
   const std::string triangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
   // 4294967300 is 4 once narrowed to 32 bits.
   CHECK(error_of("big.obj", triangle + "v 1 1 0\nf 1 2 4294967300\n").find(":5: vertex index 4294967300 out of range") !=
