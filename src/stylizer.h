@@ -112,6 +112,9 @@ public:
   // a mesh it cannot work on.
   Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& options = {},
            const BackendFactory& backend = make_cpu_backend);
+  // Not movable: a factorisation being built on its own thread holds this object's address.
+  Stylizer(Stylizer&&) = delete;
+  Stylizer& operator=(Stylizer&&) = delete;
 
   // One local-global iteration; returns its record (also appended to history()).
   const IterationRecord& step();
