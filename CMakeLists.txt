@@ -41,12 +41,15 @@ add_library(cubist_core
   src/local_step.cpp
   src/mesh.cpp
   src/mesh_io.cpp
+  src/obj_io.cpp
+  src/text_reader.cpp
   src/ply_io.cpp
   src/polyhedral_style.cpp
   src/sample_meshes.cpp
   src/spokes_and_rims.cpp
   src/step_backend.cpp
   src/stylizer.cpp
+  src/stylizer_levels.cpp
   src/subdivide.cpp
   src/vertex_geometry.cpp
 )
@@ -95,6 +98,7 @@ if(CUBIST_VULKAN)
   add_library(cubist_vulkan
     ${VOLK_SOURCE}
     host/vulkan_backend.cpp
+    host/vulkan_chunks.cpp
     host/vulkan_buffer.cpp
     host/vulkan_context.cpp
     host/vulkan_error.cpp

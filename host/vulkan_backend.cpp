@@ -7,6 +7,7 @@
 #include "layout.h"
 #include "local_step.spv.h"
 #include "rhs.spv.h"
+#include "timer.h"
 #include "vulkan_error.h"
 
 namespace cubist::vk {
@@ -21,10 +22,6 @@ static_assert(sizeof(gpu::LocalStepPush) == 80 && offsetof(gpu::LocalStepPush, v
               offsetof(gpu::LocalStepPush, style_faces) == 40 && offsetof(gpu::LocalStepPush, rho_max) == 56 &&
               offsetof(gpu::LocalStepPush, rhs_base) == 72);
 
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
 
 gpu::vec4 to_vec4(const Eigen::Vector3d& v, double w = 0.0) {
   return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z()),
@@ -196,67 +193,6 @@ void VulkanBackend::set_warm_start(const std::vector<AdmmState>& state) {
   write_buffer(*context_, state_, gpu_state.data(), gpu_state.size() * sizeof(gpu::AdmmState));
 }
 
-// Chunks of whole workgroups, each as long as its windows fit one binding: the terms of its
-// vertices (from an aligned start), their warm-start states, axes and covariances.
-void VulkanBackend::plan_chunks(const std::vector<uint32_t>& offsets) {
-  const unsigned long long limit = context_->info().max_storage_buffer_range;
-  const unsigned long long alignment = std::max<unsigned long long>(context_->info().storage_offset_alignment, 1);
-  const uint32_t n = static_cast<uint32_t>(n_), block = gpu::kWorkgroupSize;
-  const uint32_t* edge = offsets.data();
-  const uint32_t* rhs = offsets.data() + n + 1;
-  // The largest term index <= first whose byte offset the device can bind at.
-  auto aligned = [&](uint32_t first, size_t size) {
-    while (first > 0 && (static_cast<unsigned long long>(first) * size) % alignment != 0) --first;
-    return first;
-  };
-  auto fits = [&](uint32_t first, uint32_t end) {
-    const uint32_t e0 = aligned(edge[first], sizeof(gpu::EdgeTerm)), r0 = aligned(rhs[first], sizeof(gpu::RotationTerm));
-    return (edge[end] - e0) * sizeof(gpu::EdgeTerm) <= limit && (rhs[end] - r0) * sizeof(gpu::RotationTerm) <= limit &&
-           (end - first) * sizeof(gpu::AdmmState) <= limit && (end - first) * 3 * sizeof(gpu::vec4) <= limit;
-  };
-  chunks_.clear();
-  for (uint32_t first = 0; first < n;) {
-    uint32_t end = std::min(n, first + block);
-    if (!fits(first, end))
-      throw VulkanUnavailable("the mesh is too large for " + context_->info().name + ": the terms of " +
-                              std::to_string(block) + " vertices do not fit one binding of " +
-                              std::to_string(limit) + " bytes");
-    while (end < n && fits(first, std::min(n, end + block))) end = std::min(n, end + block);
-    chunks_.push_back({first, end, aligned(edge[first], sizeof(gpu::EdgeTerm)), edge[end],
-                       aligned(rhs[first], sizeof(gpu::RotationTerm)), rhs[end]});
-    first = end;
-  }
-}
-
-void VulkanBackend::bind_chunks() {
-  sets_.clear();
-  const VkDeviceSize rows = sizeof(gpu::vec4) * static_cast<VkDeviceSize>(padded_n_);
-  for (const Chunk& chunk : chunks_) {
-    auto set = std::make_unique<BufferSet>(*context_, gpu::kBindingCount);
-    const VkDeviceSize count = chunk.end - chunk.first;
-    // A window of no terms still needs a range: one term (there is always one in the buffer).
-    auto window = [](uint32_t base, uint32_t end) { return VkDeviceSize{std::max(end, base + 1) - base}; };
-    set->bind(gpu::kBindingEdgeTerms, edge_terms_, sizeof(gpu::EdgeTerm) * VkDeviceSize{chunk.edge_base},
-              sizeof(gpu::EdgeTerm) * window(chunk.edge_base, chunk.edge_end));
-    set->bind(gpu::kBindingRhsTerms, rhs_terms_, sizeof(gpu::RotationTerm) * VkDeviceSize{chunk.rhs_base},
-              sizeof(gpu::RotationTerm) * window(chunk.rhs_base, chunk.rhs_end));
-    set->bind(gpu::kBindingOffsets, offsets_);
-    set->bind(gpu::kBindingVertexData, vertex_data_);
-    set->bind(gpu::kBindingPositions, positions_);
-    set->bind(gpu::kBindingState, state_, sizeof(gpu::AdmmState) * VkDeviceSize{chunk.first}, sizeof(gpu::AdmmState) * count);
-    set->bind(gpu::kBindingRotations, rotations_, 0, rows);
-    set->bind(gpu::kBindingRotations1, rotations_, rows, rows);
-    set->bind(gpu::kBindingRotations2, rotations_, 2 * rows, rows);
-    set->bind(gpu::kBindingCovariance, covariance_, 3 * sizeof(gpu::vec4) * VkDeviceSize{chunk.first},
-              3 * sizeof(gpu::vec4) * count);
-    set->bind(gpu::kBindingRhs, rhs_);
-    set->bind(gpu::kBindingPartials, partials_);
-    set->bind(gpu::kBindingAxes, axes_, 3 * sizeof(gpu::vec4) * VkDeviceSize{chunk.first}, 3 * sizeof(gpu::vec4) * count);
-    set->bind(gpu::kBindingStyle, style_);
-    sets_.push_back(std::move(set));
-  }
-}
-
 gpu::LocalStepPush VulkanBackend::push_for(const Chunk& chunk) const {
   const PolyhedralStyle* style = data_.cube.polyhedron.get();
   auto count = [](size_t k) { return static_cast<uint32_t>(k); };
@@ -349,7 +285,7 @@ StepSums VulkanBackend::run(const Vertices& U, Vertices& b) {
   auto start = Clock::now();
   auto* up = static_cast<gpu::vec4*>(positions_upload_.mapped());
   for (int i = 0; i < n_; ++i) up[i] = to_vec4(U.row(i).transpose());
-  double host_ms = ms_since(start);
+  double host_ms = milliseconds_since(start);
 
   VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   submit.commandBufferCount = 1;
@@ -377,7 +313,7 @@ StepSums VulkanBackend::run(const Vertices& U, Vertices& b) {
   sums.mean_iterations = n_ > 0 ? iterations / n_ : 0.0;
   sums.primal_mean /= std::max(n_, 1);
   sums.dual_mean /= std::max(n_, 1);
-  host_ms += ms_since(start);
+  host_ms += milliseconds_since(start);
 
   sums.transfer_ms = host_ms;
   if (timestamps_) {

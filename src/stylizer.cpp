@@ -9,16 +9,12 @@
 #include "error.h"
 #include "energy.h"
 #include "intrinsic_delaunay.h"
+#include "timer.h"
 #include "vertex_geometry.h"
 
 namespace cubist {
 
 namespace {
-using Clock = std::chrono::steady_clock;
-double milliseconds_since(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
-
 void require_finite_nonnegative(double value, const char* name) {
   if (!std::isfinite(value) || value < 0.0)
     throw InputError(std::string(name) + " must be a finite number >= 0, got " +
@@ -113,90 +109,10 @@ Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& opti
   backend_ = backend(StepInput{data_, rhs_, options_.admm});
   if (options_.anderson_history > 0) anderson_.emplace(options_.anderson_history, U_.size());
   history_.reserve(std::min(options_.max_iterations, 10000));  // the cap may be huge
-  setup_s_ = std::chrono::duration<double>(Clock::now() - setup_start).count();
+  setup_s_ = seconds_since(setup_start);
   build_coarse_levels(backend);
 }
 
-namespace {
-int hierarchy_levels_for(int vertices, int requested) {
-  // Each level has about an eighth of the vertices of the one above, and none goes below
-  // min_vertices, where a level's iterations cost little and a coarser one would not keep the
-  // shape's features.
-  constexpr int ratio = 8, min_vertices = 500, automatic_coarsest = 2000;
-  int levels = 0;
-  for (double n = vertices / double(ratio); n >= min_vertices; n /= ratio) {
-    if (requested == StylizeOptions::automatic_levels ? n < automatic_coarsest : levels >= requested) break;
-    ++levels;
-  }
-  return levels;
-}
-}  // namespace
-
-void Stylizer::build_coarse_levels(const BackendFactory& backend) {
-  const int levels = hierarchy_levels_for(static_cast<int>(V_.rows()), options_.hierarchy_levels);
-  if (levels == 0) return;
-  const auto start = Clock::now();
-  coarse_link_ = coarsen(V_, F_, static_cast<int>(V_.rows()) / 8);
-  StylizeOptions coarse_options = options_;
-  coarse_options.hierarchy_levels = levels - 1;
-  coarse_ = std::unique_ptr<Stylizer>(
-      new Stylizer(coarse_link_.mesh.V, coarse_link_.mesh.F, coarse_options, backend, depth_ + 1));
-  setup_s_ += std::chrono::duration<double>(Clock::now() - start).count() - coarse_->setup_s_;
-}
-
-// The user's pins on the coarse level: each at the coarse vertex nearest the pinned one, its
-// target moved by the pin's displacement (coarse vertex c is fine vertex fine_vertex[c], at the
-// same rest position in this level's normalised frame, the coarse level's input frame). Pins
-// that share a coarse vertex keep the first.
-void Stylizer::pin_coarse_level() {
-  std::vector<int> vertices;
-  std::vector<Eigen::RowVector3d> targets;
-  for (size_t k = 0; k < user_pins_.size(); ++k) {
-    const int v = user_pins_[k], c = coarse_link_.seed[v];
-    if (c < 0 || std::find(vertices.begin(), vertices.end(), c) != vertices.end()) continue;
-    const Eigen::RowVector3d target = frame_.to_normalised(user_targets_.row(k)).row(0);
-    vertices.push_back(c);
-    targets.push_back(V_.row(coarse_link_.fine_vertex[c]) + (target - V_.row(v)));
-  }
-  Vertices T(static_cast<Eigen::Index>(targets.size()), 3);
-  for (size_t k = 0; k < targets.size(); ++k) T.row(static_cast<Eigen::Index>(k)) = targets[k];
-  coarse_->set_pins(vertices, T);
-}
-
-void Stylizer::take_coarse_solution() {
-  const auto start = Clock::now();
-  std::vector<LevelSummary> coarse_levels = coarse_->levels();
-  const std::vector<Eigen::Matrix3d> R = prolong_rotations(coarse_link_, F_, coarse_->rotations());
-  arap_rhs(rhs_, R, b_);
-  U_ = V_;
-  solver().solve(b_, U_, V_);
-  // ADMM starts at the carried rotations, with the coarse vertex's penalty and scaled dual u: every
-  // term of a vertex's problem scales with its area, rho among them, while u = y / rho does not.
-  const std::vector<AdmmState> coarse_state = coarse_->backend_->warm_start();
-  std::vector<AdmmState> state(V_.rows());
-  for (int v = 0; v < static_cast<int>(V_.rows()); ++v) {
-    const Eigen::Vector3d z = data_.axes(v).transpose() * (R[v] * data_.normals.row(v).transpose());
-    state[v] = initial_admm_state(z, options_.admm, data_.admm_scale_of(v));
-    const int c = coarse_link_.seed[v];
-    if (c < 0) continue;
-    state[v].u = coarse_state[c].u;
-    state[v].rho = coarse_state[c].rho * data_.admm_scale_of(v) / coarse_->data_.admm_scale_of(c);
-  }
-  backend_->set_warm_start(state);
-  elapsed_s_ = coarse_->elapsed_s_;
-  coarse_.reset();
-  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  coarse_levels.back().seconds += seconds;
-  elapsed_s_ += seconds;
-  finished_levels_ = std::move(coarse_levels);
-}
-
-std::vector<LevelSummary> Stylizer::levels() const {
-  std::vector<LevelSummary> all = coarse_ ? coarse_->levels() : finished_levels_;
-  all.push_back({depth_, static_cast<int>(V_.rows()), level_iterations_, setup_s_ + solver_build_s_,
-                 level_seconds_, stop_reason()});
-  return all;
-}
 
 void Stylizer::set_lambda(double lambda) {
   require_finite_nonnegative(lambda, "lambda");
@@ -226,7 +142,7 @@ void Stylizer::start_solver_build() {
   solver_build_ = std::async(std::launch::async, [this, targets = pin_targets(pinned_)] {
     const auto start = Clock::now();
     auto solver = std::make_unique<GlobalSolver>(L_, pinned_, targets);
-    solver_build_s_ = std::chrono::duration<double>(Clock::now() - start).count();
+    solver_build_s_ = seconds_since(start);
     return solver;
   });
 }
@@ -297,7 +213,7 @@ const IterationRecord& Stylizer::step() {
   if (!std::isfinite(record.reldV) || !std::isfinite(record.energy))
     throw InternalError("the solve produced non-finite values at iteration " +
                         std::to_string(record.iteration));
-  elapsed_s_ += std::chrono::duration<double>(Clock::now() - step_start).count();
+  elapsed_s_ += seconds_since(step_start);
   if (record.reldV < options_.tolerance)
     stop_ = StopReason::reldV;
   else if (options_.energy_tolerance > 0.0 && record.energy_change < options_.energy_tolerance)

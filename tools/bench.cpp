@@ -21,16 +21,13 @@
 #include "mesh_io.h"
 #include "sample_meshes.h"
 #include "stylizer.h"
+#include "timer.h"
 #include "vertex_geometry.h"
 #include "subdivide.h"
 
 namespace cubist::cli {
 
 namespace {
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 struct Row {
   std::string mesh;

@@ -22,15 +22,12 @@
 #include "stylize_inputs.h"
 #include "stylizer.h"
 #include "subdivide.h"
+#include "timer.h"
 #include "vertex_geometry.h"
 
 namespace cubist::cli {
 
 namespace {
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 
 // Fails before any work when an output could not be written at the end, so a long run is not

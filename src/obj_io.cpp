@@ -1,0 +1,168 @@
+#include "obj_io.h"
+
+#include <limits>
+
+#include "text_reader.h"
+
+namespace cubist {
+
+namespace {
+
+// Resolves a 1-based or negative (relative) OBJ index against `count` elements so far.
+long resolve_index(long index, long count) { return index < 0 ? count + index : index - 1; }
+
+// Area-weighted normals of the polygons (Newell's method) summed into the normals their corners
+// name; a normal no corner names is written as it was read.
+Vertices recomputed_normals(const MeshFile& mesh, const Vertices& U) {
+  Vertices N = Vertices::Zero(mesh.normal_count, 3);
+  for (int p = 0; p < mesh.polygon_count(); ++p) {
+    Eigen::RowVector3d area_normal = Eigen::RowVector3d::Zero();
+    const int begin = mesh.polygon_offsets[p], end = mesh.polygon_offsets[p + 1];
+    for (int k = begin; k < end; ++k) {
+      const int next = k + 1 < end ? k + 1 : begin;
+      area_normal += U.row(mesh.polygon_corners[k]).cross(U.row(mesh.polygon_corners[next]));
+    }
+    for (int k = begin; k < end; ++k)
+      if (mesh.corner_normal[k] >= 0) N.row(mesh.corner_normal[k]) += area_normal;
+  }
+  for (Eigen::Index i = 0; i < N.rows(); ++i) {
+    const double length = N.row(i).norm();
+    if (length > 0.0) N.row(i) /= length;
+  }
+  return N;
+}
+
+}  // namespace
+
+MeshFile read_obj(const std::string& path) {
+  const TextReader reader(path);
+  MeshFile mesh;
+  mesh.path = path;
+  mesh.format = MeshFormat::obj;
+  mesh.lines = split_lines(read_whole_file(path));
+  std::vector<double> xyz, rgb;
+  bool all_coloured = true;
+  std::vector<int> polygon_line;  // for error messages found after the whole file is read
+  long texcoord_count = 0;
+  mesh.polygon_offsets.push_back(0);
+  mesh.line_vertex.assign(mesh.lines.size(), -1);
+  mesh.line_normal.assign(mesh.lines.size(), -1);
+  for (size_t l = 0; l < mesh.lines.size(); ++l) {
+    const int line = static_cast<int>(l) + 1;
+    std::string_view text = mesh.lines[l];
+    if (const size_t hash = text.find('#'); hash != std::string_view::npos)
+      text = text.substr(0, hash);
+    const auto tokens = tokens_of(text);
+    if (tokens.empty()) continue;
+    if (text.back() == '\\') reader.fail(line, "line continuation ('\\') is not supported");
+    const std::string_view keyword = tokens[0];
+    if (keyword == "v") {
+      if (tokens.size() < 4) reader.fail(line, "a vertex needs three coordinates");
+      for (int c = 1; c <= 3; ++c) xyz.push_back(reader.number(tokens[c], line, "coordinate"));
+      for (size_t c = 4; c < tokens.size(); ++c) reader.number(tokens[c], line, "vertex value");
+      if (tokens.size() == 7)
+        for (int c = 4; c <= 6; ++c) rgb.push_back(reader.number(tokens[c], line, "colour"));
+      else
+        all_coloured = false;
+      const size_t tail = tokens[3].data() + tokens[3].size() - mesh.lines[l].data();
+      mesh.line_vertex[l] = static_cast<int>(mesh.vertex_tail.size());
+      mesh.vertex_tail.emplace_back(mesh.lines[l].substr(tail));
+    } else if (keyword == "vn") {
+      if (tokens.size() < 4) reader.fail(line, "a normal needs three coordinates");
+      mesh.line_normal[l] = mesh.normal_count++;
+    } else if (keyword == "vt") {
+      if (tokens.size() < 2) reader.fail(line, "a texture coordinate needs a value");
+      ++texcoord_count;
+    } else if (keyword == "f") {
+      if (tokens.size() < 4)
+        reader.fail(line, "a face needs at least 3 vertices, this one has " +
+                              std::to_string(tokens.size() - 1));
+      const long vertex_count = static_cast<long>(xyz.size() / 3);
+      for (size_t c = 1; c < tokens.size(); ++c) {
+        const std::string_view corner = tokens[c];
+        const size_t slash = corner.find('/');
+        const long v = reader.integer(corner.substr(0, slash), line, "vertex index");
+        if (v == 0) reader.fail(line, "vertex index 0 (OBJ indices start at 1)");
+        const long resolved = resolve_index(v, vertex_count);
+        if (resolved < 0 || resolved > std::numeric_limits<int>::max())  // before any narrowing
+          reader.fail(line, "vertex index " + std::string(corner.substr(0, slash)) + " out of range (" +
+                                std::to_string(vertex_count) + " vertices so far)");
+        mesh.polygon_corners.push_back(static_cast<int>(resolved));
+        long normal = -1;
+        if (slash != std::string_view::npos) {
+          const std::string_view rest = corner.substr(slash + 1);
+          const size_t slash2 = rest.find('/');
+          const std::string_view vt = rest.substr(0, slash2);
+          if (!vt.empty()) {
+            const long t = resolve_index(reader.integer(vt, line, "texture index"), texcoord_count);
+            if (t < 0 || t >= texcoord_count)
+              reader.fail(line, "texture coordinate index " + std::string(vt) + " out of range (" +
+                                    std::to_string(texcoord_count) + " so far)");
+          }
+          if (slash2 != std::string_view::npos) {
+            const std::string_view vn = rest.substr(slash2 + 1);
+            normal = resolve_index(reader.integer(vn, line, "normal index"), mesh.normal_count);
+            if (normal < 0 || normal >= mesh.normal_count)
+              reader.fail(line, "normal index " + std::string(vn) + " out of range (" +
+                                    std::to_string(mesh.normal_count) + " so far)");
+          }
+        }
+        mesh.corner_normal.push_back(static_cast<int>(normal));
+      }
+      mesh.polygon_offsets.push_back(static_cast<int>(mesh.polygon_corners.size()));
+      polygon_line.push_back(line);
+    }
+    // Everything else (groups, materials, lines, smoothing groups...) is kept as text.
+  }
+  const int n = static_cast<int>(xyz.size() / 3);
+  for (int p = 0; p < mesh.polygon_count(); ++p)
+    for (int k = mesh.polygon_offsets[p]; k < mesh.polygon_offsets[p + 1]; ++k)
+      if (mesh.polygon_corners[k] < 0 || mesh.polygon_corners[k] >= n)
+        reader.fail(polygon_line[p], "vertex index out of range (the file has " +
+                                         std::to_string(n) + " vertices)");
+  if (mesh.polygon_count() == 0) reader.fail("no faces");
+  mesh.V = Eigen::Map<const Vertices>(xyz.data(), n, 3);
+  if (all_coloured && n > 0) {
+    mesh.colours = Eigen::Map<const Vertices>(rgb.data(), n, 3);
+    mesh.vertex_attributes["red"] = mesh.colours.col(0);
+    mesh.vertex_attributes["green"] = mesh.colours.col(1);
+    mesh.vertex_attributes["blue"] = mesh.colours.col(2);
+  }
+  return mesh;
+}
+
+std::string obj_text(const MeshFile& mesh, const Vertices& U) {
+  std::string out;
+  out.reserve(mesh.lines.empty() ? 64 * U.rows() : mesh.lines.size() * 48);
+  if (mesh.format != MeshFormat::obj) {
+    for (Eigen::Index i = 0; i < U.rows(); ++i) {
+      append_xyz(out, "v", U.row(i));
+      out += '\n';
+    }
+    for (int p = 0; p < mesh.polygon_count(); ++p) {
+      out += 'f';
+      for (int k = mesh.polygon_offsets[p]; k < mesh.polygon_offsets[p + 1]; ++k)
+        out += ' ' + std::to_string(mesh.polygon_corners[k] + 1);
+      out += '\n';
+    }
+    return out;
+  }
+  const Vertices N = recomputed_normals(mesh, U);
+  std::vector<bool> normal_used(mesh.normal_count, false);
+  for (int k : mesh.corner_normal)
+    if (k >= 0) normal_used[k] = true;
+  for (size_t l = 0; l < mesh.lines.size(); ++l) {
+    if (const int v = mesh.line_vertex[l]; v >= 0) {
+      append_xyz(out, "v", U.row(v));
+      out += mesh.vertex_tail[v];
+    } else if (const int k = mesh.line_normal[l]; k >= 0 && normal_used[k]) {
+      append_xyz(out, "vn", N.row(k));
+    } else {
+      out += mesh.lines[l];
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+}  // namespace cubist

@@ -1,0 +1,90 @@
+// The coarse-to-fine part of the Stylizer: the simplified level below this one, the controls it
+// is given, and the solution taken from it.
+#include <algorithm>
+
+#include "stylizer.h"
+#include "timer.h"
+
+namespace cubist {
+
+namespace {
+int hierarchy_levels_for(int vertices, int requested) {
+  // Each level has about an eighth of the vertices of the one above, and none goes below
+  // min_vertices, where a level's iterations cost little and a coarser one would not keep the
+  // shape's features.
+  constexpr int ratio = 8, min_vertices = 500, automatic_coarsest = 2000;
+  int levels = 0;
+  for (double n = vertices / double(ratio); n >= min_vertices; n /= ratio) {
+    if (requested == StylizeOptions::automatic_levels ? n < automatic_coarsest : levels >= requested) break;
+    ++levels;
+  }
+  return levels;
+}
+}  // namespace
+
+void Stylizer::build_coarse_levels(const BackendFactory& backend) {
+  const int levels = hierarchy_levels_for(static_cast<int>(V_.rows()), options_.hierarchy_levels);
+  if (levels == 0) return;
+  const auto start = Clock::now();
+  coarse_link_ = coarsen(V_, F_, static_cast<int>(V_.rows()) / 8);
+  StylizeOptions coarse_options = options_;
+  coarse_options.hierarchy_levels = levels - 1;
+  coarse_ = std::unique_ptr<Stylizer>(
+      new Stylizer(coarse_link_.mesh.V, coarse_link_.mesh.F, coarse_options, backend, depth_ + 1));
+  setup_s_ += seconds_since(start) - coarse_->setup_s_;
+}
+
+// The user's pins on the coarse level: each at the coarse vertex nearest the pinned one, its
+// target moved by the pin's displacement (coarse vertex c is fine vertex fine_vertex[c], at the
+// same rest position in this level's normalised frame, the coarse level's input frame). Pins
+// that share a coarse vertex keep the first.
+void Stylizer::pin_coarse_level() {
+  std::vector<int> vertices;
+  Vertices targets(static_cast<Eigen::Index>(user_pins_.size()), 3);
+  for (size_t k = 0; k < user_pins_.size(); ++k) {
+    const int v = user_pins_[k], c = coarse_link_.seed[v];
+    if (c < 0 || std::find(vertices.begin(), vertices.end(), c) != vertices.end()) continue;
+    const Eigen::RowVector3d target = frame_.to_normalised(user_targets_.row(k)).row(0);
+    targets.row(static_cast<Eigen::Index>(vertices.size())) =
+        V_.row(coarse_link_.fine_vertex[c]) + (target - V_.row(v));
+    vertices.push_back(c);
+  }
+  coarse_->set_pins(vertices, targets.topRows(static_cast<Eigen::Index>(vertices.size())));
+}
+
+void Stylizer::take_coarse_solution() {
+  const auto start = Clock::now();
+  std::vector<LevelSummary> coarse_levels = coarse_->levels();
+  const std::vector<Eigen::Matrix3d> R = prolong_rotations(coarse_link_, F_, coarse_->rotations());
+  arap_rhs(rhs_, R, b_);
+  U_ = V_;
+  solver().solve(b_, U_, V_);
+  // ADMM starts at the carried rotations, with the coarse vertex's penalty and scaled dual u: every
+  // term of a vertex's problem scales with its area, rho among them, while u = y / rho does not.
+  const std::vector<AdmmState> coarse_state = coarse_->backend_->warm_start();
+  std::vector<AdmmState> state(V_.rows());
+  for (int v = 0; v < static_cast<int>(V_.rows()); ++v) {
+    const Eigen::Vector3d z = data_.axes(v).transpose() * (R[v] * data_.normals.row(v).transpose());
+    state[v] = initial_admm_state(z, options_.admm, data_.admm_scale_of(v));
+    const int c = coarse_link_.seed[v];
+    if (c < 0) continue;
+    state[v].u = coarse_state[c].u;
+    state[v].rho = coarse_state[c].rho * data_.admm_scale_of(v) / coarse_->data_.admm_scale_of(c);
+  }
+  backend_->set_warm_start(state);
+  elapsed_s_ = coarse_->elapsed_s_;
+  coarse_.reset();
+  const double seconds = seconds_since(start);
+  coarse_levels.back().seconds += seconds;
+  elapsed_s_ += seconds;
+  finished_levels_ = std::move(coarse_levels);
+}
+
+std::vector<LevelSummary> Stylizer::levels() const {
+  std::vector<LevelSummary> all = coarse_ ? coarse_->levels() : finished_levels_;
+  all.push_back({depth_, static_cast<int>(V_.rows()), level_iterations_, setup_s_ + solver_build_s_,
+                 level_seconds_, stop_reason()});
+  return all;
+}
+
+}  // namespace cubist

@@ -1,0 +1,68 @@
+// What the text mesh readers and writers share: tokens, lines, numbers read with the file and
+// line named in every error, and numbers written exactly. Internal to the library.
+#pragma once
+
+#include <charconv>
+#include <cmath>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "error.h"
+
+namespace cubist {
+
+// Splits on blanks; a view into the line, so tails can be kept verbatim.
+std::vector<std::string_view> tokens_of(std::string_view line);
+
+// Throws InputError unless `path` names a regular file (a device or a pipe, a link to /dev/zero
+// say, would be read until memory runs out).
+void check_regular_file(const std::string& path);
+
+std::string read_whole_file(const std::string& path);
+
+// Lines ended by LF, CR LF or a lone CR (old Mac files), without a UTF-8 byte order mark.
+std::vector<std::string> split_lines(const std::string& text);
+
+// Shortest text that reads back as exactly `value`.
+void append_number(std::string& out, double value);
+
+// "keyword x y z".
+void append_xyz(std::string& out, const char* keyword, const Eigen::RowVector3d& p);
+
+class TextReader {
+public:
+  explicit TextReader(std::string path) : path_(std::move(path)) {}
+  [[noreturn]] void fail(int line, const std::string& message) const {
+    throw InputError(path_ + ":" + std::to_string(line) + ": " + message);
+  }
+  [[noreturn]] void fail(const std::string& message) const {
+    throw InputError(path_ + ": " + message);
+  }
+  double number(std::string_view token, int line, const char* what) const {
+    if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+    double value = 0.0;
+    const auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), value);
+    if (error != std::errc() || end != token.data() + token.size())
+      fail(line, std::string("cannot read ") + what + " '" + std::string(token) + "'");
+    if (!std::isfinite(value))
+      fail(line, std::string("non-finite ") + what + " '" + std::string(token) + "'");
+    return value;
+  }
+  long integer(std::string_view token, int line, const char* what) const {
+    if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+    long value = 0;
+    const auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), value);
+    if (error != std::errc() || end != token.data() + token.size())
+      fail(line, std::string("cannot read ") + what + " '" + std::string(token) + "'");
+    return value;
+  }
+  const std::string& path() const { return path_; }
+
+private:
+  std::string path_;
+};
+
+}  // namespace cubist
