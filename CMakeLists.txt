@@ -136,6 +136,7 @@ add_executable(cubist
   tools/commands.cpp
   tools/report.cpp
   tools/bench.cpp
+  tools/weights_study.cpp
   tools/backend_choice.cpp
   tools/stylize_inputs.cpp
   tools/png_writer.cpp

@@ -1,12 +1,14 @@
 #include "sample_meshes.h"
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <numbers>
+#include <random>
 #include <unordered_map>
 #include <vector>
 
 #include "error.h"
+#include "vertex_geometry.h"
 
 namespace cubist {
 
@@ -129,6 +131,28 @@ TriangleMesh grid(int n) {
 }
 
 std::vector<std::string> sample_mesh_names() { return {"blob", "sphere", "torus", "bumpy", "grid"}; }
+
+TriangleMesh jittered(const TriangleMesh& m, double max_fraction, unsigned seed) {
+  const Vertices N = area_weighted_vertex_normals(m.V, m.F);
+  Eigen::VectorXd length = Eigen::VectorXd::Zero(m.V.rows()), count = Eigen::VectorXd::Zero(m.V.rows());
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = m.F(f, k), b = m.F(f, (k + 1) % 3);
+      const double l = (m.V.row(a) - m.V.row(b)).norm();
+      length(a) += l, length(b) += l, count(a) += 1, count(b) += 1;
+    }
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> gauss;
+  std::uniform_real_distribution<double> uniform(0.0, max_fraction);
+  TriangleMesh out = m;
+  for (Eigen::Index i = 0; i < m.V.rows(); ++i) {
+    Eigen::Vector3d r(gauss(rng), gauss(rng), gauss(rng));
+    const Eigen::Vector3d n = N.row(i).transpose();
+    r = (r - r.dot(n) * n).normalized();
+    out.V.row(i) += uniform(rng) * length(i) / count(i) * r.transpose();
+  }
+  return out;
+}
 
 TriangleMesh sample_mesh(const std::string& name, int detail, long vertices) {
   if (detail < 0 || detail > 8) throw InputError("detail must be between 0 and 8");

@@ -28,6 +28,11 @@ TriangleMesh bumpy_sphere(int n);
 // A flat n by n grid of squares in the z = 0 plane over [0, 1]^2, each split along a diagonal.
 TriangleMesh grid(int n);
 
+// `m` with each vertex moved in its tangent plane by a uniform random fraction in [0, max_fraction]
+// of its mean edge length, in a random direction (seeded, so the same mesh every run): a mesh
+// full of obtuse triangles on almost the same surface, as scans and remeshers make them.
+TriangleMesh jittered(const TriangleMesh& m, double max_fraction, unsigned seed);
+
 // The shapes above by name ("sphere", "torus", "blob", "bumpy", "grid") at a detail level (for
 // bumpy, n = 4 * 2^detail), or with about `vertices` vertices where that is > 0 (bumpy only);
 // throws InputError for an unknown name.

@@ -116,7 +116,9 @@ TEST_CASE("Anderson: kept iterates lower the energy, and the run ends where the 
       }
     CHECK(accelerated > 0);
     const Outcome fast = outcome(s, m, options);
-    const Outcome plain = run(m, StylizeOptions::plain());
+    StylizeOptions plain_options = StylizeOptions::plain();
+    plain_options.weights = options.weights;  // the same energy, only the iteration differs
+    const Outcome plain = run(m, plain_options);
     MESSAGE("Anderson: " << fast.iterations << " iterations to energy " << fast.energy << ", plain "
                          << plain.iterations << " to " << plain.energy);
     CHECK(fast.iterations < plain.iterations);

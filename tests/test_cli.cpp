@@ -418,7 +418,7 @@ TEST_CASE("--weights: the stats name the scheme and the negative weights, energy
   REQUIRE(run.exit_code == 0);
   const nlohmann::json j = nlohmann::json::parse(read_text(stats));
   CHECK(j["weights"]["scheme"] == "clamped");
-  CHECK(j["weights"]["negative"].get<int>() >= 0);
+  CHECK(j["weights"]["negative"].get<int>() > 0);
   CHECK(j["flipped_faces"].get<int>() == 0);
   const Run energy = run_cubist("energy '" + sample + "' '" + out + "' --frame input --weights clamped");
   REQUIRE(energy.exit_code == 0);
@@ -427,4 +427,13 @@ TEST_CASE("--weights: the stats name the scheme and the negative weights, energy
   CHECK(e["weights"] == "clamped");
   std::filesystem::remove(out);
   check_refused("stylize '" + sample + "' -o '" + out + "' --weights sharp", "--weights", out);
+  // The default: clamped where the mesh has negative weights, said in the summary; --plain keeps
+  // the paper's cotangent weights.
+  const Run automatic = run_cubist("stylize '" + sample + "' -o '" + out + "' --max-iters 3 --stats '" + stats + "'");
+  REQUIRE(automatic.exit_code == 0);
+  CHECK(automatic.output.find("weights clamped: " + std::to_string(j["weights"]["negative"].get<int>()) +
+                              " of the mesh's cotangent weights are negative") != std::string::npos);
+  REQUIRE(run_cubist("stylize '" + sample + "' -o '" + out + "' --plain --max-iters 3 --stats '" + stats + "'")
+              .exit_code == 0);
+  CHECK(nlohmann::json::parse(read_text(stats))["weights"]["scheme"] == "cotan");
 }

@@ -186,13 +186,15 @@ TEST_CASE("whole runs: GPU energy within 0.5% of the CPU's, positions within 1e-
   for (const char* name : {"spot", "bunny", "rockerArm"}) {
     const Mesh m = mesh_or_blob(name);
     CAPTURE(m.name);
-    // DESIGN's iteration to 1e-3 of the diagonal; the accelerated default to its energy and
-    // cubeness (the same stylization) and 2e-2 of the diagonal: where it stops depends on which
-    // extrapolated steps float and double keep, and a slowly turning shape stops a little more or
-    // less turned.
+    // DESIGN's iteration to 1e-3 of the diagonal; the accelerated default, run to reldV < 1e-4,
+    // to its energy and cubeness (the same stylization) and 1e-2 of the diagonal: where it stops
+    // depends on which extrapolated steps float and double keep, and a slowly turning shape stops
+    // a little more or less turned (at the default 1e-3, rockerArm's two runs stopped 70 and 123
+    // iterations in, 2.9e-2 of the diagonal apart; at 1e-4, 4.1e-3).
     for (const bool plain : {true, false}) {
       CAPTURE(plain);
-      const StylizeOptions options = plain ? StylizeOptions::plain() : StylizeOptions{};
+      StylizeOptions options = plain ? StylizeOptions::plain() : StylizeOptions{};
+      if (!plain) options.tolerance = 1e-4;
       const StylizeResult cpu = stylize(m.V, m.F, options);
       const StylizeResult gpu = stylize(m.V, m.F, options, vk::vulkan_backend(context));
       CHECK(gpu.converged);
@@ -202,7 +204,7 @@ TEST_CASE("whole runs: GPU energy within 0.5% of the CPU's, positions within 1e-
                      << " iterations, largest position difference " << difference << " of the diagonal");
       CHECK(gpu.energy.total() == doctest::Approx(cpu.energy.total()).epsilon(plain ? 5e-3 : 1e-3));
       CHECK(std::abs(cubeness(gpu.U, m.F) - cubeness(cpu.U, m.F)) < 0.005);
-      CHECK(difference < (plain ? 1e-3 : 2e-2));
+      CHECK(difference < (plain ? 1e-3 : 1e-2));
     }
     if (!have_shared) break;  // the bumpy sphere stands in for all three
   }

@@ -1,7 +1,5 @@
 // Edge weights on meshes with obtuse triangles: the intrinsic Delaunay triangulation and the
 // clamped weights keep the ARAP term a sum of non-negative terms where cotangent weights do not.
-#include <random>
-
 #include <doctest/doctest.h>
 
 #include "coarsen.h"
@@ -12,36 +10,9 @@
 
 using namespace cubist;
 
-namespace {
-
-// Vertices moved in their tangent planes by up to 0.6 of their mean edge length (seeded): a
-// mesh full of obtuse triangles on almost the same surface.
-TriangleMesh jittered(const TriangleMesh& m, unsigned seed) {
-  const Vertices N = area_weighted_vertex_normals(m.V, m.F);
-  Eigen::VectorXd length = Eigen::VectorXd::Zero(m.V.rows()), count = Eigen::VectorXd::Zero(m.V.rows());
-  for (Eigen::Index f = 0; f < m.F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int a = m.F(f, k), b = m.F(f, (k + 1) % 3);
-      const double l = (m.V.row(a) - m.V.row(b)).norm();
-      length(a) += l, length(b) += l, count(a) += 1, count(b) += 1;
-    }
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> gauss;
-  std::uniform_real_distribution<double> uniform(0.0, 0.6);
-  TriangleMesh out = m;
-  for (Eigen::Index i = 0; i < m.V.rows(); ++i) {
-    Eigen::Vector3d r(gauss(rng), gauss(rng), gauss(rng));
-    const Eigen::Vector3d n = N.row(i).transpose();
-    r = (r - r.dot(n) * n).normalized();
-    out.V.row(i) += uniform(rng) * length(i) / count(i) * r.transpose();
-  }
-  return out;
-}
-
-}  // namespace
 
 TEST_CASE("intrinsic Delaunay: every flippable edge Delaunay, the surface and its vertices kept") {
-  const TriangleMesh m = jittered(blob(3), 5);
+  const TriangleMesh m = jittered(blob(3), 0.6, 5);
   const EdgeWeights cotan = edge_weights(m.V, m.F, Weights::cotan);
   REQUIRE(cotan.negative > 50);
   const IntrinsicTriangulation T = intrinsic_delaunay(m.V, m.F);
@@ -73,7 +44,7 @@ TEST_CASE("intrinsic Delaunay: every flippable edge Delaunay, the surface and it
 TEST_CASE("obtuse meshes: cotangent weights give a negative ARAP term and flips, clamped and intrinsic do not") {
   const TriangleMesh blob4 = blob(4);
   const CoarseLevel simplified = coarsen(blob4.V, blob4.F, 260);  // hard: a tenth of the vertices
-  for (const TriangleMesh& m : {jittered(blob(4), 3), simplified.mesh}) {
+  for (const TriangleMesh& m : {jittered(blob(4), 0.6, 3), simplified.mesh}) {
     CAPTURE(m.V.rows());
     for (const Weights w : {Weights::cotan, Weights::clamped, Weights::intrinsic}) {
       StylizeOptions options;
@@ -107,7 +78,8 @@ TEST_CASE("weights: automatic is cotan bit for bit without negative weights, and
   StylizeOptions cotan = automatic;
   cotan.weights = Weights::cotan;
   CHECK(stylize(sphere.V, sphere.F, automatic).U == stylize(sphere.V, sphere.F, cotan).U);
-  const TriangleMesh m = jittered(blob(3), 9);
+  const TriangleMesh m = jittered(blob(3), 0.6, 9);
   CHECK(edge_weights(m.V, m.F, Weights::automatic).scheme == WeightScheme::clamped);
   CHECK(StylizeOptions::plain().weights == Weights::cotan);
+  CHECK(StylizeOptions{}.weights == Weights::automatic);
 }

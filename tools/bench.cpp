@@ -18,10 +18,12 @@
 #include "backend_choice.h"
 #include "commands.h"
 #include "error.h"
+#include "energy.h"
 #include "mesh_io.h"
 #include "sample_meshes.h"
 #include "stylizer.h"
 #include "timer.h"
+#include "weights_study.h"
 #include "vertex_geometry.h"
 #include "subdivide.h"
 
@@ -70,7 +72,11 @@ Row run_shared(const std::string& path, const std::string& name, double lambda) 
   std::filesystem::remove(out);
   row.vertices = static_cast<int>(mesh.V.rows());
   record_run(stylizer, row);
-  row.energy = stylizer.energy().total();
+  // With the paper's cotangent weights, as the authors' energies are evaluated (the run itself
+  // uses clamped ones where a mesh has negative weights).
+  const Frame frame = normalising_frame(mesh.V, mesh.F);
+  row.energy = evaluate_energy(frame.to_normalised(mesh.V), mesh.F, frame.to_normalised(stylizer.positions()), lambda)
+                   .energy();
   return row;
 }
 
@@ -279,6 +285,14 @@ int run_bench(const BenchArgs& args) {
   const nlohmann::json reference = nlohmann::json::parse(in, nullptr, false);
   if (reference.is_discarded()) throw InputError(reference_path.string() + ": not valid JSON");
 
+  if (args.weights_study) {
+    std::vector<std::string> names = args.meshes;
+    for (const auto& entry : reference)
+      if (args.meshes.empty() && std::find(names.begin(), names.end(), entry.at("mesh")) == names.end())
+        names.push_back(entry.at("mesh"));
+    run_weights_study(shared, names);
+    return 0;
+  }
   std::printf("cubist bench: %d threads; lambda 0.2, tol 1e-3 unless named; * = iteration cap hit\n"
               "total_s: read + setup + iterations + write (as the authors' wall_s); energy by "
               "`cubist energy`'s evaluator;\nspeedup: a_wall_s / total_s; per_it: the same per "

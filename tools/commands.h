@@ -28,7 +28,7 @@ struct StylizeArgs {
   double rho0 = 0.0, mu = 10.0;  // rho0 0: the options' default
   int max_iterations = 1000, threads = 0, anderson = StylizeOptions{}.anderson_history;
   std::string hierarchy = "auto";
-  std::string weights = "cotan";
+  std::string weights;  // empty: auto, or cotan with --plain
   bool plain = false;
   bool quiet = false, no_warm_start = false;
   BackendRequest backend;
@@ -93,6 +93,7 @@ struct BenchArgs {
   std::vector<int> large_plain_levels;
   long bumpy_vertices = 0;
   bool load = false;  // the shared meshes again beside one busy loop per core
+  bool weights_study = false;  // only the edge weight schemes against each other (weights_study.h)
   int threads = 0;
   std::string json;            // optional: the table as JSON
   BackendRequest backend;      // cpu, or vulkan to add the Vulkan columns

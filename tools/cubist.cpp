@@ -120,8 +120,8 @@ void add_solver_options(CLI::App* s, cubist::cli::StylizeArgs& stylize) {
       ->capture_default_str();
   s->add_option("--weights", stylize.weights,
                 "Edge weights: cotan, clamped (no face's share below 0), intrinsic (intrinsic Delaunay "
-                "cotangents), or auto (cotan where none is negative, else clamped)")
-      ->check(CLI::IsMember({"cotan", "clamped", "intrinsic", "auto"}))->capture_default_str();
+                "cotangents), or auto (cotan where none is negative, else clamped); default auto, cotan with --plain")
+      ->check(CLI::IsMember({"cotan", "clamped", "intrinsic", "auto"}));
   s->add_flag("--plain", stylize.plain,
               "DESIGN.md's iteration exactly, as the authors run it: no Anderson acceleration, no coarse "
               "levels, their absolute ADMM constants")->excludes("--anderson")->excludes("--hierarchy");
@@ -185,7 +185,9 @@ int main(int argc, char** argv) {
   e->add_option("--lambda", energy.lambda, "Cubeness")->check(finite_nonnegative)->capture_default_str();
   e->add_option("--style", energy.style, "The style the L1 term measures against (as stylize's --style)")
       ->capture_default_str();
-  e->add_option("--weights", energy.weights, "Edge weights, as stylize's --weights")
+  e->add_option("--weights", energy.weights,
+                "Edge weights, as stylize's --weights (default cotan: the paper's energy, as the authors "
+                "evaluate it; pass the run's own for the energy it minimised)")
       ->check(CLI::IsMember({"cotan", "clamped", "intrinsic", "auto"}))->capture_default_str();
   e->add_option("--frame", energy.frame,
                 "Frame of DEFORMED: input (as REST), normalized (as the authors write it), or auto")
@@ -227,6 +229,9 @@ int main(int argc, char** argv) {
   b->add_option("--bumpy", bench.bumpy_vertices,
                 "Also a whole run on `cubist generate bumpy` with about this many vertices (e.g. 1000000)")
       ->check(CLI::Range(0L, 50'000'000L));
+  b->add_flag("--weights-study", bench.weights_study,
+              "Only the edge weight schemes (--weights) against each other on the shared meshes as they are, "
+              "simplified to a tenth and jittered in their tangent planes");
   b->add_flag("--load", bench.load,
               "Run the shared meshes again beside one busy loop per core (sh -c 'while :; do :; done'), "
               "started and stopped by the bench, and show loaded / idle");

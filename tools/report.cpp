@@ -58,7 +58,8 @@ std::string summary_text(const RunReport& r, const Stylizer& stylizer) {
   const Stylizer::WeightsInUse& w = stylizer.weights();
   if (w.negative > 0 || w.scheme != WeightScheme::cotan)
     text += format("weights %s: %d of the mesh's cotangent weights are negative%s\n", to_string(w.scheme), w.negative,
-                   w.scheme == WeightScheme::cotan ? " (--weights clamped keeps every term of the energy >= 0)" : "");
+                   w.scheme == WeightScheme::cotan ? " (--weights clamped keeps every term of the energy >= 0)"
+                                                   : " (--weights cotan for the paper's weights)");
   if (r.flipped_faces > 0)
     text += format("warning: %d faces of the result face away from where they faced on the input\n", r.flipped_faces);
   text += format("wrote %s\n", r.output.c_str());

@@ -53,7 +53,7 @@ StylizeOptions stylize_options(const StylizeArgs& args) {
   options.energy_tolerance = args.energy_tolerance;
   options.time_budget_s = args.time_budget_s;
   options.warm_start = !args.no_warm_start;
-  options.weights = weights_option(args.weights);
+  if (!args.weights.empty()) options.weights = weights_option(args.weights);
   if (!args.plain) {
     options.anderson_history = args.anderson;
     options.hierarchy_levels = hierarchy_levels(args.hierarchy);
