@@ -43,10 +43,10 @@ struct StylizeOptions {
   CubeAxes cube;                  // orientation of the cube and per-axis weights of the L1 term
   // Edge weights (intrinsic_delaunay.h): cotangent weights where none is negative, else clamped.
   // `cubist bench --weights-study` (docs/benchmarks.md): on meshes simplified to a tenth or
-  // jittered, cotan hit the iteration cap in 13 of 16 with a negative ARAP term and up to 1978
-  // faces turned over; clamped converged in 15 (the 16th capped under every scheme) with none
-  // turned, intrinsic turned faces in 6. On the shared meshes as they are (0.01-4% of the
-  // weights negative) clamped ends within 0.3% of cotan's energy and 0.003 of its cubeness.
+  // jittered, cotan hit the iteration cap in 12 of 16, every one with a negative ARAP term, up
+  // to 1978 faces turned over; clamped converged in 15 (the 16th capped under every scheme) with
+  // none turned, intrinsic turned faces in 5. On the shared meshes as they are (0.01-4% of the
+  // weights negative) clamped ends within 0.4% of cotan's energy and 0.003 of its cubeness.
   Weights weights = Weights::automatic;
   // ADMM's constants. The authors' rho0 and eps_abs are absolute in the normalised frame, where a
   // vertex's share of the energy shrinks with its area: the finer the mesh, the looser their
