@@ -10,6 +10,20 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 
 option(CUBIST_NATIVE "Tune for this machine's processor (-march=native)" OFF)
 option(CUBIST_WERROR "Treat warnings as errors" OFF)
+# Address and undefined-behaviour sanitizers on everything this build compiles (tools/test.sh
+# runs the suites in such a build too); float-cast-overflow is not in GCC's `undefined`.
+option(CUBIST_SANITIZE "Build with -fsanitize=address,undefined,float-cast-overflow" OFF)
+# libFuzzer harnesses of the readers (fuzz/, clang only; tools/fuzz.sh builds and runs them):
+# everything compiled with the fuzzer's coverage and the sanitizers.
+option(CUBIST_FUZZ "Build the libFuzzer harnesses in fuzz/ (needs clang)" OFF)
+if(CUBIST_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(CUBIST_SANITIZE OR CUBIST_FUZZ)
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
@@ -150,4 +164,8 @@ target_compile_definitions(cubist PRIVATE CUBIST_VERSION="${PROJECT_VERSION}")
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
+endif()
+
+if(CUBIST_FUZZ)
+  add_subdirectory(fuzz)
 endif()

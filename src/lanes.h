@@ -18,8 +18,10 @@ namespace cubist {
 
 using Lanes2 = double __attribute__((vector_size(2 * sizeof(double))));
 using Lanes4 = double __attribute__((vector_size(4 * sizeof(double))));
-using LaneMask2 = std::int64_t __attribute__((vector_size(2 * sizeof(double))));
-using LaneMask4 = std::int64_t __attribute__((vector_size(4 * sizeof(double))));
+// What a comparison of lanes gives: 64-bit integer lanes, `long` under GCC and `long long` under
+// clang, so named by the comparison itself.
+using LaneMask2 = decltype(Lanes2{} < Lanes2{});
+using LaneMask4 = decltype(Lanes4{} < Lanes4{});
 
 template <class T>
 inline constexpr bool is_lanes = std::is_same_v<T, Lanes2> || std::is_same_v<T, Lanes4>;

@@ -245,8 +245,12 @@ void read_ply(const std::string& path, MeshFile& mesh) {
   if (data->x < 0 || data->y < 0 || data->z < 0) throw InputError(path + ": vertices lack x, y or z");
   const int n = static_cast<int>(vertices.count);
   mesh.V.resize(n, 3);
-  for (int i = 0; i < n; ++i)
+  for (int i = 0; i < n; ++i) {
     mesh.V.row(i) << vertices.records[i][data->x], vertices.records[i][data->y], vertices.records[i][data->z];
+    // ASCII numbers are checked as they are read; binary floats can hold NaN and infinity.
+    if (!mesh.V.row(i).allFinite())
+      throw InputError(path + ": vertex " + std::to_string(i) + " has a non-finite coordinate");
+  }
   for (int k = 0; k < static_cast<int>(vertices.properties.size()); ++k) {
     Eigen::VectorXd values(n);
     for (int i = 0; i < n; ++i) values(i) = vertices.records[i][k];

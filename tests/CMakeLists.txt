@@ -13,6 +13,7 @@ foreach(suite svd geometry solver acceleration weights style io cli reference)
                         cubist_warnings)
   target_compile_definitions(test_${suite} PRIVATE
     CUBIST_SHARED_DIR="${CUBIST_SHARED_DIR}"
+    CUBIST_REGRESSION_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz_regressions"
     CUBIST_EXE="$<TARGET_FILE:cubist>")
   add_test(NAME ${suite} COMMAND test_${suite})
 endforeach()
@@ -37,3 +38,12 @@ endif()
 add_dependencies(test_cli cubist)
 add_dependencies(test_reference cubist)
 set_tests_properties(reference PROPERTIES TIMEOUT 1800)
+if(CUBIST_SANITIZE)
+  # The Vulkan loader and Mesa's drivers leave per-thread buffers of the dynamic loader behind
+  # (2 x 56 bytes from dlerror, reported without a frame of ours): leak checks stay on elsewhere.
+  foreach(suite vulkan preview)
+    if(TEST ${suite})
+      set_tests_properties(${suite} PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+    endif()
+  endforeach()
+endif()

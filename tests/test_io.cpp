@@ -329,3 +329,23 @@ TEST_CASE("PLY positions of an integer type are written as double, not cast") {
   CHECK(read_text(dir.file("out.ply")).find("property double x\nproperty double y\nproperty double z\nproperty uchar red") !=
         std::string::npos);
 }
+
+TEST_CASE("inputs the fuzzers and the hostile-input audit found are read or refused, never crash") {
+  // tests/fuzz_regressions/<harness>/: every file that once crashed or fooled a reader (tools/fuzz.sh
+  // replays them under the sanitizers too).
+  int files = 0;
+  for (const char* format : {"obj", "off", "ply"})
+    for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::path(CUBIST_REGRESSION_DIR) / format)) {
+      CAPTURE(entry.path().string());
+      ++files;
+      try {
+        const MeshFile mesh = read_mesh(entry.path().string());
+        CHECK(mesh.V.allFinite());
+        CHECK(mesh.F.minCoeff() >= 0);
+        CHECK(mesh.F.maxCoeff() < mesh.V.rows());
+      } catch (const InputError& e) {
+        CHECK(std::string(e.what()).find(entry.path().string()) == 0);  // names the file
+      }
+    }
+  CHECK(files >= 7);
+}

@@ -11,6 +11,7 @@
 
 #include "error.h"
 #include "lambda_field.h"
+#include "text_reader.h"
 
 namespace cubist::cli {
 
@@ -20,6 +21,7 @@ namespace {
 // cut, with `where` = "path:line: " for messages.
 template <class Line>
 void for_each_data_line(const std::string& path, Line line) {
+  check_regular_file(path);
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open for reading");
   std::string text;

@@ -1,0 +1,51 @@
+// The mesh reader of one format (CUBIST_FUZZ_EXTENSION): a file it accepts has finite positions,
+// polygons of >= 3 corners that index existing vertices, their fan triangulation, and reads back
+// unchanged once written in its own format.
+#include <filesystem>
+
+#include "fuzz_common.h"
+#include "mesh_io.h"
+
+using namespace cubist;
+
+namespace {
+
+void check_mesh(const MeshFile& mesh) {
+  const Eigen::Index n = mesh.V.rows();
+  fuzz::require(mesh.V.allFinite(), "finite positions");
+  fuzz::require(!mesh.polygon_offsets.empty() && mesh.polygon_offsets.front() == 0, "offsets start at 0");
+  fuzz::require(mesh.polygon_offsets.back() == static_cast<int>(mesh.polygon_corners.size()), "offsets end at the corners");
+  Eigen::Index triangles = 0;
+  for (int p = 0; p < mesh.polygon_count(); ++p) {
+    const int corners = mesh.polygon_offsets[p + 1] - mesh.polygon_offsets[p];
+    fuzz::require(corners >= 3, "polygons of >= 3 corners");
+    triangles += corners - 2;
+  }
+  for (const int v : mesh.polygon_corners) fuzz::require(v >= 0 && v < n, "corners index vertices");
+  fuzz::require(mesh.F.rows() == triangles && mesh.F.rows() > 0, "the fan triangulation of every polygon");
+  fuzz::require(mesh.F.minCoeff() >= 0 && mesh.F.maxCoeff() < n, "triangles index vertices");
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string path = fuzz::input_file(data, size, CUBIST_FUZZ_EXTENSION);
+  fuzz::expect_read_or_input_error([&] {
+    const MeshFile mesh = read_mesh(path);
+    check_mesh(mesh);
+    const std::string copy = path + ".copy" CUBIST_FUZZ_EXTENSION;
+    write_mesh(copy, mesh, mesh.V);
+    MeshFile again;
+    try {
+      again = read_mesh(copy);
+    } catch (const InputError& e) {
+      std::fprintf(stderr, "cubist fuzz: %s\n", e.what());
+      fuzz::broken_promise("what it wrote reads back");
+    }
+    std::filesystem::remove(copy);
+    fuzz::require(again.V == mesh.V, "positions read back bit for bit");
+    fuzz::require(again.polygon_offsets == mesh.polygon_offsets && again.polygon_corners == mesh.polygon_corners,
+                  "polygons read back unchanged");
+  });
+  return 0;
+}
