@@ -23,11 +23,16 @@ struct ScalarType {
   const char* alias;
   int bytes;
   bool integer;
+  double lowest, highest;  // what the type holds, so that what is read can be written back
 };
-constexpr ScalarType kTypes[] = {{"char", "int8", 1, true},     {"uchar", "uint8", 1, true},
-                                 {"short", "int16", 2, true},   {"ushort", "uint16", 2, true},
-                                 {"int", "int32", 4, true},     {"uint", "uint32", 4, true},
-                                 {"float", "float32", 4, false}, {"double", "float64", 8, false}};
+constexpr ScalarType kTypes[] = {{"char", "int8", 1, true, -128.0, 127.0},
+                                 {"uchar", "uint8", 1, true, 0.0, 255.0},
+                                 {"short", "int16", 2, true, -32768.0, 32767.0},
+                                 {"ushort", "uint16", 2, true, 0.0, 65535.0},
+                                 {"int", "int32", 4, true, -2147483648.0, 2147483647.0},
+                                 {"uint", "uint32", 4, true, 0.0, 4294967295.0},
+                                 {"float", "float32", 4, false, -3.4028234663852886e38, 3.4028234663852886e38},
+                                 {"double", "float64", 8, false, -1.7976931348623157e308, 1.7976931348623157e308}};
 
 int type_index(const std::string& name) {
   for (int t = 0; t < 8; ++t)
@@ -192,6 +197,9 @@ void read_ply(const std::string& path, MeshFile& mesh) {
     const auto [ptr, error] = std::from_chars(token.data(), token.data() + token.size(), v);
     if (error != std::errc() || ptr != token.data() + token.size() || !std::isfinite(v))
       throw InputError(path + ": cannot read a finite number from '" + token + "' in the " + element + " data");
+    if (v < kTypes[type].lowest || v > kTypes[type].highest || (kTypes[type].integer && v != std::floor(v)))
+      throw InputError(path + ": '" + token + "' in the " + element + " data is not a " + kTypes[type].name +
+                       " (the type the header gives it)");
     return v;
   };
   // Counts are capped by what the rest of the file can hold before anything is allocated: a

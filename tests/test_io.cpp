@@ -263,7 +263,17 @@ TEST_CASE("hostile PLY: NaN and fractional indices, counts the file cannot hold,
       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
       "element face 1\nproperty list uchar float vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n";
   CHECK(error_of(header + "3 0 1.9 2\n").find("vertex index 1.9, not a whole number") != std::string::npos);
-  CHECK(error_of(header + "3.9 0 1 2\n").find("bad list length") != std::string::npos);
+  CHECK(error_of(header + "3.9 0 1 2\n").find("'3.9' in the face data is not a uchar") != std::string::npos);
+  // A value its declared type cannot hold could not be written back in that type.
+  const std::string typed =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "property short s\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  CHECK(error_of(typed + "0 0 0 1\n1 0 0 70000\n0 1 0 1\n3 0 1 2\n").find("'70000' in the vertex data is not a short") !=
+        std::string::npos);
+  CHECK(error_of(typed + "0 0 0 1\n1 0 0 1.5\n0 1 0 1\n3 0 1 2\n").find("'1.5' in the vertex data is not a short") !=
+        std::string::npos);
+  CHECK(error_of(typed + "0 0 1e39 1\n1 0 0 1\n0 1 0 1\n3 0 1 2\n").find("'1e39' in the vertex data is not a float") !=
+        std::string::npos);
 
   // 100 million vertices declared in a file of a few hundred bytes: refused before allocating.
   const std::string huge = "ply\nformat binary_little_endian 1.0\nelement vertex 100000000\nproperty float x\n"
