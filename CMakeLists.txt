@@ -66,6 +66,7 @@ add_library(cubist_core
   src/stylizer_levels.cpp
   src/subdivide.cpp
   src/vertex_geometry.cpp
+  src/weld.cpp
 )
 target_include_directories(cubist_core PUBLIC src PRIVATE ${METIS_INCLUDE_DIR})
 target_link_libraries(cubist_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX ${METIS_LIBRARY} ${MESHOPTIMIZER_LIBRARY}

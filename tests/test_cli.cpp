@@ -9,6 +9,7 @@
 
 #include "mesh_io.h"
 #include "test_files.h"
+#include "weld.h"
 
 using cubist::testing::Run;
 using cubist::testing::TempDir;
@@ -436,4 +437,47 @@ TEST_CASE("--weights: the stats name the scheme and the negative weights, energy
   REQUIRE(run_cubist("stylize '" + sample + "' -o '" + out + "' --plain --max-iters 3 --stats '" + stats + "'")
               .exit_code == 0);
   CHECK(nlohmann::json::parse(read_text(stats))["weights"]["scheme"] == "cotan");
+}
+
+TEST_CASE("a triangle soup is welded into one surface: the summary says so, the file keeps its layout") {
+  TempDir dir;
+  const std::string sphere = dir.file("sphere.obj"), soup = dir.file("soup.obj"), out = dir.file("out.obj"),
+                    stats = dir.file("s.json");
+  REQUIRE(run_cubist("generate sphere --detail 2 -o '" + sphere + "'").exit_code == 0);
+  const cubist::MeshFile m = cubist::read_mesh(sphere);
+  std::string text;
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::RowVector3d p = m.V.row(m.F(f, k));
+      text += "v " + std::to_string(p(0)) + " " + std::to_string(p(1)) + " " + std::to_string(p(2)) + "\n";
+    }
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f)
+    text += "f " + std::to_string(3 * f + 1) + " " + std::to_string(3 * f + 2) + " " + std::to_string(3 * f + 3) + "\n";
+  write_text(soup, text);
+  const Run run = run_cubist("stylize '" + soup + "' -o '" + out + "' --stats '" + stats + "'");
+  CAPTURE(run.output);
+  REQUIRE(run.exit_code == 0);
+  const int merged = static_cast<int>(3 * m.F.rows() - m.V.rows());
+  CHECK(run.output.find("welded " + std::to_string(merged) + " vertices") != std::string::npos);
+  CHECK(run.output.find("looks like a triangle soup") == std::string::npos);
+  const nlohmann::json j = nlohmann::json::parse(read_text(stats));
+  CHECK(j["weld"]["merged"] == merged);
+  CHECK(j["weld"]["components"] == 1);
+  const cubist::MeshFile result = cubist::read_mesh(out);
+  REQUIRE(result.V.rows() == 3 * m.F.rows());  // the file's own layout
+  // Every copy of a position at the same solved position, and the sphere cubified.
+  const cubist::Weld w = cubist::weld_vertices(cubist::read_mesh(soup).V, cubist::read_mesh(soup).F, 0.0);
+  for (Eigen::Index v = 0; v < result.V.rows(); ++v)
+    CHECK(result.V.row(v) == result.V.row(w.first_copy[w.of_input[v]]));
+  // As cubified as the indexed sphere the soup was made from (whose vertex order it welds into).
+  REQUIRE(run_cubist("stylize '" + sphere + "' -o '" + dir.file("indexed.obj") + "' --stats '" + stats + "'").exit_code == 0);
+  const nlohmann::json indexed = nlohmann::json::parse(read_text(stats));
+  CHECK(j["cubeness"]["result"].get<double>() < j["cubeness"]["rest"].get<double>() - 0.02);
+  CHECK(j["cubeness"]["result"].get<double>() == doctest::Approx(indexed["cubeness"]["result"].get<double>()).epsilon(1e-4));
+  // Without welding each triangle is a piece of its own: the warning says what it looks like.
+  const Run unwelded = run_cubist("stylize '" + soup + "' -o '" + out + "' --no-weld --max-iters 2");
+  REQUIRE(unwelded.exit_code == 0);
+  CHECK(unwelded.output.find("looks like a triangle soup") != std::string::npos);
+  check_refused("stylize '" + soup + "' -o '" + dir.file("x.obj") + "' --weld-tolerance 0.5", "--weld-tolerance",
+                dir.file("x.obj"));
 }

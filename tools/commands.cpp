@@ -97,15 +97,17 @@ int run_stylize(const StylizeArgs& args) {
   report.backend = backend.name;
 
   start = Clock::now();
+  const Weld weld = weld_input(args, mesh);
+  report.weld = {weld.merged, weld.collapsed_faces, weld.components, args.no_weld ? -1.0 : args.weld_tolerance};
   Stylizer stylizer = [&] {
     try {
-      return Stylizer(mesh.V, mesh.F, report.options, backend.factory);
+      return Stylizer(weld.V, weld.F, report.options, backend.factory);
     } catch (const InputError& error) {
       throw InputError(args.input + ": " + error.what());
     }
   }();
   const StylizeControls controls = read_controls(args, mesh, report.options);
-  apply_controls(controls, stylizer);
+  apply_controls(welded_controls(controls, weld, args.input), stylizer);
   report.user_pins = static_cast<int>(controls.pins.size());
   report.seconds.setup = seconds_since(start);
 
@@ -120,7 +122,7 @@ int run_stylize(const StylizeArgs& args) {
   report.final_reldV = stylizer.iterations() > 0 ? stylizer.history().back().reldV : 0.0;
 
   start = Clock::now();
-  const Vertices U = stylizer.positions();
+  const Vertices U = weld.scatter(stylizer.positions());
   write_mesh(args.output, mesh, U);
   if (mesh.ply && format_from_extension(args.output) == MeshFormat::ply && !args.quiet)
     if (const std::vector<std::string> widened = ply_widened_properties(*mesh.ply); !widened.empty()) {

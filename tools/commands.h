@@ -7,6 +7,7 @@
 
 #include "backend_choice.h"
 #include "stylizer.h"
+#include "weld.h"
 
 namespace cubist::cli {
 
@@ -29,6 +30,8 @@ struct StylizeArgs {
   int max_iterations = 1000, threads = 0, anderson = StylizeOptions{}.anderson_history;
   std::string hierarchy = "auto";
   std::string weights;  // empty: auto, or cotan with --plain
+  double weld_tolerance = kDefaultWeldFraction;  // of the bounding-box diagonal
+  bool no_weld = false;
   bool plain = false;
   bool quiet = false, no_warm_start = false;
   BackendRequest backend;

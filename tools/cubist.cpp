@@ -118,6 +118,11 @@ void add_solver_options(CLI::App* s, cubist::cli::StylizeArgs& stylize) {
           },
           "auto|off|N"))
       ->capture_default_str();
+  s->add_option("--weld-tolerance", stylize.weld_tolerance,
+                "Vertices closer than this fraction of the bounding-box diagonal are one vertex for the "
+                "solve (seams, STL soups); every copy gets the solved position, the file keeps its layout")
+      ->check(finite_nonnegative)->capture_default_str();
+  s->add_flag("--no-weld", stylize.no_weld, "Solve every vertex of the file on its own, copies at one position too");
   s->add_option("--weights", stylize.weights,
                 "Edge weights: cotan, clamped (no face's share below 0), intrinsic (intrinsic Delaunay "
                 "cotangents), or auto (cotan where none is negative, else clamped); default auto, cotan with --plain")

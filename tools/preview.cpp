@@ -66,12 +66,14 @@ struct Shared {
 void solve(const PreviewArgs& args, const MeshFile& mesh, const StylizeOptions& options,
            const BackendChoice& backend, Shared& shared) {
   try {
-    const StylizeControls controls = read_controls(args.stylize, mesh, options);  // files read once
+    const Weld weld = weld_input(args.stylize, mesh);
+    const StylizeControls controls =
+        welded_controls(read_controls(args.stylize, mesh, options), weld, args.stylize.input);  // files read once
     double scale = 1.0, turn_deg = 0.0;
     bool paused = false;
     int steps = 0;
     auto fresh_stylizer = [&] {
-      auto s = std::make_unique<Stylizer>(mesh.V, mesh.F, options, backend.factory);
+      auto s = std::make_unique<Stylizer>(weld.V, weld.F, options, backend.factory);
       apply_controls(controls, *s);
       return s;
     };
@@ -86,7 +88,7 @@ void solve(const PreviewArgs& args, const MeshFile& mesh, const StylizeOptions& 
       const Eigen::Matrix3d turn =
           Eigen::AngleAxisd(turn_deg * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
       std::vector<Eigen::Matrix3d> axes =
-          controls.axes.empty() ? std::vector<Eigen::Matrix3d>(mesh.V.rows(), options.cube.axes) : controls.axes;
+          controls.axes.empty() ? std::vector<Eigen::Matrix3d>(weld.V.rows(), options.cube.axes) : controls.axes;
       for (Eigen::Matrix3d& A : axes) A = turn * A;
       stylizer->set_vertex_axes(axes);
     };
@@ -122,7 +124,7 @@ void solve(const PreviewArgs& args, const MeshFile& mesh, const StylizeOptions& 
         shared.lambda = scale * options.lambda;
         shared.turn_deg = turn_deg;
         if (!todo.empty() && stylizer->iterations() == 0) {  // a restart shows at once
-          shared.latest = stylizer->positions();
+          shared.latest = weld.scatter(stylizer->positions());
           shared.fresh = true;
           shared.iteration = 0;
         }
@@ -130,7 +132,7 @@ void solve(const PreviewArgs& args, const MeshFile& mesh, const StylizeOptions& 
       if (stylizer->finished() || (paused && steps == 0)) continue;
       if (paused) --steps;
       const double reldV = stylizer->step().reldV;
-      Vertices U = stylizer->positions();
+      Vertices U = weld.scatter(stylizer->positions());
       std::lock_guard lock(shared.mutex);
       shared.latest = std::move(U);
       shared.fresh = true;

@@ -26,6 +26,17 @@ std::string summary_text(const RunReport& r, const Stylizer& stylizer) {
   std::string text;
   text += format("%s: %d vertices, %d faces, lambda %g, backend %s\n", r.input.c_str(), r.vertices,
                  r.faces, r.options.lambda, r.backend.c_str());
+  if (r.weld.merged > 0)
+    text += format("welded %d vertices that share a position into others (%d left)%s\n", r.weld.merged,
+                   r.vertices - r.weld.merged,
+                   r.weld.collapsed_faces > 0 ? format("; %d faces collapsed and left out", r.weld.collapsed_faces).c_str()
+                                              : "");
+  // A soup: far more pieces than a modelled object has, even after welding.
+  if (r.weld.components > 1 && r.weld.components * 50 > r.faces)
+    text += format("warning: %d separate pieces for %d faces: this looks like a triangle soup, each piece is "
+                   "stylized on its own%s\n",
+                   r.weld.components, r.faces,
+                   r.weld.tolerance < 0.0 ? " (--no-weld is on)" : " (a larger --weld-tolerance may join them)");
   if (r.stop_reason == "reldV")
     text += format("converged after %d iterations (reldV %.3g < %g)\n", r.iterations,
                    r.final_reldV, r.options.tolerance);
@@ -161,6 +172,9 @@ nlohmann::json stats_json(const RunReport& r, const Stylizer& stylizer) {
       {"weights", {{"scheme", to_string(stylizer.weights().scheme)}, {"negative", stylizer.weights().negative},
                    {"intrinsic_flips", stylizer.weights().flips}}},
       {"flipped_faces", r.flipped_faces},
+      {"weld", {{"tolerance", r.weld.tolerance < 0.0 ? nlohmann::json() : nlohmann::json(r.weld.tolerance)},
+                {"merged", r.weld.merged}, {"collapsed_faces", r.weld.collapsed_faces},
+                {"components", r.weld.components}}},
       {"seconds", {{"total", r.seconds.total()}, {"read", r.seconds.read},
                    {"setup", r.seconds.setup}, {"iterations", r.seconds.iterate},
                    {"local", sum_ms(stylizer, &IterationRecord::local_ms) / 1e3},

@@ -26,6 +26,10 @@ struct RunReport {
   EnergyTerms energy;
   double rest_cubeness = 0.0, result_cubeness = 0.0;
   int flipped_faces = 0;  // of the result against the rest mesh
+  struct WeldSummary {
+    int merged = 0, collapsed_faces = 0, components = 0;
+    double tolerance = 0.0;  // of the diagonal; < 0: --no-weld
+  } weld;
   RunTimes seconds;
   nlohmann::json controls = nlohmann::json::object();  // the artistic controls as given
 };

@@ -94,6 +94,45 @@ int hierarchy_levels(const std::string& text) {
   return levels;
 }
 
+Weld weld_input(const StylizeArgs& args, const MeshFile& mesh) {
+  if (!std::isfinite(args.weld_tolerance) || args.weld_tolerance < 0.0 || args.weld_tolerance > 0.1)
+    throw InputError("--weld-tolerance: a fraction of the bounding-box diagonal, 0 .. 0.1");
+  // A box too large for doubles (refused later, with its own message) welds exact copies only.
+  const double diagonal = (mesh.V.colwise().maxCoeff() - mesh.V.colwise().minCoeff()).stableNorm();
+  Weld weld = weld_vertices(mesh.V, mesh.F, std::isfinite(diagonal) ? args.weld_tolerance * diagonal : 0.0,
+                            !args.no_weld);
+  if (weld.F.rows() == 0 && mesh.F.rows() > 0)
+    throw InputError(args.input + ": every face collapses: the vertices of each coincide (within --weld-tolerance)");
+  return weld;
+}
+
+StylizeControls welded_controls(const StylizeControls& controls, const Weld& weld, const std::string& input) {
+  if (weld.merged == 0) return controls;
+  StylizeControls out;
+  if (controls.lambda) out.lambda = weld.mean_over_copies(*controls.lambda);
+  for (const int first : weld.first_copy)
+    if (!controls.axes.empty()) out.axes.push_back(controls.axes[first]);
+  std::vector<int> from;  // the input vertex behind each welded pin, for messages
+  std::vector<Eigen::RowVector3d> targets;
+  for (size_t k = 0; k < controls.pins.size(); ++k) {
+    const int v = controls.pins[k], w = weld.of_input[v];
+    const Eigen::RowVector3d target = controls.targets.row(static_cast<Eigen::Index>(k));
+    const auto same = std::find(out.pins.begin(), out.pins.end(), w);
+    if (same == out.pins.end()) {
+      out.pins.push_back(w);
+      from.push_back(v);
+      targets.push_back(target);
+    } else if (targets[same - out.pins.begin()] != target) {
+      throw InputError(input + ": pinned vertices " + std::to_string(from[same - out.pins.begin()]) + " and " +
+                       std::to_string(v) + " share a position and are welded into one, with different targets " +
+                       "(pin one of them, or pass --no-weld)");
+    }
+  }
+  out.targets.resize(static_cast<Eigen::Index>(targets.size()), 3);
+  for (size_t k = 0; k < targets.size(); ++k) out.targets.row(static_cast<Eigen::Index>(k)) = targets[k];
+  return out;
+}
+
 StylizeControls read_controls(const StylizeArgs& args, const MeshFile& mesh, const StylizeOptions& options) {
   StylizeControls controls;
   controls.lambda = vertex_lambdas(args, mesh);

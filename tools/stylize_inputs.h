@@ -34,6 +34,13 @@ struct StylizeControls {
   Vertices targets;
 };
 StylizeControls read_controls(const StylizeArgs& args, const MeshFile& mesh, const StylizeOptions& options);
+
+// The input's vertices welded as --weld-tolerance and --no-weld say.
+Weld weld_input(const StylizeArgs& args, const MeshFile& mesh);
+// Controls read per input vertex, for the welded vertices: lambda the mean of the copies', the
+// orientation the first copy's, pins moved to their welded vertex (two pins on one position
+// must agree; InputError otherwise).
+StylizeControls welded_controls(const StylizeControls& controls, const Weld& weld, const std::string& input);
 void apply_controls(const StylizeControls& controls, Stylizer& stylizer);
 
 // One value per line, one line per vertex; blank lines and # comments are skipped.

@@ -1,0 +1,115 @@
+// Welding vertices that share a position: soups and seams become one surface for the solve, and
+// every copy gets its vertex's solved position.
+#include <doctest/doctest.h>
+
+#include "error.h"
+#include "sample_meshes.h"
+#include "stylizer.h"
+#include "vertex_geometry.h"
+#include "weld.h"
+
+using namespace cubist;
+
+namespace {
+
+// Every triangle with its own three vertices, as STL stores a mesh.
+TriangleMesh soup(const TriangleMesh& m) {
+  TriangleMesh out{Vertices(3 * m.F.rows(), 3), Faces(m.F.rows(), 3)};
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      out.V.row(3 * f + k) = m.V.row(m.F(f, k));
+      out.F(f, k) = static_cast<int>(3 * f + k);
+    }
+  return out;
+}
+
+double diagonal(const Vertices& V) { return (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm(); }
+
+}  // namespace
+
+TEST_CASE("weld: a soup becomes the indexed mesh it came from, in the order of first copies") {
+  const TriangleMesh sphere = icosphere(2);
+  const TriangleMesh s = soup(sphere);
+  for (const double tolerance : {0.0, 1e-6 * diagonal(s.V)}) {
+    CAPTURE(tolerance);
+    const Weld w = weld_vertices(s.V, s.F, tolerance);
+    CHECK(w.V.rows() == sphere.V.rows());
+    CHECK(w.merged == s.V.rows() - sphere.V.rows());
+    CHECK(w.collapsed_faces == 0);
+    CHECK(w.components == 1);
+    CHECK(w.F.rows() == sphere.F.rows());
+    // The same triangles over the same positions.
+    for (Eigen::Index f = 0; f < w.F.rows(); ++f)
+      for (int k = 0; k < 3; ++k) CHECK(w.V.row(w.F(f, k)) == sphere.V.row(sphere.F(f, k)));
+    CHECK(w.scatter(w.V) == s.V);
+    for (size_t k = 0; k < w.first_copy.size(); ++k) {
+      CHECK(w.of_input[w.first_copy[k]] == static_cast<int>(k));
+      if (k > 0) CHECK(w.first_copy[k] > w.first_copy[k - 1]);
+    }
+  }
+  const Weld none = weld_vertices(s.V, s.F, 0.0, false);
+  CHECK(none.merged == 0);
+  CHECK(none.V == s.V);
+  CHECK(none.components == s.F.rows());
+}
+
+TEST_CASE("weld: within the tolerance only, collapsed faces left out, copies' values averaged") {
+  Vertices V(5, 3);
+  V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 1e-7, 0, 0, 0, 0, 1e-3;
+  Faces F(3, 3);
+  F << 0, 1, 2, 3, 1, 2, 0, 3, 4;  // the third face joins 0 and 3, which weld into one
+  const Weld exact = weld_vertices(V, F, 0.0);
+  CHECK(exact.merged == 0);
+  const Weld near = weld_vertices(V, F, 1e-6);
+  CHECK(near.merged == 1);
+  CHECK(near.of_input == std::vector<int>{0, 1, 2, 0, 3});
+  CHECK(near.collapsed_faces == 1);
+  CHECK(near.F.rows() == 2);
+  CHECK(near.V.row(0) == V.row(0));  // the first copy's position
+  Eigen::VectorXd values(5);
+  values << 1, 2, 3, 5, 7;
+  const Eigen::VectorXd mean = near.mean_over_copies(values);
+  CHECK(mean(0) == 3.0);
+  CHECK(mean(3) == 7.0);
+  CHECK_THROWS_AS(weld_vertices(V, F, -1.0), InputError);
+}
+
+TEST_CASE("weld: a sphere split along a seam stylizes as the whole one, and its copies stay together") {
+  // A seam: every vertex with x > 0 near y = 0 duplicated for the faces on one side, as UV seams are.
+  const TriangleMesh sphere = icosphere(3);
+  TriangleMesh split = sphere;
+  std::vector<int> copy(sphere.V.rows(), -1);
+  for (Eigen::Index f = 0; f < split.F.rows(); ++f) {
+    Eigen::RowVector3d centre = Eigen::RowVector3d::Zero();
+    for (int k = 0; k < 3; ++k) centre += sphere.V.row(sphere.F(f, k)) / 3.0;
+    if (centre(1) <= 0.0 || centre(0) <= 0.0) continue;
+    for (int k = 0; k < 3; ++k) {
+      const int v = sphere.F(f, k);
+      if (std::abs(sphere.V(v, 1)) > 0.2) continue;
+      if (copy[v] < 0) {
+        copy[v] = static_cast<int>(split.V.rows());
+        split.V.conservativeResize(split.V.rows() + 1, 3);
+        split.V.row(copy[v]) = sphere.V.row(v);
+      }
+      split.F(f, k) = copy[v];
+    }
+  }
+  const int copies = static_cast<int>(split.V.rows() - sphere.V.rows());
+  REQUIRE(copies > 10);
+  const Weld w = weld_vertices(split.V, split.F, 1e-6 * diagonal(split.V));
+  CHECK(w.merged == copies);
+  CHECK(w.V == sphere.V);  // the first copies come first, in the sphere's own order
+  CHECK(w.F == sphere.F);
+  const StylizeResult welded = stylize(w.V, w.F);
+  const Vertices U = w.scatter(welded.U);
+  for (int v = 0; v < sphere.V.rows(); ++v)
+    if (copy[v] >= 0) CHECK(U.row(v) == U.row(copy[v]));
+  CHECK(welded.U == stylize(sphere.V, sphere.F).U);  // bit for bit: the same mesh
+  // Unwelded, the two sides of the seam pull apart.
+  const StylizeResult torn = stylize(split.V, split.F);
+  double gap = 0.0;
+  for (int v = 0; v < sphere.V.rows(); ++v)
+    if (copy[v] >= 0) gap = std::max(gap, (torn.U.row(v) - torn.U.row(copy[v])).norm());
+  MESSAGE("unwelded seam opens by " << gap / diagonal(sphere.V) << " of the diagonal");
+  CHECK(gap > 1e-3 * diagonal(sphere.V));
+}
