@@ -61,6 +61,7 @@ add_library(cubist_core
   src/polyhedral_style.cpp
   src/sample_meshes.cpp
   src/spokes_and_rims.cpp
+  src/stl_io.cpp
   src/step_backend.cpp
   src/stylizer.cpp
   src/stylizer_levels.cpp

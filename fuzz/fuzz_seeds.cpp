@@ -41,12 +41,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::filesystem::path dir = argv[1];
-  for (const char* harness : {"obj", "off", "ply", "controls"}) std::filesystem::create_directories(dir / harness);
+  for (const char* harness : {"obj", "off", "ply", "stl", "controls"}) std::filesystem::create_directories(dir / harness);
   const TriangleMesh meshes[] = {icosphere(0), torus(6, 4), grid(2)};
   int k = 0;
   for (const TriangleMesh& m : meshes) {
     const MeshFile file = make_mesh_file(m.V, m.F);
-    for (const char* format : {"obj", "off", "ply"})
+    for (const char* format : {"obj", "off", "ply", "stl"})
       write_mesh((dir / format / ("sample" + std::to_string(k) + "." + format)).string(), file, m.V);
     write_text(dir / "ply" / ("binary" + std::to_string(k) + ".ply"), binary_ply(m));
     ++k;
@@ -63,6 +63,10 @@ int main(int argc, char** argv) {
              "property double z\nproperty float nx\nproperty float ny\nproperty float nz\nproperty int quality\n"
              "element face 2\nproperty list uchar int vertex_indices\nelement extra 1\nproperty short s\nend_header\n"
              "0 0 0 0 0 1 3\n1 0 0 0 0 1 2\n1 1 0 0 0 1 1\n0 1 0 0 0 1 0\n3 0 1 2\n3 0 2 3\n7\n");
+  write_text(dir / "stl" / "ascii.stl",
+             "solid seed part\nfacet normal 0 0 1\n outer loop\n  vertex 0 0 0\n  vertex 1 0 0\n  vertex 1 1 0\n"
+             " endloop\nendfacet\nfacet normal 0 0 1\n outer loop\n  vertex 0 0 0\n  vertex 1 1 0\n"
+             "  vertex 0 1 0.5\n endloop\nendfacet\nendsolid seed part\n");
   write_text(dir / "controls" / "lambda.txt", "0.1\n0.2 # comment\n0.3\n0.4\n");
   write_text(dir / "controls" / "pins.txt", "0\n1 0.5 0.25 -1\n# comment\n3 0 0 2\n");
   write_text(dir / "controls" / "orientations.txt", "10 20 30\n0 0 0\n45 0 0\n0 90 -180\n");

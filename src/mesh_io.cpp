@@ -122,7 +122,8 @@ MeshFormat format_from_extension(const std::string& path) {
   if (ext == ".obj") return MeshFormat::obj;
   if (ext == ".off") return MeshFormat::off;
   if (ext == ".ply") return MeshFormat::ply;
-  throw InputError(path + ": unknown mesh format '" + ext + "' (cubist reads and writes .obj, .off and .ply)");
+  if (ext == ".stl") return MeshFormat::stl;
+  throw InputError(path + ": unknown mesh format '" + ext + "' (cubist reads and writes .obj, .off, .ply and .stl)");
 }
 
 MeshFile read_mesh(const std::string& path) {
@@ -136,6 +137,11 @@ MeshFile read_mesh(const std::string& path) {
       mesh.format = MeshFormat::ply;
       read_ply(path, mesh);
       break;
+    case MeshFormat::stl:
+      mesh.path = path;
+      mesh.format = MeshFormat::stl;
+      read_stl(path, mesh);
+      break;
   }
   mesh.F = triangulate(mesh.polygon_offsets, mesh.polygon_corners);
   return mesh;
@@ -147,6 +153,7 @@ void write_mesh(const std::string& path, const MeshFile& source, const Vertices&
   const MeshFormat format = format_from_extension(path);
   write_file_atomically(path, format == MeshFormat::obj   ? obj_text(source, U)
                               : format == MeshFormat::off ? off_text(source, U)
+                              : format == MeshFormat::stl ? stl_bytes(source, U)
                                                           : ply_bytes(source, U));
 }
 

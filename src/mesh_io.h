@@ -1,5 +1,6 @@
-// Reading and writing OBJ and OFF meshes. An OBJ is kept line by line so that writing it back
-// changes only what the solver changed: positions, and the vertex normals that depend on them.
+// Reading and writing OBJ, OFF, PLY and STL meshes. An OBJ is kept line by line (and a PLY or an
+// STL with everything it holds) so that writing it back changes only what the solver changed:
+// positions, and the normals that depend on them.
 #pragma once
 
 #include <map>
@@ -9,10 +10,11 @@
 
 #include "mesh.h"
 #include "ply_io.h"
+#include "stl_io.h"
 
 namespace cubist {
 
-enum class MeshFormat { obj, off, ply };
+enum class MeshFormat { obj, off, ply, stl };
 
 // The format named by a path's extension (case-insensitive); throws InputError for others.
 MeshFormat format_from_extension(const std::string& path);
@@ -37,6 +39,7 @@ struct MeshFile {
   // vertex colours "red", "green", "blue".
   std::map<std::string, Eigen::VectorXd> vertex_attributes;
   std::shared_ptr<const PlyData> ply;  // PLY only: every element, kept for writing back
+  std::shared_ptr<const StlData> stl;  // STL only: binary or ASCII, header, attribute words
   int normal_count = 0;
 
   int polygon_count() const { return static_cast<int>(polygon_offsets.size()) - 1; }

@@ -110,8 +110,8 @@ TEST_CASE("bad input: a clear one-line error, a non-zero exit and no output") {
   for (const char* option : {"--lambda -1", "--lambda nan", "--lambda inf", "--tol -0.5",
                              "--tol nan", "--max-iters -3", "--lambda abc"})
     check_refused("stylize '" + good + "' -o '" + out + "' " + option, "must be", out);
-  check_refused("stylize '" + good + "' -o '" + dir.file("out.stl") + "'", "unknown mesh format",
-                dir.file("out.stl"));
+  check_refused("stylize '" + good + "' -o '" + dir.file("out.xyz") + "'", "unknown mesh format",
+                dir.file("out.xyz"));
   check_refused("stylize '" + good + "'", "--output is required", out);
   check_refused("energy '" + good + "' '" + dir.file("missing.obj") + "'", "no such file", out);
   // Every output path is checked before the work: none is written when one cannot be.

@@ -10,6 +10,9 @@
 
 #include <doctest/doctest.h>
 
+#include "error.h"
+#include "mesh_io.h"
+
 namespace cubist::testing {
 
 // A fresh folder under the system's temporary folder, removed with its contents at scope exit.
@@ -43,6 +46,17 @@ inline std::string read_text(const std::string& path) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// `text` written to `path` and read as a mesh: the InputError's message, or "no error".
+inline std::string reading_error(const std::string& path, const std::string& text) {
+  write_text(path, text);
+  try {
+    read_mesh(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
 }
 
 struct Run {

@@ -10,17 +10,9 @@ using cubist::testing::TempDir;
 using cubist::testing::read_text;
 using cubist::testing::write_text;
 
+using cubist::testing::reading_error;
+
 namespace {
-// `text` written to `path` and read: the InputError's message, or "no error".
-std::string reading_error(const std::string& path, const std::string& text) {
-  write_text(path, text);
-  try {
-    read_mesh(path);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
 
 const char* textured_quad_obj =
     "# a textured cube corner\n"
@@ -138,7 +130,7 @@ TEST_CASE("bad files name the file, the line and the problem") {
               ":6: vertex index 7 out of range");
   check_error("off_header.off", "PLY\n", ":1: not an OFF file");
   CHECK(error_of(dir.file("missing.obj")).find("no such file") != std::string::npos);
-  CHECK(error_of(dir.file("mesh.stl")).find("unknown mesh format") != std::string::npos);
+  CHECK(error_of(dir.file("mesh.3ds")).find("unknown mesh format") != std::string::npos);
 }
 
 TEST_CASE("atomic writes leave no temporary file and keep the old file on failure") {
@@ -344,7 +336,7 @@ TEST_CASE("inputs the fuzzers and the hostile-input audit found are read or refu
   // tests/fuzz_regressions/<harness>/: every file that once crashed or fooled a reader (tools/fuzz.sh
   // replays them under the sanitizers too).
   int files = 0;
-  for (const char* format : {"obj", "off", "ply"})
+  for (const char* format : {"obj", "off", "ply", "stl"})
     for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::path(CUBIST_REGRESSION_DIR) / format)) {
       CAPTURE(entry.path().string());
       ++files;

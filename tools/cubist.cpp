@@ -161,7 +161,7 @@ int main(int argc, char** argv) {
     command->add_flag("--edges", look.edges, "Draw the triangles' edges");
   };
   StylizeArgs stylize;
-  auto* s = app.add_subcommand("stylize", "Cubify a mesh (OBJ, OFF or PLY in; the format of OUT's extension out)");
+  auto* s = app.add_subcommand("stylize", "Cubify a mesh (OBJ, OFF, PLY or STL in; the format of OUT's extension out)");
   s->add_option("input", stylize.input, "Input mesh (.obj, .off or .ply)")->required();
   s->add_option("-o,--output", stylize.output, "Output mesh; format from its extension")->required();
   add_solver_options(s, stylize);
