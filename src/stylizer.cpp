@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "cotmatrix.h"
@@ -63,6 +64,7 @@ void StylizeOptions::validate() const {
     throw InputError("the Anderson history must be 0 (off) .. 32");
   if (!is_rotation(cube.axes)) throw InputError("the cube's axes must be a rotation");
   for (int k = 0; k < 3; ++k) require_finite_nonnegative(cube.weights(k), "axis weight");
+  if (up_axis < 0 || up_axis > 2) throw InputError("the up axis must be 0 (x), 1 (y) or 2 (z)");
   if (cube.polyhedron && cube.weights != Eigen::Vector3d::Ones())
     throw InputError("axis weights apply to the cube style; a style's faces carry their own distances");
 }
@@ -80,6 +82,8 @@ Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& opti
   frame_ = normalising_frame(V, F);
   referenced_ = referenced_vertices(static_cast<int>(V.rows()), F);
   V_ = frame_.to_normalised(V);
+  rest_centroid_ = area_weighted_centroid(V_, F_);
+  rest_lowest_ = lowest_along_up(V_);
   U_ = V_;
   b_ = Vertices::Zero(V.rows(), 3);
 
@@ -320,11 +324,33 @@ Vertices Stylizer::pin_targets(const std::vector<int>& pinned) const {
   return targets;
 }
 
+StylizeOptions::Anchor Stylizer::anchor() const {
+  if (options_.anchor != StylizeOptions::Anchor::automatic) return options_.anchor;
+  return user_pins_.empty() ? StylizeOptions::Anchor::centroid : StylizeOptions::Anchor::pin;
+}
+
+double Stylizer::lowest_along_up(const Vertices& U) const {
+  double lowest = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < U.rows(); ++i)
+    if (referenced_(i)) lowest = std::min(lowest, U(i, options_.up_axis));
+  return lowest;
+}
+
 Vertices Stylizer::positions() const {
-  Vertices U = frame_.to_input(U_);
+  const StylizeOptions::Anchor a = anchor();
+  Vertices U;
+  if (a == StylizeOptions::Anchor::pin) {
+    U = frame_.to_input(U_);
+  } else {
+    // Moved in the normalised frame, where sums cannot overflow whatever the input's size.
+    Eigen::RowVector3d shift = rest_centroid_ - area_weighted_centroid(U_, F_);
+    if (a == StylizeOptions::Anchor::bottom) shift(options_.up_axis) = rest_lowest_ - lowest_along_up(U_);
+    U = frame_.to_input(U_.rowwise() + shift);
+  }
   for (Eigen::Index i = 0; i < U.rows(); ++i)
     if (!referenced_(i)) U.row(i) = V_input_.row(i);
-  for (size_t k = 0; k < user_pins_.size(); ++k) U.row(user_pins_[k]) = user_targets_.row(k);
+  if (a == StylizeOptions::Anchor::pin)
+    for (size_t k = 0; k < user_pins_.size(); ++k) U.row(user_pins_[k]) = user_targets_.row(k);
   return U;
 }
 
@@ -344,6 +370,7 @@ StylizeOptions StylizeOptions::plain() {
   options.admm = AdmmParameters{};
   options.admm_per_vertex_area = false;
   options.weights = Weights::cotan;
+  options.anchor = Anchor::pin;
   return options;
 }
 

@@ -48,6 +48,14 @@ struct StylizeOptions {
   // none turned, intrinsic turned faces in 5. On the shared meshes as they are (0.01-4% of the
   // weights negative) clamped ends within 0.4% of cotan's energy and 0.003 of its cubeness.
   Weights weights = Weights::automatic;
+  // Where the result is placed (the energy does not change under translation): `centroid` keeps
+  // the surface's area-weighted centroid where the input's was; `bottom` keeps it over the
+  // input's and the lowest point along `up_axis` at the input's lowest; `pin` leaves the result
+  // where the pins hold it (the authors' placement). `automatic`: pin when the user pins
+  // vertices (they end exactly at their targets), else centroid. Vertices no face uses stay put.
+  enum class Anchor { automatic, pin, centroid, bottom };
+  Anchor anchor = Anchor::automatic;
+  int up_axis = 1;  // y, as glTF, OBJ and most DCC exports have it; STL's printers use z (2)
   // ADMM's constants. The authors' rho0 and eps_abs are absolute in the normalised frame, where a
   // vertex's share of the energy shrinks with its area: the finer the mesh, the looser their
   // tolerance in effect, until warm-started ADMM stops after one iteration everywhere and the
@@ -159,8 +167,9 @@ public:
   void set_pins(const std::vector<int>& vertices, const Vertices& targets);
   void set_pin_targets(const Vertices& targets);
 
-  // Current positions in the input's frame; vertices no face uses are copied through bit for bit,
-  // and pinned vertices sit exactly at their targets.
+  // Current positions in the input's frame, placed as options.anchor says; vertices no face uses
+  // are copied through bit for bit, and under the pin anchor pinned vertices sit exactly at their
+  // targets.
   Vertices positions() const;
   // Current positions in the normalised frame.
   const Vertices& normalised_positions() const { return U_; }
@@ -175,6 +184,8 @@ public:
   };
   const WeightsInUse& weights() const { return weights_; }
   const std::vector<int>& pinned() const { return pinned_; }
+  // The anchor in effect: options.anchor, with automatic resolved.
+  StylizeOptions::Anchor anchor() const;
   std::vector<Eigen::Matrix3d> rotations() const { return backend_->rotations(); }
   std::string backend_name() const { return backend_->name(); }
 
@@ -197,6 +208,9 @@ private:
 
   StylizeOptions options_;
   Vertices V_input_, V_, U_, b_;
+  Eigen::RowVector3d rest_centroid_;  // area-weighted, normalised frame
+  double rest_lowest_ = 0.0;          // along options.up_axis, normalised frame
+  double lowest_along_up(const Vertices& U) const;
   Faces F_;
   Faces Fw_;  // the intrinsic triangles the weights are on; empty: F_
   const Faces& weight_faces() const { return Fw_.rows() > 0 ? Fw_ : F_; }

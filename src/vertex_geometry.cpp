@@ -46,6 +46,16 @@ Eigen::VectorXd barycentric_areas(const Vertices& V, const Faces& F) {
   return A;
 }
 
+Eigen::RowVector3d area_weighted_centroid(const Vertices& V, const Faces& F) {
+  const Eigen::VectorXd A = face_areas(V, F);
+  const double total = A.sum();
+  Eigen::RowVector3d sum = Eigen::RowVector3d::Zero();
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    sum += (total > 0.0 ? A(f) / total : 1.0 / static_cast<double>(F.rows())) *
+           (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))) / 3.0;
+  return sum;
+}
+
 int flipped_faces(const Vertices& rest, const Vertices& deformed, const Faces& F) {
   const Vertices before = face_normals(rest, F), after = face_normals(deformed, F);
   int flipped = 0;

@@ -22,6 +22,10 @@ Eigen::VectorXd barycentric_areas(const Vertices& V, const Faces& F);
 Vertices face_normals(const Vertices& V, const Faces& F);
 Eigen::VectorXd face_areas(const Vertices& V, const Faces& F);
 
+// The centroid of the surface (each face's centroid weighted by its area); the mean of the faces'
+// corners when the faces have no area.
+Eigen::RowVector3d area_weighted_centroid(const Vertices& V, const Faces& F);
+
 // Faces of `deformed` that face away from where they faced on `rest` (normals at more than 90
 // degrees); degenerate faces, on either, do not count.
 int flipped_faces(const Vertices& rest, const Vertices& deformed, const Faces& F);

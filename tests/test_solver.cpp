@@ -416,3 +416,42 @@ TEST_CASE("local orientations: the same axes at every vertex are the global orie
   CHECK(gain(left, Eigen::Matrix3d::Identity()) > gain(left, turned_z));
   CHECK_THROWS_AS(split.set_vertex_axes(std::vector<Eigen::Matrix3d>(3, Eigen::Matrix3d::Identity())), InputError);
 }
+
+TEST_CASE("placement: centroid keeps the input's centroid, bottom its lowest point, pin its pins; energy unchanged") {
+  const TriangleMesh m = blob(3);
+  const double diagonal = (m.V.colwise().maxCoeff() - m.V.colwise().minCoeff()).norm();
+  StylizeOptions options;
+  options.lambda = 0.6;
+  options.cube.weights = Eigen::Vector3d(0, 0, 1);  // pulls the shape around, as spot turned 27 degrees
+  options.max_iterations = 60;
+  auto run = [&](StylizeOptions::Anchor anchor) {
+    StylizeOptions o = options;
+    o.anchor = anchor;
+    return stylize(m.V, m.F, o);
+  };
+  const StylizeResult centroid = run(StylizeOptions::Anchor::automatic);
+  const StylizeResult pin = run(StylizeOptions::Anchor::pin);
+  const StylizeResult bottom = run(StylizeOptions::Anchor::bottom);
+  const Eigen::RowVector3d rest = area_weighted_centroid(m.V, m.F);
+  CHECK((area_weighted_centroid(centroid.U, m.F) - rest).norm() < 1e-9 * diagonal);
+  const double drift = (area_weighted_centroid(pin.U, m.F) - rest).norm() / diagonal;
+  MESSAGE("pinned at one vertex, the centroid moved " << drift << " of the diagonal");
+  CHECK(drift > 1e-3);
+  CHECK(bottom.U.col(1).minCoeff() == doctest::Approx(m.V.col(1).minCoeff()).epsilon(1e-12));
+  const Eigen::RowVector3d over = area_weighted_centroid(bottom.U, m.F);
+  CHECK(std::abs(over(0) - rest(0)) < 1e-9 * diagonal);
+  CHECK(std::abs(over(2) - rest(2)) < 1e-9 * diagonal);
+  // A translation of one solve: the same shape, the same energy bit for bit.
+  CHECK(centroid.energy.total() == pin.energy.total());
+  const Eigen::RowVector3d offset = centroid.U.row(0) - pin.U.row(0);
+  CHECK(((centroid.U.rowwise() - offset) - pin.U).cwiseAbs().maxCoeff() < 1e-12 * diagonal);
+  // The user's pins: automatic means pin, and they end exactly at their targets.
+  Stylizer s(m.V, m.F, options);
+  Vertices targets = m.V.row(5);
+  targets(0, 0) += 0.1;
+  s.set_pins({5}, targets);
+  CHECK(s.anchor() == StylizeOptions::Anchor::pin);
+  s.run();
+  CHECK(s.positions().row(5) == targets.row(0));
+  CHECK(StylizeOptions::plain().anchor == StylizeOptions::Anchor::pin);
+}

@@ -125,7 +125,8 @@ TEST_CASE("cubist stylize on an STL: welded into one surface, written as STL in 
   const TriangleMesh blob3 = blob(3);
   write_mesh(dir.file("part.stl"), make_mesh_file(blob3.V, blob3.F), blob3.V);
   const std::string out = dir.file("cubic.stl");
-  const testing::Run run = run_cubist("stylize '" + dir.file("part.stl") + "' -o '" + out + "'");
+  const testing::Run run =
+      run_cubist("stylize '" + dir.file("part.stl") + "' -o '" + out + "' --anchor bottom --stats '" + dir.file("s.json") + "'");
   CAPTURE(run.output);
   REQUIRE(run.exit_code == 0);
   CHECK(run.output.find("welded " + std::to_string(3 * blob3.F.rows() - blob3.V.rows()) + " vertices") !=
@@ -136,4 +137,9 @@ TEST_CASE("cubist stylize on an STL: welded into one surface, written as STL in 
   const Weld w = weld_vertices(input.V, input.F, 0.0);
   for (Eigen::Index v = 0; v < result.V.rows(); ++v)
     CHECK(result.V.row(v) == result.V.row(w.first_copy[w.of_input[v]]));
+  // On the build plate: STL's up is z, and the lowest point stays where it was (to float precision).
+  const std::string stats = read_text(dir.file("s.json"));
+  CHECK(stats.find("\"anchor\": \"bottom\"") != std::string::npos);
+  CHECK(stats.find("\"up_axis\": \"z\"") != std::string::npos);
+  CHECK(std::abs(result.V.col(2).minCoeff() - input.V.col(2).minCoeff()) < 1e-6);
 }

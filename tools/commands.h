@@ -32,6 +32,8 @@ struct StylizeArgs {
   std::string weights;  // empty: auto, or cotan with --plain
   double weld_tolerance = kDefaultWeldFraction;  // of the bounding-box diagonal
   bool no_weld = false;
+  std::string anchor = "auto";  // auto | pin | centroid | bottom
+  std::string up;               // x | y | z; empty: z for an STL input (printers), else y
   bool plain = false;
   bool quiet = false, no_warm_start = false;
   BackendRequest backend;

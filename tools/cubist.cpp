@@ -123,6 +123,13 @@ void add_solver_options(CLI::App* s, cubist::cli::StylizeArgs& stylize) {
                 "solve (seams, STL soups); every copy gets the solved position, the file keeps its layout")
       ->check(finite_nonnegative)->capture_default_str();
   s->add_flag("--no-weld", stylize.no_weld, "Solve every vertex of the file on its own, copies at one position too");
+  s->add_option("--anchor", stylize.anchor,
+                "Where the result is placed: centroid (its area-weighted centroid where the input's was), "
+                "bottom (centroid over the input's, lowest point along --up on the input's lowest), pin "
+                "(where the pins hold it), or auto: pin when --pin is given, else centroid (--plain: pin)")
+      ->check(CLI::IsMember({"auto", "pin", "centroid", "bottom"}))->capture_default_str();
+  s->add_option("--up", stylize.up, "The up axis for --anchor bottom: x, y or z (default: z for STL, y otherwise)")
+      ->check(CLI::IsMember({"x", "y", "z"}));
   s->add_option("--weights", stylize.weights,
                 "Edge weights: cotan, clamped (no face's share below 0), intrinsic (intrinsic Delaunay "
                 "cotangents), or auto (cotan where none is negative, else clamped); default auto, cotan with --plain")

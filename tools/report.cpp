@@ -17,6 +17,16 @@ double sum_ms(const Stylizer& stylizer, double IterationRecord::*field) {
   for (const IterationRecord& r : stylizer.history()) total += r.*field;
   return total;
 }
+
+const char* anchor_name(StylizeOptions::Anchor anchor) {
+  switch (anchor) {
+    case StylizeOptions::Anchor::pin: return "pin";
+    case StylizeOptions::Anchor::centroid: return "centroid";
+    case StylizeOptions::Anchor::bottom: return "bottom";
+    case StylizeOptions::Anchor::automatic: break;
+  }
+  return "auto";
+}
 }  // namespace
 
 // JSON has no NaN: the first iteration's energy change is null.
@@ -150,6 +160,8 @@ nlohmann::json stats_json(const RunReport& r, const Stylizer& stylizer) {
                    {"warm_start", r.options.warm_start}, {"threads", r.threads},
                    {"anderson_history", r.options.anderson_history},
                    {"hierarchy_levels", r.options.hierarchy_levels},
+                   {"anchor", anchor_name(stylizer.anchor())},
+                   {"up_axis", std::string(1, "xyz"[r.options.up_axis])},
                    {"admm_per_vertex_area", r.options.admm_per_vertex_area},
                    {"cube_axes", {{r.options.cube.axes(0, 0), r.options.cube.axes(0, 1), r.options.cube.axes(0, 2)},
                                   {r.options.cube.axes(1, 0), r.options.cube.axes(1, 1), r.options.cube.axes(1, 2)},

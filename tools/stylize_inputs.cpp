@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -56,6 +57,8 @@ StylizeOptions stylize_options(const StylizeArgs& args) {
   options.time_budget_s = args.time_budget_s;
   options.warm_start = !args.no_warm_start;
   if (!args.weights.empty()) options.weights = weights_option(args.weights);
+  if (!args.plain || args.anchor != "auto") options.anchor = anchor_option(args.anchor);
+  options.up_axis = up_axis(args);
   if (!args.plain) {
     options.anderson_history = args.anderson;
     options.hierarchy_levels = hierarchy_levels(args.hierarchy);
@@ -74,6 +77,26 @@ StylizeOptions stylize_options(const StylizeArgs& args) {
     throw InputError("--axis-weights applies to the cube style; give a style file's faces their own distances");
   options.validate();
   return options;
+}
+
+StylizeOptions::Anchor anchor_option(const std::string& text) {
+  if (text == "auto") return StylizeOptions::Anchor::automatic;
+  if (text == "pin") return StylizeOptions::Anchor::pin;
+  if (text == "centroid") return StylizeOptions::Anchor::centroid;
+  if (text == "bottom") return StylizeOptions::Anchor::bottom;
+  throw InputError("--anchor: auto, pin, centroid or bottom, got '" + text + "'");
+}
+
+int up_axis(const StylizeArgs& args) {
+  if (args.up.empty()) {
+    std::string ext = std::filesystem::path(args.input).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    return ext == ".stl" ? 2 : 1;
+  }
+  if (args.up == "x") return 0;
+  if (args.up == "y") return 1;
+  if (args.up == "z") return 2;
+  throw InputError("--up: x, y or z, got '" + args.up + "'");
 }
 
 Weights weights_option(const std::string& text) {

@@ -21,6 +21,9 @@ StylizeOptions stylize_options(const StylizeArgs& args);
 
 // --weights: cotan, clamped, intrinsic or auto.
 Weights weights_option(const std::string& text);
+StylizeOptions::Anchor anchor_option(const std::string& text);
+// --up, or the input format's convention: z for STL (3D printing), y for the rest.
+int up_axis(const StylizeArgs& args);
 
 // --hierarchy: auto, off or N.
 int hierarchy_levels(const std::string& text);
