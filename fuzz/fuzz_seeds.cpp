@@ -15,13 +15,17 @@ void write_text(const std::filesystem::path& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
 }
 
-// Binary little-endian PLY: float positions, a uchar colour, an int-indexed face list.
-std::string binary_ply(const TriangleMesh& m) {
-  std::string out = "ply\nformat binary_little_endian 1.0\ncomment seed\nelement vertex " +
+// Binary PLY in either byte order: float positions, a uchar colour, an int-indexed face list.
+std::string binary_ply(const TriangleMesh& m, bool big_endian) {
+  std::string out = std::string("ply\nformat ") + (big_endian ? "binary_big_endian" : "binary_little_endian") +
+                    " 1.0\ncomment seed\nelement vertex " +
                     std::to_string(m.V.rows()) +
                     "\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nelement face " +
                     std::to_string(m.F.rows()) + "\nproperty list uchar int vertex_indices\nend_header\n";
-  auto put = [&](const auto& value) { out.append(reinterpret_cast<const char*>(&value), sizeof value); };
+  auto put = [&](const auto& value) {
+    const char* raw = reinterpret_cast<const char*>(&value);
+    for (size_t k = 0; k < sizeof value; ++k) out.push_back(raw[big_endian ? sizeof value - 1 - k : k]);
+  };
   for (Eigen::Index i = 0; i < m.V.rows(); ++i) {
     for (int c = 0; c < 3; ++c) put(static_cast<float>(m.V(i, c)));
     put(static_cast<unsigned char>(i % 256));
@@ -48,7 +52,8 @@ int main(int argc, char** argv) {
     const MeshFile file = make_mesh_file(m.V, m.F);
     for (const char* format : {"obj", "off", "ply", "stl"})
       write_mesh((dir / format / ("sample" + std::to_string(k) + "." + format)).string(), file, m.V);
-    write_text(dir / "ply" / ("binary" + std::to_string(k) + ".ply"), binary_ply(m));
+    write_text(dir / "ply" / ("binary" + std::to_string(k) + ".ply"), binary_ply(m, false));
+    write_text(dir / "ply" / ("big_endian" + std::to_string(k) + ".ply"), binary_ply(m, true));
     ++k;
   }
   write_text(dir / "obj" / "features.obj",

@@ -42,8 +42,18 @@ int type_index(const std::string& name) {
 
 static_assert(std::endian::native == std::endian::little, "binary PLY I/O assumes a little-endian host");
 
-double read_scalar(const char*& p, const char* end, int type) {
+// A big-endian value's bytes in this (little-endian) host's order.
+const char* host_order(const char* p, int bytes, bool big_endian, char* scratch) {
+  if (!big_endian || bytes == 1) return p;
+  for (int k = 0; k < bytes; ++k) scratch[k] = p[bytes - 1 - k];
+  return scratch;
+}
+
+double read_scalar(const char*& p, const char* end, int type, bool big_endian) {
   if (end - p < kTypes[type].bytes) throw std::out_of_range("truncated");
+  char scratch[8];
+  const char* const start = p;
+  p = host_order(p, kTypes[type].bytes, big_endian, scratch);
   double v = 0.0;
   switch (type) {
     case 0: { int8_t x; std::memcpy(&x, p, 1); v = x; break; }
@@ -55,12 +65,14 @@ double read_scalar(const char*& p, const char* end, int type) {
     case 6: { float x; std::memcpy(&x, p, 4); v = x; break; }
     case 7: { std::memcpy(&v, p, 8); break; }
   }
-  p += kTypes[type].bytes;
+  p = start + kTypes[type].bytes;
   return v;
 }
 
-void write_scalar(std::string& out, double v, int type) {
+void write_scalar(std::string& out, double v, int type, bool big_endian) {
   char bytes[8];
+  if (type == 6 && std::abs(v) > kTypes[6].highest)
+    throw InputError("a position of " + std::to_string(v) + " does not fit the file's float coordinates");
   switch (type) {
     case 0: { const auto x = static_cast<int8_t>(v); std::memcpy(bytes, &x, 1); break; }
     case 1: { const auto x = static_cast<uint8_t>(v); std::memcpy(bytes, &x, 1); break; }
@@ -71,7 +83,8 @@ void write_scalar(std::string& out, double v, int type) {
     case 6: { const auto x = static_cast<float>(v); std::memcpy(bytes, &x, 4); break; }
     case 7: std::memcpy(bytes, &v, 8); break;
   }
-  out.append(bytes, kTypes[type].bytes);
+  char scratch[8];
+  out.append(host_order(bytes, kTypes[type].bytes, big_endian, scratch), kTypes[type].bytes);
 }
 
 void append_ascii(std::string& out, double v, int type) {
@@ -143,7 +156,7 @@ void read_ply(const std::string& path, MeshFile& mesh) {
       std::string format;
       words >> format;
       if (format == "binary_little_endian") data->binary = true;
-      else if (format == "binary_big_endian") fail("binary_big_endian PLY is not supported; convert it to ASCII or little-endian");
+      else if (format == "binary_big_endian") data->binary = data->big_endian = true;
       else if (format != "ascii") fail("unknown PLY format '" + format + "'");
     } else if (keyword == "element") {
       PlyElement element;
@@ -186,7 +199,7 @@ void read_ply(const std::string& path, MeshFile& mesh) {
   auto value_of = [&](int type, const std::string& element) -> double {
     if (data->binary) {
       try {
-        return read_scalar(p, end, type);
+        return read_scalar(p, end, type, data->big_endian);
       } catch (const std::out_of_range&) {
         throw InputError(path + ": the file ends inside the " + element + " data");
       }
@@ -366,7 +379,7 @@ std::string ply_bytes(const MeshFile& source, const Vertices& U) {
       bool first = true;
       auto put = [&](double v, int type) {
         if (data.binary) {
-          write_scalar(out, v, type);
+          write_scalar(out, v, type, data.big_endian);
         } else {
           if (!first) out += ' ';
           append_ascii(out, v, type);

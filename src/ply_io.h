@@ -1,4 +1,4 @@
-// PLY (ASCII and binary little-endian) reading and faithful writing: every element and property
+// PLY (ASCII, binary little- and big-endian) reading and faithful writing: every element and property
 // is kept; only positions change, and vertex normals (nx, ny, nz) are recomputed.
 #pragma once
 
@@ -28,6 +28,7 @@ struct PlyElement {
 
 struct PlyData {
   bool binary = false;
+  bool big_endian = false;  // binary_big_endian (read and written back as such)
   std::vector<std::string> header_lines;  // between "ply" and "end_header", comments included
   std::vector<PlyElement> elements;
   int vertex_element = -1;

@@ -1,4 +1,6 @@
 // OBJ and OFF reading, writing and round trips; bad files get errors naming file and line.
+#include <cstring>
+
 #include <doctest/doctest.h>
 
 #include "error.h"
@@ -227,7 +229,8 @@ TEST_CASE("PLY (binary little-endian) round trip, and bad PLY files") {
   CHECK(read_mesh(dir.file("out.ply")).V == U);
 
   auto error_of = [&](const std::string& text) { return reading_error(dir.file("bad.ply"), text); };
-  CHECK(error_of("ply\nformat binary_big_endian 1.0\nend_header\n").find(":2: binary_big_endian") != std::string::npos);
+  CHECK(error_of("ply\nformat binary_big_endian 1.0\nend_header\n").find("no vertex element") != std::string::npos);
+  CHECK(error_of("ply\nformat binary_middle_endian 1.0\nend_header\n").find("unknown PLY format") != std::string::npos);
   CHECK(error_of("ply\nformat ascii 1.0\nelement vertex 1\n").find("no end_header") != std::string::npos);
   CHECK(error_of("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
                  "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n")
@@ -350,4 +353,36 @@ TEST_CASE("inputs the fuzzers and the hostile-input audit found are read or refu
       }
     }
   CHECK(files >= 7);
+}
+
+TEST_CASE("binary big-endian PLY: read, and written back big-endian byte for byte") {
+  TempDir dir;
+  std::string bytes =
+      "ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property double z\nproperty short s\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  auto big = [&](const auto& value) {
+    char raw[sizeof value];
+    std::memcpy(raw, &value, sizeof value);
+    for (size_t k = sizeof value; k > 0; --k) bytes.push_back(raw[k - 1]);
+  };
+  const float xy[3][2] = {{0.0f, 0.5f}, {1.25f, 0.0f}, {0.0f, -2.0f}};
+  for (int v = 0; v < 3; ++v) {
+    big(xy[v][0]);
+    big(xy[v][1]);
+    big(0.125 * v);
+    big(static_cast<int16_t>(-300 + v));
+  }
+  bytes.push_back(3);
+  for (const int32_t corner : {0, 1, 2}) big(corner);
+  write_text(dir.file("big.ply"), bytes);
+  const MeshFile mesh = read_mesh(dir.file("big.ply"));
+  REQUIRE(mesh.V.rows() == 3);
+  CHECK(mesh.V.row(1) == Eigen::RowVector3d(1.25, 0.0, 0.125));
+  CHECK(mesh.V.row(2) == Eigen::RowVector3d(0.0, -2.0, 0.25));
+  CHECK(mesh.vertex_attributes.at("s")(2) == -298.0);
+  CHECK(mesh.F.row(0) == Eigen::RowVector3i(0, 1, 2));
+  write_mesh(dir.file("back.ply"), mesh, mesh.V);
+  CHECK(read_text(dir.file("back.ply")) == bytes);
+  CHECK(reading_error(dir.file("cut.ply"), bytes.substr(0, bytes.size() - 3)).find("ends inside the face data") !=
+        std::string::npos);
 }
