@@ -157,6 +157,56 @@ void write_mesh(const std::string& path, const MeshFile& source, const Vertices&
                                                           : ply_bytes(source, U));
 }
 
+namespace {
+
+void lost_from_obj(const MeshFile& source, MeshFormat target, std::vector<std::string>& lost) {
+  bool texcoords = false, materials = false, groups = false, lines = false;
+  for (const std::string& line : source.lines) {
+    const auto tokens = tokens_of(line);
+    if (tokens.empty()) continue;
+    texcoords |= tokens[0] == "vt";
+    materials |= tokens[0] == "mtllib" || tokens[0] == "usemtl";
+    groups |= tokens[0] == "g" || tokens[0] == "o";
+    lines |= tokens[0] == "l";
+  }
+  if (texcoords) lost.push_back("texture coordinates");
+  if (source.normal_count > 0) lost.push_back("normals");
+  if (materials) lost.push_back("materials");
+  if (groups) lost.push_back("groups");
+  if (lines) lost.push_back("line elements");
+  if (source.colours.rows() > 0 && target != MeshFormat::obj) lost.push_back("vertex colours");
+}
+
+void lost_from_ply(const PlyData& data, std::vector<std::string>& lost) {
+  std::string properties;
+  const PlyElement& vertices = data.elements[data.vertex_element];
+  for (int k = 0; k < static_cast<int>(vertices.properties.size()); ++k)
+    if (k != data.x && k != data.y && k != data.z && k != data.nx && k != data.ny && k != data.nz)
+      properties += (properties.empty() ? "" : ", ") + vertices.properties[k].name;
+  if (!properties.empty()) lost.push_back("vertex properties " + properties);
+  if (data.nx >= 0) lost.push_back("normals");
+  std::string elements;
+  for (const PlyElement& element : data.elements)
+    if (element.name != "vertex" && element.name != "face") elements += (elements.empty() ? "" : ", ") + element.name;
+  for (const PlyElement& element : data.elements)
+    if (element.name == "face" && element.properties.size() > 1) lost.push_back("face properties");
+  if (!elements.empty()) lost.push_back("elements " + elements);
+}
+
+}  // namespace
+
+std::vector<std::string> lost_in_conversion(const MeshFile& source, MeshFormat target) {
+  std::vector<std::string> lost;
+  if (target == source.format) return lost;
+  if (source.format == MeshFormat::obj) lost_from_obj(source, target, lost);
+  if (source.ply && source.ply->vertex_element >= 0) lost_from_ply(*source.ply, lost);
+  if (source.stl && std::any_of(source.stl->attributes.begin(), source.stl->attributes.end(),
+                                [](uint16_t word) { return word != 0; }))
+    lost.push_back("STL attribute words (colours, in some tools)");
+  if (target == MeshFormat::stl && source.F.rows() > source.polygon_count()) lost.push_back("polygons (split into triangles)");
+  return lost;
+}
+
 MeshFile make_mesh_file(const Vertices& V, const Faces& F) {
   MeshFile mesh;
   mesh.format = MeshFormat::off;  // no OBJ lines to keep

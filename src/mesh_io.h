@@ -56,6 +56,11 @@ MeshFile read_mesh(const std::string& path);
 // same folder and renames it over `path`, so `path` is either untouched or complete.
 void write_mesh(const std::string& path, const MeshFile& source, const Vertices& U);
 
+// What of `source` a file of format `target` written by write_mesh does not hold (texture
+// coordinates, normals, materials, groups, vertex properties by name, other PLY elements, STL
+// attribute words, polygons that STL splits into triangles): empty when nothing is lost.
+std::vector<std::string> lost_in_conversion(const MeshFile& source, MeshFormat target);
+
 // Writes `contents` to `path` by temporary file and rename (see write_mesh).
 void write_file_atomically(const std::string& path, const std::string& contents);
 

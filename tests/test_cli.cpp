@@ -481,3 +481,16 @@ TEST_CASE("a triangle soup is welded into one surface: the summary says so, the 
   check_refused("stylize '" + soup + "' -o '" + dir.file("x.obj") + "' --weld-tolerance 0.5", "--weld-tolerance",
                 dir.file("x.obj"));
 }
+
+TEST_CASE("a conversion that loses data says what, in one line") {
+  TempDir dir;
+  cubist::testing::write_text(dir.file("t.obj"),
+                              "mtllib t.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvt 0 0\nvt 1 0\nvt 0 1\n"
+                              "usemtl a\nf 1/1 3/3 2/2\nf 1/1 2/2 4/3\nf 1/1 4/3 3/2\nf 2/1 3/2 4/3\n");
+  const Run run = run_cubist("stylize '" + dir.file("t.obj") + "' -o '" + dir.file("t.off") + "' --max-iters 1");
+  REQUIRE(run.exit_code == 0);
+  CHECK(run.output.find("t.off: not carried over from " + dir.file("t.obj") + ": texture coordinates; materials\n") !=
+        std::string::npos);
+  const Run same = run_cubist("stylize '" + dir.file("t.obj") + "' -o '" + dir.file("u.obj") + "' --max-iters 1");
+  CHECK(same.output.find("not carried over") == std::string::npos);
+}

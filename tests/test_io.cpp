@@ -386,3 +386,22 @@ TEST_CASE("binary big-endian PLY: read, and written back big-endian byte for byt
   CHECK(reading_error(dir.file("cut.ply"), bytes.substr(0, bytes.size() - 3)).find("ends inside the face data") !=
         std::string::npos);
 }
+
+TEST_CASE("converting between formats names what the target does not get") {
+  TempDir dir;
+  write_text(dir.file("box.obj"), textured_quad_obj);
+  const MeshFile obj = read_mesh(dir.file("box.obj"));
+  CHECK(lost_in_conversion(obj, MeshFormat::obj).empty());
+  const std::vector<std::string> to_ply = lost_in_conversion(obj, MeshFormat::ply);
+  for (const char* what : {"texture coordinates", "normals", "materials", "groups"})
+    CHECK(std::find(to_ply.begin(), to_ply.end(), what) != to_ply.end());
+  const std::vector<std::string> to_stl = lost_in_conversion(obj, MeshFormat::stl);
+  CHECK(std::find(to_stl.begin(), to_stl.end(), "polygons (split into triangles)") != to_stl.end());
+  write_text(dir.file("c.ply"),
+             "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+             "property uchar red\nelement face 1\nproperty list uchar int vertex_indices\nelement note 1\n"
+             "property int n\nend_header\n0 0 0 1\n1 0 0 2\n0 1 0 3\n3 0 1 2\n7\n");
+  const MeshFile ply = read_mesh(dir.file("c.ply"));
+  CHECK(lost_in_conversion(ply, MeshFormat::ply).empty());
+  CHECK(lost_in_conversion(ply, MeshFormat::obj) == std::vector<std::string>{"vertex properties red", "elements note"});
+}

@@ -132,6 +132,13 @@ int run_stylize(const StylizeArgs& args) {
                    names.c_str(), args.input.c_str());
     }
   report.seconds.write = seconds_since(start);
+  if (const std::vector<std::string> lost = lost_in_conversion(mesh, format_from_extension(args.output));
+      !lost.empty() && !args.quiet) {
+    std::string names;
+    for (const std::string& name : lost) names += (names.empty() ? "" : "; ") + name;
+    std::fprintf(stderr, "cubist: warning: %s: not carried over from %s: %s\n", args.output.c_str(),
+                 args.input.c_str(), names.c_str());
+  }
 
   // Measured after the output is safe, and outside the timings above.
   report.energy = stylizer.energy();
