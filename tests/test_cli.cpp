@@ -494,3 +494,26 @@ TEST_CASE("a conversion that loses data says what, in one line") {
   const Run same = run_cubist("stylize '" + dir.file("t.obj") + "' -o '" + dir.file("u.obj") + "' --max-iters 1");
   CHECK(same.output.find("not carried over") == std::string::npos);
 }
+
+TEST_CASE("an OBJ written into another folder gets its material library, textures still found") {
+  TempDir dir;
+  std::filesystem::create_directories(dir.file("in/textures"));
+  std::filesystem::create_directories(dir.file("out"));
+  cubist::testing::write_text(dir.file("in/t.obj"),
+                              "mtllib t.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvt 0 0\nvt 1 0\nvt 0 1\n"
+                              "usemtl a\nf 1/1 3/3 2/2\nf 1/1 2/2 4/3\nf 1/1 4/3 3/2\nf 2/1 3/2 4/3\n");
+  cubist::testing::write_text(dir.file("in/t.mtl"), "newmtl a\nKd 1 1 1\nmap_Kd -bm 1 textures/wood.png\n");
+  cubist::testing::write_text(dir.file("in/textures/wood.png"), "not really a png");
+  const Run run = run_cubist("stylize '" + dir.file("in/t.obj") + "' -o '" + dir.file("out/t.obj") + "' --max-iters 1");
+  CAPTURE(run.output);
+  REQUIRE(run.exit_code == 0);
+  CHECK(run.output.find("copied " + dir.file("in/t.mtl") + " to " + dir.file("out/t.mtl")) != std::string::npos);
+  const std::string copied = read_text(dir.file("out/t.mtl"));
+  CHECK(copied == "newmtl a\nKd 1 1 1\nmap_Kd -bm 1 ../in/textures/wood.png\n");
+  CHECK(std::filesystem::exists(std::filesystem::path(dir.file("out")) / "../in/textures/wood.png"));
+  // Never over a library already there.
+  cubist::testing::write_text(dir.file("out/t.mtl"), "newmtl mine\n");
+  const Run again = run_cubist("stylize '" + dir.file("in/t.obj") + "' -o '" + dir.file("out/t.obj") + "' --max-iters 1");
+  CHECK(again.output.find("uses the t.mtl already in its folder") != std::string::npos);
+  CHECK(read_text(dir.file("out/t.mtl")) == "newmtl mine\n");
+}

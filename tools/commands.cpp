@@ -13,6 +13,7 @@
 
 #include "energy.h"
 #include "error.h"
+#include "material_files.h"
 #include "mesh_io.h"
 #include "png_writer.h"
 #include "progress.h"
@@ -132,6 +133,9 @@ int run_stylize(const StylizeArgs& args) {
                    names.c_str(), args.input.c_str());
     }
   report.seconds.write = seconds_since(start);
+  const std::vector<std::string> material_notes = carry_material_libraries(mesh, args.output);
+  if (!args.quiet)
+    for (const std::string& note : material_notes) std::fprintf(stderr, "cubist: note: %s\n", note.c_str());
   if (const std::vector<std::string> lost = lost_in_conversion(mesh, format_from_extension(args.output));
       !lost.empty() && !args.quiet) {
     std::string names;

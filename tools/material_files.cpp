@@ -1,0 +1,77 @@
+#include "material_files.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "text_reader.h"
+
+namespace cubist::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// The statements of an .mtl whose last word is a file (texture maps and their kin).
+bool names_a_file(std::string_view keyword) {
+  return keyword.rfind("map_", 0) == 0 || keyword == "bump" || keyword == "disp" || keyword == "decal" ||
+         keyword == "refl" || keyword == "norm";
+}
+
+// The library's text with each relative texture path that exists beside `from` rewritten to be
+// relative to `to_folder`.
+std::string rebased_library(const fs::path& from, const fs::path& to_folder) {
+  std::string out;
+  for (const std::string& line : split_lines(read_whole_file(from.string()))) {
+    const auto tokens = tokens_of(line);
+    if (tokens.size() >= 2 && names_a_file(tokens[0])) {
+      const fs::path texture(std::string(tokens.back()));
+      std::error_code ec;
+      if (texture.is_relative() && fs::exists(from.parent_path() / texture, ec)) {
+        const fs::path moved = fs::relative(fs::absolute(from.parent_path() / texture), fs::absolute(to_folder), ec);
+        if (!ec && !moved.empty()) {
+          out += line.substr(0, static_cast<size_t>(tokens.back().data() - line.data())) + moved.generic_string() + '\n';
+          continue;
+        }
+      }
+    }
+    out += line + '\n';
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> carry_material_libraries(const MeshFile& source, const std::string& output) {
+  std::vector<std::string> messages;
+  if (source.format != MeshFormat::obj || format_from_extension(output) != MeshFormat::obj) return messages;
+  const fs::path from_folder = fs::path(source.path).parent_path(), to_folder = fs::path(output).parent_path();
+  std::error_code ec;
+  if (fs::equivalent(from_folder.empty() ? "." : from_folder, to_folder.empty() ? "." : to_folder, ec)) return messages;
+  for (const std::string& line : source.lines) {
+    const auto tokens = tokens_of(line.substr(0, line.find('#')));
+    if (tokens.empty() || tokens[0] != "mtllib") continue;
+    for (size_t k = 1; k < tokens.size(); ++k) {
+      const fs::path name(std::string(tokens[k]));
+      const fs::path from = from_folder / name, to = to_folder / name;
+      if (name.is_absolute()) continue;  // still found where it is
+      if (!fs::is_regular_file(from, ec)) {
+        messages.push_back(output + " names material library " + name.string() + ", which " + source.path +
+                           "'s folder does not have");
+      } else if (fs::exists(to, ec)) {
+        messages.push_back(output + " uses the " + name.string() + " already in its folder");
+      } else {
+        try {
+          fs::create_directories(to.parent_path());
+          write_file_atomically(to.string(), rebased_library(from, to.parent_path()));
+          messages.push_back("copied " + from.string() + " to " + to.string() + " (texture paths rebased)");
+        } catch (const std::exception& e) {
+          messages.push_back("could not copy " + from.string() + ": " + e.what());
+        }
+      }
+    }
+  }
+  return messages;
+}
+
+}  // namespace cubist::cli
