@@ -56,6 +56,14 @@ void check_outputs(const std::string& input, const std::vector<std::pair<std::st
     seen.push_back(canonical);
   }
 }
+// One line naming what of `input` did not reach `output`.
+void warn_of_losses(const std::vector<std::string>& lost, const std::string& input, const std::string& output) {
+  if (lost.empty()) return;
+  std::string names;
+  for (const std::string& name : lost) names += (names.empty() ? "" : "; ") + name;
+  std::fprintf(stderr, "cubist: warning: %s: not carried over from %s: %s\n", output.c_str(), input.c_str(),
+               names.c_str());
+}
 }  // namespace
 
 int apply_threads(int threads) {
@@ -136,13 +144,7 @@ int run_stylize(const StylizeArgs& args) {
   const std::vector<std::string> material_notes = carry_material_libraries(mesh, args.output);
   if (!args.quiet)
     for (const std::string& note : material_notes) std::fprintf(stderr, "cubist: note: %s\n", note.c_str());
-  if (const std::vector<std::string> lost = lost_in_conversion(mesh, format_from_extension(args.output));
-      !lost.empty() && !args.quiet) {
-    std::string names;
-    for (const std::string& name : lost) names += (names.empty() ? "" : "; ") + name;
-    std::fprintf(stderr, "cubist: warning: %s: not carried over from %s: %s\n", args.output.c_str(),
-                 args.input.c_str(), names.c_str());
-  }
+  if (!args.quiet) warn_of_losses(lost_in_conversion(mesh, format_from_extension(args.output)), args.input, args.output);
 
   // Measured after the output is safe, and outside the timings above.
   report.energy = stylizer.energy();
@@ -220,6 +222,8 @@ int run_subdivide(const SubdivideArgs& args) {
   TriangleMesh m{mesh.V, mesh.F};
   for (int level = 0; level < args.levels; ++level) m = subdivide_midpoint(m.V, m.F);
   write_mesh(args.output, make_mesh_file(m.V, m.F), m.V);
+  // The new vertices have no texture coordinates, normals or properties to interpolate yet.
+  warn_of_losses(lost_in_conversion(mesh, MeshFormat::off), args.input, args.output);
   std::printf("wrote %s (%lld vertices, %lld faces)\n", args.output.c_str(),
               static_cast<long long>(m.V.rows()), static_cast<long long>(m.F.rows()));
   return 0;
