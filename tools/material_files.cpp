@@ -1,8 +1,7 @@
 #include "material_files.h"
 
 #include <filesystem>
-#include <fstream>
-#include <sstream>
+#include <string_view>
 
 #include "text_reader.h"
 
@@ -49,7 +48,8 @@ std::vector<std::string> carry_material_libraries(const MeshFile& source, const 
   std::error_code ec;
   if (fs::equivalent(from_folder.empty() ? "." : from_folder, to_folder.empty() ? "." : to_folder, ec)) return messages;
   for (const std::string& line : source.lines) {
-    const auto tokens = tokens_of(line.substr(0, line.find('#')));
+    const std::string_view text = std::string_view(line).substr(0, line.find('#'));  // views into `line`
+    const auto tokens = tokens_of(text);
     if (tokens.empty() || tokens[0] != "mtllib") continue;
     for (size_t k = 1; k < tokens.size(); ++k) {
       const fs::path name(std::string(tokens[k]));
