@@ -58,6 +58,7 @@ add_library(cubist_core
   src/obj_io.cpp
   src/text_reader.cpp
   src/ply_io.cpp
+  src/ply_write.cpp
   src/polyhedral_style.cpp
   src/sample_meshes.cpp
   src/spokes_and_rims.cpp

@@ -132,7 +132,6 @@ MeshFile read_mesh(const std::string& path) {
     case MeshFormat::obj: mesh = read_obj(path); break;
     case MeshFormat::off: mesh = read_off(path); break;
     case MeshFormat::ply:
-      check_regular_file(path);
       mesh.path = path;
       mesh.format = MeshFormat::ply;
       read_ply(path, mesh);

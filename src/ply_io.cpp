@@ -1,59 +1,30 @@
 #include "ply_io.h"
 
 #include <algorithm>
-#include <bit>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "error.h"
 #include "mesh_io.h"
+#include "ply_types.h"
+#include "text_reader.h"
 
 namespace cubist {
 
+using ply::kTypes;
+using ply::type_index;
+
 namespace {
-
-struct ScalarType {
-  const char* name;
-  const char* alias;
-  int bytes;
-  bool integer;
-  double lowest, highest;  // what the type holds, so that what is read can be written back
-};
-constexpr ScalarType kTypes[] = {{"char", "int8", 1, true, -128.0, 127.0},
-                                 {"uchar", "uint8", 1, true, 0.0, 255.0},
-                                 {"short", "int16", 2, true, -32768.0, 32767.0},
-                                 {"ushort", "uint16", 2, true, 0.0, 65535.0},
-                                 {"int", "int32", 4, true, -2147483648.0, 2147483647.0},
-                                 {"uint", "uint32", 4, true, 0.0, 4294967295.0},
-                                 {"float", "float32", 4, false, -3.4028234663852886e38, 3.4028234663852886e38},
-                                 {"double", "float64", 8, false, -1.7976931348623157e308, 1.7976931348623157e308}};
-
-int type_index(const std::string& name) {
-  for (int t = 0; t < 8; ++t)
-    if (name == kTypes[t].name || name == kTypes[t].alias) return t;
-  return -1;
-}
-
-static_assert(std::endian::native == std::endian::little, "binary PLY I/O assumes a little-endian host");
-
-// A big-endian value's bytes in this (little-endian) host's order.
-const char* host_order(const char* p, int bytes, bool big_endian, char* scratch) {
-  if (!big_endian || bytes == 1) return p;
-  for (int k = 0; k < bytes; ++k) scratch[k] = p[bytes - 1 - k];
-  return scratch;
-}
 
 double read_scalar(const char*& p, const char* end, int type, bool big_endian) {
   if (end - p < kTypes[type].bytes) throw std::out_of_range("truncated");
   char scratch[8];
   const char* const start = p;
-  p = host_order(p, kTypes[type].bytes, big_endian, scratch);
+  p = ply::host_order(p, kTypes[type].bytes, big_endian, scratch);
   double v = 0.0;
   switch (type) {
     case 0: { int8_t x; std::memcpy(&x, p, 1); v = x; break; }
@@ -69,32 +40,6 @@ double read_scalar(const char*& p, const char* end, int type, bool big_endian) {
   return v;
 }
 
-void write_scalar(std::string& out, double v, int type, bool big_endian) {
-  char bytes[8];
-  if (type == 6 && std::abs(v) > kTypes[6].highest)
-    throw InputError("a position of " + std::to_string(v) + " does not fit the file's float coordinates");
-  switch (type) {
-    case 0: { const auto x = static_cast<int8_t>(v); std::memcpy(bytes, &x, 1); break; }
-    case 1: { const auto x = static_cast<uint8_t>(v); std::memcpy(bytes, &x, 1); break; }
-    case 2: { const auto x = static_cast<int16_t>(v); std::memcpy(bytes, &x, 2); break; }
-    case 3: { const auto x = static_cast<uint16_t>(v); std::memcpy(bytes, &x, 2); break; }
-    case 4: { const auto x = static_cast<int32_t>(v); std::memcpy(bytes, &x, 4); break; }
-    case 5: { const auto x = static_cast<uint32_t>(v); std::memcpy(bytes, &x, 4); break; }
-    case 6: { const auto x = static_cast<float>(v); std::memcpy(bytes, &x, 4); break; }
-    case 7: std::memcpy(bytes, &v, 8); break;
-  }
-  char scratch[8];
-  out.append(host_order(bytes, kTypes[type].bytes, big_endian, scratch), kTypes[type].bytes);
-}
-
-void append_ascii(std::string& out, double v, int type) {
-  char buffer[32];
-  const auto result = kTypes[type].integer
-                          ? std::to_chars(buffer, buffer + sizeof buffer, static_cast<long long>(v))
-                          : std::to_chars(buffer, buffer + sizeof buffer, v);
-  out.append(buffer, result.ptr);
-}
-
 // A value as a message shows it: 7, 1.9, nan, -1e+30.
 std::string number_text(double v) {
   char buffer[32];
@@ -102,35 +47,10 @@ std::string number_text(double v) {
   return buffer;
 }
 
-std::string read_all(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": not a regular file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open for reading");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// Area-weighted vertex normals of the polygons at positions U.
-Vertices polygon_vertex_normals(const MeshFile& mesh, const Vertices& U) {
-  Vertices N = Vertices::Zero(U.rows(), 3);
-  for (int p = 0; p < mesh.polygon_count(); ++p) {
-    Eigen::RowVector3d area = Eigen::RowVector3d::Zero();
-    const int begin = mesh.polygon_offsets[p], end = mesh.polygon_offsets[p + 1];
-    for (int k = begin; k < end; ++k)
-      area += U.row(mesh.polygon_corners[k]).cross(U.row(mesh.polygon_corners[k + 1 < end ? k + 1 : begin]));
-    for (int k = begin; k < end; ++k) N.row(mesh.polygon_corners[k]) += area;
-  }
-  for (Eigen::Index i = 0; i < N.rows(); ++i)
-    if (N.row(i).norm() > 0.0) N.row(i).normalize();
-  return N;
-}
-
 }  // namespace
 
 void read_ply(const std::string& path, MeshFile& mesh) {
-  const std::string bytes = read_all(path);
+  const std::string bytes = read_whole_file(path);
   auto data = std::make_shared<PlyData>();
   // Header: lines up to end_header.
   size_t pos = 0;
@@ -318,88 +238,6 @@ std::vector<std::string> ply_widened_properties(const PlyData& data) {
   for (int k : {data.x, data.y, data.z, data.nx, data.ny, data.nz})
     if (k >= 0 && kTypes[vertices.properties[k].type].integer) names.push_back(vertices.properties[k].name);
   return names;
-}
-
-std::string ply_bytes(const MeshFile& source, const Vertices& U) {
-  std::string out = "ply\n";
-  if (!source.ply) {
-    out += "format ascii 1.0\ncomment written by cubist\nelement vertex " + std::to_string(U.rows()) +
-           "\nproperty double x\nproperty double y\nproperty double z\nelement face " +
-           std::to_string(source.polygon_count()) + "\nproperty list uchar int vertex_indices\nend_header\n";
-    return out + vertex_and_polygon_lines(source, U);
-  }
-  const PlyData& data = *source.ply;
-  // Positions and normals of an integer type cannot hold the new values: those properties are
-  // written as double, their header lines changed to say so (ply_widened_properties).
-  std::vector<int> type_of_vertex_property;
-  const int double_type = type_index("double");
-  if (data.vertex_element >= 0)
-    for (const PlyProperty& property : data.elements[data.vertex_element].properties)
-      type_of_vertex_property.push_back(property.type);
-  std::vector<bool> widened(type_of_vertex_property.size(), false);
-  for (int index : {data.x, data.y, data.z, data.nx, data.ny, data.nz})
-    if (index >= 0 && kTypes[type_of_vertex_property[index]].integer) {
-      widened[index] = true;
-      type_of_vertex_property[index] = double_type;
-    }
-  int header_element = -1, header_property = 0;
-  for (const std::string& line : data.header_lines) {
-    std::istringstream words(line);
-    std::string keyword;
-    words >> keyword;
-    if (keyword == "element") ++header_element, header_property = 0;
-    if (keyword == "property" && header_element == data.vertex_element) {
-      const int index = header_property++;
-      if (index < static_cast<int>(widened.size()) && widened[index]) {
-        out += "property double " + data.elements[header_element].properties[index].name + '\n';
-        continue;
-      }
-    }
-    out += line + '\n';
-  }
-  out += "end_header\n";
-  const bool normals = data.nx >= 0 && data.ny >= 0 && data.nz >= 0;
-  const Vertices N = normals ? polygon_vertex_normals(source, U) : Vertices();
-  for (int e = 0; e < static_cast<int>(data.elements.size()); ++e) {
-    const PlyElement& element = data.elements[e];
-    for (size_t r = 0; r < element.count; ++r) {
-      std::vector<double> record = element.records[r];
-      if (e == data.vertex_element) {
-        const Eigen::Index i = static_cast<Eigen::Index>(r);
-        record[data.x] = U(i, 0);
-        record[data.y] = U(i, 1);
-        record[data.z] = U(i, 2);
-        if (normals) {
-          record[data.nx] = N(i, 0);
-          record[data.ny] = N(i, 1);
-          record[data.nz] = N(i, 2);
-        }
-      }
-      size_t at = 0;
-      bool first = true;
-      auto put = [&](double v, int type) {
-        if (data.binary) {
-          write_scalar(out, v, type, data.big_endian);
-        } else {
-          if (!first) out += ' ';
-          append_ascii(out, v, type);
-          first = false;
-        }
-      };
-      for (size_t p = 0; p < element.properties.size(); ++p) {
-        const PlyProperty& property = element.properties[p];
-        if (property.count_type < 0) {
-          put(record[at++], e == data.vertex_element ? type_of_vertex_property[p] : property.type);
-          continue;
-        }
-        const int count = static_cast<int>(record[at]);
-        put(record[at++], property.count_type);
-        for (int k = 0; k < count; ++k) put(record[at++], property.type);
-      }
-      if (!data.binary) out += '\n';
-    }
-  }
-  return out;
 }
 
 }  // namespace cubist
