@@ -143,9 +143,10 @@ Eigen::VectorXd Weld::mean_over_copies(const Eigen::VectorXd& per_input) const {
   return sum.cwiseQuotient(count);
 }
 
-double default_weld_tolerance(const Vertices& V) {
+double weld_tolerance(const Vertices& V, double fraction) {
   if (V.rows() == 0) return 0.0;
-  return kDefaultWeldFraction * (V.colwise().maxCoeff() - V.colwise().minCoeff()).stableNorm();
+  const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).stableNorm();
+  return std::isfinite(diagonal) ? fraction * diagonal : 0.0;
 }
 
 }  // namespace cubist

@@ -32,9 +32,11 @@ struct Weld {
 // weld = false nothing is merged (every field is still filled, as the identity).
 Weld weld_vertices(const Vertices& V, const Faces& F, double tolerance, bool weld = true);
 
-// A millionth of the bounding-box diagonal: well above the rounding of positions written in
-// single precision or with six decimals, far below any edge of a mesh worth stylizing.
-double default_weld_tolerance(const Vertices& V);
+// `fraction` of V's bounding-box diagonal, as an absolute tolerance for weld_vertices; 0 (exact
+// copies only) for a box too large for doubles. The default fraction, a millionth, is well above
+// the rounding of positions written in single precision or with six decimals, far below any edge
+// of a mesh worth stylizing.
 inline constexpr double kDefaultWeldFraction = 1e-6;
+double weld_tolerance(const Vertices& V, double fraction = kDefaultWeldFraction);
 
 }  // namespace cubist

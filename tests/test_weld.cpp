@@ -30,7 +30,7 @@ double diagonal(const Vertices& V) { return (V.colwise().maxCoeff() - V.colwise(
 TEST_CASE("weld: a soup becomes the indexed mesh it came from, in the order of first copies") {
   const TriangleMesh sphere = icosphere(2);
   const TriangleMesh s = soup(sphere);
-  for (const double tolerance : {0.0, 1e-6 * diagonal(s.V)}) {
+  for (const double tolerance : {0.0, weld_tolerance(s.V)}) {
     CAPTURE(tolerance);
     const Weld w = weld_vertices(s.V, s.F, tolerance);
     CHECK(w.V.rows() == sphere.V.rows());
@@ -72,6 +72,10 @@ TEST_CASE("weld: within the tolerance only, collapsed faces left out, copies' va
   CHECK(mean(0) == 3.0);
   CHECK(mean(3) == 7.0);
   CHECK_THROWS_AS(weld_vertices(V, F, -1.0), InputError);
+  CHECK(weld_tolerance(V) == doctest::Approx(1e-6 * std::sqrt(2.0 + 1e-6)).epsilon(1e-12).scale(0.0));
+  Vertices huge(2, 3);
+  huge << -1e308, 0, 0, 1e308, 0, 0;
+  CHECK(weld_tolerance(huge) == 0.0);  // a box no double holds: exact copies only
 }
 
 TEST_CASE("weld: a sphere split along a seam stylizes as the whole one, and its copies stay together") {
@@ -96,7 +100,7 @@ TEST_CASE("weld: a sphere split along a seam stylizes as the whole one, and its 
   }
   const int copies = static_cast<int>(split.V.rows() - sphere.V.rows());
   REQUIRE(copies > 10);
-  const Weld w = weld_vertices(split.V, split.F, 1e-6 * diagonal(split.V));
+  const Weld w = weld_vertices(split.V, split.F, weld_tolerance(split.V));
   CHECK(w.merged == copies);
   CHECK(w.V == sphere.V);  // the first copies come first, in the sphere's own order
   CHECK(w.F == sphere.F);

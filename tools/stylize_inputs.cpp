@@ -121,9 +121,7 @@ Weld weld_input(const StylizeArgs& args, const MeshFile& mesh) {
   if (!std::isfinite(args.weld_tolerance) || args.weld_tolerance < 0.0 || args.weld_tolerance > 0.1)
     throw InputError("--weld-tolerance: a fraction of the bounding-box diagonal, 0 .. 0.1");
   // A box too large for doubles (refused later, with its own message) welds exact copies only.
-  const double diagonal = (mesh.V.colwise().maxCoeff() - mesh.V.colwise().minCoeff()).stableNorm();
-  Weld weld = weld_vertices(mesh.V, mesh.F, std::isfinite(diagonal) ? args.weld_tolerance * diagonal : 0.0,
-                            !args.no_weld);
+  Weld weld = weld_vertices(mesh.V, mesh.F, weld_tolerance(mesh.V, args.weld_tolerance), !args.no_weld);
   if (weld.F.rows() == 0 && mesh.F.rows() > 0)
     throw InputError(args.input + ": every face collapses: the vertices of each coincide (within --weld-tolerance)");
   return weld;
