@@ -3,16 +3,16 @@
 foreach(format obj off ply stl)
   add_executable(fuzz_${format} fuzz_mesh.cpp)
   target_compile_definitions(fuzz_${format} PRIVATE CUBIST_FUZZ_EXTENSION=".${format}")
-  target_link_libraries(fuzz_${format} PRIVATE cubist_core)
+  target_link_libraries(fuzz_${format} PRIVATE cubist_internal)
   target_link_options(fuzz_${format} PRIVATE -fsanitize=fuzzer)
 endforeach()
 
 add_executable(fuzz_controls fuzz_controls.cpp ${PROJECT_SOURCE_DIR}/tools/stylize_inputs.cpp)
 target_include_directories(fuzz_controls PRIVATE ${PROJECT_SOURCE_DIR}/tools)
-target_link_libraries(fuzz_controls PRIVATE cubist_core)
+target_link_libraries(fuzz_controls PRIVATE cubist_internal)
 target_link_options(fuzz_controls PRIVATE -fsanitize=fuzzer)
 
 # Seed corpora from cubist's own sample meshes, written in every format.
 add_executable(fuzz_seeds fuzz_seeds.cpp)
-target_link_libraries(fuzz_seeds PRIVATE cubist_core)
+target_link_libraries(fuzz_seeds PRIVATE cubist_internal)
 target_link_options(fuzz_seeds PRIVATE -fsanitize=fuzzer-no-link)

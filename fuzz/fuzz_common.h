@@ -11,7 +11,7 @@
 #include <fstream>
 #include <string>
 
-#include "error.h"
+#include "cubist/error.h"
 
 namespace cubist::fuzz {
 

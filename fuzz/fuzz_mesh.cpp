@@ -3,8 +3,8 @@
 // unchanged once written in its own format.
 #include <filesystem>
 
+#include "cubist/mesh_io.h"
 #include "fuzz_common.h"
-#include "mesh_io.h"
 
 using namespace cubist;
 

@@ -4,8 +4,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "mesh_io.h"
-#include "sample_meshes.h"
+#include "cubist/mesh_io.h"
+#include "cubist/sample_meshes.h"
 
 using namespace cubist;
 

@@ -6,9 +6,9 @@
 #include <optional>
 #include <vector>
 
+#include "cubist/backend.h"
 #include "layout.h"
 #include "step_backend.h"
-#include "stylizer.h"
 #include "vulkan_buffer.h"
 #include "vulkan_context.h"
 #include "vulkan_kernel.h"

@@ -7,7 +7,7 @@
 
 #include <Eigen/Geometry>
 
-#include "mesh.h"
+#include "cubist/mesh.h"
 #include "vulkan_context.h"
 
 namespace cubist::vk {

@@ -11,37 +11,11 @@
 
 #include <Eigen/Core>
 
+#include "cubist/options.h"
 #include "polyhedral_style.h"
 #include "svd3.h"
 
 namespace cubist {
-
-struct AdmmParameters {
-  double rho0 = 1e-3;     // initial penalty (the authors' C++ code; their paper says 1e-4)
-  double eps_abs = 1e-5;  // absolute tolerance, in the normalised frame
-  double eps_rel = 1e-3;  // relative tolerance
-  double mu = 10.0;       // residual ratio that triggers a penalty change
-  double tau = 2.0;       // factor of a penalty change
-  int max_iterations = 100;
-  // Boyd's rule raises rho at most to rho_growth * rho0 (the authors: no bound). Left unbounded, a
-  // vertex whose start was far off can end with a penalty thousands of times what its problem
-  // needs, where z and R n agree closely but creep toward the solution by tiny steps, so that
-  // it runs to the iteration cap at every outer iteration.
-  double rho_growth = std::numeric_limits<double>::infinity();
-};
-
-// The cube the L1 term pulls toward: lambda a |W (A^T R n)|_1 with A's columns the cube's axes
-// (a rotation of the coordinate axes; the identity by default) and W a weight per axis. The
-// split variable is z = A^T R n, so the R-step fits S = S_pre + rho n (A (z - u))^T and the z-step
-// shrinks each component by its own weight. With A = I and W = 1 every operation reduces to
-// DESIGN.md's exactly, bit for bit.
-// With a polyhedral style the term is lambda a h_P(A^T R n) instead (polyhedral_style.h), the
-// z-step its exact proximal operator, and the weights are unused (they must stay 1).
-struct CubeAxes {
-  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d weights = Eigen::Vector3d::Ones();
-  std::shared_ptr<const PolyhedralStyle> polyhedron;  // null: the cube, in closed form
-};
 
 // What a vertex keeps between outer iterations. The deterministic start is z = n, u = 0.
 // `basis` is the V of the last SVD, the warm start of the next: S changes little from one ADMM

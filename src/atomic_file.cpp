@@ -9,8 +9,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "error.h"
-#include "mesh_io.h"
+#include "atomic_file.h"
+#include "cubist/error.h"
 
 namespace cubist {
 

@@ -7,7 +7,7 @@
 #include <limits>
 #include <queue>
 
-#include "error.h"
+#include "cubist/error.h"
 #include "svd3.h"
 
 namespace cubist {

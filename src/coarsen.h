@@ -8,8 +8,8 @@
 
 #include <Eigen/Core>
 
-#include "mesh.h"
-#include "subdivide.h"
+#include "cubist/mesh.h"
+#include "cubist/subdivide.h"
 
 namespace cubist {
 

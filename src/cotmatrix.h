@@ -3,7 +3,7 @@
 
 #include <Eigen/SparseCore>
 
-#include "mesh.h"
+#include "cubist/mesh.h"
 
 namespace cubist {
 

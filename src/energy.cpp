@@ -1,4 +1,4 @@
-#include "energy.h"
+#include "solver_energy.h"
 
 #include "cotmatrix.h"
 #include "intrinsic_delaunay.h"

@@ -1,4 +1,4 @@
-#include "error.h"
+#include "cubist/error.h"
 
 namespace cubist {
 

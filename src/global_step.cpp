@@ -7,7 +7,7 @@
 
 #include <Eigen/OrderingMethods>
 
-#include "error.h"
+#include "cubist/error.h"
 
 namespace cubist {
 

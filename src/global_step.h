@@ -8,7 +8,7 @@
 #include <Eigen/SparseCore>
 
 #include "cotmatrix.h"
-#include "mesh.h"
+#include "cubist/mesh.h"
 #include "spokes_and_rims.h"
 
 namespace cubist {

@@ -10,7 +10,8 @@
 #pragma once
 
 #include "cotmatrix.h"
-#include "mesh.h"
+#include "cubist/mesh.h"
+#include "cubist/options.h"
 
 namespace cubist {
 
@@ -24,19 +25,6 @@ struct IntrinsicTriangulation {
 // non-manifold edges, and flips that would join a vertex to itself, are left alone, so their
 // weights can stay negative where such an edge's one angle is obtuse.
 IntrinsicTriangulation intrinsic_delaunay(const Vertices& V, const Faces& F);
-
-// Edge weights of the three schemes: `cotan` as they are, `clamped` (every face's share of an
-// edge weight at least zero, so that every term of the energy is), `intrinsic` on the intrinsic
-// Delaunay triangulation (clamped too where an edge could not be flipped).
-enum class WeightScheme { cotan, clamped, intrinsic };
-const char* to_string(WeightScheme scheme);
-
-// What the solver and the evaluator use: `automatic` is exactly the cotangent weights, bit for
-// bit, where none is negative, else the clamped ones. Measured on a jittered blob (2562
-// vertices, 207 negative weights) and a blob simplified to a tenth: cotan ends with a negative
-// ARAP term (and 2 flipped faces on the first), clamped and intrinsic converge with ARAP >= 0;
-// clamped turned no face over, intrinsic one (the mesh edges it flips away leave the energy).
-enum class Weights { automatic, cotan, clamped, intrinsic };
 
 struct EdgeWeights {
   WeightScheme scheme = WeightScheme::cotan;

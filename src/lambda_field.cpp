@@ -1,10 +1,10 @@
-#include "lambda_field.h"
+#include "cubist/lambda_field.h"
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 
-#include "error.h"
+#include "cubist/error.h"
 
 namespace cubist {
 

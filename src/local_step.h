@@ -6,7 +6,7 @@
 #include <Eigen/Core>
 
 #include "admm.h"
-#include "mesh.h"
+#include "cubist/mesh.h"
 #include "spokes_and_rims.h"
 
 namespace cubist {

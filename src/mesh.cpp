@@ -1,9 +1,9 @@
-#include "mesh.h"
+#include "cubist/mesh.h"
 
 #include <cmath>
 #include <limits>
 
-#include "error.h"
+#include "cubist/error.h"
 
 namespace cubist {
 

@@ -1,10 +1,13 @@
-#include "mesh_io.h"
+#include "cubist/mesh_io.h"
 
 #include <algorithm>
 #include <filesystem>
 
-#include "error.h"
+#include "atomic_file.h"
+#include "cubist/error.h"
 #include "obj_io.h"
+#include "ply_io.h"
+#include "stl_io.h"
 #include "text_reader.h"
 
 namespace cubist {

@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "mesh_io.h"
+#include "cubist/mesh_io.h"
 
 namespace cubist {
 

@@ -8,8 +8,8 @@
 #include <cstring>
 #include <sstream>
 
-#include "error.h"
-#include "mesh_io.h"
+#include "cubist/error.h"
+#include "cubist/mesh_io.h"
 #include "ply_types.h"
 #include "text_reader.h"
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "mesh.h"
+#include "cubist/mesh.h"
 
 namespace cubist {
 
@@ -39,6 +39,10 @@ struct PlyData {
 // Fills V, the polygons, F and the vertex attributes of `mesh`, keeping the rest in mesh.ply.
 // Throws InputError naming the file (and header line) for anything it cannot read.
 void read_ply(const std::string& path, MeshFile& mesh);
+
+// "x y z" per vertex, then "k i0 i1 ..." per polygon (0-based): the body of an OFF file and of
+// a plain ASCII PLY.
+std::string vertex_and_polygon_lines(const MeshFile& mesh, const Vertices& U);
 
 // The PLY text (or bytes) of `source` with positions U: in the source's own PLY form when it
 // was read from PLY, else a plain ASCII PLY of vertices and faces.

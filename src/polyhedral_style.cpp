@@ -7,7 +7,7 @@
 
 #include <Eigen/Dense>
 
-#include "error.h"
+#include "cubist/error.h"
 
 namespace cubist {
 namespace {

@@ -1,4 +1,4 @@
-#include "sample_meshes.h"
+#include "cubist/sample_meshes.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "error.h"
+#include "cubist/error.h"
+#include "cubist/subdivide.h"
 #include "vertex_geometry.h"
 
 namespace cubist {

@@ -6,7 +6,7 @@
 #include <Eigen/SparseCore>
 
 #include "cotmatrix.h"
-#include "mesh.h"
+#include "cubist/mesh.h"
 
 namespace cubist {
 

@@ -8,8 +8,9 @@
 #include <Eigen/Core>
 
 #include "admm.h"
+#include "cubist/backend.h"
+#include "cubist/mesh.h"
 #include "local_step.h"
-#include "mesh.h"
 #include "spokes_and_rims.h"
 
 namespace cubist {

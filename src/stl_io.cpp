@@ -3,7 +3,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "mesh_io.h"
+#include "cubist/mesh_io.h"
 #include "text_reader.h"
 
 namespace cubist {

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "mesh.h"
+#include "cubist/mesh.h"
 
 namespace cubist {
 

@@ -1,366 +1,92 @@
-#include "stylizer.h"
+// The public Stylizer: the engine behind a pointer, so that the solver's internals stay out of
+// the installed headers, and every call that computes on the caller's thread count.
+#include "cubist/stylizer.h"
 
-#include <algorithm>
-#include <chrono>
-#include <cmath>
-#include <limits>
-#include <string>
+#include <omp.h>
 
-#include "cotmatrix.h"
-#include "error.h"
-#include "energy.h"
-#include "intrinsic_delaunay.h"
-#include "timer.h"
-#include "vertex_geometry.h"
+#include "stylizer_engine.h"
 
 namespace cubist {
 
 namespace {
-void require_finite_nonnegative(double value, const char* name) {
-  if (!std::isfinite(value) || value < 0.0)
-    throw InputError(std::string(name) + " must be a finite number >= 0, got " +
-                     std::to_string(value));
-}
 
-// A proper rotation to 1e-9: what the cube's axes, global or per vertex, must be.
-bool is_rotation(const Eigen::Matrix3d& A) {
-  return A.allFinite() && (A.transpose() * A).isIdentity(1e-9) && std::abs(A.determinant() - 1.0) < 1e-9;
-}
-
-void validate_mesh(const Vertices& V, const Faces& F) {
-  if (F.rows() == 0) throw InputError("the mesh has no faces");
-  if (!V.allFinite()) throw InputError("the mesh has non-finite vertex coordinates");
-  if (F.size() > 0 && (F.minCoeff() < 0 || F.maxCoeff() >= V.rows()))
-    throw InputError("a face index is out of range");
-}
-}  // namespace
-
-const char* to_string(StopReason reason) {
-  switch (reason) {
-    case StopReason::running: return "running";
-    case StopReason::reldV: return "reldV";
-    case StopReason::energy: return "energy";
-    case StopReason::time_budget: return "time_budget";
-    case StopReason::max_iterations: return "max_iterations";
+// OpenMP's thread count is state of the calling thread: set it for one call, then give the
+// caller's back.
+class ThreadScope {
+public:
+  explicit ThreadScope(int threads) : previous_(omp_get_max_threads()), active_(threads > 0) {
+    if (active_) omp_set_num_threads(threads);
   }
-  return "?";
-}
+  ~ThreadScope() {
+    if (active_) omp_set_num_threads(previous_);
+  }
+  ThreadScope(const ThreadScope&) = delete;
+  ThreadScope& operator=(const ThreadScope&) = delete;
 
-void StylizeOptions::validate() const {
-  require_finite_nonnegative(lambda, "lambda");
-  // Far past any style (1 is strong): the ARAP term would vanish below the cubic term's rounding
-  // and the iteration would not settle.
-  if (lambda > 1e4) throw InputError("lambda must be at most 10000, got " + std::to_string(lambda));
-  require_finite_nonnegative(tolerance, "tolerance");
-  require_finite_nonnegative(energy_tolerance, "energy tolerance");
-  require_finite_nonnegative(time_budget_s, "time budget");
-  if (max_iterations < 0) throw InputError("max iterations must be >= 0");
-  if (!(admm.rho0 > 0.0) || !std::isfinite(admm.rho0)) throw InputError("rho0 must be > 0");
-  require_finite_nonnegative(admm.eps_abs, "eps_abs");
-  require_finite_nonnegative(admm.eps_rel, "eps_rel");
-  if (!(admm.mu > 1.0) || !(admm.tau > 1.0)) throw InputError("mu and tau must be > 1");
-  if (admm.max_iterations < 1) throw InputError("ADMM iterations must be >= 1");
-  if (anderson_history < 0 || anderson_history > 32)
-    throw InputError("the Anderson history must be 0 (off) .. 32");
-  if (!is_rotation(cube.axes)) throw InputError("the cube's axes must be a rotation");
-  for (int k = 0; k < 3; ++k) require_finite_nonnegative(cube.weights(k), "axis weight");
-  if (up_axis < 0 || up_axis > 2) throw InputError("the up axis must be 0 (x), 1 (y) or 2 (z)");
-  if (cube.polyhedron && cube.weights != Eigen::Vector3d::Ones())
-    throw InputError("axis weights apply to the cube style; a style's faces carry their own distances");
-}
+private:
+  int previous_;
+  bool active_;
+};
+
+}  // namespace
 
 Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& options,
                    const BackendFactory& backend)
-    : Stylizer(V, F, options, backend, 0) {}
-
-Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& options,
-                   const BackendFactory& backend, int depth)
-    : options_(options), V_input_(V), F_(F), depth_(depth) {
-  const auto setup_start = Clock::now();
-  options_.validate();
-  validate_mesh(V, F);
-  frame_ = normalising_frame(V, F);
-  referenced_ = referenced_vertices(static_cast<int>(V.rows()), F);
-  V_ = frame_.to_normalised(V);
-  rest_centroid_ = area_weighted_centroid(V_, F_);
-  rest_lowest_ = lowest_along_up(V_);
-  U_ = V_;
-  b_ = Vertices::Zero(V.rows(), 3);
-
-  // A simplified mesh is full of obtuse triangles, whose negative cotangent weights would leave
-  // the coarse energy unbounded below: coarse levels always use non-negative weights.
-  const Weights requested = depth_ > 0 && options_.weights == Weights::cotan ? Weights::clamped : options_.weights;
-  EdgeWeights weights = edge_weights(V_, F_, requested);
-  weights_ = {weights.scheme, weights.negative, weights.flips};
-  C_ = std::move(weights.C);
-  if (weights.scheme == WeightScheme::intrinsic) Fw_ = std::move(weights.F);
-  const Faces& Fw = weight_faces();
-  L_ = cotangent_laplacian(static_cast<int>(V_.rows()), Fw, C_);
-  // The edge sets and the right-hand side on the weights' triangles; normals and areas, which
-  // belong to the surface, on the mesh's own.
-  data_.edges = spokes_and_rims(V_, Fw, L_);
-  data_.normals = area_weighted_vertex_normals(V_, F_);
-  areas_ = barycentric_areas(V_, F_);
-  data_.cubic_weight = options_.lambda * areas_;
-  data_.cube = options_.cube;
-  rhs_ = rhs_gather(V_, Fw, C_);
-  if (options_.admm_per_vertex_area) {
-    // A vertex of no area (degenerate faces) would get a tolerance it could never meet.
-    const double mean_area = areas_.sum() / static_cast<double>(referenced_.count());
-    data_.admm_scale = areas_.cwiseMax(1e-3 * mean_area);
-  }
-  set_pins({}, Vertices(0, 3));
-  backend_ = backend(StepInput{data_, rhs_, options_.admm});
-  if (options_.anderson_history > 0) anderson_.emplace(options_.anderson_history, U_.size());
-  history_.reserve(std::min(options_.max_iterations, 10000));  // the cap may be huge
-  setup_s_ = seconds_since(setup_start);
-  build_coarse_levels(backend);
+    : threads_(options.threads) {
+  ThreadScope scope(threads_);
+  engine_ = std::make_unique<StylizerEngine>(V, F, options, backend ? backend : BackendFactory(make_cpu_backend));
 }
 
-
-void Stylizer::set_lambda(double lambda) {
-  require_finite_nonnegative(lambda, "lambda");
-  options_.lambda = lambda;
-  data_.cubic_weight = lambda * areas_;
-  if (backend_) backend_->set_cubic_weight(data_.cubic_weight);
-  if (coarse_) coarse_->set_lambda(lambda);
-  restart_acceleration();
-  stop_ = StopReason::running;
-}
-
-void Stylizer::set_lambda(const Eigen::VectorXd& per_vertex_lambda) {
-  if (per_vertex_lambda.size() != V_.rows())
-    throw InputError("per-vertex lambda has " + std::to_string(per_vertex_lambda.size()) +
-                     " values for " + std::to_string(V_.rows()) + " vertices");
-  for (Eigen::Index i = 0; i < per_vertex_lambda.size(); ++i)
-    require_finite_nonnegative(per_vertex_lambda(i), "lambda");
-  data_.cubic_weight = per_vertex_lambda.cwiseProduct(areas_);
-  backend_->set_cubic_weight(data_.cubic_weight);
-  if (coarse_) coarse_->set_lambda(restrict_values(coarse_link_, per_vertex_lambda, areas_));
-  restart_acceleration();
-  stop_ = StopReason::running;
-}
-
-void Stylizer::start_solver_build() {
-  if (solver_ || solver_build_.valid()) return;
-  solver_build_ = std::async(std::launch::async, [this, targets = pin_targets(pinned_)] {
-    const auto start = Clock::now();
-    auto solver = std::make_unique<GlobalSolver>(L_, pinned_, targets);
-    solver_build_s_ = seconds_since(start);
-    return solver;
-  });
-}
-
-GlobalSolver& Stylizer::solver() {
-  if (!solver_) {
-    start_solver_build();
-    solver_ = solver_build_.get();
-    solver_->set_targets(pin_targets(pinned_));  // targets may have moved meanwhile
-    if (backend_->shares_host_cores()) solver_->set_threads(1);
-  }
-  return *solver_;
-}
+Stylizer::Stylizer(Stylizer&&) noexcept = default;
+Stylizer& Stylizer::operator=(Stylizer&&) noexcept = default;
+Stylizer::~Stylizer() = default;
 
 const IterationRecord& Stylizer::step() {
-  if (coarse_) {
-    start_solver_build();
-    history_.push_back(coarse_->step());
-    if (coarse_->finished()) take_coarse_solution();
-    return history_.back();
-  }
-  IterationRecord record;
-  record.iteration = ++level_iterations_;
-  record.level = depth_;
-
-  const auto step_start = Clock::now();
-  auto start = step_start;
-  if (!options_.warm_start) backend_->reset_warm_start();
-  StepSums local = backend_->run(U_, b_);
-  if (extrapolated_ && !(local.arap + local.l1 < accepted_energy_)) {
-    // Peng et al.'s safeguard: the accelerated iterate did not lower the energy, so the plain
-    // step G(x_k) is taken instead, whose energy is no higher than x_k's. The history stays:
-    // (G(x_k), G(G(x_k))) is as good a secant pair as any, and starting it again after every
-    // refusal would leave the tail of a run alternating refused and plain steps.
-    U_ = Eigen::Map<const Vertices>(anderson_->last_plain(), U_.rows(), 3);
-    const double first_transfer_ms = local.transfer_ms;
-    local = backend_->run(U_, b_);
-    local.transfer_ms += first_transfer_ms;
-    record.rejected = true;
-  }
-  record.accelerated = extrapolated_ && !record.rejected;
-  extrapolated_ = false;
-  record.local_ms = milliseconds_since(start);
-  record.transfer_ms = local.transfer_ms;
-  record.arap = local.arap;
-  record.l1 = local.l1;
-  record.energy = local.arap + local.l1;
-  accepted_energy_ = record.energy;
-  record.admm_mean = local.mean_iterations;
-  record.admm_max = local.max_iterations;
-  record.admm_capped = local.capped;
-  record.primal_mean = local.primal_mean;
-  record.primal_max = local.primal_max;
-  record.dual_mean = local.dual_mean;
-  record.dual_max = local.dual_max;
-  record.energy_change = std::abs(record.energy - previous_energy_) / std::abs(previous_energy_);
-  previous_energy_ = record.energy;
-
-  start = Clock::now();
-  if (anderson_) anderson_x_ = U_;  // x_k: the solve writes G(x_k) over U_
-  const GlobalSolver::Movement moved = solver().solve(b_, U_, V_);
-  record.global_ms = milliseconds_since(start);
-
-  // Nothing has moved from rest beyond rounding (lambda 0, say): the rest shape is the answer.
-  // The frame is normalised, so the threshold is absolute. With Anderson acceleration this is
-  // still the plain step's movement, |G(x_k) - x_k|, so the rule means what it means without.
-  record.reldV = moved.displacement > 1e-12 ? moved.change / moved.displacement : 0.0;
-  if (!std::isfinite(record.reldV) || !std::isfinite(record.energy))
-    throw InternalError("the solve produced non-finite values at iteration " +
-                        std::to_string(record.iteration));
-  elapsed_s_ += seconds_since(step_start);
-  if (record.reldV < options_.tolerance)
-    stop_ = StopReason::reldV;
-  else if (options_.energy_tolerance > 0.0 && record.energy_change < options_.energy_tolerance)
-    stop_ = StopReason::energy;
-  else if (options_.time_budget_s > 0.0 && elapsed_s_ >= options_.time_budget_s)
-    stop_ = StopReason::time_budget;
-  else if (record.iteration >= options_.max_iterations)
-    stop_ = StopReason::max_iterations;
-  // A run that stops ends on the plain step G(x_k); one that goes on takes the extrapolation.
-  if (anderson_ && stop_ == StopReason::running) {
-    start = Clock::now();
-    anderson_->extrapolate(U_.data(), anderson_x_.data());  // x_k in, x_k+1 out
-    U_.swap(anderson_x_);
-    extrapolated_ = anderson_->columns() > 0;
-    const double ms = milliseconds_since(start);
-    record.global_ms += ms;
-    elapsed_s_ += ms / 1e3;
-  }
-  level_seconds_ += (record.local_ms + record.global_ms) / 1e3;
-  history_.push_back(record);
-  return history_.back();
-}
-
-void Stylizer::restart_acceleration() {
-  if (!anderson_) return;
-  if (extrapolated_) U_ = Eigen::Map<const Vertices>(anderson_->last_plain(), U_.rows(), 3);
-  extrapolated_ = false;
-  anderson_->reset();
+  ThreadScope scope(threads_);
+  return engine_->step();
 }
 
 void Stylizer::run() {
-  while (!finished()) step();
+  ThreadScope scope(threads_);
+  engine_->run();
 }
 
+bool Stylizer::converged() const { return engine_->converged(); }
+bool Stylizer::finished() const { return engine_->finished(); }
+StopReason Stylizer::stop_reason() const { return engine_->stop_reason(); }
+double Stylizer::elapsed_s() const { return engine_->elapsed_s(); }
+int Stylizer::iterations() const { return engine_->iterations(); }
+const std::vector<IterationRecord>& Stylizer::history() const { return engine_->history(); }
+std::vector<LevelSummary> Stylizer::levels() const { return engine_->levels(); }
+
+void Stylizer::set_lambda(double lambda) { engine_->set_lambda(lambda); }
+void Stylizer::set_lambda(const Eigen::VectorXd& per_vertex_lambda) { engine_->set_lambda(per_vertex_lambda); }
+
 void Stylizer::set_vertex_axes(const std::vector<Eigen::Matrix3d>& axes) {
-  if (!axes.empty() && axes.size() != static_cast<size_t>(V_.rows()))
-    throw InputError("per-vertex orientations: " + std::to_string(axes.size()) + " for " +
-                     std::to_string(V_.rows()) + " vertices");
-  for (size_t i = 0; i < axes.size(); ++i)
-    if (!is_rotation(axes[i]))
-      throw InputError("the orientation of vertex " + std::to_string(i) + " is not a rotation");
-  data_.vertex_axes = axes;
-  backend_->set_vertex_axes();
-  if (coarse_) {
-    std::vector<Eigen::Matrix3d> coarse;
-    for (int v : coarse_link_.fine_vertex)
-      if (!axes.empty()) coarse.push_back(axes[v]);
-    coarse_->set_vertex_axes(coarse);
-  }
-  restart_acceleration();
-  stop_ = StopReason::running;
+  ThreadScope scope(threads_);
+  engine_->set_vertex_axes(axes);
 }
 
 void Stylizer::set_pins(const std::vector<int>& vertices, const Vertices& targets) {
-  const int n = static_cast<int>(V_.rows());
-  if (targets.rows() != static_cast<Eigen::Index>(vertices.size()))
-    throw InputError("one target per pinned vertex");
-  check_pin_targets(targets);
-  std::vector<bool> seen(n, false);
-  for (int v : vertices) {
-    if (v < 0 || v >= n)
-      throw InputError("pinned vertex " + std::to_string(v) + " out of range (the mesh has " +
-                       std::to_string(n) + " vertices, numbered from 0)");
-    if (seen[v]) throw InputError("vertex " + std::to_string(v) + " is pinned twice");
-    seen[v] = true;
-  }
-  user_pins_ = vertices;
-  user_targets_ = targets;
-  if (solver_build_.valid()) solver_build_.wait();  // it reads pinned_
-  solver_build_ = {};
-  solver_.reset();
-  pinned_ = pinned_vertices(n, weight_faces(), C_, user_pins_);
-  if (coarse_) pin_coarse_level();
-  restart_acceleration();
-  stop_ = StopReason::running;
+  ThreadScope scope(threads_);
+  engine_->set_pins(vertices, targets);
 }
+void Stylizer::set_pin_targets(const Vertices& targets) { engine_->set_pin_targets(targets); }
 
-void Stylizer::set_pin_targets(const Vertices& targets) {
-  if (targets.rows() != static_cast<Eigen::Index>(user_pins_.size()))
-    throw InputError("set_pin_targets: " + std::to_string(targets.rows()) + " targets for " +
-                     std::to_string(user_pins_.size()) + " pins");
-  check_pin_targets(targets);
-  user_targets_ = targets;
-  if (solver_) solver_->set_targets(pin_targets(pinned_));  // else solver() does, once built
-  if (coarse_) pin_coarse_level();
-  restart_acceleration();
-  stop_ = StopReason::running;
-}
-
-// Finite and within a million mesh sizes of the mesh: farther, the solve's sums overflow or
-// lose every digit of the shape.
-void Stylizer::check_pin_targets(const Vertices& targets) const {
-  if (!targets.allFinite()) throw InputError("a pin target is not finite");
-  if (targets.rows() > 0 && !(frame_.to_normalised(targets).cwiseAbs().maxCoeff() <= 1e6))
-    throw InputError("a pin target lies more than a million times the mesh's size away from it");
-}
-
-// Where each of `pinned` (the user's pins first, then the default ones) is held, normalised frame.
-Vertices Stylizer::pin_targets(const std::vector<int>& pinned) const {
-  Vertices targets(pinned.size(), 3);
-  for (size_t k = 0; k < pinned.size(); ++k)
-    targets.row(k) = k < user_pins_.size() ? Eigen::RowVector3d(frame_.to_normalised(user_targets_.row(k)).row(0))
-                                           : Eigen::RowVector3d(V_.row(pinned[k]));
-  return targets;
-}
-
-StylizeOptions::Anchor Stylizer::anchor() const {
-  if (options_.anchor != StylizeOptions::Anchor::automatic) return options_.anchor;
-  return user_pins_.empty() ? StylizeOptions::Anchor::centroid : StylizeOptions::Anchor::pin;
-}
-
-double Stylizer::lowest_along_up(const Vertices& U) const {
-  double lowest = std::numeric_limits<double>::infinity();
-  for (Eigen::Index i = 0; i < U.rows(); ++i)
-    if (referenced_(i)) lowest = std::min(lowest, U(i, options_.up_axis));
-  return lowest;
-}
-
-Vertices Stylizer::positions() const {
-  const StylizeOptions::Anchor a = anchor();
-  Vertices U;
-  if (a == StylizeOptions::Anchor::pin) {
-    U = frame_.to_input(U_);
-  } else {
-    // Moved in the normalised frame, where sums cannot overflow whatever the input's size.
-    Eigen::RowVector3d shift = rest_centroid_ - area_weighted_centroid(U_, F_);
-    if (a == StylizeOptions::Anchor::bottom) shift(options_.up_axis) = rest_lowest_ - lowest_along_up(U_);
-    U = frame_.to_input(U_.rowwise() + shift);
-  }
-  for (Eigen::Index i = 0; i < U.rows(); ++i)
-    if (!referenced_(i)) U.row(i) = V_input_.row(i);
-  if (a == StylizeOptions::Anchor::pin)
-    for (size_t k = 0; k < user_pins_.size(); ++k) U.row(user_pins_[k]) = user_targets_.row(k);
-  return U;
-}
+Vertices Stylizer::positions() const { return engine_->positions(); }
+const Vertices& Stylizer::normalised_positions() const { return engine_->normalised_positions(); }
+const Vertices& Stylizer::normalised_rest() const { return engine_->normalised_rest(); }
+const Frame& Stylizer::frame() const { return engine_->frame(); }
+const Faces& Stylizer::faces() const { return engine_->faces(); }
+const WeightsInUse& Stylizer::weights() const { return engine_->weights(); }
+const std::vector<int>& Stylizer::pinned() const { return engine_->pinned(); }
+StylizeOptions::Anchor Stylizer::anchor() const { return engine_->anchor(); }
+std::vector<Eigen::Matrix3d> Stylizer::rotations() const { return engine_->rotations(); }
+std::string Stylizer::backend_name() const { return engine_->backend_name(); }
 
 EnergyTerms Stylizer::energy() const {
-  // Started from this solver's ADMM state once it has run: at a million vertices that is a
-  // few seconds less than refitting from the pure-ARAP rotations, for the same optimum.
-  const EnergyEvaluation e = evaluate_energy(data_, V_, F_, U_, evaluation_admm(),
-                                             history_.empty() || coarse_ ? std::vector<AdmmState>{}
-                                                                          : backend_->warm_start());
-  return {e.arap, e.l1};
+  ThreadScope scope(threads_);
+  return engine_->energy();
 }
 
 StylizeOptions StylizeOptions::plain() {

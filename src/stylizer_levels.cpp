@@ -1,8 +1,8 @@
-// The coarse-to-fine part of the Stylizer: the simplified level below this one, the controls it
+// The coarse-to-fine part of the StylizerEngine: the simplified level below this one, the controls it
 // is given, and the solution taken from it.
 #include <algorithm>
 
-#include "stylizer.h"
+#include "stylizer_engine.h"
 #include "timer.h"
 
 namespace cubist {
@@ -22,15 +22,15 @@ int hierarchy_levels_for(int vertices, int requested) {
 }
 }  // namespace
 
-void Stylizer::build_coarse_levels(const BackendFactory& backend) {
+void StylizerEngine::build_coarse_levels(const BackendFactory& backend) {
   const int levels = hierarchy_levels_for(static_cast<int>(V_.rows()), options_.hierarchy_levels);
   if (levels == 0) return;
   const auto start = Clock::now();
   coarse_link_ = coarsen(V_, F_, static_cast<int>(V_.rows()) / 8);
   StylizeOptions coarse_options = options_;
   coarse_options.hierarchy_levels = levels - 1;
-  coarse_ = std::unique_ptr<Stylizer>(
-      new Stylizer(coarse_link_.mesh.V, coarse_link_.mesh.F, coarse_options, backend, depth_ + 1));
+  coarse_ = std::unique_ptr<StylizerEngine>(
+      new StylizerEngine(coarse_link_.mesh.V, coarse_link_.mesh.F, coarse_options, backend, depth_ + 1));
   setup_s_ += seconds_since(start) - coarse_->setup_s_;
 }
 
@@ -38,7 +38,7 @@ void Stylizer::build_coarse_levels(const BackendFactory& backend) {
 // target moved by the pin's displacement (coarse vertex c is fine vertex fine_vertex[c], at the
 // same rest position in this level's normalised frame, the coarse level's input frame). Pins
 // that share a coarse vertex keep the first.
-void Stylizer::pin_coarse_level() {
+void StylizerEngine::pin_coarse_level() {
   std::vector<int> vertices;
   Vertices targets(static_cast<Eigen::Index>(user_pins_.size()), 3);
   for (size_t k = 0; k < user_pins_.size(); ++k) {
@@ -52,7 +52,7 @@ void Stylizer::pin_coarse_level() {
   coarse_->set_pins(vertices, targets.topRows(static_cast<Eigen::Index>(vertices.size())));
 }
 
-void Stylizer::take_coarse_solution() {
+void StylizerEngine::take_coarse_solution() {
   const auto start = Clock::now();
   std::vector<LevelSummary> coarse_levels = coarse_->levels();
   const std::vector<Eigen::Matrix3d> R = prolong_rotations(coarse_link_, F_, coarse_->rotations());
@@ -80,7 +80,7 @@ void Stylizer::take_coarse_solution() {
   finished_levels_ = std::move(coarse_levels);
 }
 
-std::vector<LevelSummary> Stylizer::levels() const {
+std::vector<LevelSummary> StylizerEngine::levels() const {
   std::vector<LevelSummary> all = coarse_ ? coarse_->levels() : finished_levels_;
   all.push_back({depth_, static_cast<int>(V_.rows()), level_iterations_, setup_s_ + solver_build_s_,
                  level_seconds_, stop_reason()});

@@ -1,4 +1,4 @@
-#include "subdivide.h"
+#include "cubist/subdivide.h"
 
 #include <algorithm>
 #include <unordered_map>

@@ -10,7 +10,7 @@
 
 #include <Eigen/Core>
 
-#include "error.h"
+#include "cubist/error.h"
 
 namespace cubist {
 

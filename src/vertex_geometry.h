@@ -3,7 +3,7 @@
 
 #include <Eigen/Core>
 
-#include "mesh.h"
+#include "cubist/mesh.h"
 #include "polyhedral_style.h"
 
 namespace cubist {

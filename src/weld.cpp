@@ -1,11 +1,11 @@
-#include "weld.h"
+#include "cubist/weld.h"
 
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <unordered_map>
 
-#include "error.h"
+#include "cubist/error.h"
 
 namespace cubist {
 

@@ -9,7 +9,7 @@ target_link_libraries(cubist_test_main PUBLIC doctest::doctest)
 
 foreach(suite svd geometry solver acceleration weights weld style io stl cli reference)
   add_executable(test_${suite} test_${suite}.cpp)
-  target_link_libraries(test_${suite} PRIVATE cubist_core cubist_test_main nlohmann_json::nlohmann_json
+  target_link_libraries(test_${suite} PRIVATE cubist_internal cubist_test_main nlohmann_json::nlohmann_json
                         cubist_warnings)
   target_compile_definitions(test_${suite} PRIVATE
     CUBIST_SHARED_DIR="${CUBIST_SHARED_DIR}"
@@ -30,7 +30,7 @@ if(CUBIST_VULKAN)
 endif()
 if(TARGET cubist_preview)
   add_executable(test_preview test_preview.cpp)
-  target_link_libraries(test_preview PRIVATE cubist_core cubist_test_main cubist_warnings PNG::PNG)
+  target_link_libraries(test_preview PRIVATE cubist_internal cubist_test_main cubist_warnings PNG::PNG)
   target_compile_definitions(test_preview PRIVATE CUBIST_SHARED_DIR="${CUBIST_SHARED_DIR}" CUBIST_EXE="$<TARGET_FILE:cubist>")
   add_test(NAME preview COMMAND test_preview)
   add_dependencies(test_preview cubist)

@@ -3,12 +3,12 @@
 #include <doctest/doctest.h>
 
 #include "anderson.h"
-#include "energy.h"
+#include "cubist/energy.h"
+#include "cubist/sample_meshes.h"
+#include "cubist/stylizer.h"
 #include "global_step.h"
 #include "local_step.h"
 #include "polyhedral_style.h"
-#include "sample_meshes.h"
-#include "stylizer.h"
 #include "vertex_geometry.h"
 
 using namespace cubist;

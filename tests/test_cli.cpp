@@ -7,9 +7,9 @@
 #include <doctest/doctest.h>
 #include <nlohmann/json.hpp>
 
-#include "mesh_io.h"
+#include "cubist/mesh_io.h"
+#include "cubist/weld.h"
 #include "test_files.h"
-#include "weld.h"
 
 using cubist::testing::Run;
 using cubist::testing::TempDir;

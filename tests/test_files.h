@@ -10,8 +10,8 @@
 
 #include <doctest/doctest.h>
 
-#include "error.h"
-#include "mesh_io.h"
+#include "cubist/error.h"
+#include "cubist/mesh_io.h"
 
 namespace cubist::testing {
 

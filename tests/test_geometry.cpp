@@ -7,10 +7,10 @@
 
 #include "admm.h"
 #include "cotmatrix.h"
-#include "error.h"
+#include "cubist/error.h"
+#include "cubist/lambda_field.h"
+#include "cubist/sample_meshes.h"
 #include "global_step.h"
-#include "lambda_field.h"
-#include "sample_meshes.h"
 #include "spokes_and_rims.h"
 #include "vertex_geometry.h"
 

@@ -3,8 +3,10 @@
 
 #include <doctest/doctest.h>
 
-#include "error.h"
-#include "mesh_io.h"
+#include "atomic_file.h"
+#include "cubist/error.h"
+#include "cubist/mesh_io.h"
+#include "ply_io.h"
 #include "test_files.h"
 
 using namespace cubist;

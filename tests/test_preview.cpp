@@ -6,7 +6,7 @@
 #include <doctest/doctest.h>
 #include <png.h>
 
-#include "mesh_io.h"
+#include "cubist/mesh_io.h"
 #include "test_files.h"
 
 using cubist::testing::read_text;

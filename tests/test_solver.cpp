@@ -7,12 +7,12 @@
 #include <doctest/doctest.h>
 
 #include "cotmatrix.h"
-#include "energy.h"
-#include "error.h"
+#include "cubist/energy.h"
+#include "cubist/error.h"
+#include "cubist/sample_meshes.h"
+#include "cubist/stylizer.h"
 #include "global_step.h"
 #include "local_step.h"
-#include "sample_meshes.h"
-#include "stylizer.h"
 #include "vertex_geometry.h"
 
 using namespace cubist;

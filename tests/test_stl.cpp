@@ -4,9 +4,10 @@
 
 #include <doctest/doctest.h>
 
-#include "sample_meshes.h"
+#include "cubist/sample_meshes.h"
+#include "cubist/weld.h"
+#include "stl_io.h"
 #include "test_files.h"
-#include "weld.h"
 
 using namespace cubist;
 using cubist::testing::TempDir;

@@ -7,10 +7,10 @@
 #include <doctest/doctest.h>
 
 #include "admm.h"
-#include "error.h"
+#include "cubist/error.h"
+#include "cubist/sample_meshes.h"
+#include "cubist/stylizer.h"
 #include "polyhedral_style.h"
-#include "sample_meshes.h"
-#include "stylizer.h"
 #include "vertex_geometry.h"
 
 using namespace cubist;

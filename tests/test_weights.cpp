@@ -3,9 +3,9 @@
 #include <doctest/doctest.h>
 
 #include "coarsen.h"
+#include "cubist/sample_meshes.h"
+#include "cubist/stylizer.h"
 #include "intrinsic_delaunay.h"
-#include "sample_meshes.h"
-#include "stylizer.h"
 #include "vertex_geometry.h"
 
 using namespace cubist;

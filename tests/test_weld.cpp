@@ -2,11 +2,11 @@
 // every copy gets its vertex's solved position.
 #include <doctest/doctest.h>
 
-#include "error.h"
-#include "sample_meshes.h"
-#include "stylizer.h"
+#include "cubist/error.h"
+#include "cubist/sample_meshes.h"
+#include "cubist/stylizer.h"
+#include "cubist/weld.h"
 #include "vertex_geometry.h"
-#include "weld.h"
 
 using namespace cubist;
 

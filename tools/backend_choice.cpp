@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "error.h"
+#include "cubist/error.h"
 
 #ifdef CUBIST_HAVE_VULKAN
 #include "commands.h"

@@ -4,8 +4,8 @@
 #include <memory>
 #include <string>
 
-#include "mesh.h"
-#include "stylizer.h"
+#include "cubist/mesh.h"
+#include "cubist/stylizer.h"
 
 namespace cubist::cli {
 
@@ -16,7 +16,7 @@ struct BackendRequest {
 };
 
 struct BackendChoice {
-  BackendFactory factory = make_cpu_backend;
+  BackendFactory factory;  // empty: the CPU
   std::string name = "cpu";
   std::string note;  // one line for the user when auto fell back to the CPU
   // Vulkan validation errors so far (0 without validation or on the CPU).

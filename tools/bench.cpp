@@ -15,17 +15,18 @@
 
 #include <nlohmann/json.hpp>
 
+#include "atomic_file.h"
 #include "backend_choice.h"
 #include "commands.h"
-#include "error.h"
-#include "energy.h"
-#include "mesh_io.h"
-#include "sample_meshes.h"
-#include "stylizer.h"
+#include "cubist/energy.h"
+#include "cubist/error.h"
+#include "cubist/mesh_io.h"
+#include "cubist/sample_meshes.h"
+#include "cubist/stylizer.h"
+#include "cubist/subdivide.h"
 #include "timer.h"
-#include "weights_study.h"
 #include "vertex_geometry.h"
-#include "subdivide.h"
+#include "weights_study.h"
 
 namespace cubist::cli {
 
@@ -152,7 +153,7 @@ StepTimes time_steps(const TriangleMesh& m, int iterations, const BackendFactory
 // the transfers inside it, and the CPU solve.
 void compare_backends(const std::string& name, const TriangleMesh& m, int iterations,
                       const BackendChoice& vulkan, nlohmann::json& rows) {
-  const StepTimes cpu = time_steps(m, iterations, make_cpu_backend);
+  const StepTimes cpu = time_steps(m, iterations, BackendFactory{});
   std::printf("%-22s %9lld %11.3f", name.c_str(), static_cast<long long>(m.V.rows()), cpu.local_ms);
   std::fflush(stdout);
   nlohmann::json row = {{"mesh", name}, {"vertices", m.V.rows()}, {"cpu_local_ms", cpu.local_ms},

@@ -11,18 +11,20 @@
 
 #include <nlohmann/json.hpp>
 
-#include "energy.h"
-#include "error.h"
+#include "atomic_file.h"
+#include "cubist/energy.h"
+#include "cubist/error.h"
+#include "cubist/mesh_io.h"
+#include "cubist/sample_meshes.h"
+#include "cubist/stylizer.h"
+#include "cubist/subdivide.h"
 #include "material_files.h"
-#include "mesh_io.h"
+#include "ply_io.h"
 #include "png_writer.h"
 #include "progress.h"
 #include "render_command.h"
 #include "report.h"
-#include "sample_meshes.h"
 #include "stylize_inputs.h"
-#include "stylizer.h"
-#include "subdivide.h"
 #include "timer.h"
 #include "vertex_geometry.h"
 

@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "backend_choice.h"
-#include "stylizer.h"
-#include "weld.h"
+#include "cubist/stylizer.h"
+#include "cubist/weld.h"
 
 namespace cubist::cli {
 

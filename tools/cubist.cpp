@@ -9,7 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.h"
-#include "error.h"
+#include "cubist/error.h"
 #include "stylize_inputs.h"
 
 namespace {

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <string_view>
 
+#include "atomic_file.h"
 #include "text_reader.h"
 
 namespace cubist::cli {

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "mesh_io.h"
+#include "cubist/mesh_io.h"
 
 namespace cubist::cli {
 

@@ -2,8 +2,9 @@
 
 #include <png.h>
 
-#include "error.h"
-#include "mesh_io.h"
+#include "atomic_file.h"
+#include "cubist/error.h"
+#include "cubist/mesh_io.h"
 
 namespace cubist::cli {
 

@@ -21,8 +21,8 @@
 #include <Eigen/Geometry>
 
 #include "backend_choice.h"
-#include "error.h"
-#include "mesh_io.h"
+#include "cubist/error.h"
+#include "cubist/mesh_io.h"
 #include "stylize_inputs.h"
 
 #ifdef CUBIST_HAVE_PREVIEW

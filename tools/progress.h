@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "stylizer.h"
+#include "cubist/stylizer.h"
 
 namespace cubist::cli {
 

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "error.h"
-#include "mesh_io.h"
+#include "cubist/error.h"
+#include "cubist/mesh_io.h"
 
 #ifdef CUBIST_HAVE_VULKAN
 #include "png_writer.h"

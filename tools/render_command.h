@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "commands.h"
-#include "mesh.h"
+#include "cubist/mesh.h"
 
 #ifdef CUBIST_HAVE_VULKAN
 #include "vulkan_render.h"

@@ -76,7 +76,7 @@ std::string summary_text(const RunReport& r, const Stylizer& stylizer) {
       r.options.cube.polyhedron ? "fit to the " + r.options.cube.polyhedron->name() : std::string("cubeness");
   text += format("energy %.6g (arap %.6g, cubic %.6g), %s %.4f -> %.4f\n", r.energy.total(), r.energy.arap,
                  r.energy.l1, measure.c_str(), r.rest_cubeness, r.result_cubeness);
-  const Stylizer::WeightsInUse& w = stylizer.weights();
+  const WeightsInUse& w = stylizer.weights();
   if (w.negative > 0 || w.scheme != WeightScheme::cotan)
     text += format("weights %s: %d of the mesh's cotangent weights are negative%s\n", to_string(w.scheme), w.negative,
                    w.scheme == WeightScheme::cotan ? " (--weights clamped keeps every term of the energy >= 0)"

@@ -5,7 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "stylizer.h"
+#include "cubist/stylizer.h"
 
 namespace cubist::cli {
 

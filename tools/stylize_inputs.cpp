@@ -10,8 +10,8 @@
 
 #include <Eigen/Geometry>
 
-#include "error.h"
-#include "lambda_field.h"
+#include "cubist/error.h"
+#include "cubist/lambda_field.h"
 #include "text_reader.h"
 
 namespace cubist::cli {

@@ -10,9 +10,9 @@
 #include <Eigen/Core>
 
 #include "commands.h"
-#include "mesh_io.h"
+#include "cubist/mesh_io.h"
+#include "cubist/stylizer.h"
 #include "polyhedral_style.h"
-#include "stylizer.h"
 
 namespace cubist::cli {
 

@@ -4,10 +4,10 @@
 #include <filesystem>
 
 #include "coarsen.h"
-#include "energy.h"
-#include "mesh_io.h"
-#include "sample_meshes.h"
-#include "stylizer.h"
+#include "cubist/energy.h"
+#include "cubist/mesh_io.h"
+#include "cubist/sample_meshes.h"
+#include "cubist/stylizer.h"
 #include "timer.h"
 #include "vertex_geometry.h"
 

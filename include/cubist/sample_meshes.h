@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "subdivide.h"
+#include "cubist/mesh.h"
 
 namespace cubist {
 

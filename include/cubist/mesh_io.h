@@ -8,11 +8,12 @@
 #include <string>
 #include <vector>
 
-#include "mesh.h"
-#include "ply_io.h"
-#include "stl_io.h"
+#include "cubist/mesh.h"
 
 namespace cubist {
+
+struct PlyData;  // ply_io.h: a PLY's elements and properties as read
+struct StlData;  // stl_io.h: an STL's encoding, header and attribute words
 
 enum class MeshFormat { obj, off, ply, stl };
 
@@ -60,13 +61,6 @@ void write_mesh(const std::string& path, const MeshFile& source, const Vertices&
 // coordinates, normals, materials, groups, vertex properties by name, other PLY elements, STL
 // attribute words, polygons that STL splits into triangles): empty when nothing is lost.
 std::vector<std::string> lost_in_conversion(const MeshFile& source, MeshFormat target);
-
-// Writes `contents` to `path` by temporary file and rename (see write_mesh).
-void write_file_atomically(const std::string& path, const std::string& contents);
-
-// "x y z" per vertex, then "k i0 i1 ..." per polygon (0-based): the body of an OFF file and of
-// a plain ASCII PLY.
-std::string vertex_and_polygon_lines(const MeshFile& mesh, const Vertices& U);
 
 // A mesh with only vertices and triangles, as a generator makes it.
 MeshFile make_mesh_file(const Vertices& V, const Faces& F);

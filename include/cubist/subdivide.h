@@ -1,14 +1,9 @@
 // Midpoint subdivision: each triangle becomes four, the vertex count grows about fourfold.
 #pragma once
 
-#include "mesh.h"
+#include "cubist/mesh.h"
 
 namespace cubist {
-
-struct TriangleMesh {
-  Vertices V;
-  Faces F;
-};
 
 // One step: a new vertex at the midpoint of every edge (shared by the faces of that edge), each
 // face split into its three corner triangles and the middle one, orientation kept. The shape does

@@ -12,6 +12,11 @@ using Vertices = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 // #F by 3 triangle corner indices into Vertices, counter-clockwise seen from outside.
 using Faces = Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>;
 
+struct TriangleMesh {
+  Vertices V;
+  Faces F;
+};
+
 // A uniform scale and translation. The solver works in the normalised frame of DESIGN.md (unit
 // largest bounding-box extent, centred at the vertex mean) so that lambda and every tolerance
 // mean the same on any input size; results go back to the input's frame.

@@ -6,7 +6,7 @@
 
 #include <Eigen/Core>
 
-#include "mesh.h"
+#include "cubist/mesh.h"
 
 namespace cubist {
 

@@ -1,13 +1,15 @@
-// An independent evaluation of the cubic-stylization energy of a deformed mesh, for comparing
-// results (ours, the authors') by one yardstick.
+// An evaluation of the cubic-stylization energy of a deformed mesh, for comparing results (ours,
+// the authors') by one yardstick: the rotations refitted tightly for the positions given, by the
+// same ADMM the local step runs.
 #pragma once
 
 #include <vector>
 
-#include "admm.h"
-#include "intrinsic_delaunay.h"
-#include "local_step.h"
-#include "mesh.h"
+#include <Eigen/Core>
+
+#include "cubist/mesh.h"
+#include "cubist/options.h"
+#include "cubist/style.h"
 
 namespace cubist {
 
@@ -34,12 +36,5 @@ EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertic
                                  const CubeAxes& cube = {},
                                  const std::vector<Eigen::Matrix3d>& vertex_axes = {},
                                  Weights weights = Weights::cotan);
-
-// The same over precomputed local-step data (its cubic weights lambda_i a_i, cube and axes), with
-// ADMM started from `start` where given (one state per vertex, as a solver's warm start leaves
-// it: the same optimum, reached in fewer iterations) instead of from the pure-ARAP rotation.
-EnergyEvaluation evaluate_energy(const LocalStepData& data, const Vertices& V, const Faces& F,
-                                 const Vertices& U, const AdmmParameters& admm = evaluation_admm(),
-                                 const std::vector<AdmmState>& start = {});
 
 }  // namespace cubist

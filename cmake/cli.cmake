@@ -1,0 +1,22 @@
+# The cubist command (tools/), with what only it needs.
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(PNG REQUIRED)  # cubist render
+
+add_executable(cubist
+  tools/cubist.cpp
+  tools/commands.cpp
+  tools/report.cpp
+  tools/bench.cpp
+  tools/weights_study.cpp
+  tools/material_files.cpp
+  tools/backend_choice.cpp
+  tools/stylize_inputs.cpp
+  tools/png_writer.cpp
+  tools/render_command.cpp
+  tools/preview.cpp
+)
+target_link_libraries(cubist PRIVATE cubist_internal CLI11::CLI11 nlohmann_json::nlohmann_json PNG::PNG
+                      cubist_warnings $<$<BOOL:${CUBIST_VULKAN}>:cubist_vulkan>
+                      $<$<TARGET_EXISTS:cubist_preview>:cubist_preview>)
+target_compile_definitions(cubist PRIVATE CUBIST_VERSION="${PROJECT_VERSION}")

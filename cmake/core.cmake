@@ -1,0 +1,74 @@
+# The core library, target cubist_core, exported as cubist::cubist (libcubist.a or .so): what
+# it needs and nothing else. Its public headers are include/cubist/; src/ is private.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+# METIS orders large factorisations (Debian ships no CMake package for it).
+find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
+find_library(METIS_LIBRARY metis REQUIRED)
+# meshoptimizer simplifies meshes for the coarse levels (Debian: libmeshoptimizer-dev).
+find_library(MESHOPTIMIZER_LIBRARY meshoptimizer REQUIRED)
+
+add_library(cubist_warnings INTERFACE)
+target_compile_options(cubist_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       -Wnon-virtual-dtor -Wconversion -Wno-sign-conversion
+                       -Wno-psabi  # Lanes are passed by value only between inline functions
+                       $<$<BOOL:${CUBIST_WERROR}>:-Werror>)
+
+# How cubist's own code is compiled; never passed on to a consumer of the package.
+add_library(cubist_build_flags INTERFACE)
+# -fno-math-errno: sqrt becomes one instruction (and vectorises); nothing here reads errno.
+target_compile_options(cubist_build_flags INTERFACE -Wno-psabi -fno-math-errno
+                       $<$<BOOL:${CUBIST_NATIVE}>:-march=native>)
+target_compile_definitions(cubist_build_flags INTERFACE EIGEN_NO_DEBUG)
+
+configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/include/cubist/version.h @ONLY)
+
+add_library(cubist_core
+  src/anderson.cpp
+  src/atomic_file.cpp
+  src/coarsen.cpp
+  src/cotmatrix.cpp
+  src/energy.cpp
+  src/error.cpp
+  src/global_step.cpp
+  src/intrinsic_delaunay.cpp
+  src/lambda_field.cpp
+  src/local_step.cpp
+  src/mesh.cpp
+  src/mesh_io.cpp
+  src/obj_io.cpp
+  src/text_reader.cpp
+  src/ply_io.cpp
+  src/ply_write.cpp
+  src/polyhedral_style.cpp
+  src/sample_meshes.cpp
+  src/spokes_and_rims.cpp
+  src/stl_io.cpp
+  src/step_backend.cpp
+  src/stylizer.cpp
+  src/stylizer_engine.cpp
+  src/stylizer_levels.cpp
+  src/subdivide.cpp
+  src/vertex_geometry.cpp
+  src/weld.cpp
+)
+add_library(cubist::cubist ALIAS cubist_core)
+file(GLOB cubist_public_headers CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/cubist/*.h)
+target_sources(cubist_core PUBLIC FILE_SET HEADERS
+  BASE_DIRS ${PROJECT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/include
+  FILES ${cubist_public_headers} ${PROJECT_BINARY_DIR}/include/cubist/version.h)
+set_target_properties(cubist_core PROPERTIES
+  OUTPUT_NAME cubist EXPORT_NAME cubist POSITION_INDEPENDENT_CODE ON
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+target_compile_features(cubist_core PUBLIC cxx_std_20)
+target_include_directories(cubist_core PRIVATE src ${METIS_INCLUDE_DIR})
+target_link_libraries(cubist_core
+  PUBLIC Eigen3::Eigen
+  PRIVATE OpenMP::OpenMP_CXX ${METIS_LIBRARY} ${MESHOPTIMIZER_LIBRARY}
+          $<BUILD_INTERFACE:cubist_build_flags> $<BUILD_INTERFACE:cubist_warnings>)
+
+# What cubist's own command, tests, fuzzers, GPU path and Python module build against: the
+# library with its private headers and its build flags.
+add_library(cubist_internal INTERFACE)
+target_include_directories(cubist_internal INTERFACE src)
+target_link_libraries(cubist_internal INTERFACE cubist_core cubist_build_flags OpenMP::OpenMP_CXX)

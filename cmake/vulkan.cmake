@@ -1,0 +1,63 @@
+# The Vulkan compute path (host/, shaders/). Shaders are compiled to SPIR-V at build time and
+# embedded in the binary as uint32_t arrays: there are no shader files to find at run time.
+find_package(Vulkan REQUIRED)  # headers; the loader itself is opened at run time by volk
+find_file(VOLK_SOURCE volk.c PATHS /usr/include REQUIRED)  # Debian: libvulkan-volk-dev
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)  # Debian: glslang-tools
+set(shader_dir ${PROJECT_SOURCE_DIR}/shaders)
+set(shader_out ${PROJECT_BINARY_DIR}/shaders)
+file(MAKE_DIRECTORY ${shader_out})
+set(shader_headers)
+foreach(kernel local_step rhs svd_test)
+  add_custom_command(
+    OUTPUT ${shader_out}/${kernel}.spv.h
+    COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 -I${shader_dir}
+            --vn ${kernel}_spirv -o ${shader_out}/${kernel}.spv.h ${shader_dir}/${kernel}.comp
+    DEPENDS ${shader_dir}/${kernel}.comp ${shader_dir}/layout.h ${shader_dir}/svd3.glsl
+            ${shader_dir}/admm.glsl
+    COMMENT "glslang: ${kernel}.comp")
+  list(APPEND shader_headers ${shader_out}/${kernel}.spv.h)
+endforeach()
+foreach(stage vert frag)  # the offscreen renderer's two stages
+  add_custom_command(
+    OUTPUT ${shader_out}/render_${stage}.spv.h
+    COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 --vn render_${stage}_spirv
+            -o ${shader_out}/render_${stage}.spv.h ${shader_dir}/render.${stage}
+    DEPENDS ${shader_dir}/render.${stage}
+    COMMENT "glslang: render.${stage}")
+  list(APPEND shader_headers ${shader_out}/render_${stage}.spv.h)
+endforeach()
+add_custom_target(cubist_shaders DEPENDS ${shader_headers})
+
+add_library(cubist_vulkan STATIC
+  ${VOLK_SOURCE}
+  host/vulkan_backend.cpp
+  host/vulkan_chunks.cpp
+  host/vulkan_buffer.cpp
+  host/vulkan_context.cpp
+  host/vulkan_error.cpp
+  host/vulkan_kernel.cpp
+  host/vulkan_render.cpp
+)
+add_dependencies(cubist_vulkan cubist_shaders)
+target_include_directories(cubist_vulkan PUBLIC host shaders ${shader_out})
+target_compile_definitions(cubist_vulkan PUBLIC VK_NO_PROTOTYPES CUBIST_HAVE_VULKAN)
+target_link_libraries(cubist_vulkan PUBLIC cubist_internal Vulkan::Headers ${CMAKE_DL_LIBS})
+set_source_files_properties(${VOLK_SOURCE} PROPERTIES LANGUAGE C)
+# {sType} initialisers zero the rest of a Vulkan struct on purpose.
+target_compile_options(cubist_vulkan PRIVATE
+                       $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wshadow -Wno-missing-field-initializers>)
+
+# The preview window is optional: without GLFW (Debian: libglfw3-dev) the rest builds and
+# `cubist preview` says why it has no window.
+if(CUBIST_PREVIEW)
+  find_package(glfw3 3.3 QUIET)
+endif()
+if(CUBIST_PREVIEW AND glfw3_FOUND)
+  add_library(cubist_preview STATIC host/vulkan_window.cpp)
+  target_link_libraries(cubist_preview PUBLIC cubist_vulkan glfw)
+  target_compile_definitions(cubist_preview PUBLIC CUBIST_HAVE_PREVIEW)
+  target_compile_options(cubist_preview PRIVATE -Wall -Wextra -Wshadow -Wno-missing-field-initializers)
+  message(STATUS "cubist preview: with GLFW ${glfw3_VERSION}")
+else()
+  message(STATUS "cubist preview: without a window (no GLFW found or CUBIST_PREVIEW=OFF)")
+endif()

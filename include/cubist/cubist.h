@@ -1,0 +1,23 @@
+// cubist: cubic stylization of triangle meshes (Liu and Jacobson 2019). Everything a caller
+// needs: the solver and the one-call function with their options and controls, mesh I/O,
+// welding, the energy, sample meshes.
+//
+//   cubist::MeshFile mesh = cubist::read_mesh("bunny.obj");
+//   cubist::StylizeOptions options;
+//   options.lambda = 0.2;
+//   cubist::StylizeResult result = cubist::stylize(mesh.V, mesh.F, options);
+//   cubist::write_mesh("bunny_cubic.obj", mesh, result.U);
+#pragma once
+
+#include "cubist/energy.h"
+#include "cubist/error.h"
+#include "cubist/lambda_field.h"
+#include "cubist/mesh.h"
+#include "cubist/mesh_io.h"
+#include "cubist/options.h"
+#include "cubist/sample_meshes.h"
+#include "cubist/style.h"
+#include "cubist/stylizer.h"
+#include "cubist/subdivide.h"
+#include "cubist/version.h"
+#include "cubist/weld.h"
