@@ -48,3 +48,13 @@ if(CUBIST_SANITIZE)
     endif()
   endforeach()
 endif()
+# cubist as another project uses it: installed and found with find_package, and as a
+# subproject. (Not in sanitizer builds: the consumer is built without the sanitizers' runtime.)
+if(CUBIST_INSTALL AND NOT CUBIST_SANITIZE AND NOT CUBIST_FUZZ)
+  set(consumer_run -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+  add_test(NAME package COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR}
+           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/package ${consumer_run})
+  add_test(NAME subproject COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR}
+           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/subproject -DSUBPROJECT=${PROJECT_SOURCE_DIR} ${consumer_run})
+  set_tests_properties(package subproject PROPERTIES TIMEOUT 900)
+endif()

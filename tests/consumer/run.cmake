@@ -1,0 +1,26 @@
+# ctest's `package` test: installs the build tree into a scratch prefix, then configures, builds
+# and runs the consumer against it with find_package. -DBUILD=<cubist build> -DWORK=<scratch>
+# -DSOURCE=<this folder>; -DSUBPROJECT=<cubist source> builds it with add_subdirectory instead.
+foreach(step IN ITEMS BUILD WORK SOURCE)
+  if(NOT DEFINED ${step})
+    message(FATAL_ERROR "run.cmake needs -D${step}=...")
+  endif()
+endforeach()
+file(REMOVE_RECURSE ${WORK})
+
+function(run)
+  execute_process(COMMAND ${ARGV} RESULT_VARIABLE status)
+  if(NOT status EQUAL 0)
+    message(FATAL_ERROR "failed (${status}): ${ARGV}")
+  endif()
+endfunction()
+
+if(DEFINED SUBPROJECT)
+  set(configure -DCUBIST_SOURCE_DIR=${SUBPROJECT})
+else()
+  run(${CMAKE_COMMAND} --install ${BUILD} --prefix ${WORK}/prefix)
+  set(configure -DCMAKE_PREFIX_PATH=${WORK}/prefix)
+endif()
+run(${CMAKE_COMMAND} -S ${SOURCE} -B ${WORK}/build -DCMAKE_BUILD_TYPE=Release ${configure})
+run(${CMAKE_COMMAND} --build ${WORK}/build -j2)
+run(${WORK}/build/consumer ${WORK}/blob.obj)
