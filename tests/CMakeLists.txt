@@ -52,9 +52,19 @@ endif()
 # subproject. (Not in sanitizer builds: the consumer is built without the sanitizers' runtime.)
 if(CUBIST_INSTALL AND NOT CUBIST_SANITIZE AND NOT CUBIST_FUZZ)
   set(consumer_run -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+  if(CUBIST_PYTHON)
+    set(installed_python -DPYTHON=${CUBIST_PYTHON_EXECUTABLE} -DPYTHON_DIR=${CUBIST_PYTHON_INSTALL_DIR})
+  endif()
   add_test(NAME package COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR}
-           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/package ${consumer_run})
+           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/package ${installed_python} ${consumer_run})
   add_test(NAME subproject COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR}
            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/subproject -DSUBPROJECT=${PROJECT_SOURCE_DIR} ${consumer_run})
   set_tests_properties(package subproject PROPERTIES TIMEOUT 900)
+endif()
+if(CUBIST_PYTHON)
+  # The module in the build tree, against the command and on its own (python3-pytest).
+  add_test(NAME python COMMAND ${CUBIST_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+           ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python PROPERTIES ENVIRONMENT
+                       "PYTHONPATH=${PROJECT_BINARY_DIR}/python;CUBIST_EXE=$<TARGET_FILE:cubist>")
 endif()

@@ -9,7 +9,7 @@ ctest --test-dir build --output-on-failure -j"$(nproc)"
 [ "${CUBIST_QUICK_TEST:-0}" = 1 ] && exit 0
 
 echo "test: the suites again under ASan and UBSan (build-asan/)"
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCUBIST_SANITIZE=ON >/dev/null
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCUBIST_SANITIZE=ON -DCUBIST_PYTHON=OFF >/dev/null
 cmake --build build-asan -j"$(nproc)"
 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --test-dir build-asan --output-on-failure -j"$(nproc)"
 

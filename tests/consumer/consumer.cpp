@@ -17,7 +17,9 @@ int main(int argc, char** argv) {
   options.lambda = 0.4;
   options.threads = 1;
   const cubist::StylizeResult result = cubist::stylize(blob.V, blob.F, options);
-  const cubist::EnergyEvaluation before = cubist::evaluate_energy(blob.V, blob.F, blob.V, options.lambda);
+  // Mean |n|_1 over the faces: 1 where every face is axis-aligned, about 1.5 on a sphere.
+  const double rest_cubeness = cubist::evaluate_energy(blob.V, blob.F, blob.V, options.lambda).cubeness;
+  const double cubeness = cubist::evaluate_energy(blob.V, blob.F, result.U, options.lambda).cubeness;
 
   cubist::Stylizer stylizer(blob.V, blob.F, options);
   stylizer.run();
@@ -25,11 +27,11 @@ int main(int argc, char** argv) {
 
   cubist::write_mesh(out.string(), cubist::make_mesh_file(blob.V, blob.F), result.U);
   const cubist::MeshFile back = cubist::read_mesh(out.string());
-  std::printf("cubist %s: %d vertices, %zu iterations, converged %d, energy %.6f, rest cubeness %.4f, "
+  std::printf("cubist %s: %d vertices, %zu iterations, converged %d, energy %.6f, cubeness %.4f -> %.4f, "
               "read back %d vertices, Stylizer and stylize() agree: %d\n",
               CUBIST_VERSION_STRING, static_cast<int>(blob.V.rows()), result.history.size(),
-              result.converged, result.energy.total(), before.cubeness, static_cast<int>(back.V.rows()), same);
-  const bool ok = result.converged && result.U.allFinite() && (result.U - blob.V).norm() > 1e-3 &&
+              result.converged, result.energy.total(), rest_cubeness, cubeness, static_cast<int>(back.V.rows()), same);
+  const bool ok = result.converged && result.U.allFinite() && cubeness < rest_cubeness - 0.1 &&
                   back.V.rows() == blob.V.rows() && same;
   return ok ? 0 : 1;
 }

@@ -1,0 +1,28 @@
+# The Python module: python/cubist/ (the package) around _cubist (pybind11), built into
+# <build>/python/cubist and installed into the prefix's site-packages.
+# Debian's interpreter, where python3-numpy and python3-pytest are, unless told otherwise (a
+# pyenv or venv python3 first on PATH often has neither).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 2.6 CONFIG REQUIRED)  # Debian: pybind11-dev
+
+pybind11_add_module(cubist_python MODULE module.cpp options.cpp)
+target_link_libraries(cubist_python PRIVATE cubist::cubist cubist_build_flags)
+set(package_dir ${PROJECT_BINARY_DIR}/python/cubist)
+set_target_properties(cubist_python PROPERTIES OUTPUT_NAME _cubist LIBRARY_OUTPUT_DIRECTORY ${package_dir})
+set(package_files __init__.py __init__.pyi py.typed)
+foreach(file ${package_files})
+  configure_file(cubist/${file} ${package_dir}/${file} COPYONLY)
+endforeach()
+
+if(CUBIST_INSTALL)
+  set(CUBIST_PYTHON_INSTALL_DIR
+      lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/site-packages
+      CACHE STRING "Where under the prefix the cubist Python package is installed")
+  install(TARGETS cubist_python LIBRARY DESTINATION ${CUBIST_PYTHON_INSTALL_DIR}/cubist)
+  list(TRANSFORM package_files PREPEND cubist/)
+  install(FILES ${package_files} DESTINATION ${CUBIST_PYTHON_INSTALL_DIR}/cubist)
+endif()
+set(CUBIST_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} PARENT_SCOPE)  # for the tests

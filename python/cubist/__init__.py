@@ -1,0 +1,36 @@
+"""Cubic stylization of triangle meshes (Liu and Jacobson 2019).
+
+    import cubist
+    mesh = cubist.read_mesh("bunny.obj")
+    U, stats = cubist.stylize(mesh.V, mesh.F, lam=0.2)
+    cubist.write_mesh("bunny_cubic.obj", mesh, U)
+
+Arrays are numpy: V and U float64 #V x 3, F integer #F x 3 (0-based). Every call that computes
+releases the GIL.
+"""
+
+from ._cubist import (
+    InputError,
+    InternalError,
+    Mesh,
+    Stylizer,
+    __version__,
+    evaluate_energy,
+    read_mesh,
+    sample_mesh,
+    stylize,
+    write_mesh,
+)
+
+__all__ = [
+    "InputError",
+    "InternalError",
+    "Mesh",
+    "Stylizer",
+    "__version__",
+    "evaluate_energy",
+    "read_mesh",
+    "sample_mesh",
+    "stylize",
+    "write_mesh",
+]

@@ -1,0 +1,223 @@
+// cubist's Python module: numpy arrays in and out, the GIL released while it computes.
+#include <memory>
+#include <string>
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cubist/cubist.h>
+
+#include "options.h"
+
+namespace py = pybind11;
+using namespace cubist;
+using cubist::python::Controls;
+
+namespace {
+
+py::dict record_dict(const IterationRecord& r) {
+  py::dict d;
+  d["iteration"] = r.iteration;
+  d["level"] = r.level;
+  d["energy"] = r.energy;
+  d["arap"] = r.arap;
+  d["l1"] = r.l1;
+  d["reldV"] = r.reldV;
+  d["energy_change"] = r.energy_change;
+  d["admm_mean"] = r.admm_mean;
+  d["admm_max"] = r.admm_max;
+  d["local_ms"] = r.local_ms;
+  d["global_ms"] = r.global_ms;
+  d["accelerated"] = r.accelerated;
+  d["rejected"] = r.rejected;
+  return d;
+}
+
+py::list history_list(const Stylizer& s) {
+  py::list list;
+  for (const IterationRecord& r : s.history()) list.append(record_dict(r));
+  return list;
+}
+
+py::dict energy_dict(const EnergyTerms& e) {
+  py::dict d;
+  d["energy"] = e.total();
+  d["arap"] = e.arap;
+  d["l1"] = e.l1;
+  return d;
+}
+
+py::dict stats_of(const Stylizer& s, const EnergyTerms& energy) {
+  py::dict d = energy_dict(energy);
+  d["iterations"] = s.iterations();
+  d["converged"] = s.converged();
+  d["stop_reason"] = to_string(s.stop_reason());
+  d["seconds"] = s.elapsed_s();
+  d["weights"] = to_string(s.weights().scheme);
+  d["negative_weights"] = s.weights().negative;
+  d["levels"] = static_cast<int>(s.levels().size());
+  d["history"] = history_list(s);
+  return d;
+}
+
+std::unique_ptr<Stylizer> make_stylizer(const Vertices& V, const Faces& F, const py::object& lam,
+                                        const py::kwargs& keywords) {
+  Controls controls;
+  const StylizeOptions options = python::options_from(lam, keywords, controls);
+  py::gil_scoped_release release;
+  auto stylizer = std::make_unique<Stylizer>(V, F, options);
+  python::apply(*stylizer, V, controls);
+  return stylizer;
+}
+
+const char* format_name(MeshFormat format) {
+  switch (format) {
+    case MeshFormat::obj: return "obj";
+    case MeshFormat::off: return "off";
+    case MeshFormat::ply: return "ply";
+    case MeshFormat::stl: return "stl";
+  }
+  return "?";
+}
+
+constexpr const char* kOptionsDoc = R"(
+Keyword options (StylizeOptions): tolerance, max_iterations, energy_tolerance, time_budget
+(seconds), warm_start, anderson (history, 0: off), levels (coarse levels, None: automatic),
+threads (0: all cores), weights ('auto', 'cotan', 'clamped', 'intrinsic'), anchor ('auto',
+'pin', 'centroid', 'bottom'), up ('x', 'y', 'z'), style ('cube', 'octahedron', 'dodecahedron'
+or (directions, distances)), axes (3x3 rotation), axis_weights (3 values), plain (the
+authors' iteration exactly). Controls: lam as one value per vertex, pins (vertex indices),
+pin_targets (#pins x 3, default the rest positions), orientations (#V x 3 x 3 rotations).)";
+
+}  // namespace
+
+PYBIND11_MODULE(_cubist, m) {
+  m.doc() = "Cubic stylization of triangle meshes (Liu and Jacobson 2019).";
+  m.attr("__version__") = CUBIST_VERSION_STRING;
+  static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
+  static py::exception<InternalError> internal_error(m, "InternalError", PyExc_RuntimeError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InputError& e) {
+      input_error(e.what());
+    } catch (const InternalError& e) {
+      internal_error(e.what());
+    }
+  });
+
+  py::class_<MeshFile, std::shared_ptr<MeshFile>>(m, "Mesh",
+      "A mesh file as read, with everything write_mesh needs to write it back changed only where "
+      "the positions changed.")
+      .def_property_readonly("V", [](const MeshFile& f) -> const Vertices& { return f.V; },
+                             py::return_value_policy::reference_internal, "#V x 3 positions (float64, read-only view)")
+      .def_property_readonly("F", [](const MeshFile& f) -> const Faces& { return f.F; },
+                             py::return_value_policy::reference_internal,
+                             "#F x 3 triangles (int32, the polygons fan-triangulated; read-only view)")
+      .def_readonly("path", &MeshFile::path)
+      .def_property_readonly("format", [](const MeshFile& f) { return format_name(f.format); })
+      .def_property_readonly("polygon_count", &MeshFile::polygon_count)
+      .def("__repr__", [](const MeshFile& f) {
+        return "<cubist.Mesh '" + f.path + "': " + std::to_string(f.V.rows()) + " vertices, " +
+               std::to_string(f.F.rows()) + " triangles>";
+      });
+
+  m.def("read_mesh", [](const std::string& path) {
+    py::gil_scoped_release release;
+    return std::make_shared<MeshFile>(read_mesh(path));
+  }, py::arg("path"), "Reads an OBJ, OFF, PLY or STL file; raises cubist.InputError naming the file and line.");
+  m.def("write_mesh", [](const std::string& path, const MeshFile& source, const Vertices& U) {
+    py::gil_scoped_release release;
+    write_mesh(path, source, U);
+  }, py::arg("path"), py::arg("mesh"), py::arg("U"),
+        "Writes `mesh` with positions U in the format of path's extension, whole or not at all.");
+  m.def("write_mesh", [](const std::string& path, const Vertices& V, const Faces& F) {
+    py::gil_scoped_release release;
+    write_mesh(path, make_mesh_file(V, F), V);
+  }, py::arg("path"), py::arg("V"), py::arg("F"), "Writes vertices V and triangles F.");
+
+  m.def("sample_mesh", [](const std::string& name, int detail) {
+    TriangleMesh mesh = sample_mesh(name, detail);
+    return py::make_tuple(std::move(mesh.V), std::move(mesh.F));
+  }, py::arg("name"), py::arg("detail") = 3,
+        "(V, F) of one of cubist's generated meshes: 'sphere', 'torus', 'blob', 'bumpy', 'grid'.");
+
+  m.def("evaluate_energy", [](const Vertices& V, const Faces& F, const Vertices& U, double lam) {
+    EnergyEvaluation e;
+    {
+      py::gil_scoped_release release;
+      const Frame frame = normalising_frame(V, F);
+      e = evaluate_energy(frame.to_normalised(V), F, frame.to_normalised(U), lam);
+    }
+    py::dict d;
+    d["energy"] = e.energy();
+    d["arap"] = e.arap;
+    d["l1"] = e.l1;
+    d["cubeness"] = e.cubeness;
+    return d;
+  }, py::arg("V"), py::arg("F"), py::arg("U"), py::arg("lam") = 0.2,
+        "The energy of deformed positions U of rest mesh (V, F), rotations refitted tightly, in the "
+        "normalised frame the solver uses (as `cubist energy`).");
+
+  static const std::string stylize_doc =
+      std::string("Stylizes (V, F) to the end: returns (U, stats), U the #V x 3 new positions.") + kOptionsDoc;
+  static const std::string init_doc = std::string("Precomputes for rest mesh (V, F).") + kOptionsDoc;
+  m.def("stylize", [](const Vertices& V, const Faces& F, const py::object& lam, const py::kwargs& keywords) {
+    std::unique_ptr<Stylizer> s = make_stylizer(V, F, lam, keywords);
+    Vertices U;
+    EnergyTerms energy;
+    {
+      py::gil_scoped_release release;
+      s->run();
+      U = s->positions();
+      energy = s->energy();
+    }
+    return py::make_tuple(std::move(U), stats_of(*s, energy));
+  }, py::arg("V"), py::arg("F"), py::arg("lam") = 0.2,
+        stylize_doc.c_str());
+
+  py::class_<Stylizer>(m, "Stylizer",
+      "The solver, one iteration at a time: the precomputation and the warm start are kept between "
+      "calls, and lambda, pins and orientations may change between them.")
+      .def(py::init(&make_stylizer), py::arg("V"), py::arg("F"), py::arg("lam") = 0.2,
+           init_doc.c_str())
+      .def("step", [](Stylizer& s) {
+        IterationRecord r;
+        {
+          py::gil_scoped_release release;
+          r = s.step();
+        }
+        return record_dict(r);
+      }, "One local-global iteration; returns its record.")
+      .def("run", &Stylizer::run, py::call_guard<py::gil_scoped_release>(), "Steps until finished.")
+      .def("set_lambda", py::overload_cast<double>(&Stylizer::set_lambda), py::arg("lam"))
+      .def("set_lambda", py::overload_cast<const Eigen::VectorXd&>(&Stylizer::set_lambda), py::arg("lam"),
+           "Changes lambda (one value, or one per vertex) for the following iterations.")
+      .def("set_pins", &Stylizer::set_pins, py::arg("vertices"), py::arg("targets"),
+           "Pins vertices at targets (#pins x 3, the input's frame); refactors the Laplacian.")
+      .def("set_pin_targets", &Stylizer::set_pin_targets, py::arg("targets"))
+      .def("set_orientations", [](Stylizer& s, const py::object& axes) {
+        s.set_vertex_axes(python::matrices_from(axes, "orientations"));
+      }, py::arg("axes"), "One rotation of the cube's axes per vertex (#V x 3 x 3); an empty array: global axes.")
+      .def("energy", [](const Stylizer& s) {
+        EnergyTerms e;
+        {
+          py::gil_scoped_release release;
+          e = s.energy();
+        }
+        return energy_dict(e);
+      }, "The energy of the current positions, rotations refitted tightly.")
+      .def_property_readonly("positions", &Stylizer::positions, "#V x 3 current positions, input frame, placed.")
+      .def_property_readonly("normalised_positions", &Stylizer::normalised_positions,
+                             py::return_value_policy::reference_internal)
+      .def_property_readonly("history", &history_list, "One dict per iteration.")
+      .def_property_readonly("iterations", &Stylizer::iterations)
+      .def_property_readonly("converged", &Stylizer::converged)
+      .def_property_readonly("finished", &Stylizer::finished)
+      .def_property_readonly("stop_reason", [](const Stylizer& s) { return to_string(s.stop_reason()); })
+      .def_property_readonly("pinned", &Stylizer::pinned)
+      .def_property_readonly("rotations", [](const Stylizer& s) { return python::array_of(s.rotations()); },
+                             "#V x 3 x 3 rotations of the last local step.");
+}

@@ -1,0 +1,123 @@
+#include "options.h"
+
+#include <string>
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+namespace py = pybind11;
+
+namespace cubist::python {
+
+namespace {
+
+template <class Enum>
+Enum named(const py::handle& value, const char* keyword,
+           std::initializer_list<std::pair<const char*, Enum>> names) {
+  const auto text = py::cast<std::string>(value);
+  std::string choices;
+  for (const auto& [name, e] : names) {
+    if (text == name) return e;
+    choices += choices.empty() ? name : std::string(", ") + name;
+  }
+  throw InputError(std::string(keyword) + ": one of " + choices + ", got '" + text + "'");
+}
+
+std::shared_ptr<const PolyhedralStyle> style_from(const py::handle& value) {
+  if (py::isinstance<py::str>(value)) {
+    const auto name = py::cast<std::string>(value);
+    return name == "cube" ? nullptr : named_style(name);
+  }
+  // (directions, distances): a polyhedron of one face pair per direction.
+  const auto [directions, distances] =
+      py::cast<std::pair<Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>, std::vector<double>>>(value);
+  std::vector<Eigen::Vector3d> d;
+  for (Eigen::Index k = 0; k < directions.rows(); ++k) d.emplace_back(directions.row(k).transpose());
+  return std::make_shared<const PolyhedralStyle>("custom", d, distances);
+}
+
+}  // namespace
+
+std::vector<Eigen::Matrix3d> matrices_from(const py::object& array, const char* what) {
+  const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(array);
+  if (!a || a.ndim() != 3 || a.shape(1) != 3 || a.shape(2) != 3)
+    throw InputError(std::string(what) + ": an N by 3 by 3 array of rotations");
+  std::vector<Eigen::Matrix3d> matrices(a.shape(0));
+  for (py::ssize_t i = 0; i < a.shape(0); ++i)
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) matrices[i](r, c) = a.at(i, r, c);
+  return matrices;
+}
+
+py::array_t<double> array_of(const std::vector<Eigen::Matrix3d>& matrices) {
+  py::array_t<double> a({static_cast<py::ssize_t>(matrices.size()), py::ssize_t{3}, py::ssize_t{3}});
+  auto out = a.mutable_unchecked<3>();
+  for (size_t i = 0; i < matrices.size(); ++i)
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) out(i, r, c) = matrices[i](r, c);
+  return a;
+}
+
+StylizeOptions options_from(const py::object& lam, const py::kwargs& keywords, Controls& controls) {
+  const bool plain = keywords.contains("plain") && py::cast<bool>(keywords["plain"]);
+  StylizeOptions options = plain ? StylizeOptions::plain() : StylizeOptions{};
+  if (py::isinstance<py::float_>(lam) || py::isinstance<py::int_>(lam)) {
+    options.lambda = py::cast<double>(lam);
+  } else {
+    controls.per_vertex_lambda = py::cast<Eigen::VectorXd>(lam);
+  }
+  for (const auto& [key, value] : keywords) {
+    const auto name = py::cast<std::string>(key);
+    if (name == "plain") continue;
+    else if (name == "tolerance") options.tolerance = py::cast<double>(value);
+    else if (name == "max_iterations") options.max_iterations = py::cast<int>(value);
+    else if (name == "energy_tolerance") options.energy_tolerance = py::cast<double>(value);
+    else if (name == "time_budget") options.time_budget_s = py::cast<double>(value);
+    else if (name == "warm_start") options.warm_start = py::cast<bool>(value);
+    else if (name == "anderson") options.anderson_history = py::cast<int>(value);
+    else if (name == "levels")
+      options.hierarchy_levels = value.is_none() ? StylizeOptions::automatic_levels : py::cast<int>(value);
+    else if (name == "threads") options.threads = py::cast<int>(value);
+    else if (name == "weights")
+      options.weights = named<Weights>(value, "weights", {{"auto", Weights::automatic}, {"cotan", Weights::cotan},
+                                                          {"clamped", Weights::clamped},
+                                                          {"intrinsic", Weights::intrinsic}});
+    else if (name == "anchor")
+      options.anchor = named<StylizeOptions::Anchor>(
+          value, "anchor", {{"auto", StylizeOptions::Anchor::automatic}, {"pin", StylizeOptions::Anchor::pin},
+                            {"centroid", StylizeOptions::Anchor::centroid},
+                            {"bottom", StylizeOptions::Anchor::bottom}});
+    else if (name == "up") options.up_axis = named<int>(value, "up", {{"x", 0}, {"y", 1}, {"z", 2}});
+    else if (name == "style") options.cube.polyhedron = style_from(value);
+    else if (name == "axes") options.cube.axes = py::cast<Eigen::Matrix3d>(value);
+    else if (name == "axis_weights") options.cube.weights = py::cast<Eigen::Vector3d>(value);
+    else if (name == "pins") controls.pins = py::cast<std::vector<int>>(value);
+    else if (name == "pin_targets") controls.pin_targets = py::cast<Vertices>(value);
+    else if (name == "orientations") controls.vertex_axes = matrices_from(py::reinterpret_borrow<py::object>(value), "orientations");
+    else throw py::type_error("cubist: unknown keyword argument '" + name + "'");
+  }
+  options.validate();
+  return options;
+}
+
+void apply(Stylizer& stylizer, const Vertices& V, const Controls& controls) {
+  if (controls.per_vertex_lambda) stylizer.set_lambda(*controls.per_vertex_lambda);
+  if (!controls.vertex_axes.empty()) stylizer.set_vertex_axes(controls.vertex_axes);
+  if (!controls.pins.empty() || controls.pin_targets) {
+    Vertices targets = controls.pin_targets.value_or(Vertices(0, 3));
+    if (!controls.pin_targets) {
+      targets.resize(static_cast<Eigen::Index>(controls.pins.size()), 3);
+      for (size_t k = 0; k < controls.pins.size(); ++k) {
+        const int i = controls.pins[k];
+        if (i < 0 || i >= V.rows())
+          throw InputError("pins: vertex " + std::to_string(i) + " is out of range (" +
+                           std::to_string(V.rows()) + " vertices)");
+        targets.row(static_cast<Eigen::Index>(k)) = V.row(i);
+      }
+    }
+    stylizer.set_pins(controls.pins, targets);
+  }
+}
+
+}  // namespace cubist::python

@@ -1,0 +1,147 @@
+"""The Python module against the C++ command, bit for bit, and its own promises.
+
+Run by ctest (test `python`) with PYTHONPATH at the built package and CUBIST_EXE at the command.
+"""
+
+import json
+import os
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import cubist
+
+CUBIST_EXE = os.environ.get("CUBIST_EXE", "cubist")
+
+
+def run_cli(*args):
+    subprocess.run([CUBIST_EXE, *map(str, args)], check=True, capture_output=True)
+
+
+@pytest.fixture(scope="module")
+def blob(tmp_path_factory):
+    path = tmp_path_factory.mktemp("meshes") / "blob.obj"
+    run_cli("generate", "blob", "--detail", 3, "-o", path)
+    return path
+
+
+@pytest.mark.parametrize(
+    "cli_options, keywords",
+    [
+        ([], {}),
+        (["--lambda", 0.5, "--style", "octahedron"], {"lam": 0.5, "style": "octahedron"}),
+        (["--plain", "--lambda", 0.3], {"lam": 0.3, "plain": True}),
+        (["--anchor", "bottom", "--weights", "clamped"], {"anchor": "bottom", "weights": "clamped"}),
+    ],
+)
+def test_same_bits_as_the_command(blob, tmp_path, cli_options, keywords):
+    out, stats_path = tmp_path / "out.obj", tmp_path / "stats.json"
+    run_cli("stylize", blob, "-o", out, "--stats", stats_path, "--threads", 1, *cli_options)
+    mesh = cubist.read_mesh(str(blob))
+    U, stats = cubist.stylize(mesh.V, mesh.F, threads=1, **keywords)
+    assert np.array_equal(U, cubist.read_mesh(str(out)).V)
+    assert stats["iterations"] == json.load(open(stats_path))["iterations"]
+    assert stats["converged"]
+
+
+def test_stylizer_steps_to_the_same_result():
+    V, F = cubist.sample_mesh("blob", 2)
+    U, stats = cubist.stylize(V, F, 0.4)
+    s = cubist.Stylizer(V, F.astype(np.int64), lam=0.4)
+    first = s.step()
+    assert first["iteration"] == 1 and first["energy"] > 0
+    s.run()
+    assert s.finished and s.converged and s.stop_reason == "reldV"
+    assert s.iterations == stats["iterations"] == len(s.history)
+    assert np.array_equal(s.positions, U)
+    assert s.rotations.shape == (len(V), 3, 3)
+    assert np.allclose(np.einsum("nij,nkj->nik", s.rotations, s.rotations), np.eye(3), atol=1e-9)
+    e = s.energy()
+    assert e["energy"] == pytest.approx(stats["energy"], rel=1e-12)
+    assert e["energy"] == pytest.approx(cubist.evaluate_energy(V, F, U, 0.4)["energy"], rel=1e-4)
+
+
+def test_lambda_per_vertex_and_changed_between_iterations():
+    V, F = cubist.sample_mesh("blob", 2)
+    uniform, _ = cubist.stylize(V, F, 0.3)
+    same, _ = cubist.stylize(V, F, np.full(len(V), 0.3))
+    assert np.array_equal(uniform, same)
+    half = np.where(V[:, 0] > 0, 0.6, 0.0)
+    U, _ = cubist.stylize(V, F, half)
+    assert not np.allclose(U, uniform, atol=1e-4)
+    s = cubist.Stylizer(V, F, 0.0)
+    s.step()
+    s.set_lambda(0.3)
+    s.run()
+    assert s.converged and s.energy()["l1"] > 0
+
+
+def test_pins_end_at_their_targets():
+    V, F = cubist.sample_mesh("blob", 2)
+    targets = V[[0, 5]] + [[0.05, 0, 0], [0, 0.05, 0]]
+    U, _ = cubist.stylize(V, F, 0.3, pins=[0, 5], pin_targets=targets)
+    assert np.array_equal(U[[0, 5]], targets)
+    s = cubist.Stylizer(V, F, 0.3)
+    s.set_pins([3], V[[3]])
+    s.run()
+    assert s.pinned[0] == 3 and np.array_equal(s.positions[3], V[3])
+
+
+def test_orientations_per_vertex_match_global_axes():
+    V, F = cubist.sample_mesh("blob", 2)
+    c, s = np.cos(0.5), np.sin(0.5)
+    R = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+    rotated, _ = cubist.stylize(V, F, 0.4, axes=R)
+    per_vertex, _ = cubist.stylize(V, F, 0.4, orientations=np.repeat(R[None], len(V), axis=0))
+    assert np.abs(per_vertex - rotated).max() < 1e-9 * np.ptp(V, axis=0).max()
+    upright, _ = cubist.stylize(V, F, 0.4)
+    assert np.abs(upright - rotated).max() > 1e-3
+
+
+def test_mesh_views_and_round_trip(tmp_path):
+    V, F = cubist.sample_mesh("torus", 2)
+    path = str(tmp_path / "torus.ply")
+    cubist.write_mesh(path, V, F)
+    mesh = cubist.read_mesh(path)
+    assert mesh.format == "ply" and mesh.polygon_count == len(F)
+    assert not mesh.V.flags.writeable and not mesh.V.flags.owndata  # a view of the C++ mesh
+    assert np.array_equal(mesh.V, V) and np.array_equal(mesh.F, F)
+    U, _ = cubist.stylize(mesh.V, mesh.F)
+    cubist.write_mesh(str(tmp_path / "cubic.ply"), mesh, U)
+    assert np.array_equal(cubist.read_mesh(str(tmp_path / "cubic.ply")).V, U)
+
+
+def test_bad_input_is_refused_clearly(tmp_path):
+    V, F = cubist.sample_mesh("blob", 1)
+    with pytest.raises(TypeError, match="unknown keyword argument 'lamda'"):
+        cubist.stylize(V, F, lamda=0.3)
+    with pytest.raises(cubist.InputError, match="lambda"):
+        cubist.stylize(V, F, -1.0)
+    with pytest.raises(cubist.InputError, match="weights: one of auto, cotan"):
+        cubist.Stylizer(V, F, weights="uniform")
+    with pytest.raises(cubist.InputError):
+        cubist.stylize(V, np.where(F == 0, len(V), F))  # an index out of range
+    with pytest.raises(cubist.InputError, match="out of range"):
+        cubist.stylize(V, F, pins=[len(V)])
+    bad = tmp_path / "bad.obj"
+    bad.write_text("v 0 0 0\nv 1 0 0\nf 1 2 7\n")
+    with pytest.raises(ValueError, match="bad.obj:3"):
+        cubist.read_mesh(str(bad))
+    assert issubclass(cubist.InputError, ValueError)
+
+
+def test_the_gil_is_released_while_it_computes():
+    V, F = cubist.sample_mesh("blob", 5)
+    worker = threading.Thread(target=cubist.stylize, args=(V, F), kwargs={"max_iterations": 30})
+    ticks = 0
+    worker.start()
+    start = time.monotonic()
+    while worker.is_alive():
+        ticks += 1
+        time.sleep(0.001)
+    worker.join()
+    assert time.monotonic() - start > 0.05, "too quick to tell"
+    assert ticks > 10
