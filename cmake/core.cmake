@@ -7,6 +7,9 @@ find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
 find_library(METIS_LIBRARY metis REQUIRED)
 # meshoptimizer simplifies meshes for the coarse levels (Debian: libmeshoptimizer-dev).
 find_library(MESHOPTIMIZER_LIBRARY meshoptimizer REQUIRED)
+# glTF reading and writing (Debian: libtinygltf-dev, which builds on nlohmann-json3-dev).
+find_package(TinyGLTF REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
 
 add_library(cubist_warnings INTERFACE)
 target_compile_options(cubist_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
@@ -31,6 +34,8 @@ add_library(cubist_core
   src/energy.cpp
   src/error.cpp
   src/global_step.cpp
+  src/gltf_read.cpp
+  src/gltf_write.cpp
   src/intrinsic_delaunay.cpp
   src/lambda_field.cpp
   src/local_step.cpp
@@ -64,7 +69,8 @@ target_compile_features(cubist_core PUBLIC cxx_std_20)
 target_include_directories(cubist_core PRIVATE src ${METIS_INCLUDE_DIR})
 target_link_libraries(cubist_core
   PUBLIC Eigen3::Eigen
-  PRIVATE OpenMP::OpenMP_CXX ${METIS_LIBRARY} ${MESHOPTIMIZER_LIBRARY}
+  PRIVATE OpenMP::OpenMP_CXX ${METIS_LIBRARY} ${MESHOPTIMIZER_LIBRARY} TinyGLTF::TinyGLTF
+          $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>  # header-only: nothing to pass on
           $<BUILD_INTERFACE:cubist_build_flags> $<BUILD_INTERFACE:cubist_warnings>)
 
 # What cubist's own command, tests, fuzzers, GPU path and Python module build against: the

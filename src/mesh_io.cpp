@@ -5,6 +5,7 @@
 
 #include "atomic_file.h"
 #include "cubist/error.h"
+#include "gltf_io.h"
 #include "obj_io.h"
 #include "ply_io.h"
 #include "stl_io.h"
@@ -126,7 +127,10 @@ MeshFormat format_from_extension(const std::string& path) {
   if (ext == ".off") return MeshFormat::off;
   if (ext == ".ply") return MeshFormat::ply;
   if (ext == ".stl") return MeshFormat::stl;
-  throw InputError(path + ": unknown mesh format '" + ext + "' (cubist reads and writes .obj, .off, .ply and .stl)");
+  if (ext == ".gltf") return MeshFormat::gltf;
+  if (ext == ".glb") return MeshFormat::glb;
+  throw InputError(path + ": unknown mesh format '" + ext +
+                   "' (cubist reads and writes .obj, .off, .ply, .stl, .gltf and .glb)");
 }
 
 MeshFile read_mesh(const std::string& path) {
@@ -144,6 +148,13 @@ MeshFile read_mesh(const std::string& path) {
       mesh.format = MeshFormat::stl;
       read_stl(path, mesh);
       break;
+    case MeshFormat::gltf:
+    case MeshFormat::glb:
+      mesh.path = path;
+      mesh.format = format_from_extension(path);
+      check_regular_file(path);
+      read_gltf(path, mesh);
+      break;
   }
   mesh.F = triangulate(mesh.polygon_offsets, mesh.polygon_corners);
   return mesh;
@@ -153,6 +164,7 @@ void write_mesh(const std::string& path, const MeshFile& source, const Vertices&
   if (U.rows() != source.V.rows()) throw InternalError("positions do not match the mesh");
   if (!U.allFinite()) throw InternalError("refusing to write non-finite positions");
   const MeshFormat format = format_from_extension(path);
+  if (format == MeshFormat::gltf || format == MeshFormat::glb) return write_gltf(path, source, U);
   write_file_atomically(path, format == MeshFormat::obj   ? obj_text(source, U)
                               : format == MeshFormat::off ? off_text(source, U)
                               : format == MeshFormat::stl ? stl_bytes(source, U)
@@ -160,6 +172,8 @@ void write_mesh(const std::string& path, const MeshFile& source, const Vertices&
 }
 
 namespace {
+
+bool is_gltf(MeshFormat format) { return format == MeshFormat::gltf || format == MeshFormat::glb; }
 
 void lost_from_obj(const MeshFile& source, MeshFormat target, std::vector<std::string>& lost) {
   bool texcoords = false, materials = false, groups = false, lines = false;
@@ -172,7 +186,7 @@ void lost_from_obj(const MeshFile& source, MeshFormat target, std::vector<std::s
     lines |= tokens[0] == "l";
   }
   if (texcoords) lost.push_back("texture coordinates");
-  if (source.normal_count > 0) lost.push_back("normals");
+  if (source.normal_count > 0 && !is_gltf(target)) lost.push_back("normals");  // glTF gets them recomputed
   if (materials) lost.push_back("materials");
   if (groups) lost.push_back("groups");
   if (lines) lost.push_back("line elements");
@@ -199,7 +213,9 @@ void lost_from_ply(const PlyData& data, std::vector<std::string>& lost) {
 
 std::vector<std::string> lost_in_conversion(const MeshFile& source, MeshFormat target) {
   std::vector<std::string> lost;
-  if (target == source.format) return lost;
+  if (source.gltf && source.gltf->tangents && is_gltf(target)) lost.push_back("tangents (stale once stylized: recompute them)");
+  if (target == source.format || (is_gltf(target) && is_gltf(source.format))) return lost;
+  if (source.gltf) lost_from_gltf(*source.gltf, lost);
   if (source.format == MeshFormat::obj) lost_from_obj(source, target, lost);
   if (source.ply && source.ply->vertex_element >= 0) lost_from_ply(*source.ply, lost);
   if (source.stl && std::any_of(source.stl->attributes.begin(), source.stl->attributes.end(),

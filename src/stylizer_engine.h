@@ -24,26 +24,21 @@
 
 namespace cubist {
 
-// Owns the precomputation (geometry, the factorised Laplacian) and the ADMM warm-start state, so
-// a caller can run it one iteration at a time and change lambda between iterations.
+// The public calls' implementation: each is documented where Stylizer declares it. The engine
+// of the input mesh owns the engine of its next coarser level, and so on down.
 class StylizerEngine {
 public:
-  // V: #V by 3 rest positions in the input's frame; F: #F by 3 triangles. Throws InputError for
-  // a mesh it cannot work on.
   StylizerEngine(const Vertices& V, const Faces& F, const StylizeOptions& options = {},
-           const BackendFactory& backend = make_cpu_backend);
-  // Not movable: a factorisation being built on its own thread holds this object's address.
+                 const BackendFactory& backend = make_cpu_backend);
+  // Not movable: a factorisation being built on its own thread holds this object's address
+  // (the public Stylizer, a pointer to it, moves).
   StylizerEngine(StylizerEngine&&) = delete;
   StylizerEngine& operator=(StylizerEngine&&) = delete;
 
-  // One local-global iteration; returns its record (also appended to history()).
   const IterationRecord& step();
-  // Steps until converged() or the iteration limit.
   void run();
 
-  // The input mesh's level met the reldV or the energy rule.
   bool converged() const { return stop_ == StopReason::reldV || stop_ == StopReason::energy; }
-  // The input mesh's level has stopped (coarse levels, if any, stopped before it).
   bool finished() const {
     return !coarse_ && (stop_ != StopReason::running || level_iterations_ >= options_.max_iterations);
   }
@@ -52,51 +47,27 @@ public:
                ? StopReason::max_iterations
                : stop_;
   }
-  double elapsed_s() const { return coarse_ ? coarse_->elapsed_s() : elapsed_s_; }  // in step(), all levels
-  // Iterations of all levels; history() holds their records, coarsest level first.
+  double elapsed_s() const { return coarse_ ? coarse_->elapsed_s() : elapsed_s_; }
   int iterations() const { return static_cast<int>(history_.size()); }
   const std::vector<IterationRecord>& history() const { return history_; }
-  // The levels of a coarse-to-fine solve, coarsest first, ending with the input mesh's; one
-  // entry without it.
   std::vector<LevelSummary> levels() const;
 
-  // Changes the cubeness for the following iterations; the warm start is kept.
   void set_lambda(double lambda);
   void set_lambda(const Eigen::VectorXd& per_vertex_lambda);
-
-  // Local orientations: one rotation of the cube's axes per vertex (columns are the axes),
-  // replacing options.cube.axes; an empty vector goes back to the global axes. Restarts the ADMM
-  // warm start, whose split variable lives in the cube's frame. Throws InputError for a wrong
-  // count or a matrix that is not a rotation.
   void set_vertex_axes(const std::vector<Eigen::Matrix3d>& axes);
-
-  // Pins `vertices` at `targets` (#pins by 3, the input's frame) from the next iteration on.
-  // Every connected component without a pin keeps its default one, vertices no face uses stay
-  // where they are. A new set of pins refactors the Laplacian; set_pin_targets() only moves them.
-  // Throws InputError for an index out of range, a repeated index or a non-finite target.
   void set_pins(const std::vector<int>& vertices, const Vertices& targets);
   void set_pin_targets(const Vertices& targets);
 
-  // Current positions in the input's frame, placed as options.anchor says; vertices no face uses
-  // are copied through bit for bit, and under the pin anchor pinned vertices sit exactly at their
-  // targets.
   Vertices positions() const;
-  // Current positions in the normalised frame.
   const Vertices& normalised_positions() const { return U_; }
   const Vertices& normalised_rest() const { return V_; }
   const Frame& frame() const { return frame_; }
   const Faces& faces() const { return F_; }
-  // The weights in use: their scheme, how many of the mesh's own cotangent weights are negative,
-  // intrinsic edge flips.
   const WeightsInUse& weights() const { return weights_; }
   const std::vector<int>& pinned() const { return pinned_; }
-  // The anchor in effect: options.anchor, with automatic resolved.
   StylizeOptions::Anchor anchor() const;
   std::vector<Eigen::Matrix3d> rotations() const { return backend_->rotations(); }
   std::string backend_name() const { return backend_->name(); }
-
-  // Energy of the current positions with rotations refitted tightly, as `cubist energy` does
-  // (evaluate_energy); the solver's state is not touched.
   EnergyTerms energy() const;
 
 private:

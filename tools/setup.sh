@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev       # dense and sparse linear algebra, sparse Cholesky
   libmetis-dev        # nested-dissection ordering of large factorisations
   libmeshoptimizer-dev  # mesh simplification for the coarse-to-fine solve
+  libtinygltf-dev     # glTF 2.0 (.gltf, .glb) in and out
   doctest-dev         # unit tests
   libcli11-dev        # command-line parsing
   nlohmann-json3-dev  # --stats and `cubist energy` JSON

@@ -1,4 +1,4 @@
-// Reading and writing OBJ, OFF, PLY and STL meshes. An OBJ is kept line by line (and a PLY or an
+// Reading and writing OBJ, OFF, PLY, STL and glTF (.gltf, .glb) meshes. An OBJ is kept line by line (and a PLY or an
 // STL with everything it holds) so that writing it back changes only what the solver changed:
 // positions, and the normals that depend on them.
 #pragma once
@@ -14,8 +14,9 @@ namespace cubist {
 
 struct PlyData;  // ply_io.h: a PLY's elements and properties as read
 struct StlData;  // stl_io.h: an STL's encoding, header and attribute words
+struct GltfData;  // gltf_io.h: the whole glTF model, and where its position accessors are
 
-enum class MeshFormat { obj, off, ply, stl };
+enum class MeshFormat { obj, off, ply, stl, gltf, glb };
 
 // The format named by a path's extension (case-insensitive); throws InputError for others.
 MeshFormat format_from_extension(const std::string& path);
@@ -41,6 +42,7 @@ struct MeshFile {
   std::map<std::string, Eigen::VectorXd> vertex_attributes;
   std::shared_ptr<const PlyData> ply;  // PLY only: every element, kept for writing back
   std::shared_ptr<const StlData> stl;  // STL only: binary or ASCII, header, attribute words
+  std::shared_ptr<const GltfData> gltf;  // glTF only: the model, kept for writing back
   int normal_count = 0;
 
   int polygon_count() const { return static_cast<int>(polygon_offsets.size()) - 1; }

@@ -1,0 +1,248 @@
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "cubist/error.h"
+#include "cubist/mesh_io.h"
+#include "gltf_io.h"
+
+namespace cubist {
+
+namespace {
+
+// Pixels are never needed: external images and images in buffer views are written back by
+// reference, so only an image held in a data URI keeps its (still encoded) bytes.
+bool keep_encoded_image(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
+                        const unsigned char* bytes, int size, void*) {
+  if (image->uri.empty() && image->bufferView < 0) image->image.assign(bytes, bytes + size);
+  return true;
+}
+
+class GltfReader {
+public:
+  GltfReader(const std::string& path, tinygltf::Model& model) : path_(path), model_(model) {}
+
+  [[noreturn]] void fail(const std::string& what) const { throw InputError(path_ + ": " + what); }
+
+  // The accessor's elements as the bytes of one element each, checked to lie inside its buffer.
+  struct Elements {
+    const unsigned char* first = nullptr;
+    size_t stride = 0;
+    int count = 0;
+    int component_type = 0;
+  };
+  Elements elements(int index, int type, const std::string& what) const {
+    if (index < 0 || index >= static_cast<int>(model_.accessors.size()))
+      fail(what + ": accessor " + std::to_string(index) + " does not exist");
+    const tinygltf::Accessor& a = model_.accessors[index];
+    const std::string name = what + " (accessor " + std::to_string(index) + ")";
+    if (a.type != type) fail(name + " has the wrong type");
+    if (a.sparse.isSparse) fail(name + " is sparse, which cubist does not read");
+    if (a.bufferView < 0 || a.bufferView >= static_cast<int>(model_.bufferViews.size()))
+      fail(name + " has no buffer view (a compressed mesh?)");
+    const tinygltf::BufferView& view = model_.bufferViews[a.bufferView];
+    if (view.buffer < 0 || view.buffer >= static_cast<int>(model_.buffers.size()))
+      fail(name + ": buffer view " + std::to_string(a.bufferView) + " names no buffer");
+    const size_t buffer_size = model_.buffers[view.buffer].data.size();
+    const int component = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType));
+    const int components = tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type));
+    if (component <= 0 || components <= 0) fail(name + " has an unknown component type");
+    const size_t element = static_cast<size_t>(component) * static_cast<size_t>(components);
+    const size_t stride = view.byteStride > 0 ? view.byteStride : element;
+    if (a.count <= 0) fail(name + " is empty");
+    const size_t end = a.byteOffset + (a.count - 1) * stride + element;  // of its last element
+    if (view.byteOffset > buffer_size || view.byteLength > buffer_size - view.byteOffset ||
+        a.byteOffset > view.byteLength || end > view.byteLength || stride < element)
+      fail(name + " reaches past the end of its buffer (" + std::to_string(buffer_size) + " bytes)");
+    const unsigned char* base = model_.buffers[view.buffer].data.data() + view.byteOffset + a.byteOffset;
+    return {base, stride, static_cast<int>(a.count), a.componentType};
+  }
+
+  Eigen::Vector3d float3(const Elements& e, int i) const {
+    float xyz[3];
+    std::memcpy(xyz, e.first + i * e.stride, sizeof xyz);
+    return {xyz[0], xyz[1], xyz[2]};
+  }
+
+  std::vector<int> indices(const tinygltf::Primitive& p, int vertices, const std::string& what) const {
+    std::vector<int> out;
+    if (p.indices < 0) {
+      for (int i = 0; i < vertices; ++i) out.push_back(i);
+      return out;
+    }
+    const Elements e = elements(p.indices, TINYGLTF_TYPE_SCALAR, what + " indices");
+    out.resize(e.count);
+    for (int i = 0; i < e.count; ++i) {
+      const unsigned char* at = e.first + i * e.stride;
+      uint32_t value = 0;
+      if (e.component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE) value = *at;
+      else if (e.component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) {
+        uint16_t v16;
+        std::memcpy(&v16, at, 2);
+        value = v16;
+      } else if (e.component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT) std::memcpy(&value, at, 4);
+      else fail(what + ": indices must be unsigned bytes, shorts or ints");
+      if (value >= static_cast<uint32_t>(vertices))
+        fail(what + ": index " + std::to_string(value) + " is out of range (" + std::to_string(vertices) + " vertices)");
+      out[i] = static_cast<int>(value);
+    }
+    return out;
+  }
+
+private:
+  const std::string& path_;
+  tinygltf::Model& model_;
+};
+
+Eigen::Matrix4d local_transform(const tinygltf::Node& node) {
+  Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
+  if (node.matrix.size() == 16) {
+    for (int k = 0; k < 16; ++k) M(k % 4, k / 4) = node.matrix[k];  // column-major
+    return M;
+  }
+  Eigen::Affine3d T = Eigen::Affine3d::Identity();
+  if (node.translation.size() == 3) T.translate(Eigen::Vector3d(node.translation[0], node.translation[1], node.translation[2]));
+  if (node.rotation.size() == 4)
+    T.rotate(Eigen::Quaterniond(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]).normalized());
+  if (node.scale.size() == 3) T.scale(Eigen::Vector3d(node.scale[0], node.scale[1], node.scale[2]));
+  return T.matrix();
+}
+
+// The world transform of the first node that draws each mesh (identity for a mesh no node draws),
+// walking the default scene (or every scene) depth first.
+std::vector<Eigen::Matrix4d> mesh_transforms(const tinygltf::Model& model, const GltfReader& reader) {
+  std::vector<Eigen::Matrix4d> world(model.meshes.size(), Eigen::Matrix4d::Identity());
+  std::vector<bool> placed(model.meshes.size(), false), visited(model.nodes.size(), false);
+  std::vector<int> roots;
+  if (model.defaultScene >= 0 && model.defaultScene < static_cast<int>(model.scenes.size()))
+    roots = model.scenes[model.defaultScene].nodes;
+  for (const tinygltf::Scene& scene : model.scenes) roots.insert(roots.end(), scene.nodes.begin(), scene.nodes.end());
+  std::vector<std::pair<int, Eigen::Matrix4d>> stack;
+  for (auto r = roots.rbegin(); r != roots.rend(); ++r) stack.emplace_back(*r, Eigen::Matrix4d::Identity());
+  while (!stack.empty()) {
+    const auto [index, parent] = stack.back();
+    stack.pop_back();
+    if (index < 0 || index >= static_cast<int>(model.nodes.size())) reader.fail("a scene names node " + std::to_string(index) + ", which does not exist");
+    if (visited[index]) continue;  // a node in two scenes, or a cycle in a broken file
+    visited[index] = true;
+    const tinygltf::Node& node = model.nodes[index];
+    const Eigen::Matrix4d M = parent * local_transform(node);
+    if (!M.allFinite()) reader.fail("node " + std::to_string(index) + " has a transform that is not finite");
+    if (node.mesh >= static_cast<int>(model.meshes.size())) reader.fail("node " + std::to_string(index) + " draws a mesh that does not exist");
+    if (node.mesh >= 0 && !placed[node.mesh]) {
+      world[node.mesh] = M;
+      placed[node.mesh] = true;
+    }
+    for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.emplace_back(*c, M);
+  }
+  return world;
+}
+
+void refuse_compression(const tinygltf::Model& model, const GltfReader& reader) {
+  for (const std::string& extension : model.extensionsRequired)
+    if (extension == "KHR_draco_mesh_compression" || extension == "EXT_meshopt_compression" ||
+        extension == "KHR_mesh_quantization")
+      reader.fail("needs " + extension + ", which cubist does not read (decompress the file first)");
+}
+
+}  // namespace
+
+void read_gltf(const std::string& path, MeshFile& mesh) {
+  auto data = std::make_shared<GltfData>();
+  tinygltf::Model& model = data->model;
+  tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(keep_encoded_image, nullptr);
+  loader.SetStoreOriginalJSONForExtrasAndExtensions(false);
+  std::string error, warning;
+  const bool binary = mesh.format == MeshFormat::glb;
+  const bool ok = binary ? loader.LoadBinaryFromFile(&model, &error, &warning, path)
+                         : loader.LoadASCIIFromFile(&model, &error, &warning, path);
+  if (!ok) {
+    std::string first = error.empty() ? "not a readable glTF" : error.substr(0, error.find('\n'));
+    throw InputError(path + ": " + first);
+  }
+  GltfReader reader(path, model);
+  refuse_compression(model, reader);
+  const std::vector<Eigen::Matrix4d> world = mesh_transforms(model, reader);
+
+  std::vector<Eigen::RowVector3d> positions;
+  std::vector<int> triangles;
+  for (size_t m = 0; m < model.meshes.size(); ++m) {
+    for (size_t p = 0; p < model.meshes[m].primitives.size(); ++p) {
+      const tinygltf::Primitive& primitive = model.meshes[m].primitives[p];
+      const std::string what = "mesh " + std::to_string(m) +
+                               (model.meshes[m].name.empty() ? "" : " '" + model.meshes[m].name + "'") +
+                               " primitive " + std::to_string(p);
+      if (primitive.mode != TINYGLTF_MODE_TRIANGLES && primitive.mode != -1)
+        reader.fail(what + ": mode " + std::to_string(primitive.mode) +
+                    " is not triangles (points, lines and strips are not stylized)");
+      const auto position = primitive.attributes.find("POSITION");
+      if (position == primitive.attributes.end()) reader.fail(what + " has no POSITION");
+      const auto e = reader.elements(position->second, TINYGLTF_TYPE_VEC3, what + " POSITION");
+      if (e.component_type != TINYGLTF_COMPONENT_TYPE_FLOAT) reader.fail(what + ": POSITION is not float");
+      auto span = std::find_if(data->spans.begin(), data->spans.end(),
+                               [&](const GltfSpan& s) { return s.accessor == position->second; });
+      if (span == data->spans.end()) {
+        GltfSpan s{position->second, static_cast<int>(positions.size()), e.count, world[m], {}};
+        for (int i = 0; i < e.count; ++i) {
+          const Eigen::Vector3d p3 = (s.world * reader.float3(e, i).homogeneous()).hnormalized();
+          if (!p3.allFinite()) reader.fail(what + ": POSITION " + std::to_string(i) + " is not finite");
+          positions.emplace_back(p3.transpose());
+        }
+        data->spans.push_back(s);
+        span = data->spans.end() - 1;
+      }
+      if (const auto normal = primitive.attributes.find("NORMAL"); normal != primitive.attributes.end()) {
+        const auto n = reader.elements(normal->second, TINYGLTF_TYPE_VEC3, what + " NORMAL");
+        if (n.component_type != TINYGLTF_COMPONENT_TYPE_FLOAT || n.count != e.count)
+          reader.fail(what + ": NORMAL must be float, one per position");
+        span->normal_accessors.push_back(normal->second);
+      }
+      data->tangents = data->tangents || primitive.attributes.count("TANGENT") > 0;
+      const std::vector<int> corners = reader.indices(primitive, e.count, what);
+      if (corners.size() % 3 != 0) reader.fail(what + ": " + std::to_string(corners.size()) + " indices are not whole triangles");
+      for (const int c : corners) triangles.push_back(span->first_vertex + c);
+    }
+  }
+  if (triangles.empty()) reader.fail("no triangles in any mesh");
+  mesh.V.resize(static_cast<Eigen::Index>(positions.size()), 3);
+  for (size_t i = 0; i < positions.size(); ++i) mesh.V.row(static_cast<Eigen::Index>(i)) = positions[i];
+  mesh.F.resize(static_cast<Eigen::Index>(triangles.size() / 3), 3);
+  for (size_t t = 0; t < triangles.size() / 3; ++t)
+    for (int c = 0; c < 3; ++c) mesh.F(static_cast<Eigen::Index>(t), c) = triangles[3 * t + c];
+  mesh.polygon_corners = triangles;
+  mesh.polygon_offsets.resize(triangles.size() / 3 + 1);
+  for (size_t t = 0; t < mesh.polygon_offsets.size(); ++t) mesh.polygon_offsets[t] = static_cast<int>(3 * t);
+  mesh.gltf = std::move(data);
+}
+
+void lost_from_gltf(const GltfData& data, std::vector<std::string>& lost) {
+  const tinygltf::Model& model = data.model;
+  bool texcoords = false, colours = false, normals = false;
+  for (const tinygltf::Mesh& mesh : model.meshes)
+    for (const tinygltf::Primitive& primitive : mesh.primitives)
+      for (const auto& [name, accessor] : primitive.attributes) {
+        texcoords |= name.rfind("TEXCOORD_", 0) == 0;
+        colours |= name.rfind("COLOR_", 0) == 0;
+        normals |= name == "NORMAL";
+      }
+  const bool moved = std::any_of(data.spans.begin(), data.spans.end(),
+                                 [](const GltfSpan& s) { return !s.world.isIdentity(0.0); });
+  if (texcoords) lost.push_back("texture coordinates");
+  if (colours) lost.push_back("vertex colours");
+  if (normals) lost.push_back("normals");
+  if (!model.materials.empty()) lost.push_back("materials");
+  if (!model.textures.empty()) lost.push_back("textures");
+  if (moved) lost.push_back("node transforms (positions are written in world space)");
+  if (model.nodes.size() > 1) lost.push_back("the node hierarchy");
+  if (!model.skins.empty()) lost.push_back("skins");
+  if (!model.animations.empty()) lost.push_back("animations");
+}
+
+}  // namespace cubist

@@ -1,0 +1,218 @@
+#include <cstring>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "atomic_file.h"
+#include "cubist/error.h"
+#include "cubist/mesh_io.h"
+#include "gltf_io.h"
+#include "vertex_geometry.h"
+
+namespace cubist {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+unsigned char* element(tinygltf::Model& model, int accessor, int i) {
+  const tinygltf::Accessor& a = model.accessors[accessor];
+  const tinygltf::BufferView& view = model.bufferViews[a.bufferView];
+  const size_t stride = a.ByteStride(view) > 0 ? static_cast<size_t>(a.ByteStride(view)) : 12;
+  return model.buffers[view.buffer].data.data() + view.byteOffset + a.byteOffset + i * stride;
+}
+
+void store(unsigned char* at, const Eigen::Vector3d& v, Eigen::Vector3d& low, Eigen::Vector3d& high) {
+  const float xyz[3] = {static_cast<float>(v(0)), static_cast<float>(v(1)), static_cast<float>(v(2))};
+  std::memcpy(at, xyz, sizeof xyz);
+  for (int c = 0; c < 3; ++c) {
+    low(c) = std::min(low(c), static_cast<double>(xyz[c]));
+    high(c) = std::max(high(c), static_cast<double>(xyz[c]));
+  }
+}
+
+// Positions back into each span's accessor in its own frame, normals recomputed there (a normal
+// goes from world to local by the transpose of the linear part), min and max as glTF wants them.
+void put_positions(GltfData& data, const MeshFile& source, const Vertices& U) {
+  tinygltf::Model& model = data.model;
+  const Vertices normals = area_weighted_vertex_normals(U, source.F);
+  for (const GltfSpan& span : data.spans) {
+    const Eigen::Matrix4d local = span.world.inverse();
+    const Eigen::Matrix3d normal_to_local = span.world.topLeftCorner<3, 3>().transpose();
+    Eigen::Vector3d low = Eigen::Vector3d::Constant(HUGE_VAL), high = -low;
+    for (int i = 0; i < span.count; ++i) {
+      const Eigen::Vector3d p = U.row(span.first_vertex + i).transpose();
+      store(element(model, span.accessor, i), (local * p.homogeneous()).hnormalized(), low, high);
+    }
+    model.accessors[span.accessor].minValues = {low(0), low(1), low(2)};
+    model.accessors[span.accessor].maxValues = {high(0), high(1), high(2)};
+    for (const int accessor : span.normal_accessors) {
+      Eigen::Vector3d nlow = Eigen::Vector3d::Constant(HUGE_VAL), nhigh = -nlow;
+      for (int i = 0; i < span.count; ++i) {
+        Eigen::Vector3d n = normal_to_local * normals.row(span.first_vertex + i).transpose();
+        n = n.norm() > 0 ? n.normalized() : Eigen::Vector3d::UnitZ();
+        store(element(model, accessor, i), n, nlow, nhigh);
+      }
+      if (!model.accessors[accessor].minValues.empty()) model.accessors[accessor].minValues = {nlow(0), nlow(1), nlow(2)};
+      if (!model.accessors[accessor].maxValues.empty()) model.accessors[accessor].maxValues = {nhigh(0), nhigh(1), nhigh(2)};
+    }
+  }
+  for (tinygltf::Mesh& mesh : model.meshes)
+    for (tinygltf::Primitive& primitive : mesh.primitives) primitive.attributes.erase("TANGENT");
+}
+
+int add_view(tinygltf::Model& model, const void* bytes, size_t size, int target) {
+  std::vector<unsigned char>& buffer = model.buffers[0].data;
+  buffer.resize((buffer.size() + 3) / 4 * 4);  // accessors of 4-byte components stay aligned
+  tinygltf::BufferView view;
+  view.buffer = 0;
+  view.byteOffset = buffer.size();
+  view.byteLength = size;
+  if (target != 0) view.target = target;
+  buffer.insert(buffer.end(), static_cast<const unsigned char*>(bytes), static_cast<const unsigned char*>(bytes) + size);
+  model.bufferViews.push_back(view);
+  return static_cast<int>(model.bufferViews.size()) - 1;
+}
+
+int add_vec3_accessor(tinygltf::Model& model, const Vertices& X) {
+  std::vector<float> values(X.size());
+  for (Eigen::Index i = 0; i < X.rows(); ++i)
+    for (int c = 0; c < 3; ++c) values[3 * i + c] = static_cast<float>(X(i, c));
+  tinygltf::Accessor a;
+  a.bufferView = add_view(model, values.data(), values.size() * sizeof(float), TINYGLTF_TARGET_ARRAY_BUFFER);
+  a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+  a.type = TINYGLTF_TYPE_VEC3;
+  a.count = X.rows();
+  const Eigen::RowVector3f low = X.cast<float>().colwise().minCoeff(), high = X.cast<float>().colwise().maxCoeff();
+  a.minValues = {low(0), low(1), low(2)};
+  a.maxValues = {high(0), high(1), high(2)};
+  model.accessors.push_back(a);
+  return static_cast<int>(model.accessors.size()) - 1;
+}
+
+// A glTF of one mesh, for a source in another format.
+tinygltf::Model new_model(const MeshFile& source, const Vertices& U) {
+  tinygltf::Model model;
+  model.asset.version = "2.0";
+  model.asset.generator = "cubist";
+  model.buffers.emplace_back();
+  tinygltf::Primitive primitive;
+  primitive.mode = TINYGLTF_MODE_TRIANGLES;
+  primitive.attributes["POSITION"] = add_vec3_accessor(model, U);
+  primitive.attributes["NORMAL"] = add_vec3_accessor(model, area_weighted_vertex_normals(U, source.F));
+  const std::vector<uint32_t> indices(source.F.data(), source.F.data() + source.F.size());
+  tinygltf::Accessor a;
+  a.bufferView = add_view(model, indices.data(), indices.size() * sizeof(uint32_t), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+  a.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+  a.type = TINYGLTF_TYPE_SCALAR;
+  a.count = indices.size();
+  model.accessors.push_back(a);
+  primitive.indices = static_cast<int>(model.accessors.size()) - 1;
+  tinygltf::Mesh mesh;
+  mesh.name = fs::path(source.path).stem().string();
+  mesh.primitives.push_back(primitive);
+  model.meshes.push_back(mesh);
+  tinygltf::Node node;
+  node.mesh = 0;
+  model.nodes.push_back(node);
+  model.scenes.push_back(tinygltf::Scene{});
+  model.scenes[0].nodes = {0};
+  model.defaultScene = 0;
+  return model;
+}
+
+// A .glb holds one binary buffer: every buffer of the model becomes a part of it.
+void merge_buffers(tinygltf::Model& model) {
+  if (model.buffers.size() == 1 && model.buffers[0].uri.empty()) return;
+  std::vector<size_t> start;
+  tinygltf::Buffer merged;
+  for (const tinygltf::Buffer& buffer : model.buffers) {
+    merged.data.resize((merged.data.size() + 7) / 8 * 8);  // keeps every view's alignment
+    start.push_back(merged.data.size());
+    merged.data.insert(merged.data.end(), buffer.data.begin(), buffer.data.end());
+  }
+  for (tinygltf::BufferView& view : model.bufferViews) {
+    view.byteOffset += start[view.buffer];
+    view.buffer = 0;
+  }
+  model.buffers = {merged};
+}
+
+// External images stay where they are: their URIs, relative to the source, are made relative to
+// the new file.
+void rebase_images(tinygltf::Model& model, const std::string& from, const std::string& to) {
+  const fs::path from_dir = fs::absolute(from).parent_path(), to_dir = fs::absolute(to).parent_path();
+  if (from_dir == to_dir) return;
+  for (tinygltf::Image& image : model.images) {
+    if (image.uri.empty() || image.uri.rfind("data:", 0) == 0 || image.uri.find("://") != std::string::npos ||
+        fs::path(image.uri).is_absolute())
+      continue;
+    image.uri = fs::relative(from_dir / image.uri, to_dir).generic_string();
+  }
+}
+
+// The image loader kept the encoded bytes of images held in data URIs: they go into a buffer
+// view of their own, as a .glb holds images. Other images keep their URI or buffer view.
+void embed_data_uri_images(tinygltf::Model& model) {
+  for (tinygltf::Image& image : model.images) {
+    if (!image.uri.empty() || image.image.empty() || image.bufferView >= 0) continue;
+    if (model.buffers.empty()) model.buffers.emplace_back();
+    image.bufferView = add_view(model, image.image.data(), image.image.size(), 0);
+    if (image.mimeType.empty()) image.mimeType = "image/png";
+    image.image.clear();
+  }
+}
+
+// Images are written as the file had them: nothing to encode.
+bool leave_image(const std::string*, const std::string*, const tinygltf::Image*, bool, std::string*, void*) {
+  return false;
+}
+
+std::string serialized(tinygltf::Model& model, bool binary) {
+  tinygltf::TinyGLTF writer;
+  writer.SetImageWriter(leave_image, nullptr);
+  std::ostringstream out;
+  if (!writer.WriteGltfSceneToStream(&model, out, !binary, binary)) throw InternalError("tinygltf could not serialise the model");
+  return out.str();
+}
+
+}  // namespace
+
+void write_gltf(const std::string& path, const MeshFile& source, const Vertices& U) {
+  tinygltf::Model model;
+  if (source.gltf) {
+    GltfData data = *source.gltf;
+    put_positions(data, source, U);
+    model = std::move(data.model);
+    rebase_images(model, source.path, path);
+    embed_data_uri_images(model);
+  } else {
+    model = new_model(source, U);
+  }
+  if (format_from_extension(path) == MeshFormat::glb) {
+    merge_buffers(model);
+    write_file_atomically(path, serialized(model, true));
+    return;
+  }
+  // A .gltf with its buffers in files beside it, named after it.
+  const fs::path target(path);
+  std::vector<std::pair<std::string, std::vector<unsigned char>>> files;
+  for (size_t i = 0; i < model.buffers.size(); ++i) {
+    const std::string name = target.stem().string() + (model.buffers.size() > 1 ? "_" + std::to_string(i) : "") + ".bin";
+    files.emplace_back(name, std::move(model.buffers[i].data));
+    model.buffers[i].data.clear();
+  }
+  nlohmann::json json = nlohmann::json::parse(serialized(model, false));
+  for (size_t i = 0; i < files.size(); ++i) {
+    json["buffers"][i]["uri"] = files[i].first;
+    json["buffers"][i]["byteLength"] = files[i].second.size();
+    write_file_atomically((target.parent_path() / files[i].first).string(),
+                          std::string(files[i].second.begin(), files[i].second.end()));
+  }
+  write_file_atomically(path, json.dump(2) + "\n");
+}
+
+}  // namespace cubist
