@@ -28,6 +28,7 @@ class GltfReader {
 public:
   GltfReader(const std::string& path, tinygltf::Model& model) : path_(path), model_(model) {}
 
+  const tinygltf::Model& model() const { return model_; }
   [[noreturn]] void fail(const std::string& what) const { throw InputError(path_ + ": " + what); }
 
   // The accessor's elements as the bytes of one element each, checked to lie inside its buffer.
@@ -68,6 +69,25 @@ public:
     float xyz[3];
     std::memcpy(xyz, e.first + i * e.stride, sizeof xyz);
     return {xyz[0], xyz[1], xyz[2]};
+  }
+
+  // Component c of element i as a number: floats as they are, normalized integers in [0, 1].
+  double component(const Elements& e, int i, int c) const {
+    const unsigned char* at = e.first + i * e.stride;
+    switch (e.component_type) {
+      case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+        float value;
+        std::memcpy(&value, at + 4 * c, 4);
+        return value;
+      }
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return at[c] / 255.0;
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+        uint16_t value;
+        std::memcpy(&value, at + 2 * c, 2);
+        return value / 65535.0;
+      }
+    }
+    return std::nan("");
   }
 
   std::vector<int> indices(const tinygltf::Primitive& p, int vertices, const std::string& what) const {
@@ -144,6 +164,26 @@ std::vector<Eigen::Matrix4d> mesh_transforms(const tinygltf::Model& model, const
   return world;
 }
 
+void read_colours_and_texcoords(const GltfReader& reader, const tinygltf::Primitive& primitive, const GltfSpan& span,
+                                std::vector<Eigen::RowVector2d>& uv, std::vector<Eigen::RowVector3d>& rgb,
+                                const std::string& what) {
+  if (const auto t = primitive.attributes.find("TEXCOORD_0"); t != primitive.attributes.end()) {
+    const auto e = reader.elements(t->second, TINYGLTF_TYPE_VEC2, what + " TEXCOORD_0");
+    if (e.count == span.count)
+      for (int i = 0; i < e.count; ++i) uv[span.first_vertex + i] << reader.component(e, i, 0), reader.component(e, i, 1);
+  }
+  if (const auto c = primitive.attributes.find("COLOR_0"); c != primitive.attributes.end()) {
+    const auto& accessors = reader.model().accessors;
+    const bool four = c->second >= 0 && c->second < static_cast<int>(accessors.size()) &&
+                      accessors[c->second].type == TINYGLTF_TYPE_VEC4;
+    const int type = four ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3;
+    const auto e = reader.elements(c->second, type, what + " COLOR_0");
+    if (e.count == span.count)
+      for (int i = 0; i < e.count; ++i)
+        for (int k = 0; k < 3; ++k) rgb[span.first_vertex + i](k) = reader.component(e, i, k);
+  }
+}
+
 void refuse_compression(const tinygltf::Model& model, const GltfReader& reader) {
   for (const std::string& extension : model.extensionsRequired)
     if (extension == "KHR_draco_mesh_compression" || extension == "EXT_meshopt_compression" ||
@@ -173,6 +213,9 @@ void read_gltf(const std::string& path, MeshFile& mesh) {
 
   std::vector<Eigen::RowVector3d> positions;
   std::vector<int> triangles;
+  // TEXCOORD_0 and COLOR_0 where a primitive has them (NaN where not), for other formats.
+  std::vector<Eigen::RowVector2d> uv;
+  std::vector<Eigen::RowVector3d> rgb;
   for (size_t m = 0; m < model.meshes.size(); ++m) {
     for (size_t p = 0; p < model.meshes[m].primitives.size(); ++p) {
       const tinygltf::Primitive& primitive = model.meshes[m].primitives[p];
@@ -197,8 +240,12 @@ void read_gltf(const std::string& path, MeshFile& mesh) {
         }
         data->spans.push_back(s);
         span = data->spans.end() - 1;
+        uv.resize(positions.size(), Eigen::RowVector2d::Constant(std::nan("")));
+        rgb.resize(positions.size(), Eigen::RowVector3d::Constant(std::nan("")));
+        read_colours_and_texcoords(reader, primitive, *span, uv, rgb, what);
       }
       if (const auto normal = primitive.attributes.find("NORMAL"); normal != primitive.attributes.end()) {
+        mesh.normals = true;
         const auto n = reader.elements(normal->second, TINYGLTF_TYPE_VEC3, what + " NORMAL");
         if (n.component_type != TINYGLTF_COMPONENT_TYPE_FLOAT || n.count != e.count)
           reader.fail(what + ": NORMAL must be float, one per position");
@@ -216,6 +263,17 @@ void read_gltf(const std::string& path, MeshFile& mesh) {
   mesh.F.resize(static_cast<Eigen::Index>(triangles.size() / 3), 3);
   for (size_t t = 0; t < triangles.size() / 3; ++t)
     for (int c = 0; c < 3; ++c) mesh.F(static_cast<Eigen::Index>(t), c) = triangles[3 * t + c];
+  const auto no_uv = [](const Eigen::RowVector2d& t) { return t.hasNaN(); };
+  if (std::none_of(uv.begin(), uv.end(), no_uv)) {
+    mesh.texcoords.resize(mesh.V.rows(), 2);
+    for (size_t i = 0; i < uv.size(); ++i) mesh.texcoords.row(static_cast<Eigen::Index>(i)) = uv[i];
+  } else {
+    mesh.texcoords_at_seams = !std::all_of(uv.begin(), uv.end(), no_uv);  // on some primitives only
+  }
+  if (std::none_of(rgb.begin(), rgb.end(), [](const Eigen::RowVector3d& c) { return c.hasNaN(); })) {
+    mesh.colours.resize(mesh.V.rows(), 3);
+    for (size_t i = 0; i < rgb.size(); ++i) mesh.colours.row(static_cast<Eigen::Index>(i)) = rgb[i];
+  }
   mesh.polygon_corners = triangles;
   mesh.polygon_offsets.resize(triangles.size() / 3 + 1);
   for (size_t t = 0; t < mesh.polygon_offsets.size(); ++t) mesh.polygon_offsets[t] = static_cast<int>(3 * t);
@@ -224,19 +282,8 @@ void read_gltf(const std::string& path, MeshFile& mesh) {
 
 void lost_from_gltf(const GltfData& data, std::vector<std::string>& lost) {
   const tinygltf::Model& model = data.model;
-  bool texcoords = false, colours = false, normals = false;
-  for (const tinygltf::Mesh& mesh : model.meshes)
-    for (const tinygltf::Primitive& primitive : mesh.primitives)
-      for (const auto& [name, accessor] : primitive.attributes) {
-        texcoords |= name.rfind("TEXCOORD_", 0) == 0;
-        colours |= name.rfind("COLOR_", 0) == 0;
-        normals |= name == "NORMAL";
-      }
   const bool moved = std::any_of(data.spans.begin(), data.spans.end(),
                                  [](const GltfSpan& s) { return !s.world.isIdentity(0.0); });
-  if (texcoords) lost.push_back("texture coordinates");
-  if (colours) lost.push_back("vertex colours");
-  if (normals) lost.push_back("normals");
   if (!model.materials.empty()) lost.push_back("materials");
   if (!model.textures.empty()) lost.push_back("textures");
   if (moved) lost.push_back("node transforms (positions are written in world space)");

@@ -77,18 +77,21 @@ int add_view(tinygltf::Model& model, const void* bytes, size_t size, int target)
   return static_cast<int>(model.bufferViews.size()) - 1;
 }
 
-int add_vec3_accessor(tinygltf::Model& model, const Vertices& X) {
+// Rows of X as float VEC2, VEC3 (by its width), with their bounds.
+int add_float_accessor(tinygltf::Model& model, const Eigen::MatrixXd& X) {
   std::vector<float> values(X.size());
   for (Eigen::Index i = 0; i < X.rows(); ++i)
-    for (int c = 0; c < 3; ++c) values[3 * i + c] = static_cast<float>(X(i, c));
+    for (Eigen::Index c = 0; c < X.cols(); ++c) values[X.cols() * i + c] = static_cast<float>(X(i, c));
   tinygltf::Accessor a;
   a.bufferView = add_view(model, values.data(), values.size() * sizeof(float), TINYGLTF_TARGET_ARRAY_BUFFER);
   a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-  a.type = TINYGLTF_TYPE_VEC3;
+  a.type = X.cols() == 2 ? TINYGLTF_TYPE_VEC2 : TINYGLTF_TYPE_VEC3;
   a.count = X.rows();
-  const Eigen::RowVector3f low = X.cast<float>().colwise().minCoeff(), high = X.cast<float>().colwise().maxCoeff();
-  a.minValues = {low(0), low(1), low(2)};
-  a.maxValues = {high(0), high(1), high(2)};
+  const Eigen::MatrixXf Xf = X.cast<float>();
+  for (Eigen::Index c = 0; c < X.cols(); ++c) {
+    a.minValues.push_back(Xf.col(c).minCoeff());
+    a.maxValues.push_back(Xf.col(c).maxCoeff());
+  }
   model.accessors.push_back(a);
   return static_cast<int>(model.accessors.size()) - 1;
 }
@@ -101,8 +104,10 @@ tinygltf::Model new_model(const MeshFile& source, const Vertices& U) {
   model.buffers.emplace_back();
   tinygltf::Primitive primitive;
   primitive.mode = TINYGLTF_MODE_TRIANGLES;
-  primitive.attributes["POSITION"] = add_vec3_accessor(model, U);
-  primitive.attributes["NORMAL"] = add_vec3_accessor(model, area_weighted_vertex_normals(U, source.F));
+  primitive.attributes["POSITION"] = add_float_accessor(model, U);
+  primitive.attributes["NORMAL"] = add_float_accessor(model, area_weighted_vertex_normals(U, source.F));
+  if (source.texcoords.rows() == U.rows()) primitive.attributes["TEXCOORD_0"] = add_float_accessor(model, source.texcoords);
+  if (source.colours.rows() == U.rows()) primitive.attributes["COLOR_0"] = add_float_accessor(model, source.colours);
   const std::vector<uint32_t> indices(source.F.data(), source.F.data() + source.F.size());
   tinygltf::Accessor a;
   a.bufferView = add_view(model, indices.data(), indices.size() * sizeof(uint32_t), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);

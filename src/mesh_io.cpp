@@ -102,12 +102,16 @@ std::string off_text(const MeshFile& mesh, const Vertices& U) {
 
 }  // namespace
 
-std::string vertex_and_polygon_lines(const MeshFile& mesh, const Vertices& U) {
+std::string vertex_and_polygon_lines(const MeshFile& mesh, const Vertices& U, const Eigen::MatrixXd& more) {
   std::string out;
   for (Eigen::Index i = 0; i < U.rows(); ++i) {
     for (int c = 0; c < 3; ++c) {
       if (c > 0) out += ' ';
       append_number(out, U(i, c));
+    }
+    for (Eigen::Index c = 0; c < more.cols(); ++c) {
+      out += ' ';
+      append_number(out, more(i, c));
     }
     out += '\n';
   }
@@ -175,32 +179,47 @@ namespace {
 
 bool is_gltf(MeshFormat format) { return format == MeshFormat::gltf || format == MeshFormat::glb; }
 
-void lost_from_obj(const MeshFile& source, MeshFormat target, std::vector<std::string>& lost) {
-  bool texcoords = false, materials = false, groups = false, lines = false;
+// OBJ, PLY and glTF hold per-vertex colours, texture coordinates and normals; OFF and STL none.
+bool holds_attributes(MeshFormat format) { return format == MeshFormat::obj || format == MeshFormat::ply || is_gltf(format); }
+
+void lost_attributes(const MeshFile& source, MeshFormat target, std::vector<std::string>& lost) {
+  const bool holds = holds_attributes(target);
+  if (source.texcoords_at_seams && holds) lost.push_back("texture coordinates (not one per vertex: UV seams)");
+  else if ((source.texcoords.rows() > 0 || source.texcoords_at_seams) && !holds) lost.push_back("texture coordinates");
+  if (source.normals && !holds) lost.push_back("normals");
+  if (source.colours.rows() > 0 && !holds) lost.push_back("vertex colours");
+}
+
+void lost_from_obj(const MeshFile& source, std::vector<std::string>& lost) {
+  bool materials = false, groups = false, lines = false;
   for (const std::string& line : source.lines) {
     const auto tokens = tokens_of(line);
     if (tokens.empty()) continue;
-    texcoords |= tokens[0] == "vt";
     materials |= tokens[0] == "mtllib" || tokens[0] == "usemtl";
     groups |= tokens[0] == "g" || tokens[0] == "o";
     lines |= tokens[0] == "l";
   }
-  if (texcoords) lost.push_back("texture coordinates");
-  if (source.normal_count > 0 && !is_gltf(target)) lost.push_back("normals");  // glTF gets them recomputed
   if (materials) lost.push_back("materials");
   if (groups) lost.push_back("groups");
   if (lines) lost.push_back("line elements");
-  if (source.colours.rows() > 0 && target != MeshFormat::obj) lost.push_back("vertex colours");
 }
 
-void lost_from_ply(const PlyData& data, std::vector<std::string>& lost) {
+void lost_from_ply(const MeshFile& source, MeshFormat target, std::vector<std::string>& lost) {
+  const PlyData& data = *source.ply;
+  // The properties that became the neutral attributes go where the target holds those.
+  const bool holds = holds_attributes(target);
+  auto carried = [&](const std::string& name) {
+    if (name == "x" || name == "y" || name == "z") return true;
+    if (name == "nx" || name == "ny" || name == "nz") return holds && source.normals;
+    if (name == "red" || name == "green" || name == "blue") return holds && source.colours.rows() > 0;
+    for (const char* uv : {"s", "t", "u", "v", "texture_u", "texture_v", "texture_s", "texture_t"})
+      if (name == uv) return holds && source.texcoords.rows() > 0;
+    return false;
+  };
   std::string properties;
-  const PlyElement& vertices = data.elements[data.vertex_element];
-  for (int k = 0; k < static_cast<int>(vertices.properties.size()); ++k)
-    if (k != data.x && k != data.y && k != data.z && k != data.nx && k != data.ny && k != data.nz)
-      properties += (properties.empty() ? "" : ", ") + vertices.properties[k].name;
+  for (const PlyProperty& property : data.elements[data.vertex_element].properties)
+    if (!carried(property.name)) properties += (properties.empty() ? "" : ", ") + property.name;
   if (!properties.empty()) lost.push_back("vertex properties " + properties);
-  if (data.nx >= 0) lost.push_back("normals");
   std::string elements;
   for (const PlyElement& element : data.elements)
     if (element.name != "vertex" && element.name != "face") elements += (elements.empty() ? "" : ", ") + element.name;
@@ -211,13 +230,14 @@ void lost_from_ply(const PlyData& data, std::vector<std::string>& lost) {
 
 }  // namespace
 
-std::vector<std::string> lost_in_conversion(const MeshFile& source, MeshFormat target) {
+std::vector<std::string> lost_in_conversion(const MeshFile& source, MeshFormat target, bool rewritten) {
   std::vector<std::string> lost;
   if (source.gltf && source.gltf->tangents && is_gltf(target)) lost.push_back("tangents (stale once stylized: recompute them)");
-  if (target == source.format || (is_gltf(target) && is_gltf(source.format))) return lost;
+  if (!rewritten && (target == source.format || (is_gltf(target) && is_gltf(source.format)))) return lost;
+  lost_attributes(source, target, lost);
   if (source.gltf) lost_from_gltf(*source.gltf, lost);
-  if (source.format == MeshFormat::obj) lost_from_obj(source, target, lost);
-  if (source.ply && source.ply->vertex_element >= 0) lost_from_ply(*source.ply, lost);
+  if (source.format == MeshFormat::obj) lost_from_obj(source, lost);
+  if (source.ply && source.ply->vertex_element >= 0) lost_from_ply(source, target, lost);
   if (source.stl && std::any_of(source.stl->attributes.begin(), source.stl->attributes.end(),
                                 [](uint16_t word) { return word != 0; }))
     lost.push_back("STL attribute words (colours, in some tools)");

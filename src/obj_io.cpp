@@ -1,8 +1,10 @@
 #include "obj_io.h"
 
+#include <cmath>
 #include <limits>
 
 #include "text_reader.h"
+#include "vertex_geometry.h"
 
 namespace cubist {
 
@@ -32,6 +34,75 @@ Vertices recomputed_normals(const MeshFile& mesh, const Vertices& U) {
   return N;
 }
 
+// An OBJ's texture coordinates are per corner; other formats hold one per vertex, which they
+// are when every corner of a vertex names the same coordinates (no UV seam through it).
+void per_vertex_texcoords(MeshFile& mesh, const std::vector<double>& uv, const std::vector<long>& corner_texcoord) {
+  if (uv.empty()) return;
+  const Eigen::Index n = mesh.V.rows();
+  mesh.texcoords.setConstant(n, 2, std::nan(""));
+  std::vector<bool> cornered(n, false);
+  for (const int v : mesh.polygon_corners) cornered[v] = true;
+  for (Eigen::Index v = 0; v < n; ++v)
+    if (!cornered[v]) mesh.texcoords.row(v).setZero();  // no face uses it: nothing to look up
+  for (size_t k = 0; k < corner_texcoord.size(); ++k) {
+    const long t = corner_texcoord[k];
+    const int v = mesh.polygon_corners[k];
+    if (t < 0) {
+      mesh.texcoords_at_seams = true;  // a corner without: not every vertex has one
+      continue;
+    }
+    const Eigen::RowVector2d value(uv[2 * t], uv[2 * t + 1]);
+    if (std::isnan(mesh.texcoords(v, 0))) mesh.texcoords.row(v) = value;
+    else if (mesh.texcoords.row(v) != value) mesh.texcoords_at_seams = true;
+  }
+  if (mesh.texcoords_at_seams || mesh.texcoords.hasNaN()) {
+    mesh.texcoords_at_seams = true;
+    mesh.texcoords.resize(0, 2);
+  }
+}
+
+// An OBJ of what another format gave: positions with their colours (`v x y z r g b`), one
+// texture coordinate and one normal (recomputed) per vertex where the source had them.
+std::string converted_obj(const MeshFile& mesh, const Vertices& U) {
+  std::string out;
+  out.reserve(static_cast<size_t>(64 * U.rows()));
+  const bool colours = mesh.colours.rows() == U.rows(), texcoords = mesh.texcoords.rows() == U.rows();
+  for (Eigen::Index i = 0; i < U.rows(); ++i) {
+    append_xyz(out, "v", U.row(i));
+    if (colours)
+      for (int c = 0; c < 3; ++c) {
+        out += ' ';
+        append_number(out, mesh.colours(i, c));
+      }
+    out += '\n';
+  }
+  for (Eigen::Index i = 0; texcoords && i < U.rows(); ++i) {
+    out += "vt ";
+    append_number(out, mesh.texcoords(i, 0));
+    out += ' ';
+    append_number(out, mesh.texcoords(i, 1));
+    out += '\n';
+  }
+  if (mesh.normals) {
+    const Vertices N = area_weighted_vertex_normals(U, mesh.F);
+    for (Eigen::Index i = 0; i < U.rows(); ++i) {
+      append_xyz(out, "vn", N.row(i));
+      out += '\n';
+    }
+  }
+  for (int p = 0; p < mesh.polygon_count(); ++p) {
+    out += 'f';
+    for (int k = mesh.polygon_offsets[p]; k < mesh.polygon_offsets[p + 1]; ++k) {
+      const std::string index = std::to_string(mesh.polygon_corners[k] + 1);
+      out += ' ' + index;
+      if (texcoords) out += '/' + index;
+      if (mesh.normals) out += (texcoords ? "/" : "//") + index;
+    }
+    out += '\n';
+  }
+  return out;
+}
+
 }  // namespace
 
 MeshFile read_obj(const std::string& path) {
@@ -40,7 +111,8 @@ MeshFile read_obj(const std::string& path) {
   mesh.path = path;
   mesh.format = MeshFormat::obj;
   mesh.lines = split_lines(read_whole_file(path));
-  std::vector<double> xyz, rgb;
+  std::vector<double> xyz, rgb, uv;
+  std::vector<long> corner_texcoord;  // per polygon corner, -1 for none
   bool all_coloured = true;
   std::vector<int> polygon_line;  // for error messages found after the whole file is read
   long texcoord_count = 0;
@@ -72,6 +144,8 @@ MeshFile read_obj(const std::string& path) {
       mesh.line_normal[l] = mesh.normal_count++;
     } else if (keyword == "vt") {
       if (tokens.size() < 2) reader.fail(line, "a texture coordinate needs a value");
+      uv.push_back(reader.number(tokens[1], line, "texture coordinate"));
+      uv.push_back(tokens.size() > 2 ? reader.number(tokens[2], line, "texture coordinate") : 0.0);
       ++texcoord_count;
     } else if (keyword == "f") {
       if (tokens.size() < 4)
@@ -88,14 +162,14 @@ MeshFile read_obj(const std::string& path) {
           reader.fail(line, "vertex index " + std::string(corner.substr(0, slash)) + " out of range (" +
                                 std::to_string(vertex_count) + " vertices so far)");
         mesh.polygon_corners.push_back(static_cast<int>(resolved));
-        long normal = -1;
+        long normal = -1, texcoord = -1;
         if (slash != std::string_view::npos) {
           const std::string_view rest = corner.substr(slash + 1);
           const size_t slash2 = rest.find('/');
           const std::string_view vt = rest.substr(0, slash2);
           if (!vt.empty()) {
-            const long t = resolve_index(reader.integer(vt, line, "texture index"), texcoord_count);
-            if (t < 0 || t >= texcoord_count)
+            texcoord = resolve_index(reader.integer(vt, line, "texture index"), texcoord_count);
+            if (texcoord < 0 || texcoord >= texcoord_count)
               reader.fail(line, "texture coordinate index " + std::string(vt) + " out of range (" +
                                     std::to_string(texcoord_count) + " so far)");
           }
@@ -108,6 +182,7 @@ MeshFile read_obj(const std::string& path) {
           }
         }
         mesh.corner_normal.push_back(static_cast<int>(normal));
+        corner_texcoord.push_back(texcoord);
       }
       mesh.polygon_offsets.push_back(static_cast<int>(mesh.polygon_corners.size()));
       polygon_line.push_back(line);
@@ -122,6 +197,8 @@ MeshFile read_obj(const std::string& path) {
                                          std::to_string(n) + " vertices)");
   if (mesh.polygon_count() == 0) reader.fail("no faces");
   mesh.V = Eigen::Map<const Vertices>(xyz.data(), n, 3);
+  mesh.normals = mesh.normal_count > 0;
+  per_vertex_texcoords(mesh, uv, corner_texcoord);
   if (all_coloured && n > 0) {
     mesh.colours = Eigen::Map<const Vertices>(rgb.data(), n, 3);
     mesh.vertex_attributes["red"] = mesh.colours.col(0);
@@ -134,19 +211,7 @@ MeshFile read_obj(const std::string& path) {
 std::string obj_text(const MeshFile& mesh, const Vertices& U) {
   std::string out;
   out.reserve(mesh.lines.empty() ? 64 * U.rows() : mesh.lines.size() * 48);
-  if (mesh.format != MeshFormat::obj) {
-    for (Eigen::Index i = 0; i < U.rows(); ++i) {
-      append_xyz(out, "v", U.row(i));
-      out += '\n';
-    }
-    for (int p = 0; p < mesh.polygon_count(); ++p) {
-      out += 'f';
-      for (int k = mesh.polygon_offsets[p]; k < mesh.polygon_offsets[p + 1]; ++k)
-        out += ' ' + std::to_string(mesh.polygon_corners[k] + 1);
-      out += '\n';
-    }
-    return out;
-  }
+  if (mesh.format != MeshFormat::obj) return converted_obj(mesh, U);
   const Vertices N = recomputed_normals(mesh, U);
   std::vector<bool> normal_used(mesh.normal_count, false);
   for (int k : mesh.corner_normal)

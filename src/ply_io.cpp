@@ -49,6 +49,31 @@ std::string number_text(double v) {
 
 }  // namespace
 
+namespace {
+
+// The attributes every format gives in one form (mesh_io.h), from the usual property names.
+void neutral_attributes(MeshFile& mesh, const PlyData& data) {
+  const auto& a = mesh.vertex_attributes;
+  const Eigen::Index n = mesh.V.rows();
+  mesh.normals = data.nx >= 0 && data.ny >= 0 && data.nz >= 0;
+  for (const auto& [u, v] : {std::pair{"s", "t"}, {"u", "v"}, {"texture_u", "texture_v"}, {"texture_s", "texture_t"}})
+    if (a.count(u) && a.count(v)) {
+      mesh.texcoords.resize(n, 2);
+      mesh.texcoords << a.at(u), a.at(v);
+      break;
+    }
+  if (!a.count("red") || !a.count("green") || !a.count("blue")) return;
+  // Integer colours span their type (0..255 for uchar), floating-point ones 0..1.
+  double highest = 1.0;
+  for (const PlyProperty& property : data.elements[data.vertex_element].properties)
+    if (property.name == "red" && ply::kTypes[property.type].integer) highest = ply::kTypes[property.type].highest;
+  mesh.colours.resize(n, 3);
+  mesh.colours << a.at("red"), a.at("green"), a.at("blue");
+  mesh.colours /= highest;
+}
+
+}  // namespace
+
 void read_ply(const std::string& path, MeshFile& mesh) {
   const std::string bytes = read_whole_file(path);
   auto data = std::make_shared<PlyData>();
@@ -197,6 +222,7 @@ void read_ply(const std::string& path, MeshFile& mesh) {
     for (int i = 0; i < n; ++i) values(i) = vertices.records[i][k];
     mesh.vertex_attributes[vertices.properties[k].name] = values;
   }
+  neutral_attributes(mesh, *data);
   mesh.polygon_offsets.assign(1, 0);
   if (face_element < 0 || data->elements[face_element].count == 0) throw InputError(path + ": no faces");
   const PlyElement& faces = data->elements[face_element];

@@ -10,6 +10,7 @@
 #include "cubist/mesh_io.h"
 #include "ply_io.h"
 #include "ply_types.h"
+#include "vertex_geometry.h"
 
 namespace cubist {
 
@@ -61,14 +62,43 @@ Vertices polygon_vertex_normals(const MeshFile& mesh, const Vertices& U) {
 
 }  // namespace
 
+namespace {
+
+// An ASCII PLY of what another format gave: positions, and the normals (recomputed), colours and
+// texture coordinates it had.
+std::string plain_ply(const MeshFile& source, const Vertices& U) {
+  std::string header = "format ascii 1.0\ncomment written by cubist\nelement vertex " + std::to_string(U.rows()) +
+                       "\nproperty double x\nproperty double y\nproperty double z\n";
+  std::vector<Eigen::MatrixXd> columns;
+  if (source.normals) {
+    header += "property double nx\nproperty double ny\nproperty double nz\n";
+    columns.emplace_back(area_weighted_vertex_normals(U, source.F));
+  }
+  if (source.colours.rows() == U.rows()) {
+    header += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+    columns.emplace_back((source.colours.array().max(0.0).min(1.0) * 255.0).round().matrix());
+  }
+  if (source.texcoords.rows() == U.rows()) {
+    header += "property double s\nproperty double t\n";
+    columns.emplace_back(source.texcoords);
+  }
+  Eigen::Index width = 0;
+  for (const Eigen::MatrixXd& c : columns) width += c.cols();
+  Eigen::MatrixXd more(U.rows(), width);
+  width = 0;
+  for (const Eigen::MatrixXd& c : columns) {
+    more.middleCols(width, c.cols()) = c;
+    width += c.cols();
+  }
+  return header + "element face " + std::to_string(source.polygon_count()) +
+         "\nproperty list uchar int vertex_indices\nend_header\n" + vertex_and_polygon_lines(source, U, more);
+}
+
+}  // namespace
+
 std::string ply_bytes(const MeshFile& source, const Vertices& U) {
   std::string out = "ply\n";
-  if (!source.ply) {
-    out += "format ascii 1.0\ncomment written by cubist\nelement vertex " + std::to_string(U.rows()) +
-           "\nproperty double x\nproperty double y\nproperty double z\nelement face " +
-           std::to_string(source.polygon_count()) + "\nproperty list uchar int vertex_indices\nend_header\n";
-    return out + vertex_and_polygon_lines(source, U);
-  }
+  if (!source.ply) return out + plain_ply(source, U);
   const PlyData& data = *source.ply;
   // Positions and normals of an integer type cannot hold the new values: those properties are
   // written as double, their header lines changed to say so (ply_widened_properties).

@@ -1,22 +1,30 @@
 #include "cubist/subdivide.h"
 
 #include <algorithm>
+#include <array>
 #include <unordered_map>
+#include <vector>
 
 namespace cubist {
 
-TriangleMesh subdivide_midpoint(const Vertices& V, const Faces& F) {
+namespace {
+
+// The faces of one step, and for each new vertex (numbered from n on) the edge it halves.
+struct MidpointSplit {
+  Faces F;
+  std::vector<std::array<int, 2>> halved;
+};
+
+MidpointSplit split(Eigen::Index n, const Faces& F) {
   std::unordered_map<long long, int> midpoint;
   midpoint.reserve(static_cast<size_t>(F.rows()) * 2);
-  std::vector<Eigen::RowVector3d> added;
-  const long long n = V.rows();
+  MidpointSplit out;
   auto middle = [&](int a, int b) {
-    const long long key = std::min(a, b) * n + std::max(a, b);
-    auto [it, inserted] = midpoint.try_emplace(key, static_cast<int>(n + added.size()));
-    if (inserted) added.push_back(0.5 * (V.row(a) + V.row(b)));
+    const long long key = std::min(a, b) * static_cast<long long>(n) + std::max(a, b);
+    auto [it, inserted] = midpoint.try_emplace(key, static_cast<int>(n + static_cast<Eigen::Index>(out.halved.size())));
+    if (inserted) out.halved.push_back({a, b});
     return it->second;
   };
-  TriangleMesh out;
   out.F.resize(F.rows() * 4, 3);
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
@@ -26,10 +34,28 @@ TriangleMesh subdivide_midpoint(const Vertices& V, const Faces& F) {
     out.F.row(4 * f + 2) << ca, bc, c;
     out.F.row(4 * f + 3) << ab, bc, ca;
   }
-  out.V.resize(n + static_cast<Eigen::Index>(added.size()), 3);
-  out.V.topRows(n) = V;
-  for (size_t k = 0; k < added.size(); ++k) out.V.row(n + static_cast<Eigen::Index>(k)) = added[k];
   return out;
+}
+
+template <class Matrix>
+Matrix with_midpoints(const Matrix& values, const std::vector<std::array<int, 2>>& halved) {
+  const Eigen::Index n = values.rows();
+  Matrix out(n + static_cast<Eigen::Index>(halved.size()), values.cols());
+  out.topRows(n) = values;
+  for (size_t k = 0; k < halved.size(); ++k)
+    out.row(n + static_cast<Eigen::Index>(k)) = 0.5 * (values.row(halved[k][0]) + values.row(halved[k][1]));
+  return out;
+}
+
+}  // namespace
+
+TriangleMesh subdivide_midpoint(const Vertices& V, const Faces& F) {
+  MidpointSplit s = split(V.rows(), F);
+  return {with_midpoints(V, s.halved), std::move(s.F)};
+}
+
+Eigen::MatrixXd subdivide_values(const Faces& F, const Eigen::MatrixXd& values) {
+  return with_midpoints(values, split(values.rows(), F).halved);
 }
 
 }  // namespace cubist

@@ -196,7 +196,7 @@ TEST_CASE("glTF: a mesh of another format becomes a glTF of one mesh, and back")
   CHECK(model.meshes[0].primitives[0].attributes.count("NORMAL") == 1);
   write_mesh(dir.file("blob.obj"), m, m.V);
   CHECK(read_mesh(dir.file("blob.obj")).V == m.V);
-  CHECK(lost_in_conversion(m, MeshFormat::obj) == std::vector<std::string>{"normals"});
+  CHECK(lost_in_conversion(m, MeshFormat::obj).empty());
 }
 
 TEST_CASE("glTF: bad files are refused with one line naming the file, and nothing is written") {

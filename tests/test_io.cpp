@@ -395,8 +395,12 @@ TEST_CASE("converting between formats names what the target does not get") {
   const MeshFile obj = read_mesh(dir.file("box.obj"));
   CHECK(lost_in_conversion(obj, MeshFormat::obj).empty());
   const std::vector<std::string> to_ply = lost_in_conversion(obj, MeshFormat::ply);
-  for (const char* what : {"texture coordinates", "normals", "materials", "groups"})
+  for (const char* what : {"texture coordinates (not one per vertex: UV seams)", "materials", "groups"})
     CHECK(std::find(to_ply.begin(), to_ply.end(), what) != to_ply.end());
+  CHECK(std::find(to_ply.begin(), to_ply.end(), "normals") == to_ply.end());  // recomputed there
+  const std::vector<std::string> to_off = lost_in_conversion(obj, MeshFormat::off);
+  for (const char* what : {"texture coordinates", "normals"})
+    CHECK(std::find(to_off.begin(), to_off.end(), what) != to_off.end());
   const std::vector<std::string> to_stl = lost_in_conversion(obj, MeshFormat::stl);
   CHECK(std::find(to_stl.begin(), to_stl.end(), "polygons (split into triangles)") != to_stl.end());
   write_text(dir.file("c.ply"),

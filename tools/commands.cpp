@@ -222,10 +222,19 @@ int run_subdivide(const SubdivideArgs& args) {
   check_writable_mesh_path(args.output);
   const MeshFile mesh = read_mesh(args.input);
   TriangleMesh m{mesh.V, mesh.F};
-  for (int level = 0; level < args.levels; ++level) m = subdivide_midpoint(m.V, m.F);
-  write_mesh(args.output, make_mesh_file(m.V, m.F), m.V);
-  // The new vertices have no texture coordinates, normals or properties to interpolate yet.
-  warn_of_losses(lost_in_conversion(mesh, MeshFormat::off), args.input, args.output);
+  Eigen::MatrixXd colours = mesh.colours, texcoords = mesh.texcoords;
+  for (int level = 0; level < args.levels; ++level) {
+    if (colours.rows() > 0) colours = subdivide_values(m.F, colours);
+    if (texcoords.rows() > 0) texcoords = subdivide_values(m.F, texcoords);
+    m = subdivide_midpoint(m.V, m.F);
+  }
+  // A new file: the positions, faces and the attributes every format reads alike, interpolated.
+  MeshFile finer = make_mesh_file(m.V, m.F);
+  finer.colours = colours;
+  finer.texcoords = texcoords;
+  finer.normals = mesh.normals;
+  write_mesh(args.output, finer, m.V);
+  warn_of_losses(lost_in_conversion(mesh, format_from_extension(args.output), true), args.input, args.output);
   std::printf("wrote %s (%lld vertices, %lld faces)\n", args.output.c_str(),
               static_cast<long long>(m.V.rows()), static_cast<long long>(m.F.rows()));
   return 0;

@@ -35,7 +35,16 @@ struct MeshFile {
   std::vector<int> line_normal;       // normal index on a `vn` line, else -1
   std::vector<std::string> vertex_tail;  // what follows x y z on a `v` line (w, or r g b)
   std::vector<int> corner_normal;     // per polygon corner: 0-based normal index, or -1
-  Vertices colours;                   // OBJ `v x y z r g b`: #V by 3, or empty if any v lacks them
+
+  // What every format reader gives in one form, so that a file of another format gets it too:
+  // per-vertex colours in [0, 1] (OBJ `v x y z r g b`, PLY red/green/blue, glTF COLOR_0) and
+  // texture coordinates (OBJ `vt`, PLY s/t or u/v, glTF TEXCOORD_0), #V rows each or empty
+  // where a vertex lacks them; and whether the file has normals (written recomputed from the new
+  // positions wherever the target holds normals).
+  Vertices colours;
+  Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor> texcoords;
+  bool texcoords_at_seams = false;  // there are texture coordinates, but not one per vertex
+  bool normals = false;
 
   // Per-vertex values by name: PLY vertex properties (x, red, quality, ...), and for an OBJ with
   // vertex colours "red", "green", "blue".
@@ -62,7 +71,10 @@ void write_mesh(const std::string& path, const MeshFile& source, const Vertices&
 // What of `source` a file of format `target` written by write_mesh does not hold (texture
 // coordinates, normals, materials, groups, vertex properties by name, other PLY elements, STL
 // attribute words, polygons that STL splits into triangles): empty when nothing is lost.
-std::vector<std::string> lost_in_conversion(const MeshFile& source, MeshFormat target);
+// With `rewritten` the target is a new file of positions, faces and the attributes every format
+// reads alike (colours, texture coordinates, normals), as `cubist subdivide` writes it: the
+// source's own format then loses its other data too.
+std::vector<std::string> lost_in_conversion(const MeshFile& source, MeshFormat target, bool rewritten = false);
 
 // A mesh with only vertices and triangles, as a generator makes it.
 MeshFile make_mesh_file(const Vertices& V, const Faces& F);

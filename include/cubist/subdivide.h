@@ -10,4 +10,9 @@ namespace cubist {
 // not change, which makes it the way to grow a test mesh for scaling work.
 TriangleMesh subdivide_midpoint(const Vertices& V, const Faces& F);
 
+// Per-vertex values (texture coordinates, colours; one row per vertex of F's mesh) carried
+// through the same step: the rows of subdivide_midpoint(V, F).V's vertices, each new one the
+// mean of the two at the ends of the edge it halves.
+Eigen::MatrixXd subdivide_values(const Faces& F, const Eigen::MatrixXd& values);
+
 }  // namespace cubist

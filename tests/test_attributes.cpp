@@ -1,0 +1,119 @@
+// Colours, texture coordinates and normals carried between OBJ, PLY and glTF, and through
+// `cubist subdivide`; what a format cannot hold is named.
+#include <algorithm>
+
+#include <doctest/doctest.h>
+
+#include "cubist/sample_meshes.h"
+#include "cubist/subdivide.h"
+#include "test_files.h"
+
+using namespace cubist;
+using cubist::testing::TempDir;
+using cubist::testing::run_cubist;
+using cubist::testing::write_text;
+
+namespace {
+
+// A PLY of a small sphere with normals, 8-bit colours and texture coordinates s, t.
+std::string attributed_ply(const TriangleMesh& m) {
+  std::string text = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(m.V.rows()) +
+                     "\nproperty float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\n"
+                     "property float nz\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
+                     "property float s\nproperty float t\nelement face " + std::to_string(m.F.rows()) +
+                     "\nproperty list uchar int vertex_indices\nend_header\n";
+  for (Eigen::Index i = 0; i < m.V.rows(); ++i) {
+    const Eigen::RowVector3d p = m.V.row(i), n = p.normalized();
+    text += std::to_string(p(0)) + ' ' + std::to_string(p(1)) + ' ' + std::to_string(p(2)) + ' ' +
+            std::to_string(n(0)) + ' ' + std::to_string(n(1)) + ' ' + std::to_string(n(2)) + ' ' +
+            std::to_string(i % 256) + ' ' + std::to_string((7 * i) % 256) + " 255 " + std::to_string(0.25 * p(0) + 0.5) +
+            ' ' + std::to_string(0.125 * i) + '\n';
+  }
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f)
+    text += "3 " + std::to_string(m.F(f, 0)) + ' ' + std::to_string(m.F(f, 1)) + ' ' + std::to_string(m.F(f, 2)) + '\n';
+  return text;
+}
+
+bool contains(const std::vector<std::string>& list, const std::string& item) {
+  return std::find(list.begin(), list.end(), item) != list.end();
+}
+
+}  // namespace
+
+TEST_CASE("colours, texture coordinates and normals go from PLY to OBJ and glTF and back") {
+  TempDir dir;
+  write_text(dir.file("ball.ply"), attributed_ply(icosphere(1)));
+  const MeshFile ply = read_mesh(dir.file("ball.ply"));
+  REQUIRE(ply.colours.rows() == ply.V.rows());
+  REQUIRE(ply.texcoords.rows() == ply.V.rows());
+  CHECK(ply.normals);
+  CHECK(ply.colours(3, 0) == doctest::Approx(3.0 / 255.0));
+  CHECK(ply.colours.col(2).minCoeff() == 1.0);
+  CHECK(lost_in_conversion(ply, MeshFormat::obj).empty());
+  CHECK(lost_in_conversion(ply, MeshFormat::glb).empty());
+  const std::vector<std::string> to_off = lost_in_conversion(ply, MeshFormat::off);
+  for (const char* what : {"texture coordinates", "normals", "vertex colours"}) CHECK(contains(to_off, what));
+
+  write_mesh(dir.file("ball.obj"), ply, ply.V);
+  const MeshFile obj = read_mesh(dir.file("ball.obj"));
+  CHECK(obj.colours == ply.colours);  // exact: written as shortest round-trip decimals
+  CHECK(obj.texcoords == ply.texcoords);
+  CHECK(obj.normals);
+  CHECK(obj.V == ply.V);
+
+  write_mesh(dir.file("ball.glb"), ply, ply.V);
+  const MeshFile glb = read_mesh(dir.file("ball.glb"));
+  CHECK((glb.colours - ply.colours).cwiseAbs().maxCoeff() < 1e-7);  // float in glTF
+  CHECK((glb.texcoords - ply.texcoords).cwiseAbs().maxCoeff() < 1e-6);
+  CHECK(glb.normals);
+
+  // And on from glTF and OBJ to a PLY written by cubist: 8-bit colours, double coordinates.
+  write_mesh(dir.file("from_glb.ply"), glb, glb.V);
+  const MeshFile back = read_mesh(dir.file("from_glb.ply"));
+  CHECK((back.colours - ply.colours).cwiseAbs().maxCoeff() < 0.5 / 255.0);
+  CHECK(back.texcoords == glb.texcoords);
+  CHECK(back.normals);
+  write_mesh(dir.file("from_obj.glb"), obj, obj.V);
+  CHECK((read_mesh(dir.file("from_obj.glb")).texcoords - obj.texcoords).cwiseAbs().maxCoeff() < 1e-6);
+}
+
+TEST_CASE("an OBJ's texture coordinates go to other formats only where they are one per vertex") {
+  TempDir dir;
+  write_text(dir.file("quad.obj"),
+             "v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 1 1 0 0 0 1\nv 0 1 0 1 1 1\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+             "f 1/1 2/2 3/3\nf 1/1 3/3 4/4\n");
+  const MeshFile quad = read_mesh(dir.file("quad.obj"));
+  REQUIRE(quad.texcoords.rows() == 4);
+  CHECK(quad.texcoords.row(2) == Eigen::RowVector2d(1, 1));
+  CHECK(quad.colours.row(3) == Eigen::RowVector3d(1, 1, 1));
+  CHECK(lost_in_conversion(quad, MeshFormat::ply).empty());
+
+  write_text(dir.file("seam.obj"), "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.5 0.5\n"
+                                   "f 1/1 2/2 3/3\nf 1/5 3/3 4/4\n");  // vertex 1 has two
+  const MeshFile seam = read_mesh(dir.file("seam.obj"));
+  CHECK(seam.texcoords.rows() == 0);
+  CHECK(seam.texcoords_at_seams);
+  CHECK(contains(lost_in_conversion(seam, MeshFormat::glb), "texture coordinates (not one per vertex: UV seams)"));
+}
+
+TEST_CASE("cubist subdivide interpolates colours and texture coordinates") {
+  TempDir dir;
+  const TriangleMesh ball = icosphere(1);
+  write_text(dir.file("ball.ply"), attributed_ply(ball));
+  const auto run = run_cubist("subdivide '" + dir.file("ball.ply") + "' -o '" + dir.file("finer.ply") + "'");
+  INFO(run.output);
+  REQUIRE(run.exit_code == 0);
+  CHECK(run.output.find("not carried") == std::string::npos);
+  const MeshFile coarse = read_mesh(dir.file("ball.ply")), finer = read_mesh(dir.file("finer.ply"));
+  const TriangleMesh expected = subdivide_midpoint(coarse.V, coarse.F);
+  REQUIRE(finer.V.rows() == expected.V.rows());
+  CHECK(finer.F == expected.F);
+  const Eigen::MatrixXd texcoords = subdivide_values(coarse.F, coarse.texcoords);
+  CHECK((finer.texcoords - texcoords).cwiseAbs().maxCoeff() == 0.0);
+  const Eigen::MatrixXd colours = subdivide_values(coarse.F, coarse.colours);
+  CHECK((finer.colours - colours).cwiseAbs().maxCoeff() <= 0.5 / 255.0 + 1e-12);  // 8-bit again
+  CHECK(finer.normals);
+  // A new vertex halfway along the first face's first edge has the mean of its ends.
+  const int a = coarse.F(0, 0), b = coarse.F(0, 1), ab = expected.F(0, 1);
+  CHECK(finer.texcoords.row(ab) == 0.5 * (coarse.texcoords.row(a) + coarse.texcoords.row(b)));
+}
