@@ -28,7 +28,12 @@ Eigen::AlignedBox3d bounds_of(const Vertices& V) {
 }
 
 MeshPush mesh_push(const Eigen::AlignedBox3d& framing, const RenderOptions& o) {
-  const Eigen::Vector3d centre = framing.center();
+  // The camera is set up with z up; `to_z_up` turns the meshes' own up axis onto z first (a
+  // proper rotation: y up takes the front, +z, to -y, where the default azimuth looks from).
+  Eigen::Matrix3d to_z_up = Eigen::Matrix3d::Identity();
+  if (o.up_axis == 1) to_z_up << 1, 0, 0, 0, 0, -1, 0, 1, 0;
+  if (o.up_axis == 0) to_z_up << 0, 1, 0, 0, 0, 1, 1, 0, 0;
+  const Eigen::Vector3d centre = to_z_up * framing.center();
   const double radius = std::max(framing.diagonal().norm() / 2, 1e-12);
   constexpr double degree = std::numbers::pi / 180.0;
   const double az = o.azimuth_deg * degree, el = o.elevation_deg * degree;
@@ -65,10 +70,12 @@ MeshPush mesh_push(const Eigen::AlignedBox3d& framing, const RenderOptions& o) {
     projection(2, 3) = near * far / (near - far);
     projection(3, 2) = -1.0;
   }
-  const Eigen::Matrix4f vp = (projection * view).cast<float>();
+  Eigen::Matrix4d turn = Eigen::Matrix4d::Identity();
+  turn.topLeftCorner<3, 3>() = to_z_up;
+  const Eigen::Matrix4f vp = (projection * view * turn).cast<float>();
   MeshPush push{};
   std::memcpy(push.view_projection, vp.data(), sizeof push.view_projection);  // column-major
-  const Eigen::Vector3d light = (dir + 0.5 * up + 0.3 * right).normalized();
+  const Eigen::Vector3d light = to_z_up.transpose() * (dir + 0.5 * up + 0.3 * right).normalized();  // world
   for (int k = 0; k < 3; ++k) push.light[k] = static_cast<float>(light(k));
   push.flags[0] = o.shading == Shading::smooth ? 1u : 0u;
   push.flags[1] = o.edges ? 1u : 0u;

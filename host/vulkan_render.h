@@ -17,7 +17,10 @@ enum class Projection { orthographic, perspective };
 
 struct RenderOptions {
   int width = 800, height = 600;
-  double azimuth_deg = -60.0, elevation_deg = 20.0;  // camera direction around z (z is up)
+  // The meshes' up axis (0 x, 1 y, 2 z): the camera's azimuth turns about it and its elevation
+  // lifts toward it, so a y-up mesh stands as a z-up one does.
+  int up_axis = 2;
+  double azimuth_deg = -60.0, elevation_deg = 20.0;  // camera direction around the up axis
   Shading shading = Shading::flat;
   bool edges = false;  // draw every triangle's edges
   Projection projection = Projection::orthographic;

@@ -374,6 +374,28 @@ TEST_CASE("offscreen render: not blank, framed, and the cubified mesh looks diff
   CHECK(context->validation_errors() == 0);
 }
 
+TEST_CASE("a y-up mesh is drawn as the same mesh turned z-up") {
+  const auto context = device(true);
+  if (!context) return;
+  const TriangleMesh m = jittered(torus(24, 12), 0.3, 7);  // no symmetry to hide a wrong turn
+  Vertices z_up(m.V.rows(), 3);
+  z_up << m.V.col(0), -m.V.col(2), m.V.col(1);  // y up onto z, the front (+z) to -y
+  vk::RenderOptions y_view;
+  y_view.width = y_view.height = 96;
+  y_view.up_axis = 1;
+  vk::RenderOptions z_view = y_view;
+  z_view.up_axis = 2;
+  const std::vector<uint8_t> a = vk::render(*context, m.V, m.F, y_view), b = vk::render(*context, z_up, m.F, z_view);
+  int differing = 0, drawn = 0;
+  for (size_t p = 0; p < a.size(); p += 4) {
+    differing += std::abs(a[p] - b[p]) > 2;
+    drawn += a[p] < 250;
+  }
+  CHECK(drawn > 500);
+  CHECK(differing < 20);  // float rounding on a few edge pixels at most
+  CHECK(vk::render(*context, m.V, m.F, z_view) != a);  // and the up axis does change the picture
+}
+
 TEST_CASE("cubist render writes a PNG and refuses bad options") {
   const auto context = device();
   if (!context) return;

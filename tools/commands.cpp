@@ -158,7 +158,11 @@ int run_stylize(const StylizeArgs& args) {
   if (!args.stats.empty())
     write_file_atomically(args.stats, stats_json(report, stylizer).dump(1) + "\n");
   if (!args.log.empty()) write_file_atomically(args.log, history_csv(stylizer));
-  if (!args.render.empty()) render_before_after(args.render, mesh.V, U, mesh.F, args.render_look, args.backend.device);
+  if (!args.render.empty()) {
+    ViewArgs look = args.render_look;
+    look.up_axis = report.options.up_axis;
+    render_before_after(args.render, mesh.V, U, mesh.F, look, args.backend.device);
+  }
   // The note comes once the run succeeded, so that a failing run prints its one error line only.
   if (!backend.note.empty() && !args.quiet) std::fprintf(stderr, "cubist: note: %s\n", backend.note.c_str());
   if (!args.quiet) std::fputs(summary_text(report, stylizer).c_str(), stdout);

@@ -18,6 +18,7 @@ struct ViewArgs {
   std::string shading = "flat";  // flat | smooth
   std::string camera = "orthographic";  // orthographic | perspective
   bool edges = false;
+  int up_axis = 2;  // not an option of its own: the command's --up (stylize_inputs.h: up_axis)
 };
 
 struct StylizeArgs {
@@ -65,7 +66,7 @@ int run_subdivide(const SubdivideArgs& args);
 
 struct RenderArgs {
   std::vector<std::string> inputs;  // drawn side by side with one camera
-  std::string output;
+  std::string output, up;
   ViewArgs look;
   int device = -1;
 };

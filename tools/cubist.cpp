@@ -128,7 +128,7 @@ void add_solver_options(CLI::App* s, cubist::cli::StylizeArgs& stylize) {
                 "bottom (centroid over the input's, lowest point along --up on the input's lowest), pin "
                 "(where the pins hold it), or auto: pin when --pin is given, else centroid (--plain: pin)")
       ->check(CLI::IsMember({"auto", "pin", "centroid", "bottom"}))->capture_default_str();
-  s->add_option("--up", stylize.up, "The up axis for --anchor bottom: x, y or z (default: z for STL, y otherwise)")
+  s->add_option("--up", stylize.up, "The up axis for --anchor bottom, --render and the preview camera: x, y or z (default: z for STL, y otherwise)")
       ->check(CLI::IsMember({"x", "y", "z"}));
   s->add_option("--weights", stylize.weights,
                 "Edge weights: cotan, clamped (no face's share below 0), intrinsic (intrinsic Delaunay "
@@ -169,7 +169,7 @@ int main(int argc, char** argv) {
   };
   StylizeArgs stylize;
   auto* s = app.add_subcommand("stylize", "Cubify a mesh (OBJ, OFF, PLY or STL in; the format of OUT's extension out)");
-  s->add_option("input", stylize.input, "Input mesh (.obj, .off or .ply)")->required();
+  s->add_option("input", stylize.input, "Input mesh (.obj, .off, .ply, .stl, .gltf or .glb)")->required();
   s->add_option("-o,--output", stylize.output, "Output mesh; format from its extension")->required();
   add_solver_options(s, stylize);
   s->add_option("--stats", stylize.stats, "Write run statistics and per-iteration records as JSON");
@@ -255,14 +255,16 @@ int main(int argc, char** argv) {
 
   RenderArgs render;
   auto* r = app.add_subcommand("render", "Draw meshes offscreen with Vulkan into a PNG, side by side with one camera");
-  r->add_option("mesh", render.inputs, "Meshes (.obj, .off or .ply)")->required();
+  r->add_option("mesh", render.inputs, "Meshes (.obj, .off, .ply, .stl, .gltf or .glb)")->required();
   r->add_option("-o,--output", render.output, "PNG to write")->required();
+  r->add_option("--up", render.up, "The meshes' up axis: x, y or z (default: z for STL, y otherwise)")
+      ->check(CLI::IsMember({"x", "y", "z"}));
   add_view_options(r, render.look);
   r->add_option("--device", render.device, "Vulkan device index (see cubist devices)")->check(CLI::NonNegativeNumber);
 
   PreviewArgs preview;
   auto* p = app.add_subcommand("preview", "Watch a mesh cubify in a window and steer it (GLFW, Vulkan)");
-  p->add_option("input", preview.stylize.input, "Input mesh (.obj, .off or .ply)")->required();
+  p->add_option("input", preview.stylize.input, "Input mesh (.obj, .off, .ply, .stl, .gltf or .glb)")->required();
   p->add_option("-o,--output", preview.stylize.output, "Where the S key saves the current mesh (default: INPUT_preview.EXT)");
   add_solver_options(p, preview.stylize);
   add_backend_options(p, preview.stylize.backend);

@@ -187,7 +187,9 @@ int run_preview(const PreviewArgs& args) {
   // The preview runs until reldV says done, and on again after every change: no iteration cap
   // unless one was asked for.
   if (!args.iteration_cap_given) options.max_iterations = INT_MAX;
-  vk::RenderOptions view = render_options(args.look);
+  ViewArgs look = args.look;
+  look.up_axis = options.up_axis;
+  vk::RenderOptions view = render_options(look);
   const std::string save_path = args.stylize.output.empty() ? default_save_path(args.stylize.input) : args.stylize.output;
   format_from_extension(save_path);
   if (!args.screenshot.empty()) require_png_path(args.screenshot, "--screenshot writes a .png file");

@@ -8,6 +8,7 @@
 
 #ifdef CUBIST_HAVE_VULKAN
 #include "png_writer.h"
+#include "stylize_inputs.h"
 #include "vulkan_context.h"
 #include "vulkan_error.h"
 #endif
@@ -48,6 +49,7 @@ void write_panels(const std::string& path, const std::vector<Panel>& panels, con
 
 vk::RenderOptions render_options(const ViewArgs& look) {
   vk::RenderOptions options;
+  options.up_axis = look.up_axis;
   int used = 0;  // the whole text, so that '64x64junk' is refused
   if (std::sscanf(look.size.c_str(), "%dx%d%n", &options.width, &options.height, &used) != 2 ||
       used != static_cast<int>(look.size.size()) || options.width < 16 ||
@@ -82,7 +84,9 @@ void check_view_args(const ViewArgs& look) {
 
 int run_render(const RenderArgs& args) {
 #ifdef CUBIST_HAVE_VULKAN
-  const vk::RenderOptions options = render_options(args.look);
+  ViewArgs look = args.look;
+  look.up_axis = up_axis(args.up, args.inputs.front());
+  const vk::RenderOptions options = render_options(look);
   require_png_path(args.output, "the output of cubist render is a .png file");
   std::vector<MeshFile> meshes;
   for (const std::string& input : args.inputs) meshes.push_back(read_mesh(input));

@@ -58,7 +58,7 @@ StylizeOptions stylize_options(const StylizeArgs& args) {
   options.warm_start = !args.no_warm_start;
   if (!args.weights.empty()) options.weights = weights_option(args.weights);
   if (!args.plain || args.anchor != "auto") options.anchor = anchor_option(args.anchor);
-  options.up_axis = up_axis(args);
+  options.up_axis = up_axis(args.up, args.input);
   if (!args.plain) {
     options.anderson_history = args.anderson;
     options.hierarchy_levels = hierarchy_levels(args.hierarchy);
@@ -87,16 +87,16 @@ StylizeOptions::Anchor anchor_option(const std::string& text) {
   throw InputError("--anchor: auto, pin, centroid or bottom, got '" + text + "'");
 }
 
-int up_axis(const StylizeArgs& args) {
-  if (args.up.empty()) {
-    std::string ext = std::filesystem::path(args.input).extension().string();
+int up_axis(const std::string& up, const std::string& input) {
+  if (up.empty()) {
+    std::string ext = std::filesystem::path(input).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
     return ext == ".stl" ? 2 : 1;
   }
-  if (args.up == "x") return 0;
-  if (args.up == "y") return 1;
-  if (args.up == "z") return 2;
-  throw InputError("--up: x, y or z, got '" + args.up + "'");
+  if (up == "x") return 0;
+  if (up == "y") return 1;
+  if (up == "z") return 2;
+  throw InputError("--up: x, y or z, got '" + up + "'");
 }
 
 Weights weights_option(const std::string& text) {

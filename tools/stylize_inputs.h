@@ -23,7 +23,7 @@ StylizeOptions stylize_options(const StylizeArgs& args);
 Weights weights_option(const std::string& text);
 StylizeOptions::Anchor anchor_option(const std::string& text);
 // --up, or the input format's convention: z for STL (3D printing), y for the rest.
-int up_axis(const StylizeArgs& args);
+int up_axis(const std::string& up, const std::string& input);
 
 // --hierarchy: auto, off or N.
 int hierarchy_levels(const std::string& text);
