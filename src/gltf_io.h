@@ -30,12 +30,14 @@ struct GltfSpan {
 struct GltfData {
   tinygltf::Model model;
   std::vector<GltfSpan> spans;
-  bool tangents = false;  // some primitive has TANGENT, which writing drops
+  std::vector<int> meshes;  // the meshes read: all, or those `--mesh` named
+  bool tangents = false;    // a primitive of theirs has TANGENT, which writing drops
 };
 
 // Fills V, the triangles and mesh.gltf; throws InputError naming the file and what is wrong
 // (a missing buffer, an accessor out of its buffer, a primitive that is not triangles, ...).
-void read_gltf(const std::string& path, MeshFile& mesh);
+// Only the meshes named `only` where that is not empty.
+void read_gltf(const std::string& path, MeshFile& mesh, const std::string& only = {});
 
 // What a file of another format does not get of `data` (UVs, materials, node transforms, ...).
 void lost_from_gltf(const GltfData& data, std::vector<std::string>& lost);

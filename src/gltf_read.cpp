@@ -193,7 +193,7 @@ void refuse_compression(const tinygltf::Model& model, const GltfReader& reader) 
 
 }  // namespace
 
-void read_gltf(const std::string& path, MeshFile& mesh) {
+void read_gltf(const std::string& path, MeshFile& mesh, const std::string& only) {
   auto data = std::make_shared<GltfData>();
   tinygltf::Model& model = data->model;
   tinygltf::TinyGLTF loader;
@@ -216,7 +216,15 @@ void read_gltf(const std::string& path, MeshFile& mesh) {
   // TEXCOORD_0 and COLOR_0 where a primitive has them (NaN where not), for other formats.
   std::vector<Eigen::RowVector2d> uv;
   std::vector<Eigen::RowVector3d> rgb;
+  if (!only.empty() && std::none_of(model.meshes.begin(), model.meshes.end(),
+                                    [&](const tinygltf::Mesh& m) { return m.name == only; })) {
+    std::string names;
+    for (const tinygltf::Mesh& m : model.meshes) names += (names.empty() ? "'" : ", '") + m.name + "'";
+    reader.fail("no mesh is named '" + only + "' (the meshes: " + (names.empty() ? "none" : names) + ")");
+  }
   for (size_t m = 0; m < model.meshes.size(); ++m) {
+    if (!only.empty() && model.meshes[m].name != only) continue;
+    data->meshes.push_back(static_cast<int>(m));
     for (size_t p = 0; p < model.meshes[m].primitives.size(); ++p) {
       const tinygltf::Primitive& primitive = model.meshes[m].primitives[p];
       const std::string what = "mesh " + std::to_string(m) +
@@ -257,7 +265,7 @@ void read_gltf(const std::string& path, MeshFile& mesh) {
       for (const int c : corners) triangles.push_back(span->first_vertex + c);
     }
   }
-  if (triangles.empty()) reader.fail("no triangles in any mesh");
+  if (triangles.empty()) reader.fail(only.empty() ? "no triangles in any mesh" : "no triangles in mesh '" + only + "'");
   mesh.V.resize(static_cast<Eigen::Index>(positions.size()), 3);
   for (size_t i = 0; i < positions.size(); ++i) mesh.V.row(static_cast<Eigen::Index>(i)) = positions[i];
   mesh.F.resize(static_cast<Eigen::Index>(triangles.size() / 3), 3);

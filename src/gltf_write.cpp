@@ -60,8 +60,8 @@ void put_positions(GltfData& data, const MeshFile& source, const Vertices& U) {
       if (!model.accessors[accessor].maxValues.empty()) model.accessors[accessor].maxValues = {nhigh(0), nhigh(1), nhigh(2)};
     }
   }
-  for (tinygltf::Mesh& mesh : model.meshes)
-    for (tinygltf::Primitive& primitive : mesh.primitives) primitive.attributes.erase("TANGENT");
+  for (const int mesh : data.meshes)
+    for (tinygltf::Primitive& primitive : model.meshes[mesh].primitives) primitive.attributes.erase("TANGENT");
 }
 
 int add_view(tinygltf::Model& model, const void* bytes, size_t size, int target) {

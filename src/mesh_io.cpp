@@ -137,7 +137,9 @@ MeshFormat format_from_extension(const std::string& path) {
                    "' (cubist reads and writes .obj, .off, .ply, .stl, .gltf and .glb)");
 }
 
-MeshFile read_mesh(const std::string& path) {
+MeshFile read_mesh(const std::string& path) { return read_mesh(path, ReadOptions{}); }
+
+MeshFile read_mesh(const std::string& path, const ReadOptions& options) {
   MeshFile mesh;
   switch (format_from_extension(path)) {
     case MeshFormat::obj: mesh = read_obj(path); break;
@@ -157,7 +159,7 @@ MeshFile read_mesh(const std::string& path) {
       mesh.path = path;
       mesh.format = format_from_extension(path);
       check_regular_file(path);
-      read_gltf(path, mesh);
+      read_gltf(path, mesh, options.gltf_mesh);
       break;
   }
   mesh.F = triangulate(mesh.polygon_offsets, mesh.polygon_corners);

@@ -185,6 +185,44 @@ TEST_CASE("glTF: two primitives with a node transform read in world space, styli
   CHECK((from_glb.V - out.V).cwiseAbs().maxCoeff() < 1e-5 * diagonal);
 }
 
+TEST_CASE("glTF: --mesh stylizes one mesh by name and leaves the others as they were") {
+  TempDir dir;
+  tinygltf::Model two = split_sphere();
+  two.meshes.push_back(two.meshes[0]);  // a copy with accessors and bytes of its own
+  two.meshes[1].name = "other";
+  for (tinygltf::Primitive& p : two.meshes[1].primitives)
+    for (auto& [name, accessor] : p.attributes) {
+      const std::vector<unsigned char> bytes = accessor_bytes(two, accessor);
+      tinygltf::BufferView view;
+      view.buffer = 0;
+      view.byteOffset = two.buffers[0].data.size();
+      view.byteLength = bytes.size();
+      two.buffers[0].data.insert(two.buffers[0].data.end(), bytes.begin(), bytes.end());
+      two.bufferViews.push_back(view);
+      two.accessors.push_back(two.accessors[accessor]);
+      two.accessors.back().bufferView = static_cast<int>(two.bufferViews.size()) - 1;
+      two.accessors.back().byteOffset = 0;
+      accessor = static_cast<int>(two.accessors.size()) - 1;
+    }
+  tinygltf::Node second;
+  second.mesh = 1;
+  two.nodes.push_back(second);
+  two.scenes[0].nodes.push_back(1);
+  save(two, dir.file("two.glb"), true);
+  CHECK(read_mesh(dir.file("two.glb")).F.rows() == 2 * icosphere(2).F.rows());
+  const MeshFile ball = read_mesh(dir.file("two.glb"), {.gltf_mesh = "ball"});
+  CHECK(ball.F.rows() == icosphere(2).F.rows());
+  REQUIRE(run_cubist("stylize '" + dir.file("two.glb") + "' -o '" + dir.file("out.glb") + "' --mesh other -q").exit_code == 0);
+  const tinygltf::Model out = load(dir.file("out.glb"), true);
+  const auto& kept = two.meshes[0].primitives[0].attributes, changed = two.meshes[1].primitives[0].attributes;
+  CHECK(accessor_bytes(out, kept.at("POSITION")) == accessor_bytes(two, kept.at("POSITION")));
+  CHECK(out.meshes[0].primitives[0].attributes.count("TANGENT") == 1);  // not this mesh's to drop
+  CHECK(accessor_bytes(out, changed.at("POSITION")) != accessor_bytes(two, changed.at("POSITION")));
+  const auto wrong = run_cubist("stylize '" + dir.file("two.glb") + "' -o '" + dir.file("never.glb") + "' --mesh nope");
+  CHECK(wrong.exit_code != 0);
+  CHECK(wrong.output.find("no mesh is named 'nope' (the meshes: 'ball', 'other')") != std::string::npos);
+}
+
 TEST_CASE("glTF: a mesh of another format becomes a glTF of one mesh, and back") {
   TempDir dir;
   const TriangleMesh blob = sample_mesh("blob", 2);

@@ -98,7 +98,7 @@ int run_stylize(const StylizeArgs& args) {
                      {"axis_weights", args.axis_weights},         {"pin_file", args.pin_file}};
 
   auto start = Clock::now();
-  const MeshFile mesh = read_mesh(args.input);
+  const MeshFile mesh = read_mesh(args.input, {.gltf_mesh = args.gltf_mesh});
   report.seconds.read = seconds_since(start);
   report.vertices = static_cast<int>(mesh.V.rows());
   report.faces = static_cast<int>(mesh.F.rows());

@@ -23,6 +23,7 @@ struct ViewArgs {
 
 struct StylizeArgs {
   std::string input, output, stats, log, lambda_file, pin_file, lambda_colour, lambda_attribute, render;
+  std::string gltf_mesh;  // --mesh: one glTF mesh by name
   std::vector<std::string> lambda_regions, orientation_regions;
   std::string orientation_file, style = "cube";
   std::vector<double> orientation, orientation_axis, axis_weights;

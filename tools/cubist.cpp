@@ -44,6 +44,8 @@ const CLI::Validator whole_nonnegative = CLI::Validator(
 
 // The options that set up the solver, shared by stylize and preview.
 void add_solver_options(CLI::App* s, cubist::cli::StylizeArgs& stylize) {
+  s->add_option("--mesh", stylize.gltf_mesh,
+                "glTF: stylize only the mesh of this name (default: every mesh of the file, as one)");
   s->add_option("--lambda", stylize.lambda, "Cubeness (0: unchanged; authors' default 0.2)")
       ->check(finite_nonnegative)->capture_default_str();
   s->add_option("--tol", stylize.tolerance, "Stop when max|U - U_prev| / max|U - V| < tol")
@@ -168,7 +170,7 @@ int main(int argc, char** argv) {
     command->add_flag("--edges", look.edges, "Draw the triangles' edges");
   };
   StylizeArgs stylize;
-  auto* s = app.add_subcommand("stylize", "Cubify a mesh (OBJ, OFF, PLY or STL in; the format of OUT's extension out)");
+  auto* s = app.add_subcommand("stylize", "Cubify a mesh (OBJ, OFF, PLY, STL or glTF in; the format of OUT's extension out)");
   s->add_option("input", stylize.input, "Input mesh (.obj, .off, .ply, .stl, .gltf or .glb)")->required();
   s->add_option("-o,--output", stylize.output, "Output mesh; format from its extension")->required();
   add_solver_options(s, stylize);

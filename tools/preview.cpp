@@ -197,7 +197,7 @@ int run_preview(const PreviewArgs& args) {
     if (scripted_key(c) == -2)
       throw InputError(std::string("--keys: unknown key '") + c + "' (use space n r w f c s h q + - < > .)");
   apply_threads(args.stylize.threads);
-  const MeshFile mesh = read_mesh(args.stylize.input);
+  const MeshFile mesh = read_mesh(args.stylize.input, {.gltf_mesh = args.stylize.gltf_mesh});
   const BackendChoice backend = choose_backend(args.stylize.backend);
 
   Shared shared;

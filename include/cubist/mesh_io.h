@@ -62,6 +62,14 @@ struct MeshFile {
 // corners, a non-finite coordinate, no faces at all.
 MeshFile read_mesh(const std::string& path);
 
+struct ReadOptions {
+  // glTF: only the meshes of this name are read (and written back changed; the rest of the
+  // file is kept as it was); empty: every mesh. InputError, naming the meshes there are, when
+  // none has the name.
+  std::string gltf_mesh;
+};
+MeshFile read_mesh(const std::string& path, const ReadOptions& options);
+
 // Writes `source` with positions U to `path` in the format of its extension. An OBJ source
 // written as OBJ keeps every line but `v` and `vn`; vertex normals are recomputed from U as the
 // area-weighted normals of the polygons whose corners use them. Writes to a temporary file in the
