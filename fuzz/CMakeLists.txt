@@ -1,6 +1,6 @@
-# One harness per reader: OBJ, OFF, PLY, STL, and the control files of `cubist stylize` (per-vertex
+# One harness per reader: OBJ, OFF, PLY, STL, glTF (binary and JSON), and the control files of `cubist stylize` (per-vertex
 # lambda, pins, orientations, style polyhedra). Each checks what its reader promises.
-foreach(format obj off ply stl)
+foreach(format obj off ply stl glb gltf)
   add_executable(fuzz_${format} fuzz_mesh.cpp)
   target_compile_definitions(fuzz_${format} PRIVATE CUBIST_FUZZ_EXTENSION=".${format}")
   target_link_libraries(fuzz_${format} PRIVATE cubist_internal)

@@ -5,6 +5,7 @@
 
 #include "cubist/mesh_io.h"
 #include "fuzz_common.h"
+#include "gltf_io.h"
 
 using namespace cubist;
 
@@ -26,6 +27,28 @@ void check_mesh(const MeshFile& mesh) {
   fuzz::require(mesh.F.minCoeff() >= 0 && mesh.F.maxCoeff() < n, "triangles index vertices");
 }
 
+// A glTF holds float positions in each primitive's own frame: what it wrote reads back within a
+// float's rounding there, stretched at most by the condition of the node transform undone.
+void check_positions_read_back(const MeshFile& mesh, const MeshFile& again) {
+  if (!mesh.gltf) {
+    fuzz::require(again.V == mesh.V, "positions read back bit for bit");
+    return;
+  }
+  fuzz::require(again.V.rows() == mesh.V.rows(), "as many positions read back");
+  for (const GltfSpan& span : mesh.gltf->spans) {
+    const Eigen::Matrix4d local = span.world.inverse();
+    const double allowed = 1e-6 * transform_condition(span.world);
+    for (int i = 0; i < span.count; ++i) {
+      const auto frame = [&](const Vertices& V) {
+        return (local * V.row(span.first_vertex + i).transpose().homogeneous()).hnormalized().eval();
+      };
+      const Eigen::Vector3d a = frame(mesh.V), b = frame(again.V);
+      fuzz::require((a - b).lpNorm<Eigen::Infinity>() <= allowed * std::max(a.lpNorm<Eigen::Infinity>(), 1e-30),
+                    "glTF positions read back within float rounding");
+    }
+  }
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -43,7 +66,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       fuzz::broken_promise("what it wrote reads back");
     }
     std::filesystem::remove(copy);
-    fuzz::require(again.V == mesh.V, "positions read back bit for bit");
+    std::filesystem::remove(path + ".copy.bin");  // a .gltf's buffer
+    check_positions_read_back(mesh, again);
     fuzz::require(again.polygon_offsets == mesh.polygon_offsets && again.polygon_corners == mesh.polygon_corners,
                   "polygons read back unchanged");
   });

@@ -45,12 +45,13 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::filesystem::path dir = argv[1];
-  for (const char* harness : {"obj", "off", "ply", "stl", "controls"}) std::filesystem::create_directories(dir / harness);
+  for (const char* harness : {"obj", "off", "ply", "stl", "glb", "gltf", "controls"})
+    std::filesystem::create_directories(dir / harness);
   const TriangleMesh meshes[] = {icosphere(0), torus(6, 4), grid(2)};
   int k = 0;
   for (const TriangleMesh& m : meshes) {
     const MeshFile file = make_mesh_file(m.V, m.F);
-    for (const char* format : {"obj", "off", "ply", "stl"})
+    for (const char* format : {"obj", "off", "ply", "stl", "glb"})
       write_mesh((dir / format / ("sample" + std::to_string(k) + "." + format)).string(), file, m.V);
     write_text(dir / "ply" / ("binary" + std::to_string(k) + ".ply"), binary_ply(m, false));
     write_text(dir / "ply" / ("big_endian" + std::to_string(k) + ".ply"), binary_ply(m, true));
@@ -72,6 +73,17 @@ int main(int argc, char** argv) {
              "solid seed part\nfacet normal 0 0 1\n outer loop\n  vertex 0 0 0\n  vertex 1 0 0\n  vertex 1 1 0\n"
              " endloop\nendfacet\nfacet normal 0 0 1\n outer loop\n  vertex 0 0 0\n  vertex 1 1 0\n"
              "  vertex 0 1 0.5\n endloop\nendfacet\nendsolid seed part\n");
+  // A .gltf with its buffer inline (a fuzzer's input is one file): a triangle with normals, under
+  // a node that moves, turns and scales it.
+  write_text(dir / "gltf" / "triangle.gltf",
+             R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],)"
+             R"("nodes":[{"mesh":0,"translation":[1,2,3],"rotation":[0,0.6,0,0.8],"scale":[2,2,2]}],)"
+             R"("meshes":[{"name":"tri","primitives":[{"attributes":{"POSITION":0,"NORMAL":1},"mode":4}]}],)"
+             R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},)"
+             R"({"bufferView":0,"byteOffset":36,"componentType":5126,"count":3,"type":"VEC3"}],)"
+             R"("bufferViews":[{"buffer":0,"byteLength":72}],"buffers":[{"byteLength":72,"uri":)"
+             R"("data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAAAAAAAAAAAAIA/)"
+             R"(AAAAAAAAAAAAAIA/AAAAAAAAAAAAAIA/"}]})" "\n");
   write_text(dir / "controls" / "lambda.txt", "0.1\n0.2 # comment\n0.3\n0.4\n");
   write_text(dir / "controls" / "pins.txt", "0\n1 0.5 0.25 -1\n# comment\n3 0 0 2\n");
   write_text(dir / "controls" / "orientations.txt", "10 20 30\n0 0 0\n45 0 0\n0 90 -180\n");

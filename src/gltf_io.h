@@ -34,6 +34,11 @@ struct GltfData {
   bool tangents = false;    // a primitive of theirs has TANGENT, which writing drops
 };
 
+// How much a node transform can stretch rounding errors when it is undone: the ratio of the
+// largest to the smallest singular value of its linear part (infinite for a singular one). The
+// reader refuses transforms over 1e8.
+double transform_condition(const Eigen::Matrix4d& world);
+
 // Fills V, the triangles and mesh.gltf; throws InputError naming the file and what is wrong
 // (a missing buffer, an accessor out of its buffer, a primitive that is not triangles, ...).
 // Only the meshes named `only` where that is not empty.

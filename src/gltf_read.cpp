@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 
 #include "cubist/error.h"
 #include "cubist/mesh_io.h"
@@ -134,6 +135,15 @@ Eigen::Matrix4d local_transform(const tinygltf::Node& node) {
   return T.matrix();
 }
 
+}  // namespace
+
+double transform_condition(const Eigen::Matrix4d& M) {
+  const Eigen::Vector3d s = Eigen::JacobiSVD<Eigen::Matrix3d>(M.topLeftCorner<3, 3>()).singularValues();
+  return s(2) > 0 ? s(0) / s(2) : HUGE_VAL;
+}
+
+namespace {
+
 // The world transform of the first node that draws each mesh (identity for a mesh no node draws),
 // walking the default scene (or every scene) depth first.
 std::vector<Eigen::Matrix4d> mesh_transforms(const tinygltf::Model& model, const GltfReader& reader) {
@@ -154,6 +164,9 @@ std::vector<Eigen::Matrix4d> mesh_transforms(const tinygltf::Model& model, const
     const tinygltf::Node& node = model.nodes[index];
     const Eigen::Matrix4d M = parent * local_transform(node);
     if (!M.allFinite()) reader.fail("node " + std::to_string(index) + " has a transform that is not finite");
+    // Writing back undoes the transform: one that flattens space (or nearly) cannot be undone.
+    if (node.mesh >= 0 && transform_condition(M) > 1e8)
+      reader.fail("node " + std::to_string(index) + " has a transform that flattens its mesh (singular)");
     if (node.mesh >= static_cast<int>(model.meshes.size())) reader.fail("node " + std::to_string(index) + " draws a mesh that does not exist");
     if (node.mesh >= 0 && !placed[node.mesh]) {
       world[node.mesh] = M;
