@@ -37,15 +37,20 @@ void check_positions_read_back(const MeshFile& mesh, const MeshFile& again) {
   fuzz::require(again.V.rows() == mesh.V.rows(), "as many positions read back");
   for (const GltfSpan& span : mesh.gltf->spans) {
     const Eigen::Matrix4d local = span.world.inverse();
-    const double allowed = 1e-6 * transform_condition(span.world);
-    for (int i = 0; i < span.count; ++i) {
-      const auto frame = [&](const Vertices& V) {
-        return (local * V.row(span.first_vertex + i).transpose().homogeneous()).hnormalized().eval();
-      };
-      const Eigen::Vector3d a = frame(mesh.V), b = frame(again.V);
-      fuzz::require((a - b).lpNorm<Eigen::Infinity>() <= allowed * std::max(a.lpNorm<Eigen::Infinity>(), 1e-30),
+    const auto frame = [&](const Vertices& V, int i) {
+      return (local * V.row(span.first_vertex + i).transpose().homogeneous()).hnormalized().eval();
+    };
+    // Rounding is relative to the sizes undoing the transform goes through: the positions in
+    // both frames and the translation taken off them.
+    double extent = 1e-30;
+    for (int i = 0; i < span.count; ++i)
+      extent = std::max({extent, frame(mesh.V, i).lpNorm<Eigen::Infinity>(),
+                         local.topLeftCorner<3, 3>().norm() * mesh.V.row(span.first_vertex + i).lpNorm<Eigen::Infinity>() +
+                             local.col(3).head<3>().lpNorm<Eigen::Infinity>()});
+    const double allowed = 1e-6 * transform_condition(span.world) * extent;
+    for (int i = 0; i < span.count; ++i)
+      fuzz::require((frame(mesh.V, i) - frame(again.V, i)).lpNorm<Eigen::Infinity>() <= allowed,
                     "glTF positions read back within float rounding");
-    }
   }
 }
 

@@ -38,6 +38,8 @@ public:
     size_t stride = 0;
     int count = 0;
     int component_type = 0;
+    int buffer = -1;
+    size_t begin = 0, element = 0;  // where the first element starts in the buffer, its size
   };
   Elements elements(int index, int type, const std::string& what) const {
     if (index < 0 || index >= static_cast<int>(model_.accessors.size()))
@@ -63,7 +65,8 @@ public:
         a.byteOffset > view.byteLength || end > view.byteLength || stride < element)
       fail(name + " reaches past the end of its buffer (" + std::to_string(buffer_size) + " bytes)");
     const unsigned char* base = model_.buffers[view.buffer].data.data() + view.byteOffset + a.byteOffset;
-    return {base, stride, static_cast<int>(a.count), a.componentType};
+    return {base, stride, static_cast<int>(a.count), a.componentType, view.buffer,
+            static_cast<size_t>(base - model_.buffers[view.buffer].data.data()), element};
   }
 
   Eigen::Vector3d float3(const Elements& e, int i) const {
@@ -197,6 +200,57 @@ void read_colours_and_texcoords(const GltfReader& reader, const tinygltf::Primit
   }
 }
 
+// Two accessors' bytes meet: their spans cross, unless they interleave in one stride.
+bool share_bytes(const GltfReader::Elements& a, const GltfReader::Elements& b) {
+  const size_t a_end = a.begin + (a.count - 1) * a.stride + a.element, b_end = b.begin + (b.count - 1) * b.stride + b.element;
+  if (a.buffer != b.buffer || a_end <= b.begin || b_end <= a.begin) return false;
+  if (a.stride != b.stride) return true;
+  const size_t s = a.stride, gap = (b.begin % s + s - a.begin % s) % s;  // b's element after a's, within a stride
+  return gap < a.element || s - gap < b.element;
+}
+
+// Writing back overwrites the position and normal accessors: none may share bytes with another
+// accessor or an image, or writing would change that too.
+void refuse_shared_bytes(const GltfData& data, const GltfReader& reader) {
+  for (const GltfSpan& span : data.spans)
+    for (const GltfSpan& other : data.spans)
+      for (const int normal : other.normal_accessors)
+        if (normal == span.accessor)
+          reader.fail("accessor " + std::to_string(normal) + " is both a POSITION and a NORMAL");
+  std::vector<int> written;
+  for (const GltfSpan& span : data.spans) {
+    written.push_back(span.accessor);
+    written.insert(written.end(), span.normal_accessors.begin(), span.normal_accessors.end());
+  }
+  std::sort(written.begin(), written.end());
+  written.erase(std::unique(written.begin(), written.end()), written.end());
+  const tinygltf::Model& model = reader.model();
+  std::vector<GltfReader::Elements> all(model.accessors.size());  // count 0: not checked against
+  for (size_t a = 0; a < all.size(); ++a) {
+    try {
+      all[a] = reader.elements(static_cast<int>(a), model.accessors[a].type, "accessor");
+    } catch (const InputError&) {
+      // an accessor no primitive reads need not be valid
+    }
+  }
+  for (const int w : written) {
+    const GltfReader::Elements& mine = all[w];
+    for (int other = 0; other < static_cast<int>(all.size()); ++other) {
+      if (other == w || all[other].count == 0) continue;
+      if (share_bytes(mine, all[other]))
+        reader.fail("accessor " + std::to_string(w) + " (a position or normal, which cubist rewrites) shares bytes with accessor " +
+                    std::to_string(other));
+    }
+    for (const tinygltf::Image& image : model.images) {
+      if (image.bufferView < 0 || image.bufferView >= static_cast<int>(model.bufferViews.size())) continue;
+      const tinygltf::BufferView& view = model.bufferViews[image.bufferView];
+      const size_t end = mine.begin + (mine.count - 1) * mine.stride + mine.element;
+      if (view.buffer == mine.buffer && view.byteOffset < end && mine.begin < view.byteOffset + view.byteLength)
+        reader.fail("accessor " + std::to_string(w) + " (a position or normal, which cubist rewrites) shares bytes with an image");
+    }
+  }
+}
+
 void refuse_compression(const tinygltf::Model& model, const GltfReader& reader) {
   for (const std::string& extension : model.extensionsRequired)
     if (extension == "KHR_draco_mesh_compression" || extension == "EXT_meshopt_compression" ||
@@ -278,6 +332,7 @@ void read_gltf(const std::string& path, MeshFile& mesh, const std::string& only)
       for (const int c : corners) triangles.push_back(span->first_vertex + c);
     }
   }
+  refuse_shared_bytes(*data, reader);
   if (triangles.empty()) reader.fail(only.empty() ? "no triangles in any mesh" : "no triangles in mesh '" + only + "'");
   mesh.V.resize(static_cast<Eigen::Index>(positions.size()), 3);
   for (size_t i = 0; i < positions.size(); ++i) mesh.V.row(static_cast<Eigen::Index>(i)) = positions[i];

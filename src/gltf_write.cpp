@@ -1,3 +1,4 @@
+#include <bit>
 #include <cstring>
 #include <filesystem>
 #include <sstream>
@@ -176,12 +177,69 @@ bool leave_image(const std::string*, const std::string*, const tinygltf::Image*,
   return false;
 }
 
-std::string serialized(tinygltf::Model& model, bool binary) {
+// tinygltf writes an object that ends up empty (a scene without nodes) as null, which no reader
+// takes, tinygltf's included: back to an empty object. Extras, the user's own, stay as they are.
+void restore_empty_objects(nlohmann::json& json) {
+  if (json.is_array()) {
+    for (nlohmann::json& item : json) {
+      if (item.is_null()) item = nlohmann::json::object();
+      restore_empty_objects(item);
+    }
+  } else if (json.is_object()) {
+    for (auto item = json.begin(); item != json.end();) {
+      if (item.key() == "extras") {
+        ++item;
+      } else if (item->is_null()) {
+        item = json.erase(item);
+      } else {
+        restore_empty_objects(*item);
+        ++item;
+      }
+    }
+  }
+}
+
+// The model's JSON, its buffers' bytes left out (they are written as files or a GLB chunk).
+nlohmann::json model_json(tinygltf::Model& model, std::vector<std::vector<unsigned char>>& buffers) {
+  for (tinygltf::Buffer& buffer : model.buffers) {
+    buffers.push_back(std::move(buffer.data));
+    buffer.data.clear();
+  }
   tinygltf::TinyGLTF writer;
   writer.SetImageWriter(leave_image, nullptr);
   std::ostringstream out;
-  if (!writer.WriteGltfSceneToStream(&model, out, !binary, binary)) throw InternalError("tinygltf could not serialise the model");
-  return out.str();
+  if (!writer.WriteGltfSceneToStream(&model, out, false, false)) throw InternalError("tinygltf could not serialise the model");
+  nlohmann::json json = nlohmann::json::parse(out.str());
+  restore_empty_objects(json);
+  for (size_t i = 0; i < buffers.size(); ++i) {
+    json["buffers"][i].erase("uri");
+    json["buffers"][i]["byteLength"] = buffers[i].size();
+  }
+  return json;
+}
+
+static_assert(std::endian::native == std::endian::little, "GLB words are written in the host's byte order");
+void append_u32(std::string& out, uint32_t value) { out.append(reinterpret_cast<const char*>(&value), 4); }
+
+// The GLB container: a header, the JSON chunk padded with spaces, the binary chunk with zeros.
+std::string glb_bytes(const nlohmann::json& json, const std::vector<unsigned char>& binary) {
+  std::string text = json.dump();
+  text.resize((text.size() + 3) / 4 * 4, ' ');
+  std::string bin(binary.begin(), binary.end());
+  bin.resize((bin.size() + 3) / 4 * 4, '\0');
+  std::string out;
+  append_u32(out, 0x46546C67);  // "glTF"
+  append_u32(out, 2);
+  append_u32(out, static_cast<uint32_t>(12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin.size())));
+  append_u32(out, static_cast<uint32_t>(text.size()));
+  append_u32(out, 0x4E4F534A);  // "JSON"
+  out += text;
+  if (!bin.empty()) {
+    append_u32(out, static_cast<uint32_t>(bin.size()));
+    append_u32(out, 0x004E4942);  // "BIN"
+    out += bin;
+  }
+  return out;
 }
 
 }  // namespace
@@ -197,25 +255,20 @@ void write_gltf(const std::string& path, const MeshFile& source, const Vertices&
   } else {
     model = new_model(source, U);
   }
+  std::vector<std::vector<unsigned char>> buffers;
   if (format_from_extension(path) == MeshFormat::glb) {
     merge_buffers(model);
-    write_file_atomically(path, serialized(model, true));
+    const nlohmann::json json = model_json(model, buffers);
+    write_file_atomically(path, glb_bytes(json, buffers.empty() ? std::vector<unsigned char>{} : buffers[0]));
     return;
   }
   // A .gltf with its buffers in files beside it, named after it.
+  nlohmann::json json = model_json(model, buffers);
   const fs::path target(path);
-  std::vector<std::pair<std::string, std::vector<unsigned char>>> files;
-  for (size_t i = 0; i < model.buffers.size(); ++i) {
-    const std::string name = target.stem().string() + (model.buffers.size() > 1 ? "_" + std::to_string(i) : "") + ".bin";
-    files.emplace_back(name, std::move(model.buffers[i].data));
-    model.buffers[i].data.clear();
-  }
-  nlohmann::json json = nlohmann::json::parse(serialized(model, false));
-  for (size_t i = 0; i < files.size(); ++i) {
-    json["buffers"][i]["uri"] = files[i].first;
-    json["buffers"][i]["byteLength"] = files[i].second.size();
-    write_file_atomically((target.parent_path() / files[i].first).string(),
-                          std::string(files[i].second.begin(), files[i].second.end()));
+  for (size_t i = 0; i < buffers.size(); ++i) {
+    const std::string name = target.stem().string() + (buffers.size() > 1 ? "_" + std::to_string(i) : "") + ".bin";
+    json["buffers"][i]["uri"] = name;
+    write_file_atomically((target.parent_path() / name).string(), std::string(buffers[i].begin(), buffers[i].end()));
   }
   write_file_atomically(path, json.dump(2) + "\n");
 }
