@@ -87,6 +87,17 @@ TEST_CASE("an OBJ's texture coordinates go to other formats only where they are 
   CHECK(quad.texcoords.row(2) == Eigen::RowVector2d(1, 1));
   CHECK(quad.colours.row(3) == Eigen::RowVector3d(1, 1, 1));
   CHECK(lost_in_conversion(quad, MeshFormat::ply).empty());
+  write_mesh(dir.file("quad.ply"), quad, quad.V);  // OBJ -> PLY: 8-bit colours, exact UVs
+  const MeshFile ply = read_mesh(dir.file("quad.ply"));
+  CHECK(ply.texcoords == quad.texcoords);
+  CHECK(ply.colours == quad.colours);  // 0 and 1 survive 8 bits exactly
+  write_mesh(dir.file("quad.glb"), quad, quad.V);  // OBJ -> glTF -> OBJ
+  const MeshFile glb = read_mesh(dir.file("quad.glb"));
+  write_mesh(dir.file("again.obj"), glb, glb.V);
+  const MeshFile again = read_mesh(dir.file("again.obj"));
+  CHECK(again.texcoords == glb.texcoords);
+  CHECK(again.colours == glb.colours);
+  CHECK((again.texcoords - quad.texcoords).cwiseAbs().maxCoeff() < 1e-7);
 
   write_text(dir.file("seam.obj"), "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.5 0.5\n"
                                    "f 1/1 2/2 3/3\nf 1/5 3/3 4/4\n");  // vertex 1 has two
