@@ -12,6 +12,7 @@
 #include "cubist/error.h"
 #include "cubist/mesh_io.h"
 #include "gltf_io.h"
+#include "text_reader.h"
 
 namespace cubist {
 
@@ -23,6 +24,29 @@ bool keep_encoded_image(tinygltf::Image* image, const int, std::string*, std::st
                         const unsigned char* bytes, int size, void*) {
   if (image->uri.empty() && image->bufferView < 0) image->image.assign(bytes, bytes + size);
   return true;
+}
+
+// The files a glTF names (buffers, images) read as cubist reads every file: only regular files
+// (a URI naming a folder had tinygltf allocate the folder's nonsense size), and no shell-style
+// expansion of a hostile URI.
+bool file_exists(const std::string& path, void*) {
+  std::error_code error;
+  return std::filesystem::is_regular_file(path, error);
+}
+std::string path_as_given(const std::string& path, void*) { return path; }
+bool read_named_file(std::vector<unsigned char>* out, std::string* error, const std::string& path, void*) {
+  try {
+    const std::string bytes = read_whole_file(path);
+    out->assign(bytes.begin(), bytes.end());
+    return true;
+  } catch (const InputError& e) {
+    if (error) *error += std::string(e.what()) + "\n";
+    return false;
+  }
+}
+bool never_write(std::string* error, const std::string&, const std::vector<unsigned char>&, void*) {
+  if (error) *error += "cubist's glTF reader writes no files\n";
+  return false;
 }
 
 class GltfReader {
@@ -265,6 +289,7 @@ void read_gltf(const std::string& path, MeshFile& mesh, const std::string& only)
   tinygltf::Model& model = data->model;
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keep_encoded_image, nullptr);
+  loader.SetFsCallbacks({file_exists, path_as_given, read_named_file, never_write, nullptr});
   loader.SetStoreOriginalJSONForExtrasAndExtensions(false);
   std::string error, warning;
   const bool binary = mesh.format == MeshFormat::glb;
