@@ -37,6 +37,10 @@ std::string path_as_given(const std::string& path, void*) { return path; }
 bool read_named_file(std::vector<unsigned char>* out, std::string* error, const std::string& path, void*) {
   try {
     const std::string bytes = read_whole_file(path);
+    if (bytes.empty()) {  // tinygltf would read its byte 0
+      if (error) *error += "the file is empty\n";
+      return false;
+    }
     out->assign(bytes.begin(), bytes.end());
     return true;
   } catch (const InputError& e) {
