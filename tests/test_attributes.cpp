@@ -27,7 +27,7 @@ std::string attributed_ply(const TriangleMesh& m) {
     text += std::to_string(p(0)) + ' ' + std::to_string(p(1)) + ' ' + std::to_string(p(2)) + ' ' +
             std::to_string(n(0)) + ' ' + std::to_string(n(1)) + ' ' + std::to_string(n(2)) + ' ' +
             std::to_string(i % 256) + ' ' + std::to_string((7 * i) % 256) + " 255 " + std::to_string(0.25 * p(0) + 0.5) +
-            ' ' + std::to_string(0.125 * i) + '\n';
+            ' ' + std::to_string(0.125 * static_cast<double>(i)) + '\n';
   }
   for (Eigen::Index f = 0; f < m.F.rows(); ++f)
     text += "3 " + std::to_string(m.F(f, 0)) + ' ' + std::to_string(m.F(f, 1)) + ' ' + std::to_string(m.F(f, 2)) + '\n';
