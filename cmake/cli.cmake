@@ -9,6 +9,7 @@ add_executable(cubist
   tools/report.cpp
   tools/bench.cpp
   tools/weights_study.cpp
+  tools/solve_study.cpp
   tools/material_files.cpp
   tools/backend_choice.cpp
   tools/stylize_inputs.cpp

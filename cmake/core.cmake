@@ -34,6 +34,7 @@ add_library(cubist_core
   src/energy.cpp
   src/error.cpp
   src/global_step.cpp
+  src/supernodal_factor.cpp
   src/gltf_read.cpp
   src/gltf_write.cpp
   src/intrinsic_delaunay.cpp

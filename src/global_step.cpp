@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include <Eigen/OrderingMethods>
+#include <Eigen/SparseCholesky>
 
 #include "cubist/error.h"
 
@@ -134,16 +135,21 @@ GlobalSolver::GlobalSolver(const Eigen::SparseMatrix<double>& L, std::vector<int
   P.indices() = permutation_;
   Eigen::SparseMatrix<double> ordered(nf, nf);
   ordered = L_ff.selfadjointView<Eigen::Lower>().twistedBy(P);
-  factor_.compute(ordered);
-  if (factor_.info() != Eigen::Success || (nf > 0 && !(factor_.vectorD().minCoeff() > 0.0)))
-    throw InternalError("the reduced Laplacian is not positive definite; is every connected "
-                        "component pinned?");
-  inverse_diagonal_ = factor_.vectorD().cwiseInverse();  // vectorD() returns a copy
+  {
+    // Eigen's simplicial factorisation, then its factor stored by supernodes (Eigen's copy
+    // freed at the end of this block).
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::NaturalOrdering<int>> ldlt;
+    ldlt.compute(ordered);
+    ordered = Eigen::SparseMatrix<double>();
+    if (ldlt.info() != Eigen::Success || (nf > 0 && !(ldlt.vectorD().minCoeff() > 0.0)))
+      throw InternalError("the reduced Laplacian is not positive definite; is every connected "
+                          "component pinned?");
+    factor_ = SupernodalFactor(ldlt.matrixL().nestedExpression(), ldlt.vectorD());
+  }
   y_.resize(nf, 3);
   // Two threads pay for waking the second above some 20k unknowns; the halves are the same
   // either way, so the result does not change.
   parallel_ = nf > 20000;
-  split_factor();
   set_targets(targets);
 }
 
@@ -153,144 +159,13 @@ void GlobalSolver::set_targets(const Vertices& targets) {
   pinned_rhs_ = L_fp_ * targets_;
 }
 
-// Columns of the factor in three sets: two unions of elimination subtrees of about equal work
-// and the ancestors of both (near the root: the top separators of the nested dissection). A
-// column's nonzero rows are its ancestors, so the two parts touch their own rows and the
-// separator's only: they run side by side, each adding its updates of separator rows into a
-// buffer of its own. The split depends on the factor alone, never on the thread count.
-void GlobalSolver::split_factor() {
-  const Eigen::SparseMatrix<double>& L = factor_.matrixL().nestedExpression();
-  const int n = static_cast<int>(L.cols());
-  const int* start = L.outerIndexPtr();
-  const int* row = L.innerIndexPtr();
-  // Rows of a column come in increasing order, so the first is the parent.
-  std::vector<int> parent(n, -1), first_child(n, -1), next_sibling(n, -1);
-  std::vector<double> work(n);
-  for (int j = 0; j < n; ++j) work[j] = 1.0 + (start[j + 1] - start[j]);
-  for (int j = n - 1; j >= 0; --j)
-    if (start[j + 1] > start[j]) {
-      parent[j] = row[start[j]];
-      next_sibling[j] = first_child[parent[j]];
-      first_child[parent[j]] = j;
-    }
-  std::vector<double> subtree(work);
-  for (int j = 0; j < n; ++j)
-    if (parent[j] >= 0) subtree[parent[j]] += subtree[j];  // children precede their parent
-  double total = 0.0;
-  std::vector<int> frontier;
-  for (int j = 0; j < n; ++j)
-    if (parent[j] < 0) {
-      frontier.push_back(j);
-      total += subtree[j];
-    }
-  // Open the largest subtree until the subtrees left can be dealt into two even halves.
-  std::vector<bool> separator(n, false);
-  std::vector<int> owner(n, -1);
-  double separator_work = 0.0;
-  for (;;) {
-    std::sort(frontier.begin(), frontier.end(), [&](int a, int b) {
-      return subtree[a] != subtree[b] ? subtree[a] > subtree[b] : a < b;
-    });
-    double half[2] = {0.0, 0.0};
-    for (int r : frontier) half[half[1] < half[0] ? 1 : 0] += subtree[r];
-    const double worst = std::max(half[0], half[1]);
-    if (frontier.empty() || worst <= 0.55 * (half[0] + half[1]) || separator_work > 0.1 * total) break;
-    const int r = frontier.front();
-    frontier.erase(frontier.begin());
-    separator[r] = true;
-    separator_work += work[r];
-    for (int c = first_child[r]; c >= 0; c = next_sibling[c]) frontier.push_back(c);
-  }
-  double half[2] = {0.0, 0.0};
-  std::vector<int> stack;
-  for (int r : frontier) {
-    const int part = half[1] < half[0] ? 1 : 0;
-    half[part] += subtree[r];
-    stack.push_back(r);
-    while (!stack.empty()) {
-      const int j = stack.back();
-      stack.pop_back();
-      owner[j] = part;
-      for (int c = first_child[j]; c >= 0; c = next_sibling[c]) stack.push_back(c);
-    }
-  }
-  for (auto& columns : part_columns_) columns.clear();
-  separator_columns_.clear();
-  separator_slot_.assign(n, -1);
-  for (int j = 0; j < n; ++j) {
-    if (separator[j]) {
-      separator_slot_[j] = static_cast<int>(separator_columns_.size());
-      separator_columns_.push_back(j);
-    } else {
-      part_columns_[owner[j]].push_back(j);
-    }
-  }
-  for (auto& buffer : separator_updates_) buffer.assign(3 * separator_columns_.size(), 0.0);
-  separator_start_.resize(n);
-  for (int j = 0; j < n; ++j) {
-    int p = start[j];
-    while (p < start[j + 1] && !separator[row[p]]) ++p;
-    separator_start_[j] = p;
-    for (int q = p; q < start[j + 1]; ++q) check(separator[row[q]], "a separator column's ancestors are separator columns");
-  }
-}
-
-// Forward and back substitution with the factor, in place, on the three right-hand sides of y
-// (#free by 3, row-major).
-void GlobalSolver::substitute(double* y) {
-  const Eigen::SparseMatrix<double>& L = factor_.matrixL().nestedExpression();
-  const int* start = L.outerIndexPtr();
-  const int* row = L.innerIndexPtr();
-  const double* value = L.valuePtr();
-  const double* inverse_D = inverse_diagonal_.data();
-  // L y = b, column by column (unit diagonal, not stored); updates of separator rows from the
-  // parts go to their buffers, added in once both parts are done.
-#pragma omp parallel for schedule(static, 1) num_threads(threads_) if (parallel_)
-  for (int part = 0; part < 2; ++part) {
-    double* updates = separator_updates_[part].data();
-    std::fill(separator_updates_[part].begin(), separator_updates_[part].end(), 0.0);
-    for (int j : part_columns_[part]) {
-      const double yj[3] = {y[3 * j], y[3 * j + 1], y[3 * j + 2]};
-      // A column's rows are its ancestors in increasing order: the part's own, then the
-      // separator's, from separator_start_[j] on.
-      int p = start[j];
-      for (; p < separator_start_[j]; ++p)
-        for (int c = 0; c < 3; ++c) y[3 * row[p] + c] -= value[p] * yj[c];
-      for (; p < start[j + 1]; ++p)
-        for (int c = 0; c < 3; ++c) updates[3 * separator_slot_[row[p]] + c] += value[p] * yj[c];
-    }
-  }
-  for (size_t k = 0; k < separator_columns_.size(); ++k)
-    for (int c = 0; c < 3; ++c)
-      y[3 * separator_columns_[k] + c] -= separator_updates_[0][3 * k + c] + separator_updates_[1][3 * k + c];
-  for (int j : separator_columns_) {
-    const double yj[3] = {y[3 * j], y[3 * j + 1], y[3 * j + 2]};
-    for (int p = start[j]; p < start[j + 1]; ++p)
-      for (int c = 0; c < 3; ++c) y[3 * row[p] + c] -= value[p] * yj[c];
-  }
-  // D^-1, then L^T x = y, one dot product per column: the separator first (its rows are all
-  // separator rows), then both parts, which only read the separator's results.
-  auto back = [&](int j) {
-    double sum[3];
-    for (int c = 0; c < 3; ++c) sum[c] = y[3 * j + c] * inverse_D[j];
-    for (int p = start[j]; p < start[j + 1]; ++p)
-      for (int c = 0; c < 3; ++c) sum[c] -= value[p] * y[3 * row[p] + c];
-    for (int c = 0; c < 3; ++c) y[3 * j + c] = sum[c];
-  };
-  for (auto j = separator_columns_.rbegin(); j != separator_columns_.rend(); ++j) back(*j);
-#pragma omp parallel for schedule(static, 1) num_threads(threads_) if (parallel_)
-  for (int part = 0; part < 2; ++part)
-    for (auto j = part_columns_[part].rbegin(); j != part_columns_[part].rend(); ++j) back(*j);
-}
-
 GlobalSolver::Movement GlobalSolver::solve(const Vertices& b, Vertices& U, const Vertices& rest) {
   const int nf = static_cast<int>(free_.size());
-  // x = P^T L^-T D^-1 L^-1 P (b_f - L_fp U_p), written out over the factor's CSC arrays: one
-  // pass over L serves all three coordinates, in two halves side by side (split_factor).
-  // Eigen's solve() would make a pass per coordinate and allocate temporaries.
+  // x = P^T L^-T D^-1 L^-1 P (b_f - L_fp U_p): one pass over the factor serves all three
+  // coordinates (Eigen's solve() would make a pass per coordinate and allocate temporaries).
   const Eigen::VectorXi& P = permutation_;
   for (int k = 0; k < nf; ++k) y_.row(P(k)) = b.row(free_[k]) - pinned_rhs_.row(k);
-  substitute(y_.data());
+  factor_.solve(y_.data(), parallel_ ? threads_ : 1);
   // One pass writes U and measures the step, so no copy of the old U is needed.
   Movement m;
   auto place = [&](int v, const Eigen::RowVector3d& position) {

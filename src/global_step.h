@@ -4,12 +4,12 @@
 
 #include <vector>
 
-#include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
 #include "cotmatrix.h"
 #include "cubist/mesh.h"
 #include "spokes_and_rims.h"
+#include "supernodal_factor.h"
 
 namespace cubist {
 
@@ -42,6 +42,7 @@ public:
   // #pinned by 3 new positions of the pinned vertices, in the order given to the constructor.
   void set_targets(const Vertices& targets);
   const std::vector<int>& pinned() const { return pinned_; }
+  const SupernodalFactor& factor() const { return factor_; }
   // 2 (default): the two halves of the factor side by side; 1: one after the other on the
   // calling thread. The result is the same bit for bit.
   void set_threads(int threads) { threads_ = threads; }
@@ -55,9 +56,6 @@ private:
 
   static Eigen::VectorXi fill_reducing_ordering(const Eigen::SparseMatrix<double>& L_ff);
 
-  void split_factor();
-  void substitute(double* y);
-
   int threads_ = 2;
   bool parallel_ = true;
   std::vector<int> pinned_;
@@ -65,14 +63,8 @@ private:
   Eigen::SparseMatrix<double> L_fp_;
   Vertices targets_, pinned_rhs_;             // L_fp * targets, #free by 3
   Eigen::VectorXi permutation_;  // reduced index -> row of the factor, as Eigen's P.indices()
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower,
-                        Eigen::NaturalOrdering<int>> factor_;  // of P L_ff P^T
-  Eigen::VectorXd inverse_diagonal_;          // D^-1 of L D L^T
-  Vertices y_;                                   // permuted right-hand sides, then solutions
-  std::vector<int> part_columns_[2], separator_columns_;  // split_factor()
-  std::vector<int> separator_slot_;              // column -> index in separator_columns_, or -1
-  std::vector<int> separator_start_;             // column -> where its separator rows begin
-  std::vector<double> separator_updates_[2];     // each part's updates of separator rows
+  SupernodalFactor factor_;      // of P L_ff P^T
+  Vertices y_;                   // permuted right-hand sides, then solutions
 };
 
 }  // namespace cubist

@@ -26,6 +26,7 @@
 #include "cubist/subdivide.h"
 #include "timer.h"
 #include "vertex_geometry.h"
+#include "solve_study.h"
 #include "weights_study.h"
 
 namespace cubist::cli {
@@ -292,6 +293,12 @@ int run_bench(const BenchArgs& args) {
       if (args.meshes.empty() && std::find(names.begin(), names.end(), entry.at("mesh")) == names.end())
         names.push_back(entry.at("mesh"));
     run_weights_study(shared, names);
+    return 0;
+  }
+  if (args.solve_study) {
+    const std::string path = (shared / "meshes" / (args.scaling_mesh + ".obj")).string();
+    const MeshFile mesh = read_mesh(path);
+    run_solve_study(TriangleMesh{mesh.V, mesh.F}, args.scaling_mesh, args.scaling_levels);
     return 0;
   }
   std::printf("cubist bench: %d threads; lambda 0.2, tol 1e-3 unless named; * = iteration cap hit\n"

@@ -101,6 +101,7 @@ struct BenchArgs {
   long bumpy_vertices = 0;
   bool load = false;  // the shared meshes again beside one busy loop per core
   bool weights_study = false;  // only the edge weight schemes against each other (weights_study.h)
+  bool solve_study = false;    // only the global step on the subdivided meshes (solve_study.h)
   int threads = 0;
   std::string json;            // optional: the table as JSON
   BackendRequest backend;      // cpu, or vulkan to add the Vulkan columns

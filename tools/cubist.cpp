@@ -246,6 +246,8 @@ int main(int argc, char** argv) {
   b->add_flag("--weights-study", bench.weights_study,
               "Only the edge weight schemes (--weights) against each other on the shared meshes as they are, "
               "simplified to a tenth and jittered in their tangent planes");
+  b->add_flag("--solve-study", bench.solve_study,
+              "Only the global step (set-up, factor, solve) on the --scaling-mesh subdivided --scaling-levels times");
   b->add_flag("--load", bench.load,
               "Run the shared meshes again beside one busy loop per core (sh -c 'while :; do :; done'), "
               "started and stopped by the bench, and show loaded / idle");
