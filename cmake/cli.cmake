@@ -20,4 +20,8 @@ add_executable(cubist
 target_link_libraries(cubist PRIVATE cubist_internal CLI11::CLI11 nlohmann_json::nlohmann_json PNG::PNG
                       cubist_warnings $<$<BOOL:${CUBIST_VULKAN}>:cubist_vulkan>
                       $<$<TARGET_EXISTS:cubist_preview>:cubist_preview>)
-target_compile_definitions(cubist PRIVATE CUBIST_VERSION="${PROJECT_VERSION}")
+# Third-party meshes and the authors' results live beside the source tree, never in it: `cubist
+# bench` looks there unless --shared says otherwise, wherever it is run from.
+set(CUBIST_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Folder with meshes/ and reference/")
+target_compile_definitions(cubist PRIVATE CUBIST_VERSION="${PROJECT_VERSION}"
+                           CUBIST_SHARED_DIR="${CUBIST_SHARED_DIR}")

@@ -27,26 +27,25 @@ std::vector<double> numbers_after(const std::string& text, size_t colon) {
 }
 }  // namespace
 
-LambdaRegion parse_region(const std::string& text, const std::string& option, int value_count,
-                          std::vector<double>& values) {
-  const std::string what = option + " '" + text + "': ";
+Region parse_region(const std::string& text, int value_count, std::vector<double>& values) {
+  const std::string what = "'" + text + "': ";
   const size_t colon = text.find(':');
   const std::string shape = text.substr(0, colon);
   if (colon == std::string::npos || (shape != "sphere" && shape != "box"))
     throw InputError(what + "expected sphere:CX,CY,CZ,R,... or box:X0,Y0,Z0,X1,Y1,Z1,...");
   const std::vector<double> v = numbers_after(text, colon);
-  LambdaRegion r;
+  Region r;
   const size_t geometry = shape == "sphere" ? 4 : 6;
   if (v.size() != geometry + value_count && v.size() != geometry + value_count + 1)
     throw InputError(what + "a " + shape + " takes " + std::to_string(geometry) + " numbers, then " +
                      std::to_string(value_count) + ", then an optional falloff");
   if (shape == "sphere") {
-    r.shape = LambdaRegion::Shape::sphere;
+    r.shape = Region::Shape::sphere;
     r.a = {v[0], v[1], v[2]};
     r.radius = v[3];
     if (!(r.radius > 0.0)) throw InputError(what + "the radius must be > 0");
   } else {
-    r.shape = LambdaRegion::Shape::box;
+    r.shape = Region::Shape::box;
     r.a = Eigen::Vector3d(v[0], v[1], v[2]).cwiseMin(Eigen::Vector3d(v[3], v[4], v[5]));
     r.b = Eigen::Vector3d(v[0], v[1], v[2]).cwiseMax(Eigen::Vector3d(v[3], v[4], v[5]));
     if (!((r.b - r.a).minCoeff() > 0.0)) throw InputError(what + "the box is flat");
@@ -59,15 +58,14 @@ LambdaRegion parse_region(const std::string& text, const std::string& option, in
 
 LambdaRegion parse_lambda_region(const std::string& text) {
   std::vector<double> values;
-  LambdaRegion r = parse_region(text, "--lambda-region", 1, values);
-  r.lambda = values[0];
-  if (r.lambda < 0.0) throw InputError("--lambda-region '" + text + "': lambda must be >= 0");
+  LambdaRegion r{parse_region(text, 1, values), values[0]};
+  if (r.lambda < 0.0) throw InputError("'" + text + "': lambda must be >= 0");
   return r;
 }
 
-double region_weight(const LambdaRegion& region, const Eigen::Vector3d& p) {
+double region_weight(const Region& region, const Eigen::Vector3d& p) {
   double distance = 0.0;  // outside the region; 0 inside
-  if (region.shape == LambdaRegion::Shape::sphere) {
+  if (region.shape == Region::Shape::sphere) {
     distance = std::max(0.0, (p - region.a).norm() - region.radius);
   } else {
     const Eigen::Vector3d outside = (region.a - p).cwiseMax(p - region.b).cwiseMax(0.0);
@@ -82,7 +80,7 @@ double region_weight(const LambdaRegion& region, const Eigen::Vector3d& p) {
 void apply_regions(const Vertices& V, const std::vector<LambdaRegion>& regions, Eigen::VectorXd& lambda) {
   for (const LambdaRegion& region : regions)
     for (Eigen::Index i = 0; i < V.rows(); ++i) {
-      const double w = region_weight(region, V.row(i).transpose());
+      const double w = region_weight(region.region, V.row(i).transpose());
       lambda(i) = (1.0 - w) * lambda(i) + w * region.lambda;
     }
 }

@@ -1,8 +1,7 @@
 find_package(doctest REQUIRED)
 
-# Third-party meshes and the authors' results live beside the repository, never in it; the suites
-# that need them skip with a message when the folder is absent.
-set(CUBIST_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Folder with meshes/ and reference/")
+# CUBIST_SHARED_DIR (cmake/cli.cmake): the suites that need the third-party meshes skip with a
+# message when the folder is absent, and fail under CI=true.
 
 add_library(cubist_test_main OBJECT test_main.cpp)
 target_link_libraries(cubist_test_main PUBLIC doctest::doctest)

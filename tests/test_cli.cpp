@@ -517,3 +517,65 @@ TEST_CASE("an OBJ written into another folder gets its material library, texture
   CHECK(again.output.find("uses the t.mtl already in its folder") != std::string::npos);
   CHECK(read_text(dir.file("out/t.mtl")) == "newmtl mine\n");
 }
+
+TEST_CASE("one set of conventions: exit 2 for a bad argument, 1 for a bad file; help; -q; --stats -") {
+  TempDir dir;
+  const std::string good = dir.file("good.obj"), out = dir.file("out.obj");
+  REQUIRE(run_cubist("generate sphere --detail 1 -q -o '" + good + "'").exit_code == 0);
+  const std::string stylize = "stylize '" + good + "' -o '" + out + "' ";
+  // Bad arguments, whether CLI11 or cubist's own checks find them, before any work.
+  for (const char* arguments : {"--mu 0.5", "--lambda-region bogus", "--lambda-region sphere:0,0,0,-1,0.5",
+                                "--orientation-region box:0,0,0,1,1,0,10,0,0", "--anchor nowhere",
+                                "--threads 100000", "--weld-tolerance 0.5", "--hierarchy 99", "--style nothing"}) {
+    CAPTURE(arguments);
+    const Run run = run_cubist(stylize + arguments);
+    CAPTURE(run.output);
+    CHECK(run.exit_code == 2);
+    CHECK(line_count(run.output) == 1);
+    CHECK(run.output.find("cubist stylize --help") != std::string::npos);
+    CHECK_FALSE(std::filesystem::exists(out));
+  }
+  CHECK(run_cubist("stylize '" + good + "' -o '" + dir.file("x.jpg") + "'").exit_code == 2);
+  CHECK(run_cubist(stylize + "--render '" + dir.file("x.jpg") + "'").exit_code == 2);
+  CHECK(run_cubist("generate blob -o '" + dir.file("x.jpg") + "'").exit_code == 2);
+  CHECK(run_cubist("render '" + good + "' -o '" + dir.file("r.png") + "' --size 10").exit_code == 2);
+  CHECK(run_cubist("render '" + good + "' -o '" + dir.file("r.png") + "' --view weird").exit_code == 2);
+  CHECK_FALSE(std::filesystem::exists(dir.file("r.png")));
+  // A bad file is bad input, not a bad argument.
+  CHECK(run_cubist("stylize '" + dir.file("missing.obj") + "' -o '" + out + "'").exit_code == 1);
+  const Run pins = run_cubist(stylize + "--pin '" + dir.file("missing.txt") + "'");
+  CHECK(pins.exit_code == 1);
+
+  const Run unknown = run_cubist("frobnicate");
+  CHECK(unknown.exit_code == 2);
+  CHECK(unknown.output.find("unknown command 'frobnicate' (commands: stylize,") != std::string::npos);
+  CHECK(run_cubist("help stylize").output == run_cubist("stylize --help").output);
+  CHECK(run_cubist("help").output.find("Usage: cubist [OPTIONS] SUBCOMMAND") != std::string::npos);
+  CHECK(run_cubist("help nothing").exit_code == 2);
+  CHECK(run_cubist("stylize --help").output.find("NUMBER>1") != std::string::npos);  // --mu's rule
+
+  // -q everywhere: nothing printed but errors.
+  for (const std::string& arguments :
+       {stylize, "generate torus -o '" + dir.file("t.ply") + "'", "subdivide '" + good + "' -o '" + dir.file("s.stl") + "'"}) {
+    CAPTURE(arguments);
+    const Run run = run_cubist(arguments + " -q");
+    CHECK(run.exit_code == 0);
+    CHECK(run.output.empty());
+  }
+  const Run energy = run_cubist("energy -q '" + good + "' '" + out + "'");
+  CHECK(energy.exit_code == 0);
+  CHECK(nlohmann::json::parse(energy.output).contains("energy"));  // only the JSON
+
+  // --stats - : the report alone on stdout, the summary on stderr.
+  // stdout alone: stderr dropped inside the group, before run_command joins the two.
+  auto stdout_of = [](const std::string& arguments) {
+    return cubist::testing::run_command(std::string("{ '") + CUBIST_EXE + "' " + arguments + " 2>/dev/null; }");
+  };
+  const Run stats = stdout_of(stylize + "--stats -");
+  CHECK(stats.exit_code == 0);
+  CHECK(nlohmann::json::parse(stats.output).at("iterations").get<int>() > 0);
+  CHECK_FALSE(std::filesystem::exists("-"));
+  const Run log = stdout_of(stylize + "--log -");
+  CHECK(log.output.rfind("iteration,", 0) == 0);
+  CHECK(run_cubist(stylize + "--stats - --log -").exit_code == 2);
+}

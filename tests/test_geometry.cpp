@@ -160,12 +160,12 @@ TEST_CASE("one pinned vertex per connected component, and every isolated vertex"
 
 TEST_CASE("lambda regions: inside, falloff, outside") {
   const LambdaRegion sphere = parse_lambda_region("sphere:0,0,0,1,0.5,2");
-  CHECK(region_weight(sphere, {0.5, 0, 0}) == 1.0);
-  CHECK(region_weight(sphere, {2.0, 0, 0}) == doctest::Approx(0.5));  // halfway through the falloff
-  CHECK(region_weight(sphere, {3.5, 0, 0}) == 0.0);
+  CHECK(region_weight(sphere.region, {0.5, 0, 0}) == 1.0);
+  CHECK(region_weight(sphere.region, {2.0, 0, 0}) == doctest::Approx(0.5));  // halfway through the falloff
+  CHECK(region_weight(sphere.region, {3.5, 0, 0}) == 0.0);
   const LambdaRegion box = parse_lambda_region("box:1,1,1,-1,-1,-1,0");
-  CHECK(region_weight(box, {0.9, -0.9, 0.2}) == 1.0);
-  CHECK(region_weight(box, {1.1, 0, 0}) == 0.0);  // sharp edge without falloff
+  CHECK(region_weight(box.region, {0.9, -0.9, 0.2}) == 1.0);
+  CHECK(region_weight(box.region, {1.1, 0, 0}) == 0.0);  // sharp edge without falloff
   Vertices V(2, 3);
   V << 0, 0, 0, 5, 5, 5;
   Eigen::VectorXd lambda = Eigen::VectorXd::Constant(2, 0.2);

@@ -31,6 +31,8 @@ BackendChoice choose_backend(const BackendRequest& request) {
     choice.validation_errors = [context] { return context->validation_errors(); };
     choice.keep_alive = context;
     return choice;
+  } catch (const vk::NoSuchDevice& why) {
+    throw UsageError(std::string("--device: ") + why.what());
   } catch (const vk::VulkanUnavailable& why) {
     if (request.backend == "vulkan") throw InputError(std::string("--backend vulkan: ") + why.what());
     choice.note = std::string("no Vulkan device (") + why.what() + "); using the CPU";

@@ -280,7 +280,7 @@ nlohmann::json row_json(const Row& r) {
 int run_bench(const BenchArgs& args) {
   if (args.threads > 0) omp_set_num_threads(args.threads);
   const std::filesystem::path shared =
-      args.shared_dir.empty() ? std::filesystem::path("../shared") : std::filesystem::path(args.shared_dir);
+      args.shared_dir.empty() ? std::filesystem::path(CUBIST_SHARED_DIR) : std::filesystem::path(args.shared_dir);
   const std::filesystem::path reference_path = shared / "reference" / "reference.json";
   std::ifstream in(reference_path);
   if (!in) throw InputError(reference_path.string() + ": cannot open (pass --shared DIR)");

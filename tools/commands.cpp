@@ -32,10 +32,28 @@ namespace cubist::cli {
 
 namespace {
 
+// The name that sends --stats or --log to stdout instead of a file.
+const std::string standard_output = "-";
 
-// Fails before any work when an output could not be written at the end, so a long run is not
-// lost to a typo in a path.
-void check_writable_mesh_path(const std::string& path) { format_from_extension(path); }
+// A report written atomically into its file, or to stdout.
+void write_report(const std::string& path, const std::string& text) {
+  if (path == standard_output) {
+    std::fputs(text.c_str(), stdout);
+    std::fflush(stdout);
+  } else {
+    write_file_atomically(path, text);
+  }
+}
+
+
+// An output format cubist writes, known from the extension before any work.
+void check_output_format(const std::string& path) {
+  try {
+    format_from_extension(path);
+  } catch (const InputError& error) {
+    throw UsageError(error.what());
+  }
+}
 
 // Every output goes into an existing folder this process may write, no two outputs are the same
 // file, and none is the input: checked before the work, so that a run writes all or nothing.
@@ -44,7 +62,7 @@ void check_outputs(const std::string& input, const std::vector<std::pair<std::st
   std::error_code ec;
   seen.push_back(std::filesystem::weakly_canonical(input, ec));
   for (const auto& [option, path] : outputs) {
-    if (path.empty()) continue;
+    if (path.empty() || path == standard_output) continue;
     const std::filesystem::path folder = std::filesystem::path(path).parent_path().empty()
                                              ? std::filesystem::path(".")
                                              : std::filesystem::path(path).parent_path();
@@ -73,14 +91,16 @@ int apply_threads(int threads) {
   // (--threads 100000 crashed in libgomp).
   const int most = 4 * std::max(1, omp_get_num_procs());
   if (threads > most)
-    throw InputError("--threads " + std::to_string(threads) + ": at most " + std::to_string(most) +
+    throw UsageError("--threads " + std::to_string(threads) + ": at most " + std::to_string(most) +
                      " (four per core)");
   if (threads > 0) omp_set_num_threads(threads);
   return omp_get_max_threads();
 }
 
 int run_stylize(const StylizeArgs& args) {
-  check_writable_mesh_path(args.output);
+  check_output_format(args.output);
+  if (args.stats == standard_output && args.log == standard_output)
+    throw UsageError("--stats - and --log -: only one of them can go to stdout");
   check_outputs(args.input, {{"-o", args.output}, {"--stats", args.stats}, {"--log", args.log}, {"--render", args.render}});
   if (!args.render.empty()) {
     require_png_path(args.render, "--render writes a .png file");
@@ -155,17 +175,20 @@ int run_stylize(const StylizeArgs& args) {
   report.rest_cubeness = cubeness(mesh.V, mesh.F, report.options.cube.axes, style);
   report.result_cubeness = cubeness(U, mesh.F, report.options.cube.axes, style);
   report.flipped_faces = flipped_faces(mesh.V, U, mesh.F);
-  if (!args.stats.empty())
-    write_file_atomically(args.stats, stats_json(report, stylizer).dump(1) + "\n");
-  if (!args.log.empty()) write_file_atomically(args.log, history_csv(stylizer));
+  if (!args.stats.empty()) write_report(args.stats, stats_json(report, stylizer).dump(1) + "\n");
+  if (!args.log.empty()) write_report(args.log, history_csv(stylizer));
+  std::string rendered;
   if (!args.render.empty()) {
     ViewArgs look = args.render_look;
     look.up_axis = report.options.up_axis;
-    render_before_after(args.render, mesh.V, U, mesh.F, look, args.backend.device);
+    rendered = render_before_after(args.render, mesh.V, U, mesh.F, look, args.backend.device);
   }
   // The note comes once the run succeeded, so that a failing run prints its one error line only.
   if (!backend.note.empty() && !args.quiet) std::fprintf(stderr, "cubist: note: %s\n", backend.note.c_str());
-  if (!args.quiet) std::fputs(summary_text(report, stylizer).c_str(), stdout);
+  // With a report on stdout the summary goes to stderr, so that stdout holds the report alone.
+  FILE* summary = args.stats == standard_output || args.log == standard_output ? stderr : stdout;
+  if (!args.quiet) std::fputs(summary_text(report, stylizer).c_str(), summary);
+  if (!args.quiet && !rendered.empty()) std::fprintf(summary, "%s\n", rendered.c_str());
   if (const int errors = backend.validation_errors(); errors > 0)
     throw InternalError(std::to_string(errors) + " Vulkan validation errors (see above)");
   return 0;
@@ -195,7 +218,7 @@ int run_energy(const EnergyArgs& args) {
     const double normalized_gap = (deformed.V - V).squaredNorm();
     const double input_gap = (as_input - V).squaredNorm();
     chosen = normalized_gap < input_gap ? "normalized" : "input";
-    if (std::max(normalized_gap, input_gap) < 4.0 * std::min(normalized_gap, input_gap))
+    if (std::max(normalized_gap, input_gap) < 4.0 * std::min(normalized_gap, input_gap) && !args.quiet)
       std::fprintf(stderr, "cubist: note: %s could be in either frame, read as %s; pass --frame "
                            "to choose\n", args.deformed.c_str(), chosen.c_str());
   }
@@ -214,16 +237,17 @@ int run_energy(const EnergyArgs& args) {
 }
 
 int run_generate(const GenerateArgs& args) {
-  check_writable_mesh_path(args.output);
+  check_output_format(args.output);
   const TriangleMesh m = sample_mesh(args.shape, args.detail, args.vertices);
   write_mesh(args.output, make_mesh_file(m.V, m.F), m.V);
-  std::printf("wrote %s (%s, %lld vertices, %lld faces)\n", args.output.c_str(), args.shape.c_str(),
-              static_cast<long long>(m.V.rows()), static_cast<long long>(m.F.rows()));
+  if (!args.quiet)
+    std::printf("wrote %s (%s, %lld vertices, %lld faces)\n", args.output.c_str(), args.shape.c_str(),
+                static_cast<long long>(m.V.rows()), static_cast<long long>(m.F.rows()));
   return 0;
 }
 
 int run_subdivide(const SubdivideArgs& args) {
-  check_writable_mesh_path(args.output);
+  check_output_format(args.output);
   const MeshFile mesh = read_mesh(args.input);
   TriangleMesh m{mesh.V, mesh.F};
   Eigen::MatrixXd colours = mesh.colours, texcoords = mesh.texcoords;
@@ -238,6 +262,7 @@ int run_subdivide(const SubdivideArgs& args) {
   finer.texcoords = texcoords;
   finer.normals = mesh.normals;
   write_mesh(args.output, finer, m.V);
+  if (args.quiet) return 0;
   warn_of_losses(lost_in_conversion(mesh, format_from_extension(args.output), true), args.input, args.output);
   std::printf("wrote %s (%lld vertices, %lld faces)\n", args.output.c_str(),
               static_cast<long long>(m.V.rows()), static_cast<long long>(m.F.rows()));

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "backend_choice.h"
+#include "usage_error.h"
 #include "cubist/stylizer.h"
 #include "cubist/weld.h"
 
@@ -49,6 +50,7 @@ struct EnergyArgs {
   std::string style = "cube";  // as stylize's --style
   std::string frame = "auto";  // auto | input | normalized
   std::string weights = "cotan";  // as stylize's --weights
+  bool quiet = false;             // no notes (the JSON is the result, printed anyway)
 };
 int run_energy(const EnergyArgs& args);
 
@@ -56,12 +58,14 @@ struct GenerateArgs {
   std::string shape = "blob", output;
   int detail = 4;
   long vertices = 0;  // bumpy only: about this many (0: from detail)
+  bool quiet = false;
 };
 int run_generate(const GenerateArgs& args);
 
 struct SubdivideArgs {
   std::string input, output;
   int levels = 1;
+  bool quiet = false;
 };
 int run_subdivide(const SubdivideArgs& args);
 
@@ -70,6 +74,7 @@ struct RenderArgs {
   std::string output, up;
   ViewArgs look;
   int device = -1;
+  bool quiet = false;
 };
 int run_render(const RenderArgs& args);
 

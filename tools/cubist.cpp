@@ -30,6 +30,18 @@ const CLI::Validator finite_nonnegative = CLI::Validator(
     },
     "NUMBER>=0");
 
+const CLI::Validator finite_above_one = CLI::Validator(
+    [](const std::string& text) -> std::string {
+      try {
+        size_t used = 0;
+        const double value = std::stod(text, &used);
+        if (used == text.size() && std::isfinite(value) && value > 1.0) return {};
+      } catch (const std::exception&) {
+      }
+      return "must be a finite number > 1, got '" + text + "'";
+    },
+    "NUMBER>1");
+
 const CLI::Validator whole_nonnegative = CLI::Validator(
     [](const std::string& text) -> std::string {
       try {
@@ -101,8 +113,8 @@ void add_solver_options(CLI::App* s, cubist::cli::StylizeArgs& stylize) {
                 "ADMM's initial penalty, absolute (the authors' 1e-3); makes ADMM's constants absolute "
                 "as under --plain (default: 0.5 times each vertex's area)")
       ->check(finite_nonnegative);
-  s->add_option("--mu", stylize.mu, "ADMM's residual ratio for a penalty change (> 1)")
-      ->check(finite_nonnegative)->capture_default_str();
+  s->add_option("--mu", stylize.mu, "ADMM's residual ratio for a penalty change")
+      ->check(finite_above_one)->capture_default_str();
   s->add_option("--anderson", stylize.anderson,
                 "Anderson acceleration of the outer iteration: past steps combined (0: off)")
       ->check(CLI::Range(0, 32))->capture_default_str();
@@ -143,55 +155,50 @@ void add_solver_options(CLI::App* s, cubist::cli::StylizeArgs& stylize) {
               "Restart ADMM from z = n, u = 0, rho0 every iteration (for studies)");
 }
 
-}  // namespace
 
-int main(int argc, char** argv) {
-  // OpenMP threads that wait by spinning stall whenever one of them is preempted: with one busy
-  // process per core beside it, a bunny run took 0.76-5.2 s against 0.3 s idle (0.45-0.75 s
-  // waiting passively, idle unchanged). libgomp reads the policy before main, so it is set here
-  // and the program started again, unless the user chose a policy.
-  if (!std::getenv("OMP_WAIT_POLICY") && !std::getenv("GOMP_SPINCOUNT")) {
-    setenv("OMP_WAIT_POLICY", "passive", 1);
-    execv("/proc/self/exe", argv);  // returns only on failure: then run as we are
-  }
-  using namespace cubist::cli;
-  CLI::App app{"cubist: cubic stylization of triangle meshes (Liu & Jacobson 2019)", "cubist"};
-  app.set_version_flag("--version", std::string("cubist ") + CUBIST_VERSION);
-  app.require_subcommand(1);
+void add_quiet(CLI::App* command, bool& quiet) {
+  command->add_flag("-q,--quiet", quiet, "Print nothing but errors");
+}
 
-  auto add_view_options = [](CLI::App* command, cubist::cli::ViewArgs& look) {
-    command->add_option("--size", look.size, "Image size WxH (per mesh; preview: the window's)")->capture_default_str();
-    command->add_option("--view", look.view, "front, side, top, iso, or AZIMUTH,ELEVATION in degrees (z up)")
-        ->capture_default_str();
-    command->add_option("--shading", look.shading, "flat (facets) or smooth (vertex normals)")
-        ->check(CLI::IsMember({"flat", "smooth"}))->capture_default_str();
-    command->add_option("--camera", look.camera, "orthographic or perspective (30 degree lens)")
-        ->check(CLI::IsMember({"orthographic", "perspective"}))->capture_default_str();
-    command->add_flag("--edges", look.edges, "Draw the triangles' edges");
-  };
-  StylizeArgs stylize;
+void add_view_options(CLI::App* command, cubist::cli::ViewArgs& look) {
+  command->add_option("--size", look.size, "Image size WxH (per mesh; preview: the window's)")->capture_default_str();
+  command->add_option("--view", look.view, "front, side, top, iso, or AZIMUTH,ELEVATION in degrees (z up)")
+      ->capture_default_str();
+  command->add_option("--shading", look.shading, "flat (facets) or smooth (vertex normals)")
+      ->check(CLI::IsMember({"flat", "smooth"}))->capture_default_str();
+  command->add_option("--camera", look.camera, "orthographic or perspective (30 degree lens)")
+      ->check(CLI::IsMember({"orthographic", "perspective"}))->capture_default_str();
+  command->add_flag("--edges", look.edges, "Draw the triangles' edges");
+}
+
+void add_backend_options(CLI::App* command, cubist::cli::BackendRequest& request) {
+  command->add_option("--backend", request.backend,
+                      "Where the local step runs: auto (a GPU if there is one), cpu or vulkan")
+      ->check(CLI::IsMember({"auto", "cpu", "vulkan"}))->capture_default_str();
+  command->add_option("--device", request.device, "Vulkan device index (see cubist devices)")
+      ->check(CLI::NonNegativeNumber);
+  command->add_flag("--validation", request.validation,
+                    "Enable the Vulkan validation layer; fail on any error it reports");
+}
+
+const char* const mesh_formats = "(.obj, .off, .ply, .stl, .gltf or .glb)";
+
+CLI::App* add_stylize(CLI::App& app, cubist::cli::StylizeArgs& stylize) {
   auto* s = app.add_subcommand("stylize", "Cubify a mesh (OBJ, OFF, PLY, STL or glTF in; the format of OUT's extension out)");
-  s->add_option("input", stylize.input, "Input mesh (.obj, .off, .ply, .stl, .gltf or .glb)")->required();
+  s->add_option("input", stylize.input, std::string("Input mesh ") + mesh_formats)->required();
   s->add_option("-o,--output", stylize.output, "Output mesh; format from its extension")->required();
   add_solver_options(s, stylize);
-  s->add_option("--stats", stylize.stats, "Write run statistics and per-iteration records as JSON");
-  s->add_option("--log", stylize.log, "Write the per-iteration records as CSV");
+  s->add_option("--stats", stylize.stats, "Write run statistics and per-iteration records as JSON (-: to stdout)");
+  s->add_option("--log", stylize.log, "Write the per-iteration records as CSV (-: to stdout)");
   s->add_option("--render", stylize.render, "Also draw the input and the result side by side into this PNG (Vulkan), as --size, --view, "
                 "--shading, --camera and --edges say");
-  s->add_flag("-q,--quiet", stylize.quiet, "Print nothing but errors");
-  auto add_backend_options = [](CLI::App* command, cubist::cli::BackendRequest& request) {
-    command->add_option("--backend", request.backend,
-                        "Where the local step runs: auto (a GPU if there is one), cpu or vulkan")
-        ->check(CLI::IsMember({"auto", "cpu", "vulkan"}))->capture_default_str();
-    command->add_option("--device", request.device, "Vulkan device index (see cubist devices)")
-        ->check(CLI::NonNegativeNumber);
-    command->add_flag("--validation", request.validation,
-                      "Enable the Vulkan validation layer; fail on any error it reports");
-  };
+  add_quiet(s, stylize.quiet);
   add_backend_options(s, stylize.backend);
   add_view_options(s, stylize.render_look);
+  return s;
+}
 
-  EnergyArgs energy;
+CLI::App* add_energy(CLI::App& app, cubist::cli::EnergyArgs& energy) {
   auto* e = app.add_subcommand(
       "energy", "Energy of DEFORMED against REST with rotations refitted, as JSON (normalised frame)");
   e->add_option("rest", energy.rest, "Rest mesh")->required();
@@ -206,27 +213,38 @@ int main(int argc, char** argv) {
   e->add_option("--frame", energy.frame,
                 "Frame of DEFORMED: input (as REST), normalized (as the authors write it), or auto")
       ->check(CLI::IsMember({"auto", "input", "normalized"}))->capture_default_str();
+  add_quiet(e, energy.quiet);
+  return e;
+}
 
-  GenerateArgs generate;
+CLI::App* add_generate(CLI::App& app, cubist::cli::GenerateArgs& generate) {
   auto* g = app.add_subcommand("generate", "Write one of cubist's own sample meshes");
   g->add_option("shape", generate.shape, "blob, sphere, torus, bumpy (bumps at seven scales) or grid")
       ->capture_default_str();
-  g->add_option("-o,--output", generate.output, "Output mesh (.obj or .off)")->required();
+  g->add_option("-o,--output", generate.output, std::string("Output mesh ") + mesh_formats + ", format from its extension")
+      ->required();
   g->add_option("--detail", generate.detail, "Subdivision level (blob and sphere: 10*4^N+2 vertices)")
       ->check(CLI::Range(0, 8))->capture_default_str();
   g->add_option("--vertices", generate.vertices, "bumpy: about this many vertices (instead of --detail)")
       ->check(CLI::Range(10L, 50'000'000L));
+  add_quiet(g, generate.quiet);
+  return g;
+}
 
-  SubdivideArgs subdivide;
+CLI::App* add_subdivide(CLI::App& app, cubist::cli::SubdivideArgs& subdivide) {
   auto* d = app.add_subcommand("subdivide", "Midpoint-subdivide a triangle mesh (4x the faces per level)");
-  d->add_option("input", subdivide.input, "Input mesh")->required();
-  d->add_option("-o,--output", subdivide.output, "Output mesh")->required();
+  d->add_option("input", subdivide.input, std::string("Input mesh ") + mesh_formats)->required();
+  d->add_option("-o,--output", subdivide.output, "Output mesh, format from its extension")->required();
   d->add_option("--levels", subdivide.levels, "Subdivision steps")->check(CLI::Range(1, 6))
       ->capture_default_str();
+  add_quiet(d, subdivide.quiet);
+  return d;
+}
 
-  BenchArgs bench;
+CLI::App* add_bench(CLI::App& app, cubist::cli::BenchArgs& bench) {
   auto* b = app.add_subcommand("bench", "Time the stylizer on the shared meshes and on subdivided ones");
-  b->add_option("--shared", bench.shared_dir, "Folder with meshes/ and reference/ (default: ../shared)");
+  b->add_option("--shared", bench.shared_dir,
+                "Folder with meshes/ and reference/ (default: ../shared beside the source tree cubist was built from)");
   b->add_option("--meshes", bench.meshes, "Shared meshes to run (default: all)")
       ->delimiter(',')->allow_extra_args(false);
   b->add_option("--scaling-mesh", bench.scaling_mesh, "Shared mesh to subdivide")->capture_default_str();
@@ -254,21 +272,24 @@ int main(int argc, char** argv) {
   b->add_option("--threads", bench.threads, "Threads (0: all cores)")->check(whole_nonnegative);
   b->add_option("--json", bench.json, "Also write the table as JSON");
   add_backend_options(b, bench.backend);
+  return b;
+}
 
-  auto* v = app.add_subcommand("devices", "List the Vulkan devices with type, driver and limits");
-
-  RenderArgs render;
+CLI::App* add_render(CLI::App& app, cubist::cli::RenderArgs& render) {
   auto* r = app.add_subcommand("render", "Draw meshes offscreen with Vulkan into a PNG, side by side with one camera");
-  r->add_option("mesh", render.inputs, "Meshes (.obj, .off, .ply, .stl, .gltf or .glb)")->required();
+  r->add_option("mesh", render.inputs, std::string("Meshes ") + mesh_formats)->required();
   r->add_option("-o,--output", render.output, "PNG to write")->required();
   r->add_option("--up", render.up, "The meshes' up axis: x, y or z (default: z for STL, y otherwise)")
       ->check(CLI::IsMember({"x", "y", "z"}));
   add_view_options(r, render.look);
   r->add_option("--device", render.device, "Vulkan device index (see cubist devices)")->check(CLI::NonNegativeNumber);
+  add_quiet(r, render.quiet);
+  return r;
+}
 
-  PreviewArgs preview;
+CLI::App* add_preview(CLI::App& app, cubist::cli::PreviewArgs& preview) {
   auto* p = app.add_subcommand("preview", "Watch a mesh cubify in a window and steer it (GLFW, Vulkan)");
-  p->add_option("input", preview.stylize.input, "Input mesh (.obj, .off, .ply, .stl, .gltf or .glb)")->required();
+  p->add_option("input", preview.stylize.input, std::string("Input mesh ") + mesh_formats)->required();
   p->add_option("-o,--output", preview.stylize.output, "Where the S key saves the current mesh (default: INPUT_preview.EXT)");
   add_solver_options(p, preview.stylize);
   add_backend_options(p, preview.stylize.backend);
@@ -279,8 +300,96 @@ int main(int argc, char** argv) {
                 "Press keys, one per frame from the first, for scripted runs: space n r w f c s h q, + - (lambda), "
                 "< > (turn), . (none)");
   p->add_option("--screenshot", preview.screenshot, "On closing, copy one last frame out of the window into this PNG");
+  add_quiet(p, preview.stylize.quiet);
+  return p;
+}
 
+// `cubist help [COMMAND]`: the same text as `cubist [COMMAND] --help`.
+int run_help(const CLI::App& app, const std::string& topic) {
+  // App::help() would follow the parsed subcommand, which is `help` itself.
+  const auto formatter = app.get_formatter();
+  if (topic.empty()) {
+    std::fputs(formatter->make_help(&app, "cubist", CLI::AppFormatMode::Normal).c_str(), stdout);
+    return 0;
+  }
+  for (const CLI::App* command : app.get_subcommands({}))
+    if (command->get_name() == topic) {
+      std::fputs(formatter->make_help(command, "cubist " + topic, CLI::AppFormatMode::Normal).c_str(), stdout);
+      return 0;
+    }
+  throw cubist::cli::UsageError("help: no command '" + topic + "'");
+}
 
+// The first word that is not an option names the command; one that names none is answered with
+// the list, instead of CLI11's "a subcommand is required".
+std::string unknown_command(const CLI::App& app, int argc, char** argv) {
+  if (argc < 2 || argv[1][0] == '-') return {};
+  std::string names;
+  for (const CLI::App* command : app.get_subcommands({})) {
+    if (command->get_name() == argv[1]) return {};
+    names += (names.empty() ? "" : ", ") + command->get_name();
+  }
+  return std::string("unknown command '") + argv[1] + "' (commands: " + names + ")";
+}
+
+struct Commands {
+  cubist::cli::StylizeArgs stylize;
+  cubist::cli::EnergyArgs energy;
+  cubist::cli::GenerateArgs generate;
+  cubist::cli::SubdivideArgs subdivide;
+  cubist::cli::BenchArgs bench;
+  cubist::cli::RenderArgs render;
+  cubist::cli::PreviewArgs preview;
+  std::string help_topic;
+};
+
+int run_command(const CLI::App& app, Commands& args) {
+  using namespace cubist::cli;
+  const std::string name = app.get_subcommands().front()->get_name();
+  if (name == "stylize") return run_stylize(args.stylize);
+  if (name == "energy") return run_energy(args.energy);
+  if (name == "generate") return run_generate(args.generate);
+  if (name == "subdivide") return run_subdivide(args.subdivide);
+  if (name == "bench") return run_bench(args.bench);
+  if (name == "devices") return run_devices();
+  if (name == "render") return run_render(args.render);
+  if (name == "preview") {
+    args.preview.iteration_cap_given = app.get_subcommand("preview")->get_option("--max-iters")->count() > 0;
+    return run_preview(args.preview);
+  }
+  return run_help(app, args.help_topic);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // OpenMP threads that wait by spinning stall whenever one of them is preempted: with one busy
+  // process per core beside it, a bunny run took 0.76-5.2 s against 0.3 s idle (0.45-0.75 s
+  // waiting passively, idle unchanged). libgomp reads the policy before main, so it is set here
+  // and the program started again, unless the user chose a policy.
+  if (!std::getenv("OMP_WAIT_POLICY") && !std::getenv("GOMP_SPINCOUNT")) {
+    setenv("OMP_WAIT_POLICY", "passive", 1);
+    execv("/proc/self/exe", argv);  // returns only on failure: then run as we are
+  }
+  CLI::App app{"cubist: cubic stylization of triangle meshes (Liu & Jacobson 2019)", "cubist"};
+  app.set_version_flag("--version", std::string("cubist ") + CUBIST_VERSION);
+  app.require_subcommand(1);
+  Commands args;
+  add_stylize(app, args.stylize);
+  add_energy(app, args.energy);
+  add_generate(app, args.generate);
+  add_subdivide(app, args.subdivide);
+  add_bench(app, args.bench);
+  app.add_subcommand("devices", "List the Vulkan devices with type, driver and limits");
+  add_render(app, args.render);
+  add_preview(app, args.preview);
+  app.add_subcommand("help", "Print the help of cubist or of one command")
+      ->add_option("command", args.help_topic, "The command");
+
+  if (const std::string unknown = unknown_command(app, argc, argv); !unknown.empty()) {
+    std::fprintf(stderr, "cubist: error: %s\n", unknown.c_str());
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& help) {
@@ -290,22 +399,17 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& version) {
     return app.exit(version);
   } catch (const CLI::ParseError& error) {
-    std::fprintf(stderr, "cubist: error: %s (see cubist --help)\n", error.what());
+    const std::string help = argc > 1 && argv[1][0] != '-' ? std::string("cubist ") + argv[1] : "cubist";
+    std::fprintf(stderr, "cubist: error: %s (see %s --help)\n", error.what(), help.c_str());
     return 2;
   }
 
   try {
-    if (*s) return run_stylize(stylize);
-    if (*e) return run_energy(energy);
-    if (*g) return run_generate(generate);
-    if (*d) return run_subdivide(subdivide);
-    if (*b) return run_bench(bench);
-    if (*v) return run_devices();
-    if (*r) return run_render(render);
-    if (*p) {
-      preview.iteration_cap_given = p->get_option("--max-iters")->count() > 0;
-      return run_preview(preview);
-    }
+    return run_command(app, args);
+  } catch (const cubist::cli::UsageError& error) {
+    std::fprintf(stderr, "cubist: error: %s (see cubist %s --help)\n", error.what(),
+                 app.get_subcommands().front()->get_name().c_str());
+    return 2;
   } catch (const cubist::InputError& error) {
     std::fprintf(stderr, "cubist: error: %s\n", error.what());
     return 1;
@@ -313,5 +417,4 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cubist: internal error: %s\n", error.what());
     return 3;
   }
-  return 2;
 }

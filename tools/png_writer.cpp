@@ -5,6 +5,7 @@
 #include "atomic_file.h"
 #include "cubist/error.h"
 #include "cubist/mesh_io.h"
+#include "usage_error.h"
 
 namespace cubist::cli {
 
@@ -16,7 +17,7 @@ void flush(png_structp) {}
 }  // namespace
 
 void require_png_path(const std::string& path, const std::string& what) {
-  if (path.size() < 5 || path.substr(path.size() - 4) != ".png") throw InputError(path + ": " + what);
+  if (path.size() < 5 || path.substr(path.size() - 4) != ".png") throw UsageError(path + ": " + what);
 }
 
 void write_png(const std::string& path, int width, int height, const std::vector<uint8_t>& rgba) {

@@ -233,7 +233,7 @@ int run_preview(const PreviewArgs& args) {
         // Called from inside GLFW's C event loop, which an exception must not cross.
         try {
           write_mesh(save_path, mesh, U);
-          std::printf("saved %s\n", save_path.c_str());
+          if (!args.stylize.quiet) std::printf("saved %s\n", save_path.c_str());
         } catch (const std::exception& error) {
           std::fprintf(stderr, "cubist: error: %s (the preview goes on)\n", error.what());
         }
@@ -259,8 +259,10 @@ int run_preview(const PreviewArgs& args) {
   } catch (const vk::VulkanUnavailable& why) {
     throw InputError(std::string("cubist preview: ") + why.what());
   }
-  if (!backend.note.empty()) std::fprintf(stderr, "cubist: note: %s\n", backend.note.c_str());
-  std::printf("%s\n", kKeyHelp);
+  if (!args.stylize.quiet) {
+    if (!backend.note.empty()) std::fprintf(stderr, "cubist: note: %s\n", backend.note.c_str());
+    std::printf("%s\n", kKeyHelp);
+  }
 
   std::thread solver(solve, std::cref(args), std::cref(mesh), std::cref(options), std::cref(backend), std::ref(shared));
   struct Join {  // the solver stops and is joined on every way out of here
@@ -345,9 +347,9 @@ int run_preview(const PreviewArgs& args) {
     window->draw(framing, view, &pixels);
     if (pixels.empty()) throw InputError("--screenshot: the window has no size to take a picture of");
     write_png(args.screenshot, window->width(), window->height(), pixels);
-    std::printf("wrote %s\n", args.screenshot.c_str());
+    if (!args.stylize.quiet) std::printf("wrote %s\n", args.screenshot.c_str());
   }
-  std::printf("closed after %d frames and %d iterations\n", frames, iterations);
+  if (!args.stylize.quiet) std::printf("closed after %d frames and %d iterations\n", frames, iterations);
   if (const int errors = window->context().validation_errors() + backend.validation_errors(); errors > 0)
     throw InternalError(std::to_string(errors) + " Vulkan validation errors (see above)");
   return 0;

@@ -5,6 +5,7 @@
 
 #include "cubist/error.h"
 #include "cubist/mesh_io.h"
+#include "usage_error.h"
 
 #ifdef CUBIST_HAVE_VULKAN
 #include "png_writer.h"
@@ -24,12 +25,13 @@ struct Panel {
 };
 
 // The panels left to right in one PNG, each `options.width` wide, one camera framed on all of them.
-void write_panels(const std::string& path, const std::vector<Panel>& panels, const vk::RenderOptions& options,
-                  int device, const char* what) {
+// Returns the image's size, WxH.
+std::string write_panels(const std::string& path, const std::vector<Panel>& panels, const vk::RenderOptions& options,
+                         int device, const char* what) {
   Eigen::AlignedBox3d all;  // empty; grows to hold every panel's mesh
   for (const Panel& p : panels) all.extend(vk::bounds_of(*p.V));
   const size_t width = panels.size() * static_cast<size_t>(options.width);
-  if (width > 16384) throw InputError(std::string(what) + ": the panels would be wider than 16384 pixels");
+  if (width > 16384) throw UsageError(std::string(what) + ": the panels would be wider than 16384 pixels");
   std::vector<uint8_t> image(4 * width * static_cast<size_t>(options.height));
   try {
     const vk::Context context(vk::ContextOptions{device, false});
@@ -39,10 +41,13 @@ void write_panels(const std::string& path, const std::vector<Panel>& panels, con
       for (int y = 0; y < options.height; ++y)
         std::copy_n(panel.begin() + y * row, row, image.begin() + (y * panels.size() + k) * row);
     }
+  } catch (const vk::NoSuchDevice& why) {
+    throw UsageError(std::string("--device: ") + why.what());
   } catch (const vk::VulkanUnavailable& why) {
     throw InputError(std::string(what) + " needs a Vulkan device: " + why.what());
   }
   write_png(path, static_cast<int>(width), options.height, image);
+  return std::to_string(width) + "x" + std::to_string(options.height);
 }
 
 }  // namespace
@@ -54,20 +59,20 @@ vk::RenderOptions render_options(const ViewArgs& look) {
   if (std::sscanf(look.size.c_str(), "%dx%d%n", &options.width, &options.height, &used) != 2 ||
       used != static_cast<int>(look.size.size()) || options.width < 16 ||
       options.height < 16 || options.width > 8192 || options.height > 8192)
-    throw InputError("--size: expected WxH between 16x16 and 8192x8192, got '" + look.size + "'");
+    throw UsageError("--size: expected WxH between 16x16 and 8192x8192, got '" + look.size + "'");
   if (look.view == "front") options.azimuth_deg = -90, options.elevation_deg = 0;
   else if (look.view == "side") options.azimuth_deg = 0, options.elevation_deg = 0;
   else if (look.view == "top") options.azimuth_deg = -90, options.elevation_deg = 90;
   else if (look.view == "iso") options.azimuth_deg = -45, options.elevation_deg = 35.264;
   else if (std::sscanf(look.view.c_str(), "%lf,%lf", &options.azimuth_deg, &options.elevation_deg) != 2 ||
            !std::isfinite(options.azimuth_deg) || !std::isfinite(options.elevation_deg))
-    throw InputError("--view: expected front, side, top, iso or AZIMUTH,ELEVATION in degrees, got '" + look.view +
+    throw UsageError("--view: expected front, side, top, iso or AZIMUTH,ELEVATION in degrees, got '" + look.view +
                      "'");
   if (look.shading != "flat" && look.shading != "smooth")
-    throw InputError("--shading: expected flat or smooth, got '" + look.shading + "'");
+    throw UsageError("--shading: expected flat or smooth, got '" + look.shading + "'");
   options.shading = look.shading == "smooth" ? vk::Shading::smooth : vk::Shading::flat;
   if (look.camera != "orthographic" && look.camera != "perspective")
-    throw InputError("--camera: expected orthographic or perspective, got '" + look.camera + "'");
+    throw UsageError("--camera: expected orthographic or perspective, got '" + look.camera + "'");
   options.projection = look.camera == "perspective" ? vk::Projection::perspective : vk::Projection::orthographic;
   options.edges = look.edges;
   return options;
@@ -92,9 +97,8 @@ int run_render(const RenderArgs& args) {
   for (const std::string& input : args.inputs) meshes.push_back(read_mesh(input));
   std::vector<Panel> panels;
   for (const MeshFile& m : meshes) panels.push_back({&m.V, &m.F});
-  write_panels(args.output, panels, options, args.device, "cubist render");
-  std::printf("wrote %s (%zux%d)\n", args.output.c_str(), panels.size() * static_cast<size_t>(options.width),
-              options.height);
+  const std::string size = write_panels(args.output, panels, options, args.device, "cubist render");
+  if (!args.quiet) std::printf("wrote %s (%s)\n", args.output.c_str(), size.c_str());
   return 0;
 #else
   (void)args;
@@ -102,10 +106,11 @@ int run_render(const RenderArgs& args) {
 #endif
 }
 
-void render_before_after(const std::string& path, const Vertices& rest, const Vertices& result, const Faces& F,
-                         const ViewArgs& look, int device) {
+std::string render_before_after(const std::string& path, const Vertices& rest, const Vertices& result,
+                                const Faces& F, const ViewArgs& look, int device) {
 #ifdef CUBIST_HAVE_VULKAN
-  write_panels(path, {{&rest, &F}, {&result, &F}}, render_options(look), device, "--render");
+  const std::string size = write_panels(path, {{&rest, &F}, {&result, &F}}, render_options(look), device, "--render");
+  return "wrote " + path + " (input and result side by side, " + size + ")";
 #else
   (void)path, (void)rest, (void)result, (void)F, (void)look, (void)device;
   throw InputError("--render: this cubist was built without Vulkan (CUBIST_VULKAN=OFF)");

@@ -18,11 +18,12 @@ namespace cubist::cli {
 vk::RenderOptions render_options(const ViewArgs& look);
 #endif
 
-// Throws InputError for a bad --size, --view, --shading or --camera before any work is done.
+// Throws UsageError for a bad --size, --view, --shading or --camera before any work is done.
 void check_view_args(const ViewArgs& look);
 
-// The rest mesh and the result side by side in one PNG, with one camera (`cubist stylize --render`).
-void render_before_after(const std::string& path, const Vertices& rest, const Vertices& result,
-                         const Faces& F, const ViewArgs& look, int device);
+// The rest mesh and the result side by side in one PNG, with one camera (`cubist stylize --render`);
+// returns the line that says what was written.
+std::string render_before_after(const std::string& path, const Vertices& rest, const Vertices& result,
+                                const Faces& F, const ViewArgs& look, int device);
 
 }  // namespace cubist::cli

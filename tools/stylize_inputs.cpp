@@ -44,11 +44,32 @@ double finite_number(const std::string& token, const std::string& where, const c
   return value;
 }
 
+// The library's region reader, its errors naming the option.
+LambdaRegion lambda_region_argument(const std::string& text) {
+  try {
+    return parse_lambda_region(text);
+  } catch (const InputError& error) {
+    throw UsageError(std::string("--lambda-region ") + error.what());
+  }
+}
+
+Region orientation_region_argument(const std::string& text, std::vector<double>& angles) {
+  try {
+    return parse_region(text, 3, angles);
+  } catch (const InputError& error) {
+    throw UsageError(std::string("--orientation-region ") + error.what());
+  }
+}
+
 }  // namespace
 
 StylizeOptions stylize_options(const StylizeArgs& args) {
-  if (args.mu <= 1.0) throw InputError("--mu must be > 1, got " + std::to_string(args.mu));
-  if (args.rho0 < 0.0) throw InputError("--rho0 must be > 0");
+  // The regions are read again with the mesh; checked here so that a typo fails before the read.
+  std::vector<double> angles;
+  for (const std::string& text : args.lambda_regions) lambda_region_argument(text);
+  for (const std::string& text : args.orientation_regions) orientation_region_argument(text, angles);
+  if (args.mu <= 1.0) throw UsageError("--mu must be > 1, got " + std::to_string(args.mu));
+  if (args.rho0 < 0.0) throw UsageError("--rho0 must be > 0");
   StylizeOptions options = args.plain ? StylizeOptions::plain() : StylizeOptions{};
   options.lambda = args.lambda;
   options.tolerance = args.tolerance;
@@ -74,7 +95,7 @@ StylizeOptions stylize_options(const StylizeArgs& args) {
     options.cube.weights = Eigen::Vector3d(args.axis_weights[0], args.axis_weights[1], args.axis_weights[2]);
   options.cube.polyhedron = style_polyhedron(args.style);
   if (options.cube.polyhedron && !args.axis_weights.empty())
-    throw InputError("--axis-weights applies to the cube style; give a style file's faces their own distances");
+    throw UsageError("--axis-weights applies to the cube style; give a style file's faces their own distances");
   options.validate();
   return options;
 }
@@ -84,7 +105,7 @@ StylizeOptions::Anchor anchor_option(const std::string& text) {
   if (text == "pin") return StylizeOptions::Anchor::pin;
   if (text == "centroid") return StylizeOptions::Anchor::centroid;
   if (text == "bottom") return StylizeOptions::Anchor::bottom;
-  throw InputError("--anchor: auto, pin, centroid or bottom, got '" + text + "'");
+  throw UsageError("--anchor: auto, pin, centroid or bottom, got '" + text + "'");
 }
 
 int up_axis(const std::string& up, const std::string& input) {
@@ -96,7 +117,7 @@ int up_axis(const std::string& up, const std::string& input) {
   if (up == "x") return 0;
   if (up == "y") return 1;
   if (up == "z") return 2;
-  throw InputError("--up: x, y or z, got '" + up + "'");
+  throw UsageError("--up: x, y or z, got '" + up + "'");
 }
 
 Weights weights_option(const std::string& text) {
@@ -104,7 +125,7 @@ Weights weights_option(const std::string& text) {
   if (text == "intrinsic") return Weights::intrinsic;
   if (text == "auto") return Weights::automatic;
   if (text == "cotan") return Weights::cotan;
-  throw InputError("--weights: cotan, clamped, intrinsic or auto, got '" + text + "'");
+  throw UsageError("--weights: cotan, clamped, intrinsic or auto, got '" + text + "'");
 }
 
 int hierarchy_levels(const std::string& text) {
@@ -113,13 +134,13 @@ int hierarchy_levels(const std::string& text) {
   int levels = -1;
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), levels);
   if (error != std::errc() || end != text.data() + text.size() || levels < 0 || levels > 8)
-    throw InputError("auto, off or a number of coarse levels 0 .. 8, got '" + text + "'");
+    throw UsageError("auto, off or a number of coarse levels 0 .. 8, got '" + text + "'");
   return levels;
 }
 
 Weld weld_input(const StylizeArgs& args, const MeshFile& mesh) {
   if (!std::isfinite(args.weld_tolerance) || args.weld_tolerance < 0.0 || args.weld_tolerance > 0.1)
-    throw InputError("--weld-tolerance: a fraction of the bounding-box diagonal, 0 .. 0.1");
+    throw UsageError("--weld-tolerance: a fraction of the bounding-box diagonal, 0 .. 0.1");
   // A box too large for doubles (refused later, with its own message) welds exact copies only.
   Weld weld = weld_vertices(mesh.V, mesh.F, weld_tolerance(mesh.V, args.weld_tolerance), !args.no_weld);
   if (weld.F.rows() == 0 && mesh.F.rows() > 0)
@@ -185,7 +206,7 @@ Eigen::VectorXd read_vertex_values(const std::string& path, int vertex_count) {
 std::shared_ptr<const PolyhedralStyle> style_polyhedron(const std::string& style) {
   if (is_named_style(style)) return named_style(style);
   if (!std::ifstream(style))
-    throw InputError("--style " + style + ": neither cube, octahedron, dodecahedron nor a readable file");
+    throw UsageError("--style " + style + ": neither cube, octahedron, dodecahedron nor a readable file");
   std::vector<Eigen::Vector3d> directions;
   std::vector<double> distances;
   std::vector<std::string> labels;
@@ -268,7 +289,7 @@ std::optional<Eigen::VectorXd> vertex_lambdas(const StylizeArgs& args, const Mes
   }
   if (!args.lambda_file.empty()) lambda = read_vertex_values(args.lambda_file, n);
   std::vector<LambdaRegion> regions;
-  for (const std::string& text : args.lambda_regions) regions.push_back(parse_lambda_region(text));
+  for (const std::string& text : args.lambda_regions) regions.push_back(lambda_region_argument(text));
   apply_regions(mesh.V, regions, lambda);
   return lambda;
 }
@@ -289,13 +310,13 @@ Eigen::Matrix3d euler_degrees(double rx, double ry, double rz) {
 Eigen::Matrix3d cube_axes(const StylizeArgs& args) {
   if (!args.orientation.empty()) {
     for (double a : args.orientation)
-      if (!std::isfinite(a)) throw InputError("--orientation: angles must be finite");
+      if (!std::isfinite(a)) throw UsageError("--orientation: angles must be finite");
     return euler_degrees(args.orientation[0], args.orientation[1], args.orientation[2]);
   }
   if (!args.orientation_axis.empty()) {
     const Eigen::Vector3d axis(args.orientation_axis[0], args.orientation_axis[1], args.orientation_axis[2]);
     if (!axis.allFinite() || !(axis.norm() > 1e-12) || !std::isfinite(args.orientation_axis[3]))
-      throw InputError("--orientation-axis: the axis must be a finite, non-zero direction");
+      throw UsageError("--orientation-axis: the axis must be a finite, non-zero direction");
     return Eigen::AngleAxisd(args.orientation_axis[3] * degree, axis.normalized()).toRotationMatrix();
   }
   return Eigen::Matrix3d::Identity();
@@ -322,7 +343,7 @@ std::vector<Eigen::Matrix3d> vertex_axes(const StylizeArgs& args, const MeshFile
   }
   for (const std::string& text : args.orientation_regions) {
     std::vector<double> angles;
-    const LambdaRegion region = parse_region(text, "--orientation-region", 3, angles);
+    const Region region = orientation_region_argument(text, angles);
     const Eigen::Quaterniond target(euler_degrees(angles[0], angles[1], angles[2]));
     for (int i = 0; i < n; ++i) {
       const double w = region_weight(region, mesh.V.row(i).transpose());
