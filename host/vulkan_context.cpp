@@ -227,8 +227,8 @@ Context::Context(const ContextOptions& options) {
     int chosen = -1;
     if (options.device_index >= 0) {
       if (options.device_index >= static_cast<int>(infos.size()))
-        throw VulkanUnavailable("--device " + std::to_string(options.device_index) +
-                                ": there are " + std::to_string(infos.size()) + " Vulkan devices");
+        throw NoSuchDevice("device " + std::to_string(options.device_index) + ": there are " +
+                           std::to_string(infos.size()) + " Vulkan devices (cubist devices lists them)");
       if (!infos[options.device_index].usable)
         throw VulkanUnavailable("device " + std::to_string(options.device_index) + " (" +
                                 infos[options.device_index].name +

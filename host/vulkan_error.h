@@ -16,6 +16,12 @@ public:
   using std::runtime_error::runtime_error;
 };
 
+// A device index past the devices there are: the caller's mistake rather than the machine's.
+class NoSuchDevice : public VulkanUnavailable {
+public:
+  using VulkanUnavailable::VulkanUnavailable;
+};
+
 class VulkanError : public std::runtime_error {
 public:
   VulkanError(VkResult result, const char* call,
