@@ -3,6 +3,7 @@
 #include <metis.h>
 
 #include <algorithm>
+#include <mutex>
 #include <numeric>
 
 #include <Eigen/OrderingMethods>
@@ -13,6 +14,14 @@
 namespace cubist {
 
 namespace {
+
+// Eigen's LDL^T, whose factor can be taken over instead of copied.
+class Factorisation
+    : public Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::NaturalOrdering<int>> {
+public:
+  void release_factor(Eigen::SparseMatrix<double>& into) { into.swap(m_matrix); }
+};
+
 int find_root(std::vector<int>& parent, int x) {
   while (parent[x] != x) x = parent[x] = parent[parent[x]];
   return x;
@@ -89,6 +98,12 @@ Eigen::VectorXi GlobalSolver::fill_reducing_ordering(const Eigen::SparseMatrix<d
   start[nf] = static_cast<idx_t>(neighbours.size());
   idx_t count = nf;
   std::vector<idx_t> permutation(nf), inverse(nf);
+  // METIS draws from one random number generator for the whole process: two orderings at once
+  // (a coarse level's beside the fine level's, each built on a thread of its own) interleave
+  // their draws, and the orderings, the factors' rounding and so the results changed from run
+  // to run. One at a time, each starts from METIS's fixed seed.
+  static std::mutex metis_mutex;
+  const std::lock_guard lock(metis_mutex);
   if (METIS_NodeND(&count, start.data(), neighbours.data(), nullptr, nullptr, permutation.data(),
                    inverse.data()) != METIS_OK)
     throw InternalError("METIS could not order the reduced Laplacian");
@@ -136,15 +151,17 @@ GlobalSolver::GlobalSolver(const Eigen::SparseMatrix<double>& L, std::vector<int
   Eigen::SparseMatrix<double> ordered(nf, nf);
   ordered = L_ff.selfadjointView<Eigen::Lower>().twistedBy(P);
   {
-    // Eigen's simplicial factorisation, then its factor stored by supernodes (Eigen's copy
-    // freed at the end of this block).
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::NaturalOrdering<int>> ldlt;
+    // Eigen's simplicial factorisation, its factor then handed over and stored by supernodes.
+    Factorisation ldlt;
     ldlt.compute(ordered);
     ordered = Eigen::SparseMatrix<double>();
     if (ldlt.info() != Eigen::Success || (nf > 0 && !(ldlt.vectorD().minCoeff() > 0.0)))
       throw InternalError("the reduced Laplacian is not positive definite; is every connected "
                           "component pinned?");
-    factor_ = SupernodalFactor(ldlt.matrixL().nestedExpression(), ldlt.vectorD());
+    const Eigen::VectorXd D = ldlt.vectorD();
+    Eigen::SparseMatrix<double> L_factor;
+    ldlt.release_factor(L_factor);
+    factor_ = SupernodalFactor(L_factor, D);
   }
   y_.resize(nf, 3);
   // Two threads pay for waking the second above some 20k unknowns; the halves are the same

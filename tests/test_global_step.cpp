@@ -1,6 +1,8 @@
 // The global step's own triangular solves (supernodes, two halves side by side) against Eigen's
 // solver on the same reduced system, on both orderings (AMD below 50k free vertices, METIS above).
+#include <memory>
 #include <random>
+#include <thread>
 
 #include <doctest/doctest.h>
 
@@ -91,4 +93,34 @@ TEST_CASE("the global solve agrees with Eigen's on a small mesh (AMD ordering, o
 
 TEST_CASE("the global solve agrees with Eigen's on a large mesh (METIS ordering, two halves)") {
   check_against_eigen(bumpy_sphere(100));
+}
+
+TEST_CASE("solvers built side by side on threads of their own give the same bits as one built alone") {
+  // The coarse-to-fine solve builds a coarse level's solver beside the fine level's; METIS's
+  // shared random state made such orderings, and the results, differ from run to run.
+  const TriangleMesh m = bumpy_sphere(100);
+  const FaceWeights C = cotangent_weights(m.V, m.F).cwiseMax(0.0);
+  const int n = static_cast<int>(m.V.rows());
+  const Eigen::SparseMatrix<double> L = cotangent_laplacian(n, m.F, C);
+  const std::vector<int> pinned = {0};
+  const Vertices targets = m.V.topRows(1);
+  const Vertices b = L * m.V + Vertices::Constant(n, 3, 1e-3);
+  auto solution = [&](GlobalSolver& solver) {
+    Vertices U = m.V;
+    solver.solve(b, U, m.V);
+    return U;
+  };
+  GlobalSolver alone(L, pinned, targets);
+  const Vertices expected = solution(alone);
+  for (int trial = 0; trial < 3; ++trial) {
+    std::unique_ptr<GlobalSolver> built[2];
+    std::thread first([&] { built[0] = std::make_unique<GlobalSolver>(L, pinned, targets); });
+    std::thread second([&] { built[1] = std::make_unique<GlobalSolver>(L, pinned, targets); });
+    first.join();
+    second.join();
+    for (auto& solver : built) {
+      const bool same_bits = solution(*solver) == expected;
+      CHECK(same_bits);
+    }
+  }
 }
