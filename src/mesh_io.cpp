@@ -194,8 +194,8 @@ void lost_attributes(const MeshFile& source, MeshFormat target, std::vector<std:
 
 void lost_from_obj(const MeshFile& source, std::vector<std::string>& lost) {
   bool materials = false, groups = false, lines = false;
-  for (const std::string& line : source.lines) {
-    const auto tokens = tokens_of(line);
+  for (std::size_t l = 0; l < source.lines.size(); ++l) {
+    const auto tokens = tokens_of(source.lines[l]);
     if (tokens.empty()) continue;
     materials |= tokens[0] == "mtllib" || tokens[0] == "usemtl";
     groups |= tokens[0] == "g" || tokens[0] == "o";

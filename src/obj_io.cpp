@@ -64,9 +64,14 @@ void per_vertex_texcoords(MeshFile& mesh, const std::vector<double>& uv, const s
 // An OBJ of what another format gave: positions with their colours (`v x y z r g b`), one
 // texture coordinate and one normal (recomputed) per vertex where the source had them.
 std::string converted_obj(const MeshFile& mesh, const Vertices& U) {
-  std::string out;
-  out.reserve(static_cast<size_t>(64 * U.rows()));
   const bool colours = mesh.colours.rows() == U.rows(), texcoords = mesh.texcoords.rows() == U.rows();
+  // An upper bound (numbers of at most 24 characters, indices of 10), so the text is not copied
+  // as it grows.
+  const std::size_t per_vertex = 80 + (colours ? 75 : 0) + (texcoords ? 53 : 0) + (mesh.normals ? 80 : 0);
+  const std::size_t per_corner = 11 * (1 + (texcoords ? 1 : 0) + (mesh.normals ? 1 : 0)) + 1;
+  std::string out;
+  out.reserve(per_vertex * static_cast<std::size_t>(U.rows()) + per_corner * mesh.polygon_corners.size() +
+              3 * static_cast<std::size_t>(mesh.polygon_count()));
   for (Eigen::Index i = 0; i < U.rows(); ++i) {
     append_xyz(out, "v", U.row(i));
     if (colours)
@@ -110,21 +115,24 @@ MeshFile read_obj(const std::string& path) {
   MeshFile mesh;
   mesh.path = path;
   mesh.format = MeshFormat::obj;
-  mesh.lines = split_lines(read_whole_file(path));
+  const std::string file = read_whole_file(path);
+  const std::vector<std::string_view> lines = line_views(file);
   std::vector<double> xyz, rgb, uv;
   std::vector<long> corner_texcoord;  // per polygon corner, -1 for none
   bool all_coloured = true;
   std::vector<int> polygon_line;  // for error messages found after the whole file is read
   long texcoord_count = 0;
   mesh.polygon_offsets.push_back(0);
-  mesh.line_vertex.assign(mesh.lines.size(), -1);
-  mesh.line_normal.assign(mesh.lines.size(), -1);
-  for (size_t l = 0; l < mesh.lines.size(); ++l) {
+  mesh.line_vertex.assign(lines.size(), -1);
+  mesh.line_normal.assign(lines.size(), -1);
+  mesh.lines.reserve(lines.size(), 0);
+  for (size_t l = 0; l < lines.size(); ++l) {
     const int line = static_cast<int>(l) + 1;
-    std::string_view text = mesh.lines[l];
+    std::string_view text = lines[l];
     if (const size_t hash = text.find('#'); hash != std::string_view::npos)
       text = text.substr(0, hash);
     const auto tokens = tokens_of(text);
+    mesh.lines.push_back(!tokens.empty() && tokens[0] == "v" ? std::string_view() : lines[l]);
     if (tokens.empty()) continue;
     if (text.back() == '\\') reader.fail(line, "line continuation ('\\') is not supported");
     const std::string_view keyword = tokens[0];
@@ -136,9 +144,9 @@ MeshFile read_obj(const std::string& path) {
         for (int c = 4; c <= 6; ++c) rgb.push_back(reader.number(tokens[c], line, "colour"));
       else
         all_coloured = false;
-      const size_t tail = tokens[3].data() + tokens[3].size() - mesh.lines[l].data();
+      const size_t tail = tokens[3].data() + tokens[3].size() - lines[l].data();
       mesh.line_vertex[l] = static_cast<int>(mesh.vertex_tail.size());
-      mesh.vertex_tail.emplace_back(mesh.lines[l].substr(tail));
+      mesh.vertex_tail.emplace_back(lines[l].substr(tail));
     } else if (keyword == "vn") {
       if (tokens.size() < 4) reader.fail(line, "a normal needs three coordinates");
       mesh.line_normal[l] = mesh.normal_count++;
@@ -209,9 +217,14 @@ MeshFile read_obj(const std::string& path) {
 }
 
 std::string obj_text(const MeshFile& mesh, const Vertices& U) {
-  std::string out;
-  out.reserve(mesh.lines.empty() ? 64 * U.rows() : mesh.lines.size() * 48);
   if (mesh.format != MeshFormat::obj) return converted_obj(mesh, U);
+  // Reserved to an upper bound, so that a large file is not copied as the text grows: a `v` or
+  // `vn` line is at most 3 numbers of 24 characters (shortest round trip) and its keyword.
+  std::size_t size = 0;
+  for (std::size_t l = 0; l < mesh.lines.size(); ++l) size += mesh.lines[l].size() + 1;
+  for (const std::string& tail : mesh.vertex_tail) size += tail.size() + 80;
+  std::string out;
+  out.reserve(size + 80 * static_cast<std::size_t>(mesh.normal_count));
   const Vertices N = recomputed_normals(mesh, U);
   std::vector<bool> normal_used(mesh.normal_count, false);
   for (int k : mesh.corner_normal)

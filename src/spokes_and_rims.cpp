@@ -38,6 +38,10 @@ SpokesAndRims spokes_and_rims(const Vertices& V, const Faces& F,
   sr.rest = V;
   sr.offsets.assign(n + 1, 0);
   sr.rest_energy = Eigen::VectorXd::Zero(n);
+  // Reserved for the most terms there can be (three per incident face, before merging): grown by
+  // doubling instead, the array was copied whole at each step and held up to twice its size.
+  // Pages of the reserve that are never written are never resident.
+  sr.terms.reserve(static_cast<std::size_t>(inc.offsets.back()) * 3);
   std::vector<std::pair<int, int>> edges;
   for (int i = 0; i < n; ++i) {
     edges.clear();
@@ -71,6 +75,8 @@ RhsGather rhs_gather(const Vertices& V, const Faces& F, const FaceWeights& C) {
   const IncidentFaces inc = incident_faces(n, F);
   RhsGather g;
   g.offsets.assign(n + 1, 0);
+  // At most one term per corner of each incident face (see spokes_and_rims on reserving).
+  g.terms.reserve(static_cast<std::size_t>(inc.offsets.back()) * 3);
   std::vector<std::pair<int, Eigen::Vector3d>> contributions;
   for (int v = 0; v < n; ++v) {
     contributions.clear();

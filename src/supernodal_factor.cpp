@@ -6,12 +6,14 @@
 
 namespace cubist {
 
-SupernodalFactor::SupernodalFactor(const Eigen::SparseMatrix<double>& L, const Eigen::VectorXd& D) {
-  const int n = static_cast<int>(L.cols());
-  check(L.isCompressed() && D.size() == n, "the factor and its diagonal must match");
-  const int* start = L.outerIndexPtr();
-  const int* row = L.innerIndexPtr();
-  const double* value = L.valuePtr();
+SupernodalFactor::SupernodalFactor(Eigen::SparseMatrix<double>& L, const Eigen::VectorXd& D) {
+  Eigen::SparseMatrix<double>& factor = storage_.matrix;
+  factor.swap(L);
+  const int n = static_cast<int>(factor.cols());
+  check(factor.isCompressed() && D.size() == n, "the factor and its diagonal must match");
+  const int* start = factor.outerIndexPtr();
+  const int* row = factor.innerIndexPtr();
+  double* value = factor.valuePtr();
   auto count = [&](int j) { return start[j + 1] - start[j]; };
   // Column j joins j-1's supernode when j-1's rows are j followed by exactly j's rows; rows are
   // ancestors in the elimination tree, so the first row below the diagonal is the parent.
@@ -22,28 +24,30 @@ SupernodalFactor::SupernodalFactor(const Eigen::SparseMatrix<double>& L, const E
     ++nodes_.back().columns;
     node_of[j] = static_cast<int>(nodes_.size()) - 1;
   }
-  std::size_t value_count = 0, row_count = 0;
+  std::size_t row_count = 0, widest_block = 0;
   for (const Supernode& node : nodes_) {
-    const int last = node.first_column + node.columns - 1;
-    value_count += static_cast<std::size_t>(node.columns) * (node.columns - 1) / 2 +
-                   static_cast<std::size_t>(node.columns) * count(last);
-    row_count += static_cast<std::size_t>(count(last));
+    const int k = node.first_column;
+    row_count += static_cast<std::size_t>(count(k + node.columns - 1));
+    widest_block = std::max(widest_block, static_cast<std::size_t>(start[k + node.columns] - start[k]));
   }
   check(row_count < static_cast<std::size_t>(INT32_MAX), "the factor has too many rows to index");
-  values_.reserve(value_count);
   rows_.reserve(row_count);
+  // A supernode's values fill its columns' range of the CSC arrays exactly (w(w-1)/2 in the
+  // block, w per row below it), so each is rearranged within its own range.
+  std::vector<double> scratch(widest_block);
   std::vector<int> parent(nodes_.size(), -1);
   for (std::size_t s = 0; s < nodes_.size(); ++s) {
     Supernode& node = nodes_[s];
     const int k = node.first_column, width = node.columns, last = k + width - 1;
-    node.block = static_cast<std::int64_t>(values_.size());
-    for (int t = 0; t + 1 < width; ++t)
-      values_.insert(values_.end(), value + start[k + t], value + start[k + t] + (width - 1 - t));
+    node.block = start[k];
     node.row_begin = static_cast<int>(rows_.size());
     rows_.insert(rows_.end(), row + start[last], row + start[last + 1]);
     node.row_end = static_cast<int>(rows_.size());
+    double* out = scratch.data();
+    for (int t = 0; t + 1 < width; ++t) out = std::copy_n(value + start[k + t], width - 1 - t, out);
     for (int i = 0; i < count(last); ++i)
-      for (int t = 0; t < width; ++t) values_.push_back(value[start[k + t] + (width - 1 - t) + i]);
+      for (int t = 0; t < width; ++t) *out++ = value[start[k + t] + (width - 1 - t) + i];
+    std::copy(scratch.data(), out, value + start[k]);
     if (node.row_end > node.row_begin) parent[s] = node_of[rows_[node.row_begin]];
     widest_ = std::max(widest_, width);
   }
@@ -191,7 +195,7 @@ void backward_block(int width_argument, const double* block, const double* inver
 // updated once. A part's updates of separator rows go to `separator_updates` (as sums to
 // subtract); with none, every row is updated in place.
 void SupernodalFactor::forward(const Supernode& node, double* y, double* separator_updates) const {
-  const double* v = values_.data() + node.block;
+  const double* v = values() + node.block;
   const int* rows = rows_.data() + node.row_begin;
   const int count = node.row_end - node.row_begin;
   const int direct = (separator_updates ? node.separator_row : node.row_end) - node.row_begin;
@@ -209,7 +213,7 @@ void SupernodalFactor::forward(const Supernode& node, double* y, double* separat
 // D^-1 and L^T x = y for one supernode, whose rows below are solved already: their products
 // gathered into `sums` (3 per column), then the diagonal block from its last column up.
 void SupernodalFactor::backward(const Supernode& node, double* y, double* sums) const {
-  const double* block = values_.data() + node.block;
+  const double* block = values() + node.block;
   const double* inverse_D = inverse_D_.data() + node.first_column;
   const int* rows = rows_.data() + node.row_begin;
   const int count = node.row_end - node.row_begin;

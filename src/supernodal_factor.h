@@ -16,9 +16,11 @@ namespace cubist {
 class SupernodalFactor {
 public:
   SupernodalFactor() = default;
-  // `L`: the strictly lower part of the unit lower-triangular factor, columns with sorted rows
-  // (as Eigen's SimplicialLDLT keeps it); `D` its diagonal, all positive.
-  SupernodalFactor(const Eigen::SparseMatrix<double>& L, const Eigen::VectorXd& D);
+  // `L`: the strictly lower part of the unit lower-triangular factor, compressed columns with
+  // sorted rows (as Eigen's SimplicialLDLT keeps it); `D` its diagonal, all positive. L's values
+  // are rearranged in place, so that the factor is never held twice (at 643k vertices it is
+  // 26M values); its row indices stay allocated but are never read again. L is left empty.
+  SupernodalFactor(Eigen::SparseMatrix<double>& L, const Eigen::VectorXd& D);
 
   // y <- (L D L^T)^-1 y for the n by 3 row-major right-hand sides in y. With two threads the
   // factor's two halves (elimination subtrees of about equal work) run side by side; the result
@@ -26,7 +28,7 @@ public:
   void solve(double* y, int threads) const;
 
   int size() const { return static_cast<int>(inverse_D_.size()); }
-  std::int64_t nonzeros() const { return static_cast<std::int64_t>(values_.size()); }
+  std::int64_t nonzeros() const { return storage_.matrix.nonZeros(); }
   int supernodes() const { return static_cast<int>(nodes_.size()); }
   std::int64_t row_indices() const { return static_cast<std::int64_t>(rows_.size()); }
 
@@ -36,7 +38,7 @@ private:
     int row_begin = 0, separator_row = 0, row_end = 0;  // rows_[row_begin, row_end): rows below
                                                         // the block; separator rows from
                                                         // separator_row on
-    std::int64_t block = 0;  // values_: the diagonal block's strictly lower part, column by
+    std::int64_t block = 0;  // in values(): the diagonal block's strictly lower part, column by
                              // column, then one row of `columns` values per row below
   };
 
@@ -46,7 +48,19 @@ private:
 
   std::vector<Supernode> nodes_;
   std::vector<int> rows_;
-  std::vector<double> values_;
+  const double* values() const { return storage_.matrix.valuePtr(); }
+
+  // Eigen 3.4's SparseMatrix copies where it could move; this one swaps, and cannot be copied.
+  struct Storage {
+    Eigen::SparseMatrix<double> matrix;
+    Storage() = default;
+    Storage(Storage&& other) noexcept { matrix.swap(other.matrix); }
+    Storage& operator=(Storage&& other) noexcept {
+      matrix.swap(other.matrix);
+      return *this;
+    }
+  };
+  Storage storage_;  // L as given, its values rearranged by supernodes
   Eigen::VectorXd inverse_D_;
   std::vector<int> part_nodes_[2], separator_nodes_;
   std::vector<int> separator_slot_;  // column -> its index among the separator's columns, or -1

@@ -38,16 +38,21 @@ std::string read_whole_file(const std::string& path) {
   return contents.str();
 }
 
-std::vector<std::string> split_lines(const std::string& text) {
-  std::vector<std::string> lines;
+std::vector<std::string_view> line_views(const std::string& text) {
+  std::vector<std::string_view> lines;
   size_t start = text.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0;
   while (start < text.size()) {
     size_t end = text.find_first_of("\r\n", start);
     if (end == std::string::npos) end = text.size();
-    lines.emplace_back(text, start, end - start);
+    lines.push_back(std::string_view(text).substr(start, end - start));
     start = end + (text.compare(end, 2, "\r\n") == 0 ? 2 : 1);
   }
   return lines;
+}
+
+std::vector<std::string> split_lines(const std::string& text) {
+  const std::vector<std::string_view> views = line_views(text);
+  return std::vector<std::string>(views.begin(), views.end());
 }
 
 void append_number(std::string& out, double value) {

@@ -23,7 +23,9 @@ void check_regular_file(const std::string& path);
 
 std::string read_whole_file(const std::string& path);
 
-// Lines ended by LF, CR LF or a lone CR (old Mac files), without a UTF-8 byte order mark.
+// Lines ended by LF, CR LF or a lone CR (old Mac files), without a UTF-8 byte order mark; the
+// views point into `text`.
+std::vector<std::string_view> line_views(const std::string& text);
 std::vector<std::string> split_lines(const std::string& text);
 
 // Shortest text that reads back as exactly `value`.

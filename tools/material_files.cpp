@@ -48,8 +48,9 @@ std::vector<std::string> carry_material_libraries(const MeshFile& source, const 
   const fs::path from_folder = fs::path(source.path).parent_path(), to_folder = fs::path(output).parent_path();
   std::error_code ec;
   if (fs::equivalent(from_folder.empty() ? "." : from_folder, to_folder.empty() ? "." : to_folder, ec)) return messages;
-  for (const std::string& line : source.lines) {
-    const std::string_view text = std::string_view(line).substr(0, line.find('#'));  // views into `line`
+  for (std::size_t l = 0; l < source.lines.size(); ++l) {
+    const std::string_view line = source.lines[l];
+    const std::string_view text = line.substr(0, line.find('#'));
     const auto tokens = tokens_of(text);
     if (tokens.empty() || tokens[0] != "mtllib") continue;
     for (size_t k = 1; k < tokens.size(); ++k) {

@@ -6,6 +6,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "cubist/mesh.h"
@@ -21,6 +22,30 @@ enum class MeshFormat { obj, off, ply, stl, gltf, glb };
 // The format named by a path's extension (case-insensitive); throws InputError for others.
 MeshFormat format_from_extension(const std::string& path);
 
+// The lines of a text file in one buffer: a file of millions of lines held as as many strings
+// took twice the file's size again.
+class TextLines {
+public:
+  void push_back(std::string_view line) {
+    text_.append(line);
+    ends_.push_back(text_.size());
+  }
+  std::size_t size() const { return ends_.size(); }
+  bool empty() const { return ends_.empty(); }
+  std::string_view operator[](std::size_t i) const {
+    const std::size_t begin = i == 0 ? 0 : ends_[i - 1];
+    return std::string_view(text_).substr(begin, ends_[i] - begin);
+  }
+  void reserve(std::size_t lines, std::size_t characters) {
+    ends_.reserve(lines);
+    text_.reserve(characters);
+  }
+
+private:
+  std::string text_;
+  std::vector<std::size_t> ends_;
+};
+
 struct MeshFile {
   std::string path;
   MeshFormat format = MeshFormat::obj;
@@ -29,8 +54,9 @@ struct MeshFile {
   std::vector<int> polygon_corners;   // 0-based vertex index of each corner
   Faces F;                            // fan triangulation of the polygons, for the solver
 
-  // OBJ only: the file's lines, and for each line what it holds.
-  std::vector<std::string> lines;
+  // OBJ only: the file's lines, and for each line what it holds. A `v` line's text is not kept
+  // (it is written again from the positions and vertex_tail).
+  TextLines lines;
   std::vector<int> line_vertex;       // vertex index on a `v` line, else -1
   std::vector<int> line_normal;       // normal index on a `vn` line, else -1
   std::vector<std::string> vertex_tail;  // what follows x y z on a `v` line (w, or r g b)
