@@ -12,10 +12,11 @@ find_package(TinyGLTF REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 
 add_library(cubist_warnings INTERFACE)
-target_compile_options(cubist_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+target_compile_options(cubist_warnings INTERFACE
+                       $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow
                        -Wnon-virtual-dtor -Wconversion -Wno-sign-conversion
                        -Wno-psabi  # Lanes are passed by value only between inline functions
-                       $<$<BOOL:${CUBIST_WERROR}>:-Werror>)
+                       $<$<BOOL:${CUBIST_WERROR}>:-Werror>>)
 
 # How cubist's own code is compiled; never passed on to a consumer of the package.
 add_library(cubist_build_flags INTERFACE)

@@ -43,9 +43,10 @@ target_include_directories(cubist_vulkan PUBLIC host shaders ${shader_out})
 target_compile_definitions(cubist_vulkan PUBLIC VK_NO_PROTOTYPES CUBIST_HAVE_VULKAN)
 target_link_libraries(cubist_vulkan PUBLIC cubist_internal Vulkan::Headers ${CMAKE_DL_LIBS})
 set_source_files_properties(${VOLK_SOURCE} PROPERTIES LANGUAGE C)
-# {sType} initialisers zero the rest of a Vulkan struct on purpose.
-target_compile_options(cubist_vulkan PRIVATE
-                       $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wshadow -Wno-missing-field-initializers>)
+# The project's warnings (volk, C, is not ours); {sType} initialisers zero the rest of a Vulkan
+# struct on purpose.
+target_link_libraries(cubist_vulkan PRIVATE cubist_warnings)
+target_compile_options(cubist_vulkan PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wno-missing-field-initializers>)
 
 # The preview window is optional: without GLFW (Debian: libglfw3-dev) the rest builds and
 # `cubist preview` says why it has no window.
@@ -56,7 +57,8 @@ if(CUBIST_PREVIEW AND glfw3_FOUND)
   add_library(cubist_preview STATIC host/vulkan_window.cpp)
   target_link_libraries(cubist_preview PUBLIC cubist_vulkan glfw)
   target_compile_definitions(cubist_preview PUBLIC CUBIST_HAVE_PREVIEW)
-  target_compile_options(cubist_preview PRIVATE -Wall -Wextra -Wshadow -Wno-missing-field-initializers)
+  target_link_libraries(cubist_preview PRIVATE cubist_warnings)
+  target_compile_options(cubist_preview PRIVATE -Wno-missing-field-initializers)
   message(STATUS "cubist preview: with GLFW ${glfw3_VERSION}")
 else()
   message(STATUS "cubist preview: without a window (no GLFW found or CUBIST_PREVIEW=OFF)")

@@ -81,11 +81,20 @@ inline Run run_cubist(const std::string& arguments) {
   return run_command(std::string("'") + CUBIST_EXE + "' " + arguments);
 }
 
-// The shared folder of third-party meshes, or empty (with a visible message) when it is absent.
+// Under CI (CI=true, as CI services set it) what a suite needs must be there: a missing device,
+// tool or folder fails instead of skipping.
+inline bool in_ci() {
+  const char* ci = std::getenv("CI");
+  return ci && std::string(ci) != "" && std::string(ci) != "false" && std::string(ci) != "0";
+}
+
+// The shared folder of third-party meshes, or empty (with a visible message) when it is absent;
+// under CI its absence fails the test.
 inline std::filesystem::path shared_dir() {
   const char* override_dir = std::getenv("CUBIST_SHARED_DIR");
   const std::filesystem::path dir = override_dir ? override_dir : CUBIST_SHARED_DIR;
   if (!std::filesystem::exists(dir / "meshes") || !std::filesystem::exists(dir / "reference")) {
+    if (in_ci()) FAIL("CI=true needs the shared meshes at " << dir.string() << " (or CUBIST_SHARED_DIR)");
     MESSAGE("SKIPPED: no shared meshes at " << dir.string()
                                             << " (set CUBIST_SHARED_DIR to the folder)");
     return {};

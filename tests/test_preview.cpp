@@ -16,11 +16,10 @@ using cubist::testing::TempDir;
 
 namespace {
 
-// xvfb-run, or empty with a visible message (a failure where CI=true: there it must be installed).
+// xvfb-run, or empty with a visible message (a failure under CI: there it must be installed).
 std::string xvfb_run() {
   if (run_command("command -v xvfb-run").exit_code == 0) return "xvfb-run -a -s '-screen 0 1024x768x24' ";
-  const char* ci = std::getenv("CI");
-  if (ci && std::string(ci) == "true") FAIL("xvfb-run is missing (Debian: xvfb); tools/setup.sh installs it");
+  if (cubist::testing::in_ci()) FAIL("xvfb-run is missing (Debian: xvfb); tools/setup.sh installs it");
   MESSAGE("SKIPPED: no xvfb-run (Debian: xvfb) to open the preview window under");
   return {};
 }

@@ -31,7 +31,7 @@ std::shared_ptr<vk::Context> device(bool validation = false) {
   try {
     return std::make_shared<vk::Context>(vk::ContextOptions{-1, validation});
   } catch (const vk::VulkanUnavailable& why) {
-    if (std::getenv("CI")) FAIL("CI needs a Vulkan device (mesa-vulkan-drivers): " << why.what());
+    if (cubist::testing::in_ci()) FAIL("CI needs a Vulkan device (mesa-vulkan-drivers): " << why.what());
     MESSAGE("SKIPPED: no Vulkan device: " << why.what());
     return nullptr;
   }

@@ -4,7 +4,11 @@
 # (default 60) each. CUBIST_QUICK_TEST=1 stops after the first part.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-tools/build.sh
+# As tools/build.sh builds it, with every warning an error (the project's own code, host/ and
+# the tests included; a user's build, with another compiler, only warns).
+tools/setup.sh
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DCUBIST_WERROR=ON >/dev/null
+cmake --build build -j"$(nproc)"
 ctest --test-dir build --output-on-failure -j"$(nproc)"
 [ "${CUBIST_QUICK_TEST:-0}" = 1 ] && exit 0
 
