@@ -47,7 +47,7 @@ Buffer device_buffer(const Context& context, const std::vector<T>& contents) {
 std::vector<gpu::vec4> vertex_data(const LocalStepData& data) {
   std::vector<gpu::vec4> out(data.normals.rows());
   for (Eigen::Index i = 0; i < data.normals.rows(); ++i)
-    out[i] = to_vec4(data.normals.row(i).transpose(), data.cubic_weight(i));
+    out[i] = to_vec4(data.normals.row(i).transpose(), data.style_weight(i));
   return out;
 }
 
@@ -127,7 +127,7 @@ VulkanBackend::VulkanBackend(const StepInput& input, std::shared_ptr<Context> co
   rhs_readback_ = Buffer(c, vec4s, MemoryUse::readback);
   partials_readback_ = Buffer(c, sizeof(gpu::Partial) * partial_count_, MemoryUse::readback);
   axes_ = device_buffer(c, axis_rows());
-  style_ = device_buffer(c, style_rows(data_.cube.polyhedron.get()));
+  style_ = device_buffer(c, style_rows(data_.style.polyhedron.get()));
 
   bind_chunks();
   local_kernel_.emplace(c, std::span<const uint32_t>(local_step_spirv), *sets_.front(),
@@ -194,9 +194,9 @@ void VulkanBackend::set_warm_start(const std::vector<AdmmState>& state) {
 }
 
 gpu::LocalStepPush VulkanBackend::push_for(const Chunk& chunk) const {
-  const PolyhedralStyle* style = data_.cube.polyhedron.get();
+  const PolyhedralStyle* style = data_.style.polyhedron.get();
   auto count = [](size_t k) { return static_cast<uint32_t>(k); };
-  return {to_vec4(data_.cube.weights), count(n_), count(admm_.max_iterations),
+  return {to_vec4(data_.style.weights), count(n_), count(admm_.max_iterations),
           static_cast<float>(admm_.eps_abs), static_cast<float>(admm_.eps_rel),
           static_cast<float>(admm_.mu), static_cast<float>(admm_.tau),
           count(style ? style->faces().size() : 0), count(style ? style->max_sides() : 0),
@@ -325,7 +325,7 @@ StepSums VulkanBackend::run(const Vertices& U, Vertices& b) {
   return sums;
 }
 
-void VulkanBackend::set_cubic_weight(const Eigen::VectorXd&) {
+void VulkanBackend::set_style_weight(const Eigen::VectorXd&) {
   const std::vector<gpu::vec4> contents = vertex_data(data_);  // data_ holds the new weights
   write_buffer(*context_, vertex_data_, contents.data(), contents.size() * sizeof(gpu::vec4));
 }

@@ -24,7 +24,7 @@ public:
   ~VulkanBackend() override;
 
   StepSums run(const Vertices& U, Vertices& b) override;
-  void set_cubic_weight(const Eigen::VectorXd& cubic_weight) override;
+  void set_style_weight(const Eigen::VectorXd& style_weight) override;
   void reset_warm_start() override;
   void set_vertex_axes() override;
   std::vector<AdmmState> warm_start() const override;

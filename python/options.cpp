@@ -89,9 +89,9 @@ StylizeOptions options_from(const py::object& lam, const py::kwargs& keywords, C
                             {"centroid", StylizeOptions::Anchor::centroid},
                             {"bottom", StylizeOptions::Anchor::bottom}});
     else if (name == "up") options.up_axis = named<int>(value, "up", {{"x", 0}, {"y", 1}, {"z", 2}});
-    else if (name == "style") options.cube.polyhedron = style_from(value);
-    else if (name == "axes") options.cube.axes = py::cast<Eigen::Matrix3d>(value);
-    else if (name == "axis_weights") options.cube.weights = py::cast<Eigen::Vector3d>(value);
+    else if (name == "style") options.style.polyhedron = style_from(value);
+    else if (name == "axes") options.style.axes = py::cast<Eigen::Matrix3d>(value);
+    else if (name == "axis_weights") options.style.weights = py::cast<Eigen::Vector3d>(value);
     else if (name == "pins") controls.pins = py::cast<std::vector<int>>(value);
     else if (name == "pin_targets") controls.pin_targets = py::cast<Vertices>(value);
     else if (name == "orientations") controls.vertex_axes = matrices_from(py::reinterpret_borrow<py::object>(value), "orientations");

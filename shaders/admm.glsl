@@ -65,7 +65,7 @@ struct AdmmResult {
 };
 
 // A: the cube's axes (columns), W: per-axis weights; z = A^T R n (src/admm.h).
-AdmmResult fit_rotation_admm(mat3 S_pre, vec3 n, float cubic_weight, inout vec3 z, inout vec3 u,
+AdmmResult fit_rotation_admm(mat3 S_pre, vec3 n, float style_weight, inout vec3 z, inout vec3 u,
                              inout float rho, inout mat3 basis, uint max_iterations,
                              float eps_abs, float eps_rel, float mu, float tau, float rho_max,
                              mat3 A, vec3 W) {
@@ -75,7 +75,7 @@ AdmmResult fit_rotation_admm(mat3 S_pre, vec3 n, float cubic_weight, inout vec3 
     mat3 R = closest_rotation(S, basis);
     vec3 Rn = transpose(A) * (R * n);
     vec3 z_old = z;
-    z = cubic_shrink(Rn + u, cubic_weight / rho, W);
+    z = cubic_shrink(Rn + u, style_weight / rho, W);
     u += Rn - z;
     float r_norm = length(z - Rn);
     float s_norm = rho * length(z - z_old);

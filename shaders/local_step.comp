@@ -46,11 +46,11 @@ void main() {
     float rho = s.z_rho.w;
     mat3 basis = from_rows(s.basis0, s.basis1, s.basis2);
     vec3 n = vertex_data[i].xyz;
-    float cubic_weight = vertex_data[i].w;
+    float style_weight = vertex_data[i].w;
     mat3 A = from_rows(axes[3u * local], axes[3u * local + 1u], axes[3u * local + 2u]);
     vec3 W = push.axis_weights.xyz;
     float scale = s.u.w;  // per vertex: eps_abs and the bound on rho scale with it
-    AdmmResult fit = fit_rotation_admm(S_pre, n, cubic_weight, z, u, rho, basis,
+    AdmmResult fit = fit_rotation_admm(S_pre, n, style_weight, z, u, rho, basis,
                                        push.max_iterations, push.eps_abs * scale, push.eps_rel, push.mu,
                                        push.tau, push.rho_max * scale, A, W);
     mat3 R = fit.R;
@@ -63,7 +63,7 @@ void main() {
       arap += 0.5 * term.rest_weight.w * dot(r, r);
     }
     vec3 y = transpose(A) * (R * n);
-    sums = vec4(arap, cubic_weight * cubic_norm(y, W), float(fit.iterations),
+    sums = vec4(arap, style_weight * cubic_norm(y, W), float(fit.iterations),
                 fit.converged ? 0.0 : 1.0);
     iterations = fit.iterations;
     residuals = vec2(fit.primal, fit.dual);

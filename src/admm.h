@@ -75,42 +75,42 @@ template <class T>
 
 // The axes and weights broadcast to T.
 template <class T>
-struct CubeAxesOf {
+struct StyleFrameOf {
   Mat3<T> axes;
   Vec3<T> weights;
   const PolyhedralStyle* polyhedron;
 };
 
 template <class T>
-CubeAxesOf<T> broadcast_axes(const CubeAxes& cube) {
-  CubeAxesOf<T> out;
+StyleFrameOf<T> broadcast_axes(const StyleFrame& style) {
+  StyleFrameOf<T> out;
   for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) out.axes.e[r][c] = constant<T>(cube.axes(r, c));
-    out.weights.e[r] = constant<T>(cube.weights(r));
+    for (int c = 0; c < 3; ++c) out.axes.e[r][c] = constant<T>(style.axes(r, c));
+    out.weights.e[r] = constant<T>(style.weights(r));
   }
-  out.polyhedron = cube.polyhedron.get();
+  out.polyhedron = style.polyhedron.get();
   return out;
 }
 
 // One ADMM iteration for the lanes in `active` (the others are left as they are): updates
 // `state` and out.R, out.iterations and the residuals, and returns the lanes that met the
-// stopping test. `cubic_weight` is lambda_i a_i; `eps_abs` and `rho_max` (the bound on rho) are
+// stopping test. `style_weight` is lambda_i a_i; `eps_abs` and `rho_max` (the bound on rho) are
 // per lane, for vertices whose constants scale with their area.
 template <class T>
-[[gnu::always_inline]] inline MaskOf<T> admm_iteration(const Mat3<T>& S_pre, const Vec3<T>& n, T cubic_weight,
+[[gnu::always_inline]] inline MaskOf<T> admm_iteration(const Mat3<T>& S_pre, const Vec3<T>& n, T style_weight,
                                                        AdmmVariables<T>& state, AdmmResult<T>& out,
                                                        MaskOf<T> active, const AdmmParameters& p, T eps_abs,
-                                                       T rho_max, const CubeAxesOf<T>& cube) {
+                                                       T rho_max, const StyleFrameOf<T>& style) {
   auto& [z, u, rho, basis] = state;
   Mat3<T> S = S_pre;
-  const Vec3<T> target = cube.axes * (z - u);
+  const Vec3<T> target = style.axes * (z - u);
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) S.e[r][c] = S.e[r][c] + rho * n.e[r] * target.e[c];
   Mat3<T> new_basis = basis;
   const Mat3<T> R = svd3::closest_rotation(S, new_basis);
-  const Vec3<T> Rn = transpose_times(cube.axes, R * n);  // A^T R n
-  const Vec3<T> z_new = cube.polyhedron ? polyhedral_shrink(*cube.polyhedron, Rn + u, cubic_weight / rho)
-                                        : shrink(Rn + u, cubic_weight / rho, cube.weights);
+  const Vec3<T> Rn = transpose_times(style.axes, R * n);  // A^T R n
+  const Vec3<T> z_new = style.polyhedron ? polyhedral_shrink(*style.polyhedron, Rn + u, style_weight / rho)
+                                        : shrink(Rn + u, style_weight / rho, style.weights);
   Vec3<T> u_new = u + Rn - z_new;
   const T r_norm = norm(z_new - Rn);
   const T s_norm = rho * norm(z_new - z);
@@ -138,15 +138,15 @@ template <class T>
 // Runs ADMM from `state` and returns the last rotation iterate, also when the iteration cap is
 // hit (the authors keep none in that case).
 template <class T>
-[[gnu::always_inline]] inline AdmmResult<T> fit_rotation_admm(const Mat3<T>& S_pre, const Vec3<T>& n, T cubic_weight,
+[[gnu::always_inline]] inline AdmmResult<T> fit_rotation_admm(const Mat3<T>& S_pre, const Vec3<T>& n, T style_weight,
                                 AdmmVariables<T>& state, const AdmmParameters& p,
-                                const CubeAxesOf<T>& cube) {
+                                const StyleFrameOf<T>& style) {
   const T zero = constant<T>(0.0);
   AdmmResult<T> out{identity3<T>(), zero, zero, zero, zero < zero};
   auto active = zero == zero;
   for (int k = 0; k < p.max_iterations; ++k) {
-    const auto stop = admm_iteration(S_pre, n, cubic_weight, state, out, active, p, constant<T>(p.eps_abs),
-                                     constant<T>(p.rho_growth * p.rho0), cube);
+    const auto stop = admm_iteration(S_pre, n, style_weight, state, out, active, p, constant<T>(p.eps_abs),
+                                     constant<T>(p.rho_growth * p.rho0), style);
     out.converged = mask_or(out.converged, stop);
     active = mask_and(active, mask_not(stop));
     if (!any(active)) break;
@@ -162,13 +162,13 @@ struct AdmmOutcome {
 
 // The same for one vertex, on Eigen types.
 inline Eigen::Matrix3d fit_rotation_admm(const Eigen::Matrix3d& S_pre, const Eigen::Vector3d& n,
-                                         double cubic_weight, AdmmState& state,
+                                         double style_weight, AdmmState& state,
                                          const AdmmParameters& p, AdmmOutcome& outcome,
-                                         const CubeAxes& cube = {}) {
+                                         const StyleFrame& style = {}) {
   AdmmVariables<double> v{from_eigen(state.z), from_eigen(state.u), state.rho,
                           from_eigen(state.basis)};
   const AdmmResult<double> result = fit_rotation_admm(from_eigen(S_pre), from_eigen(n),
-                                                      cubic_weight, v, p, broadcast_axes<double>(cube));
+                                                      style_weight, v, p, broadcast_axes<double>(style));
   state = {to_eigen(v.z), to_eigen(v.u), v.rho, to_eigen(v.basis)};
   outcome = {static_cast<int>(result.iterations), result.converged, result.primal, result.dual};
   return to_eigen(result.R);

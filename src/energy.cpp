@@ -23,15 +23,15 @@ EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertic
 
 EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertices& U,
                                  const Eigen::VectorXd& lambda, const AdmmParameters& admm,
-                                 const CubeAxes& cube, const std::vector<Eigen::Matrix3d>& vertex_axes,
+                                 const StyleFrame& style, const std::vector<Eigen::Matrix3d>& vertex_axes,
                                  Weights weights) {
   const int n = static_cast<int>(V.rows());
   const EdgeWeights w = edge_weights(V, F, weights);
   LocalStepData data;
   data.edges = spokes_and_rims(V, w.F, cotangent_laplacian(n, w.F, w.C));
   data.normals = area_weighted_vertex_normals(V, F);
-  data.cubic_weight = barycentric_areas(V, F).cwiseProduct(lambda);
-  data.cube = cube;
+  data.style_weight = barycentric_areas(V, F).cwiseProduct(lambda);
+  data.style = style;
   data.vertex_axes = vertex_axes;
   return evaluate_energy(data, V, F, U, admm);
 }
@@ -40,7 +40,7 @@ EnergyEvaluation evaluate_energy(const LocalStepData& data, const Vertices& V, c
                                  const Vertices& U, const AdmmParameters& admm,
                                  const std::vector<AdmmState>& start) {
   const int n = static_cast<int>(V.rows());
-  const CubeAxes& cube = data.cube;
+  const StyleFrame& style = data.style;
   const SpokesAndRims& edges = data.edges;
   Eigen::VectorXd arap(n), l1(n);
 #pragma omp parallel for schedule(dynamic, 256)
@@ -48,7 +48,7 @@ EnergyEvaluation evaluate_energy(const LocalStepData& data, const Vertices& V, c
     double unused = 0.0;
     const Eigen::Matrix3d S_pre = gather_covariance(edges, i, U, unused);
     const Eigen::Vector3d normal = data.normals.row(i);
-    const CubeAxes local{data.axes(i), cube.weights, cube.polyhedron};
+    const StyleFrame local{data.axes(i), style.weights, style.polyhedron};
     AdmmState state;
     if (start.empty()) {
       Eigen::Matrix3d basis = Eigen::Matrix3d::Identity();
@@ -59,7 +59,7 @@ EnergyEvaluation evaluate_energy(const LocalStepData& data, const Vertices& V, c
     }
     AdmmOutcome outcome;
     const Eigen::Matrix3d R =
-        fit_rotation_admm(S_pre, normal, data.cubic_weight(i), state, admm, outcome, local);
+        fit_rotation_admm(S_pre, normal, data.style_weight(i), state, admm, outcome, local);
     // Summed term by term rather than through tr(R S_pre), which would cancel digits.
     double sum = 0.0;
     for (int t = edges.offsets[i]; t < edges.offsets[i + 1]; ++t) {
@@ -69,14 +69,14 @@ EnergyEvaluation evaluate_energy(const LocalStepData& data, const Vertices& V, c
       sum += term.weight * (R * d - e).squaredNorm();
     }
     arap(i) = 0.5 * sum;
-    l1(i) = cubic_energy(data, i, R);
+    l1(i) = style_energy(data, i, R);
   }
   EnergyEvaluation result;
   for (int i = 0; i < n; ++i) {  // in vertex order: the same sum on any thread count
     result.arap += arap(i);
     result.l1 += l1(i);
   }
-  result.cubeness = cubeness(U, F, cube.axes, cube.polyhedron.get());
+  result.cubeness = cubeness(U, F, style.axes, style.polyhedron.get());
   return result;
 }
 

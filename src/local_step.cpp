@@ -11,14 +11,14 @@ LocalStepData local_step_data(const Vertices& V, const Faces& F,
   LocalStepData data;
   data.edges = spokes_and_rims(V, F, L);
   data.normals = area_weighted_vertex_normals(V, F);
-  data.cubic_weight = lambda * barycentric_areas(V, F);
+  data.style_weight = lambda * barycentric_areas(V, F);
   return data;
 }
 
-double cubic_energy(const LocalStepData& data, int i, const Eigen::Matrix3d& R) {
+double style_energy(const LocalStepData& data, int i, const Eigen::Matrix3d& R) {
   const Eigen::Vector3d y = data.axes(i).transpose() * (R * data.normals.row(i).transpose());
-  if (data.cube.polyhedron) return data.cubic_weight(i) * data.cube.polyhedron->support(y);
-  return data.cubic_weight(i) * data.cube.weights.dot(y.cwiseAbs());
+  if (data.style.polyhedron) return data.style_weight(i) * data.style.polyhedron->support(y);
+  return data.style_weight(i) * data.style.weights.dot(y.cwiseAbs());
 }
 
 void LocalStepBuffers::reset(const LocalStepData& data, const AdmmParameters& p) {
@@ -81,9 +81,9 @@ template <class L>
   const LocalStepData& data = chunk.data;
   Mat3<L> S_pre{};
   Vec3<L> normal{};
-  L cubic_weight{}, eps_abs{}, rho_max{};
+  L style_weight{}, eps_abs{}, rho_max{};
   AdmmVariables<L> state{};
-  CubeAxesOf<L> cube = broadcast_axes<L>(data.cube);
+  StyleFrameOf<L> style = broadcast_axes<L>(data.style);
   const L zero = constant<L>(0.0);
   AdmmResult<L> result{identity3<L>(), zero, zero, zero, zero < zero};
   int vertex[width];
@@ -103,13 +103,13 @@ template <class L>
       state.u.e[r][k] = st.u(r);
     }
     state.rho[k] = st.rho;
-    cubic_weight[k] = i >= 0 ? data.cubic_weight(i) : 0.0;
+    style_weight[k] = i >= 0 ? data.style_weight(i) : 0.0;
     eps_abs[k] = chunk.p.eps_abs * (i >= 0 ? data.admm_scale_of(i) : 1.0);
     rho_max[k] = chunk.p.rho_growth * chunk.p.rho0 * (i >= 0 ? data.admm_scale_of(i) : 1.0);
     result.iterations[k] = result.primal[k] = result.dual[k] = 0.0;
     if (i >= 0 && !data.vertex_axes.empty())  // each lane its own vertex's axes
       for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) cube.axes.e[r][c][k] = data.vertex_axes[i](r, c);
+        for (int c = 0; c < 3; ++c) style.axes.e[r][c][k] = data.vertex_axes[i](r, c);
   };
   auto store = [&](int k, bool converged) {
     const int i = vertex[k];
@@ -139,7 +139,7 @@ template <class L>
       any_vertex |= vertex[k] >= 0;
     }
     if (!any_vertex) break;
-    const MaskOf<L> stop = admm_iteration(S_pre, normal, cubic_weight, state, result, active, chunk.p, eps_abs, rho_max, cube);
+    const MaskOf<L> stop = admm_iteration(S_pre, normal, style_weight, state, result, active, chunk.p, eps_abs, rho_max, style);
     for (int k = 0; k < width; ++k)
       if (vertex[k] >= 0 && (stop[k] != 0 || result.iterations[k] >= cap)) {
         store(k, stop[k] != 0);
@@ -186,7 +186,7 @@ LocalStepSummary local_step(const LocalStepData& data, const Vertices& U,
       // 1/2 sum w |R d - e|^2 = 1/2 sum w |d|^2 + 1/2 sum w |e|^2 - tr(R S_pre)
       buffers.arap(i) = data.edges.rest_energy(i) + half_deformed[i - first] -
                         (R * covariance[i - first]).trace();
-      buffers.l1(i) = cubic_energy(data, i, R);
+      buffers.l1(i) = style_energy(data, i, R);
     }
   }
   return summarise(buffers);

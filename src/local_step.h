@@ -15,20 +15,20 @@ namespace cubist {
 struct LocalStepData {
   SpokesAndRims edges;
   Vertices normals;              // #V unit rest normals n_i (zero where undefined)
-  Eigen::VectorXd cubic_weight;  // #V lambda_i a_i
-  CubeAxes cube;                 // the cube's axes and per-axis weights
-  // Local orientations: per-vertex cube axes that replace cube.axes (empty: none).
+  Eigen::VectorXd style_weight;  // #V lambda_i a_i
+  StyleFrame style;                // the style: polyhedron, axes, (cube) per-axis weights
+  // Local orientations: per-vertex cube axes that replace style.axes (empty: none).
   std::vector<Eigen::Matrix3d> vertex_axes;
   // Per vertex, the factor on ADMM's rho0 and eps_abs (empty: 1 everywhere, the authors' absolute
   // constants). The Stylizer sets the vertex's area here, so that each vertex's ADMM solves its
   // problem, whose terms all scale with that area, to the same relative accuracy.
   Eigen::VectorXd admm_scale;
-  const Eigen::Matrix3d& axes(int i) const { return vertex_axes.empty() ? cube.axes : vertex_axes[i]; }
+  const Eigen::Matrix3d& axes(int i) const { return vertex_axes.empty() ? style.axes : vertex_axes[i]; }
   double admm_scale_of(int i) const { return admm_scale.size() == 0 ? 1.0 : admm_scale(i); }
 };
 
 // lambda_i a_i |W (A^T R n)|_1 for one vertex, or lambda_i a_i h_P(A^T R n) for a polyhedral style.
-double cubic_energy(const LocalStepData& data, int i, const Eigen::Matrix3d& R);
+double style_energy(const LocalStepData& data, int i, const Eigen::Matrix3d& R);
 
 // The local step's data for rest mesh (V, F) with cotangent Laplacian L and one cubeness for
 // all vertices.

@@ -29,7 +29,7 @@ public:
   void set_vertex_axes() override { reset_warm_start(); }
 
   // data_ is the Stylizer's own, which already holds the new weights.
-  void set_cubic_weight(const Eigen::VectorXd&) override {}
+  void set_style_weight(const Eigen::VectorXd&) override {}
 
   std::vector<AdmmState> warm_start() const override { return buffers_.admm; }
   void set_warm_start(const std::vector<AdmmState>& state) override { buffers_.admm = state; }

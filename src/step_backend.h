@@ -16,7 +16,7 @@
 namespace cubist {
 
 // What the rest mesh fixes, as the Stylizer precomputed it. It outlives the backend, and the
-// Stylizer changes local.cubic_weight before it calls set_cubic_weight().
+// Stylizer changes local.style_weight before it calls set_style_weight().
 struct StepInput {
   const LocalStepData& local;
   const RhsGather& rhs;
@@ -43,8 +43,8 @@ public:
   // input.local.vertex_axes changed: the split variable's frame changed, so the warm start
   // restarts.
   virtual void set_vertex_axes() = 0;
-  // input.local.cubic_weight changed to this: the warm start is kept.
-  virtual void set_cubic_weight(const Eigen::VectorXd& cubic_weight) = 0;
+  // input.local.style_weight changed to this: the warm start is kept.
+  virtual void set_style_weight(const Eigen::VectorXd& style_weight) = 0;
   // The warm start as it is now, one state per vertex, and a replacement for it (as when a
   // coarser level's solution is carried to this mesh).
   virtual std::vector<AdmmState> warm_start() const = 0;

@@ -64,11 +64,11 @@ void StylizeOptions::validate() const {
   if (admm.max_iterations < 1) throw InputError("ADMM iterations must be >= 1");
   if (anderson_history < 0 || anderson_history > 32)
     throw InputError("the Anderson history must be 0 (off) .. 32");
-  if (!is_rotation(cube.axes)) throw InputError("the cube's axes must be a rotation");
-  for (int k = 0; k < 3; ++k) require_finite_nonnegative(cube.weights(k), "axis weight");
+  if (!is_rotation(style.axes)) throw InputError("the cube's axes must be a rotation");
+  for (int k = 0; k < 3; ++k) require_finite_nonnegative(style.weights(k), "axis weight");
   if (threads < 0) throw InputError("the thread count must be >= 0 (0: all cores)");
   if (up_axis < 0 || up_axis > 2) throw InputError("the up axis must be 0 (x), 1 (y) or 2 (z)");
-  if (cube.polyhedron && cube.weights != Eigen::Vector3d::Ones())
+  if (style.polyhedron && style.weights != Eigen::Vector3d::Ones())
     throw InputError("axis weights apply to the cube style; a style's faces carry their own distances");
 }
 
@@ -104,8 +104,8 @@ StylizerEngine::StylizerEngine(const Vertices& V, const Faces& F, const StylizeO
   data_.edges = spokes_and_rims(V_, Fw, L_);
   data_.normals = area_weighted_vertex_normals(V_, F_);
   areas_ = barycentric_areas(V_, F_);
-  data_.cubic_weight = options_.lambda * areas_;
-  data_.cube = options_.cube;
+  data_.style_weight = options_.lambda * areas_;
+  data_.style = options_.style;
   rhs_ = rhs_gather(V_, Fw, C_);
   if (options_.admm_per_vertex_area) {
     // A vertex of no area (degenerate faces) would get a tolerance it could never meet.
@@ -124,8 +124,8 @@ StylizerEngine::StylizerEngine(const Vertices& V, const Faces& F, const StylizeO
 void StylizerEngine::set_lambda(double lambda) {
   require_finite_nonnegative(lambda, "lambda");
   options_.lambda = lambda;
-  data_.cubic_weight = lambda * areas_;
-  if (backend_) backend_->set_cubic_weight(data_.cubic_weight);
+  data_.style_weight = lambda * areas_;
+  if (backend_) backend_->set_style_weight(data_.style_weight);
   if (coarse_) coarse_->set_lambda(lambda);
   restart_acceleration();
   stop_ = StopReason::running;
@@ -137,8 +137,8 @@ void StylizerEngine::set_lambda(const Eigen::VectorXd& per_vertex_lambda) {
                      " values for " + std::to_string(V_.rows()) + " vertices");
   for (Eigen::Index i = 0; i < per_vertex_lambda.size(); ++i)
     require_finite_nonnegative(per_vertex_lambda(i), "lambda");
-  data_.cubic_weight = per_vertex_lambda.cwiseProduct(areas_);
-  backend_->set_cubic_weight(data_.cubic_weight);
+  data_.style_weight = per_vertex_lambda.cwiseProduct(areas_);
+  backend_->set_style_weight(data_.style_weight);
   if (coarse_) coarse_->set_lambda(restrict_values(coarse_link_, per_vertex_lambda, areas_));
   restart_acceleration();
   stop_ = StopReason::running;

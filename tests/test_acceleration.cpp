@@ -24,7 +24,7 @@ struct Outcome {
 
 Outcome outcome(const Stylizer& s, const TriangleMesh& m, const StylizeOptions& options) {
   const Vertices U = s.positions();
-  return {s.energy().total(), cubeness(U, m.F, options.cube.axes, options.cube.polyhedron.get()),
+  return {s.energy().total(), cubeness(U, m.F, options.style.axes, options.style.polyhedron.get()),
           flipped_faces(m.V, U, m.F), s.iterations()};
 }
 
@@ -171,10 +171,10 @@ TEST_CASE("coarse to fine: per-vertex lambda, orientations, pins, axis weights a
   targets << m.V.row(5) * 1.2, m.V.row(n - 7);
   cases.push_back({"pins", {}, [targets, n](Stylizer& s) { s.set_pins({5, n - 7}, targets); }});
   StylizeOptions weighted;
-  weighted.cube.weights = Eigen::Vector3d(1.0, 1.0, 0.4);
+  weighted.style.weights = Eigen::Vector3d(1.0, 1.0, 0.4);
   cases.push_back({"axis weights", weighted, [](Stylizer&) {}});
   StylizeOptions octahedron;
-  octahedron.cube.polyhedron = named_style("octahedron");
+  octahedron.style.polyhedron = named_style("octahedron");
   cases.push_back({"octahedron", octahedron, [](Stylizer&) {}});
   for (Case& c : cases) {
     CAPTURE(c.name);

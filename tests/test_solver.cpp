@@ -143,7 +143,7 @@ TEST_CASE("the local step's energy terms match a direct evaluation with its rota
       const Eigen::Vector3d d = m.V.row(term.b) - m.V.row(term.a), e = U.row(term.b) - U.row(term.a);
       arap += 0.5 * term.weight * (R * d - e).squaredNorm();
     }
-    l1 += data.cubic_weight(i) * (R * Eigen::Vector3d(data.normals.row(i))).lpNorm<1>();
+    l1 += data.style_weight(i) * (R * Eigen::Vector3d(data.normals.row(i))).lpNorm<1>();
   }
   CHECK(summary.arap == doctest::Approx(arap).epsilon(1e-9));
   CHECK(summary.l1 == doctest::Approx(l1).epsilon(1e-12));
@@ -158,7 +158,7 @@ TEST_CASE("the batched local step computes exactly what the one-vertex kernel co
   const AdmmParameters p;
   for (const char* style : {"cube", "dodecahedron"}) {  // the closed-form z-step and the projection
     CAPTURE(style);
-    data.cube.polyhedron = named_style(style);
+    data.style.polyhedron = named_style(style);
     LocalStepBuffers batched, narrow;
     batched.reset(data, p);
     narrow.reset(data, p);
@@ -175,7 +175,7 @@ TEST_CASE("the batched local step computes exactly what the one-vertex kernel co
         AdmmOutcome outcome;
         const Eigen::Matrix3d R = fit_rotation_admm(
             gather_covariance(data.edges, static_cast<int>(i), U, unused), data.normals.row(i).transpose(),
-            data.cubic_weight(i), single[i], p, outcome, data.cube);
+            data.style_weight(i), single[i], p, outcome, data.style);
         CHECK(R == batched.rotations[i]);
         CHECK(single[i].z == batched.admm[i].z);
         CHECK(single[i].rho == batched.admm[i].rho);
@@ -306,10 +306,10 @@ TEST_CASE("bad options and meshes are refused with InputError") {
 TEST_CASE("cube orientation: a cube turned 45 degrees about z is what the shape aligns to") {
   const TriangleMesh m = blob(3);
   StylizeOptions turned;
-  turned.cube.axes = Eigen::AngleAxisd(std::numbers::pi / 4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  turned.style.axes = Eigen::AngleAxisd(std::numbers::pi / 4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const StylizeResult straight = stylize(m.V, m.F, StylizeOptions{});
   const StylizeResult rotated = stylize(m.V, m.F, turned);
-  const Eigen::Matrix3d& A = turned.cube.axes;
+  const Eigen::Matrix3d& A = turned.style.axes;
   MESSAGE("cubeness straight run: " << cubeness(straight.U, m.F) << " (coordinate axes), "
           << cubeness(straight.U, m.F, A) << " (turned axes); turned run: " << cubeness(rotated.U, m.F)
           << ", " << cubeness(rotated.U, m.F, A));
@@ -322,11 +322,11 @@ TEST_CASE("cube orientation: a cube turned 45 degrees about z is what the shape 
 TEST_CASE("per-axis weights scale the cubic term axis by axis") {
   const TriangleMesh m = blob(2);
   StylizeOptions none;
-  none.cube.weights = Eigen::Vector3d::Zero();
+  none.style.weights = Eigen::Vector3d::Zero();
   CHECK((stylize(m.V, m.F, none).U - m.V).cwiseAbs().maxCoeff() < 1e-9);
   StylizeOptions doubled;
   doubled.lambda = 0.1;
-  doubled.cube.weights = Eigen::Vector3d::Constant(2.0);
+  doubled.style.weights = Eigen::Vector3d::Constant(2.0);
   StylizeOptions plain;
   plain.lambda = 0.2;
   CHECK(stylize(m.V, m.F, doubled).energy.total() ==
@@ -334,7 +334,7 @@ TEST_CASE("per-axis weights scale the cubic term axis by axis") {
   // Only z weighted: the normals line up with z more than with x.
   StylizeOptions only_z;
   only_z.lambda = 0.6;
-  only_z.cube.weights = Eigen::Vector3d(0, 0, 1);
+  only_z.style.weights = Eigen::Vector3d(0, 0, 1);
   const StylizeResult z = stylize(m.V, m.F, only_z);
   const Vertices N = face_normals(z.U, m.F), N0 = face_normals(m.V, m.F);
   const Eigen::VectorXd A = face_areas(z.U, m.F);
@@ -345,7 +345,7 @@ TEST_CASE("per-axis weights scale the cubic term axis by axis") {
   }
   CHECK(l1_z < l1_z_rest);
   StylizeOptions bad;
-  bad.cube.axes << 1, 0, 0, 0, 1, 0, 0, 0, -1;  // a reflection
+  bad.style.axes << 1, 0, 0, 0, 1, 0, 0, 0, -1;  // a reflection
   CHECK_THROWS_AS(Stylizer(m.V, m.F, bad), InputError);
 }
 
@@ -375,13 +375,13 @@ TEST_CASE("local orientations: the same axes at every vertex are the global orie
   const TriangleMesh m = blob(2);
   StylizeOptions turned;
   turned.max_iterations = 40;
-  turned.cube.axes = Eigen::AngleAxisd(0.7, Eigen::Vector3d(0, 1, 1).normalized()).toRotationMatrix();
+  turned.style.axes = Eigen::AngleAxisd(0.7, Eigen::Vector3d(0, 1, 1).normalized()).toRotationMatrix();
   Stylizer global(m.V, m.F, turned);
   global.run();
   StylizeOptions plain;
   plain.max_iterations = 40;
   Stylizer local(m.V, m.F, plain);
-  local.set_vertex_axes(std::vector<Eigen::Matrix3d>(m.V.rows(), turned.cube.axes));
+  local.set_vertex_axes(std::vector<Eigen::Matrix3d>(m.V.rows(), turned.style.axes));
   local.run();
   CHECK(local.positions() == global.positions());  // bit for bit
   CHECK(local.energy().total() == doctest::Approx(global.energy().total()).epsilon(1e-12));
@@ -422,7 +422,7 @@ TEST_CASE("placement: centroid keeps the input's centroid, bottom its lowest poi
   const double diagonal = (m.V.colwise().maxCoeff() - m.V.colwise().minCoeff()).norm();
   StylizeOptions options;
   options.lambda = 0.6;
-  options.cube.weights = Eigen::Vector3d(0, 0, 1);  // pulls the shape around, as spot turned 27 degrees
+  options.style.weights = Eigen::Vector3d(0, 0, 1);  // pulls the shape around, as spot turned 27 degrees
   options.max_iterations = 60;
   auto run = [&](StylizeOptions::Anchor anchor) {
     StylizeOptions o = options;

@@ -236,8 +236,8 @@ TEST_CASE("degenerate style directions are refused with a message that names the
   CHECK(message({{1, 0, 0}, {0, std::nan(""), 0}, {0, 0, 1}}, ones).find("direction 2") != std::string::npos);
   CHECK_THROWS_AS(named_style("tetrahedron"), InputError);
   StylizeOptions weighted;
-  weighted.cube.polyhedron = named_style("octahedron");
-  weighted.cube.weights = Eigen::Vector3d(1, 2, 1);
+  weighted.style.polyhedron = named_style("octahedron");
+  weighted.style.weights = Eigen::Vector3d(1, 2, 1);
   CHECK_THROWS_AS(weighted.validate(), InputError);
 }
 
@@ -248,8 +248,8 @@ TEST_CASE("an octahedral style turns the normals toward the octahedron's faces, 
   StylizeOptions cube_options, octahedron_options, dodecahedron_options;
   cube_options.lambda = octahedron_options.lambda = 0.3;
   dodecahedron_options.lambda = 0.6;  // h_P spans only [1, 1.26] on a dodecahedron, [1, 1.73] on the others
-  octahedron_options.cube.polyhedron = octahedron;
-  dodecahedron_options.cube.polyhedron = dodecahedron;
+  octahedron_options.style.polyhedron = octahedron;
+  dodecahedron_options.style.polyhedron = dodecahedron;
   const StylizeResult as_cube = stylize(m.V, m.F, cube_options);
   const StylizeResult as_octahedron = stylize(m.V, m.F, octahedron_options);
   const StylizeResult as_dodecahedron = stylize(m.V, m.F, dodecahedron_options);

@@ -252,8 +252,8 @@ TEST_CASE("the GPU follows a turned, weighted cube and pins as the CPU does") {
   if (!context) return;
   const TriangleMesh m = blob(3);
   StylizeOptions options = StylizeOptions::plain();
-  options.cube.axes = Eigen::AngleAxisd(0.6, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
-  options.cube.weights = Eigen::Vector3d(1.0, 0.5, 1.5);
+  options.style.axes = Eigen::AngleAxisd(0.6, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  options.style.weights = Eigen::Vector3d(1.0, 0.5, 1.5);
   Stylizer cpu(m.V, m.F, options), gpu(m.V, m.F, options, vk::vulkan_backend(context));
   Vertices targets(1, 3);
   targets << m.V.row(11) * 1.1;
@@ -277,8 +277,8 @@ TEST_CASE("polyhedral styles on the GPU agree with the CPU, turned and with loca
     CAPTURE(name);
     StylizeOptions options = StylizeOptions::plain();
     options.lambda = 0.4;
-    options.cube.polyhedron = named_style(name);
-    options.cube.axes = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 0, 1).normalized()).toRotationMatrix();
+    options.style.polyhedron = named_style(name);
+    options.style.axes = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 0, 1).normalized()).toRotationMatrix();
     Stylizer cpu(m.V, m.F, options), gpu(m.V, m.F, options, vk::vulkan_backend(context));
     Eigen::VectorXd lambda = Eigen::VectorXd::Constant(m.V.rows(), 0.4);
     for (Eigen::Index i = 0; i < m.V.rows(); ++i)

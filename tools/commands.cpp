@@ -171,9 +171,9 @@ int run_stylize(const StylizeArgs& args) {
   // Measured after the output is safe, and outside the timings above.
   report.energy = stylizer.energy();
   // Against the polyhedron the run aimed at (turned under --orientation, the style's under --style).
-  const PolyhedralStyle* style = report.options.cube.polyhedron.get();
-  report.rest_cubeness = cubeness(mesh.V, mesh.F, report.options.cube.axes, style);
-  report.result_cubeness = cubeness(U, mesh.F, report.options.cube.axes, style);
+  const PolyhedralStyle* style = report.options.style.polyhedron.get();
+  report.rest_cubeness = cubeness(mesh.V, mesh.F, report.options.style.axes, style);
+  report.result_cubeness = cubeness(U, mesh.F, report.options.style.axes, style);
   report.flipped_faces = flipped_faces(mesh.V, U, mesh.F);
   if (!args.stats.empty()) write_report(args.stats, stats_json(report, stylizer).dump(1) + "\n");
   if (!args.log.empty()) write_report(args.log, history_csv(stylizer));
@@ -197,7 +197,7 @@ int run_stylize(const StylizeArgs& args) {
 int run_energy(const EnergyArgs& args) {
   if (!std::isfinite(args.lambda) || args.lambda < 0.0)
     throw InputError("lambda must be a finite number >= 0");
-  CubeAxes style;
+  StyleFrame style;
   style.polyhedron = style_polyhedron(args.style);
   const MeshFile rest = read_mesh(args.rest);
   const MeshFile deformed = read_mesh(args.deformed);

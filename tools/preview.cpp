@@ -88,7 +88,7 @@ void solve(const PreviewArgs& args, const MeshFile& mesh, const StylizeOptions& 
       const Eigen::Matrix3d turn =
           Eigen::AngleAxisd(turn_deg * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
       std::vector<Eigen::Matrix3d> axes =
-          controls.axes.empty() ? std::vector<Eigen::Matrix3d>(weld.V.rows(), options.cube.axes) : controls.axes;
+          controls.axes.empty() ? std::vector<Eigen::Matrix3d>(weld.V.rows(), options.style.axes) : controls.axes;
       for (Eigen::Matrix3d& A : axes) A = turn * A;
       stylizer->set_vertex_axes(axes);
     };

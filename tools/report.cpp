@@ -73,7 +73,7 @@ std::string summary_text(const RunReport& r, const Stylizer& stylizer) {
                  sum_ms(stylizer, &IterationRecord::global_ms) / 1e3, r.seconds.write, r.threads);
   // The same measure for a style: the mean h_P over faces, 1 when every face lies on one of P's.
   const std::string measure =
-      r.options.cube.polyhedron ? "fit to the " + r.options.cube.polyhedron->name() : std::string("cubeness");
+      r.options.style.polyhedron ? "fit to the " + r.options.style.polyhedron->name() : std::string("cubeness");
   text += format("energy %.6g (arap %.6g, cubic %.6g), %s %.4f -> %.4f\n", r.energy.total(), r.energy.arap,
                  r.energy.l1, measure.c_str(), r.rest_cubeness, r.result_cubeness);
   const WeightsInUse& w = stylizer.weights();
@@ -124,10 +124,10 @@ std::string history_csv(const Stylizer& stylizer) {
 }
 
 // The style polyhedron's face directions and distances; "cube" alone for the closed form.
-nlohmann::json style_json(const CubeAxes& cube) {
-  if (!cube.polyhedron) return {{"name", "cube"}};
+nlohmann::json style_json(const StyleFrame& style) {
+  if (!style.polyhedron) return {{"name", "cube"}};
   nlohmann::json faces = nlohmann::json::array();
-  const PolyhedralStyle& P = *cube.polyhedron;
+  const PolyhedralStyle& P = *style.polyhedron;
   for (std::size_t k = 0; k < P.directions().size(); ++k)
     faces.push_back({P.directions()[k](0), P.directions()[k](1), P.directions()[k](2), P.distances()[k]});
   return {{"name", P.name()}, {"directions_and_distances", faces}};
@@ -163,11 +163,11 @@ nlohmann::json stats_json(const RunReport& r, const Stylizer& stylizer) {
                    {"anchor", anchor_name(stylizer.anchor())},
                    {"up_axis", std::string(1, "xyz"[r.options.up_axis])},
                    {"admm_per_vertex_area", r.options.admm_per_vertex_area},
-                   {"cube_axes", {{r.options.cube.axes(0, 0), r.options.cube.axes(0, 1), r.options.cube.axes(0, 2)},
-                                  {r.options.cube.axes(1, 0), r.options.cube.axes(1, 1), r.options.cube.axes(1, 2)},
-                                  {r.options.cube.axes(2, 0), r.options.cube.axes(2, 1), r.options.cube.axes(2, 2)}}},
-                   {"axis_weights", {r.options.cube.weights(0), r.options.cube.weights(1), r.options.cube.weights(2)}},
-                   {"style", style_json(r.options.cube)},
+                   {"cube_axes", {{r.options.style.axes(0, 0), r.options.style.axes(0, 1), r.options.style.axes(0, 2)},
+                                  {r.options.style.axes(1, 0), r.options.style.axes(1, 1), r.options.style.axes(1, 2)},
+                                  {r.options.style.axes(2, 0), r.options.style.axes(2, 1), r.options.style.axes(2, 2)}}},
+                   {"axis_weights", {r.options.style.weights(0), r.options.style.weights(1), r.options.style.weights(2)}},
+                   {"style", style_json(r.options.style)},
                    {"user_pins", r.user_pins},
                    {"controls", r.controls},
                    {"admm", {{"rho0", admm.rho0}, {"eps_abs", admm.eps_abs},

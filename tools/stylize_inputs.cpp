@@ -90,11 +90,11 @@ StylizeOptions stylize_options(const StylizeArgs& args) {
     options.admm.rho0 = args.rho0;
   }
   options.admm.mu = args.mu;
-  options.cube.axes = cube_axes(args);
+  options.style.axes = cube_axes(args);
   if (!args.axis_weights.empty())
-    options.cube.weights = Eigen::Vector3d(args.axis_weights[0], args.axis_weights[1], args.axis_weights[2]);
-  options.cube.polyhedron = style_polyhedron(args.style);
-  if (options.cube.polyhedron && !args.axis_weights.empty())
+    options.style.weights = Eigen::Vector3d(args.axis_weights[0], args.axis_weights[1], args.axis_weights[2]);
+  options.style.polyhedron = style_polyhedron(args.style);
+  if (options.style.polyhedron && !args.axis_weights.empty())
     throw UsageError("--axis-weights applies to the cube style; give a style file's faces their own distances");
   options.validate();
   return options;
@@ -178,7 +178,7 @@ StylizeControls welded_controls(const StylizeControls& controls, const Weld& wel
 StylizeControls read_controls(const StylizeArgs& args, const MeshFile& mesh, const StylizeOptions& options) {
   StylizeControls controls;
   controls.lambda = vertex_lambdas(args, mesh);
-  controls.axes = vertex_axes(args, mesh, options.cube.axes);
+  controls.axes = vertex_axes(args, mesh, options.style.axes);
   if (!args.pin_file.empty()) read_pins(args.pin_file, mesh.V, controls.pins, controls.targets);
   return controls;
 }

@@ -32,7 +32,7 @@ int hierarchy_levels(const std::string& text);
 // lambda, local orientations, pins.
 struct StylizeControls {
   std::optional<Eigen::VectorXd> lambda;  // none: options.lambda everywhere
-  std::vector<Eigen::Matrix3d> axes;      // none: options.cube.axes everywhere
+  std::vector<Eigen::Matrix3d> axes;      // none: options.style.axes everywhere
   std::vector<int> pins;
   Vertices targets;
 };

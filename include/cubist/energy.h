@@ -1,6 +1,8 @@
 // An evaluation of the cubic-stylization energy of a deformed mesh, for comparing results (ours,
-// the authors') by one yardstick: the rotations refitted tightly for the positions given, by the
-// same ADMM the local step runs.
+// the authors') by one yardstick: the rotations refitted tightly for the positions given. It
+// shares the solver's definitions, not its state: the edge sets and weights (spokes_and_rims,
+// edge_weights) and the one-vertex ADMM kernel of the local step (admm.h), run from a cold start
+// with its own tight tolerances instead of the run's warm-started iterates.
 #pragma once
 
 #include <vector>
@@ -33,7 +35,7 @@ EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertic
 EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertices& U,
                                  const Eigen::VectorXd& lambda,
                                  const AdmmParameters& admm = evaluation_admm(),
-                                 const CubeAxes& cube = {},
+                                 const StyleFrame& style = {},
                                  const std::vector<Eigen::Matrix3d>& vertex_axes = {},
                                  Weights weights = Weights::cotan);
 

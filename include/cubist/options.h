@@ -51,7 +51,7 @@ struct StylizeOptions {
   // its start. 0: none; automatic_levels: as many as pay for themselves at the mesh's size.
   static constexpr int automatic_levels = -1;
   int hierarchy_levels = automatic_levels;
-  CubeAxes cube;                  // orientation of the cube and per-axis weights of the L1 term
+  StyleFrame style;               // the style: its polyhedron, orientation and (cube) axis weights
   // Edge weights (intrinsic_delaunay.h): cotangent weights where none is negative, else clamped.
   // `cubist bench --weights-study` (docs/benchmarks.md): on meshes simplified to a tenth or
   // jittered, cotan hit the iteration cap in 12 of 16, every one with a negative ARAP term, up

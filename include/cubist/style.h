@@ -71,14 +71,15 @@ class PolyhedralStyle {
 std::shared_ptr<const PolyhedralStyle> named_style(const std::string& name);
 bool is_named_style(const std::string& name);  // cube, octahedron or dodecahedron
 
-// The cube the L1 term pulls toward: lambda a |W (A^T R n)|_1 with A's columns the cube's axes
+// The frame of the style the normals turn toward (the style term): for the cube, the paper's L1
+// term lambda a |W (A^T R n)|_1 with A's columns the cube's axes
 // (a rotation of the coordinate axes; the identity by default) and W a weight per axis. The
 // split variable is z = A^T R n, so the R-step fits S = S_pre + rho n (A (z - u))^T and the z-step
 // shrinks each component by its own weight. With A = I and W = 1 every operation reduces to
 // DESIGN.md's exactly, bit for bit.
 // With a polyhedral style the term is lambda a h_P(A^T R n) instead, the z-step its exact
 // proximal operator, and the weights are unused (they must stay 1).
-struct CubeAxes {
+struct StyleFrame {
   Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
   Eigen::Vector3d weights = Eigen::Vector3d::Ones();
   std::shared_ptr<const PolyhedralStyle> polyhedron;  // null: the cube, in closed form

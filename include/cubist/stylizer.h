@@ -52,7 +52,7 @@ public:
   void set_lambda(const Eigen::VectorXd& per_vertex_lambda);
 
   // Local orientations: one rotation of the cube's axes per vertex (columns are the axes),
-  // replacing options.cube.axes; an empty vector goes back to the global axes. Restarts the ADMM
+  // replacing options.style.axes; an empty vector goes back to the global axes. Restarts the ADMM
   // warm start, whose split variable lives in the cube's frame. Throws InputError for a wrong
   // count or a matrix that is not a rotation.
   void set_vertex_axes(const std::vector<Eigen::Matrix3d>& axes);
