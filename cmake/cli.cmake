@@ -1,24 +1,24 @@
-# The cubist command (tools/), with what only it needs.
+# The cubist command (app/), with what only it needs.
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(PNG REQUIRED)  # cubist render
 
 add_executable(cubist
-  tools/cubist.cpp
-  tools/commands.cpp
-  tools/report.cpp
-  tools/bench.cpp
-  tools/weights_study.cpp
-  tools/solve_study.cpp
-  tools/material_files.cpp
-  tools/backend_choice.cpp
-  tools/stylize_inputs.cpp
-  tools/png_writer.cpp
-  tools/render_command.cpp
-  tools/preview.cpp
+  app/cubist.cpp
+  app/commands.cpp
+  app/report.cpp
+  app/bench.cpp
+  app/weights_study.cpp
+  app/solve_study.cpp
+  app/material_files.cpp
+  app/backend_choice.cpp
+  app/stylize_inputs.cpp
+  app/png_writer.cpp
+  app/render_command.cpp
+  app/preview.cpp
 )
 target_link_libraries(cubist PRIVATE cubist_internal CLI11::CLI11 nlohmann_json::nlohmann_json PNG::PNG
-                      cubist_warnings $<$<BOOL:${CUBIST_VULKAN}>:cubist_vulkan>
+                      cubist_warnings $<$<BOOL:${CUBIST_VULKAN}>:cubist_render>
                       $<$<TARGET_EXISTS:cubist_preview>:cubist_preview>)
 # Third-party meshes and the authors' results live beside the source tree, never in it: `cubist
 # bench` looks there unless --shared says otherwise, wherever it is run from.

@@ -20,26 +20,26 @@ endforeach()
 foreach(stage vert frag)  # the offscreen renderer's two stages
   add_custom_command(
     OUTPUT ${shader_out}/render_${stage}.spv.h
-    COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 --vn render_${stage}_spirv
+    COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 -I${shader_dir} --vn render_${stage}_spirv
             -o ${shader_out}/render_${stage}.spv.h ${shader_dir}/render.${stage}
-    DEPENDS ${shader_dir}/render.${stage}
+    DEPENDS ${shader_dir}/render.${stage} ${shader_dir}/layout.h
     COMMENT "glslang: render.${stage}")
   list(APPEND shader_headers ${shader_out}/render_${stage}.spv.h)
 endforeach()
 add_custom_target(cubist_shaders DEPENDS ${shader_headers})
 
+# The compute backend (host/compute/): device choice, buffers, kernels, the VulkanBackend.
 add_library(cubist_vulkan STATIC
   ${VOLK_SOURCE}
-  host/vulkan_backend.cpp
-  host/vulkan_chunks.cpp
-  host/vulkan_buffer.cpp
-  host/vulkan_context.cpp
-  host/vulkan_error.cpp
-  host/vulkan_kernel.cpp
-  host/vulkan_render.cpp
+  host/compute/vulkan_backend.cpp
+  host/compute/vulkan_chunks.cpp
+  host/compute/vulkan_buffer.cpp
+  host/compute/vulkan_context.cpp
+  host/compute/vulkan_error.cpp
+  host/compute/vulkan_kernel.cpp
 )
 add_dependencies(cubist_vulkan cubist_shaders)
-target_include_directories(cubist_vulkan PUBLIC host shaders ${shader_out})
+target_include_directories(cubist_vulkan PUBLIC host/compute shaders ${shader_out})
 target_compile_definitions(cubist_vulkan PUBLIC VK_NO_PROTOTYPES CUBIST_HAVE_VULKAN)
 target_link_libraries(cubist_vulkan PUBLIC cubist_internal Vulkan::Headers ${CMAKE_DL_LIBS})
 set_source_files_properties(${VOLK_SOURCE} PROPERTIES LANGUAGE C)
@@ -48,14 +48,20 @@ set_source_files_properties(${VOLK_SOURCE} PROPERTIES LANGUAGE C)
 target_link_libraries(cubist_vulkan PRIVATE cubist_warnings)
 target_compile_options(cubist_vulkan PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wno-missing-field-initializers>)
 
+# Drawing (host/render/): the offscreen mesh renderer, on a compute context of its own.
+add_library(cubist_render STATIC host/render/vulkan_render.cpp)
+target_include_directories(cubist_render PUBLIC host/render)
+target_link_libraries(cubist_render PUBLIC cubist_vulkan PRIVATE cubist_warnings)
+target_compile_options(cubist_render PRIVATE -Wno-missing-field-initializers)
+
 # The preview window is optional: without GLFW (Debian: libglfw3-dev) the rest builds and
 # `cubist preview` says why it has no window.
 if(CUBIST_PREVIEW)
   find_package(glfw3 3.3 QUIET)
 endif()
 if(CUBIST_PREVIEW AND glfw3_FOUND)
-  add_library(cubist_preview STATIC host/vulkan_window.cpp)
-  target_link_libraries(cubist_preview PUBLIC cubist_vulkan glfw)
+  add_library(cubist_preview STATIC host/render/vulkan_window.cpp)
+  target_link_libraries(cubist_preview PUBLIC cubist_render glfw)
   target_compile_definitions(cubist_preview PUBLIC CUBIST_HAVE_PREVIEW)
   target_link_libraries(cubist_preview PRIVATE cubist_warnings)
   target_compile_options(cubist_preview PRIVATE -Wno-missing-field-initializers)

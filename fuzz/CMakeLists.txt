@@ -7,8 +7,8 @@ foreach(format obj off ply stl glb gltf)
   target_link_options(fuzz_${format} PRIVATE -fsanitize=fuzzer)
 endforeach()
 
-add_executable(fuzz_controls fuzz_controls.cpp ${PROJECT_SOURCE_DIR}/tools/stylize_inputs.cpp)
-target_include_directories(fuzz_controls PRIVATE ${PROJECT_SOURCE_DIR}/tools)
+add_executable(fuzz_controls fuzz_controls.cpp ${PROJECT_SOURCE_DIR}/app/stylize_inputs.cpp)
+target_include_directories(fuzz_controls PRIVATE ${PROJECT_SOURCE_DIR}/app)
 target_link_libraries(fuzz_controls PRIVATE cubist_internal)
 target_link_options(fuzz_controls PRIVATE -fsanitize=fuzzer)
 

@@ -12,6 +12,12 @@ using uint = std::uint32_t;
 struct vec4 {
   float x, y, z, w;
 };
+struct uvec4 {
+  uint x, y, z, w;
+};
+struct mat4 {
+  float m[16];  // column-major, as GLSL reads it
+};
 #define CUBIST_CONST inline constexpr
 #else
 #define CUBIST_CONST const
@@ -91,6 +97,14 @@ struct LocalStepPush {
   uint vertex_first, vertex_end;  // this dispatch's vertices (a chunk of all vertex_count)
   uint edge_base, rhs_base;       // the first term in the bound windows of the term arrays
   uint pad0;
+};
+
+// The push constants of the mesh pipeline (render.vert, render.frag): 96 bytes of the 128 that
+// every device has.
+struct MeshPush {
+  mat4 view_projection;
+  vec4 light;   // xyz: the direction toward the light, in world space
+  uvec4 flags;  // x: 1 for smooth shading, y: 1 to draw edges
 };
 
 #ifdef __cplusplus

@@ -1,4 +1,6 @@
 #version 450
+#extension GL_GOOGLE_include_directive : require
+#include "layout.h"
 // Flat shading takes the normal from the screen-space derivatives of the world position: one
 // normal per triangle without an attribute, so faces show as facets, which is what a cubified
 // shape is about. Smooth shading takes the interpolated vertex normal. Both sides are lit, so
@@ -9,19 +11,17 @@ layout(location = 1) in vec3 vertex_normal;
 layout(location = 2) in vec3 corner;
 layout(location = 0) out vec4 colour;
 layout(push_constant) uniform Push {
-  mat4 view_projection;
-  vec4 light;
-  uvec4 flags;  // x: 1 smooth shading, y: 1 edges
+  MeshPush mesh;
 } push;
 
 void main() {
   vec3 flat_normal = cross(dFdx(world), dFdy(world));
-  vec3 n = push.flags.x == 1u && dot(vertex_normal, vertex_normal) > 0.0 ? normalize(vertex_normal)
+  vec3 n = push.mesh.flags.x == 1u && dot(vertex_normal, vertex_normal) > 0.0 ? normalize(vertex_normal)
                                                                         : normalize(flat_normal);
-  float diffuse = abs(dot(n, normalize(push.light.xyz)));
+  float diffuse = abs(dot(n, normalize(push.mesh.light.xyz)));
   vec3 base = vec3(0.80, 0.78, 0.72);
   vec3 shaded = base * (0.25 + 0.75 * diffuse);
-  if (push.flags.y == 1u) {
+  if (push.mesh.flags.y == 1u) {
     vec3 width = fwidth(corner);
     vec3 inside = smoothstep(0.25 * width, 1.0 * width, corner);
     shaded = mix(0.35 * shaded, shaded, min(inside.x, min(inside.y, inside.z)));

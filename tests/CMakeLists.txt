@@ -18,7 +18,7 @@ foreach(suite svd geometry solver global_step acceleration weights weld style io
 endforeach()
 if(CUBIST_VULKAN)
   add_executable(test_vulkan test_vulkan.cpp)
-  target_link_libraries(test_vulkan PRIVATE cubist_vulkan cubist_test_main nlohmann_json::nlohmann_json
+  target_link_libraries(test_vulkan PRIVATE cubist_render cubist_test_main nlohmann_json::nlohmann_json
                         cubist_warnings)
   target_compile_definitions(test_vulkan PRIVATE
     CUBIST_SHARED_DIR="${CUBIST_SHARED_DIR}"

@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 
 #include "cubist/mesh.h"
+#include "layout.h"
 #include "vulkan_context.h"
 
 namespace cubist::vk {
@@ -28,12 +29,7 @@ struct RenderOptions {
   bool operator==(const RenderOptions&) const = default;
 };
 
-// The push constants of the mesh pipeline (render.vert / render.frag).
-struct MeshPush {
-  float view_projection[16];  // column-major, as GLSL reads a mat4
-  float light[4];
-  uint32_t flags[4];  // smooth shading, edges
-};
+using gpu::MeshPush;  // layout.h, shared with render.vert and render.frag
 
 // The box a camera frames: one mesh's bounds, or the union of several meshes' that share it.
 Eigen::AlignedBox3d bounds_of(const Vertices& V);

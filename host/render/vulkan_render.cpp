@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <numbers>
 #include <span>
@@ -17,7 +18,8 @@
 
 namespace cubist::vk {
 
-static_assert(sizeof(MeshPush) == 96 && sizeof(MeshPush) <= 128);  // 128: the guaranteed push space
+static_assert(sizeof(MeshPush) == 96 && offsetof(MeshPush, light) == 64 && offsetof(MeshPush, flags) == 80,
+              "MeshPush as std430 lays it out (layout.h)");
 
 namespace {
 constexpr VkFormat kColourFormat = VK_FORMAT_R8G8B8A8_UNORM;
@@ -74,11 +76,11 @@ MeshPush mesh_push(const Eigen::AlignedBox3d& framing, const RenderOptions& o) {
   turn.topLeftCorner<3, 3>() = to_z_up;
   const Eigen::Matrix4f vp = (projection * view * turn).cast<float>();
   MeshPush push{};
-  std::memcpy(push.view_projection, vp.data(), sizeof push.view_projection);  // column-major
+  std::memcpy(push.view_projection.m, vp.data(), sizeof push.view_projection.m);  // column-major
   const Eigen::Vector3d light = to_z_up.transpose() * (dir + 0.5 * up + 0.3 * right).normalized();  // world
-  for (int k = 0; k < 3; ++k) push.light[k] = static_cast<float>(light(k));
-  push.flags[0] = o.shading == Shading::smooth ? 1u : 0u;
-  push.flags[1] = o.edges ? 1u : 0u;
+  push.light = {static_cast<float>(light(0)), static_cast<float>(light(1)), static_cast<float>(light(2)), 0.0f};
+  push.flags.x = o.shading == Shading::smooth ? 1u : 0u;
+  push.flags.y = o.edges ? 1u : 0u;
   return push;
 }
 
