@@ -3,7 +3,7 @@
 // index with every value and touches the right-hand side once per nonzero. Consecutive columns
 // whose rows nest (column j's rows below the diagonal are j+1 and then exactly column j+1's
 // rows) share one row list, and each of those rows is updated once per supernode. On rockerArm
-// subdivided to 643k vertices this keeps the 26.4M values but 5.3M row indices instead of 26.4M.
+// subdivided to 643k vertices this keeps the 25.8M values but reads 4.7M row indices, not 25.8M.
 #pragma once
 
 #include <cstdint>

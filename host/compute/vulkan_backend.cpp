@@ -142,15 +142,21 @@ VulkanBackend::VulkanBackend(const StepInput& input, std::shared_ptr<Context> co
     VkQueryPoolCreateInfo pool{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
     pool.queryType = VK_QUERY_TYPE_TIMESTAMP;
     pool.queryCount = 4;
-    VK_CHECK(vkCreateQueryPool(c.device(), &pool, nullptr, &timestamps_));
+    VkQueryPool created = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateQueryPool(c.device(), &pool, nullptr, &created));
+    timestamps_ = QueryPool(c.device(), created);
   }
   VkFenceCreateInfo fence{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-  VK_CHECK(vkCreateFence(c.device(), &fence, nullptr, &fence_));
+  VkFence created_fence = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateFence(c.device(), &fence, nullptr, &created_fence));
+  fence_ = Fence(c.device(), created_fence);
   VkCommandBufferAllocateInfo allocate{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
   allocate.commandPool = c.command_pool();
   allocate.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
   allocate.commandBufferCount = 1;
-  VK_CHECK(vkAllocateCommandBuffers(c.device(), &allocate, &commands_));
+  VkCommandBuffer allocated = VK_NULL_HANDLE;
+  VK_CHECK(vkAllocateCommandBuffers(c.device(), &allocate, &allocated));
+  commands_ = CommandBuffer(c.device(), c.command_pool(), allocated);
   record();
 }
 
@@ -224,60 +230,55 @@ void VulkanBackend::reset_warm_start() {
   write_buffer(*context_, state_, state.data(), state.size() * sizeof(gpu::AdmmState));
 }
 
-VulkanBackend::~VulkanBackend() {
-  const VkDevice device = context_->device();
-  vkDeviceWaitIdle(device);
-  if (commands_) vkFreeCommandBuffers(device, context_->command_pool(), 1, &commands_);
-  if (fence_) vkDestroyFence(device, fence_, nullptr);
-  if (timestamps_) vkDestroyQueryPool(device, timestamps_, nullptr);
-}
+// The members free themselves (also when the constructor throws part way), once the device is idle.
+VulkanBackend::~VulkanBackend() { vkDeviceWaitIdle(context_->device()); }
 
 // Recorded once, submitted every iteration.
 void VulkanBackend::record() {
   VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-  VK_CHECK(vkBeginCommandBuffer(commands_, &begin));
+  VK_CHECK(vkBeginCommandBuffer(commands_.get(), &begin));
   const VkDeviceSize vec4s = sizeof(gpu::vec4) * static_cast<VkDeviceSize>(n_);
   if (timestamps_) {
-    vkCmdResetQueryPool(commands_, timestamps_, 0, 4);
-    vkCmdWriteTimestamp(commands_, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps_, 0);
+    vkCmdResetQueryPool(commands_.get(), timestamps_.get(), 0, 4);
+    vkCmdWriteTimestamp(commands_.get(), VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps_.get(), 0);
   }
   // The previous submission is done with everything this one touches: its kernels read the
   // positions and wrote the warm start, its copies read b and the partial sums.
-  memory_barrier(commands_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+  memory_barrier(commands_.get(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
                  VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
                  VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                  VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
   const VkBufferCopy positions{0, 0, vec4s};
-  vkCmdCopyBuffer(commands_, positions_upload_.handle(), positions_.handle(), 1, &positions);
-  if (timestamps_) vkCmdWriteTimestamp(commands_, VK_PIPELINE_STAGE_TRANSFER_BIT, timestamps_, 1);
+  vkCmdCopyBuffer(commands_.get(), positions_upload_.handle(), positions_.handle(), 1, &positions);
+  if (timestamps_) vkCmdWriteTimestamp(commands_.get(), VK_PIPELINE_STAGE_TRANSFER_BIT, timestamps_.get(), 1);
   // The new positions are in place before the local step reads them.
-  memory_barrier(commands_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+  memory_barrier(commands_.get(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
   // Chunks write disjoint vertices: no barrier between them.
   for (size_t k = 0; k < chunks_.size(); ++k) {
     const gpu::LocalStepPush push = push_for(chunks_[k]);
-    local_kernel_->record(commands_, *sets_[k], &push, (push.vertex_end - push.vertex_first + gpu::kWorkgroupSize - 1) / gpu::kWorkgroupSize);
+    local_kernel_->record(commands_.get(), *sets_[k], &push, (push.vertex_end - push.vertex_first + gpu::kWorkgroupSize - 1) / gpu::kWorkgroupSize);
   }
   // Every rotation is written before the right-hand side gathers its neighbours'.
-  memory_barrier(commands_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+  memory_barrier(commands_.get(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
   for (size_t k = 0; k < chunks_.size(); ++k) {
     const gpu::LocalStepPush push = push_for(chunks_[k]);
-    rhs_kernel_->record(commands_, *sets_[k], &push, (push.vertex_end - push.vertex_first + gpu::kWorkgroupSize - 1) / gpu::kWorkgroupSize);
+    rhs_kernel_->record(commands_.get(), *sets_[k], &push, (push.vertex_end - push.vertex_first + gpu::kWorkgroupSize - 1) / gpu::kWorkgroupSize);
   }
   // b and the partial sums are complete before they are copied out.
-  memory_barrier(commands_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+  memory_barrier(commands_.get(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                  VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
-  if (timestamps_) vkCmdWriteTimestamp(commands_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, timestamps_, 2);
+  if (timestamps_) vkCmdWriteTimestamp(commands_.get(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, timestamps_.get(), 2);
   const VkBufferCopy rhs{0, 0, vec4s};
-  vkCmdCopyBuffer(commands_, rhs_.handle(), rhs_readback_.handle(), 1, &rhs);
+  vkCmdCopyBuffer(commands_.get(), rhs_.handle(), rhs_readback_.handle(), 1, &rhs);
   const VkBufferCopy partials{0, 0, sizeof(gpu::Partial) * partial_count_};
-  vkCmdCopyBuffer(commands_, partials_.handle(), partials_readback_.handle(), 1, &partials);
+  vkCmdCopyBuffer(commands_.get(), partials_.handle(), partials_readback_.handle(), 1, &partials);
   // The copies' results are visible to the host once the fence signals.
-  memory_barrier(commands_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+  memory_barrier(commands_.get(), VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                  VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
-  if (timestamps_) vkCmdWriteTimestamp(commands_, VK_PIPELINE_STAGE_TRANSFER_BIT, timestamps_, 3);
-  VK_CHECK(vkEndCommandBuffer(commands_));
+  if (timestamps_) vkCmdWriteTimestamp(commands_.get(), VK_PIPELINE_STAGE_TRANSFER_BIT, timestamps_.get(), 3);
+  VK_CHECK(vkEndCommandBuffer(commands_.get()));
 }
 
 StepSums VulkanBackend::run(const Vertices& U, Vertices& b) {
@@ -289,10 +290,10 @@ StepSums VulkanBackend::run(const Vertices& U, Vertices& b) {
 
   VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   submit.commandBufferCount = 1;
-  submit.pCommandBuffers = &commands_;
-  VK_CHECK(vkQueueSubmit(context_->queue(), 1, &submit, fence_));
-  VK_CHECK(vkWaitForFences(context_->device(), 1, &fence_, VK_TRUE, UINT64_MAX));
-  VK_CHECK(vkResetFences(context_->device(), 1, &fence_));
+  submit.pCommandBuffers = commands_.address();
+  VK_CHECK(vkQueueSubmit(context_->queue(), 1, &submit, fence_.get()));
+  VK_CHECK(vkWaitForFences(context_->device(), 1, fence_.address(), VK_TRUE, UINT64_MAX));
+  VK_CHECK(vkResetFences(context_->device(), 1, fence_.address()));
 
   start = Clock::now();
   const auto* down = static_cast<const gpu::vec4*>(rhs_readback_.mapped());
@@ -318,7 +319,7 @@ StepSums VulkanBackend::run(const Vertices& U, Vertices& b) {
   sums.transfer_ms = host_ms;
   if (timestamps_) {
     uint64_t ticks[4];
-    if (vkGetQueryPoolResults(context_->device(), timestamps_, 0, 4, sizeof ticks, ticks,
+    if (vkGetQueryPoolResults(context_->device(), timestamps_.get(), 0, 4, sizeof ticks, ticks,
                               sizeof(uint64_t), VK_QUERY_RESULT_64_BIT) == VK_SUCCESS)
       sums.transfer_ms += static_cast<double>((ticks[1] - ticks[0]) + (ticks[3] - ticks[2])) * timestamp_ms_;
   }

@@ -11,6 +11,7 @@
 #include "step_backend.h"
 #include "vulkan_buffer.h"
 #include "vulkan_context.h"
+#include "vulkan_handle.h"
 #include "vulkan_kernel.h"
 
 namespace cubist::vk {
@@ -69,9 +70,9 @@ private:
   std::vector<std::unique_ptr<BufferSet>> sets_;  // one per chunk
   uint32_t padded_n_ = 0;  // n rounded up to a whole workgroup: the stride of the rotation rows
   std::optional<Kernel> local_kernel_, rhs_kernel_;
-  VkCommandBuffer commands_ = VK_NULL_HANDLE;
-  VkFence fence_ = VK_NULL_HANDLE;
-  VkQueryPool timestamps_ = VK_NULL_HANDLE;
+  CommandBuffer commands_;
+  Fence fence_;
+  QueryPool timestamps_;  // none where the queue cannot take timestamps
   double timestamp_ms_ = 0.0;  // milliseconds per timestamp tick
 };
 

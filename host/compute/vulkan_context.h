@@ -32,7 +32,8 @@ struct ContextOptions {
 };
 
 // Owns the instance, device and a command pool, destroyed in reverse order of creation.
-// Move-only. Throws VulkanUnavailable when there is no loader, driver or suitable device.
+// Neither copied nor moved (buffers, kernels and backends keep a pointer to it; share it with a
+// shared_ptr). Throws VulkanUnavailable when there is no loader, driver or suitable device.
 class Context {
 public:
   explicit Context(const ContextOptions& options = {});
