@@ -13,6 +13,7 @@ namespace cubist::vk {
 template <class Handle, auto* Destroy>
 class DeviceHandle {
 public:
+  using handle_type = Handle;
   DeviceHandle() = default;
   DeviceHandle(VkDevice device, Handle handle) : device_(device), handle_(handle) {}
   DeviceHandle(DeviceHandle&& other) noexcept
@@ -44,6 +45,20 @@ private:
 
 using Fence = DeviceHandle<VkFence, &vkDestroyFence>;
 using QueryPool = DeviceHandle<VkQueryPool, &vkDestroyQueryPool>;
+using DescriptorSetLayout = DeviceHandle<VkDescriptorSetLayout, &vkDestroyDescriptorSetLayout>;
+using DescriptorPool = DeviceHandle<VkDescriptorPool, &vkDestroyDescriptorPool>;  // frees its sets
+using ShaderModule = DeviceHandle<VkShaderModule, &vkDestroyShaderModule>;
+using PipelineLayout = DeviceHandle<VkPipelineLayout, &vkDestroyPipelineLayout>;
+using Pipeline = DeviceHandle<VkPipeline, &vkDestroyPipeline>;
+using RenderPass = DeviceHandle<VkRenderPass, &vkDestroyRenderPass>;
+
+// `create(&handle)` runs one vkCreate* call (through VK_CHECK); what it made is owned from then on.
+template <class Owned, class Create>
+Owned make_owned(VkDevice device, Create create) {
+  typename Owned::handle_type handle = VK_NULL_HANDLE;
+  create(&handle);
+  return Owned(device, handle);
+}
 
 // A primary command buffer, given back to its pool.
 class CommandBuffer {

@@ -4,52 +4,38 @@
 
 namespace cubist::vk {
 
-VkShaderModule create_shader_module(VkDevice device, std::span<const uint32_t> spirv) {
+ShaderModule create_shader_module(VkDevice device, std::span<const uint32_t> spirv) {
   VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
   info.codeSize = spirv.size_bytes();
   info.pCode = spirv.data();
-  VkShaderModule module = VK_NULL_HANDLE;
-  VK_CHECK(vkCreateShaderModule(device, &info, nullptr, &module));
-  return module;
+  return make_owned<ShaderModule>(device, [&](VkShaderModule* module) {
+    VK_CHECK(vkCreateShaderModule(device, &info, nullptr, module));
+  });
 }
 
 BufferSet::BufferSet(const Context& context, uint32_t binding_count) : device_(context.device()) {
-  try {
-    create(binding_count);
-  } catch (...) {
-    release();
-    throw;
-  }
-}
-
-void BufferSet::create(uint32_t binding_count) {
   std::vector<VkDescriptorSetLayoutBinding> bindings(binding_count);
   for (uint32_t b = 0; b < binding_count; ++b)
     bindings[b] = {b, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
   VkDescriptorSetLayoutCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
   info.bindingCount = binding_count;
   info.pBindings = bindings.data();
-  VK_CHECK(vkCreateDescriptorSetLayout(device_, &info, nullptr, &layout_));
+  layout_ = make_owned<DescriptorSetLayout>(device_, [&](VkDescriptorSetLayout* layout) {
+    VK_CHECK(vkCreateDescriptorSetLayout(device_, &info, nullptr, layout));
+  });
   const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, binding_count};
   VkDescriptorPoolCreateInfo pool{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
   pool.maxSets = 1;
   pool.poolSizeCount = 1;
   pool.pPoolSizes = &size;
-  VK_CHECK(vkCreateDescriptorPool(device_, &pool, nullptr, &pool_));
+  pool_ = make_owned<DescriptorPool>(device_, [&](VkDescriptorPool* created) {
+    VK_CHECK(vkCreateDescriptorPool(device_, &pool, nullptr, created));
+  });
   VkDescriptorSetAllocateInfo allocate{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-  allocate.descriptorPool = pool_;
+  allocate.descriptorPool = pool_.get();
   allocate.descriptorSetCount = 1;
-  allocate.pSetLayouts = &layout_;
+  allocate.pSetLayouts = layout_.address();
   VK_CHECK(vkAllocateDescriptorSets(device_, &allocate, &set_));
-}
-
-BufferSet::~BufferSet() { release(); }
-
-void BufferSet::release() {
-  if (pool_) vkDestroyDescriptorPool(device_, pool_, nullptr);  // frees the set
-  if (layout_) vkDestroyDescriptorSetLayout(device_, layout_, nullptr);
-  pool_ = VK_NULL_HANDLE;
-  layout_ = VK_NULL_HANDLE;
 }
 
 void BufferSet::bind(uint32_t binding, const Buffer& buffer, VkDeviceSize offset, VkDeviceSize range) {
@@ -66,16 +52,6 @@ void BufferSet::bind(uint32_t binding, const Buffer& buffer, VkDeviceSize offset
 Kernel::Kernel(const Context& context, std::span<const uint32_t> spirv, const BufferSet& buffers,
                uint32_t push_constant_bytes)
     : device_(context.device()), push_bytes_(push_constant_bytes) {
-  try {
-    create(spirv, buffers);
-  } catch (...) {
-    release();
-    throw;
-  }
-}
-
-void Kernel::create(std::span<const uint32_t> spirv, const BufferSet& buffers) {
-  const uint32_t push_constant_bytes = push_bytes_;
   module_ = create_shader_module(device_, spirv);
   const VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_constant_bytes};
   VkPipelineLayoutCreateInfo layout{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
@@ -84,34 +60,27 @@ void Kernel::create(std::span<const uint32_t> spirv, const BufferSet& buffers) {
   layout.pSetLayouts = &set_layout;
   layout.pushConstantRangeCount = push_constant_bytes > 0 ? 1 : 0;
   layout.pPushConstantRanges = &range;
-  VK_CHECK(vkCreatePipelineLayout(device_, &layout, nullptr, &layout_));
+  layout_ = make_owned<PipelineLayout>(device_, [&](VkPipelineLayout* created) {
+    VK_CHECK(vkCreatePipelineLayout(device_, &layout, nullptr, created));
+  });
   VkComputePipelineCreateInfo pipeline{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
   pipeline.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
   pipeline.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-  pipeline.stage.module = module_;
+  pipeline.stage.module = module_.get();
   pipeline.stage.pName = "main";
-  pipeline.layout = layout_;
-  VK_CHECK(vkCreateComputePipelines(device_, VK_NULL_HANDLE, 1, &pipeline, nullptr, &pipeline_));
-}
-
-Kernel::~Kernel() { release(); }
-
-void Kernel::release() {
-  if (pipeline_) vkDestroyPipeline(device_, pipeline_, nullptr);
-  if (layout_) vkDestroyPipelineLayout(device_, layout_, nullptr);
-  if (module_) vkDestroyShaderModule(device_, module_, nullptr);
-  pipeline_ = VK_NULL_HANDLE;
-  layout_ = VK_NULL_HANDLE;
-  module_ = VK_NULL_HANDLE;
+  pipeline.layout = layout_.get();
+  pipeline_ = make_owned<Pipeline>(device_, [&](VkPipeline* created) {
+    VK_CHECK(vkCreateComputePipelines(device_, VK_NULL_HANDLE, 1, &pipeline, nullptr, created));
+  });
 }
 
 void Kernel::record(VkCommandBuffer commands, const BufferSet& buffers, const void* push,
                     uint32_t groups) const {
-  vkCmdBindPipeline(commands, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
+  vkCmdBindPipeline(commands, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_.get());
   const VkDescriptorSet set = buffers.set();
-  vkCmdBindDescriptorSets(commands, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &set, 0, nullptr);
+  vkCmdBindDescriptorSets(commands, VK_PIPELINE_BIND_POINT_COMPUTE, layout_.get(), 0, 1, &set, 0, nullptr);
   if (push_bytes_ > 0)
-    vkCmdPushConstants(commands, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes_, push);
+    vkCmdPushConstants(commands, layout_.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes_, push);
   vkCmdDispatch(commands, groups, 1, 1);
 }
 

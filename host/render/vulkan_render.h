@@ -10,6 +10,8 @@
 #include "cubist/mesh.h"
 #include "layout.h"
 #include "vulkan_context.h"
+#include "vulkan_handle.h"
+#include "vulkan_kernel.h"
 
 namespace cubist::vk {
 
@@ -49,11 +51,8 @@ class MeshPipeline {
   // `final_layout`: what the colour image is left in (transfer source offscreen, present source
   // in a window).
   MeshPipeline(const Context& context, VkFormat colour_format, VkImageLayout final_layout);
-  ~MeshPipeline();
-  MeshPipeline(const MeshPipeline&) = delete;
-  MeshPipeline& operator=(const MeshPipeline&) = delete;
 
-  VkRenderPass pass() const { return pass_; }
+  VkRenderPass pass() const { return pass_.get(); }
   static constexpr VkFormat depth_format = VK_FORMAT_D32_SFLOAT;
 
   // Begins the pass on `framebuffer`, draws `corner_count` corners from `corners`, ends it.
@@ -61,12 +60,12 @@ class MeshPipeline {
               VkBuffer corners, uint32_t corner_count) const;
 
  private:
-  void release();
+  void create_pipeline();
   VkDevice device_;
-  VkRenderPass pass_ = VK_NULL_HANDLE;
-  VkShaderModule vertex_ = VK_NULL_HANDLE, fragment_ = VK_NULL_HANDLE;
-  VkPipelineLayout layout_ = VK_NULL_HANDLE;
-  VkPipeline pipeline_ = VK_NULL_HANDLE;
+  RenderPass pass_;
+  ShaderModule vertex_, fragment_;
+  PipelineLayout layout_;
+  Pipeline pipeline_;
 };
 
 // A 2D image in device memory with a view, for a colour or depth attachment.
