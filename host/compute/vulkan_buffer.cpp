@@ -18,67 +18,56 @@ int find_memory_type(const VkPhysicalDeviceMemoryProperties& memory, uint32_t al
 }  // namespace
 
 Buffer::Buffer(const Context& context, VkDeviceSize size, MemoryUse use, VkBufferUsageFlags extra_usage)
-    : device_(context.device()), size_(size) {
+    : size_(size) {
+  const VkDevice device = context.device();
   VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
   info.size = size > 0 ? size : 16;  // a zero-sized buffer is invalid; keep bindings valid
   info.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
                VK_BUFFER_USAGE_TRANSFER_DST_BIT | extra_usage;
   info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-  VK_CHECK(vkCreateBuffer(device_, &info, nullptr, &buffer_));
-  try {
-    VkMemoryRequirements needs;
-    vkGetBufferMemoryRequirements(device_, buffer_, &needs);
-    const VkMemoryPropertyFlags visible =
-        VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
-    int type = -1;
-    switch (use) {
-      case MemoryUse::device:
-        type = find_memory_type(context.memory(), needs.memoryTypeBits,
-                                VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-        break;
-      case MemoryUse::upload:
-        type = find_memory_type(context.memory(), needs.memoryTypeBits, visible);
-        break;
-      case MemoryUse::readback:
-        type = find_memory_type(context.memory(), needs.memoryTypeBits,
-                                visible | VK_MEMORY_PROPERTY_HOST_CACHED_BIT);
-        if (type < 0) type = find_memory_type(context.memory(), needs.memoryTypeBits, visible);
-        break;
-    }
-    if (type < 0) type = find_memory_type(context.memory(), needs.memoryTypeBits, 0);
-    if (type < 0) throw VulkanError(VK_ERROR_FEATURE_NOT_PRESENT, "find_memory_type");
-    VkMemoryAllocateInfo allocate{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-    allocate.allocationSize = needs.size;
-    allocate.memoryTypeIndex = static_cast<uint32_t>(type);
-    VK_CHECK(vkAllocateMemory(device_, &allocate, nullptr, &memory_));
-    VK_CHECK(vkBindBufferMemory(device_, buffer_, memory_, 0));
-    const VkMemoryPropertyFlags flags = context.memory().memoryTypes[type].propertyFlags;
-    if ((flags & visible) == visible) VK_CHECK(vkMapMemory(device_, memory_, 0, VK_WHOLE_SIZE, 0, &mapped_));
-  } catch (...) {
-    release();
-    throw;
+  buffer_ = make_owned<BufferHandle>(device, [&](VkBuffer* created) {
+    VK_CHECK(vkCreateBuffer(device, &info, nullptr, created));
+  });
+  VkMemoryRequirements needs;
+  vkGetBufferMemoryRequirements(device, buffer_.get(), &needs);
+  const VkMemoryPropertyFlags visible = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+  int type = -1;
+  switch (use) {
+    case MemoryUse::device:
+      type = find_memory_type(context.memory(), needs.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+      break;
+    case MemoryUse::upload:
+      type = find_memory_type(context.memory(), needs.memoryTypeBits, visible);
+      break;
+    case MemoryUse::readback:
+      type = find_memory_type(context.memory(), needs.memoryTypeBits, visible | VK_MEMORY_PROPERTY_HOST_CACHED_BIT);
+      if (type < 0) type = find_memory_type(context.memory(), needs.memoryTypeBits, visible);
+      break;
   }
+  if (type < 0) type = find_memory_type(context.memory(), needs.memoryTypeBits, 0);
+  if (type < 0) throw VulkanError(VK_ERROR_FEATURE_NOT_PRESENT, "find_memory_type");
+  VkMemoryAllocateInfo allocate{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+  allocate.allocationSize = needs.size;
+  allocate.memoryTypeIndex = static_cast<uint32_t>(type);
+  memory_ = make_owned<DeviceMemory>(device, [&](VkDeviceMemory* created) {
+    VK_CHECK(vkAllocateMemory(device, &allocate, nullptr, created));
+  });
+  VK_CHECK(vkBindBufferMemory(device, buffer_.get(), memory_.get(), 0));
+  const VkMemoryPropertyFlags flags = context.memory().memoryTypes[type].propertyFlags;
+  if ((flags & visible) == visible) VK_CHECK(vkMapMemory(device, memory_.get(), 0, VK_WHOLE_SIZE, 0, &mapped_));
 }
 
-Buffer::~Buffer() { release(); }
-
-void Buffer::release() {
-  if (mapped_) vkUnmapMemory(device_, memory_);
-  if (buffer_) vkDestroyBuffer(device_, buffer_, nullptr);
-  if (memory_) vkFreeMemory(device_, memory_, nullptr);
-  mapped_ = nullptr;
-  buffer_ = VK_NULL_HANDLE;
-  memory_ = VK_NULL_HANDLE;
-}
-
-Buffer::Buffer(Buffer&& other) noexcept { *this = std::move(other); }
+Buffer::Buffer(Buffer&& other) noexcept
+    : memory_(std::move(other.memory_)),
+      buffer_(std::move(other.buffer_)),
+      size_(std::exchange(other.size_, 0)),
+      mapped_(std::exchange(other.mapped_, nullptr)) {}
 
 Buffer& Buffer::operator=(Buffer&& other) noexcept {
   if (this != &other) {
-    release();
-    device_ = std::exchange(other.device_, VK_NULL_HANDLE);
-    buffer_ = std::exchange(other.buffer_, VK_NULL_HANDLE);
-    memory_ = std::exchange(other.memory_, VK_NULL_HANDLE);
+    buffer_ = BufferHandle();  // the old buffer before the old memory
+    memory_ = std::move(other.memory_);
+    buffer_ = std::move(other.buffer_);
     size_ = std::exchange(other.size_, 0);
     mapped_ = std::exchange(other.mapped_, nullptr);
   }

@@ -6,6 +6,7 @@
 #include <volk.h>
 
 #include "vulkan_context.h"
+#include "vulkan_handle.h"
 
 namespace cubist::vk {
 
@@ -21,22 +22,17 @@ public:
   Buffer() = default;
   // Storage and transfer use always; `extra_usage` adds, say, vertex or index buffer use.
   Buffer(const Context& context, VkDeviceSize size, MemoryUse use, VkBufferUsageFlags extra_usage = 0);
-  ~Buffer();
   Buffer(Buffer&& other) noexcept;
   Buffer& operator=(Buffer&& other) noexcept;
-  Buffer(const Buffer&) = delete;
-  Buffer& operator=(const Buffer&) = delete;
 
-  VkBuffer handle() const { return buffer_; }
+  VkBuffer handle() const { return buffer_.get(); }
   VkDeviceSize size() const { return size_; }
   // Host pointer for upload and readback buffers (and device buffers in host-visible memory).
   void* mapped() const { return mapped_; }
 
 private:
-  void release();
-  VkDevice device_ = VK_NULL_HANDLE;
-  VkBuffer buffer_ = VK_NULL_HANDLE;
-  VkDeviceMemory memory_ = VK_NULL_HANDLE;
+  DeviceMemory memory_;  // declared first: the buffer goes before its memory
+  BufferHandle buffer_;
   VkDeviceSize size_ = 0;
   void* mapped_ = nullptr;
 };

@@ -51,6 +51,8 @@ using ShaderModule = DeviceHandle<VkShaderModule, &vkDestroyShaderModule>;
 using PipelineLayout = DeviceHandle<VkPipelineLayout, &vkDestroyPipelineLayout>;
 using Pipeline = DeviceHandle<VkPipeline, &vkDestroyPipeline>;
 using RenderPass = DeviceHandle<VkRenderPass, &vkDestroyRenderPass>;
+using BufferHandle = DeviceHandle<VkBuffer, &vkDestroyBuffer>;
+using DeviceMemory = DeviceHandle<VkDeviceMemory, &vkFreeMemory>;  // unmapped as it is freed
 
 // `create(&handle)` runs one vkCreate* call (through VK_CHECK); what it made is owned from then on.
 template <class Owned, class Create>
