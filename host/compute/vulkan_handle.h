@@ -53,6 +53,10 @@ using Pipeline = DeviceHandle<VkPipeline, &vkDestroyPipeline>;
 using RenderPass = DeviceHandle<VkRenderPass, &vkDestroyRenderPass>;
 using BufferHandle = DeviceHandle<VkBuffer, &vkDestroyBuffer>;
 using DeviceMemory = DeviceHandle<VkDeviceMemory, &vkFreeMemory>;  // unmapped as it is freed
+using Image = DeviceHandle<VkImage, &vkDestroyImage>;
+using ImageView = DeviceHandle<VkImageView, &vkDestroyImageView>;
+using Framebuffer = DeviceHandle<VkFramebuffer, &vkDestroyFramebuffer>;
+using Semaphore = DeviceHandle<VkSemaphore, &vkDestroySemaphore>;
 
 // `create(&handle)` runs one vkCreate* call (through VK_CHECK); what it made is owned from then on.
 template <class Owned, class Create>

@@ -111,44 +111,32 @@ AttachmentImage::AttachmentImage(const Context& c, VkExtent2D extent, VkFormat f
   info.tiling = VK_IMAGE_TILING_OPTIMAL;
   info.usage = usage;
   info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-  VK_CHECK(vkCreateImage(device_, &info, nullptr, &image_));
-  try {
-    VkMemoryRequirements needs;
-    vkGetImageMemoryRequirements(device_, image_, &needs);
-    uint32_t type = 0;
-    while (type < c.memory().memoryTypeCount && !(needs.memoryTypeBits & (1u << type))) ++type;
-    for (uint32_t t = 0; t < c.memory().memoryTypeCount; ++t)
-      if ((needs.memoryTypeBits & (1u << t)) &&
-          (c.memory().memoryTypes[t].propertyFlags & VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT)) {
-        type = t;
-        break;
-      }
-    VkMemoryAllocateInfo allocate{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-    allocate.allocationSize = needs.size;
-    allocate.memoryTypeIndex = type;
-    VK_CHECK(vkAllocateMemory(device_, &allocate, nullptr, &memory_));
-    VK_CHECK(vkBindImageMemory(device_, image_, memory_, 0));
-    VkImageViewCreateInfo view_info{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
-    view_info.image = image_;
-    view_info.viewType = VK_IMAGE_VIEW_TYPE_2D;
-    view_info.format = format;
-    view_info.subresourceRange = {aspect, 0, 1, 0, 1};
-    VK_CHECK(vkCreateImageView(device_, &view_info, nullptr, &view_));
-  } catch (...) {
-    release();
-    throw;
-  }
-}
-
-AttachmentImage::~AttachmentImage() { release(); }
-
-void AttachmentImage::release() {
-  if (view_) vkDestroyImageView(device_, view_, nullptr);
-  if (image_) vkDestroyImage(device_, image_, nullptr);
-  if (memory_) vkFreeMemory(device_, memory_, nullptr);
-  view_ = VK_NULL_HANDLE;
-  image_ = VK_NULL_HANDLE;
-  memory_ = VK_NULL_HANDLE;
+  image_ = make_owned<Image>(device_, [&](VkImage* created) { VK_CHECK(vkCreateImage(device_, &info, nullptr, created)); });
+  VkMemoryRequirements needs;
+  vkGetImageMemoryRequirements(device_, image_.get(), &needs);
+  uint32_t type = 0;
+  while (type < c.memory().memoryTypeCount && !(needs.memoryTypeBits & (1u << type))) ++type;
+  for (uint32_t t = 0; t < c.memory().memoryTypeCount; ++t)
+    if ((needs.memoryTypeBits & (1u << t)) &&
+        (c.memory().memoryTypes[t].propertyFlags & VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT)) {
+      type = t;
+      break;
+    }
+  VkMemoryAllocateInfo allocate{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+  allocate.allocationSize = needs.size;
+  allocate.memoryTypeIndex = type;
+  memory_ = make_owned<DeviceMemory>(device_, [&](VkDeviceMemory* created) {
+    VK_CHECK(vkAllocateMemory(device_, &allocate, nullptr, created));
+  });
+  VK_CHECK(vkBindImageMemory(device_, image_.get(), memory_.get(), 0));
+  VkImageViewCreateInfo view_info{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+  view_info.image = image_.get();
+  view_info.viewType = VK_IMAGE_VIEW_TYPE_2D;
+  view_info.format = format;
+  view_info.subresourceRange = {aspect, 0, 1, 0, 1};
+  view_ = make_owned<ImageView>(device_, [&](VkImageView* created) {
+    VK_CHECK(vkCreateImageView(device_, &view_info, nullptr, created));
+  });
 }
 
 MeshPipeline::MeshPipeline(const Context& c, VkFormat colour_format, VkImageLayout final_layout)
@@ -321,13 +309,10 @@ std::vector<uint8_t> render(const Context& c, const Vertices& V, const Faces& F,
   info.width = extent.width;
   info.height = extent.height;
   info.layers = 1;
-  VkFramebuffer framebuffer = VK_NULL_HANDLE;
-  VK_CHECK(vkCreateFramebuffer(c.device(), &info, nullptr, &framebuffer));
-  struct FramebufferGuard {
-    VkDevice device;
-    VkFramebuffer framebuffer;
-    ~FramebufferGuard() { vkDestroyFramebuffer(device, framebuffer, nullptr); }
-  } guard{c.device(), framebuffer};
+  const Framebuffer owned_framebuffer = make_owned<Framebuffer>(c.device(), [&](VkFramebuffer* created) {
+    VK_CHECK(vkCreateFramebuffer(c.device(), &info, nullptr, created));
+  });
+  const VkFramebuffer framebuffer = owned_framebuffer.get();
 
   const std::vector<float> corners = mesh_corners(V, F);
   Buffer corner_buffer(c, std::max<size_t>(corners.size(), 1) * sizeof(float), MemoryUse::upload,

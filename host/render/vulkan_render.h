@@ -73,18 +73,14 @@ class AttachmentImage {
  public:
   AttachmentImage(const Context& context, VkExtent2D extent, VkFormat format, VkImageUsageFlags usage,
                   VkImageAspectFlags aspect);
-  ~AttachmentImage();
-  AttachmentImage(const AttachmentImage&) = delete;
-  AttachmentImage& operator=(const AttachmentImage&) = delete;
-  VkImage image() const { return image_; }
-  VkImageView view() const { return view_; }
+  VkImage image() const { return image_.get(); }
+  VkImageView view() const { return view_.get(); }
 
  private:
-  void release();
   VkDevice device_;
-  VkImage image_ = VK_NULL_HANDLE;
-  VkDeviceMemory memory_ = VK_NULL_HANDLE;
-  VkImageView view_ = VK_NULL_HANDLE;
+  DeviceMemory memory_;  // destroyed last: declared first
+  Image image_;
+  ImageView view_;
 };
 
 // RGBA8 pixels, rows top to bottom: the mesh on white, framed on `framing` (by default V's bounds).
