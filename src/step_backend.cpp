@@ -26,10 +26,10 @@ public:
   }
 
   void reset_warm_start() override { buffers_.reset(data_, admm_); }
-  void set_vertex_axes() override { reset_warm_start(); }
+  void vertex_axes_changed() override { reset_warm_start(); }
 
   // data_ is the Stylizer's own, which already holds the new weights.
-  void set_style_weight(const Eigen::VectorXd&) override {}
+  void style_weight_changed() override {}  // local_step() reads it every run
 
   std::vector<AdmmState> warm_start() const override { return buffers_.admm; }
   void set_warm_start(const std::vector<AdmmState>& state) override { buffers_.admm = state; }

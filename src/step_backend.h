@@ -15,8 +15,10 @@
 
 namespace cubist {
 
-// What the rest mesh fixes, as the Stylizer precomputed it. It outlives the backend, and the
-// Stylizer changes local.style_weight before it calls set_style_weight().
+// What the rest mesh fixes, as the Stylizer precomputed it. The backend reads it through these
+// references for as long as it lives (the data is too large to copy: the edge terms alone are
+// 12 per vertex): it outlives the backend, and when the Stylizer changes local.style_weight or
+// local.vertex_axes it says so with style_weight_changed() or vertex_axes_changed().
 struct StepInput {
   const LocalStepData& local;
   const RhsGather& rhs;
@@ -42,9 +44,9 @@ public:
   virtual void reset_warm_start() = 0;
   // input.local.vertex_axes changed: the split variable's frame changed, so the warm start
   // restarts.
-  virtual void set_vertex_axes() = 0;
-  // input.local.style_weight changed to this: the warm start is kept.
-  virtual void set_style_weight(const Eigen::VectorXd& style_weight) = 0;
+  virtual void vertex_axes_changed() = 0;
+  // input.local.style_weight changed (lambda did): the warm start is kept.
+  virtual void style_weight_changed() = 0;
   // The warm start as it is now, one state per vertex, and a replacement for it (as when a
   // coarser level's solution is carried to this mesh).
   virtual std::vector<AdmmState> warm_start() const = 0;

@@ -125,7 +125,7 @@ void StylizerEngine::set_lambda(double lambda) {
   require_finite_nonnegative(lambda, "lambda");
   options_.lambda = lambda;
   data_.style_weight = lambda * areas_;
-  if (backend_) backend_->set_style_weight(data_.style_weight);
+  if (backend_) backend_->style_weight_changed();
   if (coarse_) coarse_->set_lambda(lambda);
   restart_acceleration();
   stop_ = StopReason::running;
@@ -138,7 +138,7 @@ void StylizerEngine::set_lambda(const Eigen::VectorXd& per_vertex_lambda) {
   for (Eigen::Index i = 0; i < per_vertex_lambda.size(); ++i)
     require_finite_nonnegative(per_vertex_lambda(i), "lambda");
   data_.style_weight = per_vertex_lambda.cwiseProduct(areas_);
-  backend_->set_style_weight(data_.style_weight);
+  backend_->style_weight_changed();
   if (coarse_) coarse_->set_lambda(restrict_values(coarse_link_, per_vertex_lambda, areas_));
   restart_acceleration();
   stop_ = StopReason::running;
@@ -264,7 +264,7 @@ void StylizerEngine::set_vertex_axes(const std::vector<Eigen::Matrix3d>& axes) {
     if (!is_rotation(axes[i]))
       throw InputError("the orientation of vertex " + std::to_string(i) + " is not a rotation");
   data_.vertex_axes = axes;
-  backend_->set_vertex_axes();
+  backend_->vertex_axes_changed();
   if (coarse_) {
     std::vector<Eigen::Matrix3d> coarse;
     for (int v : coarse_link_.fine_vertex)

@@ -219,7 +219,7 @@ std::vector<gpu::vec4> VulkanBackend::axis_rows() const {
   return rows;
 }
 
-void VulkanBackend::set_vertex_axes() {
+void VulkanBackend::vertex_axes_changed() {
   const std::vector<gpu::vec4> rows = axis_rows();
   write_buffer(*context_, axes_, rows.data(), rows.size() * sizeof(gpu::vec4));
   reset_warm_start();
@@ -326,8 +326,8 @@ StepSums VulkanBackend::run(const Vertices& U, Vertices& b) {
   return sums;
 }
 
-void VulkanBackend::set_style_weight(const Eigen::VectorXd&) {
-  const std::vector<gpu::vec4> contents = vertex_data(data_);  // data_ holds the new weights
+void VulkanBackend::style_weight_changed() {
+  const std::vector<gpu::vec4> contents = vertex_data(data_);
   write_buffer(*context_, vertex_data_, contents.data(), contents.size() * sizeof(gpu::vec4));
 }
 

@@ -25,9 +25,9 @@ public:
   ~VulkanBackend() override;
 
   StepSums run(const Vertices& U, Vertices& b) override;
-  void set_style_weight(const Eigen::VectorXd& style_weight) override;
+  void style_weight_changed() override;
   void reset_warm_start() override;
-  void set_vertex_axes() override;
+  void vertex_axes_changed() override;
   std::vector<AdmmState> warm_start() const override;
   void set_warm_start(const std::vector<AdmmState>& state) override;
   std::vector<Eigen::Matrix3d> rotations() const override;
