@@ -11,8 +11,12 @@
 #include "cotmatrix.h"
 #include "cubist/sample_meshes.h"
 #include "global_step.h"
+#include "solver_fixtures.h"
+#include "spokes_and_rims.h"
 
 using namespace cubist;
+using cubist::testing::Setup;
+using cubist::testing::global_energy;
 
 namespace {
 
@@ -123,4 +127,72 @@ TEST_CASE("solvers built side by side on threads of their own give the same bits
       CHECK(same_bits);
     }
   }
+}
+
+TEST_CASE("the per-vertex RHS gather equals DESIGN's per-face sum and the energy's gradient") {
+  Setup s;
+  Vertices b(s.m.V.rows(), 3);
+  arap_rhs(rhs_gather(s.m.V, s.m.F, s.C), s.R, b);
+  // Direct assembly, face by face: b = -grad E at U = 0, scattered to both ends of every edge.
+  Vertices direct = Vertices::Zero(s.m.V.rows(), 3);
+  for (Eigen::Index f = 0; f < s.m.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = s.m.F(f, (k + 1) % 3), bb = s.m.F(f, (k + 2) % 3);
+      const Eigen::RowVector3d g =
+          s.C(f, k) * (s.Rbar[f] * Eigen::Vector3d(s.m.V.row(bb) - s.m.V.row(a))).transpose();
+      direct.row(bb) += g;
+      direct.row(a) -= g;
+    }
+  CHECK((b - direct).cwiseAbs().maxCoeff() < 1e-13);
+  // And L U - b is the gradient of the global energy: check it by finite differences.
+  Vertices U = s.m.V * 1.1;
+  const Vertices gradient = s.L * U - b;
+  const double h = 1e-6;
+  for (int i : {0, 5, 17}) {
+    for (int c = 0; c < 3; ++c) {
+      Vertices plus = U, minus = U;
+      plus(i, c) += h;
+      minus(i, c) -= h;
+      const double fd = (global_energy(s.m.V, s.m.F, s.C, s.Rbar, plus) -
+                         global_energy(s.m.V, s.m.F, s.C, s.Rbar, minus)) / (2 * h);
+      CHECK(fd == doctest::Approx(gradient(i, c)).epsilon(1e-6));
+    }
+  }
+}
+
+TEST_CASE("the global step minimises the energy for fixed rotations, pins held") {
+  Setup s;
+  Vertices b(s.m.V.rows(), 3);
+  arap_rhs(rhs_gather(s.m.V, s.m.F, s.C), s.R, b);
+  const std::vector<int> pinned = {0, 9};
+  Vertices targets(2, 3);
+  targets << s.m.V.row(0), s.m.V.row(9) + Eigen::RowVector3d(0.1, 0, 0);
+  GlobalSolver solver(s.L, pinned, targets);
+  Vertices U(s.m.V.rows(), 3);
+  solver.solve(b, U, s.m.V);
+  CHECK(U.row(0) == targets.row(0));
+  CHECK(U.row(9) == targets.row(1));
+  const double E0 = global_energy(s.m.V, s.m.F, s.C, s.Rbar, U);
+  auto slope = [&](const Vertices& at, const Vertices& direction, double h) {
+    return (global_energy(s.m.V, s.m.F, s.C, s.Rbar, at + h * direction) -
+            global_energy(s.m.V, s.m.F, s.C, s.Rbar, at - h * direction)) / (2 * h);
+  };
+  std::mt19937 rng(5);
+  std::normal_distribution<double> gauss;
+  for (int trial = 0; trial < 20; ++trial) {
+    Vertices direction = Vertices::Zero(U.rows(), 3);
+    for (Eigen::Index i = 0; i < U.rows(); ++i)
+      if (i != 0 && i != 9) direction.row(i) << gauss(rng), gauss(rng), gauss(rng);
+    // The slope at the solution vanishes next to the slope a small step away from it.
+    const double away = std::abs(slope(U + 1e-3 * direction, direction, 1e-4));
+    CHECK(away > 0.0);
+    CHECK(std::abs(slope(U, direction, 1e-4)) < 1e-4 * away);
+    CHECK(global_energy(s.m.V, s.m.F, s.C, s.Rbar, U + 1e-3 * direction) > E0);
+    CHECK(global_energy(s.m.V, s.m.F, s.C, s.Rbar, U - 1e-3 * direction) > E0);
+  }
+  // Moving a target needs no refactorisation and lands exactly.
+  targets.row(1) += Eigen::RowVector3d(0, 0.2, 0);
+  solver.set_targets(targets);
+  solver.solve(b, U, s.m.V);
+  CHECK(U.row(9) == targets.row(1));
 }

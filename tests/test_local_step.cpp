@@ -1,0 +1,89 @@
+// The local step: its energy terms against a direct evaluation, the batched kernel against the
+// one-vertex one, ADMM against the pure-ARAP rotation.
+#include <random>
+
+#include <doctest/doctest.h>
+
+#include "cubist/energy.h"
+#include "cubist/sample_meshes.h"
+#include "local_step.h"
+#include "solver_fixtures.h"
+#include "vertex_geometry.h"
+
+using namespace cubist;
+using cubist::testing::Setup;
+using cubist::testing::random_rotations;
+
+TEST_CASE("the local step's energy terms match a direct evaluation with its rotations") {
+  const TriangleMesh m = blob(2);
+  const LocalStepData data = local_step_data(
+      m.V, m.F, cotangent_laplacian(static_cast<int>(m.V.rows()), m.F, cotangent_weights(m.V, m.F)),
+      0.2);
+  LocalStepBuffers buffers;
+  const AdmmParameters p;
+  buffers.reset(data, p);
+  Vertices U = m.V;
+  U.col(1) *= 0.8;
+  const LocalStepSummary summary = local_step(data, U, p, buffers);
+  double arap = 0.0, l1 = 0.0;
+  for (Eigen::Index i = 0; i < m.V.rows(); ++i) {
+    const Eigen::Matrix3d& R = buffers.rotations[i];
+    CHECK(R.determinant() == doctest::Approx(1.0));
+    for (int t = data.edges.offsets[i]; t < data.edges.offsets[i + 1]; ++t) {
+      const EdgeTerm& term = data.edges.terms[t];
+      const Eigen::Vector3d d = m.V.row(term.b) - m.V.row(term.a), e = U.row(term.b) - U.row(term.a);
+      arap += 0.5 * term.weight * (R * d - e).squaredNorm();
+    }
+    l1 += data.style_weight(i) * (R * Eigen::Vector3d(data.normals.row(i))).lpNorm<1>();
+  }
+  CHECK(summary.arap == doctest::Approx(arap).epsilon(1e-9));
+  CHECK(summary.l1 == doctest::Approx(l1).epsilon(1e-12));
+  CHECK(summary.mean_iterations >= 1.0);
+}
+
+TEST_CASE("the batched local step computes exactly what the one-vertex kernel computes") {
+  const TriangleMesh m = blob(2);
+  LocalStepData data = local_step_data(
+      m.V, m.F, cotangent_laplacian(static_cast<int>(m.V.rows()), m.F, cotangent_weights(m.V, m.F)),
+      0.5);
+  const AdmmParameters p;
+  for (const char* style : {"cube", "dodecahedron"}) {  // the closed-form z-step and the projection
+    CAPTURE(style);
+    data.style.polyhedron = named_style(style);
+    LocalStepBuffers batched, narrow;
+    batched.reset(data, p);
+    narrow.reset(data, p);
+    std::vector<AdmmState> single = batched.admm;
+    Vertices U = m.V;
+    U.col(2) *= 0.7;
+    for (int round = 0; round < 3; ++round) {
+      local_step(data, U, p, batched);
+      local_step(data, U, p, narrow, LaneWidth::two);
+      for (Eigen::Index i = 0; i < m.V.rows(); ++i) {
+        CHECK(narrow.rotations[i] == batched.rotations[i]);
+        CHECK(narrow.admm[i].basis == batched.admm[i].basis);
+        double unused = 0.0;
+        AdmmOutcome outcome;
+        const Eigen::Matrix3d R = fit_rotation_admm(
+            gather_covariance(data.edges, static_cast<int>(i), U, unused), data.normals.row(i).transpose(),
+            data.style_weight(i), single[i], p, outcome, data.style);
+        CHECK(R == batched.rotations[i]);
+        CHECK(single[i].z == batched.admm[i].z);
+        CHECK(single[i].rho == batched.admm[i].rho);
+        CHECK(outcome.iterations == batched.iterations(i));
+      }
+      U.col(0) *= 1.05;
+    }
+  }
+}
+
+TEST_CASE("ADMM rotations are no worse than the pure-ARAP rotation on the local energy") {
+  const TriangleMesh m = blob(2);
+  Vertices U = m.V;
+  U.col(0) *= 1.2;
+  const EnergyEvaluation tight = evaluate_energy(m.V, m.F, U, 0.5);
+  AdmmParameters none = evaluation_admm();
+  none.max_iterations = 1;
+  const EnergyEvaluation loose = evaluate_energy(m.V, m.F, U, 0.5, none);
+  CHECK(tight.energy() <= loose.energy() + 1e-12);
+}
