@@ -18,7 +18,7 @@ foreach(suite svd geometry local_step global_step stylizer acceleration weights 
 endforeach()
 if(CUBIST_VULKAN)
   add_executable(test_vulkan test_vulkan.cpp)
-  target_link_libraries(test_vulkan PRIVATE cubist_render cubist_test_main nlohmann_json::nlohmann_json
+  target_link_libraries(test_vulkan PRIVATE cubist_vulkan cubist_test_main nlohmann_json::nlohmann_json
                         cubist_warnings)
   target_compile_definitions(test_vulkan PRIVATE
     CUBIST_SHARED_DIR="${CUBIST_SHARED_DIR}"
@@ -27,6 +27,14 @@ if(CUBIST_VULKAN)
   add_test(NAME vulkan COMMAND test_vulkan)
   add_dependencies(test_vulkan cubist)
   set_tests_properties(vulkan PROPERTIES TIMEOUT 1800)
+  add_executable(test_vulkan_render test_vulkan_render.cpp)
+  target_link_libraries(test_vulkan_render PRIVATE cubist_render cubist_test_main cubist_warnings)
+  target_compile_definitions(test_vulkan_render PRIVATE
+    CUBIST_SHARED_DIR="${CUBIST_SHARED_DIR}"
+    CUBIST_EXE="$<TARGET_FILE:cubist>")
+  target_compile_options(test_vulkan_render PRIVATE -Wno-missing-field-initializers)
+  add_test(NAME vulkan_render COMMAND test_vulkan_render)
+  add_dependencies(test_vulkan_render cubist)
 endif()
 if(TARGET cubist_preview)
   add_executable(test_preview test_preview.cpp)
@@ -45,7 +53,7 @@ set_tests_properties(reference PROPERTIES TIMEOUT 1800)
 if(CUBIST_SANITIZE)
   # The Vulkan loader and Mesa's drivers leave per-thread buffers of the dynamic loader behind
   # (2 x 56 bytes from dlerror, reported without a frame of ours): leak checks stay on elsewhere.
-  foreach(suite vulkan preview)
+  foreach(suite vulkan vulkan_render preview)
     if(TEST ${suite})
       set_tests_properties(${suite} PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
     endif()
