@@ -61,10 +61,10 @@ int run_devices() {
   for (const vk::DeviceInfo& d : devices) {
     std::printf("%d: %s (%s)\n", d.index, d.name.c_str(), d.type.c_str());
     std::printf("   driver %s, Vulkan %s\n", d.driver.c_str(), d.api_version.c_str());
-    std::printf("   max workgroup invocations %u, max storage buffer %llu MiB, device-local memory "
-                "%llu MiB\n",
-                d.max_workgroup_invocations, d.max_storage_buffer_range >> 20,
-                d.device_local_bytes >> 20);
+    std::printf(
+        "   max workgroup invocations %u, max storage buffer %llu MiB, device-local memory "
+        "%llu MiB\n",
+        d.max_workgroup_invocations, d.max_storage_buffer_range >> 20, d.device_local_bytes >> 20);
     std::printf("   %s\n", d.usable ? (d.real_gpu ? "usable; chosen by --backend auto"
                                                   : "usable with --backend vulkan (auto prefers "
                                                     "the CPU path over a CPU implementation)")

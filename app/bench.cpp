@@ -60,7 +60,8 @@ void record_run(const Stylizer& s, Row& row) {
 Row run_shared(const std::string& path, const std::string& name, double lambda) {
   Row row;
   row.mesh = name;
-  const std::string out = (std::filesystem::temp_directory_path() / ("cubist-bench-" + name + ".obj")).string();
+  const std::string out =
+      (std::filesystem::temp_directory_path() / ("cubist-bench-" + name + ".obj")).string();
   const auto start = Clock::now();
   const MeshFile mesh = read_mesh(path);
   StylizeOptions options;
@@ -77,8 +78,9 @@ Row run_shared(const std::string& path, const std::string& name, double lambda) 
   // With the paper's cotangent weights, as the authors' energies are evaluated (the run itself
   // uses clamped ones where a mesh has negative weights).
   const Frame frame = normalising_frame(mesh.V, mesh.F);
-  row.energy = evaluate_energy(frame.to_normalised(mesh.V), mesh.F, frame.to_normalised(stylizer.positions()), lambda)
-                   .energy();
+  row.energy =
+      evaluate_energy(frame.to_normalised(mesh.V), mesh.F, frame.to_normalised(stylizer.positions()), lambda)
+          .energy();
   return row;
 }
 
@@ -99,19 +101,17 @@ Row run_scaling(const TriangleMesh& m, const std::string& name, int max_iteratio
 }
 
 void print_header() {
-  std::printf("%-22s %8s %6s %9s %8s %9s %9s %11s | %7s %8s %11s %7s %7s\n", "mesh", "vertices",
-              "iters", "total_s", "setup_s", "local_ms", "global_ms", "energy", "a_iters",
-              "a_wall_s", "a_energy", "speedup", "per_it");
+  std::printf("%-22s %8s %6s %9s %8s %9s %9s %11s | %7s %8s %11s %7s %7s\n", "mesh", "vertices", "iters",
+              "total_s", "setup_s", "local_ms", "global_ms", "energy", "a_iters", "a_wall_s", "a_energy",
+              "speedup", "per_it");
 }
 
 void print_row(const Row& r) {
-  std::printf("%-22s %8d %5d%s %9.3f %8.3f %9.3f %9.3f %11.6g", r.mesh.c_str(), r.vertices,
-              r.iterations, r.converged ? " " : "*", r.total_s, r.setup_s, r.local_ms,
-              r.global_ms, r.energy);
+  std::printf("%-22s %8d %5d%s %9.3f %8.3f %9.3f %9.3f %11.6g", r.mesh.c_str(), r.vertices, r.iterations,
+              r.converged ? " " : "*", r.total_s, r.setup_s, r.local_ms, r.global_ms, r.energy);
   if (r.authors_s > 0.0)
-    std::printf(" | %7d %8.3f %11.6g %6.1fx %6.1fx\n", r.authors_iterations, r.authors_s,
-                r.authors_energy, r.authors_s / r.total_s,
-                (r.authors_s / r.authors_iterations) / (r.total_s / r.iterations));
+    std::printf(" | %7d %8.3f %11.6g %6.1fx %6.1fx\n", r.authors_iterations, r.authors_s, r.authors_energy,
+                r.authors_s / r.total_s, (r.authors_s / r.authors_iterations) / (r.total_s / r.iterations));
   else
     std::printf(" |\n");
   std::fflush(stdout);
@@ -157,13 +157,16 @@ void compare_backends(const std::string& name, const TriangleMesh& m, int iterat
   const StepTimes cpu = time_steps(m, iterations, BackendFactory{});
   std::printf("%-22s %9lld %11.3f", name.c_str(), static_cast<long long>(m.V.rows()), cpu.local_ms);
   std::fflush(stdout);
-  nlohmann::json row = {{"mesh", name}, {"vertices", m.V.rows()}, {"cpu_local_ms", cpu.local_ms},
+  nlohmann::json row = {{"mesh", name},
+                        {"vertices", m.V.rows()},
+                        {"cpu_local_ms", cpu.local_ms},
                         {"cpu_global_ms", cpu.global_ms}};
   try {
     const StepTimes gpu = time_steps(m, iterations, vulkan.factory);
     std::printf(" %11.3f %11.3f %10.3f %10.3f %8.2f\n", gpu.local_ms, gpu.transfer_ms, cpu.global_ms,
                 gpu.global_ms, gpu.local_ms / cpu.local_ms);
-    row.update({{"vulkan_local_ms", gpu.local_ms}, {"vulkan_transfer_ms", gpu.transfer_ms},
+    row.update({{"vulkan_local_ms", gpu.local_ms},
+                {"vulkan_transfer_ms", gpu.transfer_ms},
                 {"vulkan_global_ms", gpu.global_ms}});
   } catch (const std::exception& e) {  // a mesh too large for the device, say
     std::printf("  vulkan: %s\n", e.what());
@@ -194,8 +197,8 @@ LargeRun run_large(const TriangleMesh& m, const std::string& name, bool plain) {
   const std::string stem = (dir / ("cubist-bench-" + std::to_string(getpid()))).string();
   const std::string input = stem + ".obj", output = stem + "-out.obj", stats = stem + ".json";
   write_mesh(input, make_mesh_file(m.V, m.F), m.V);
-  std::vector<std::string> arguments = {"cubist", "stylize", input, "-o", output, "--stats", stats, "-q",
-                                        "--backend", "cpu"};
+  std::vector<std::string> arguments = {"cubist",  "stylize", input, "-o",        output,
+                                        "--stats", stats,     "-q",  "--backend", "cpu"};
   if (plain) arguments.push_back("--plain");
   std::vector<char*> argv;
   for (std::string& a : arguments) argv.push_back(a.data());
@@ -223,22 +226,26 @@ LargeRun run_large(const TriangleMesh& m, const std::string& name, bool plain) {
   row.cubeness = j["cubeness"]["result"];
   for (const auto& level : j["levels"]) {
     if (!row.levels.empty()) row.levels += ' ';
-    row.levels += std::to_string(level["vertices"].get<int>()) + ":" + std::to_string(level["iterations"].get<int>());
+    row.levels +=
+        std::to_string(level["vertices"].get<int>()) + ":" + std::to_string(level["iterations"].get<int>());
   }
   return row;
 }
 
 void print_large(const LargeRun& r) {
-  std::printf("%-22s %-8s %9d %6d%s %8.2f %9.2f %8.2f %9.0f %11.6g %8.4f  %s\n", r.mesh.c_str(), r.mode.c_str(),
-              r.vertices, r.iterations, r.converged ? " " : "*", r.setup_s, r.iterate_s, r.total_s, r.peak_mib,
-              r.energy, r.cubeness, r.levels.c_str());
+  std::printf("%-22s %-8s %9d %6d%s %8.2f %9.2f %8.2f %9.0f %11.6g %8.4f  %s\n", r.mesh.c_str(),
+              r.mode.c_str(), r.vertices, r.iterations, r.converged ? " " : "*", r.setup_s, r.iterate_s,
+              r.total_s, r.peak_mib, r.energy, r.cubeness, r.levels.c_str());
   std::fflush(stdout);
 }
 
 nlohmann::json large_json(const LargeRun& r) {
-  return {{"mesh", r.mesh}, {"mode", r.mode}, {"vertices", r.vertices}, {"iterations", r.iterations},
-          {"converged", r.converged}, {"setup_s", r.setup_s}, {"iterate_s", r.iterate_s}, {"total_s", r.total_s},
-          {"peak_mib", r.peak_mib}, {"energy", r.energy}, {"cubeness", r.cubeness}, {"levels", r.levels}};
+  return {{"mesh", r.mesh},           {"mode", r.mode},
+          {"vertices", r.vertices},   {"iterations", r.iterations},
+          {"converged", r.converged}, {"setup_s", r.setup_s},
+          {"iterate_s", r.iterate_s}, {"total_s", r.total_s},
+          {"peak_mib", r.peak_mib},   {"energy", r.energy},
+          {"cubeness", r.cubeness},   {"levels", r.levels}};
 }
 
 struct IdleRun {
@@ -269,18 +276,25 @@ void compare_under_load(const std::vector<IdleRun>& idle, nlohmann::json& rows) 
 }
 
 nlohmann::json row_json(const Row& r) {
-  return {{"mesh", r.mesh},         {"vertices", r.vertices},   {"iterations", r.iterations},
-          {"converged", r.converged}, {"total_s", r.total_s},   {"setup_s", r.setup_s},
-          {"local_ms", r.local_ms}, {"global_ms", r.global_ms}, {"energy", r.energy},
-          {"authors_wall_s", r.authors_s}, {"authors_energy", r.authors_energy},
+  return {{"mesh", r.mesh},
+          {"vertices", r.vertices},
+          {"iterations", r.iterations},
+          {"converged", r.converged},
+          {"total_s", r.total_s},
+          {"setup_s", r.setup_s},
+          {"local_ms", r.local_ms},
+          {"global_ms", r.global_ms},
+          {"energy", r.energy},
+          {"authors_wall_s", r.authors_s},
+          {"authors_energy", r.authors_energy},
           {"authors_iterations", r.authors_iterations}};
 }
 }  // namespace
 
 int run_bench(const BenchArgs& args) {
   if (args.threads > 0) omp_set_num_threads(args.threads);
-  const std::filesystem::path shared =
-      args.shared_dir.empty() ? std::filesystem::path(CUBIST_SHARED_DIR) : std::filesystem::path(args.shared_dir);
+  const std::filesystem::path shared = args.shared_dir.empty() ? std::filesystem::path(CUBIST_SHARED_DIR)
+                                                               : std::filesystem::path(args.shared_dir);
   const std::filesystem::path reference_path = shared / "reference" / "reference.json";
   std::ifstream in(reference_path);
   if (!in) throw InputError(reference_path.string() + ": cannot open (pass --shared DIR)");
@@ -301,11 +315,12 @@ int run_bench(const BenchArgs& args) {
     run_solve_study(TriangleMesh{mesh.V, mesh.F}, args.scaling_mesh, args.scaling_levels);
     return 0;
   }
-  std::printf("cubist bench: %d threads; lambda 0.2, tol 1e-3 unless named; * = iteration cap hit\n"
-              "total_s: read + setup + iterations + write (as the authors' wall_s); energy by "
-              "`cubist energy`'s evaluator;\nspeedup: a_wall_s / total_s; per_it: the same per "
-              "iteration; a_*: the authors' run (shared/reference)\n",
-              omp_get_max_threads());
+  std::printf(
+      "cubist bench: %d threads; lambda 0.2, tol 1e-3 unless named; * = iteration cap hit\n"
+      "total_s: read + setup + iterations + write (as the authors' wall_s); energy by "
+      "`cubist energy`'s evaluator;\nspeedup: a_wall_s / total_s; per_it: the same per "
+      "iteration; a_*: the authors' run (shared/reference)\n",
+      omp_get_max_threads());
   print_header();
   nlohmann::json rows = nlohmann::json::array();
   std::vector<IdleRun> idle;
@@ -331,17 +346,18 @@ int run_bench(const BenchArgs& args) {
     int done = 0;
     for (int level : args.scaling_levels) {
       for (; done < level; ++done) m = subdivide_midpoint(m.V, m.F);
-      const Row row = run_scaling(m, args.scaling_mesh + "/sub" + std::to_string(level),
-                                  args.scaling_max_iterations);
+      const Row row =
+          run_scaling(m, args.scaling_mesh + "/sub" + std::to_string(level), args.scaling_max_iterations);
       print_row(row);
       rows.push_back(row_json(row));
     }
   }
   if (!args.large_levels.empty() || args.bumpy_vertices > 0) {
-    std::printf("\nwhole runs of `cubist stylize` to convergence, each a process of its own: total_s its wall "
-                "time, peak_MiB its peak resident memory;\nsetup_s reading and set-up, iterate_s the "
-                "iterations (the fine factorisation runs beside the coarse levels); levels: vertices:iterations, "
-                "coarsest first\n");
+    std::printf(
+        "\nwhole runs of `cubist stylize` to convergence, each a process of its own: total_s its wall "
+        "time, peak_MiB its peak resident memory;\nsetup_s reading and set-up, iterate_s the "
+        "iterations (the fine factorisation runs beside the coarse levels); levels: vertices:iterations, "
+        "coarsest first\n");
     std::printf("%-22s %-8s %9s %6s %8s %9s %8s %9s %11s %8s  %s\n", "mesh", "mode", "vertices", "iters",
                 "setup_s", "iterate_s", "total_s", "peak_MiB", "energy", "cubeness", "levels");
     const MeshFile mesh = read_mesh((shared / "meshes" / (args.scaling_mesh + ".obj")).string());
@@ -374,15 +390,17 @@ int run_bench(const BenchArgs& args) {
   }
   if (args.backend.backend == "vulkan") {
     const BackendChoice vulkan = choose_backend(args.backend);
-    std::printf("\nper iteration, medians of %d iterations at lambda 0.2; vulkan on %s; local "
-                "includes the right-hand side and, for vulkan, the transfers\n",
-                args.scaling_max_iterations, vulkan.name.c_str());
+    std::printf(
+        "\nper iteration, medians of %d iterations at lambda 0.2; vulkan on %s; local "
+        "includes the right-hand side and, for vulkan, the transfers\n",
+        args.scaling_max_iterations, vulkan.name.c_str());
     std::printf("%-22s %9s %11s %11s %11s %10s %10s %8s\n", "mesh", "vertices", "cpu_local", "vk_local",
                 "vk_transfer", "cpu_global", "vk_global", "vk/cpu");
     for (const auto& entry : reference) {
       const std::string name = entry.at("mesh");
       if (entry.at("lambda") != 0.2) continue;
-      if (!args.meshes.empty() && std::find(args.meshes.begin(), args.meshes.end(), name) == args.meshes.end())
+      if (!args.meshes.empty() &&
+          std::find(args.meshes.begin(), args.meshes.end(), name) == args.meshes.end())
         continue;
       const MeshFile mesh = read_mesh((shared / "meshes" / (name + ".obj")).string());
       compare_backends(name, TriangleMesh{mesh.V, mesh.F}, args.scaling_max_iterations, vulkan, rows);
@@ -392,8 +410,8 @@ int run_bench(const BenchArgs& args) {
     int done = 0;
     for (int level : args.scaling_levels) {
       for (; done < level; ++done) m = subdivide_midpoint(m.V, m.F);
-      compare_backends(args.scaling_mesh + "/sub" + std::to_string(level), m,
-                       args.scaling_max_iterations, vulkan, rows);
+      compare_backends(args.scaling_mesh + "/sub" + std::to_string(level), m, args.scaling_max_iterations,
+                       vulkan, rows);
     }
   }
   if (!args.json.empty()) write_file_atomically(args.json, rows.dump(1) + "\n");

@@ -45,7 +45,6 @@ void write_report(const std::string& path, const std::string& text) {
   }
 }
 
-
 // An output format cubist writes, known from the extension before any work.
 void check_output_format(const std::string& path) {
   try {
@@ -57,7 +56,8 @@ void check_output_format(const std::string& path) {
 
 // Every output goes into an existing folder this process may write, no two outputs are the same
 // file, and none is the input: checked before the work, so that a run writes all or nothing.
-void check_outputs(const std::string& input, const std::vector<std::pair<std::string, std::string>>& outputs) {
+void check_outputs(const std::string& input,
+                   const std::vector<std::pair<std::string, std::string>>& outputs) {
   std::vector<std::filesystem::path> seen;
   std::error_code ec;
   seen.push_back(std::filesystem::weakly_canonical(input, ec));
@@ -77,7 +77,8 @@ void check_outputs(const std::string& input, const std::vector<std::pair<std::st
   }
 }
 // One line naming what of `input` did not reach `output`.
-void warn_of_losses(const std::vector<std::string>& lost, const std::string& input, const std::string& output) {
+void warn_of_losses(const std::vector<std::string>& lost, const std::string& input,
+                    const std::string& output) {
   if (lost.empty()) return;
   std::string names;
   for (const std::string& name : lost) names += (names.empty() ? "" : "; ") + name;
@@ -101,7 +102,9 @@ int run_stylize(const StylizeArgs& args) {
   check_output_format(args.output);
   if (args.stats == standard_output && args.log == standard_output)
     throw UsageError("--stats - and --log -: only one of them can go to stdout");
-  check_outputs(args.input, {{"-o", args.output}, {"--stats", args.stats}, {"--log", args.log}, {"--render", args.render}});
+  check_outputs(
+      args.input,
+      {{"-o", args.output}, {"--stats", args.stats}, {"--log", args.log}, {"--render", args.render}});
   if (!args.render.empty()) {
     require_png_path(args.render, "--render writes a .png file");
     check_view_args(args.render_look);
@@ -111,11 +114,17 @@ int run_stylize(const StylizeArgs& args) {
   report.input = args.input;
   report.output = args.output;
   report.options = stylize_options(args);
-  report.controls = {{"style", args.style}, {"lambda_file", args.lambda_file},         {"lambda_colour", args.lambda_colour},
-                     {"lambda_attribute", args.lambda_attribute}, {"lambda_regions", args.lambda_regions},
-                     {"orientation", args.orientation},           {"orientation_axis", args.orientation_axis},
-                     {"orientation_file", args.orientation_file}, {"orientation_regions", args.orientation_regions},
-                     {"axis_weights", args.axis_weights},         {"pin_file", args.pin_file}};
+  report.controls = {{"style", args.style},
+                     {"lambda_file", args.lambda_file},
+                     {"lambda_colour", args.lambda_colour},
+                     {"lambda_attribute", args.lambda_attribute},
+                     {"lambda_regions", args.lambda_regions},
+                     {"orientation", args.orientation},
+                     {"orientation_axis", args.orientation_axis},
+                     {"orientation_file", args.orientation_file},
+                     {"orientation_regions", args.orientation_regions},
+                     {"axis_weights", args.axis_weights},
+                     {"pin_file", args.pin_file}};
 
   auto start = Clock::now();
   const MeshFile mesh = read_mesh(args.input, {.gltf_mesh = args.gltf_mesh});
@@ -129,7 +138,8 @@ int run_stylize(const StylizeArgs& args) {
 
   start = Clock::now();
   const Weld weld = weld_input(args, mesh);
-  report.weld = {weld.merged, weld.collapsed_faces, weld.components, args.no_weld ? -1.0 : args.weld_tolerance};
+  report.weld = {weld.merged, weld.collapsed_faces, weld.components,
+                 args.no_weld ? -1.0 : args.weld_tolerance};
   Stylizer stylizer = [&] {
     try {
       return Stylizer(weld.V, weld.F, report.options, backend.factory);
@@ -159,14 +169,15 @@ int run_stylize(const StylizeArgs& args) {
     if (const std::vector<std::string> widened = ply_widened_properties(*mesh.ply); !widened.empty()) {
       std::string names;
       for (const std::string& name : widened) names += (names.empty() ? "" : ", ") + name;
-      std::fprintf(stderr, "cubist: note: %s: %s are integers in %s; written as double\n", args.output.c_str(),
-                   names.c_str(), args.input.c_str());
+      std::fprintf(stderr, "cubist: note: %s: %s are integers in %s; written as double\n",
+                   args.output.c_str(), names.c_str(), args.input.c_str());
     }
   report.seconds.write = seconds_since(start);
   const std::vector<std::string> material_notes = carry_material_libraries(mesh, args.output);
   if (!args.quiet)
     for (const std::string& note : material_notes) std::fprintf(stderr, "cubist: note: %s\n", note.c_str());
-  if (!args.quiet) warn_of_losses(lost_in_conversion(mesh, format_from_extension(args.output)), args.input, args.output);
+  if (!args.quiet)
+    warn_of_losses(lost_in_conversion(mesh, format_from_extension(args.output)), args.input, args.output);
 
   // Measured after the output is safe, and outside the timings above.
   report.energy = stylizer.energy();
@@ -202,12 +213,10 @@ int run_energy(const EnergyArgs& args) {
   const MeshFile rest = read_mesh(args.rest);
   const MeshFile deformed = read_mesh(args.deformed);
   if (rest.V.rows() != deformed.V.rows() || rest.F.rows() != deformed.F.rows())
-    throw InputError(args.deformed + ": has " + std::to_string(deformed.V.rows()) +
-                     " vertices and " + std::to_string(deformed.F.rows()) + " triangles, " +
-                     args.rest + " has " + std::to_string(rest.V.rows()) + " and " +
-                     std::to_string(rest.F.rows()));
-  if (rest.F != deformed.F)
-    throw InputError(args.deformed + ": its faces differ from those of " + args.rest);
+    throw InputError(args.deformed + ": has " + std::to_string(deformed.V.rows()) + " vertices and " +
+                     std::to_string(deformed.F.rows()) + " triangles, " + args.rest + " has " +
+                     std::to_string(rest.V.rows()) + " and " + std::to_string(rest.F.rows()));
+  if (rest.F != deformed.F) throw InputError(args.deformed + ": its faces differ from those of " + args.rest);
   const Frame frame = normalising_frame(rest.V, rest.F);
   const Vertices V = frame.to_normalised(rest.V);
   const Vertices as_input = frame.to_normalised(deformed.V);
@@ -219,19 +228,26 @@ int run_energy(const EnergyArgs& args) {
     const double input_gap = (as_input - V).squaredNorm();
     chosen = normalized_gap < input_gap ? "normalized" : "input";
     if (std::max(normalized_gap, input_gap) < 4.0 * std::min(normalized_gap, input_gap) && !args.quiet)
-      std::fprintf(stderr, "cubist: note: %s could be in either frame, read as %s; pass --frame "
-                           "to choose\n", args.deformed.c_str(), chosen.c_str());
+      std::fprintf(stderr,
+                   "cubist: note: %s could be in either frame, read as %s; pass --frame "
+                   "to choose\n",
+                   args.deformed.c_str(), chosen.c_str());
   }
   const Vertices& U = chosen == "input" ? as_input : deformed.V;
-  const EnergyEvaluation e =
-      evaluate_energy(V, rest.F, U, Eigen::VectorXd::Constant(V.rows(), args.lambda), evaluation_admm(), style, {},
-                      weights_option(args.weights));
-  const nlohmann::json out = {{"rest", args.rest},         {"deformed", args.deformed},
-                              {"frame", chosen},           {"vertices", rest.V.rows()},
-                              {"faces", rest.F.rows()},    {"lambda", args.lambda},
-                              {"style", args.style},       {"weights", args.weights},
-                              {"energy", e.energy()},      {"arap", e.arap},
-                              {"l1", e.l1},                {"cubeness", e.cubeness}};
+  const EnergyEvaluation e = evaluate_energy(V, rest.F, U, Eigen::VectorXd::Constant(V.rows(), args.lambda),
+                                             evaluation_admm(), style, {}, weights_option(args.weights));
+  const nlohmann::json out = {{"rest", args.rest},
+                              {"deformed", args.deformed},
+                              {"frame", chosen},
+                              {"vertices", rest.V.rows()},
+                              {"faces", rest.F.rows()},
+                              {"lambda", args.lambda},
+                              {"style", args.style},
+                              {"weights", args.weights},
+                              {"energy", e.energy()},
+                              {"arap", e.arap},
+                              {"l1", e.l1},
+                              {"cubeness", e.cubeness}};
   std::puts(out.dump(1).c_str());
   return 0;
 }

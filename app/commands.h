@@ -14,9 +14,9 @@ namespace cubist::cli {
 
 // How a mesh is drawn, for `cubist render`, `cubist preview` and `stylize --render`.
 struct ViewArgs {
-  std::string size = "800x600";  // WxH
-  std::string view = "iso";      // front | side | top | iso | AZIMUTH,ELEVATION
-  std::string shading = "flat";  // flat | smooth
+  std::string size = "800x600";         // WxH
+  std::string view = "iso";             // front | side | top | iso | AZIMUTH,ELEVATION
+  std::string shading = "flat";         // flat | smooth
   std::string camera = "orthographic";  // orthographic | perspective
   bool edges = false;
   int up_axis = 2;  // not an option of its own: the command's --up (stylize_inputs.h: up_axis)
@@ -32,7 +32,7 @@ struct StylizeArgs {
   double rho0 = 0.0, mu = 10.0;  // rho0 0: the options' default
   int max_iterations = 1000, threads = 0, anderson = StylizeOptions{}.anderson_history;
   std::string hierarchy = "auto";
-  std::string weights;  // empty: auto, or cotan with --plain
+  std::string weights;                           // empty: auto, or cotan with --plain
   double weld_tolerance = kDefaultWeldFraction;  // of the bounding-box diagonal
   bool no_weld = false;
   std::string anchor = "auto";  // auto | pin | centroid | bottom
@@ -47,8 +47,8 @@ int run_stylize(const StylizeArgs& args);
 struct EnergyArgs {
   std::string rest, deformed;
   double lambda = 0.2;
-  std::string style = "cube";  // as stylize's --style
-  std::string frame = "auto";  // auto | input | normalized
+  std::string style = "cube";     // as stylize's --style
+  std::string frame = "auto";     // auto | input | normalized
   std::string weights = "cotan";  // as stylize's --weights
   bool quiet = false;             // no notes (the JSON is the result, printed anyway)
 };
@@ -83,17 +83,17 @@ int apply_threads(int threads);
 
 // `cubist preview`: a window that shows the solver at work and steers it.
 struct PreviewArgs {
-  StylizeArgs stylize;     // the mesh, the solver's options and backend; output: where S saves
-  ViewArgs look;           // size: the window's
-  int frames = 0;          // close after this many frames (0: when the user closes the window)
-  std::string keys;        // scripted keys, one per frame from the first (see preview.cpp)
-  std::string screenshot;  // the last frame as a PNG, on closing
+  StylizeArgs stylize;               // the mesh, the solver's options and backend; output: where S saves
+  ViewArgs look;                     // size: the window's
+  int frames = 0;                    // close after this many frames (0: when the user closes the window)
+  std::string keys;                  // scripted keys, one per frame from the first (see preview.cpp)
+  std::string screenshot;            // the last frame as a PNG, on closing
   bool iteration_cap_given = false;  // --max-iters on the command line; else no cap
 };
 int run_preview(const PreviewArgs& args);
 
 struct BenchArgs {
-  std::string shared_dir;      // holds meshes/ and reference/
+  std::string shared_dir;           // holds meshes/ and reference/
   std::vector<std::string> meshes;  // names in shared/meshes; empty: all in reference.json
   std::string scaling_mesh = "rockerArm";
   std::vector<int> scaling_levels = {1, 2, 3};  // midpoint steps of rockerArm: about 40k, 160k, 640k vertices
@@ -104,12 +104,12 @@ struct BenchArgs {
   std::vector<int> large_levels;
   std::vector<int> large_plain_levels;
   long bumpy_vertices = 0;
-  bool load = false;  // the shared meshes again beside one busy loop per core
+  bool load = false;           // the shared meshes again beside one busy loop per core
   bool weights_study = false;  // only the edge weight schemes against each other (weights_study.h)
   bool solve_study = false;    // only the global step on the subdivided meshes (solve_study.h)
   int threads = 0;
-  std::string json;            // optional: the table as JSON
-  BackendRequest backend;      // cpu, or vulkan to add the Vulkan columns
+  std::string json;        // optional: the table as JSON
+  BackendRequest backend;  // cpu, or vulkan to add the Vulkan columns
 };
 int run_bench(const BenchArgs& args);
 

@@ -28,9 +28,11 @@ std::string rebased_library(const fs::path& from, const fs::path& to_folder) {
       const fs::path texture(std::string(tokens.back()));
       std::error_code ec;
       if (texture.is_relative() && fs::exists(from.parent_path() / texture, ec)) {
-        const fs::path moved = fs::relative(fs::absolute(from.parent_path() / texture), fs::absolute(to_folder), ec);
+        const fs::path moved =
+            fs::relative(fs::absolute(from.parent_path() / texture), fs::absolute(to_folder), ec);
         if (!ec && !moved.empty()) {
-          out += line.substr(0, static_cast<size_t>(tokens.back().data() - line.data())) + moved.generic_string() + '\n';
+          out += line.substr(0, static_cast<size_t>(tokens.back().data() - line.data())) +
+                 moved.generic_string() + '\n';
           continue;
         }
       }
@@ -45,9 +47,11 @@ std::string rebased_library(const fs::path& from, const fs::path& to_folder) {
 std::vector<std::string> carry_material_libraries(const MeshFile& source, const std::string& output) {
   std::vector<std::string> messages;
   if (source.format != MeshFormat::obj || format_from_extension(output) != MeshFormat::obj) return messages;
-  const fs::path from_folder = fs::path(source.path).parent_path(), to_folder = fs::path(output).parent_path();
+  const fs::path from_folder = fs::path(source.path).parent_path(),
+                 to_folder = fs::path(output).parent_path();
   std::error_code ec;
-  if (fs::equivalent(from_folder.empty() ? "." : from_folder, to_folder.empty() ? "." : to_folder, ec)) return messages;
+  if (fs::equivalent(from_folder.empty() ? "." : from_folder, to_folder.empty() ? "." : to_folder, ec))
+    return messages;
   for (std::size_t l = 0; l < source.lines.size(); ++l) {
     const std::string_view line = source.lines[l];
     const std::string_view text = line.substr(0, line.find('#'));

@@ -67,8 +67,8 @@ void solve(const PreviewArgs& args, const MeshFile& mesh, const StylizeOptions& 
            const BackendChoice& backend, Shared& shared) {
   try {
     const Weld weld = weld_input(args.stylize, mesh);
-    const StylizeControls controls =
-        welded_controls(read_controls(args.stylize, mesh, options), weld, args.stylize.input);  // files read once
+    const StylizeControls controls = welded_controls(read_controls(args.stylize, mesh, options), weld,
+                                                     args.stylize.input);  // files read once
     double scale = 1.0, turn_deg = 0.0;
     bool paused = false;
     int steps = 0;
@@ -88,7 +88,8 @@ void solve(const PreviewArgs& args, const MeshFile& mesh, const StylizeOptions& 
       const Eigen::Matrix3d turn =
           Eigen::AngleAxisd(turn_deg * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
       std::vector<Eigen::Matrix3d> axes =
-          controls.axes.empty() ? std::vector<Eigen::Matrix3d>(weld.V.rows(), options.style.axes) : controls.axes;
+          controls.axes.empty() ? std::vector<Eigen::Matrix3d>(weld.V.rows(), options.style.axes)
+                                : controls.axes;
       for (Eigen::Matrix3d& A : axes) A = turn * A;
       stylizer->set_vertex_axes(axes);
     };
@@ -106,17 +107,29 @@ void solve(const PreviewArgs& args, const MeshFile& mesh, const StylizeOptions& 
       }
       for (Command c : todo) {
         switch (c) {
-          case Command::toggle_pause: paused = !paused; break;
-          case Command::step: ++steps; break;
+          case Command::toggle_pause:
+            paused = !paused;
+            break;
+          case Command::step:
+            ++steps;
+            break;
           case Command::reset:
             stylizer = fresh_stylizer();
             if (scale != 1.0) apply_lambda();
             if (turn_deg != 0.0) apply_turn();
             break;
-          case Command::lambda_up: scale *= 1.25, apply_lambda(); break;
-          case Command::lambda_down: scale /= 1.25, apply_lambda(); break;
-          case Command::turn_left: turn_deg -= 15.0, apply_turn(); break;
-          case Command::turn_right: turn_deg += 15.0, apply_turn(); break;
+          case Command::lambda_up:
+            scale *= 1.25, apply_lambda();
+            break;
+          case Command::lambda_down:
+            scale /= 1.25, apply_lambda();
+            break;
+          case Command::turn_left:
+            turn_deg -= 15.0, apply_turn();
+            break;
+          case Command::turn_right:
+            turn_deg += 15.0, apply_turn();
+            break;
         }
       }
       {
@@ -149,21 +162,36 @@ void solve(const PreviewArgs& args, const MeshFile& mesh, const StylizeOptions& 
 // Keys of --keys, one per frame; '.' is a frame without a key.
 int scripted_key(char c) {
   switch (c) {
-    case ' ': return GLFW_KEY_SPACE;
-    case 'n': return GLFW_KEY_N;
-    case 'r': return GLFW_KEY_R;
-    case 'w': return GLFW_KEY_W;
-    case 'f': return GLFW_KEY_F;
-    case 'c': return GLFW_KEY_C;
-    case 's': return GLFW_KEY_S;
-    case 'h': return GLFW_KEY_H;
-    case 'q': return GLFW_KEY_Q;
-    case '+': return GLFW_KEY_UP;
-    case '-': return GLFW_KEY_DOWN;
-    case '<': return GLFW_KEY_LEFT;
-    case '>': return GLFW_KEY_RIGHT;
-    case '.': return GLFW_KEY_UNKNOWN;
-    default: return -2;
+    case ' ':
+      return GLFW_KEY_SPACE;
+    case 'n':
+      return GLFW_KEY_N;
+    case 'r':
+      return GLFW_KEY_R;
+    case 'w':
+      return GLFW_KEY_W;
+    case 'f':
+      return GLFW_KEY_F;
+    case 'c':
+      return GLFW_KEY_C;
+    case 's':
+      return GLFW_KEY_S;
+    case 'h':
+      return GLFW_KEY_H;
+    case 'q':
+      return GLFW_KEY_Q;
+    case '+':
+      return GLFW_KEY_UP;
+    case '-':
+      return GLFW_KEY_DOWN;
+    case '<':
+      return GLFW_KEY_LEFT;
+    case '>':
+      return GLFW_KEY_RIGHT;
+    case '.':
+      return GLFW_KEY_UNKNOWN;
+    default:
+      return -2;
   }
 }
 
@@ -180,8 +208,9 @@ std::string default_save_path(const std::string& input) {
 int run_preview(const PreviewArgs& args) {
 #ifndef CUBIST_HAVE_PREVIEW
   (void)args;
-  throw InputError("this cubist was built without GLFW (Debian: libglfw3-dev), so it has no preview window; "
-                   "cubist render draws PNGs without one");
+  throw InputError(
+      "this cubist was built without GLFW (Debian: libglfw3-dev), so it has no preview window; "
+      "cubist render draws PNGs without one");
 #else
   StylizeOptions options = stylize_options(args.stylize);
   // The preview runs until reldV says done, and on again after every change: no iteration cap
@@ -190,7 +219,8 @@ int run_preview(const PreviewArgs& args) {
   ViewArgs look = args.look;
   look.up_axis = options.up_axis;
   vk::RenderOptions view = render_options(look);
-  const std::string save_path = args.stylize.output.empty() ? default_save_path(args.stylize.input) : args.stylize.output;
+  const std::string save_path =
+      args.stylize.output.empty() ? default_save_path(args.stylize.input) : args.stylize.output;
   format_from_extension(save_path);
   if (!args.screenshot.empty()) require_png_path(args.screenshot, "--screenshot writes a .png file");
   for (char c : args.keys)
@@ -214,14 +244,30 @@ int run_preview(const PreviewArgs& args) {
   };
   auto on_key = [&](int key, int) {
     switch (key) {
-      case GLFW_KEY_SPACE: send(Command::toggle_pause); break;
-      case GLFW_KEY_N: send(Command::step); break;
-      case GLFW_KEY_R: send(Command::reset); break;
-      case GLFW_KEY_UP: send(Command::lambda_up); break;
-      case GLFW_KEY_DOWN: send(Command::lambda_down); break;
-      case GLFW_KEY_LEFT: send(Command::turn_left); break;
-      case GLFW_KEY_RIGHT: send(Command::turn_right); break;
-      case GLFW_KEY_W: view.edges = !view.edges; break;
+      case GLFW_KEY_SPACE:
+        send(Command::toggle_pause);
+        break;
+      case GLFW_KEY_N:
+        send(Command::step);
+        break;
+      case GLFW_KEY_R:
+        send(Command::reset);
+        break;
+      case GLFW_KEY_UP:
+        send(Command::lambda_up);
+        break;
+      case GLFW_KEY_DOWN:
+        send(Command::lambda_down);
+        break;
+      case GLFW_KEY_LEFT:
+        send(Command::turn_left);
+        break;
+      case GLFW_KEY_RIGHT:
+        send(Command::turn_right);
+        break;
+      case GLFW_KEY_W:
+        view.edges = !view.edges;
+        break;
       case GLFW_KEY_F:
         view.shading = view.shading == vk::Shading::flat ? vk::Shading::smooth : vk::Shading::flat;
         break;
@@ -238,10 +284,15 @@ int run_preview(const PreviewArgs& args) {
           std::fprintf(stderr, "cubist: error: %s (the preview goes on)\n", error.what());
         }
         break;
-      case GLFW_KEY_H: std::puts(kKeyHelp); break;
+      case GLFW_KEY_H:
+        std::puts(kKeyHelp);
+        break;
       case GLFW_KEY_Q:
-      case GLFW_KEY_ESCAPE: closing = true; break;
-      default: break;
+      case GLFW_KEY_ESCAPE:
+        closing = true;
+        break;
+      default:
+        break;
     }
   };
   vk::WindowInput input;
@@ -250,12 +301,13 @@ int run_preview(const PreviewArgs& args) {
     view.azimuth_deg -= 0.4 * dx;
     view.elevation_deg = std::clamp(view.elevation_deg + 0.4 * dy, -89.0, 89.0);
   };
-  input.scroll = [&](double notches) { view.zoom = std::clamp(view.zoom * std::pow(1.1, notches), 0.1, 20.0); };
+  input.scroll = [&](double notches) {
+    view.zoom = std::clamp(view.zoom * std::pow(1.1, notches), 0.1, 20.0);
+  };
   try {
-    window = std::make_unique<vk::PreviewWindow>(view.width, view.height, "cubist preview",
-                                                 vk::ContextOptions{args.stylize.backend.device,
-                                                                    args.stylize.backend.validation},
-                                                 input);
+    window = std::make_unique<vk::PreviewWindow>(
+        view.width, view.height, "cubist preview",
+        vk::ContextOptions{args.stylize.backend.device, args.stylize.backend.validation}, input);
   } catch (const vk::VulkanUnavailable& why) {
     throw InputError(std::string("cubist preview: ") + why.what());
   }
@@ -264,7 +316,8 @@ int run_preview(const PreviewArgs& args) {
     std::printf("%s\n", kKeyHelp);
   }
 
-  std::thread solver(solve, std::cref(args), std::cref(mesh), std::cref(options), std::cref(backend), std::ref(shared));
+  std::thread solver(solve, std::cref(args), std::cref(mesh), std::cref(options), std::cref(backend),
+                     std::ref(shared));
   struct Join {  // the solver stops and is joined on every way out of here
     Shared& shared;
     std::thread& thread;
@@ -317,14 +370,17 @@ int run_preview(const PreviewArgs& args) {
       error = shared.error;
       const char* state = shared.finished ? "converged" : shared.paused ? "paused" : "running";
       char text[256];
-      std::snprintf(text, sizeof text, "cubist preview: %s | lambda %.3g | turn %+.0f deg | iteration %d | reldV %.2e | %s | H: keys",
-                    args.stylize.input.c_str(), shared.lambda, shared.turn_deg, shared.iteration, shared.reldV, state);
+      std::snprintf(
+          text, sizeof text,
+          "cubist preview: %s | lambda %.3g | turn %+.0f deg | iteration %d | reldV %.2e | %s | H: keys",
+          args.stylize.input.c_str(), shared.lambda, shared.turn_deg, shared.iteration, shared.reldV, state);
       if (title != text) window->set_title(title = text);
     }
     if (!error.empty()) throw InputError("cubist preview: the solver stopped: " + error);
     const bool reshaped = unshown && Clock::now() - geometry_time >= 4 * geometry_cost;
     if (reshaped) show_positions();
-    if (reshaped || !(drawn == view) || !drawn_once || Clock::now() - last_draw > std::chrono::milliseconds(500)) {
+    if (reshaped || !(drawn == view) || !drawn_once ||
+        Clock::now() - last_draw > std::chrono::milliseconds(500)) {
       window->draw(framing, view);
       drawn = view;
       drawn_once = true;

@@ -25,8 +25,8 @@ public:
     const auto now = Clock::now();
     if (now - last_ < std::chrono::milliseconds(100)) return;
     last_ = now;
-    std::printf("\r  iteration %5d  reldV %.3g  energy %.6g  %.1f s  %s   ", r.iteration, r.reldV,
-                r.energy, elapsed_s, remaining(r, elapsed_s).c_str());
+    std::printf("\r  iteration %5d  reldV %.3g  energy %.6g  %.1f s  %s   ", r.iteration, r.reldV, r.energy,
+                elapsed_s, remaining(r, elapsed_s).c_str());
     std::fflush(stdout);
     shown_ = true;
   }
@@ -62,6 +62,5 @@ private:
   std::vector<double> log_reldV_;
   Clock::time_point last_{};
 };
-
 
 }  // namespace cubist::cli

@@ -26,8 +26,8 @@ struct Panel {
 
 // The panels left to right in one PNG, each `options.width` wide, one camera framed on all of them.
 // Returns the image's size, WxH.
-std::string write_panels(const std::string& path, const std::vector<Panel>& panels, const vk::RenderOptions& options,
-                         int device, const char* what) {
+std::string write_panels(const std::string& path, const std::vector<Panel>& panels,
+                         const vk::RenderOptions& options, int device, const char* what) {
   Eigen::AlignedBox3d all;  // empty; grows to hold every panel's mesh
   for (const Panel& p : panels) all.extend(vk::bounds_of(*p.V));
   const size_t width = panels.size() * static_cast<size_t>(options.width);
@@ -57,23 +57,28 @@ vk::RenderOptions render_options(const ViewArgs& look) {
   options.up_axis = look.up_axis;
   int used = 0;  // the whole text, so that '64x64junk' is refused
   if (std::sscanf(look.size.c_str(), "%dx%d%n", &options.width, &options.height, &used) != 2 ||
-      used != static_cast<int>(look.size.size()) || options.width < 16 ||
-      options.height < 16 || options.width > 8192 || options.height > 8192)
+      used != static_cast<int>(look.size.size()) || options.width < 16 || options.height < 16 ||
+      options.width > 8192 || options.height > 8192)
     throw UsageError("--size: expected WxH between 16x16 and 8192x8192, got '" + look.size + "'");
-  if (look.view == "front") options.azimuth_deg = -90, options.elevation_deg = 0;
-  else if (look.view == "side") options.azimuth_deg = 0, options.elevation_deg = 0;
-  else if (look.view == "top") options.azimuth_deg = -90, options.elevation_deg = 90;
-  else if (look.view == "iso") options.azimuth_deg = -45, options.elevation_deg = 35.264;
+  if (look.view == "front")
+    options.azimuth_deg = -90, options.elevation_deg = 0;
+  else if (look.view == "side")
+    options.azimuth_deg = 0, options.elevation_deg = 0;
+  else if (look.view == "top")
+    options.azimuth_deg = -90, options.elevation_deg = 90;
+  else if (look.view == "iso")
+    options.azimuth_deg = -45, options.elevation_deg = 35.264;
   else if (std::sscanf(look.view.c_str(), "%lf,%lf", &options.azimuth_deg, &options.elevation_deg) != 2 ||
            !std::isfinite(options.azimuth_deg) || !std::isfinite(options.elevation_deg))
-    throw UsageError("--view: expected front, side, top, iso or AZIMUTH,ELEVATION in degrees, got '" + look.view +
-                     "'");
+    throw UsageError("--view: expected front, side, top, iso or AZIMUTH,ELEVATION in degrees, got '" +
+                     look.view + "'");
   if (look.shading != "flat" && look.shading != "smooth")
     throw UsageError("--shading: expected flat or smooth, got '" + look.shading + "'");
   options.shading = look.shading == "smooth" ? vk::Shading::smooth : vk::Shading::flat;
   if (look.camera != "orthographic" && look.camera != "perspective")
     throw UsageError("--camera: expected orthographic or perspective, got '" + look.camera + "'");
-  options.projection = look.camera == "perspective" ? vk::Projection::perspective : vk::Projection::orthographic;
+  options.projection =
+      look.camera == "perspective" ? vk::Projection::perspective : vk::Projection::orthographic;
   options.edges = look.edges;
   return options;
 }
@@ -109,7 +114,8 @@ int run_render(const RenderArgs& args) {
 std::string render_before_after(const std::string& path, const Vertices& rest, const Vertices& result,
                                 const Faces& F, const ViewArgs& look, int device) {
 #ifdef CUBIST_HAVE_VULKAN
-  const std::string size = write_panels(path, {{&rest, &F}, {&result, &F}}, render_options(look), device, "--render");
+  const std::string size =
+      write_panels(path, {{&rest, &F}, {&result, &F}}, render_options(look), device, "--render");
   return "wrote " + path + " (input and result side by side, " + size + ")";
 #else
   (void)path, (void)rest, (void)result, (void)F, (void)look, (void)device;

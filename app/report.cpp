@@ -20,10 +20,14 @@ double sum_ms(const Stylizer& stylizer, double IterationRecord::*field) {
 
 const char* anchor_name(StylizeOptions::Anchor anchor) {
   switch (anchor) {
-    case StylizeOptions::Anchor::pin: return "pin";
-    case StylizeOptions::Anchor::centroid: return "centroid";
-    case StylizeOptions::Anchor::bottom: return "bottom";
-    case StylizeOptions::Anchor::automatic: break;
+    case StylizeOptions::Anchor::pin:
+      return "pin";
+    case StylizeOptions::Anchor::centroid:
+      return "centroid";
+    case StylizeOptions::Anchor::bottom:
+      return "bottom";
+    case StylizeOptions::Anchor::automatic:
+      break;
   }
   return "auto";
 }
@@ -34,31 +38,33 @@ nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::js
 
 std::string summary_text(const RunReport& r, const Stylizer& stylizer) {
   std::string text;
-  text += format("%s: %d vertices, %d faces, lambda %g, backend %s\n", r.input.c_str(), r.vertices,
-                 r.faces, r.options.lambda, r.backend.c_str());
+  text += format("%s: %d vertices, %d faces, lambda %g, backend %s\n", r.input.c_str(), r.vertices, r.faces,
+                 r.options.lambda, r.backend.c_str());
   if (r.weld.merged > 0)
     text += format("welded %d vertices that share a position into others (%d left)%s\n", r.weld.merged,
                    r.vertices - r.weld.merged,
-                   r.weld.collapsed_faces > 0 ? format("; %d faces collapsed and left out", r.weld.collapsed_faces).c_str()
-                                              : "");
+                   r.weld.collapsed_faces > 0
+                       ? format("; %d faces collapsed and left out", r.weld.collapsed_faces).c_str()
+                       : "");
   // A soup: far more pieces than a modelled object has, even after welding.
   if (r.weld.components > 1 && r.weld.components * 50 > r.faces)
-    text += format("warning: %d separate pieces for %d faces: this looks like a triangle soup, each piece is "
-                   "stylized on its own%s\n",
-                   r.weld.components, r.faces,
-                   r.weld.tolerance < 0.0 ? " (--no-weld is on)" : " (a larger --weld-tolerance may join them)");
+    text += format(
+        "warning: %d separate pieces for %d faces: this looks like a triangle soup, each piece is "
+        "stylized on its own%s\n",
+        r.weld.components, r.faces,
+        r.weld.tolerance < 0.0 ? " (--no-weld is on)" : " (a larger --weld-tolerance may join them)");
   if (r.stop_reason == "reldV")
-    text += format("converged after %d iterations (reldV %.3g < %g)\n", r.iterations,
-                   r.final_reldV, r.options.tolerance);
+    text += format("converged after %d iterations (reldV %.3g < %g)\n", r.iterations, r.final_reldV,
+                   r.options.tolerance);
   else if (r.stop_reason == "energy")
-    text += format("converged after %d iterations (relative energy change < %g; reldV %.3g)\n",
-                   r.iterations, r.options.energy_tolerance, r.final_reldV);
+    text += format("converged after %d iterations (relative energy change < %g; reldV %.3g)\n", r.iterations,
+                   r.options.energy_tolerance, r.final_reldV);
   else if (r.stop_reason == "time_budget")
     text += format("stopped at the time budget of %g s after %d iterations (reldV %.3g, tol %g)\n",
                    r.options.time_budget_s, r.iterations, r.final_reldV, r.options.tolerance);
   else
-    text += format("stopped at the iteration limit, %d iterations (reldV %.3g, tol %g)\n",
-                   r.iterations, r.final_reldV, r.options.tolerance);
+    text += format("stopped at the iteration limit, %d iterations (reldV %.3g, tol %g)\n", r.iterations,
+                   r.final_reldV, r.options.tolerance);
   if (const std::vector<LevelSummary> levels = stylizer.levels(); levels.size() > 1) {
     text += "coarse to fine:";
     for (const LevelSummary& l : levels)
@@ -66,23 +72,26 @@ std::string summary_text(const RunReport& r, const Stylizer& stylizer) {
                      l.level > 0 ? " ->" : "");
     text += "\n";
   }
-  text += format("time %.3f s: read %.3f, setup %.3f, iterations %.3f (local %.3f, global %.3f), "
-                 "write %.3f; %d threads\n",
-                 r.seconds.total(), r.seconds.read, r.seconds.setup, r.seconds.iterate,
-                 sum_ms(stylizer, &IterationRecord::local_ms) / 1e3,
-                 sum_ms(stylizer, &IterationRecord::global_ms) / 1e3, r.seconds.write, r.threads);
+  text += format(
+      "time %.3f s: read %.3f, setup %.3f, iterations %.3f (local %.3f, global %.3f), "
+      "write %.3f; %d threads\n",
+      r.seconds.total(), r.seconds.read, r.seconds.setup, r.seconds.iterate,
+      sum_ms(stylizer, &IterationRecord::local_ms) / 1e3, sum_ms(stylizer, &IterationRecord::global_ms) / 1e3,
+      r.seconds.write, r.threads);
   // The same measure for a style: the mean h_P over faces, 1 when every face lies on one of P's.
-  const std::string measure =
-      r.options.style.polyhedron ? "fit to the " + r.options.style.polyhedron->name() : std::string("cubeness");
+  const std::string measure = r.options.style.polyhedron ? "fit to the " + r.options.style.polyhedron->name()
+                                                         : std::string("cubeness");
   text += format("energy %.6g (arap %.6g, cubic %.6g), %s %.4f -> %.4f\n", r.energy.total(), r.energy.arap,
                  r.energy.l1, measure.c_str(), r.rest_cubeness, r.result_cubeness);
   const WeightsInUse& w = stylizer.weights();
   if (w.negative > 0 || w.scheme != WeightScheme::cotan)
-    text += format("weights %s: %d of the mesh's cotangent weights are negative%s\n", to_string(w.scheme), w.negative,
-                   w.scheme == WeightScheme::cotan ? " (--weights clamped keeps every term of the energy >= 0)"
-                                                   : " (--weights cotan for the paper's weights)");
+    text += format(
+        "weights %s: %d of the mesh's cotangent weights are negative%s\n", to_string(w.scheme), w.negative,
+        w.scheme == WeightScheme::cotan ? " (--weights clamped keeps every term of the energy >= 0)"
+                                        : " (--weights cotan for the paper's weights)");
   if (r.flipped_faces > 0)
-    text += format("warning: %d faces of the result face away from where they faced on the input\n", r.flipped_faces);
+    text += format("warning: %d faces of the result face away from where they faced on the input\n",
+                   r.flipped_faces);
   text += format("wrote %s\n", r.output.c_str());
   return text;
 }
@@ -115,10 +124,10 @@ std::string history_csv(const Stylizer& stylizer) {
       "primal_max,dual_mean,dual_max,local_ms,transfer_ms,global_ms\n";
   for (const IterationRecord& r : stylizer.history()) {
     const std::string change = std::isfinite(r.energy_change) ? format("%.9g", r.energy_change) : "";
-    csv += format("%d,%.12g,%.12g,%.12g,%.9g,%s,%.6g,%d,%d,%.6g,%.6g,%.6g,%.6g,%.4f,%.4f,%.4f\n",
-                  r.iteration, r.energy, r.arap, r.l1, r.reldV, change.c_str(), r.admm_mean,
-                  r.admm_max, r.admm_capped, r.primal_mean, r.primal_max, r.dual_mean, r.dual_max,
-                  r.local_ms, r.transfer_ms, r.global_ms);
+    csv +=
+        format("%d,%.12g,%.12g,%.12g,%.9g,%s,%.6g,%d,%d,%.6g,%.6g,%.6g,%.6g,%.4f,%.4f,%.4f\n", r.iteration,
+               r.energy, r.arap, r.l1, r.reldV, change.c_str(), r.admm_mean, r.admm_max, r.admm_capped,
+               r.primal_mean, r.primal_max, r.dual_mean, r.dual_max, r.local_ms, r.transfer_ms, r.global_ms);
   }
   return csv;
 }
@@ -137,8 +146,12 @@ nlohmann::json style_json(const StyleFrame& style) {
 nlohmann::json levels_json(const Stylizer& stylizer) {
   nlohmann::json levels = nlohmann::json::array();
   for (const LevelSummary& l : stylizer.levels())
-    levels.push_back({{"level", l.level}, {"vertices", l.vertices}, {"iterations", l.iterations},
-                      {"setup_s", l.setup_s}, {"seconds", l.seconds}, {"stop_reason", to_string(l.stop)}});
+    levels.push_back({{"level", l.level},
+                      {"vertices", l.vertices},
+                      {"iterations", l.iterations},
+                      {"setup_s", l.setup_s},
+                      {"seconds", l.seconds},
+                      {"stop_reason", to_string(l.stop)}});
   return levels;
 }
 
@@ -151,47 +164,66 @@ nlohmann::json stats_json(const RunReport& r, const Stylizer& stylizer) {
       {"input", r.input},
       {"backend", r.backend},
       {"output", r.output},
-      {"mesh", {{"vertices", r.vertices}, {"faces", r.faces}, {"polygons", r.polygons},
-                {"pinned", stylizer.pinned().size()}}},
-      {"options", {{"lambda", r.options.lambda}, {"tolerance", r.options.tolerance},
-                   {"max_iterations", r.options.max_iterations},
-                   {"energy_tolerance", r.options.energy_tolerance},
-                   {"time_budget_s", r.options.time_budget_s},
-                   {"warm_start", r.options.warm_start}, {"threads", r.threads},
-                   {"anderson_history", r.options.anderson_history},
-                   {"hierarchy_levels", r.options.hierarchy_levels},
-                   {"anchor", anchor_name(stylizer.anchor())},
-                   {"up_axis", std::string(1, "xyz"[r.options.up_axis])},
-                   {"admm_per_vertex_area", r.options.admm_per_vertex_area},
-                   {"cube_axes", {{r.options.style.axes(0, 0), r.options.style.axes(0, 1), r.options.style.axes(0, 2)},
-                                  {r.options.style.axes(1, 0), r.options.style.axes(1, 1), r.options.style.axes(1, 2)},
-                                  {r.options.style.axes(2, 0), r.options.style.axes(2, 1), r.options.style.axes(2, 2)}}},
-                   {"axis_weights", {r.options.style.weights(0), r.options.style.weights(1), r.options.style.weights(2)}},
-                   {"style", style_json(r.options.style)},
-                   {"user_pins", r.user_pins},
-                   {"controls", r.controls},
-                   {"admm", {{"rho0", admm.rho0}, {"eps_abs", admm.eps_abs},
-                             {"eps_rel", admm.eps_rel}, {"mu", admm.mu}, {"tau", admm.tau},
-                             {"max_iterations", admm.max_iterations}}}}},
+      {"mesh",
+       {{"vertices", r.vertices},
+        {"faces", r.faces},
+        {"polygons", r.polygons},
+        {"pinned", stylizer.pinned().size()}}},
+      {"options",
+       {{"lambda", r.options.lambda},
+        {"tolerance", r.options.tolerance},
+        {"max_iterations", r.options.max_iterations},
+        {"energy_tolerance", r.options.energy_tolerance},
+        {"time_budget_s", r.options.time_budget_s},
+        {"warm_start", r.options.warm_start},
+        {"threads", r.threads},
+        {"anderson_history", r.options.anderson_history},
+        {"hierarchy_levels", r.options.hierarchy_levels},
+        {"anchor", anchor_name(stylizer.anchor())},
+        {"up_axis", std::string(1, "xyz"[r.options.up_axis])},
+        {"admm_per_vertex_area", r.options.admm_per_vertex_area},
+        {"cube_axes",
+         {{r.options.style.axes(0, 0), r.options.style.axes(0, 1), r.options.style.axes(0, 2)},
+          {r.options.style.axes(1, 0), r.options.style.axes(1, 1), r.options.style.axes(1, 2)},
+          {r.options.style.axes(2, 0), r.options.style.axes(2, 1), r.options.style.axes(2, 2)}}},
+        {"axis_weights",
+         {r.options.style.weights(0), r.options.style.weights(1), r.options.style.weights(2)}},
+        {"style", style_json(r.options.style)},
+        {"user_pins", r.user_pins},
+        {"controls", r.controls},
+        {"admm",
+         {{"rho0", admm.rho0},
+          {"eps_abs", admm.eps_abs},
+          {"eps_rel", admm.eps_rel},
+          {"mu", admm.mu},
+          {"tau", admm.tau},
+          {"max_iterations", admm.max_iterations}}}}},
       {"iterations", r.iterations},
       {"levels", levels_json(stylizer)},
       {"converged", r.converged},
       {"stop_reason", r.stop_reason},
       {"final_reldV", r.final_reldV},
-      {"energy", {{"energy", r.energy.total()}, {"arap", r.energy.arap}, {"l1", r.energy.l1},
-                  {"frame", "normalized"}}},
+      {"energy",
+       {{"energy", r.energy.total()}, {"arap", r.energy.arap}, {"l1", r.energy.l1}, {"frame", "normalized"}}},
       {"cubeness", {{"rest", r.rest_cubeness}, {"result", r.result_cubeness}}},
-      {"weights", {{"scheme", to_string(stylizer.weights().scheme)}, {"negative", stylizer.weights().negative},
-                   {"intrinsic_flips", stylizer.weights().flips}}},
+      {"weights",
+       {{"scheme", to_string(stylizer.weights().scheme)},
+        {"negative", stylizer.weights().negative},
+        {"intrinsic_flips", stylizer.weights().flips}}},
       {"flipped_faces", r.flipped_faces},
-      {"weld", {{"tolerance", r.weld.tolerance < 0.0 ? nlohmann::json() : nlohmann::json(r.weld.tolerance)},
-                {"merged", r.weld.merged}, {"collapsed_faces", r.weld.collapsed_faces},
-                {"components", r.weld.components}}},
-      {"seconds", {{"total", r.seconds.total()}, {"read", r.seconds.read},
-                   {"setup", r.seconds.setup}, {"iterations", r.seconds.iterate},
-                   {"local", sum_ms(stylizer, &IterationRecord::local_ms) / 1e3},
-                   {"global", sum_ms(stylizer, &IterationRecord::global_ms) / 1e3},
-                   {"write", r.seconds.write}}},
+      {"weld",
+       {{"tolerance", r.weld.tolerance < 0.0 ? nlohmann::json() : nlohmann::json(r.weld.tolerance)},
+        {"merged", r.weld.merged},
+        {"collapsed_faces", r.weld.collapsed_faces},
+        {"components", r.weld.components}}},
+      {"seconds",
+       {{"total", r.seconds.total()},
+        {"read", r.seconds.read},
+        {"setup", r.seconds.setup},
+        {"iterations", r.seconds.iterate},
+        {"local", sum_ms(stylizer, &IterationRecord::local_ms) / 1e3},
+        {"global", sum_ms(stylizer, &IterationRecord::global_ms) / 1e3},
+        {"write", r.seconds.write}}},
       {"history", history},
   };
 }

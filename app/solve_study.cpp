@@ -28,10 +28,11 @@ double median_ms(GlobalSolver& solver, const Vertices& b, Vertices& U, const Ver
 }  // namespace
 
 void run_solve_study(const TriangleMesh& base, const std::string& name, const std::vector<int>& levels) {
-  std::printf("the global step alone: clamped cotangent weights, the solver's default pins; set-up: "
-              "ordering and factorisation;\nsolve: median of 21 solves of three right-hand sides\n");
-  std::printf("%-20s %9s %8s %11s %10s %11s %9s %9s\n", "mesh", "vertices", "setup_s", "supernodes",
-              "values", "row_indices", "solve_ms", "1thr_ms");
+  std::printf(
+      "the global step alone: clamped cotangent weights, the solver's default pins; set-up: "
+      "ordering and factorisation;\nsolve: median of 21 solves of three right-hand sides\n");
+  std::printf("%-20s %9s %8s %11s %10s %11s %9s %9s\n", "mesh", "vertices", "setup_s", "supernodes", "values",
+              "row_indices", "solve_ms", "1thr_ms");
   TriangleMesh m = base;
   int done = 0;
   for (int level : levels) {
@@ -56,8 +57,8 @@ void run_solve_study(const TriangleMesh& base, const std::string& name, const st
     const SupernodalFactor& factor = solver.factor();
     std::printf("%-20s %9d %8.2f %11d %10lld %11lld %9.1f %9.1f\n",
                 (name + "/sub" + std::to_string(level)).c_str(), n, setup_s, factor.supernodes(),
-                static_cast<long long>(factor.nonzeros()), static_cast<long long>(factor.row_indices()),
-                two, one);
+                static_cast<long long>(factor.nonzeros()), static_cast<long long>(factor.row_indices()), two,
+                one);
     std::fflush(stdout);
   }
 }

@@ -95,7 +95,8 @@ StylizeOptions stylize_options(const StylizeArgs& args) {
     options.style.weights = Eigen::Vector3d(args.axis_weights[0], args.axis_weights[1], args.axis_weights[2]);
   options.style.polyhedron = style_polyhedron(args.style);
   if (options.style.polyhedron && !args.axis_weights.empty())
-    throw UsageError("--axis-weights applies to the cube style; give a style file's faces their own distances");
+    throw UsageError(
+        "--axis-weights applies to the cube style; give a style file's faces their own distances");
   options.validate();
   return options;
 }
@@ -144,7 +145,8 @@ Weld weld_input(const StylizeArgs& args, const MeshFile& mesh) {
   // A box too large for doubles (refused later, with its own message) welds exact copies only.
   Weld weld = weld_vertices(mesh.V, mesh.F, weld_tolerance(mesh.V, args.weld_tolerance), !args.no_weld);
   if (weld.F.rows() == 0 && mesh.F.rows() > 0)
-    throw InputError(args.input + ": every face collapses: the vertices of each coincide (within --weld-tolerance)");
+    throw InputError(args.input +
+                     ": every face collapses: the vertices of each coincide (within --weld-tolerance)");
   return weld;
 }
 
@@ -165,8 +167,9 @@ StylizeControls welded_controls(const StylizeControls& controls, const Weld& wel
       from.push_back(v);
       targets.push_back(target);
     } else if (targets[same - out.pins.begin()] != target) {
-      throw InputError(input + ": pinned vertices " + std::to_string(from[same - out.pins.begin()]) + " and " +
-                       std::to_string(v) + " share a position and are welded into one, with different targets " +
+      throw InputError(input + ": pinned vertices " + std::to_string(from[same - out.pins.begin()]) +
+                       " and " + std::to_string(v) +
+                       " share a position and are welded into one, with different targets " +
                        "(pin one of them, or pass --no-weld)");
     }
   }
@@ -212,7 +215,8 @@ std::shared_ptr<const PolyhedralStyle> style_polyhedron(const std::string& style
   std::vector<std::string> labels;
   for_each_data_line(style, [&](const std::vector<std::string>& tokens, const std::string& where) {
     if (tokens.size() != 3 && tokens.size() != 4)
-      throw InputError(where + "expected 'x y z' or 'x y z distance', got " + std::to_string(tokens.size()) + " fields");
+      throw InputError(where + "expected 'x y z' or 'x y z distance', got " + std::to_string(tokens.size()) +
+                       " fields");
     Eigen::Vector3d d;
     for (int c = 0; c < 3; ++c) d(c) = finite_number(tokens[c], where, "a direction component");
     directions.push_back(d);
@@ -230,7 +234,8 @@ void read_pins(const std::string& path, const Vertices& V, std::vector<int>& ver
   std::vector<Eigen::RowVector3d> positions;
   for_each_data_line(path, [&](const std::vector<std::string>& tokens, const std::string& where) {
     if (tokens.size() != 1 && tokens.size() != 4)
-      throw InputError(where + "expected 'index' or 'index x y z', got " + std::to_string(tokens.size()) + " fields");
+      throw InputError(where + "expected 'index' or 'index x y z', got " + std::to_string(tokens.size()) +
+                       " fields");
     long index = -1;
     const auto [end, error] = std::from_chars(tokens[0].data(), tokens[0].data() + tokens[0].size(), index);
     if (error != std::errc() || end != tokens[0].data() + tokens[0].size())
@@ -239,7 +244,8 @@ void read_pins(const std::string& path, const Vertices& V, std::vector<int>& ver
       throw InputError(where + "vertex " + tokens[0] + " out of range (the mesh has " +
                        std::to_string(V.rows()) + " vertices, numbered from 0)");
     Eigen::RowVector3d p = V.row(index);
-    for (size_t c = 1; c < tokens.size(); ++c) p(c - 1) = finite_number(tokens[c], where, "a finite coordinate");
+    for (size_t c = 1; c < tokens.size(); ++c)
+      p(c - 1) = finite_number(tokens[c], where, "a finite coordinate");
     if (std::find(vertices.begin(), vertices.end(), static_cast<int>(index)) != vertices.end())
       throw InputError(where + "vertex " + tokens[0] + " is pinned twice");
     vertices.push_back(static_cast<int>(index));
@@ -269,7 +275,8 @@ std::optional<Eigen::VectorXd> vertex_lambdas(const StylizeArgs& args, const Mes
   if (!args.lambda_colour.empty()) {
     Eigen::Matrix<double, Eigen::Dynamic, 3> rgb(n, 3);
     if (mesh.vertex_attributes.count("red") == 0)
-      throw InputError(args.input + ": --lambda-colour needs a colour on every vertex (OBJ v x y z r g b, "
+      throw InputError(args.input +
+                       ": --lambda-colour needs a colour on every vertex (OBJ v x y z r g b, "
                        "or PLY red/green/blue)");
     rgb << attribute("red"), attribute("green"), attribute("blue");
     const double scale = rgb.maxCoeff() > 1.0 ? 1.0 / 255.0 : 1.0;
@@ -322,7 +329,6 @@ Eigen::Matrix3d cube_axes(const StylizeArgs& args) {
   return Eigen::Matrix3d::Identity();
 }
 
-
 std::vector<Eigen::Matrix3d> vertex_axes(const StylizeArgs& args, const MeshFile& mesh,
                                          const Eigen::Matrix3d& global) {
   if (args.orientation_file.empty() && args.orientation_regions.empty()) return {};
@@ -330,13 +336,15 @@ std::vector<Eigen::Matrix3d> vertex_axes(const StylizeArgs& args, const MeshFile
   std::vector<Eigen::Matrix3d> axes(n, global);
   if (!args.orientation_file.empty()) {
     int count = 0;
-    for_each_data_line(args.orientation_file, [&](const std::vector<std::string>& tokens, const std::string& where) {
-      if (tokens.size() != 3) throw InputError(where + "expected 'RX RY RZ' in degrees");
-      double angle[3];
-      for (int c = 0; c < 3; ++c) angle[c] = finite_number(tokens[c], where, "a finite angle");
-      if (count >= n) throw InputError(where + "more lines than the mesh's " + std::to_string(n) + " vertices");
-      axes[count++] = euler_degrees(angle[0], angle[1], angle[2]);
-    });
+    for_each_data_line(
+        args.orientation_file, [&](const std::vector<std::string>& tokens, const std::string& where) {
+          if (tokens.size() != 3) throw InputError(where + "expected 'RX RY RZ' in degrees");
+          double angle[3];
+          for (int c = 0; c < 3; ++c) angle[c] = finite_number(tokens[c], where, "a finite angle");
+          if (count >= n)
+            throw InputError(where + "more lines than the mesh's " + std::to_string(n) + " vertices");
+          axes[count++] = euler_degrees(angle[0], angle[1], angle[2]);
+        });
     if (count != n)
       throw InputError(args.orientation_file + ": " + std::to_string(count) + " orientations for " +
                        std::to_string(n) + " vertices");

@@ -37,10 +37,11 @@ void run_case(const std::string& mesh, const std::string& variant, const Triangl
 }  // namespace
 
 void run_weights_study(const std::filesystem::path& shared, const std::vector<std::string>& names) {
-  std::printf("edge weight schemes on meshes with obtuse triangles, lambda 0.2, every other option its default;\n"
-              "simplified: meshoptimizer to a tenth of the vertices; jittered: vertices moved in their tangent\n"
-              "planes by up to 0.6 of their mean edge length (seed 1); neg: edges with a negative cotangent weight\n"
-              "(of ~1.5 per face); * = iteration cap hit; flipped: faces turned over against the input\n");
+  std::printf(
+      "edge weight schemes on meshes with obtuse triangles, lambda 0.2, every other option its default;\n"
+      "simplified: meshoptimizer to a tenth of the vertices; jittered: vertices moved in their tangent\n"
+      "planes by up to 0.6 of their mean edge length (seed 1); neg: edges with a negative cotangent weight\n"
+      "(of ~1.5 per face); * = iteration cap hit; flipped: faces turned over against the input\n");
   std::printf("%-12s %-10s %8s %8s %-9s %6s %10s %10s %7s %9s %8s\n", "mesh", "variant", "vertices", "neg",
               "scheme", "iters", "energy", "arap", "flipped", "cubeness", "seconds");
   for (const std::string& name : names) {

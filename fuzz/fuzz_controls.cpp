@@ -31,7 +31,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = fuzz::input_file(data, size, ".txt");
   fuzz::expect_read_or_input_error([&] {
     const Eigen::VectorXd lambda = cli::read_vertex_values(path, 4);
-    fuzz::require(lambda.size() == 4 && lambda.allFinite() && lambda.minCoeff() >= 0.0, "one lambda >= 0 per vertex");
+    fuzz::require(lambda.size() == 4 && lambda.allFinite() && lambda.minCoeff() >= 0.0,
+                  "one lambda >= 0 per vertex");
   });
   fuzz::expect_read_or_input_error([&] {
     std::vector<int> vertices;
@@ -55,8 +56,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const auto style = cli::style_polyhedron(path);
     fuzz::require(style != nullptr && style->faces().size() >= 4, "a bounded polyhedron");
     for (const StylePlane& face : style->faces())
-      fuzz::require(std::abs(face.normal.norm() - 1.0) < 1e-9 && std::isfinite(face.distance) && face.distance > 0.0,
-                    "unit face normals at positive distances");
+      fuzz::require(
+          std::abs(face.normal.norm() - 1.0) < 1e-9 && std::isfinite(face.distance) && face.distance > 0.0,
+          "unit face normals at positive distances");
     for (const Eigen::Vector3d& y : {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0.3, -0.4, 0.5)})
       fuzz::require(std::isfinite(style->support(y)), "a finite support function");
   });

@@ -15,7 +15,8 @@ void check_mesh(const MeshFile& mesh) {
   const Eigen::Index n = mesh.V.rows();
   fuzz::require(mesh.V.allFinite(), "finite positions");
   fuzz::require(!mesh.polygon_offsets.empty() && mesh.polygon_offsets.front() == 0, "offsets start at 0");
-  fuzz::require(mesh.polygon_offsets.back() == static_cast<int>(mesh.polygon_corners.size()), "offsets end at the corners");
+  fuzz::require(mesh.polygon_offsets.back() == static_cast<int>(mesh.polygon_corners.size()),
+                "offsets end at the corners");
   Eigen::Index triangles = 0;
   for (int p = 0; p < mesh.polygon_count(); ++p) {
     const int corners = mesh.polygon_offsets[p + 1] - mesh.polygon_offsets[p];
@@ -44,9 +45,10 @@ void check_positions_read_back(const MeshFile& mesh, const MeshFile& again) {
     // both frames and the translation taken off them.
     double extent = 1e-30;
     for (int i = 0; i < span.count; ++i)
-      extent = std::max({extent, frame(mesh.V, i).lpNorm<Eigen::Infinity>(),
-                         local.topLeftCorner<3, 3>().norm() * mesh.V.row(span.first_vertex + i).lpNorm<Eigen::Infinity>() +
-                             local.col(3).head<3>().lpNorm<Eigen::Infinity>()});
+      extent = std::max(
+          {extent, frame(mesh.V, i).lpNorm<Eigen::Infinity>(),
+           local.topLeftCorner<3, 3>().norm() * mesh.V.row(span.first_vertex + i).lpNorm<Eigen::Infinity>() +
+               local.col(3).head<3>().lpNorm<Eigen::Infinity>()});
     const double allowed = 1e-6 * transform_condition(span.world) * extent;
     for (int i = 0; i < span.count; ++i)
       fuzz::require((frame(mesh.V, i) - frame(again.V, i)).lpNorm<Eigen::Infinity>() <= allowed,
@@ -73,8 +75,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     std::filesystem::remove(copy);
     std::filesystem::remove(path + ".copy.bin");  // a .gltf's buffer
     check_positions_read_back(mesh, again);
-    fuzz::require(again.polygon_offsets == mesh.polygon_offsets && again.polygon_corners == mesh.polygon_corners,
-                  "polygons read back unchanged");
+    fuzz::require(
+        again.polygon_offsets == mesh.polygon_offsets && again.polygon_corners == mesh.polygon_corners,
+        "polygons read back unchanged");
   });
   return 0;
 }

@@ -74,10 +74,14 @@ std::unique_ptr<Stylizer> make_stylizer(const Vertices& V, const Faces& F, const
 
 const char* format_name(MeshFormat format) {
   switch (format) {
-    case MeshFormat::obj: return "obj";
-    case MeshFormat::off: return "off";
-    case MeshFormat::ply: return "ply";
-    case MeshFormat::stl: return "stl";
+    case MeshFormat::obj:
+      return "obj";
+    case MeshFormat::off:
+      return "off";
+    case MeshFormat::ply:
+      return "ply";
+    case MeshFormat::stl:
+      return "stl";
   }
   return "?";
 }
@@ -108,14 +112,17 @@ PYBIND11_MODULE(_cubist, m) {
     }
   });
 
-  py::class_<MeshFile, std::shared_ptr<MeshFile>>(m, "Mesh",
+  py::class_<MeshFile, std::shared_ptr<MeshFile>>(
+      m, "Mesh",
       "A mesh file as read, with everything write_mesh needs to write it back changed only where "
       "the positions changed.")
-      .def_property_readonly("V", [](const MeshFile& f) -> const Vertices& { return f.V; },
-                             py::return_value_policy::reference_internal, "#V x 3 positions (float64, read-only view)")
-      .def_property_readonly("F", [](const MeshFile& f) -> const Faces& { return f.F; },
-                             py::return_value_policy::reference_internal,
-                             "#F x 3 triangles (int32, the polygons fan-triangulated; read-only view)")
+      .def_property_readonly(
+          "V", [](const MeshFile& f) -> const Vertices& { return f.V; },
+          py::return_value_policy::reference_internal, "#V x 3 positions (float64, read-only view)")
+      .def_property_readonly(
+          "F", [](const MeshFile& f) -> const Faces& { return f.F; },
+          py::return_value_policy::reference_internal,
+          "#F x 3 triangles (int32, the polygons fan-triangulated; read-only view)")
       .def_readonly("path", &MeshFile::path)
       .def_property_readonly("format", [](const MeshFile& f) { return format_name(f.format); })
       .def_property_readonly("polygon_count", &MeshFile::polygon_count)
@@ -124,73 +131,95 @@ PYBIND11_MODULE(_cubist, m) {
                std::to_string(f.F.rows()) + " triangles>";
       });
 
-  m.def("read_mesh", [](const std::string& path) {
-    py::gil_scoped_release release;
-    return std::make_shared<MeshFile>(read_mesh(path));
-  }, py::arg("path"), "Reads an OBJ, OFF, PLY or STL file; raises cubist.InputError naming the file and line.");
-  m.def("write_mesh", [](const std::string& path, const MeshFile& source, const Vertices& U) {
-    py::gil_scoped_release release;
-    write_mesh(path, source, U);
-  }, py::arg("path"), py::arg("mesh"), py::arg("U"),
-        "Writes `mesh` with positions U in the format of path's extension, whole or not at all.");
-  m.def("write_mesh", [](const std::string& path, const Vertices& V, const Faces& F) {
-    py::gil_scoped_release release;
-    write_mesh(path, make_mesh_file(V, F), V);
-  }, py::arg("path"), py::arg("V"), py::arg("F"), "Writes vertices V and triangles F.");
+  m.def(
+      "read_mesh",
+      [](const std::string& path) {
+        py::gil_scoped_release release;
+        return std::make_shared<MeshFile>(read_mesh(path));
+      },
+      py::arg("path"),
+      "Reads an OBJ, OFF, PLY or STL file; raises cubist.InputError naming the file and line.");
+  m.def(
+      "write_mesh",
+      [](const std::string& path, const MeshFile& source, const Vertices& U) {
+        py::gil_scoped_release release;
+        write_mesh(path, source, U);
+      },
+      py::arg("path"), py::arg("mesh"), py::arg("U"),
+      "Writes `mesh` with positions U in the format of path's extension, whole or not at all.");
+  m.def(
+      "write_mesh",
+      [](const std::string& path, const Vertices& V, const Faces& F) {
+        py::gil_scoped_release release;
+        write_mesh(path, make_mesh_file(V, F), V);
+      },
+      py::arg("path"), py::arg("V"), py::arg("F"), "Writes vertices V and triangles F.");
 
-  m.def("sample_mesh", [](const std::string& name, int detail) {
-    TriangleMesh mesh = sample_mesh(name, detail);
-    return py::make_tuple(std::move(mesh.V), std::move(mesh.F));
-  }, py::arg("name"), py::arg("detail") = 3,
-        "(V, F) of one of cubist's generated meshes: 'sphere', 'torus', 'blob', 'bumpy', 'grid'.");
+  m.def(
+      "sample_mesh",
+      [](const std::string& name, int detail) {
+        TriangleMesh mesh = sample_mesh(name, detail);
+        return py::make_tuple(std::move(mesh.V), std::move(mesh.F));
+      },
+      py::arg("name"), py::arg("detail") = 3,
+      "(V, F) of one of cubist's generated meshes: 'sphere', 'torus', 'blob', 'bumpy', 'grid'.");
 
-  m.def("evaluate_energy", [](const Vertices& V, const Faces& F, const Vertices& U, double lam) {
-    EnergyEvaluation e;
-    {
-      py::gil_scoped_release release;
-      const Frame frame = normalising_frame(V, F);
-      e = evaluate_energy(frame.to_normalised(V), F, frame.to_normalised(U), lam);
-    }
-    py::dict d;
-    d["energy"] = e.energy();
-    d["arap"] = e.arap;
-    d["l1"] = e.l1;
-    d["cubeness"] = e.cubeness;
-    return d;
-  }, py::arg("V"), py::arg("F"), py::arg("U"), py::arg("lam") = 0.2,
-        "The energy of deformed positions U of rest mesh (V, F), rotations refitted tightly, in the "
-        "normalised frame the solver uses (as `cubist energy`).");
-
-  static const std::string stylize_doc =
-      std::string("Stylizes (V, F) to the end: returns (U, stats), U the #V x 3 new positions.") + kOptionsDoc;
-  static const std::string init_doc = std::string("Precomputes for rest mesh (V, F).") + kOptionsDoc;
-  m.def("stylize", [](const Vertices& V, const Faces& F, const py::object& lam, const py::kwargs& keywords) {
-    std::unique_ptr<Stylizer> s = make_stylizer(V, F, lam, keywords);
-    Vertices U;
-    EnergyTerms energy;
-    {
-      py::gil_scoped_release release;
-      s->run();
-      U = s->positions();
-      energy = s->energy();
-    }
-    return py::make_tuple(std::move(U), stats_of(*s, energy));
-  }, py::arg("V"), py::arg("F"), py::arg("lam") = 0.2,
-        stylize_doc.c_str());
-
-  py::class_<Stylizer>(m, "Stylizer",
-      "The solver, one iteration at a time: the precomputation and the warm start are kept between "
-      "calls, and lambda, pins and orientations may change between them.")
-      .def(py::init(&make_stylizer), py::arg("V"), py::arg("F"), py::arg("lam") = 0.2,
-           init_doc.c_str())
-      .def("step", [](Stylizer& s) {
-        IterationRecord r;
+  m.def(
+      "evaluate_energy",
+      [](const Vertices& V, const Faces& F, const Vertices& U, double lam) {
+        EnergyEvaluation e;
         {
           py::gil_scoped_release release;
-          r = s.step();
+          const Frame frame = normalising_frame(V, F);
+          e = evaluate_energy(frame.to_normalised(V), F, frame.to_normalised(U), lam);
         }
-        return record_dict(r);
-      }, "One local-global iteration; returns its record.")
+        py::dict d;
+        d["energy"] = e.energy();
+        d["arap"] = e.arap;
+        d["l1"] = e.l1;
+        d["cubeness"] = e.cubeness;
+        return d;
+      },
+      py::arg("V"), py::arg("F"), py::arg("U"), py::arg("lam") = 0.2,
+      "The energy of deformed positions U of rest mesh (V, F), rotations refitted tightly, in the "
+      "normalised frame the solver uses (as `cubist energy`).");
+
+  static const std::string stylize_doc =
+      std::string("Stylizes (V, F) to the end: returns (U, stats), U the #V x 3 new positions.") +
+      kOptionsDoc;
+  static const std::string init_doc = std::string("Precomputes for rest mesh (V, F).") + kOptionsDoc;
+  m.def(
+      "stylize",
+      [](const Vertices& V, const Faces& F, const py::object& lam, const py::kwargs& keywords) {
+        std::unique_ptr<Stylizer> s = make_stylizer(V, F, lam, keywords);
+        Vertices U;
+        EnergyTerms energy;
+        {
+          py::gil_scoped_release release;
+          s->run();
+          U = s->positions();
+          energy = s->energy();
+        }
+        return py::make_tuple(std::move(U), stats_of(*s, energy));
+      },
+      py::arg("V"), py::arg("F"), py::arg("lam") = 0.2, stylize_doc.c_str());
+
+  py::class_<Stylizer>(
+      m, "Stylizer",
+      "The solver, one iteration at a time: the precomputation and the warm start are kept between "
+      "calls, and lambda, pins and orientations may change between them.")
+      .def(py::init(&make_stylizer), py::arg("V"), py::arg("F"), py::arg("lam") = 0.2, init_doc.c_str())
+      .def(
+          "step",
+          [](Stylizer& s) {
+            IterationRecord r;
+            {
+              py::gil_scoped_release release;
+              r = s.step();
+            }
+            return record_dict(r);
+          },
+          "One local-global iteration; returns its record.")
       .def("run", &Stylizer::run, py::call_guard<py::gil_scoped_release>(), "Steps until finished.")
       .def("set_lambda", py::overload_cast<double>(&Stylizer::set_lambda), py::arg("lam"))
       .def("set_lambda", py::overload_cast<const Eigen::VectorXd&>(&Stylizer::set_lambda), py::arg("lam"),
@@ -198,18 +227,26 @@ PYBIND11_MODULE(_cubist, m) {
       .def("set_pins", &Stylizer::set_pins, py::arg("vertices"), py::arg("targets"),
            "Pins vertices at targets (#pins x 3, the input's frame); refactors the Laplacian.")
       .def("set_pin_targets", &Stylizer::set_pin_targets, py::arg("targets"))
-      .def("set_orientations", [](Stylizer& s, const py::object& axes) {
-        s.set_vertex_axes(python::matrices_from(axes, "orientations"));
-      }, py::arg("axes"), "One rotation of the cube's axes per vertex (#V x 3 x 3); an empty array: global axes.")
-      .def("energy", [](const Stylizer& s) {
-        EnergyTerms e;
-        {
-          py::gil_scoped_release release;
-          e = s.energy();
-        }
-        return energy_dict(e);
-      }, "The energy of the current positions, rotations refitted tightly.")
-      .def_property_readonly("positions", &Stylizer::positions, "#V x 3 current positions, input frame, placed.")
+      .def(
+          "set_orientations",
+          [](Stylizer& s, const py::object& axes) {
+            s.set_vertex_axes(python::matrices_from(axes, "orientations"));
+          },
+          py::arg("axes"),
+          "One rotation of the cube's axes per vertex (#V x 3 x 3); an empty array: global axes.")
+      .def(
+          "energy",
+          [](const Stylizer& s) {
+            EnergyTerms e;
+            {
+              py::gil_scoped_release release;
+              e = s.energy();
+            }
+            return energy_dict(e);
+          },
+          "The energy of the current positions, rotations refitted tightly.")
+      .def_property_readonly("positions", &Stylizer::positions,
+                             "#V x 3 current positions, input frame, placed.")
       .def_property_readonly("normalised_positions", &Stylizer::normalised_positions,
                              py::return_value_policy::reference_internal)
       .def_property_readonly("history", &history_list, "One dict per iteration.")
@@ -218,6 +255,7 @@ PYBIND11_MODULE(_cubist, m) {
       .def_property_readonly("finished", &Stylizer::finished)
       .def_property_readonly("stop_reason", [](const Stylizer& s) { return to_string(s.stop_reason()); })
       .def_property_readonly("pinned", &Stylizer::pinned)
-      .def_property_readonly("rotations", [](const Stylizer& s) { return python::array_of(s.rotations()); },
-                             "#V x 3 x 3 rotations of the last local step.");
+      .def_property_readonly(
+          "rotations", [](const Stylizer& s) { return python::array_of(s.rotations()); },
+          "#V x 3 x 3 rotations of the last local step.");
 }

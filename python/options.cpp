@@ -31,7 +31,8 @@ std::shared_ptr<const PolyhedralStyle> style_from(const py::handle& value) {
   }
   // (directions, distances): a polyhedron of one face pair per direction.
   const auto [directions, distances] =
-      py::cast<std::pair<Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>, std::vector<double>>>(value);
+      py::cast<std::pair<Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>, std::vector<double>>>(
+          value);
   std::vector<Eigen::Vector3d> d;
   for (Eigen::Index k = 0; k < directions.rows(); ++k) d.emplace_back(directions.row(k).transpose());
   return std::make_shared<const PolyhedralStyle>("custom", d, distances);
@@ -69,33 +70,52 @@ StylizeOptions options_from(const py::object& lam, const py::kwargs& keywords, C
   }
   for (const auto& [key, value] : keywords) {
     const auto name = py::cast<std::string>(key);
-    if (name == "plain") continue;
-    else if (name == "tolerance") options.tolerance = py::cast<double>(value);
-    else if (name == "max_iterations") options.max_iterations = py::cast<int>(value);
-    else if (name == "energy_tolerance") options.energy_tolerance = py::cast<double>(value);
-    else if (name == "time_budget") options.time_budget_s = py::cast<double>(value);
-    else if (name == "warm_start") options.warm_start = py::cast<bool>(value);
-    else if (name == "anderson") options.anderson_history = py::cast<int>(value);
+    if (name == "plain")
+      continue;
+    else if (name == "tolerance")
+      options.tolerance = py::cast<double>(value);
+    else if (name == "max_iterations")
+      options.max_iterations = py::cast<int>(value);
+    else if (name == "energy_tolerance")
+      options.energy_tolerance = py::cast<double>(value);
+    else if (name == "time_budget")
+      options.time_budget_s = py::cast<double>(value);
+    else if (name == "warm_start")
+      options.warm_start = py::cast<bool>(value);
+    else if (name == "anderson")
+      options.anderson_history = py::cast<int>(value);
     else if (name == "levels")
       options.hierarchy_levels = value.is_none() ? StylizeOptions::automatic_levels : py::cast<int>(value);
-    else if (name == "threads") options.threads = py::cast<int>(value);
+    else if (name == "threads")
+      options.threads = py::cast<int>(value);
     else if (name == "weights")
-      options.weights = named<Weights>(value, "weights", {{"auto", Weights::automatic}, {"cotan", Weights::cotan},
-                                                          {"clamped", Weights::clamped},
-                                                          {"intrinsic", Weights::intrinsic}});
+      options.weights = named<Weights>(value, "weights",
+                                       {{"auto", Weights::automatic},
+                                        {"cotan", Weights::cotan},
+                                        {"clamped", Weights::clamped},
+                                        {"intrinsic", Weights::intrinsic}});
     else if (name == "anchor")
-      options.anchor = named<StylizeOptions::Anchor>(
-          value, "anchor", {{"auto", StylizeOptions::Anchor::automatic}, {"pin", StylizeOptions::Anchor::pin},
-                            {"centroid", StylizeOptions::Anchor::centroid},
-                            {"bottom", StylizeOptions::Anchor::bottom}});
-    else if (name == "up") options.up_axis = named<int>(value, "up", {{"x", 0}, {"y", 1}, {"z", 2}});
-    else if (name == "style") options.style.polyhedron = style_from(value);
-    else if (name == "axes") options.style.axes = py::cast<Eigen::Matrix3d>(value);
-    else if (name == "axis_weights") options.style.weights = py::cast<Eigen::Vector3d>(value);
-    else if (name == "pins") controls.pins = py::cast<std::vector<int>>(value);
-    else if (name == "pin_targets") controls.pin_targets = py::cast<Vertices>(value);
-    else if (name == "orientations") controls.vertex_axes = matrices_from(py::reinterpret_borrow<py::object>(value), "orientations");
-    else throw py::type_error("cubist: unknown keyword argument '" + name + "'");
+      options.anchor = named<StylizeOptions::Anchor>(value, "anchor",
+                                                     {{"auto", StylizeOptions::Anchor::automatic},
+                                                      {"pin", StylizeOptions::Anchor::pin},
+                                                      {"centroid", StylizeOptions::Anchor::centroid},
+                                                      {"bottom", StylizeOptions::Anchor::bottom}});
+    else if (name == "up")
+      options.up_axis = named<int>(value, "up", {{"x", 0}, {"y", 1}, {"z", 2}});
+    else if (name == "style")
+      options.style.polyhedron = style_from(value);
+    else if (name == "axes")
+      options.style.axes = py::cast<Eigen::Matrix3d>(value);
+    else if (name == "axis_weights")
+      options.style.weights = py::cast<Eigen::Vector3d>(value);
+    else if (name == "pins")
+      controls.pins = py::cast<std::vector<int>>(value);
+    else if (name == "pin_targets")
+      controls.pin_targets = py::cast<Vertices>(value);
+    else if (name == "orientations")
+      controls.vertex_axes = matrices_from(py::reinterpret_borrow<py::object>(value), "orientations");
+    else
+      throw py::type_error("cubist: unknown keyword argument '" + name + "'");
   }
   options.validate();
   return options;

@@ -61,8 +61,7 @@ inline Eigen::Vector3d shrink(const Eigen::Vector3d& x, double k) {
 template <class T>
 [[gnu::always_inline]] inline Vec3<T> shrink(const Vec3<T>& x, T k, const Vec3<T>& w) {
   Vec3<T> y;
-  for (int c = 0; c < 3; ++c)
-    y.e[c] = copysign(max(abs(x.e[c]) - k * w.e[c], constant<T>(0.0)), x.e[c]);
+  for (int c = 0; c < 3; ++c) y.e[c] = copysign(max(abs(x.e[c]) - k * w.e[c], constant<T>(0.0)), x.e[c]);
   return y;
 }
 
@@ -110,7 +109,7 @@ template <class T>
   const Mat3<T> R = svd3::closest_rotation(S, new_basis);
   const Vec3<T> Rn = transpose_times(style.axes, R * n);  // A^T R n
   const Vec3<T> z_new = style.polyhedron ? polyhedral_shrink(*style.polyhedron, Rn + u, style_weight / rho)
-                                        : shrink(Rn + u, style_weight / rho, style.weights);
+                                         : shrink(Rn + u, style_weight / rho, style.weights);
   Vec3<T> u_new = u + Rn - z_new;
   const T r_norm = norm(z_new - Rn);
   const T s_norm = rho * norm(z_new - z);
@@ -118,8 +117,7 @@ template <class T>
   const auto lower = mask_and(mask_not(raise), s_norm > p.mu * r_norm);
   const T rho_new = select(raise, rho * p.tau, select(lower, rho / p.tau, rho));
   u_new = select(raise, Vec3<T>{{u_new.e[0] / p.tau, u_new.e[1] / p.tau, u_new.e[2] / p.tau}},
-                 select(lower, Vec3<T>{{u_new.e[0] * p.tau, u_new.e[1] * p.tau, u_new.e[2] * p.tau}},
-                        u_new));
+                 select(lower, Vec3<T>{{u_new.e[0] * p.tau, u_new.e[1] * p.tau, u_new.e[2] * p.tau}}, u_new));
   const T eps_primal = 2.449489742783178 * eps_abs + p.eps_rel * max(norm(Rn), norm(z_new));
   const Vec3<T> scaled_u{{rho_new * u_new.e[0], rho_new * u_new.e[1], rho_new * u_new.e[2]}};
   const T eps_dual = 1.7320508075688772 * eps_abs + p.eps_rel * norm(scaled_u);  // sqrt 3
@@ -138,9 +136,10 @@ template <class T>
 // Runs ADMM from `state` and returns the last rotation iterate, also when the iteration cap is
 // hit (the authors keep none in that case).
 template <class T>
-[[gnu::always_inline]] inline AdmmResult<T> fit_rotation_admm(const Mat3<T>& S_pre, const Vec3<T>& n, T style_weight,
-                                AdmmVariables<T>& state, const AdmmParameters& p,
-                                const StyleFrameOf<T>& style) {
+[[gnu::always_inline]] inline AdmmResult<T> fit_rotation_admm(const Mat3<T>& S_pre, const Vec3<T>& n,
+                                                              T style_weight, AdmmVariables<T>& state,
+                                                              const AdmmParameters& p,
+                                                              const StyleFrameOf<T>& style) {
   const T zero = constant<T>(0.0);
   AdmmResult<T> out{identity3<T>(), zero, zero, zero, zero < zero};
   auto active = zero == zero;
@@ -162,13 +161,11 @@ struct AdmmOutcome {
 
 // The same for one vertex, on Eigen types.
 inline Eigen::Matrix3d fit_rotation_admm(const Eigen::Matrix3d& S_pre, const Eigen::Vector3d& n,
-                                         double style_weight, AdmmState& state,
-                                         const AdmmParameters& p, AdmmOutcome& outcome,
-                                         const StyleFrame& style = {}) {
-  AdmmVariables<double> v{from_eigen(state.z), from_eigen(state.u), state.rho,
-                          from_eigen(state.basis)};
-  const AdmmResult<double> result = fit_rotation_admm(from_eigen(S_pre), from_eigen(n),
-                                                      style_weight, v, p, broadcast_axes<double>(style));
+                                         double style_weight, AdmmState& state, const AdmmParameters& p,
+                                         AdmmOutcome& outcome, const StyleFrame& style = {}) {
+  AdmmVariables<double> v{from_eigen(state.z), from_eigen(state.u), state.rho, from_eigen(state.basis)};
+  const AdmmResult<double> result =
+      fit_rotation_admm(from_eigen(S_pre), from_eigen(n), style_weight, v, p, broadcast_axes<double>(style));
   state = {to_eigen(v.z), to_eigen(v.u), v.rho, to_eigen(v.basis)};
   outcome = {static_cast<int>(result.iterations), result.converged, result.primal, result.dual};
   return to_eigen(result.R);

@@ -14,8 +14,7 @@ constexpr Eigen::Index block = 4096;
 constexpr int max_history = 32;
 }  // namespace
 
-AndersonAcceleration::AndersonAcceleration(int history, Eigen::Index dimension)
-    : m_(history), n_(dimension) {
+AndersonAcceleration::AndersonAcceleration(int history, Eigen::Index dimension) : m_(history), n_(dimension) {
   check(history >= 1 && history <= max_history, "Anderson history must be 1 .. 32");
   dF_.resize(n_, m_);
   dG_.resize(n_, m_);
@@ -58,8 +57,8 @@ void AndersonAcceleration::extrapolate(const double* g, double* x) {
       f_(r) = f;
       for (int i = 0; i < s; ++i) {
         const double column = i == j ? df : dF_(r, i);
-        partial[i] += column * df;      // gram(i, j)
-        partial[s + i] += column * f;   // projection(i)
+        partial[i] += column * df;     // gram(i, j)
+        partial[s + i] += column * f;  // projection(i)
       }
     }
   }

@@ -22,7 +22,10 @@ public:
 
   // Forgets the history: the next call returns g. For when G changes (a new lambda, new pins) or
   // an accelerated iterate was rejected.
-  void reset() { stored_ = 0; started_ = false; }
+  void reset() {
+    stored_ = 0;
+    started_ = false;
+  }
 
   int history() const { return m_; }
   // G(x_k) of the last extrapolate() call: the plain step, for when the extrapolation is refused.
@@ -31,12 +34,11 @@ public:
   int columns() const { return stored_; }
 
 private:
-
   int m_;
   Eigen::Index n_;
   Eigen::MatrixXd dF_, dG_;  // n by m: differences of successive residuals f = g - x and of g
   Eigen::VectorXd f_, f_previous_, g_previous_;
-  Eigen::MatrixXd gram_;     // m by m: dF^T dF
+  Eigen::MatrixXd gram_;  // m by m: dF^T dF
   Eigen::VectorXd projection_;
   // Per-block partial sums of the products (fixed blocks added in order: the same bits on any
   // thread count).

@@ -118,7 +118,8 @@ std::vector<Eigen::Matrix3d> prolong_rotations(const CoarseLevel& level, const F
 #pragma omp parallel for schedule(static)
       for (int v = 0; v < n; ++v) {
         Eigen::Matrix3d sum = R[v];
-        for (int p = adjacency.offsets[v]; p < adjacency.offsets[v + 1]; ++p) sum += R[adjacency.neighbours[p]];
+        for (int p = adjacency.offsets[v]; p < adjacency.offsets[v + 1]; ++p)
+          sum += R[adjacency.neighbours[p]];
         next[v] = sum;
       }
       R.swap(next);

@@ -14,11 +14,11 @@
 namespace cubist {
 
 struct CoarseLevel {
-  TriangleMesh mesh;               // the coarse mesh: its own compact vertices and faces
-  std::vector<int> fine_vertex;    // coarse vertex -> the fine vertex it is
-  std::vector<int> seed;           // fine vertex -> coarse vertex nearest along the fine mesh's
-                                   // edges, or -1 where none is reachable (or no face uses it)
-  int smoothing_rounds = 0;        // neighbour averages that blend the rotations of adjacent cells
+  TriangleMesh mesh;             // the coarse mesh: its own compact vertices and faces
+  std::vector<int> fine_vertex;  // coarse vertex -> the fine vertex it is
+  std::vector<int> seed;         // fine vertex -> coarse vertex nearest along the fine mesh's
+                                 // edges, or -1 where none is reachable (or no face uses it)
+  int smoothing_rounds = 0;      // neighbour averages that blend the rotations of adjacent cells
 };
 
 // Simplifies (V, F) by quadric edge collapses (meshoptimizer) toward `target_vertices` and maps

@@ -5,8 +5,7 @@
 
 namespace cubist {
 
-bool is_degenerate_triangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                            const Eigen::Vector3d& c) {
+bool is_degenerate_triangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   const Eigen::Vector3d ab = b - a, ac = c - a;
   const double doubled_area = ab.cross(ac).norm();
   // Relative to the squared edge lengths, so the test does not depend on the mesh's scale.
@@ -32,8 +31,7 @@ FaceWeights cotangent_weights(const Vertices& V, const Faces& F) {
   return C;
 }
 
-Eigen::SparseMatrix<double> cotangent_laplacian(int vertex_count, const Faces& F,
-                                                const FaceWeights& C) {
+Eigen::SparseMatrix<double> cotangent_laplacian(int vertex_count, const Faces& F, const FaceWeights& C) {
   // Assembled column by column rather than through setFromTriplets, whose 12 triplets a face
   // and transposed copy take five times the memory of the result. Each column's entries are
   // summed in face order, as setFromTriplets sums them: the same matrix, bit for bit.

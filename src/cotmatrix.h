@@ -15,13 +15,11 @@ using FaceWeights = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 FaceWeights cotangent_weights(const Vertices& V, const Faces& F);
 
 // true where the face has (numerically) zero area; such faces carry no weight anywhere.
-bool is_degenerate_triangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                            const Eigen::Vector3d& c);
+bool is_degenerate_triangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c);
 
 // #V by #V positive semi-definite cotangent Laplacian: L(a, b) = -w_ab for an edge,
 // L(a, a) = sum_b w_ab, with w_ab = the sum of C over the faces sharing edge ab.
 // (libigl's cotmatrix has the opposite sign.)
-Eigen::SparseMatrix<double> cotangent_laplacian(int vertex_count, const Faces& F,
-                                                const FaceWeights& C);
+Eigen::SparseMatrix<double> cotangent_laplacian(int vertex_count, const Faces& F, const FaceWeights& C);
 
 }  // namespace cubist

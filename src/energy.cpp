@@ -16,8 +16,8 @@ AdmmParameters evaluation_admm() {
   return p;
 }
 
-EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertices& U,
-                                 double lambda, const AdmmParameters& admm) {
+EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertices& U, double lambda,
+                                 const AdmmParameters& admm) {
   return evaluate_energy(V, F, U, Eigen::VectorXd::Constant(V.rows(), lambda), admm);
 }
 

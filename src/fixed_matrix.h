@@ -27,20 +27,14 @@ using MaskOf = decltype(T{} < T{});
 [[gnu::always_inline]] inline bool mask_or(bool a, bool b) { return a || b; }
 [[gnu::always_inline]] inline bool mask_not(bool a) { return !a; }
 template <class M>
-  requires is_lane_mask<M>
-[[gnu::always_inline]] inline M mask_and(M a, M b) {
-  return a & b;
-}
+requires is_lane_mask<M>
+[[gnu::always_inline]] inline M mask_and(M a, M b) { return a & b; }
 template <class M>
-  requires is_lane_mask<M>
-[[gnu::always_inline]] inline M mask_or(M a, M b) {
-  return a | b;
-}
+requires is_lane_mask<M>
+[[gnu::always_inline]] inline M mask_or(M a, M b) { return a | b; }
 template <class M>
-  requires is_lane_mask<M>
-[[gnu::always_inline]] inline M mask_not(M a) {
-  return ~a;
-}
+requires is_lane_mask<M>
+[[gnu::always_inline]] inline M mask_not(M a) { return ~a; }
 
 template <class T>
 [[gnu::always_inline]] inline T constant(double x) {

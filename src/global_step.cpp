@@ -142,7 +142,8 @@ GlobalSolver::GlobalSolver(const Eigen::SparseMatrix<double>& L, std::vector<int
   for (size_t k = 0; k < pinned_.size(); ++k) {
     L_fp_.startVec(static_cast<Eigen::Index>(k));
     for (Eigen::SparseMatrix<double>::InnerIterator it(L, pinned_[k]); it; ++it)
-      if (const int row = reduced[it.row()]; row >= 0) L_fp_.insertBack(row, static_cast<Eigen::Index>(k)) = it.value();
+      if (const int row = reduced[it.row()]; row >= 0)
+        L_fp_.insertBack(row, static_cast<Eigen::Index>(k)) = it.value();
   }
   L_fp_.finalize();
   permutation_ = fill_reducing_ordering(L_ff);
@@ -156,8 +157,9 @@ GlobalSolver::GlobalSolver(const Eigen::SparseMatrix<double>& L, std::vector<int
     ldlt.compute(ordered);
     ordered = Eigen::SparseMatrix<double>();
     if (ldlt.info() != Eigen::Success || (nf > 0 && !(ldlt.vectorD().minCoeff() > 0.0)))
-      throw InternalError("the reduced Laplacian is not positive definite; is every connected "
-                          "component pinned?");
+      throw InternalError(
+          "the reduced Laplacian is not positive definite; is every connected "
+          "component pinned?");
     const Eigen::VectorXd D = ldlt.vectorD();
     Eigen::SparseMatrix<double> L_factor;
     ldlt.release_factor(L_factor);

@@ -28,8 +28,7 @@ void arap_rhs(const RhsGather& gather, const std::vector<Eigen::Matrix3d>& R, Ve
 class GlobalSolver {
 public:
   // Throws InternalError if the reduced system is not positive definite.
-  GlobalSolver(const Eigen::SparseMatrix<double>& L, std::vector<int> pinned,
-               const Vertices& targets);
+  GlobalSolver(const Eigen::SparseMatrix<double>& L, std::vector<int> pinned, const Vertices& targets);
 
   // U_f = L_ff^-1 (b_f - L_fp U_p); pinned rows of U are set to their targets. Returns how far
   // the step moved U (max |U_new - U_old| over all coordinates) and how far U now is from `rest`
@@ -59,12 +58,12 @@ private:
   int threads_ = 2;
   bool parallel_ = true;
   std::vector<int> pinned_;
-  std::vector<int> free_;                     // reduced index -> vertex
+  std::vector<int> free_;  // reduced index -> vertex
   Eigen::SparseMatrix<double> L_fp_;
-  Vertices targets_, pinned_rhs_;             // L_fp * targets, #free by 3
-  Eigen::VectorXi permutation_;  // reduced index -> row of the factor, as Eigen's P.indices()
-  SupernodalFactor factor_;      // of P L_ff P^T
-  Vertices y_;                   // permuted right-hand sides, then solutions
+  Vertices targets_, pinned_rhs_;  // L_fp * targets, #free by 3
+  Eigen::VectorXi permutation_;    // reduced index -> row of the factor, as Eigen's P.indices()
+  SupernodalFactor factor_;        // of P L_ff P^T
+  Vertices y_;                     // permuted right-hand sides, then solutions
 };
 
 }  // namespace cubist

@@ -20,11 +20,11 @@ struct MeshFile;
 
 // One position accessor of the file as a run of the mesh's vertices.
 struct GltfSpan {
-  int accessor = -1;       // the POSITION accessor
-  int first_vertex = 0;    // its vertices are mesh rows [first_vertex, first_vertex + count)
+  int accessor = -1;     // the POSITION accessor
+  int first_vertex = 0;  // its vertices are mesh rows [first_vertex, first_vertex + count)
   int count = 0;
   Eigen::Matrix4d world = Eigen::Matrix4d::Identity();  // of the node the mesh is first drawn by
-  std::vector<int> normal_accessors;  // NORMAL accessors of primitives that use this one
+  std::vector<int> normal_accessors;                    // NORMAL accessors of primitives that use this one
 };
 
 struct GltfData {

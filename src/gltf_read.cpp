@@ -93,8 +93,13 @@ public:
         a.byteOffset > view.byteLength || end > view.byteLength || stride < element)
       fail(name + " reaches past the end of its buffer (" + std::to_string(buffer_size) + " bytes)");
     const unsigned char* base = model_.buffers[view.buffer].data.data() + view.byteOffset + a.byteOffset;
-    return {base, stride, static_cast<int>(a.count), a.componentType, view.buffer,
-            static_cast<size_t>(base - model_.buffers[view.buffer].data.data()), element};
+    return {base,
+            stride,
+            static_cast<int>(a.count),
+            a.componentType,
+            view.buffer,
+            static_cast<size_t>(base - model_.buffers[view.buffer].data.data()),
+            element};
   }
 
   Eigen::Vector3d float3(const Elements& e, int i) const {
@@ -112,7 +117,8 @@ public:
         std::memcpy(&value, at + 4 * c, 4);
         return value;
       }
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return at[c] / 255.0;
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+        return at[c] / 255.0;
       case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
         uint16_t value;
         std::memcpy(&value, at + 2 * c, 2);
@@ -133,15 +139,19 @@ public:
     for (int i = 0; i < e.count; ++i) {
       const unsigned char* at = e.first + i * e.stride;
       uint32_t value = 0;
-      if (e.component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE) value = *at;
+      if (e.component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE)
+        value = *at;
       else if (e.component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) {
         uint16_t v16;
         std::memcpy(&v16, at, 2);
         value = v16;
-      } else if (e.component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT) std::memcpy(&value, at, 4);
-      else fail(what + ": indices must be unsigned bytes, shorts or ints");
+      } else if (e.component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+        std::memcpy(&value, at, 4);
+      else
+        fail(what + ": indices must be unsigned bytes, shorts or ints");
       if (value >= static_cast<uint32_t>(vertices))
-        fail(what + ": index " + std::to_string(value) + " is out of range (" + std::to_string(vertices) + " vertices)");
+        fail(what + ": index " + std::to_string(value) + " is out of range (" + std::to_string(vertices) +
+             " vertices)");
       out[i] = static_cast<int>(value);
     }
     return out;
@@ -159,9 +169,11 @@ Eigen::Matrix4d local_transform(const tinygltf::Node& node) {
     return M;
   }
   Eigen::Affine3d T = Eigen::Affine3d::Identity();
-  if (node.translation.size() == 3) T.translate(Eigen::Vector3d(node.translation[0], node.translation[1], node.translation[2]));
+  if (node.translation.size() == 3)
+    T.translate(Eigen::Vector3d(node.translation[0], node.translation[1], node.translation[2]));
   if (node.rotation.size() == 4)
-    T.rotate(Eigen::Quaterniond(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]).normalized());
+    T.rotate(Eigen::Quaterniond(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2])
+                 .normalized());
   if (node.scale.size() == 3) T.scale(Eigen::Vector3d(node.scale[0], node.scale[1], node.scale[2]));
   return T.matrix();
 }
@@ -183,13 +195,15 @@ std::vector<Eigen::Matrix4d> mesh_transforms(const tinygltf::Model& model, const
   std::vector<int> roots;
   if (model.defaultScene >= 0 && model.defaultScene < static_cast<int>(model.scenes.size()))
     roots = model.scenes[model.defaultScene].nodes;
-  for (const tinygltf::Scene& scene : model.scenes) roots.insert(roots.end(), scene.nodes.begin(), scene.nodes.end());
+  for (const tinygltf::Scene& scene : model.scenes)
+    roots.insert(roots.end(), scene.nodes.begin(), scene.nodes.end());
   std::vector<std::pair<int, Eigen::Matrix4d>> stack;
   for (auto r = roots.rbegin(); r != roots.rend(); ++r) stack.emplace_back(*r, Eigen::Matrix4d::Identity());
   while (!stack.empty()) {
     const auto [index, parent] = stack.back();
     stack.pop_back();
-    if (index < 0 || index >= static_cast<int>(model.nodes.size())) reader.fail("a scene names node " + std::to_string(index) + ", which does not exist");
+    if (index < 0 || index >= static_cast<int>(model.nodes.size()))
+      reader.fail("a scene names node " + std::to_string(index) + ", which does not exist");
     if (visited[index]) continue;  // a node in two scenes, or a cycle in a broken file
     visited[index] = true;
     const tinygltf::Node& node = model.nodes[index];
@@ -198,7 +212,8 @@ std::vector<Eigen::Matrix4d> mesh_transforms(const tinygltf::Model& model, const
     // Writing back undoes the transform: one that flattens space (or nearly) cannot be undone.
     if (node.mesh >= 0 && transform_condition(M) > 1e8)
       reader.fail("node " + std::to_string(index) + " has a transform that flattens its mesh (singular)");
-    if (node.mesh >= static_cast<int>(model.meshes.size())) reader.fail("node " + std::to_string(index) + " draws a mesh that does not exist");
+    if (node.mesh >= static_cast<int>(model.meshes.size()))
+      reader.fail("node " + std::to_string(index) + " draws a mesh that does not exist");
     if (node.mesh >= 0 && !placed[node.mesh]) {
       world[node.mesh] = M;
       placed[node.mesh] = true;
@@ -208,13 +223,14 @@ std::vector<Eigen::Matrix4d> mesh_transforms(const tinygltf::Model& model, const
   return world;
 }
 
-void read_colours_and_texcoords(const GltfReader& reader, const tinygltf::Primitive& primitive, const GltfSpan& span,
-                                std::vector<Eigen::RowVector2d>& uv, std::vector<Eigen::RowVector3d>& rgb,
-                                const std::string& what) {
+void read_colours_and_texcoords(const GltfReader& reader, const tinygltf::Primitive& primitive,
+                                const GltfSpan& span, std::vector<Eigen::RowVector2d>& uv,
+                                std::vector<Eigen::RowVector3d>& rgb, const std::string& what) {
   if (const auto t = primitive.attributes.find("TEXCOORD_0"); t != primitive.attributes.end()) {
     const auto e = reader.elements(t->second, TINYGLTF_TYPE_VEC2, what + " TEXCOORD_0");
     if (e.count == span.count)
-      for (int i = 0; i < e.count; ++i) uv[span.first_vertex + i] << reader.component(e, i, 0), reader.component(e, i, 1);
+      for (int i = 0; i < e.count; ++i)
+        uv[span.first_vertex + i] << reader.component(e, i, 0), reader.component(e, i, 1);
   }
   if (const auto c = primitive.attributes.find("COLOR_0"); c != primitive.attributes.end()) {
     const auto& accessors = reader.model().accessors;
@@ -230,10 +246,12 @@ void read_colours_and_texcoords(const GltfReader& reader, const tinygltf::Primit
 
 // Two accessors' bytes meet: their spans cross, unless they interleave in one stride.
 bool share_bytes(const GltfReader::Elements& a, const GltfReader::Elements& b) {
-  const size_t a_end = a.begin + (a.count - 1) * a.stride + a.element, b_end = b.begin + (b.count - 1) * b.stride + b.element;
+  const size_t a_end = a.begin + (a.count - 1) * a.stride + a.element,
+               b_end = b.begin + (b.count - 1) * b.stride + b.element;
   if (a.buffer != b.buffer || a_end <= b.begin || b_end <= a.begin) return false;
   if (a.stride != b.stride) return true;
-  const size_t s = a.stride, gap = (b.begin % s + s - a.begin % s) % s;  // b's element after a's, within a stride
+  const size_t s = a.stride,
+               gap = (b.begin % s + s - a.begin % s) % s;  // b's element after a's, within a stride
   return gap < a.element || s - gap < b.element;
 }
 
@@ -266,15 +284,18 @@ void refuse_shared_bytes(const GltfData& data, const GltfReader& reader) {
     for (int other = 0; other < static_cast<int>(all.size()); ++other) {
       if (other == w || all[other].count == 0) continue;
       if (share_bytes(mine, all[other]))
-        reader.fail("accessor " + std::to_string(w) + " (a position or normal, which cubist rewrites) shares bytes with accessor " +
+        reader.fail("accessor " + std::to_string(w) +
+                    " (a position or normal, which cubist rewrites) shares bytes with accessor " +
                     std::to_string(other));
     }
     for (const tinygltf::Image& image : model.images) {
       if (image.bufferView < 0 || image.bufferView >= static_cast<int>(model.bufferViews.size())) continue;
       const tinygltf::BufferView& view = model.bufferViews[image.bufferView];
       const size_t end = mine.begin + (mine.count - 1) * mine.stride + mine.element;
-      if (view.buffer == mine.buffer && view.byteOffset < end && mine.begin < view.byteOffset + view.byteLength)
-        reader.fail("accessor " + std::to_string(w) + " (a position or normal, which cubist rewrites) shares bytes with an image");
+      if (view.buffer == mine.buffer && view.byteOffset < end &&
+          mine.begin < view.byteOffset + view.byteLength)
+        reader.fail("accessor " + std::to_string(w) +
+                    " (a position or normal, which cubist rewrites) shares bytes with an image");
     }
   }
 }
@@ -357,12 +378,14 @@ void read_gltf(const std::string& path, MeshFile& mesh, const std::string& only)
       }
       data->tangents = data->tangents || primitive.attributes.count("TANGENT") > 0;
       const std::vector<int> corners = reader.indices(primitive, e.count, what);
-      if (corners.size() % 3 != 0) reader.fail(what + ": " + std::to_string(corners.size()) + " indices are not whole triangles");
+      if (corners.size() % 3 != 0)
+        reader.fail(what + ": " + std::to_string(corners.size()) + " indices are not whole triangles");
       for (const int c : corners) triangles.push_back(span->first_vertex + c);
     }
   }
   refuse_shared_bytes(*data, reader);
-  if (triangles.empty()) reader.fail(only.empty() ? "no triangles in any mesh" : "no triangles in mesh '" + only + "'");
+  if (triangles.empty())
+    reader.fail(only.empty() ? "no triangles in any mesh" : "no triangles in mesh '" + only + "'");
   mesh.V.resize(static_cast<Eigen::Index>(positions.size()), 3);
   for (size_t i = 0; i < positions.size(); ++i) mesh.V.row(static_cast<Eigen::Index>(i)) = positions[i];
   mesh.F.resize(static_cast<Eigen::Index>(triangles.size() / 3), 3);

@@ -57,12 +57,15 @@ void put_positions(GltfData& data, const MeshFile& source, const Vertices& U) {
         n = n.norm() > 0 ? n.normalized() : Eigen::Vector3d::UnitZ();
         store(element(model, accessor, i), n, nlow, nhigh);
       }
-      if (!model.accessors[accessor].minValues.empty()) model.accessors[accessor].minValues = {nlow(0), nlow(1), nlow(2)};
-      if (!model.accessors[accessor].maxValues.empty()) model.accessors[accessor].maxValues = {nhigh(0), nhigh(1), nhigh(2)};
+      if (!model.accessors[accessor].minValues.empty())
+        model.accessors[accessor].minValues = {nlow(0), nlow(1), nlow(2)};
+      if (!model.accessors[accessor].maxValues.empty())
+        model.accessors[accessor].maxValues = {nhigh(0), nhigh(1), nhigh(2)};
     }
   }
   for (const int mesh : data.meshes)
-    for (tinygltf::Primitive& primitive : model.meshes[mesh].primitives) primitive.attributes.erase("TANGENT");
+    for (tinygltf::Primitive& primitive : model.meshes[mesh].primitives)
+      primitive.attributes.erase("TANGENT");
 }
 
 int add_view(tinygltf::Model& model, const void* bytes, size_t size, int target) {
@@ -73,7 +76,8 @@ int add_view(tinygltf::Model& model, const void* bytes, size_t size, int target)
   view.byteOffset = buffer.size();
   view.byteLength = size;
   if (target != 0) view.target = target;
-  buffer.insert(buffer.end(), static_cast<const unsigned char*>(bytes), static_cast<const unsigned char*>(bytes) + size);
+  buffer.insert(buffer.end(), static_cast<const unsigned char*>(bytes),
+                static_cast<const unsigned char*>(bytes) + size);
   model.bufferViews.push_back(view);
   return static_cast<int>(model.bufferViews.size()) - 1;
 }
@@ -107,11 +111,14 @@ tinygltf::Model new_model(const MeshFile& source, const Vertices& U) {
   primitive.mode = TINYGLTF_MODE_TRIANGLES;
   primitive.attributes["POSITION"] = add_float_accessor(model, U);
   primitive.attributes["NORMAL"] = add_float_accessor(model, area_weighted_vertex_normals(U, source.F));
-  if (source.texcoords.rows() == U.rows()) primitive.attributes["TEXCOORD_0"] = add_float_accessor(model, source.texcoords);
-  if (source.colours.rows() == U.rows()) primitive.attributes["COLOR_0"] = add_float_accessor(model, source.colours);
+  if (source.texcoords.rows() == U.rows())
+    primitive.attributes["TEXCOORD_0"] = add_float_accessor(model, source.texcoords);
+  if (source.colours.rows() == U.rows())
+    primitive.attributes["COLOR_0"] = add_float_accessor(model, source.colours);
   const std::vector<uint32_t> indices(source.F.data(), source.F.data() + source.F.size());
   tinygltf::Accessor a;
-  a.bufferView = add_view(model, indices.data(), indices.size() * sizeof(uint32_t), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+  a.bufferView = add_view(model, indices.data(), indices.size() * sizeof(uint32_t),
+                          TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
   a.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
   a.type = TINYGLTF_TYPE_SCALAR;
   a.count = indices.size();
@@ -208,7 +215,8 @@ nlohmann::json model_json(tinygltf::Model& model, std::vector<std::vector<unsign
   tinygltf::TinyGLTF writer;
   writer.SetImageWriter(leave_image, nullptr);
   std::ostringstream out;
-  if (!writer.WriteGltfSceneToStream(&model, out, false, false)) throw InternalError("tinygltf could not serialise the model");
+  if (!writer.WriteGltfSceneToStream(&model, out, false, false))
+    throw InternalError("tinygltf could not serialise the model");
   nlohmann::json json = nlohmann::json::parse(out.str());
   restore_empty_objects(json);
   for (size_t i = 0; i < buffers.size(); ++i) {
@@ -266,9 +274,11 @@ void write_gltf(const std::string& path, const MeshFile& source, const Vertices&
   nlohmann::json json = model_json(model, buffers);
   const fs::path target(path);
   for (size_t i = 0; i < buffers.size(); ++i) {
-    const std::string name = target.stem().string() + (buffers.size() > 1 ? "_" + std::to_string(i) : "") + ".bin";
+    const std::string name =
+        target.stem().string() + (buffers.size() > 1 ? "_" + std::to_string(i) : "") + ".bin";
     json["buffers"][i]["uri"] = name;
-    write_file_atomically((target.parent_path() / name).string(), std::string(buffers[i].begin(), buffers[i].end()));
+    write_file_atomically((target.parent_path() / name).string(),
+                          std::string(buffers[i].begin(), buffers[i].end()));
   }
   write_file_atomically(path, json.dump(2) + "\n");
 }

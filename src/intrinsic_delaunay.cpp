@@ -26,8 +26,8 @@ double half_cotangent(double a, double b, double c) {
 
 struct Triangulation {
   Faces F;
-  std::vector<int> twin;        // -1: boundary or non-manifold, never flipped
-  std::vector<double> length;   // per half-edge, equal on both halves of an edge
+  std::vector<int> twin;       // -1: boundary or non-manifold, never flipped
+  std::vector<double> length;  // per half-edge, equal on both halves of an edge
 
   // The weight of the edge of h over both its faces (its cotangent-Laplacian weight).
   double weight(int h) const {
@@ -83,11 +83,10 @@ Triangulation triangulation(const Vertices& V, const Faces& F) {
     }
   std::sort(halves.begin(), halves.end());
   auto count = [&](int a, int b) {
-    const auto range = std::equal_range(halves.begin(), halves.end(), std::make_tuple(a, b, -1),
-                                        [](const auto& x, const auto& y) {
-                                          return std::tie(std::get<0>(x), std::get<1>(x)) <
-                                                 std::tie(std::get<0>(y), std::get<1>(y));
-                                        });
+    const auto range = std::equal_range(
+        halves.begin(), halves.end(), std::make_tuple(a, b, -1), [](const auto& x, const auto& y) {
+          return std::tie(std::get<0>(x), std::get<1>(x)) < std::tie(std::get<0>(y), std::get<1>(y));
+        });
     return std::make_pair(range.second - range.first, range.first);
   };
   for (const auto& [a, b, h] : halves) {
@@ -104,9 +103,12 @@ Triangulation triangulation(const Vertices& V, const Faces& F) {
 
 const char* to_string(WeightScheme scheme) {
   switch (scheme) {
-    case WeightScheme::cotan: return "cotan";
-    case WeightScheme::clamped: return "clamped";
-    case WeightScheme::intrinsic: return "intrinsic";
+    case WeightScheme::cotan:
+      return "cotan";
+    case WeightScheme::clamped:
+      return "clamped";
+    case WeightScheme::intrinsic:
+      return "intrinsic";
   }
   return "?";
 }
@@ -146,7 +148,8 @@ IntrinsicTriangulation intrinsic_delaunay(const Vertices& V, const Faces& F) {
     for (int k = 0; k < 3; ++k) {
       // Corner k is opposite half-edge 3 f + (k + 1) % 3.
       const int opposite = static_cast<int>(3 * f + (k + 1) % 3);
-      result.C(f, k) = half_cotangent(T.length[next(opposite)], T.length[previous(opposite)], T.length[opposite]);
+      result.C(f, k) =
+          half_cotangent(T.length[next(opposite)], T.length[previous(opposite)], T.length[opposite]);
     }
   return result;
 }
@@ -198,10 +201,18 @@ EdgeWeights edge_weights(const Vertices& V, const Faces& F, Weights requested) {
   w.C = cotangent_weights(V, F);
   w.negative = negative_weights(F, w.C);
   switch (requested) {
-    case Weights::cotan: w.scheme = WeightScheme::cotan; break;
-    case Weights::clamped: w.scheme = WeightScheme::clamped; break;
-    case Weights::intrinsic: w.scheme = WeightScheme::intrinsic; break;
-    case Weights::automatic: w.scheme = w.negative > 0 ? WeightScheme::clamped : WeightScheme::cotan; break;
+    case Weights::cotan:
+      w.scheme = WeightScheme::cotan;
+      break;
+    case Weights::clamped:
+      w.scheme = WeightScheme::clamped;
+      break;
+    case Weights::intrinsic:
+      w.scheme = WeightScheme::intrinsic;
+      break;
+    case Weights::automatic:
+      w.scheme = w.negative > 0 ? WeightScheme::clamped : WeightScheme::cotan;
+      break;
   }
   if (w.scheme == WeightScheme::intrinsic) {
     IntrinsicTriangulation T = intrinsic_delaunay(V, F);

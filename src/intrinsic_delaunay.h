@@ -16,9 +16,9 @@
 namespace cubist {
 
 struct IntrinsicTriangulation {
-  Faces F;          // triangles over the mesh's vertices (as many as the input's)
-  FaceWeights C;    // half-cotangent weights of those triangles, from their intrinsic lengths
-  int flips = 0;    // edges flipped
+  Faces F;        // triangles over the mesh's vertices (as many as the input's)
+  FaceWeights C;  // half-cotangent weights of those triangles, from their intrinsic lengths
+  int flips = 0;  // edges flipped
 };
 
 // Flips the interior manifold edges of (V, F) until every one is Delaunay. Boundary and
@@ -28,8 +28,8 @@ IntrinsicTriangulation intrinsic_delaunay(const Vertices& V, const Faces& F);
 
 struct EdgeWeights {
   WeightScheme scheme = WeightScheme::cotan;
-  Faces F;        // the triangles the weights are on: the mesh's, or the intrinsic ones
-  FaceWeights C;  // per face and corner, half the cotangent (clamped at 0 unless cotan)
+  Faces F;           // the triangles the weights are on: the mesh's, or the intrinsic ones
+  FaceWeights C;     // per face and corner, half the cotangent (clamped at 0 unless cotan)
   int negative = 0;  // edges of the mesh's own cotangent weights that are negative
   int flips = 0;     // intrinsic edge flips
 };

@@ -50,7 +50,8 @@ Region parse_region(const std::string& text, int value_count, std::vector<double
     r.b = Eigen::Vector3d(v[0], v[1], v[2]).cwiseMax(Eigen::Vector3d(v[3], v[4], v[5]));
     if (!((r.b - r.a).minCoeff() > 0.0)) throw InputError(what + "the box is flat");
   }
-  values.assign(v.begin() + static_cast<long>(geometry), v.begin() + static_cast<long>(geometry + value_count));
+  values.assign(v.begin() + static_cast<long>(geometry),
+                v.begin() + static_cast<long>(geometry + value_count));
   r.falloff = v.size() > geometry + value_count ? v.back() : 0.0;
   if (r.falloff < 0.0) throw InputError(what + "the falloff must be >= 0");
   return r;

@@ -42,13 +42,11 @@ using std::sqrt;
 
 // Lanes: comparisons give masks of all ones or zeros, `?:` selects per lane.
 template <class M, class T>
-  requires is_lane_mask<M> && is_lanes<T>
-[[gnu::always_inline]] inline T select(M mask, T a, T b) {
-  return mask ? a : b;
-}
+requires is_lane_mask<M> && is_lanes<T>
+[[gnu::always_inline]] inline T select(M mask, T a, T b) { return mask ? a : b; }
 
 template <class M>
-  requires is_lane_mask<M>
+requires is_lane_mask<M>
 [[gnu::always_inline]] inline bool any(M mask) {
   bool result = false;
   for (int k = 0; k < width_of<M>; ++k) result |= mask[k] != 0;
@@ -56,42 +54,36 @@ template <class M>
 }
 
 template <class T>
-  requires is_lanes<T>
-[[gnu::always_inline]] inline T broadcast(double x, T) {
-  return T{} + x;
-}
+requires is_lanes<T>
+[[gnu::always_inline]] inline T broadcast(double x, T) { return T{} + x; }
 
 template <class T>
-  requires is_lanes<T>
+requires is_lanes<T>
 [[gnu::always_inline]] inline T sqrt(T x) {
   for (int k = 0; k < width_of<T>; ++k) x[k] = std::sqrt(x[k]);
   return x;
 }
 
 template <class T>
-  requires is_lanes<T>
+requires is_lanes<T>
 [[gnu::always_inline]] inline T abs(T x) {
   for (int k = 0; k < width_of<T>; ++k) x[k] = std::abs(x[k]);
   return x;
 }
 
 template <class T>
-  requires is_lanes<T>
+requires is_lanes<T>
 [[gnu::always_inline]] inline T copysign(T magnitude, T sign) {
   for (int k = 0; k < width_of<T>; ++k) magnitude[k] = std::copysign(magnitude[k], sign[k]);
   return magnitude;
 }
 
 template <class T>
-  requires is_lanes<T>
-[[gnu::always_inline]] inline T max(T a, T b) {
-  return a > b ? a : b;
-}
+requires is_lanes<T>
+[[gnu::always_inline]] inline T max(T a, T b) { return a > b ? a : b; }
 
 template <class T>
-  requires is_lanes<T>
-[[gnu::always_inline]] inline T min(T a, T b) {
-  return a < b ? a : b;
-}
+requires is_lanes<T>
+[[gnu::always_inline]] inline T min(T a, T b) { return a < b ? a : b; }
 
 }  // namespace cubist

@@ -6,8 +6,8 @@
 
 namespace cubist {
 
-LocalStepData local_step_data(const Vertices& V, const Faces& F,
-                              const Eigen::SparseMatrix<double>& L, double lambda) {
+LocalStepData local_step_data(const Vertices& V, const Faces& F, const Eigen::SparseMatrix<double>& L,
+                              double lambda) {
   LocalStepData data;
   data.edges = spokes_and_rims(V, F, L);
   data.normals = area_weighted_vertex_normals(V, F);
@@ -27,8 +27,8 @@ void LocalStepBuffers::reset(const LocalStepData& data, const AdmmParameters& p)
   admm.resize(n);
   // z = A^T n: the split variable lives in the cube's frame.
   for (Eigen::Index i = 0; i < n; ++i)
-    admm[i] = initial_admm_state(data.axes(static_cast<int>(i)).transpose() * data.normals.row(i).transpose(), p,
-                                 data.admm_scale_of(static_cast<int>(i)));
+    admm[i] = initial_admm_state(data.axes(static_cast<int>(i)).transpose() * data.normals.row(i).transpose(),
+                                 p, data.admm_scale_of(static_cast<int>(i)));
   arap = l1 = primal = dual = Eigen::VectorXd::Zero(n);
   iterations = Eigen::VectorXi::Zero(n);
   capped = Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(n, false);
@@ -47,7 +47,8 @@ Eigen::Matrix3d gather_covariance(const SpokesAndRims& edges, int i, const Verti
     const double* va = v + 3 * term.a;
     const double* vb = v + 3 * term.b;
     const double e[3] = {ub[0] - ua[0], ub[1] - ua[1], ub[2] - ua[2]};
-    const double wd[3] = {term.weight * (vb[0] - va[0]), term.weight * (vb[1] - va[1]), term.weight * (vb[2] - va[2])};
+    const double wd[3] = {term.weight * (vb[0] - va[0]), term.weight * (vb[1] - va[1]),
+                          term.weight * (vb[2] - va[2])};
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) S(r, c) += wd[r] * e[c];
     deformed += term.weight * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
@@ -139,7 +140,8 @@ template <class L>
       any_vertex |= vertex[k] >= 0;
     }
     if (!any_vertex) break;
-    const MaskOf<L> stop = admm_iteration(S_pre, normal, style_weight, state, result, active, chunk.p, eps_abs, rho_max, style);
+    const MaskOf<L> stop =
+        admm_iteration(S_pre, normal, style_weight, state, result, active, chunk.p, eps_abs, rho_max, style);
     for (int k = 0; k < width; ++k)
       if (vertex[k] >= 0 && (stop[k] != 0 || result.iterations[k] >= cap)) {
         store(k, stop[k] != 0);
@@ -162,8 +164,8 @@ bool use_avx2(LaneWidth lanes) {
 
 }  // namespace
 
-LocalStepSummary local_step(const LocalStepData& data, const Vertices& U,
-                            const AdmmParameters& p, LocalStepBuffers& buffers, LaneWidth lanes) {
+LocalStepSummary local_step(const LocalStepData& data, const Vertices& U, const AdmmParameters& p,
+                            LocalStepBuffers& buffers, LaneWidth lanes) {
   const int n = static_cast<int>(data.normals.rows());
   const bool wide = use_avx2(lanes);
   // Fixed chunks: each lane computes exactly what the one-vertex kernel would, so neither the
@@ -184,8 +186,8 @@ LocalStepSummary local_step(const LocalStepData& data, const Vertices& U,
     for (int i = first; i < last; ++i) {
       const Eigen::Matrix3d& R = buffers.rotations[i];
       // 1/2 sum w |R d - e|^2 = 1/2 sum w |d|^2 + 1/2 sum w |e|^2 - tr(R S_pre)
-      buffers.arap(i) = data.edges.rest_energy(i) + half_deformed[i - first] -
-                        (R * covariance[i - first]).trace();
+      buffers.arap(i) =
+          data.edges.rest_energy(i) + half_deformed[i - first] - (R * covariance[i - first]).trace();
       buffers.l1(i) = style_energy(data, i, R);
     }
   }

@@ -16,7 +16,7 @@ struct LocalStepData {
   SpokesAndRims edges;
   Vertices normals;              // #V unit rest normals n_i (zero where undefined)
   Eigen::VectorXd style_weight;  // #V lambda_i a_i
-  StyleFrame style;                // the style: polyhedron, axes, (cube) per-axis weights
+  StyleFrame style;              // the style: polyhedron, axes, (cube) per-axis weights
   // Local orientations: per-vertex cube axes that replace style.axes (empty: none).
   std::vector<Eigen::Matrix3d> vertex_axes;
   // Per vertex, the factor on ADMM's rho0 and eps_abs (empty: 1 everywhere, the authors' absolute
@@ -32,15 +32,15 @@ double style_energy(const LocalStepData& data, int i, const Eigen::Matrix3d& R);
 
 // The local step's data for rest mesh (V, F) with cotangent Laplacian L and one cubeness for
 // all vertices.
-LocalStepData local_step_data(const Vertices& V, const Faces& F,
-                              const Eigen::SparseMatrix<double>& L, double lambda);
+LocalStepData local_step_data(const Vertices& V, const Faces& F, const Eigen::SparseMatrix<double>& L,
+                              double lambda);
 
 // Per-vertex results of one local step. Allocated once; a step overwrites them.
 struct LocalStepBuffers {
-  std::vector<Eigen::Matrix3d> rotations;  // R_i
-  std::vector<AdmmState> admm;             // warm-start state z, u, rho
-  Eigen::VectorXd arap, l1;                // per-vertex energy terms at the current U and R
-  Eigen::VectorXi iterations;              // ADMM iterations
+  std::vector<Eigen::Matrix3d> rotations;        // R_i
+  std::vector<AdmmState> admm;                   // warm-start state z, u, rho
+  Eigen::VectorXd arap, l1;                      // per-vertex energy terms at the current U and R
+  Eigen::VectorXi iterations;                    // ADMM iterations
   Eigen::Array<bool, Eigen::Dynamic, 1> capped;  // hit the iteration cap
   Eigen::VectorXd primal, dual;                  // last ADMM residuals
 
@@ -64,9 +64,8 @@ Eigen::Matrix3d gather_covariance(const SpokesAndRims& edges, int i, const Verti
 enum class LaneWidth { automatic, two };
 
 // Fits every rotation at positions U, warm-started from and updating `buffers.admm`.
-LocalStepSummary local_step(const LocalStepData& data, const Vertices& U,
-                            const AdmmParameters& p, LocalStepBuffers& buffers,
-                            LaneWidth lanes = LaneWidth::automatic);
+LocalStepSummary local_step(const LocalStepData& data, const Vertices& U, const AdmmParameters& p,
+                            LocalStepBuffers& buffers, LaneWidth lanes = LaneWidth::automatic);
 
 LocalStepSummary summarise(const LocalStepBuffers& buffers);
 

@@ -7,17 +7,13 @@
 
 namespace cubist {
 
-Vertices Frame::to_normalised(const Vertices& V) const {
-  return (V.rowwise() - origin) / scale;
-}
+Vertices Frame::to_normalised(const Vertices& V) const { return (V.rowwise() - origin) / scale; }
 
-Vertices Frame::to_input(const Vertices& U) const {
-  return (U * scale).rowwise() + origin;
-}
+Vertices Frame::to_input(const Vertices& U) const { return (U * scale).rowwise() + origin; }
 
 Eigen::Array<bool, Eigen::Dynamic, 1> referenced_vertices(int vertex_count, const Faces& F) {
-  Eigen::Array<bool, Eigen::Dynamic, 1> used = Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(
-      vertex_count, false);
+  Eigen::Array<bool, Eigen::Dynamic, 1> used =
+      Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(vertex_count, false);
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     for (int k = 0; k < 3; ++k) used(F(f, k)) = true;
   return used;

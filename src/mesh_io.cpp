@@ -38,8 +38,7 @@ MeshFile read_off(const std::string& path) {
   std::vector<std::pair<int, std::vector<std::string_view>>> rows;
   for (size_t l = 0; l < lines.size(); ++l) {
     std::string_view text = lines[l];
-    if (const size_t hash = text.find('#'); hash != std::string_view::npos)
-      text = text.substr(0, hash);
+    if (const size_t hash = text.find('#'); hash != std::string_view::npos) text = text.substr(0, hash);
     auto tokens = tokens_of(text);
     if (!tokens.empty()) rows.emplace_back(static_cast<int>(l) + 1, std::move(tokens));
   }
@@ -142,8 +141,12 @@ MeshFile read_mesh(const std::string& path) { return read_mesh(path, ReadOptions
 MeshFile read_mesh(const std::string& path, const ReadOptions& options) {
   MeshFile mesh;
   switch (format_from_extension(path)) {
-    case MeshFormat::obj: mesh = read_obj(path); break;
-    case MeshFormat::off: mesh = read_off(path); break;
+    case MeshFormat::obj:
+      mesh = read_obj(path);
+      break;
+    case MeshFormat::off:
+      mesh = read_off(path);
+      break;
     case MeshFormat::ply:
       mesh.path = path;
       mesh.format = MeshFormat::ply;
@@ -182,12 +185,16 @@ namespace {
 bool is_gltf(MeshFormat format) { return format == MeshFormat::gltf || format == MeshFormat::glb; }
 
 // OBJ, PLY and glTF hold per-vertex colours, texture coordinates and normals; OFF and STL none.
-bool holds_attributes(MeshFormat format) { return format == MeshFormat::obj || format == MeshFormat::ply || is_gltf(format); }
+bool holds_attributes(MeshFormat format) {
+  return format == MeshFormat::obj || format == MeshFormat::ply || is_gltf(format);
+}
 
 void lost_attributes(const MeshFile& source, MeshFormat target, std::vector<std::string>& lost) {
   const bool holds = holds_attributes(target);
-  if (source.texcoords_at_seams && holds) lost.push_back("texture coordinates (not one per vertex: UV seams)");
-  else if ((source.texcoords.rows() > 0 || source.texcoords_at_seams) && !holds) lost.push_back("texture coordinates");
+  if (source.texcoords_at_seams && holds)
+    lost.push_back("texture coordinates (not one per vertex: UV seams)");
+  else if ((source.texcoords.rows() > 0 || source.texcoords_at_seams) && !holds)
+    lost.push_back("texture coordinates");
   if (source.normals && !holds) lost.push_back("normals");
   if (source.colours.rows() > 0 && !holds) lost.push_back("vertex colours");
 }
@@ -224,7 +231,8 @@ void lost_from_ply(const MeshFile& source, MeshFormat target, std::vector<std::s
   if (!properties.empty()) lost.push_back("vertex properties " + properties);
   std::string elements;
   for (const PlyElement& element : data.elements)
-    if (element.name != "vertex" && element.name != "face") elements += (elements.empty() ? "" : ", ") + element.name;
+    if (element.name != "vertex" && element.name != "face")
+      elements += (elements.empty() ? "" : ", ") + element.name;
   for (const PlyElement& element : data.elements)
     if (element.name == "face" && element.properties.size() > 1) lost.push_back("face properties");
   if (!elements.empty()) lost.push_back("elements " + elements);
@@ -234,7 +242,8 @@ void lost_from_ply(const MeshFile& source, MeshFormat target, std::vector<std::s
 
 std::vector<std::string> lost_in_conversion(const MeshFile& source, MeshFormat target, bool rewritten) {
   std::vector<std::string> lost;
-  if (source.gltf && source.gltf->tangents && is_gltf(target)) lost.push_back("tangents (stale once stylized: recompute them)");
+  if (source.gltf && source.gltf->tangents && is_gltf(target))
+    lost.push_back("tangents (stale once stylized: recompute them)");
   if (!rewritten && (target == source.format || (is_gltf(target) && is_gltf(source.format)))) return lost;
   lost_attributes(source, target, lost);
   if (source.gltf) lost_from_gltf(*source.gltf, lost);
@@ -243,7 +252,8 @@ std::vector<std::string> lost_in_conversion(const MeshFile& source, MeshFormat t
   if (source.stl && std::any_of(source.stl->attributes.begin(), source.stl->attributes.end(),
                                 [](uint16_t word) { return word != 0; }))
     lost.push_back("STL attribute words (colours, in some tools)");
-  if (target == MeshFormat::stl && source.F.rows() > source.polygon_count()) lost.push_back("polygons (split into triangles)");
+  if (target == MeshFormat::stl && source.F.rows() > source.polygon_count())
+    lost.push_back("polygons (split into triangles)");
   return lost;
 }
 

@@ -36,7 +36,8 @@ Vertices recomputed_normals(const MeshFile& mesh, const Vertices& U) {
 
 // An OBJ's texture coordinates are per corner; other formats hold one per vertex, which they
 // are when every corner of a vertex names the same coordinates (no UV seam through it).
-void per_vertex_texcoords(MeshFile& mesh, const std::vector<double>& uv, const std::vector<long>& corner_texcoord) {
+void per_vertex_texcoords(MeshFile& mesh, const std::vector<double>& uv,
+                          const std::vector<long>& corner_texcoord) {
   if (uv.empty()) return;
   const Eigen::Index n = mesh.V.rows();
   mesh.texcoords.setConstant(n, 2, std::nan(""));
@@ -52,8 +53,10 @@ void per_vertex_texcoords(MeshFile& mesh, const std::vector<double>& uv, const s
       continue;
     }
     const Eigen::RowVector2d value(uv[2 * t], uv[2 * t + 1]);
-    if (std::isnan(mesh.texcoords(v, 0))) mesh.texcoords.row(v) = value;
-    else if (mesh.texcoords.row(v) != value) mesh.texcoords_at_seams = true;
+    if (std::isnan(mesh.texcoords(v, 0)))
+      mesh.texcoords.row(v) = value;
+    else if (mesh.texcoords.row(v) != value)
+      mesh.texcoords_at_seams = true;
   }
   if (mesh.texcoords_at_seams || mesh.texcoords.hasNaN()) {
     mesh.texcoords_at_seams = true;
@@ -129,8 +132,7 @@ MeshFile read_obj(const std::string& path) {
   for (size_t l = 0; l < lines.size(); ++l) {
     const int line = static_cast<int>(l) + 1;
     std::string_view text = lines[l];
-    if (const size_t hash = text.find('#'); hash != std::string_view::npos)
-      text = text.substr(0, hash);
+    if (const size_t hash = text.find('#'); hash != std::string_view::npos) text = text.substr(0, hash);
     const auto tokens = tokens_of(text);
     mesh.lines.push_back(!tokens.empty() && tokens[0] == "v" ? std::string_view() : lines[l]);
     if (tokens.empty()) continue;
@@ -157,8 +159,8 @@ MeshFile read_obj(const std::string& path) {
       ++texcoord_count;
     } else if (keyword == "f") {
       if (tokens.size() < 4)
-        reader.fail(line, "a face needs at least 3 vertices, this one has " +
-                              std::to_string(tokens.size() - 1));
+        reader.fail(line,
+                    "a face needs at least 3 vertices, this one has " + std::to_string(tokens.size() - 1));
       const long vertex_count = static_cast<long>(xyz.size() / 3);
       for (size_t c = 1; c < tokens.size(); ++c) {
         const std::string_view corner = tokens[c];
@@ -201,8 +203,8 @@ MeshFile read_obj(const std::string& path) {
   for (int p = 0; p < mesh.polygon_count(); ++p)
     for (int k = mesh.polygon_offsets[p]; k < mesh.polygon_offsets[p + 1]; ++k)
       if (mesh.polygon_corners[k] < 0 || mesh.polygon_corners[k] >= n)
-        reader.fail(polygon_line[p], "vertex index out of range (the file has " +
-                                         std::to_string(n) + " vertices)");
+        reader.fail(polygon_line[p],
+                    "vertex index out of range (the file has " + std::to_string(n) + " vertices)");
   if (mesh.polygon_count() == 0) reader.fail("no faces");
   mesh.V = Eigen::Map<const Vertices>(xyz.data(), n, 3);
   mesh.normals = mesh.normal_count > 0;

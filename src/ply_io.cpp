@@ -27,14 +27,52 @@ double read_scalar(const char*& p, const char* end, int type, bool big_endian) {
   p = ply::host_order(p, kTypes[type].bytes, big_endian, scratch);
   double v = 0.0;
   switch (type) {
-    case 0: { int8_t x; std::memcpy(&x, p, 1); v = x; break; }
-    case 1: { uint8_t x; std::memcpy(&x, p, 1); v = x; break; }
-    case 2: { int16_t x; std::memcpy(&x, p, 2); v = x; break; }
-    case 3: { uint16_t x; std::memcpy(&x, p, 2); v = x; break; }
-    case 4: { int32_t x; std::memcpy(&x, p, 4); v = x; break; }
-    case 5: { uint32_t x; std::memcpy(&x, p, 4); v = x; break; }
-    case 6: { float x; std::memcpy(&x, p, 4); v = x; break; }
-    case 7: { std::memcpy(&v, p, 8); break; }
+    case 0: {
+      int8_t x;
+      std::memcpy(&x, p, 1);
+      v = x;
+      break;
+    }
+    case 1: {
+      uint8_t x;
+      std::memcpy(&x, p, 1);
+      v = x;
+      break;
+    }
+    case 2: {
+      int16_t x;
+      std::memcpy(&x, p, 2);
+      v = x;
+      break;
+    }
+    case 3: {
+      uint16_t x;
+      std::memcpy(&x, p, 2);
+      v = x;
+      break;
+    }
+    case 4: {
+      int32_t x;
+      std::memcpy(&x, p, 4);
+      v = x;
+      break;
+    }
+    case 5: {
+      uint32_t x;
+      std::memcpy(&x, p, 4);
+      v = x;
+      break;
+    }
+    case 6: {
+      float x;
+      std::memcpy(&x, p, 4);
+      v = x;
+      break;
+    }
+    case 7: {
+      std::memcpy(&v, p, 8);
+      break;
+    }
   }
   p = start + kTypes[type].bytes;
   return v;
@@ -56,7 +94,8 @@ void neutral_attributes(MeshFile& mesh, const PlyData& data) {
   const auto& a = mesh.vertex_attributes;
   const Eigen::Index n = mesh.V.rows();
   mesh.normals = data.nx >= 0 && data.ny >= 0 && data.nz >= 0;
-  for (const auto& [u, v] : {std::pair{"s", "t"}, {"u", "v"}, {"texture_u", "texture_v"}, {"texture_s", "texture_t"}})
+  for (const auto& [u, v] :
+       {std::pair{"s", "t"}, {"u", "v"}, {"texture_u", "texture_v"}, {"texture_s", "texture_t"}})
     if (a.count(u) && a.count(v)) {
       mesh.texcoords.resize(n, 2);
       mesh.texcoords << a.at(u), a.at(v);
@@ -66,7 +105,8 @@ void neutral_attributes(MeshFile& mesh, const PlyData& data) {
   // Integer colours span their type (0..255 for uchar), floating-point ones 0..1.
   double highest = 1.0;
   for (const PlyProperty& property : data.elements[data.vertex_element].properties)
-    if (property.name == "red" && ply::kTypes[property.type].integer) highest = ply::kTypes[property.type].highest;
+    if (property.name == "red" && ply::kTypes[property.type].integer)
+      highest = ply::kTypes[property.type].highest;
   mesh.colours.resize(n, 3);
   mesh.colours << a.at("red"), a.at("green"), a.at("blue");
   mesh.colours /= highest;
@@ -100,15 +140,19 @@ void read_ply(const std::string& path, MeshFile& mesh) {
     if (keyword == "format") {
       std::string format;
       words >> format;
-      if (format == "binary_little_endian") data->binary = true;
-      else if (format == "binary_big_endian") data->binary = data->big_endian = true;
-      else if (format != "ascii") fail("unknown PLY format '" + format + "'");
+      if (format == "binary_little_endian")
+        data->binary = true;
+      else if (format == "binary_big_endian")
+        data->binary = data->big_endian = true;
+      else if (format != "ascii")
+        fail("unknown PLY format '" + format + "'");
     } else if (keyword == "element") {
       PlyElement element;
       std::string count_text, rest;
       words >> element.name >> count_text >> rest;
       unsigned long long count = 0;
-      const auto [end, error] = std::from_chars(count_text.data(), count_text.data() + count_text.size(), count);
+      const auto [end, error] =
+          std::from_chars(count_text.data(), count_text.data() + count_text.size(), count);
       if (element.name.empty() || count_text.empty() || error != std::errc() ||
           end != count_text.data() + count_text.size() || !rest.empty())
         fail("expected 'element NAME COUNT' with a whole COUNT, got '" + line + "'");
@@ -154,7 +198,8 @@ void read_ply(const std::string& path, MeshFile& mesh) {
     double v = 0.0;
     const auto [ptr, error] = std::from_chars(token.data(), token.data() + token.size(), v);
     if (error != std::errc() || ptr != token.data() + token.size() || !std::isfinite(v))
-      throw InputError(path + ": cannot read a finite number from '" + token + "' in the " + element + " data");
+      throw InputError(path + ": cannot read a finite number from '" + token + "' in the " + element +
+                       " data");
     if (v < kTypes[type].lowest || v > kTypes[type].highest || (kTypes[type].integer && v != std::floor(v)))
       throw InputError(path + ": '" + token + "' in the " + element + " data is not a " + kTypes[type].name +
                        " (the type the header gives it)");
@@ -167,7 +212,8 @@ void read_ply(const std::string& path, MeshFile& mesh) {
   for (const PlyElement& element : data->elements) {
     size_t least = 0;
     for (const PlyProperty& property : element.properties)
-      least += data->binary ? kTypes[property.count_type >= 0 ? property.count_type : property.type].bytes : 1;
+      least +=
+          data->binary ? kTypes[property.count_type >= 0 ? property.count_type : property.type].bytes : 1;
     least = std::max<size_t>(least, 1);
     if (element.count > body_bytes / least)
       throw InputError(path + ": the header declares " + std::to_string(element.count) + " " + element.name +
@@ -186,7 +232,8 @@ void read_ply(const std::string& path, MeshFile& mesh) {
         if (!(count >= 0 && count <= 1e6) || count != std::floor(count))
           throw InputError(path + ": bad list length in the " + element.name + " data");
         record.push_back(count);
-        for (int k = 0; k < static_cast<int>(count); ++k) record.push_back(value_of(property.type, element.name));
+        for (int k = 0; k < static_cast<int>(count); ++k)
+          record.push_back(value_of(property.type, element.name));
       }
   }
   // Vertices and faces.
@@ -235,7 +282,8 @@ void read_ply(const std::string& path, MeshFile& mesh) {
   for (size_t f = 0; f < faces.count; ++f) {
     const auto& record = faces.records[f];
     size_t at = 0;  // the list's position in the record: after the properties before it
-    for (int k = 0; k < list; ++k) at += faces.properties[k].count_type >= 0 ? 1 + static_cast<size_t>(record[at]) : 1;
+    for (int k = 0; k < list; ++k)
+      at += faces.properties[k].count_type >= 0 ? 1 + static_cast<size_t>(record[at]) : 1;
     const int corners = static_cast<int>(record[at]);
     if (corners < 3)
       throw InputError(path + ": face " + std::to_string(f) + " has " + std::to_string(corners) +

@@ -28,7 +28,7 @@ struct PlyElement {
 
 struct PlyData {
   bool binary = false;
-  bool big_endian = false;  // binary_big_endian (read and written back as such)
+  bool big_endian = false;                // binary_big_endian (read and written back as such)
   std::vector<std::string> header_lines;  // between "ply" and "end_header", comments included
   std::vector<PlyElement> elements;
   int vertex_element = -1;
@@ -42,7 +42,8 @@ void read_ply(const std::string& path, MeshFile& mesh);
 
 // "x y z" (and the row of `more`) per vertex, then "k i0 i1 ..." per polygon (0-based): the body
 // of an OFF file and of a plain ASCII PLY.
-std::string vertex_and_polygon_lines(const MeshFile& mesh, const Vertices& U, const Eigen::MatrixXd& more = {});
+std::string vertex_and_polygon_lines(const MeshFile& mesh, const Vertices& U,
+                                     const Eigen::MatrixXd& more = {});
 
 // The PLY text (or bytes) of `source` with positions U: in the source's own PLY form when it
 // was read from PLY, else a plain ASCII PLY of vertices and faces.

@@ -13,14 +13,15 @@ struct ScalarType {
   bool integer;
   double lowest, highest;  // what the type holds, so that what is read can be written back
 };
-inline constexpr ScalarType kTypes[] = {{"char", "int8", 1, true, -128.0, 127.0},
-                                 {"uchar", "uint8", 1, true, 0.0, 255.0},
-                                 {"short", "int16", 2, true, -32768.0, 32767.0},
-                                 {"ushort", "uint16", 2, true, 0.0, 65535.0},
-                                 {"int", "int32", 4, true, -2147483648.0, 2147483647.0},
-                                 {"uint", "uint32", 4, true, 0.0, 4294967295.0},
-                                 {"float", "float32", 4, false, -3.4028234663852886e38, 3.4028234663852886e38},
-                                 {"double", "float64", 8, false, -1.7976931348623157e308, 1.7976931348623157e308}};
+inline constexpr ScalarType kTypes[] = {
+    {"char", "int8", 1, true, -128.0, 127.0},
+    {"uchar", "uint8", 1, true, 0.0, 255.0},
+    {"short", "int16", 2, true, -32768.0, 32767.0},
+    {"ushort", "uint16", 2, true, 0.0, 65535.0},
+    {"int", "int32", 4, true, -2147483648.0, 2147483647.0},
+    {"uint", "uint32", 4, true, 0.0, 4294967295.0},
+    {"float", "float32", 4, false, -3.4028234663852886e38, 3.4028234663852886e38},
+    {"double", "float64", 8, false, -1.7976931348623157e308, 1.7976931348623157e308}};
 
 inline int type_index(const std::string& name) {
   for (int t = 0; t < 8; ++t)

@@ -24,14 +24,44 @@ void write_scalar(std::string& out, double v, int type, bool big_endian) {
   if (type == 6 && std::abs(v) > kTypes[6].highest)
     throw InputError("a position of " + std::to_string(v) + " does not fit the file's float coordinates");
   switch (type) {
-    case 0: { const auto x = static_cast<int8_t>(v); std::memcpy(bytes, &x, 1); break; }
-    case 1: { const auto x = static_cast<uint8_t>(v); std::memcpy(bytes, &x, 1); break; }
-    case 2: { const auto x = static_cast<int16_t>(v); std::memcpy(bytes, &x, 2); break; }
-    case 3: { const auto x = static_cast<uint16_t>(v); std::memcpy(bytes, &x, 2); break; }
-    case 4: { const auto x = static_cast<int32_t>(v); std::memcpy(bytes, &x, 4); break; }
-    case 5: { const auto x = static_cast<uint32_t>(v); std::memcpy(bytes, &x, 4); break; }
-    case 6: { const auto x = static_cast<float>(v); std::memcpy(bytes, &x, 4); break; }
-    case 7: std::memcpy(bytes, &v, 8); break;
+    case 0: {
+      const auto x = static_cast<int8_t>(v);
+      std::memcpy(bytes, &x, 1);
+      break;
+    }
+    case 1: {
+      const auto x = static_cast<uint8_t>(v);
+      std::memcpy(bytes, &x, 1);
+      break;
+    }
+    case 2: {
+      const auto x = static_cast<int16_t>(v);
+      std::memcpy(bytes, &x, 2);
+      break;
+    }
+    case 3: {
+      const auto x = static_cast<uint16_t>(v);
+      std::memcpy(bytes, &x, 2);
+      break;
+    }
+    case 4: {
+      const auto x = static_cast<int32_t>(v);
+      std::memcpy(bytes, &x, 4);
+      break;
+    }
+    case 5: {
+      const auto x = static_cast<uint32_t>(v);
+      std::memcpy(bytes, &x, 4);
+      break;
+    }
+    case 6: {
+      const auto x = static_cast<float>(v);
+      std::memcpy(bytes, &x, 4);
+      break;
+    }
+    case 7:
+      std::memcpy(bytes, &v, 8);
+      break;
   }
   char scratch[8];
   out.append(ply::host_order(bytes, kTypes[type].bytes, big_endian, scratch), kTypes[type].bytes);
@@ -67,7 +97,8 @@ namespace {
 // An ASCII PLY of what another format gave: positions, and the normals (recomputed), colours and
 // texture coordinates it had.
 std::string plain_ply(const MeshFile& source, const Vertices& U) {
-  std::string header = "format ascii 1.0\ncomment written by cubist\nelement vertex " + std::to_string(U.rows()) +
+  std::string header = "format ascii 1.0\ncomment written by cubist\nelement vertex " +
+                       std::to_string(U.rows()) +
                        "\nproperty double x\nproperty double y\nproperty double z\n";
   std::vector<Eigen::MatrixXd> columns;
   if (source.normals) {

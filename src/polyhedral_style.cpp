@@ -17,16 +17,17 @@ constexpr int max_directions = 32;
 // The directions made unit length, once they are checked: throws InputError naming the first
 // that is zero, not finite, parallel to another, or whose distance is not > 0.
 std::vector<Eigen::Vector3d> unit_directions(const std::vector<Eigen::Vector3d>& directions,
-                                             const std::vector<double>& distances, std::vector<std::string> labels) {
+                                             const std::vector<double>& distances,
+                                             std::vector<std::string> labels) {
   if (labels.size() != directions.size()) {
     labels.clear();
-    for (std::size_t k = 0; k < directions.size(); ++k) labels.push_back("direction " + std::to_string(k + 1));
+    for (std::size_t k = 0; k < directions.size(); ++k)
+      labels.push_back("direction " + std::to_string(k + 1));
   }
-  if (directions.size() != distances.size())
-    throw InputError("a style needs one distance per direction");
+  if (directions.size() != distances.size()) throw InputError("a style needs one distance per direction");
   if (directions.size() < 3 || directions.size() > max_directions)
-    throw InputError("a style needs 3 to " + std::to_string(max_directions) + " face-normal directions, not " +
-                     std::to_string(directions.size()));
+    throw InputError("a style needs 3 to " + std::to_string(max_directions) +
+                     " face-normal directions, not " + std::to_string(directions.size()));
   std::vector<Eigen::Vector3d> unit;
   for (std::size_t k = 0; k < directions.size(); ++k) {
     if (!directions[k].allFinite() || !(directions[k].norm() > 1e-12))
@@ -37,8 +38,9 @@ std::vector<Eigen::Vector3d> unit_directions(const std::vector<Eigen::Vector3d>&
   }
   const auto [smallest, largest] = std::minmax_element(distances.begin(), distances.end());
   if (*largest > 1e6 * *smallest)
-    throw InputError("the style's face distances span more than a factor of a million (" + std::to_string(*smallest) +
-                     " to " + std::to_string(*largest) + "): the far faces would never be reached");
+    throw InputError("the style's face distances span more than a factor of a million (" +
+                     std::to_string(*smallest) + " to " + std::to_string(*largest) +
+                     "): the far faces would never be reached");
   for (std::size_t j = 0; j < unit.size(); ++j)
     for (std::size_t k = j + 1; k < unit.size(); ++k)
       if (unit[j].cross(unit[k]).norm() < 1e-6)
@@ -53,7 +55,8 @@ std::vector<Eigen::Vector3d> unit_directions(const std::vector<Eigen::Vector3d>&
 }
 
 // The vertices of P on `plane` in order around its normal; none where fewer than three lie on it.
-std::vector<int> face_polygon(const StylePlane& plane, const std::vector<Eigen::Vector3d>& vertices, double eps) {
+std::vector<int> face_polygon(const StylePlane& plane, const std::vector<Eigen::Vector3d>& vertices,
+                              double eps) {
   std::vector<int> on;
   for (std::size_t v = 0; v < vertices.size(); ++v)
     if (std::abs(plane.normal.dot(vertices[v]) - plane.distance) <= eps) on.push_back(static_cast<int>(v));
@@ -97,8 +100,8 @@ PolyhedralStyle::PolyhedralStyle(std::string name, const std::vector<Eigen::Vect
         Eigen::Matrix3d N;
         N << planes[a].normal.transpose(), planes[b].normal.transpose(), planes[c].normal.transpose();
         if (std::abs(N.determinant()) < 1e-9) continue;
-        const Eigen::Vector3d y =
-            N.partialPivLu().solve(Eigen::Vector3d(planes[a].distance, planes[b].distance, planes[c].distance));
+        const Eigen::Vector3d y = N.partialPivLu().solve(
+            Eigen::Vector3d(planes[a].distance, planes[b].distance, planes[c].distance));
         const bool feasible = std::all_of(planes.begin(), planes.end(), [&](const StylePlane& p) {
           return p.normal.dot(y) <= p.distance + eps;
         });
@@ -127,8 +130,9 @@ PolyhedralStyle::PolyhedralStyle(std::string name, const std::vector<Eigen::Vect
       }
       // Caused by the directions and distances given, so a problem with the input.
       if (across < 0)
-        throw InputError("the style's faces do not close into a polyhedron (a face side has no neighbouring "
-                         "face): the distances leave it degenerate");
+        throw InputError(
+            "the style's faces do not close into a polyhedron (a face side has no neighbouring "
+            "face): the distances leave it degenerate");
       neighbours.push_back(planes[across]);
       const std::pair<int, int> ends{std::min(va, vb), std::max(va, vb)};
       if (std::find(edge_ends.begin(), edge_ends.end(), ends) == edge_ends.end()) edge_ends.push_back(ends);
@@ -143,7 +147,8 @@ PolyhedralStyle::PolyhedralStyle(std::string name, const std::vector<Eigen::Vect
   for (const auto& [a, b] : edge_ends) edges_.push_back({vertices_[a], vertices_[b] - vertices_[a]});
   if (faces_.size() < 4 || vertices_.size() < 4)
     throw InputError("the style's directions and distances make a degenerate polyhedron (" +
-                     std::to_string(faces_.size()) + " faces, " + std::to_string(vertices_.size()) + " vertices)");
+                     std::to_string(faces_.size()) + " faces, " + std::to_string(vertices_.size()) +
+                     " vertices)");
 }
 
 double PolyhedralStyle::support(const Eigen::Vector3d& y) const {
@@ -165,7 +170,8 @@ std::shared_ptr<const PolyhedralStyle> named_style(const std::string& name) {
     const double phi = std::numbers::phi;
     return std::make_shared<PolyhedralStyle>(
         name,
-        std::vector<Eigen::Vector3d>{{0, 1, phi}, {0, -1, phi}, {1, phi, 0}, {-1, phi, 0}, {phi, 0, 1}, {phi, 0, -1}},
+        std::vector<Eigen::Vector3d>{
+            {0, 1, phi}, {0, -1, phi}, {1, phi, 0}, {-1, phi, 0}, {phi, 0, 1}, {phi, 0, -1}},
         std::vector<double>(6, 1.0));
   }
   throw InputError("unknown style '" + name + "' (cube, octahedron, dodecahedron, or a file of directions)");

@@ -18,7 +18,7 @@ TriangleMesh icosphere(int levels) {
   TriangleMesh m;
   m.V.resize(12, 3);
   m.V << -1, t, 0, 1, t, 0, -1, -t, 0, 1, -t, 0,  //
-      0, -1, t, 0, 1, t, 0, -1, -t, 0, 1, -t,      //
+      0, -1, t, 0, 1, t, 0, -1, -t, 0, 1, -t,     //
       t, 0, -1, t, 0, 1, -t, 0, -1, -t, 0, 1;
   m.F.resize(20, 3);
   m.F << 0, 11, 5, 0, 5, 1, 0, 1, 7, 0, 7, 10, 0, 10, 11,  //
@@ -71,7 +71,8 @@ TriangleMesh bumpy_sphere(int n) {
   auto vertex = [&](int i, int j, int k) {
     const long key = (static_cast<long>(i) * (n + 1) + j) * (n + 1) + k;
     const auto [it, inserted] = index.emplace(key, static_cast<int>(points.size()));
-    if (inserted) points.push_back(Eigen::RowVector3d(2.0 * i / n - 1.0, 2.0 * j / n - 1.0, 2.0 * k / n - 1.0));
+    if (inserted)
+      points.push_back(Eigen::RowVector3d(2.0 * i / n - 1.0, 2.0 * j / n - 1.0, 2.0 * k / n - 1.0));
     return it->second;
   };
   std::vector<Eigen::RowVector3i> faces;
@@ -108,8 +109,8 @@ TriangleMesh bumpy_sphere(int n) {
     double r = 1.0;
     double frequency = 3.0, amplitude = 0.12;
     for (int octave = 0; octave < 7; ++octave, frequency *= 2.0, amplitude /= 1.8)
-      r += amplitude * std::sin(frequency * p.dot(d[0]) + octave) * std::sin(frequency * p.dot(d[1]) + 2.0 * octave) *
-           std::sin(frequency * p.dot(d[2]) + 0.5);
+      r += amplitude * std::sin(frequency * p.dot(d[0]) + octave) *
+           std::sin(frequency * p.dot(d[1]) + 2.0 * octave) * std::sin(frequency * p.dot(d[2]) + 0.5);
     m.V.row(static_cast<Eigen::Index>(i)) = r * p.transpose();
   }
   return m;
@@ -160,7 +161,8 @@ TriangleMesh sample_mesh(const std::string& name, int detail, long vertices) {
   if (vertices > 0) {
     if (name != "bumpy") throw InputError("--vertices sets the size of bumpy only; the others take --detail");
     if (vertices > 50'000'000) throw InputError("--vertices: at most 50000000");
-    return bumpy_sphere(std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(vertices - 2) / 6.0)))));
+    return bumpy_sphere(
+        std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(vertices - 2) / 6.0)))));
   }
   if (name == "bumpy") return bumpy_sphere(std::min(4 << detail, 4096));
   if (name == "sphere") return icosphere(detail);

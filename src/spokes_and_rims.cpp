@@ -30,8 +30,7 @@ IncidentFaces incident_faces(int vertex_count, const Faces& F) {
 }
 }  // namespace
 
-SpokesAndRims spokes_and_rims(const Vertices& V, const Faces& F,
-                              const Eigen::SparseMatrix<double>& L) {
+SpokesAndRims spokes_and_rims(const Vertices& V, const Faces& F, const Eigen::SparseMatrix<double>& L) {
   const int n = static_cast<int>(V.rows());
   const IncidentFaces inc = incident_faces(n, F);
   SpokesAndRims sr;

@@ -32,8 +32,7 @@ struct SpokesAndRims {
 };
 
 // L is the cotangent Laplacian of (V, F), which supplies w_ab = -L(a, b).
-SpokesAndRims spokes_and_rims(const Vertices& V, const Faces& F,
-                              const Eigen::SparseMatrix<double>& L);
+SpokesAndRims spokes_and_rims(const Vertices& V, const Faces& F, const Eigen::SparseMatrix<double>& L);
 
 // The spokes-and-rims right-hand side as a gather over vertex rotations. DESIGN.md writes it per
 // face: b_v = sum over faces f at v of Rbar_f g_vf, with Rbar_f the mean of the rotations of f's
@@ -42,7 +41,7 @@ SpokesAndRims spokes_and_rims(const Vertices& V, const Faces& F,
 // b_v = sum over x of R_x h_vx with h_vx = sum over the faces f holding both v and x of g_vf / 3:
 // about 7 terms per vertex (v and its neighbours), and no per-face rotations to form and store.
 struct RotationTerm {
-  int vertex;  // x
+  int vertex;      // x
   double rest[3];  // h_vx
 };
 struct RhsGather {

@@ -9,8 +9,7 @@ namespace cubist {
 namespace {
 class CpuBackend final : public StepBackend {
 public:
-  explicit CpuBackend(const StepInput& input)
-      : data_(input.local), rhs_(input.rhs), admm_(input.admm) {
+  explicit CpuBackend(const StepInput& input) : data_(input.local), rhs_(input.rhs), admm_(input.admm) {
     buffers_.reset(data_, admm_);
   }
 

@@ -20,7 +20,8 @@ void add_triangle(MeshFile& mesh) {
   mesh.polygon_offsets.push_back(static_cast<int>(mesh.polygon_corners.size()));
 }
 
-void read_binary(const std::string& path, const std::string& bytes, size_t count, MeshFile& mesh, StlData& stl) {
+void read_binary(const std::string& path, const std::string& bytes, size_t count, MeshFile& mesh,
+                 StlData& stl) {
   stl.binary = true;
   stl.header = bytes.substr(0, kHeaderBytes);
   stl.attributes.resize(count);
@@ -57,8 +58,7 @@ void read_ascii(const std::string& path, const std::string& bytes, MeshFile& mes
     if (!in_solid) {
       if (keyword != "solid") reader.fail(line, "not an STL file (expected 'solid', or a binary STL's size)");
       in_solid = true;
-      if (tokens.size() > 1)
-        stl.name = std::string(lines[l].substr(tokens[1].data() - lines[l].data()));
+      if (tokens.size() > 1) stl.name = std::string(lines[l].substr(tokens[1].data() - lines[l].data()));
       continue;
     }
     if (keyword == "facet") {
@@ -72,9 +72,11 @@ void read_ascii(const std::string& path, const std::string& bytes, MeshFile& mes
       if (++corners > 3) reader.fail(line, "a facet with more than three vertices");
       for (int c = 1; c <= 3; ++c) xyz.push_back(reader.number(tokens[c], line, "coordinate"));
     } else if (keyword == "endloop") {
-      if (corners != 3) reader.fail(line, "a facet needs three vertices, this one has " + std::to_string(corners));
+      if (corners != 3)
+        reader.fail(line, "a facet needs three vertices, this one has " + std::to_string(corners));
     } else if (keyword == "endfacet") {
-      if (corners != 3) reader.fail(line, "a facet needs three vertices, this one has " + std::to_string(corners));
+      if (corners != 3)
+        reader.fail(line, "a facet needs three vertices, this one has " + std::to_string(corners));
       add_triangle(mesh);
       corners = 0;
     } else if (keyword == "endsolid") {
@@ -118,7 +120,8 @@ void read_stl(const std::string& path, MeshFile& mesh) {
                      std::to_string(kHeaderBytes + 4 + kTriangleBytes * static_cast<size_t>(count)) +
                      " bytes), the file has " + std::to_string(bytes.size()) + " bytes");
   else
-    throw InputError(path + ": not an STL file (too short for a binary one, and not text starting with 'solid')");
+    throw InputError(path +
+                     ": not an STL file (too short for a binary one, and not text starting with 'solid')");
   if (mesh.polygon_count() == 0) throw InputError(path + ": no faces");
   mesh.stl = std::make_shared<const StlData>(std::move(stl));
 }
@@ -148,7 +151,8 @@ std::string stl_bytes(const MeshFile& source, const Vertices& U) {
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     for (int k = 0; k < 3; ++k)
       if ((U.row(F(f, k)).cwiseAbs().array() > 3.4e38).any())
-        throw InputError("a binary STL holds single-precision coordinates: positions beyond 3.4e38 cannot be written");
+        throw InputError(
+            "a binary STL holds single-precision coordinates: positions beyond 3.4e38 cannot be written");
   const bool keep_attributes = source.stl && source.stl->attributes.size() == static_cast<size_t>(F.rows());
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     float values[12];

@@ -34,7 +34,8 @@ Stylizer::Stylizer(const Vertices& V, const Faces& F, const StylizeOptions& opti
                    const BackendFactory& backend)
     : threads_(options.threads) {
   ThreadScope scope(threads_);
-  engine_ = std::make_unique<StylizerEngine>(V, F, options, backend ? backend : BackendFactory(make_cpu_backend));
+  engine_ =
+      std::make_unique<StylizerEngine>(V, F, options, backend ? backend : BackendFactory(make_cpu_backend));
 }
 
 Stylizer::Stylizer(Stylizer&&) noexcept = default;
@@ -60,7 +61,9 @@ const std::vector<IterationRecord>& Stylizer::history() const { return engine_->
 std::vector<LevelSummary> Stylizer::levels() const { return engine_->levels(); }
 
 void Stylizer::set_lambda(double lambda) { engine_->set_lambda(lambda); }
-void Stylizer::set_lambda(const Eigen::VectorXd& per_vertex_lambda) { engine_->set_lambda(per_vertex_lambda); }
+void Stylizer::set_lambda(const Eigen::VectorXd& per_vertex_lambda) {
+  engine_->set_lambda(per_vertex_lambda);
+}
 
 void Stylizer::set_vertex_axes(const std::vector<Eigen::Matrix3d>& axes) {
   ThreadScope scope(threads_);

@@ -20,8 +20,7 @@ namespace cubist {
 namespace {
 void require_finite_nonnegative(double value, const char* name) {
   if (!std::isfinite(value) || value < 0.0)
-    throw InputError(std::string(name) + " must be a finite number >= 0, got " +
-                     std::to_string(value));
+    throw InputError(std::string(name) + " must be a finite number >= 0, got " + std::to_string(value));
 }
 
 // A proper rotation to 1e-9: what the cube's axes, global or per vertex, must be.
@@ -39,11 +38,16 @@ void validate_mesh(const Vertices& V, const Faces& F) {
 
 const char* to_string(StopReason reason) {
   switch (reason) {
-    case StopReason::running: return "running";
-    case StopReason::reldV: return "reldV";
-    case StopReason::energy: return "energy";
-    case StopReason::time_budget: return "time_budget";
-    case StopReason::max_iterations: return "max_iterations";
+    case StopReason::running:
+      return "running";
+    case StopReason::reldV:
+      return "reldV";
+    case StopReason::energy:
+      return "energy";
+    case StopReason::time_budget:
+      return "time_budget";
+    case StopReason::max_iterations:
+      return "max_iterations";
   }
   return "?";
 }
@@ -73,11 +77,11 @@ void StylizeOptions::validate() const {
 }
 
 StylizerEngine::StylizerEngine(const Vertices& V, const Faces& F, const StylizeOptions& options,
-                   const BackendFactory& backend)
+                               const BackendFactory& backend)
     : StylizerEngine(V, F, options, backend, 0) {}
 
 StylizerEngine::StylizerEngine(const Vertices& V, const Faces& F, const StylizeOptions& options,
-                   const BackendFactory& backend, int depth)
+                               const BackendFactory& backend, int depth)
     : options_(options), V_input_(V), F_(F), depth_(depth) {
   const auto setup_start = Clock::now();
   options_.validate();
@@ -92,7 +96,8 @@ StylizerEngine::StylizerEngine(const Vertices& V, const Faces& F, const StylizeO
 
   // A simplified mesh is full of obtuse triangles, whose negative cotangent weights would leave
   // the coarse energy unbounded below: coarse levels always use non-negative weights.
-  const Weights requested = depth_ > 0 && options_.weights == Weights::cotan ? Weights::clamped : options_.weights;
+  const Weights requested =
+      depth_ > 0 && options_.weights == Weights::cotan ? Weights::clamped : options_.weights;
   EdgeWeights weights = edge_weights(V_, F_, requested);
   weights_ = {weights.scheme, weights.negative, weights.flips};
   C_ = std::move(weights.C);
@@ -120,7 +125,6 @@ StylizerEngine::StylizerEngine(const Vertices& V, const Faces& F, const StylizeO
   build_coarse_levels(backend);
 }
 
-
 void StylizerEngine::set_lambda(double lambda) {
   require_finite_nonnegative(lambda, "lambda");
   options_.lambda = lambda;
@@ -133,8 +137,8 @@ void StylizerEngine::set_lambda(double lambda) {
 
 void StylizerEngine::set_lambda(const Eigen::VectorXd& per_vertex_lambda) {
   if (per_vertex_lambda.size() != V_.rows())
-    throw InputError("per-vertex lambda has " + std::to_string(per_vertex_lambda.size()) +
-                     " values for " + std::to_string(V_.rows()) + " vertices");
+    throw InputError("per-vertex lambda has " + std::to_string(per_vertex_lambda.size()) + " values for " +
+                     std::to_string(V_.rows()) + " vertices");
   for (Eigen::Index i = 0; i < per_vertex_lambda.size(); ++i)
     require_finite_nonnegative(per_vertex_lambda(i), "lambda");
   data_.style_weight = per_vertex_lambda.cwiseProduct(areas_);
@@ -323,8 +327,9 @@ void StylizerEngine::check_pin_targets(const Vertices& targets) const {
 Vertices StylizerEngine::pin_targets(const std::vector<int>& pinned) const {
   Vertices targets(pinned.size(), 3);
   for (size_t k = 0; k < pinned.size(); ++k)
-    targets.row(k) = k < user_pins_.size() ? Eigen::RowVector3d(frame_.to_normalised(user_targets_.row(k)).row(0))
-                                           : Eigen::RowVector3d(V_.row(pinned[k]));
+    targets.row(k) = k < user_pins_.size()
+                         ? Eigen::RowVector3d(frame_.to_normalised(user_targets_.row(k)).row(0))
+                         : Eigen::RowVector3d(V_.row(pinned[k]));
   return targets;
 }
 
@@ -361,9 +366,9 @@ Vertices StylizerEngine::positions() const {
 EnergyTerms StylizerEngine::energy() const {
   // Started from this solver's ADMM state once it has run: at a million vertices that is a
   // few seconds less than refitting from the pure-ARAP rotations, for the same optimum.
-  const EnergyEvaluation e = evaluate_energy(data_, V_, F_, U_, evaluation_admm(),
-                                             history_.empty() || coarse_ ? std::vector<AdmmState>{}
-                                                                          : backend_->warm_start());
+  const EnergyEvaluation e =
+      evaluate_energy(data_, V_, F_, U_, evaluation_admm(),
+                      history_.empty() || coarse_ ? std::vector<AdmmState>{} : backend_->warm_start());
   return {e.arap, e.l1};
 }
 

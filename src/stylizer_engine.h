@@ -73,7 +73,7 @@ public:
 private:
   // A coarse level: V, F in the finer level's normalised frame.
   StylizerEngine(const Vertices& V, const Faces& F, const StylizeOptions& options,
-           const BackendFactory& backend, int depth);
+                 const BackendFactory& backend, int depth);
   void build_coarse_levels(const BackendFactory& backend);
   // The coarse level has stopped: its rotations, carried to this mesh, start this level.
   void take_coarse_solution();
@@ -112,14 +112,14 @@ private:
   void start_solver_build();
   std::unique_ptr<StepBackend> backend_;
   std::optional<AndersonAcceleration> anderson_;
-  Vertices anderson_x_;             // x_k while the global step writes G(x_k) into U_
-  bool extrapolated_ = false;       // U_ came from Anderson, not yet checked against the energy
-  double accepted_energy_ = 0.0;    // the energy of the last iterate kept
+  Vertices anderson_x_;           // x_k while the global step writes G(x_k) into U_
+  bool extrapolated_ = false;     // U_ came from Anderson, not yet checked against the energy
+  double accepted_energy_ = 0.0;  // the energy of the last iterate kept
   std::vector<IterationRecord> history_;
-  int depth_ = 0;             // this StylizerEngine's level: 0 for the input mesh
-  int level_iterations_ = 0;  // of this level only
-  double previous_energy_ = std::nan("");  // of this level's last iteration
-  std::unique_ptr<StylizerEngine> coarse_;       // the next coarser level while it runs
+  int depth_ = 0;                           // this StylizerEngine's level: 0 for the input mesh
+  int level_iterations_ = 0;                // of this level only
+  double previous_energy_ = std::nan("");   // of this level's last iteration
+  std::unique_ptr<StylizerEngine> coarse_;  // the next coarser level while it runs
   CoarseLevel coarse_link_;
   std::vector<LevelSummary> finished_levels_;  // coarser levels that have stopped
   double setup_s_ = 0.0, level_seconds_ = 0.0;

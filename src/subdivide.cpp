@@ -21,7 +21,8 @@ MidpointSplit split(Eigen::Index n, const Faces& F) {
   MidpointSplit out;
   auto middle = [&](int a, int b) {
     const long long key = std::min(a, b) * static_cast<long long>(n) + std::max(a, b);
-    auto [it, inserted] = midpoint.try_emplace(key, static_cast<int>(n + static_cast<Eigen::Index>(out.halved.size())));
+    auto [it, inserted] =
+        midpoint.try_emplace(key, static_cast<int>(n + static_cast<Eigen::Index>(out.halved.size())));
     if (inserted) out.halved.push_back({a, b});
     return it->second;
   };

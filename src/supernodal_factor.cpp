@@ -143,9 +143,8 @@ namespace {
 // supernodes of a mesh Laplacian are one to four columns wide, and unrolled loops over them keep
 // the block's right-hand sides in registers), 0 takes it from the argument.
 template <int Width>
-void forward_block(int width_argument, const double* v, const int* rows, int row_count,
-                   int direct_count, const int* separator_slot, double* y, double* block_y,
-                   double* separator_updates) {
+void forward_block(int width_argument, const double* v, const int* rows, int row_count, int direct_count,
+                   const int* separator_slot, double* y, double* block_y, double* separator_updates) {
   const int width = Width > 0 ? Width : width_argument;
   for (int t = 0; t + 1 < width; ++t) {
     const double yt[3] = {block_y[3 * t], block_y[3 * t + 1], block_y[3 * t + 2]};
@@ -167,8 +166,8 @@ void forward_block(int width_argument, const double* v, const int* rows, int row
 }
 
 template <int Width>
-void backward_block(int width_argument, const double* block, const double* inverse_D,
-                    const int* rows, int row_count, const double* y, double* block_y, double* sums) {
+void backward_block(int width_argument, const double* block, const double* inverse_D, const int* rows,
+                    int row_count, const double* y, double* block_y, double* sums) {
   const int width = Width > 0 ? Width : width_argument;
   for (int t = 0; t < width; ++t)
     for (int c = 0; c < 3; ++c) sums[3 * t + c] = block_y[3 * t + c] * inverse_D[t];
@@ -181,8 +180,8 @@ void backward_block(int width_argument, const double* block, const double* inver
   }
   for (int t = width - 1; t >= 0; --t) {
     // Column t of the block's strictly lower part starts after columns 0..t-1.
-    const double* column = block + static_cast<std::ptrdiff_t>(t) * (width - 1) -
-                           static_cast<std::ptrdiff_t>(t) * (t - 1) / 2;
+    const double* column =
+        block + static_cast<std::ptrdiff_t>(t) * (width - 1) - static_cast<std::ptrdiff_t>(t) * (t - 1) / 2;
     for (int j = t + 1; j < width; ++j)
       for (int c = 0; c < 3; ++c) sums[3 * t + c] -= column[j - t - 1] * block_y[3 * j + c];
     for (int c = 0; c < 3; ++c) block_y[3 * t + c] = sums[3 * t + c];
@@ -202,11 +201,16 @@ void SupernodalFactor::forward(const Supernode& node, double* y, double* separat
   double* block_y = y + 3 * static_cast<std::ptrdiff_t>(node.first_column);
   const int* slot = separator_slot_.data();
   switch (node.columns) {
-    case 1: return forward_block<1>(1, v, rows, count, direct, slot, y, block_y, separator_updates);
-    case 2: return forward_block<2>(2, v, rows, count, direct, slot, y, block_y, separator_updates);
-    case 3: return forward_block<3>(3, v, rows, count, direct, slot, y, block_y, separator_updates);
-    case 4: return forward_block<4>(4, v, rows, count, direct, slot, y, block_y, separator_updates);
-    default: return forward_block<0>(node.columns, v, rows, count, direct, slot, y, block_y, separator_updates);
+    case 1:
+      return forward_block<1>(1, v, rows, count, direct, slot, y, block_y, separator_updates);
+    case 2:
+      return forward_block<2>(2, v, rows, count, direct, slot, y, block_y, separator_updates);
+    case 3:
+      return forward_block<3>(3, v, rows, count, direct, slot, y, block_y, separator_updates);
+    case 4:
+      return forward_block<4>(4, v, rows, count, direct, slot, y, block_y, separator_updates);
+    default:
+      return forward_block<0>(node.columns, v, rows, count, direct, slot, y, block_y, separator_updates);
   }
 }
 
@@ -219,11 +223,16 @@ void SupernodalFactor::backward(const Supernode& node, double* y, double* sums) 
   const int count = node.row_end - node.row_begin;
   double* block_y = y + 3 * static_cast<std::ptrdiff_t>(node.first_column);
   switch (node.columns) {
-    case 1: return backward_block<1>(1, block, inverse_D, rows, count, y, block_y, sums);
-    case 2: return backward_block<2>(2, block, inverse_D, rows, count, y, block_y, sums);
-    case 3: return backward_block<3>(3, block, inverse_D, rows, count, y, block_y, sums);
-    case 4: return backward_block<4>(4, block, inverse_D, rows, count, y, block_y, sums);
-    default: return backward_block<0>(node.columns, block, inverse_D, rows, count, y, block_y, sums);
+    case 1:
+      return backward_block<1>(1, block, inverse_D, rows, count, y, block_y, sums);
+    case 2:
+      return backward_block<2>(2, block, inverse_D, rows, count, y, block_y, sums);
+    case 3:
+      return backward_block<3>(3, block, inverse_D, rows, count, y, block_y, sums);
+    case 4:
+      return backward_block<4>(4, block, inverse_D, rows, count, y, block_y, sums);
+    default:
+      return backward_block<0>(node.columns, block, inverse_D, rows, count, y, block_y, sums);
   }
 }
 

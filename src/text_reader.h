@@ -40,9 +40,7 @@ public:
   [[noreturn]] void fail(int line, const std::string& message) const {
     throw InputError(path_ + ":" + std::to_string(line) + ": " + message);
   }
-  [[noreturn]] void fail(const std::string& message) const {
-    throw InputError(path_ + ": " + message);
-  }
+  [[noreturn]] void fail(const std::string& message) const { throw InputError(path_ + ": " + message); }
   double number(std::string_view token, int line, const char* what) const {
     if (!token.empty() && token.front() == '+') token.remove_prefix(1);
     double value = 0.0;

@@ -63,7 +63,8 @@ int flipped_faces(const Vertices& rest, const Vertices& deformed, const Faces& F
   return flipped;
 }
 
-double cubeness(const Vertices& V, const Faces& F, const Eigen::Matrix3d& axes, const PolyhedralStyle* style) {
+double cubeness(const Vertices& V, const Faces& F, const Eigen::Matrix3d& axes,
+                const PolyhedralStyle* style) {
   const Vertices N = face_normals(V, F);
   const Eigen::VectorXd A = face_areas(V, F);
   double weighted = 0.0;

@@ -33,8 +33,7 @@ int flipped_faces(const Vertices& rest, const Vertices& deformed, const Faces& F
 // Area-weighted mean over faces of |n_f|_1: 1 when every face faces an axis, sqrt(3) at most.
 // `axes` (columns) measures it against a rotated cube; with a polyhedral style, the mean of
 // h_P(A^T n_f), 1 when every face faces one of P's.
-double cubeness(const Vertices& V, const Faces& F,
-                const Eigen::Matrix3d& axes = Eigen::Matrix3d::Identity(),
+double cubeness(const Vertices& V, const Faces& F, const Eigen::Matrix3d& axes = Eigen::Matrix3d::Identity(),
                 const PolyhedralStyle* style = nullptr);
 
 }  // namespace cubist

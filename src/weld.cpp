@@ -98,7 +98,8 @@ std::vector<int> weld_map(const Vertices& V, double tolerance, std::vector<int>&
 }  // namespace
 
 Weld weld_vertices(const Vertices& V, const Faces& F, double tolerance, bool weld) {
-  if (!(tolerance >= 0.0) || !std::isfinite(tolerance)) throw InputError("the weld tolerance must be finite and >= 0");
+  if (!(tolerance >= 0.0) || !std::isfinite(tolerance))
+    throw InputError("the weld tolerance must be finite and >= 0");
   Weld w;
   if (weld) {
     // Cells are counted in ints: a tolerance below 1e-9 of the extent is taken as exact.
@@ -130,7 +131,8 @@ Weld weld_vertices(const Vertices& V, const Faces& F, double tolerance, bool wel
 
 Vertices Weld::scatter(const Vertices& welded) const {
   Vertices out(static_cast<Eigen::Index>(of_input.size()), 3);
-  for (size_t i = 0; i < of_input.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = welded.row(of_input[i]);
+  for (size_t i = 0; i < of_input.size(); ++i)
+    out.row(static_cast<Eigen::Index>(i)) = welded.row(of_input[i]);
   return out;
 }
 

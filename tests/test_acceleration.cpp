@@ -145,9 +145,9 @@ TEST_CASE("coarse to fine: the same stylization as the plain iteration to 1e-4")
   CHECK(s.history().front().level == 1);
   CHECK(s.history().back().level == 0);
   const Outcome fast = outcome(s, m, options), reference = run(m, reference_options(options));
-  MESSAGE("coarse to fine: " << levels[0].iterations << " + " << levels[1].iterations << " iterations, energy "
-                             << fast.energy << " against " << reference.energy << " (plain, 1e-4, "
-                             << reference.iterations << " iterations)");
+  MESSAGE("coarse to fine: " << levels[0].iterations << " + " << levels[1].iterations
+                             << " iterations, energy " << fast.energy << " against " << reference.energy
+                             << " (plain, 1e-4, " << reference.iterations << " iterations)");
   check_same_stylization(fast, reference);
 }
 
@@ -165,7 +165,8 @@ TEST_CASE("coarse to fine: per-vertex lambda, orientations, pins, axis weights a
     if (m.V(i, 0) < 0.0) lambda(i) = 0.0;
   cases.push_back({"per-vertex lambda", {}, [lambda](Stylizer& s) { s.set_lambda(lambda); }});
   std::vector<Eigen::Matrix3d> axes(n);
-  for (int i = 0; i < n; ++i) axes[i] = Eigen::AngleAxisd(0.7 * m.V(i, 2), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  for (int i = 0; i < n; ++i)
+    axes[i] = Eigen::AngleAxisd(0.7 * m.V(i, 2), Eigen::Vector3d::UnitZ()).toRotationMatrix();
   cases.push_back({"local orientations", {}, [axes](Stylizer& s) { s.set_vertex_axes(axes); }});
   Vertices targets(2, 3);
   targets << m.V.row(5) * 1.2, m.V.row(n - 7);
@@ -190,8 +191,8 @@ TEST_CASE("coarse to fine: per-vertex lambda, orientations, pins, axis weights a
     b.run();
     REQUIRE(a.levels().size() == 2);
     const Outcome fast = outcome(a, m, hierarchical), reference = outcome(b, m, flat);
-    MESSAGE(c.name << ": energy " << fast.energy << " against " << reference.energy << ", fit " << fast.cubeness
-                   << " against " << reference.cubeness);
+    MESSAGE(c.name << ": energy " << fast.energy << " against " << reference.energy << ", fit "
+                   << fast.cubeness << " against " << reference.cubeness);
     // Both stop at reldV < 1e-3 short of a converged fit where the iteration is slow (the
     // octahedron: 1.3403 and 1.3244 here; 1.3295 and 1.3262 at 1e-4, the coarse-to-fine one at
     // the lower energy), so the fits may differ by more than the plain-run bar's 0.005.

@@ -9,28 +9,30 @@
 #include "test_files.h"
 
 using namespace cubist;
-using cubist::testing::TempDir;
 using cubist::testing::run_cubist;
+using cubist::testing::TempDir;
 using cubist::testing::write_text;
 
 namespace {
 
 // A PLY of a small sphere with normals, 8-bit colours and texture coordinates s, t.
 std::string attributed_ply(const TriangleMesh& m) {
-  std::string text = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(m.V.rows()) +
-                     "\nproperty float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\n"
-                     "property float nz\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
-                     "property float s\nproperty float t\nelement face " + std::to_string(m.F.rows()) +
-                     "\nproperty list uchar int vertex_indices\nend_header\n";
+  std::string text =
+      "ply\nformat ascii 1.0\nelement vertex " + std::to_string(m.V.rows()) +
+      "\nproperty float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\n"
+      "property float nz\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
+      "property float s\nproperty float t\nelement face " +
+      std::to_string(m.F.rows()) + "\nproperty list uchar int vertex_indices\nend_header\n";
   for (Eigen::Index i = 0; i < m.V.rows(); ++i) {
     const Eigen::RowVector3d p = m.V.row(i), n = p.normalized();
     text += std::to_string(p(0)) + ' ' + std::to_string(p(1)) + ' ' + std::to_string(p(2)) + ' ' +
             std::to_string(n(0)) + ' ' + std::to_string(n(1)) + ' ' + std::to_string(n(2)) + ' ' +
-            std::to_string(i % 256) + ' ' + std::to_string((7 * i) % 256) + " 255 " + std::to_string(0.25 * p(0) + 0.5) +
-            ' ' + std::to_string(0.125 * static_cast<double>(i)) + '\n';
+            std::to_string(i % 256) + ' ' + std::to_string((7 * i) % 256) + " 255 " +
+            std::to_string(0.25 * p(0) + 0.5) + ' ' + std::to_string(0.125 * static_cast<double>(i)) + '\n';
   }
   for (Eigen::Index f = 0; f < m.F.rows(); ++f)
-    text += "3 " + std::to_string(m.F(f, 0)) + ' ' + std::to_string(m.F(f, 1)) + ' ' + std::to_string(m.F(f, 2)) + '\n';
+    text += "3 " + std::to_string(m.F(f, 0)) + ' ' + std::to_string(m.F(f, 1)) + ' ' +
+            std::to_string(m.F(f, 2)) + '\n';
   return text;
 }
 
@@ -90,7 +92,7 @@ TEST_CASE("an OBJ's texture coordinates go to other formats only where they are 
   write_mesh(dir.file("quad.ply"), quad, quad.V);  // OBJ -> PLY: 8-bit colours, exact UVs
   const MeshFile ply = read_mesh(dir.file("quad.ply"));
   CHECK(ply.texcoords == quad.texcoords);
-  CHECK(ply.colours == quad.colours);  // 0 and 1 survive 8 bits exactly
+  CHECK(ply.colours == quad.colours);              // 0 and 1 survive 8 bits exactly
   write_mesh(dir.file("quad.glb"), quad, quad.V);  // OBJ -> glTF -> OBJ
   const MeshFile glb = read_mesh(dir.file("quad.glb"));
   write_mesh(dir.file("again.obj"), glb, glb.V);
@@ -99,12 +101,14 @@ TEST_CASE("an OBJ's texture coordinates go to other formats only where they are 
   CHECK(again.colours == glb.colours);
   CHECK((again.texcoords - quad.texcoords).cwiseAbs().maxCoeff() < 1e-7);
 
-  write_text(dir.file("seam.obj"), "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.5 0.5\n"
-                                   "f 1/1 2/2 3/3\nf 1/5 3/3 4/4\n");  // vertex 1 has two
+  write_text(dir.file("seam.obj"),
+             "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.5 0.5\n"
+             "f 1/1 2/2 3/3\nf 1/5 3/3 4/4\n");  // vertex 1 has two
   const MeshFile seam = read_mesh(dir.file("seam.obj"));
   CHECK(seam.texcoords.rows() == 0);
   CHECK(seam.texcoords_at_seams);
-  CHECK(contains(lost_in_conversion(seam, MeshFormat::glb), "texture coordinates (not one per vertex: UV seams)"));
+  CHECK(contains(lost_in_conversion(seam, MeshFormat::glb),
+                 "texture coordinates (not one per vertex: UV seams)"));
 }
 
 TEST_CASE("cubist subdivide interpolates colours and texture coordinates") {

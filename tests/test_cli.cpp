@@ -11,10 +11,10 @@
 #include "cubist/weld.h"
 #include "test_files.h"
 
-using cubist::testing::Run;
-using cubist::testing::TempDir;
 using cubist::testing::read_text;
+using cubist::testing::Run;
 using cubist::testing::run_cubist;
+using cubist::testing::TempDir;
 using cubist::testing::write_text;
 
 namespace {
@@ -40,16 +40,16 @@ void check_refused(const std::string& arguments, const std::string& expected,
 void check_bad_control_file(const TempDir& dir, const std::string& sample, const std::string& option,
                             const std::string& contents, const std::string& expected) {
   write_text(dir.file("bad.txt"), contents);
-  check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' " + option + " '" +
-                    dir.file("bad.txt") + "'",
-                expected, dir.file("x.obj"));
+  check_refused(
+      "stylize '" + sample + "' -o '" + dir.file("x.obj") + "' " + option + " '" + dir.file("bad.txt") + "'",
+      expected, dir.file("x.obj"));
 }
 }  // namespace
 
 TEST_CASE("help and version exit 0") {
-  for (const char* arguments : {"--help", "--version", "stylize --help", "energy --help",
-                                "generate --help", "subdivide --help", "bench --help", "render --help",
-                                "preview --help", "devices --help"}) {
+  for (const char* arguments :
+       {"--help", "--version", "stylize --help", "energy --help", "generate --help", "subdivide --help",
+        "bench --help", "render --help", "preview --help", "devices --help"}) {
     const Run run = run_cubist(arguments);
     CAPTURE(arguments);
     CHECK(run.exit_code == 0);
@@ -107,18 +107,20 @@ TEST_CASE("bad input: a clear one-line error, a non-zero exit and no output") {
   check_refused("stylize '" + dir.file("empty.obj") + "' -o '" + out + "'", "no faces", out);
   write_text(dir.file("flat.obj"), "v 1 1 1\nv 1 1 1\nv 1 1 1\nf 1 2 3\n");
   check_refused("stylize '" + dir.file("flat.obj") + "' -o '" + out + "'", "coincide", out);
-  for (const char* option : {"--lambda -1", "--lambda nan", "--lambda inf", "--tol -0.5",
-                             "--tol nan", "--max-iters -3", "--lambda abc"})
+  for (const char* option : {"--lambda -1", "--lambda nan", "--lambda inf", "--tol -0.5", "--tol nan",
+                             "--max-iters -3", "--lambda abc"})
     check_refused("stylize '" + good + "' -o '" + out + "' " + option, "must be", out);
   check_refused("stylize '" + good + "' -o '" + dir.file("out.xyz") + "'", "unknown mesh format",
                 dir.file("out.xyz"));
   check_refused("stylize '" + good + "'", "--output is required", out);
   check_refused("energy '" + good + "' '" + dir.file("missing.obj") + "'", "no such file", out);
   // Every output path is checked before the work: none is written when one cannot be.
-  check_refused("stylize '" + good + "' -o '" + out + "' --log '" + out + "'", "the same file as another", out);
+  check_refused("stylize '" + good + "' -o '" + out + "' --log '" + out + "'", "the same file as another",
+                out);
   check_refused("stylize '" + good + "' -o '" + out + "' --stats '" + dir.file("missing/s.json") + "'",
                 "does not exist", out);
-  check_refused("stylize '" + good + "' -o '" + good + "'", "the same file as another input", dir.file("never"));
+  check_refused("stylize '" + good + "' -o '" + good + "'", "the same file as another input",
+                dir.file("never"));
   check_refused("stylize '" + good + "' -o '" + out + "' --threads 100000", "at most", out);
   write_text(dir.file("far_pin.txt"), "0 1e300 0 0\n");
   check_refused("stylize '" + good + "' -o '" + out + "' --pin '" + dir.file("far_pin.txt") + "'",
@@ -130,13 +132,15 @@ TEST_CASE("bad input: a clear one-line error, a non-zero exit and no output") {
   check_refused("stylize '" + dir.file("zero.obj") + "' -o '" + out + "'", "not a regular file", out);
   // Coordinates near 1e308: the mean is taken without overflow, a box that overflows is refused.
   write_text(dir.file("huge.obj"), "v 1e308 0 0\nv -1e308 0 0\nv 0 1e308 0\nf 1 2 3\n");
-  check_refused("stylize '" + dir.file("huge.obj") + "' -o '" + out + "'", "too large for double precision", out);
+  check_refused("stylize '" + dir.file("huge.obj") + "' -o '" + out + "'", "too large for double precision",
+                out);
   write_text(dir.file("far.obj"), "v 1e308 0 0\nv 0.9e308 0 0\nv 1e308 1e307 0\nf 1 2 3\n");
   CHECK(run_cubist("stylize -q '" + dir.file("far.obj") + "' -o '" + out + "'").exit_code == 0);
   std::filesystem::remove(out);
   check_refused("stylize '" + good + "' -o '" + out + "' --lambda 1e300", "at most 10000", out);
-  check_refused("stylize '" + good + "' -o '" + out + "' --render '" + dir.file("r.png") + "' --size 64x64junk",
-                "expected WxH", out);
+  check_refused(
+      "stylize '" + good + "' -o '" + out + "' --render '" + dir.file("r.png") + "' --size 64x64junk",
+      "expected WxH", out);
 }
 
 TEST_CASE("a failed run does not clobber an existing output") {
@@ -158,8 +162,9 @@ TEST_CASE("OBJ extras survive a stylize run; quads stay quads") {
     cube += "v " + std::to_string(i & 1) + " " + std::to_string((i >> 1) & 1) + " " +
             std::to_string((i >> 2) & 1) + "\n";
   cube += "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl paint\n";
-  cube += "f 1/1 3/2 4/3 2/4\nf 5/1 6/2 8/3 7/4\nf 1/1 2/2 6/3 5/4\n"
-          "f 3/1 7/2 8/3 4/4\nf 1/1 5/2 7/3 3/4\nf 2/1 4/2 8/3 6/4\n";
+  cube +=
+      "f 1/1 3/2 4/3 2/4\nf 5/1 6/2 8/3 7/4\nf 1/1 2/2 6/3 5/4\n"
+      "f 3/1 7/2 8/3 4/4\nf 1/1 5/2 7/3 3/4\nf 2/1 4/2 8/3 6/4\n";
   write_text(dir.file("cube.obj"), cube);
   const std::string out = dir.file("out.obj");
   const Run run = run_cubist("stylize '" + dir.file("cube.obj") + "' -o '" + out + "' --lambda 0.5");
@@ -177,8 +182,8 @@ TEST_CASE("the non-manifold Klein bottle stylizes or fails cleanly") {
   if (shared.empty()) return;
   TempDir dir;
   const std::string out = dir.file("klein.obj");
-  const Run run = run_cubist("stylize '" + (shared / "meshes" / "kleinBottle.obj").string() +
-                             "' -o '" + out + "' --stats '" + dir.file("k.json") + "'");
+  const Run run = run_cubist("stylize '" + (shared / "meshes" / "kleinBottle.obj").string() + "' -o '" + out +
+                             "' --stats '" + dir.file("k.json") + "'");
   CAPTURE(run.output);
   CHECK(run.exit_code == 0);
   CHECK(std::filesystem::exists(out));
@@ -202,7 +207,8 @@ TEST_CASE("stopping rules, the CSV log, per-vertex lambda and the warm start swi
   CHECK(plain["stop_reason"] == "reldV");
   const std::string csv = read_text(dir.file("log.csv"));
   CHECK(csv.rfind("iteration,energy,arap,l1,reldV,energy_change,admm_mean,admm_max,admm_capped,"
-                  "primal_mean,primal_max,dual_mean,dual_max,local_ms,transfer_ms,global_ms\n", 0) == 0);
+                  "primal_mean,primal_max,dual_mean,dual_max,local_ms,transfer_ms,global_ms\n",
+                  0) == 0);
   CHECK(line_count(csv) == plain["iterations"].get<int>() + 1);
   CHECK(plain["history"][0]["energy_change"].is_null());
   CHECK(plain["history"][1]["energy_change"].get<double>() > 0.0);
@@ -219,7 +225,8 @@ TEST_CASE("stopping rules, the CSV log, per-vertex lambda and the warm start swi
   // The warm start's worth in DESIGN's iteration, with the authors' absolute ADMM constants.
   const nlohmann::json cold = stats_of("--plain --no-warm-start --max-iters 30");
   const nlohmann::json warm = stats_of("--plain --max-iters 30");
-  CHECK(cold["history"][29]["admm_mean"].get<double>() > 2.0 * warm["history"][29]["admm_mean"].get<double>());
+  CHECK(cold["history"][29]["admm_mean"].get<double>() >
+        2.0 * warm["history"][29]["admm_mean"].get<double>());
 
   // Per-vertex lambda: all zero keeps the shape; a wrong count or a bad value is refused.
   const int n = plain["mesh"]["vertices"];
@@ -229,7 +236,8 @@ TEST_CASE("stopping rules, the CSV log, per-vertex lambda and the warm start swi
   CHECK(stats_of("--lambda-file '" + dir.file("zero.txt") + "'")["energy"]["energy"].get<double>() < 1e-12);
   check_bad_control_file(dir, sample, "--lambda-file", "0.2\n0.3\n",
                          "2 values for " + std::to_string(n) + " vertices");
-  check_bad_control_file(dir, sample, "--lambda-file", "0.2\n-1\n", "bad.txt:2: lambda must be finite and >= 0");
+  check_bad_control_file(dir, sample, "--lambda-file", "0.2\n-1\n",
+                         "bad.txt:2: lambda must be finite and >= 0");
 }
 
 TEST_CASE("--orientation, --axis-weights and --pin from the command line") {
@@ -287,8 +295,8 @@ TEST_CASE("non-uniform cubeness: a lambda-0 region stays near its rest shape, co
     return std::sqrt((fitted - to).squaredNorm() / static_cast<double>(patch.size()));
   };
   const double inside = shape_change({0.9, 0, 0}), outside = shape_change({-0.9, 0, 0});
-  MESSAGE("RMS distance from a rigid motion of the rest patch: inside the lambda-0 region " << inside
-          << ", on the far side " << outside);
+  MESSAGE("RMS distance from a rigid motion of the rest patch: inside the lambda-0 region "
+          << inside << ", on the far side " << outside);
   CHECK(inside < 0.5 * outside);
 
   // Vertex colours: red 0 everywhere means lambda 0 everywhere; no colours is an error.
@@ -309,7 +317,8 @@ TEST_CASE("non-uniform cubeness: a lambda-0 region stays near its rest shape, co
                 "needs a colour on every vertex", dir.file("x.obj"));
   // Options that take lists leave the input path alone wherever they stand.
   CHECK(run_cubist("stylize -q --lambda-region sphere:0,0,0,0.3,0 --orientation 0,0,10 '" + sample +
-                   "' -o '" + dir.file("y.obj") + "' --max-iters 2").exit_code == 0);
+                   "' -o '" + dir.file("y.obj") + "' --max-iters 2")
+            .exit_code == 0);
   check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --lambda-region cone:1,2",
                 "expected sphere:", dir.file("x.obj"));
   check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --lambda-region sphere:0,0,0,-1,0",
@@ -322,8 +331,8 @@ TEST_CASE("PLY in and out, with lambda from a vertex property") {
   const cubist::MeshFile blob = cubist::read_mesh(dir.file("blob.obj"));
   std::string ply = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(blob.V.rows()) +
                     "\nproperty double x\nproperty double y\nproperty double z\nproperty float quality\n"
-                    "element face " + std::to_string(blob.F.rows()) +
-                    "\nproperty list uchar int vertex_indices\nend_header\n";
+                    "element face " +
+                    std::to_string(blob.F.rows()) + "\nproperty list uchar int vertex_indices\nend_header\n";
   for (Eigen::Index i = 0; i < blob.V.rows(); ++i)
     ply += std::to_string(blob.V(i, 0)) + " " + std::to_string(blob.V(i, 1)) + " " +
            std::to_string(blob.V(i, 2)) + (blob.V(i, 2) > 0 ? " 0.8\n" : " 0\n");
@@ -339,8 +348,9 @@ TEST_CASE("PLY in and out, with lambda from a vertex property") {
   CHECK(out.V.rows() == blob.V.rows());
   CHECK(out.vertex_attributes.at("quality")(0) == doctest::Approx(blob.V(0, 2) > 0 ? 0.8 : 0.0));
   CHECK((out.V - cubist::read_mesh(dir.file("blob.ply")).V).cwiseAbs().maxCoeff() > 1e-3);
-  check_refused("stylize '" + dir.file("blob.ply") + "' -o '" + dir.file("x.ply") + "' --lambda-attribute nope",
-                "no vertex attribute 'nope'", dir.file("x.ply"));
+  check_refused(
+      "stylize '" + dir.file("blob.ply") + "' -o '" + dir.file("x.ply") + "' --lambda-attribute nope",
+      "no vertex attribute 'nope'", dir.file("x.ply"));
 }
 
 TEST_CASE("--orientation-file and --orientation-region") {
@@ -353,17 +363,20 @@ TEST_CASE("--orientation-file and --orientation-region") {
   write_text(dir.file("angles.txt"), angles);
   const std::string from_file = dir.file("f.obj"), global = dir.file("g.obj");
   REQUIRE(run_cubist("stylize -q '" + sample + "' -o '" + from_file + "' --orientation-file '" +
-                     dir.file("angles.txt") + "'").exit_code == 0);
+                     dir.file("angles.txt") + "'")
+              .exit_code == 0);
   REQUIRE(run_cubist("stylize -q '" + sample + "' -o '" + global + "' --orientation 0,0,45").exit_code == 0);
   CHECK(read_text(from_file) == read_text(global));  // the same axes everywhere: the same result
   REQUIRE(run_cubist("stylize -q '" + sample + "' -o '" + dir.file("r.obj") +
-                     "' --orientation-region sphere:1,0,0,0.8,0,0,45,0.3").exit_code == 0);
+                     "' --orientation-region sphere:1,0,0,0.8,0,0,45,0.3")
+              .exit_code == 0);
   check_bad_control_file(dir, sample, "--orientation-file", "0 0 45\n",
                          "1 orientations for " + std::to_string(n) + " vertices");
   check_bad_control_file(dir, sample, "--orientation-file", "0 0 45\n0 x 1\n",
                          "bad.txt:2: cannot read a finite angle from 'x'");
-  check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --orientation-region sphere:0,0,0,1,45",
-                "a sphere takes 4 numbers, then 3", dir.file("x.obj"));
+  check_refused(
+      "stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --orientation-region sphere:0,0,0,1,45",
+      "a sphere takes 4 numbers, then 3", dir.file("x.obj"));
 }
 
 TEST_CASE("--style: named polyhedra, a style file, and bad styles refused") {
@@ -371,8 +384,8 @@ TEST_CASE("--style: named polyhedra, a style file, and bad styles refused") {
   const std::string sample = dir.file("blob.obj"), out = dir.file("o.obj");
   REQUIRE(run_cubist("generate blob --detail 2 -o '" + sample + "'").exit_code == 0);
   auto stats_of = [&](const std::string& style) {
-    const Run run = run_cubist("stylize -q '" + sample + "' -o '" + out + "' --lambda 0.5 --style " + style + " --stats '" +
-                               dir.file("s.json") + "'");
+    const Run run = run_cubist("stylize -q '" + sample + "' -o '" + out + "' --lambda 0.5 --style " + style +
+                               " --stats '" + dir.file("s.json") + "'");
     CAPTURE(run.output);
     REQUIRE(run.exit_code == 0);
     return nlohmann::json::parse(read_text(dir.file("s.json")));
@@ -391,30 +404,36 @@ TEST_CASE("--style: named polyhedra, a style file, and bad styles refused") {
 
   // cubist energy with the same style reproduces the run's energy (the stats' is in the
   // normalised frame, as energy's).
-  const Run energy = run_cubist("energy '" + sample + "' '" + out + "' --lambda 0.5 --style '" + dir.file("octa.txt") + "'");
+  const Run energy =
+      run_cubist("energy '" + sample + "' '" + out + "' --lambda 0.5 --style '" + dir.file("octa.txt") + "'");
   CAPTURE(energy.output);
   REQUIRE(energy.exit_code == 0);
   const nlohmann::json e = nlohmann::json::parse(energy.output.substr(energy.output.find('{')));
-  CHECK(e["energy"].get<double>() == doctest::Approx(from_file["energy"]["energy"].get<double>()).epsilon(1e-6));
+  CHECK(e["energy"].get<double>() ==
+        doctest::Approx(from_file["energy"]["energy"].get<double>()).epsilon(1e-6));
   const std::string refused = dir.file("x.obj");
   check_refused("stylize '" + sample + "' -o '" + refused + "' --style tetrahedron",
                 "--style tetrahedron: neither cube, octahedron, dodecahedron nor a readable file", refused);
   check_refused("stylize '" + sample + "' -o '" + refused + "' --style octahedron --axis-weights 1,2,1",
                 "--axis-weights applies to the cube style", refused);
-  check_bad_control_file(dir, sample, "--style", "1 0 0\n0 1\n", "bad.txt:2: expected 'x y z' or 'x y z distance'");
+  check_bad_control_file(dir, sample, "--style", "1 0 0\n0 1\n",
+                         "bad.txt:2: expected 'x y z' or 'x y z distance'");
   check_bad_control_file(dir, sample, "--style", "1 0 0\n0 1 0\n0 0 0\n", "bad.txt:3 is zero or not finite");
   check_bad_control_file(dir, sample, "--style", "1 0 0\n0 1 0\n0 0 1\n2 0 0\n",
                          "bad.txt:1 and " + dir.file("bad.txt") + ":4 are parallel");
   check_bad_control_file(dir, sample, "--style", "1 0 0\n0 1 0\n1 1 0\n", "lie in one plane");
-  check_bad_control_file(dir, sample, "--style", "1 0 0\n0 1 0\n0 0 1 0\n", "bad.txt:3: the face distance must be > 0");
+  check_bad_control_file(dir, sample, "--style", "1 0 0\n0 1 0\n0 0 1 0\n",
+                         "bad.txt:3: the face distance must be > 0");
 }
 
-TEST_CASE("--weights: the stats name the scheme and the negative weights, energy evaluates with the same weights") {
+TEST_CASE(
+    "--weights: the stats name the scheme and the negative weights, energy evaluates with the same weights") {
   TempDir dir;
   const std::string sample = dir.file("b.obj"), out = dir.file("o.obj"), stats = dir.file("s.json");
   // A bumpy sphere at this detail has obtuse triangles where its bumps are steep.
   REQUIRE(run_cubist("generate bumpy --detail 2 -o '" + sample + "'").exit_code == 0);
-  const Run run = run_cubist("stylize '" + sample + "' -o '" + out + "' --weights clamped --stats '" + stats + "'");
+  const Run run =
+      run_cubist("stylize '" + sample + "' -o '" + out + "' --weights clamped --stats '" + stats + "'");
   CAPTURE(run.output);
   REQUIRE(run.exit_code == 0);
   const nlohmann::json j = nlohmann::json::parse(read_text(stats));
@@ -430,12 +449,14 @@ TEST_CASE("--weights: the stats name the scheme and the negative weights, energy
   check_refused("stylize '" + sample + "' -o '" + out + "' --weights sharp", "--weights", out);
   // The default: clamped where the mesh has negative weights, said in the summary; --plain keeps
   // the paper's cotangent weights.
-  const Run automatic = run_cubist("stylize '" + sample + "' -o '" + out + "' --max-iters 3 --stats '" + stats + "'");
+  const Run automatic =
+      run_cubist("stylize '" + sample + "' -o '" + out + "' --max-iters 3 --stats '" + stats + "'");
   REQUIRE(automatic.exit_code == 0);
   CHECK(automatic.output.find("weights clamped: " + std::to_string(j["weights"]["negative"].get<int>()) +
                               " of the mesh's cotangent weights are negative") != std::string::npos);
-  REQUIRE(run_cubist("stylize '" + sample + "' -o '" + out + "' --plain --max-iters 3 --stats '" + stats + "'")
-              .exit_code == 0);
+  REQUIRE(
+      run_cubist("stylize '" + sample + "' -o '" + out + "' --plain --max-iters 3 --stats '" + stats + "'")
+          .exit_code == 0);
   CHECK(nlohmann::json::parse(read_text(stats))["weights"]["scheme"] == "cotan");
 }
 
@@ -452,7 +473,8 @@ TEST_CASE("a triangle soup is welded into one surface: the summary says so, the 
       text += "v " + std::to_string(p(0)) + " " + std::to_string(p(1)) + " " + std::to_string(p(2)) + "\n";
     }
   for (Eigen::Index f = 0; f < m.F.rows(); ++f)
-    text += "f " + std::to_string(3 * f + 1) + " " + std::to_string(3 * f + 2) + " " + std::to_string(3 * f + 3) + "\n";
+    text += "f " + std::to_string(3 * f + 1) + " " + std::to_string(3 * f + 2) + " " +
+            std::to_string(3 * f + 3) + "\n";
   write_text(soup, text);
   const Run run = run_cubist("stylize '" + soup + "' -o '" + out + "' --stats '" + stats + "'");
   CAPTURE(run.output);
@@ -470,16 +492,18 @@ TEST_CASE("a triangle soup is welded into one surface: the summary says so, the 
   for (Eigen::Index v = 0; v < result.V.rows(); ++v)
     CHECK(result.V.row(v) == result.V.row(w.first_copy[w.of_input[v]]));
   // As cubified as the indexed sphere the soup was made from (whose vertex order it welds into).
-  REQUIRE(run_cubist("stylize '" + sphere + "' -o '" + dir.file("indexed.obj") + "' --stats '" + stats + "'").exit_code == 0);
+  REQUIRE(run_cubist("stylize '" + sphere + "' -o '" + dir.file("indexed.obj") + "' --stats '" + stats + "'")
+              .exit_code == 0);
   const nlohmann::json indexed = nlohmann::json::parse(read_text(stats));
   CHECK(j["cubeness"]["result"].get<double>() < j["cubeness"]["rest"].get<double>() - 0.02);
-  CHECK(j["cubeness"]["result"].get<double>() == doctest::Approx(indexed["cubeness"]["result"].get<double>()).epsilon(1e-4));
+  CHECK(j["cubeness"]["result"].get<double>() ==
+        doctest::Approx(indexed["cubeness"]["result"].get<double>()).epsilon(1e-4));
   // Without welding each triangle is a piece of its own: the warning says what it looks like.
   const Run unwelded = run_cubist("stylize '" + soup + "' -o '" + out + "' --no-weld --max-iters 2");
   REQUIRE(unwelded.exit_code == 0);
   CHECK(unwelded.output.find("looks like a triangle soup") != std::string::npos);
-  check_refused("stylize '" + soup + "' -o '" + dir.file("x.obj") + "' --weld-tolerance 0.5", "--weld-tolerance",
-                dir.file("x.obj"));
+  check_refused("stylize '" + soup + "' -o '" + dir.file("x.obj") + "' --weld-tolerance 0.5",
+                "--weld-tolerance", dir.file("x.obj"));
 }
 
 TEST_CASE("a conversion that loses data says what, in one line") {
@@ -487,11 +511,13 @@ TEST_CASE("a conversion that loses data says what, in one line") {
   cubist::testing::write_text(dir.file("t.obj"),
                               "mtllib t.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvt 0 0\nvt 1 0\nvt 0 1\n"
                               "usemtl a\nf 1/1 3/3 2/2\nf 1/1 2/2 4/3\nf 1/1 4/3 3/2\nf 2/1 3/2 4/3\n");
-  const Run run = run_cubist("stylize '" + dir.file("t.obj") + "' -o '" + dir.file("t.off") + "' --max-iters 1");
+  const Run run =
+      run_cubist("stylize '" + dir.file("t.obj") + "' -o '" + dir.file("t.off") + "' --max-iters 1");
   REQUIRE(run.exit_code == 0);
-  CHECK(run.output.find("t.off: not carried over from " + dir.file("t.obj") + ": texture coordinates; materials\n") !=
-        std::string::npos);
-  const Run same = run_cubist("stylize '" + dir.file("t.obj") + "' -o '" + dir.file("u.obj") + "' --max-iters 1");
+  CHECK(run.output.find("t.off: not carried over from " + dir.file("t.obj") +
+                        ": texture coordinates; materials\n") != std::string::npos);
+  const Run same =
+      run_cubist("stylize '" + dir.file("t.obj") + "' -o '" + dir.file("u.obj") + "' --max-iters 1");
   CHECK(same.output.find("not carried over") == std::string::npos);
 }
 
@@ -504,16 +530,19 @@ TEST_CASE("an OBJ written into another folder gets its material library, texture
                               "usemtl a\nf 1/1 3/3 2/2\nf 1/1 2/2 4/3\nf 1/1 4/3 3/2\nf 2/1 3/2 4/3\n");
   cubist::testing::write_text(dir.file("in/t.mtl"), "newmtl a\nKd 1 1 1\nmap_Kd -bm 1 textures/wood.png\n");
   cubist::testing::write_text(dir.file("in/textures/wood.png"), "not really a png");
-  const Run run = run_cubist("stylize '" + dir.file("in/t.obj") + "' -o '" + dir.file("out/t.obj") + "' --max-iters 1");
+  const Run run =
+      run_cubist("stylize '" + dir.file("in/t.obj") + "' -o '" + dir.file("out/t.obj") + "' --max-iters 1");
   CAPTURE(run.output);
   REQUIRE(run.exit_code == 0);
-  CHECK(run.output.find("copied " + dir.file("in/t.mtl") + " to " + dir.file("out/t.mtl")) != std::string::npos);
+  CHECK(run.output.find("copied " + dir.file("in/t.mtl") + " to " + dir.file("out/t.mtl")) !=
+        std::string::npos);
   const std::string copied = read_text(dir.file("out/t.mtl"));
   CHECK(copied == "newmtl a\nKd 1 1 1\nmap_Kd -bm 1 ../in/textures/wood.png\n");
   CHECK(std::filesystem::exists(std::filesystem::path(dir.file("out")) / "../in/textures/wood.png"));
   // Never over a library already there.
   cubist::testing::write_text(dir.file("out/t.mtl"), "newmtl mine\n");
-  const Run again = run_cubist("stylize '" + dir.file("in/t.obj") + "' -o '" + dir.file("out/t.obj") + "' --max-iters 1");
+  const Run again =
+      run_cubist("stylize '" + dir.file("in/t.obj") + "' -o '" + dir.file("out/t.obj") + "' --max-iters 1");
   CHECK(again.output.find("uses the t.mtl already in its folder") != std::string::npos);
   CHECK(read_text(dir.file("out/t.mtl")) == "newmtl mine\n");
 }
@@ -524,9 +553,10 @@ TEST_CASE("one set of conventions: exit 2 for a bad argument, 1 for a bad file; 
   REQUIRE(run_cubist("generate sphere --detail 1 -q -o '" + good + "'").exit_code == 0);
   const std::string stylize = "stylize '" + good + "' -o '" + out + "' ";
   // Bad arguments, whether CLI11 or cubist's own checks find them, before any work.
-  for (const char* arguments : {"--mu 0.5", "--lambda-region bogus", "--lambda-region sphere:0,0,0,-1,0.5",
-                                "--orientation-region box:0,0,0,1,1,0,10,0,0", "--anchor nowhere",
-                                "--threads 100000", "--weld-tolerance 0.5", "--hierarchy 99", "--style nothing"}) {
+  for (const char* arguments :
+       {"--mu 0.5", "--lambda-region bogus", "--lambda-region sphere:0,0,0,-1,0.5",
+        "--orientation-region box:0,0,0,1,1,0,10,0,0", "--anchor nowhere", "--threads 100000",
+        "--weld-tolerance 0.5", "--hierarchy 99", "--style nothing"}) {
     CAPTURE(arguments);
     const Run run = run_cubist(stylize + arguments);
     CAPTURE(run.output);
@@ -555,8 +585,8 @@ TEST_CASE("one set of conventions: exit 2 for a bad argument, 1 for a bad file; 
   CHECK(run_cubist("stylize --help").output.find("NUMBER>1") != std::string::npos);  // --mu's rule
 
   // -q everywhere: nothing printed but errors.
-  for (const std::string& arguments :
-       {stylize, "generate torus -o '" + dir.file("t.ply") + "'", "subdivide '" + good + "' -o '" + dir.file("s.stl") + "'"}) {
+  for (const std::string& arguments : {stylize, "generate torus -o '" + dir.file("t.ply") + "'",
+                                       "subdivide '" + good + "' -o '" + dir.file("s.stl") + "'"}) {
     CAPTURE(arguments);
     const Run run = run_cubist(arguments + " -q");
     CHECK(run.exit_code == 0);
@@ -569,7 +599,8 @@ TEST_CASE("one set of conventions: exit 2 for a bad argument, 1 for a bad file; 
   // --stats - : the report alone on stdout, the summary on stderr.
   // stdout alone: stderr dropped inside the group, before run_command joins the two.
   auto stdout_of = [](const std::string& arguments) {
-    return cubist::testing::run_command(std::string("{ '") + CUBIST_EXE + "' " + arguments + " 2>/dev/null; }");
+    return cubist::testing::run_command(std::string("{ '") + CUBIST_EXE + "' " + arguments +
+                                        " 2>/dev/null; }");
   };
   const Run stats = stdout_of(stylize + "--stats -");
   CHECK(stats.exit_code == 0);

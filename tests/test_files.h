@@ -95,8 +95,7 @@ inline std::filesystem::path shared_dir() {
   const std::filesystem::path dir = override_dir ? override_dir : CUBIST_SHARED_DIR;
   if (!std::filesystem::exists(dir / "meshes") || !std::filesystem::exists(dir / "reference")) {
     if (in_ci()) FAIL("CI=true needs the shared meshes at " << dir.string() << " (or CUBIST_SHARED_DIR)");
-    MESSAGE("SKIPPED: no shared meshes at " << dir.string()
-                                            << " (set CUBIST_SHARED_DIR to the folder)");
+    MESSAGE("SKIPPED: no shared meshes at " << dir.string() << " (set CUBIST_SHARED_DIR to the folder)");
     return {};
   }
   return dir;

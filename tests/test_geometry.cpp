@@ -30,8 +30,9 @@ TriangleMesh single_triangle(const Eigen::RowVector3d& a, const Eigen::RowVector
 double signed_volume(const TriangleMesh& m) {
   double volume = 0.0;
   for (Eigen::Index f = 0; f < m.F.rows(); ++f)
-    volume += Eigen::Vector3d(m.V.row(m.F(f, 0))).dot(
-                  Eigen::Vector3d(m.V.row(m.F(f, 1))).cross(Eigen::Vector3d(m.V.row(m.F(f, 2))))) / 6.0;
+    volume += Eigen::Vector3d(m.V.row(m.F(f, 0)))
+                  .dot(Eigen::Vector3d(m.V.row(m.F(f, 1))).cross(Eigen::Vector3d(m.V.row(m.F(f, 2))))) /
+              6.0;
   return volume;
 }
 }  // namespace

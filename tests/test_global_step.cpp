@@ -15,8 +15,8 @@
 #include "spokes_and_rims.h"
 
 using namespace cubist;
-using cubist::testing::Setup;
 using cubist::testing::global_energy;
+using cubist::testing::Setup;
 
 namespace {
 
@@ -85,8 +85,8 @@ void check_against_eigen(const TriangleMesh& m) {
   const SupernodalFactor& factor = solver.factor();
   CHECK(factor.supernodes() < factor.size());  // some columns do share their rows
   CHECK(factor.row_indices() < factor.nonzeros());
-  MESSAGE(n << " vertices: " << factor.supernodes() << " supernodes over " << factor.size()
-            << " columns, " << factor.nonzeros() << " values, " << factor.row_indices() << " row indices");
+  MESSAGE(n << " vertices: " << factor.supernodes() << " supernodes over " << factor.size() << " columns, "
+            << factor.nonzeros() << " values, " << factor.row_indices() << " row indices");
 }
 
 }  // namespace
@@ -153,8 +153,9 @@ TEST_CASE("the per-vertex RHS gather equals DESIGN's per-face sum and the energy
       Vertices plus = U, minus = U;
       plus(i, c) += h;
       minus(i, c) -= h;
-      const double fd = (global_energy(s.m.V, s.m.F, s.C, s.Rbar, plus) -
-                         global_energy(s.m.V, s.m.F, s.C, s.Rbar, minus)) / (2 * h);
+      const double fd =
+          (global_energy(s.m.V, s.m.F, s.C, s.Rbar, plus) - global_energy(s.m.V, s.m.F, s.C, s.Rbar, minus)) /
+          (2 * h);
       CHECK(fd == doctest::Approx(gradient(i, c)).epsilon(1e-6));
     }
   }
@@ -175,7 +176,8 @@ TEST_CASE("the global step minimises the energy for fixed rotations, pins held")
   const double E0 = global_energy(s.m.V, s.m.F, s.C, s.Rbar, U);
   auto slope = [&](const Vertices& at, const Vertices& direction, double h) {
     return (global_energy(s.m.V, s.m.F, s.C, s.Rbar, at + h * direction) -
-            global_energy(s.m.V, s.m.F, s.C, s.Rbar, at - h * direction)) / (2 * h);
+            global_energy(s.m.V, s.m.F, s.C, s.Rbar, at - h * direction)) /
+           (2 * h);
   };
   std::mt19937 rng(5);
   std::normal_distribution<double> gauss;

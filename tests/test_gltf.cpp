@@ -11,15 +11,16 @@
 #include "test_files.h"
 
 using namespace cubist;
-using cubist::testing::TempDir;
 using cubist::testing::read_text;
 using cubist::testing::run_cubist;
+using cubist::testing::TempDir;
 using cubist::testing::write_text;
 
 namespace {
 
 template <class T>
-int add_accessor(tinygltf::Model& model, const std::vector<T>& values, int component_type, int type, int count) {
+int add_accessor(tinygltf::Model& model, const std::vector<T>& values, int component_type, int type,
+                 int count) {
   tinygltf::Buffer& buffer = model.buffers[0];
   tinygltf::BufferView view;
   view.buffer = 0;
@@ -51,7 +52,8 @@ tinygltf::Model split_sphere() {
     std::vector<float> positions, uvs, tangents;
     std::vector<uint32_t> indices;
     for (Eigen::Index f = 0; f < sphere.F.rows(); ++f) {
-      const double z = (sphere.V(sphere.F(f, 0), 2) + sphere.V(sphere.F(f, 1), 2) + sphere.V(sphere.F(f, 2), 2)) / 3;
+      const double z =
+          (sphere.V(sphere.F(f, 0), 2) + sphere.V(sphere.F(f, 1), 2) + sphere.V(sphere.F(f, 2), 2)) / 3;
       if ((z > 0) != (half == 0)) continue;
       for (int c = 0; c < 3; ++c) {
         const int v = sphere.F(f, c);
@@ -67,10 +69,13 @@ tinygltf::Model split_sphere() {
     const int n = static_cast<int>(positions.size() / 3);
     tinygltf::Primitive p;
     p.mode = TINYGLTF_MODE_TRIANGLES;
-    p.attributes["POSITION"] = add_accessor(model, positions, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n);
-    p.attributes["TEXCOORD_0"] = add_accessor(model, uvs, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, n);
+    p.attributes["POSITION"] =
+        add_accessor(model, positions, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n);
+    p.attributes["TEXCOORD_0"] =
+        add_accessor(model, uvs, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, n);
     if (half == 0)
-      p.attributes["TANGENT"] = add_accessor(model, tangents, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, n);
+      p.attributes["TANGENT"] =
+          add_accessor(model, tangents, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, n);
     p.indices = add_accessor(model, indices, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR,
                              static_cast<int>(indices.size()));
     p.material = 0;
@@ -108,8 +113,9 @@ void save(const tinygltf::Model& model, const std::string& path, bool binary) {
 
 tinygltf::Model load(const std::string& path, bool binary) {
   tinygltf::TinyGLTF loader;
-  loader.SetImageLoader([](tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*,
-                           int, void*) { return true; }, nullptr);
+  loader.SetImageLoader([](tinygltf::Image*, const int, std::string*, std::string*, int, int,
+                           const unsigned char*, int, void*) { return true; },
+                        nullptr);
   tinygltf::Model model;
   std::string error, warning;
   const bool ok = binary ? loader.LoadBinaryFromFile(&model, &error, &warning, path)
@@ -122,14 +128,16 @@ tinygltf::Model load(const std::string& path, bool binary) {
 std::vector<unsigned char> accessor_bytes(const tinygltf::Model& model, int index) {
   const tinygltf::Accessor& a = model.accessors[index];
   const tinygltf::BufferView& view = model.bufferViews[a.bufferView];
-  const size_t size = a.count * tinygltf::GetComponentSizeInBytes(a.componentType) * tinygltf::GetNumComponentsInType(a.type);
+  const size_t size =
+      a.count * tinygltf::GetComponentSizeInBytes(a.componentType) * tinygltf::GetNumComponentsInType(a.type);
   const unsigned char* first = model.buffers[view.buffer].data.data() + view.byteOffset + a.byteOffset;
   return {first, first + size};
 }
 
 }  // namespace
 
-TEST_CASE("glTF: two primitives with a node transform read in world space, stylized closed, written back whole") {
+TEST_CASE(
+    "glTF: two primitives with a node transform read in world space, stylized closed, written back whole") {
   TempDir dir;
   const tinygltf::Model original = split_sphere();
   save(original, dir.file("ball.gltf"), false);
@@ -138,15 +146,18 @@ TEST_CASE("glTF: two primitives with a node transform read in world space, styli
   CHECK(in.F.rows() == icosphere(2).F.rows());
   CHECK(in.V.rows() > icosphere(2).V.rows());  // the cut's vertices twice
   // Vertex 0 of the first primitive, moved by the node: scale 2, 45 degrees about y, translation.
-  const std::vector<unsigned char> p0 = accessor_bytes(original, original.meshes[0].primitives[0].attributes.at("POSITION"));
+  const std::vector<unsigned char> p0 =
+      accessor_bytes(original, original.meshes[0].primitives[0].attributes.at("POSITION"));
   float local[3];
   std::memcpy(local, p0.data(), sizeof local);
-  const Eigen::Vector3d expected = Eigen::Vector3d(10, 0, -2) +
-      2.0 * (Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitY()) * Eigen::Vector3d(local[0], local[1], local[2]));
+  const Eigen::Vector3d expected =
+      Eigen::Vector3d(10, 0, -2) + 2.0 * (Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitY()) *
+                                          Eigen::Vector3d(local[0], local[1], local[2]));
   CHECK((in.V.row(0).transpose() - expected).norm() < 1e-6);
 
   std::filesystem::create_directory(dir.file("out"));
-  const auto run = run_cubist("stylize '" + dir.file("ball.gltf") + "' -o '" + dir.file("out/cubic.gltf") + "' --lambda 0.5");
+  const auto run = run_cubist("stylize '" + dir.file("ball.gltf") + "' -o '" + dir.file("out/cubic.gltf") +
+                              "' --lambda 0.5");
   INFO(run.output);
   REQUIRE(run.exit_code == 0);
   CHECK(run.output.find("tangents") != std::string::npos);  // dropped, and said so
@@ -166,7 +177,8 @@ TEST_CASE("glTF: two primitives with a node transform read in world space, styli
   for (int p = 0; p < 2; ++p) {
     const auto& before = original.meshes[0].primitives[p].attributes;
     const auto& after = written.meshes[0].primitives[p].attributes;
-    CHECK(accessor_bytes(written, after.at("TEXCOORD_0")) == accessor_bytes(original, before.at("TEXCOORD_0")));
+    CHECK(accessor_bytes(written, after.at("TEXCOORD_0")) ==
+          accessor_bytes(original, before.at("TEXCOORD_0")));
     CHECK(after.count("TANGENT") == 0);
     CHECK(written.meshes[0].primitives[p].material == 0);
   }
@@ -177,7 +189,9 @@ TEST_CASE("glTF: two primitives with a node transform read in world space, styli
   CHECK(written.images[0].uri == "../textures/checker.png");  // still the same file, from out/
 
   // The same as a .glb: one binary buffer, the same mesh.
-  REQUIRE(run_cubist("stylize '" + dir.file("ball.gltf") + "' -o '" + dir.file("cubic.glb") + "' -q --lambda 0.5").exit_code == 0);
+  REQUIRE(
+      run_cubist("stylize '" + dir.file("ball.gltf") + "' -o '" + dir.file("cubic.glb") + "' -q --lambda 0.5")
+          .exit_code == 0);
   const tinygltf::Model glb = load(dir.file("cubic.glb"), true);
   CHECK(glb.buffers.size() == 1);
   CHECK(glb.images[0].uri == "textures/checker.png");
@@ -212,13 +226,15 @@ TEST_CASE("glTF: --mesh stylizes one mesh by name and leaves the others as they 
   CHECK(read_mesh(dir.file("two.glb")).F.rows() == 2 * icosphere(2).F.rows());
   const MeshFile ball = read_mesh(dir.file("two.glb"), {.gltf_mesh = "ball"});
   CHECK(ball.F.rows() == icosphere(2).F.rows());
-  REQUIRE(run_cubist("stylize '" + dir.file("two.glb") + "' -o '" + dir.file("out.glb") + "' --mesh other -q").exit_code == 0);
+  REQUIRE(run_cubist("stylize '" + dir.file("two.glb") + "' -o '" + dir.file("out.glb") + "' --mesh other -q")
+              .exit_code == 0);
   const tinygltf::Model out = load(dir.file("out.glb"), true);
-  const auto& kept = two.meshes[0].primitives[0].attributes, changed = two.meshes[1].primitives[0].attributes;
+  const auto &kept = two.meshes[0].primitives[0].attributes, changed = two.meshes[1].primitives[0].attributes;
   CHECK(accessor_bytes(out, kept.at("POSITION")) == accessor_bytes(two, kept.at("POSITION")));
   CHECK(out.meshes[0].primitives[0].attributes.count("TANGENT") == 1);  // not this mesh's to drop
   CHECK(accessor_bytes(out, changed.at("POSITION")) != accessor_bytes(two, changed.at("POSITION")));
-  const auto wrong = run_cubist("stylize '" + dir.file("two.glb") + "' -o '" + dir.file("never.glb") + "' --mesh nope");
+  const auto wrong =
+      run_cubist("stylize '" + dir.file("two.glb") + "' -o '" + dir.file("never.glb") + "' --mesh nope");
   CHECK(wrong.exit_code != 0);
   CHECK(wrong.output.find("no mesh is named 'nope' (the meshes: 'ball', 'other')") != std::string::npos);
 }
@@ -259,7 +275,8 @@ TEST_CASE("glTF: bad files are refused with one line naming the file, and nothin
 
   save(split_sphere(), dir.file("ball.gltf"), false);
   std::filesystem::remove(dir.file("ball.bin"));
-  const auto missing = run_cubist("stylize '" + dir.file("ball.gltf") + "' -o '" + dir.file("never.glb") + "'");
+  const auto missing =
+      run_cubist("stylize '" + dir.file("ball.gltf") + "' -o '" + dir.file("never.glb") + "'");
   CHECK(missing.exit_code != 0);
   CHECK(missing.output.find("ball.bin") != std::string::npos);
   const std::string glb = [&] {

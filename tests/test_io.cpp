@@ -10,8 +10,8 @@
 #include "test_files.h"
 
 using namespace cubist;
-using cubist::testing::TempDir;
 using cubist::testing::read_text;
+using cubist::testing::TempDir;
 using cubist::testing::write_text;
 
 using cubist::testing::reading_error;
@@ -82,7 +82,7 @@ TEST_CASE("OBJ written back keeps every line but positions and stale normals") {
   CHECK(out.find("vt 1 1\n") != std::string::npos);
   CHECK(out.find("v 0 0 3.5\n") != std::string::npos);
   CHECK(out.find("v 1 1 0 0.5 0.25 1\n") != std::string::npos);  // colours kept
-  CHECK(out.find("vn 7 7 7\n") != std::string::npos);  // no corner uses it: left as it was
+  CHECK(out.find("vn 7 7 7\n") != std::string::npos);            // no corner uses it: left as it was
   // Normal 1 is used by the quad and by the third face (a side face, normal -x): recomputed.
   CHECK(out.find("vn 0 0 -1\n") == std::string::npos);
   const MeshFile back = read_mesh(dir.file("out.obj"));
@@ -231,18 +231,25 @@ TEST_CASE("PLY (binary little-endian) round trip, and bad PLY files") {
   CHECK(read_mesh(dir.file("out.ply")).V == U);
 
   auto error_of = [&](const std::string& text) { return reading_error(dir.file("bad.ply"), text); };
-  CHECK(error_of("ply\nformat binary_big_endian 1.0\nend_header\n").find("no vertex element") != std::string::npos);
-  CHECK(error_of("ply\nformat binary_middle_endian 1.0\nend_header\n").find("unknown PLY format") != std::string::npos);
+  CHECK(error_of("ply\nformat binary_big_endian 1.0\nend_header\n").find("no vertex element") !=
+        std::string::npos);
+  CHECK(error_of("ply\nformat binary_middle_endian 1.0\nend_header\n").find("unknown PLY format") !=
+        std::string::npos);
   CHECK(error_of("ply\nformat ascii 1.0\nelement vertex 1\n").find("no end_header") != std::string::npos);
-  CHECK(error_of("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                 "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n")
+  CHECK(error_of(
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+            "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 "
+            "7\n")
             .find("vertex index 7 out of range") != std::string::npos);
-  CHECK(error_of("ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
-                 "end_header\n0 0 0\n1 0\n").find("ends inside the vertex data") != std::string::npos);
+  CHECK(error_of(
+            "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
+            "end_header\n0 0 0\n1 0\n")
+            .find("ends inside the vertex data") != std::string::npos);
   CHECK(error_of("plx\n").find(":1: not a PLY file") != std::string::npos);
 }
 
-TEST_CASE("hostile PLY: NaN and fractional indices, counts the file cannot hold, counts that are no integer") {
+TEST_CASE(
+    "hostile PLY: NaN and fractional indices, counts the file cannot hold, counts that are no integer") {
   TempDir dir;
   auto error_of = [&](const std::string& text) { return reading_error(dir.file("bad.ply"), text); };
   // A float face list holding a NaN index: NaN compares false with every bound.
@@ -265,65 +272,73 @@ TEST_CASE("hostile PLY: NaN and fractional indices, counts the file cannot hold,
   const std::string typed =
       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
       "property short s\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
-  CHECK(error_of(typed + "0 0 0 1\n1 0 0 70000\n0 1 0 1\n3 0 1 2\n").find("'70000' in the vertex data is not a short") !=
-        std::string::npos);
-  CHECK(error_of(typed + "0 0 0 1\n1 0 0 1.5\n0 1 0 1\n3 0 1 2\n").find("'1.5' in the vertex data is not a short") !=
-        std::string::npos);
-  CHECK(error_of(typed + "0 0 1e39 1\n1 0 0 1\n0 1 0 1\n3 0 1 2\n").find("'1e39' in the vertex data is not a float") !=
-        std::string::npos);
+  CHECK(error_of(typed + "0 0 0 1\n1 0 0 70000\n0 1 0 1\n3 0 1 2\n")
+            .find("'70000' in the vertex data is not a short") != std::string::npos);
+  CHECK(error_of(typed + "0 0 0 1\n1 0 0 1.5\n0 1 0 1\n3 0 1 2\n")
+            .find("'1.5' in the vertex data is not a short") != std::string::npos);
+  CHECK(error_of(typed + "0 0 1e39 1\n1 0 0 1\n0 1 0 1\n3 0 1 2\n")
+            .find("'1e39' in the vertex data is not a float") != std::string::npos);
 
   // 100 million vertices declared in a file of a few hundred bytes: refused before allocating.
-  const std::string huge = "ply\nformat binary_little_endian 1.0\nelement vertex 100000000\nproperty float x\n"
-                           "property float y\nproperty float z\nelement face 1\n"
-                           "property list uchar int vertex_indices\nend_header\n0000";
+  const std::string huge =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 100000000\nproperty float x\n"
+      "property float y\nproperty float z\nelement face 1\n"
+      "property list uchar int vertex_indices\nend_header\n0000";
   CHECK(error_of(huge).find("declares 100000000 vertex records, but the 4 bytes after it hold at most 0") !=
         std::string::npos);
   CHECK(error_of("ply\nformat ascii 1.0\nelement junk 1000000000\nelement vertex 0\nend_header\n")
             .find("declares 1000000000 junk records") != std::string::npos);
-  CHECK(error_of("ply\nformat ascii 1.0\nelement vertex 4e3\nend_header\n").find(":3: expected 'element NAME COUNT'") !=
-        std::string::npos);
+  CHECK(error_of("ply\nformat ascii 1.0\nelement vertex 4e3\nend_header\n")
+            .find(":3: expected 'element NAME COUNT'") != std::string::npos);
   CHECK(error_of("ply\nformat ascii 1.0\nelement vertex 18446744073709551616\nend_header\n")
             .find("expected 'element NAME COUNT'") != std::string::npos);
 }
 
-TEST_CASE("hostile OBJ and OFF: indices past int, a byte order mark, CR-only lines, bad OFF headers and counts") {
+TEST_CASE(
+    "hostile OBJ and OFF: indices past int, a byte order mark, CR-only lines, bad OFF headers and counts") {
   TempDir dir;
-  auto error_of = [&](const std::string& name, const std::string& text) { return reading_error(dir.file(name), text); };
+  auto error_of = [&](const std::string& name, const std::string& text) {
+    return reading_error(dir.file(name), text);
+  };
   const std::string triangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
   // 4294967300 is 4 once narrowed to 32 bits.
-  CHECK(error_of("big.obj", triangle + "v 1 1 0\nf 1 2 4294967300\n").find(":5: vertex index 4294967300 out of range") !=
-        std::string::npos);
+  CHECK(error_of("big.obj", triangle + "v 1 1 0\nf 1 2 4294967300\n")
+            .find(":5: vertex index 4294967300 out of range") != std::string::npos);
   write_text(dir.file("bom.obj"), "\xEF\xBB\xBF" + triangle + "f 1 2 3\n");
   CHECK(read_mesh(dir.file("bom.obj")).V.rows() == 3);
   write_text(dir.file("cr.obj"), "v 0 0 0\rv 1 0 0\rv 0 1 0\rf 1 2 3\r");
   const MeshFile cr = read_mesh(dir.file("cr.obj"));
   CHECK(cr.V.rows() == 3);
   CHECK(cr.F.rows() == 1);
-  CHECK(error_of("a.off", "NOTANOFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n").find(":1: not an OFF file") != std::string::npos);
-  CHECK(error_of("b.off", "4OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n").find(":1: not an OFF file") != std::string::npos);
+  CHECK(error_of("a.off", "NOTANOFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n").find(":1: not an OFF file") !=
+        std::string::npos);
+  CHECK(error_of("b.off", "4OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n").find(":1: not an OFF file") !=
+        std::string::npos);
   CHECK(error_of("c.off", "OFF\n9223372036854775000 9223372036854775000 0\n0 0 0\n")
             .find("the header promises") != std::string::npos);
 }
 
 TEST_CASE("PLY positions of an integer type are written as double, not cast") {
   TempDir dir;
-  write_text(dir.file("int.ply"),
-             "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty int x\nproperty int y\n"
-             "property short z\nproperty uchar red\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n" +
-                 [] {
-                   std::string body;
-                   const int32_t xy[3][2] = {{0, 0}, {100, 0}, {0, 100}};
-                   for (const auto& v : xy) {
-                     body.append(reinterpret_cast<const char*>(v), sizeof v);
-                     const int16_t z = 0;
-                     body.append(reinterpret_cast<const char*>(&z), sizeof z);
-                     body.push_back(9);
-                   }
-                   body.push_back(3);
-                   const int32_t corners[3] = {0, 1, 2};
-                   body.append(reinterpret_cast<const char*>(corners), sizeof corners);
-                   return body;
-                 }());
+  write_text(
+      dir.file("int.ply"),
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty int x\nproperty int y\n"
+      "property short z\nproperty uchar red\nelement face 1\nproperty list uchar int "
+      "vertex_indices\nend_header\n" +
+          [] {
+            std::string body;
+            const int32_t xy[3][2] = {{0, 0}, {100, 0}, {0, 100}};
+            for (const auto& v : xy) {
+              body.append(reinterpret_cast<const char*>(v), sizeof v);
+              const int16_t z = 0;
+              body.append(reinterpret_cast<const char*>(&z), sizeof z);
+              body.push_back(9);
+            }
+            body.push_back(3);
+            const int32_t corners[3] = {0, 1, 2};
+            body.append(reinterpret_cast<const char*>(corners), sizeof corners);
+            return body;
+          }());
   const MeshFile mesh = read_mesh(dir.file("int.ply"));
   REQUIRE(mesh.ply);
   CHECK(ply_widened_properties(*mesh.ply) == std::vector<std::string>{"x", "y", "z"});
@@ -333,7 +348,8 @@ TEST_CASE("PLY positions of an integer type are written as double, not cast") {
   const MeshFile back = read_mesh(dir.file("out.ply"));
   CHECK(back.V == U);
   CHECK(back.vertex_attributes.at("red")(1) == 9.0);
-  CHECK(read_text(dir.file("out.ply")).find("property double x\nproperty double y\nproperty double z\nproperty uchar red") !=
+  CHECK(read_text(dir.file("out.ply"))
+            .find("property double x\nproperty double y\nproperty double z\nproperty uchar red") !=
         std::string::npos);
 }
 
@@ -342,7 +358,8 @@ TEST_CASE("inputs the fuzzers and the hostile-input audit found are read or refu
   // replays them under the sanitizers too).
   int files = 0;
   for (const char* format : {"obj", "off", "ply", "stl"})
-    for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::path(CUBIST_REGRESSION_DIR) / format)) {
+    for (const auto& entry :
+         std::filesystem::directory_iterator(std::filesystem::path(CUBIST_REGRESSION_DIR) / format)) {
       CAPTURE(entry.path().string());
       ++files;
       try {
@@ -361,7 +378,8 @@ TEST_CASE("binary big-endian PLY: read, and written back big-endian byte for byt
   TempDir dir;
   std::string bytes =
       "ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-      "property double z\nproperty short s\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+      "property double z\nproperty short s\nelement face 1\nproperty list uchar int "
+      "vertex_indices\nend_header\n";
   auto big = [&](const auto& value) {
     char raw[sizeof value];
     std::memcpy(raw, &value, sizeof value);
@@ -385,8 +403,8 @@ TEST_CASE("binary big-endian PLY: read, and written back big-endian byte for byt
   CHECK(mesh.F.row(0) == Eigen::RowVector3i(0, 1, 2));
   write_mesh(dir.file("back.ply"), mesh, mesh.V);
   CHECK(read_text(dir.file("back.ply")) == bytes);
-  CHECK(reading_error(dir.file("cut.ply"), bytes.substr(0, bytes.size() - 3)).find("ends inside the face data") !=
-        std::string::npos);
+  CHECK(reading_error(dir.file("cut.ply"), bytes.substr(0, bytes.size() - 3))
+            .find("ends inside the face data") != std::string::npos);
 }
 
 TEST_CASE("converting between formats names what the target does not get") {
@@ -409,5 +427,6 @@ TEST_CASE("converting between formats names what the target does not get") {
              "property int n\nend_header\n0 0 0 1\n1 0 0 2\n0 1 0 3\n3 0 1 2\n7\n");
   const MeshFile ply = read_mesh(dir.file("c.ply"));
   CHECK(lost_in_conversion(ply, MeshFormat::ply).empty());
-  CHECK(lost_in_conversion(ply, MeshFormat::obj) == std::vector<std::string>{"vertex properties red", "elements note"});
+  CHECK(lost_in_conversion(ply, MeshFormat::obj) ==
+        std::vector<std::string>{"vertex properties red", "elements note"});
 }

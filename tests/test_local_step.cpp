@@ -11,14 +11,13 @@
 #include "vertex_geometry.h"
 
 using namespace cubist;
-using cubist::testing::Setup;
 using cubist::testing::random_rotations;
+using cubist::testing::Setup;
 
 TEST_CASE("the local step's energy terms match a direct evaluation with its rotations") {
   const TriangleMesh m = blob(2);
   const LocalStepData data = local_step_data(
-      m.V, m.F, cotangent_laplacian(static_cast<int>(m.V.rows()), m.F, cotangent_weights(m.V, m.F)),
-      0.2);
+      m.V, m.F, cotangent_laplacian(static_cast<int>(m.V.rows()), m.F, cotangent_weights(m.V, m.F)), 0.2);
   LocalStepBuffers buffers;
   const AdmmParameters p;
   buffers.reset(data, p);
@@ -44,8 +43,7 @@ TEST_CASE("the local step's energy terms match a direct evaluation with its rota
 TEST_CASE("the batched local step computes exactly what the one-vertex kernel computes") {
   const TriangleMesh m = blob(2);
   LocalStepData data = local_step_data(
-      m.V, m.F, cotangent_laplacian(static_cast<int>(m.V.rows()), m.F, cotangent_weights(m.V, m.F)),
-      0.5);
+      m.V, m.F, cotangent_laplacian(static_cast<int>(m.V.rows()), m.F, cotangent_weights(m.V, m.F)), 0.5);
   const AdmmParameters p;
   for (const char* style : {"cube", "dodecahedron"}) {  // the closed-form z-step and the projection
     CAPTURE(style);

@@ -58,8 +58,8 @@ TEST_CASE("preview: scripted keys under Xvfb, a screenshot, a saved mesh, no val
   // Lambda up twice, edges on, the cube turned, smooth shading, perspective, save, then a pause
   // and single steps.
   const auto run = run_command(xvfb + "'" + CUBIST_EXE + "' preview '" + mesh + "' -o '" + saved +
-                               "' --frames 60 --keys '....++..w..>..f..c.......s.. n.n.n' --screenshot '" + shot +
-                               "' --size 320x240 --validation --backend cpu");
+                               "' --frames 60 --keys '....++..w..>..f..c.......s.. n.n.n' --screenshot '" +
+                               shot + "' --size 320x240 --validation --backend cpu");
   CAPTURE(run.output);
   REQUIRE(run.exit_code == 0);
   CHECK(run.output.find("closed after 60 frames") != std::string::npos);
@@ -83,9 +83,10 @@ TEST_CASE("preview: scripted keys under Xvfb, a screenshot, a saved mesh, no val
   CHECK_FALSE(on_border);
 
   // The solver on the Vulkan backend beside the window's own device, a style turned, a restart.
-  const auto gpu = run_command(xvfb + "'" + CUBIST_EXE + "' preview '" + mesh + "' -o '" + saved +
-                               "' --frames 40 --keys '...<..r...s' --size 200x150 --validation --backend vulkan "
-                               "--style octahedron");
+  const auto gpu =
+      run_command(xvfb + "'" + CUBIST_EXE + "' preview '" + mesh + "' -o '" + saved +
+                  "' --frames 40 --keys '...<..r...s' --size 200x150 --validation --backend vulkan "
+                  "--style octahedron");
   CAPTURE(gpu.output);
   CHECK(gpu.exit_code == 0);
   CHECK(gpu.output.find("closed after 40 frames") != std::string::npos);
@@ -96,8 +97,8 @@ TEST_CASE("preview without a display or with bad options says why and exits non-
   TempDir dir;
   const std::string mesh = dir.file("blob.obj");
   REQUIRE(run_cubist("generate blob --detail 1 -o '" + mesh + "'").exit_code == 0);
-  const auto headless = run_command("env -u DISPLAY -u WAYLAND_DISPLAY '" + std::string(CUBIST_EXE) + "' preview '" +
-                                    mesh + "' --frames 3");
+  const auto headless = run_command("env -u DISPLAY -u WAYLAND_DISPLAY '" + std::string(CUBIST_EXE) +
+                                    "' preview '" + mesh + "' --frames 3");
   CAPTURE(headless.output);
   CHECK(headless.exit_code != 0);
   CHECK(headless.output.find("cubist preview: cannot open a window") != std::string::npos);

@@ -8,10 +8,10 @@
 
 #include "test_files.h"
 
-using cubist::testing::Run;
-using cubist::testing::TempDir;
 using cubist::testing::read_text;
+using cubist::testing::Run;
 using cubist::testing::run_cubist;
+using cubist::testing::TempDir;
 
 namespace {
 nlohmann::json reference_entries(const std::filesystem::path& shared) {
@@ -22,10 +22,10 @@ nlohmann::json reference_entries(const std::filesystem::path& shared) {
 
 std::string lambda_text(const nlohmann::json& entry) { return entry.at("lambda").dump(); }
 
-nlohmann::json energy_of(const std::string& rest, const std::string& deformed,
-                         const std::string& lambda, const std::string& frame) {
-  const Run run = run_cubist("energy '" + rest + "' '" + deformed + "' --lambda " + lambda +
-                             " --frame " + frame);
+nlohmann::json energy_of(const std::string& rest, const std::string& deformed, const std::string& lambda,
+                         const std::string& frame) {
+  const Run run =
+      run_cubist("energy '" + rest + "' '" + deformed + "' --lambda " + lambda + " --frame " + frame);
   CAPTURE(run.output);
   REQUIRE(run.exit_code == 0);
   return nlohmann::json::parse(run.output);
@@ -41,8 +41,8 @@ TEST_CASE("cubist energy reproduces the reference evaluation of the authors' out
     CAPTURE(lambda_text(entry));
     const nlohmann::json e =
         energy_of((shared / "meshes" / (mesh + ".obj")).string(),
-                  (shared / "reference" / entry.at("output").get<std::string>()).string(),
-                  lambda_text(entry), "normalized");
+                  (shared / "reference" / entry.at("output").get<std::string>()).string(), lambda_text(entry),
+                  "normalized");
     const nlohmann::json& expected = entry.at("eval");
     CHECK(e["frame"] == "normalized");
     for (const char* term : {"energy", "arap", "l1"})

@@ -10,10 +10,10 @@
 #include "test_files.h"
 
 using namespace cubist;
-using cubist::testing::TempDir;
 using cubist::testing::read_text;
 using cubist::testing::reading_error;
 using cubist::testing::run_cubist;
+using cubist::testing::TempDir;
 using cubist::testing::write_text;
 
 namespace {
@@ -94,8 +94,8 @@ TEST_CASE("bad STL files: one line naming the file and the problem") {
   write_mesh(dir.file("good.stl"), make_mesh_file(sphere.V, sphere.F), sphere.V);
   const std::string good = read_text(dir.file("good.stl"));
   const std::string path = dir.file("bad.stl");
-  CHECK(reading_error(path, good.substr(0, good.size() - 10)).find("promises 20 triangles (1084 bytes), the file has 1074") !=
-        std::string::npos);
+  CHECK(reading_error(path, good.substr(0, good.size() - 10))
+            .find("promises 20 triangles (1084 bytes), the file has 1074") != std::string::npos);
   std::string more = good;
   const uint32_t count = 21;
   std::memcpy(more.data() + 80, &count, 4);
@@ -103,7 +103,8 @@ TEST_CASE("bad STL files: one line naming the file and the problem") {
   std::string nan = good;
   const float not_a_number = std::nanf("");
   std::memcpy(nan.data() + 84 + 50 * 3 + 12 + 4, &not_a_number, 4);
-  CHECK(reading_error(path, nan).find("bad.stl: triangle 3 has a non-finite coordinate") != std::string::npos);
+  CHECK(reading_error(path, nan).find("bad.stl: triangle 3 has a non-finite coordinate") !=
+        std::string::npos);
   std::string zero = good.substr(0, 84);
   std::memset(zero.data() + 80, 0, 4);
   CHECK(reading_error(path, zero).find("no faces") != std::string::npos);
@@ -115,10 +116,10 @@ TEST_CASE("bad STL files: one line naming the file and the problem") {
   two_corners.erase(two_corners.find("  vertex 1 1 0\n"), 15);
   CHECK(reading_error(path, two_corners).find("bad.stl:6: a facet needs three vertices, this one has 2") !=
         std::string::npos);
-  CHECK(reading_error(path, "solid x\nfacet normal 0 0 1\n outer loop\n  vertex 0 0 nan\n").find("bad.stl:4:") !=
-        std::string::npos);
-  CHECK(reading_error(path, "solid x\nfacet normal 0 0\n").find("bad.stl:2: expected 'facet normal nx ny nz'") !=
-        std::string::npos);
+  CHECK(reading_error(path, "solid x\nfacet normal 0 0 1\n outer loop\n  vertex 0 0 nan\n")
+            .find("bad.stl:4:") != std::string::npos);
+  CHECK(reading_error(path, "solid x\nfacet normal 0 0\n")
+            .find("bad.stl:2: expected 'facet normal nx ny nz'") != std::string::npos);
 }
 
 TEST_CASE("cubist stylize on an STL: welded into one surface, written as STL in the file's layout") {
@@ -126,8 +127,8 @@ TEST_CASE("cubist stylize on an STL: welded into one surface, written as STL in 
   const TriangleMesh blob3 = blob(3);
   write_mesh(dir.file("part.stl"), make_mesh_file(blob3.V, blob3.F), blob3.V);
   const std::string out = dir.file("cubic.stl");
-  const testing::Run run =
-      run_cubist("stylize '" + dir.file("part.stl") + "' -o '" + out + "' --anchor bottom --stats '" + dir.file("s.json") + "'");
+  const testing::Run run = run_cubist("stylize '" + dir.file("part.stl") + "' -o '" + out +
+                                      "' --anchor bottom --stats '" + dir.file("s.json") + "'");
   CAPTURE(run.output);
   REQUIRE(run.exit_code == 0);
   CHECK(run.output.find("welded " + std::to_string(3 * blob3.F.rows() - blob3.V.rows()) + " vertices") !=

@@ -73,7 +73,8 @@ Eigen::Vector3d brute_force_projection(const PolyhedralStyle& P, const Eigen::Ve
   return best;
 }
 
-double prox_objective(const PolyhedralStyle& P, const Eigen::Vector3d& z, const Eigen::Vector3d& x, double t) {
+double prox_objective(const PolyhedralStyle& P, const Eigen::Vector3d& z, const Eigen::Vector3d& x,
+                      double t) {
   return 0.5 * (z - x).squaredNorm() + t * P.support(z);
 }
 
@@ -210,7 +211,8 @@ TEST_CASE("the style prox on lanes is the scalar one, bit for bit") {
     }
     const Vec3<Lanes2> z = polyhedral_shrink(*P, x, t);
     for (int lane = 0; lane < 2; ++lane) {
-      const Vec3<double> zs = polyhedral_shrink(*P, Vec3<double>{{x.e[0][lane], x.e[1][lane], x.e[2][lane]}}, t[lane]);
+      const Vec3<double> zs =
+          polyhedral_shrink(*P, Vec3<double>{{x.e[0][lane], x.e[1][lane], x.e[2][lane]}}, t[lane]);
       for (int c = 0; c < 3; ++c) CHECK(z.e[c][lane] == zs.e[c]);
     }
   }
@@ -241,7 +243,9 @@ TEST_CASE("degenerate style directions are refused with a message that names the
   CHECK_THROWS_AS(weighted.validate(), InputError);
 }
 
-TEST_CASE("an octahedral style turns the normals toward the octahedron's faces, a dodecahedral one toward its own") {
+TEST_CASE(
+    "an octahedral style turns the normals toward the octahedron's faces, a dodecahedral one toward its "
+    "own") {
   const TriangleMesh m = icosphere(3);
   const auto octahedron = named_style("octahedron");
   const auto dodecahedron = named_style("dodecahedron");
@@ -260,10 +264,11 @@ TEST_CASE("an octahedral style turns the normals toward the octahedron's faces, 
   const double rest_octahedral = measure(m.V, octahedron), rest_cubic = measure(m.V, nullptr);
   const double rest_dodecahedral = measure(m.V, dodecahedron);
   MESSAGE("mean h_P over faces (1: every face is one of P's)\n"
-          << "  sphere:              cube " << rest_cubic << ", octahedron " << rest_octahedral << ", dodecahedron "
-          << rest_dodecahedral << "\n  cube style:          cube " << measure(as_cube.U, nullptr) << ", octahedron "
-          << measure(as_cube.U, octahedron) << "\n  octahedron style:    cube " << measure(as_octahedron.U, nullptr)
-          << ", octahedron " << measure(as_octahedron.U, octahedron) << "\n  dodecahedron style:  dodecahedron "
+          << "  sphere:              cube " << rest_cubic << ", octahedron " << rest_octahedral
+          << ", dodecahedron " << rest_dodecahedral << "\n  cube style:          cube "
+          << measure(as_cube.U, nullptr) << ", octahedron " << measure(as_cube.U, octahedron)
+          << "\n  octahedron style:    cube " << measure(as_octahedron.U, nullptr) << ", octahedron "
+          << measure(as_octahedron.U, octahedron) << "\n  dodecahedron style:  dodecahedron "
           << measure(as_dodecahedron.U, dodecahedron) << ", cube " << measure(as_dodecahedron.U, nullptr));
   CHECK(as_octahedron.converged);
   CHECK(as_dodecahedron.converged);

@@ -18,9 +18,9 @@
 #include "vertex_geometry.h"
 
 using namespace cubist;
-using cubist::testing::Setup;
 using cubist::testing::global_energy;
 using cubist::testing::random_rotations;
+using cubist::testing::Setup;
 
 TEST_CASE("stylize converges, lowers the energy and makes the blob cubic") {
   const TriangleMesh m = blob(3);
@@ -136,8 +136,8 @@ TEST_CASE("cube orientation: a cube turned 45 degrees about z is what the shape 
   const StylizeResult rotated = stylize(m.V, m.F, turned);
   const Eigen::Matrix3d& A = turned.style.axes;
   MESSAGE("cubeness straight run: " << cubeness(straight.U, m.F) << " (coordinate axes), "
-          << cubeness(straight.U, m.F, A) << " (turned axes); turned run: " << cubeness(rotated.U, m.F)
-          << ", " << cubeness(rotated.U, m.F, A));
+                                    << cubeness(straight.U, m.F, A) << " (turned axes); turned run: "
+                                    << cubeness(rotated.U, m.F) << ", " << cubeness(rotated.U, m.F, A));
   CHECK(cubeness(rotated.U, m.F, A) < cubeness(rotated.U, m.F) - 0.05);
   CHECK(cubeness(straight.U, m.F) < cubeness(straight.U, m.F, A) - 0.05);
   // About as cubic against its own axes as the straight run is against the coordinate axes.
@@ -212,7 +212,8 @@ TEST_CASE("local orientations: the same axes at every vertex are the global orie
   CHECK(local.energy().total() == doctest::Approx(global.energy().total()).epsilon(1e-12));
   // Half the vertices turned 45 degrees about z: each half's faces move toward its own cube.
   const TriangleMesh fine = blob(3);
-  const Eigen::Matrix3d turned_z = Eigen::AngleAxisd(std::numbers::pi / 4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3d turned_z =
+      Eigen::AngleAxisd(std::numbers::pi / 4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   std::vector<Eigen::Matrix3d> halves(fine.V.rows(), Eigen::Matrix3d::Identity());
   for (Eigen::Index i = 0; i < fine.V.rows(); ++i)
     if (fine.V(i, 0) > 0.0) halves[i] = turned_z;
@@ -233,16 +234,22 @@ TEST_CASE("local orientations: the same axes at every vertex are the global orie
   };
   const Faces right = to_faces(right_rows), left = to_faces(left_rows);
   // Gain in cubeness against each cube (rest minus result; larger is more aligned).
-  auto gain = [&](const Faces& F, const Eigen::Matrix3d& A) { return cubeness(fine.V, F, A) - cubeness(U, F, A); };
-  MESSAGE("right half gains " << gain(right, turned_z) << " against its turned cube, " << gain(right, Eigen::Matrix3d::Identity())
-          << " against the straight one; left half " << gain(left, Eigen::Matrix3d::Identity()) << " and "
-          << gain(left, turned_z));
+  auto gain = [&](const Faces& F, const Eigen::Matrix3d& A) {
+    return cubeness(fine.V, F, A) - cubeness(U, F, A);
+  };
+  MESSAGE("right half gains " << gain(right, turned_z) << " against its turned cube, "
+                              << gain(right, Eigen::Matrix3d::Identity())
+                              << " against the straight one; left half "
+                              << gain(left, Eigen::Matrix3d::Identity()) << " and " << gain(left, turned_z));
   CHECK(gain(right, turned_z) > gain(right, Eigen::Matrix3d::Identity()));
   CHECK(gain(left, Eigen::Matrix3d::Identity()) > gain(left, turned_z));
-  CHECK_THROWS_AS(split.set_vertex_axes(std::vector<Eigen::Matrix3d>(3, Eigen::Matrix3d::Identity())), InputError);
+  CHECK_THROWS_AS(split.set_vertex_axes(std::vector<Eigen::Matrix3d>(3, Eigen::Matrix3d::Identity())),
+                  InputError);
 }
 
-TEST_CASE("placement: centroid keeps the input's centroid, bottom its lowest point, pin its pins; energy unchanged") {
+TEST_CASE(
+    "placement: centroid keeps the input's centroid, bottom its lowest point, pin its pins; energy "
+    "unchanged") {
   const TriangleMesh m = blob(3);
   const double diagonal = (m.V.colwise().maxCoeff() - m.V.colwise().minCoeff()).norm();
   StylizeOptions options;

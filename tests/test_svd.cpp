@@ -19,8 +19,7 @@ Matrix3d random_rotation(std::mt19937& rng) {
 }
 
 Matrix3d with_singular_values(std::mt19937& rng, double s0, double s1, double s2) {
-  return random_rotation(rng) * Eigen::Vector3d(s0, s1, s2).asDiagonal() *
-         random_rotation(rng).transpose();
+  return random_rotation(rng) * Eigen::Vector3d(s0, s1, s2).asDiagonal() * random_rotation(rng).transpose();
 }
 
 // The rotation maximising tr(R S), from Eigen's SVD with the reflection fix of DESIGN.md.
@@ -76,8 +75,8 @@ TEST_CASE("svd3 on random matrices matches JacobiSVD") {
 TEST_CASE("svd3 on rank-deficient matrices") {
   std::mt19937 rng(11);
   for (int trial = 0; trial < 200; ++trial) {
-    check_decomposition(with_singular_values(rng, 2.0, 0.0, 0.0));   // rank 1
-    check_decomposition(with_singular_values(rng, 3.0, 1.5, 0.0));   // rank 2
+    check_decomposition(with_singular_values(rng, 2.0, 0.0, 0.0));  // rank 1
+    check_decomposition(with_singular_values(rng, 3.0, 1.5, 0.0));  // rank 2
     check_rotation_matches_reference(with_singular_values(rng, 3.0, 1.5, 0.0));
   }
   Matrix3d outer = Eigen::Vector3d(1, 2, 3) * Eigen::RowVector3d(-1, 0.5, 2);
@@ -129,10 +128,11 @@ TEST_CASE("svd3 warm start gives the same decomposition as a cold start") {
     for (int k = 0; k < 9; ++k) perturbed.data()[k] += 1e-3 * uniform(rng);
     Matrix3d V = Matrix3d::Identity();
     cubist::svd3::closest_rotation(A, V);
-    check_decomposition(perturbed, V);  // from a nearby matrix's V
+    check_decomposition(perturbed, V);                     // from a nearby matrix's V
     check_decomposition(perturbed, random_rotation(rng));  // from an arbitrary rotation
     Matrix3d V_warm = V;
-    CHECK((cubist::svd3::closest_rotation(perturbed, V_warm) -
-           cubist::svd3::closest_rotation(perturbed)).cwiseAbs().maxCoeff() < 1e-12);
+    CHECK((cubist::svd3::closest_rotation(perturbed, V_warm) - cubist::svd3::closest_rotation(perturbed))
+              .cwiseAbs()
+              .maxCoeff() < 1e-12);
   }
 }

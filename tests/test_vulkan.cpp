@@ -70,10 +70,10 @@ TEST_CASE("the GLSL SVD agrees with the CPU SVD on the hard matrices") {
                            random_rotation(rng).transpose());
   };
   for (int k = 0; k < 64; ++k) {
-    A.push_back(shaped(2.0, 0.0, 0.0));    // rank 1
-    A.push_back(shaped(3.0, 1.5, 0.0));    // rank 2
-    A.push_back(shaped(2.0, 2.0, 0.5));    // repeated
-    A.push_back(shaped(3.0, 2.0, -1.0));   // reflection
+    A.push_back(shaped(2.0, 0.0, 0.0));         // rank 1
+    A.push_back(shaped(3.0, 1.5, 0.0));         // rank 2
+    A.push_back(shaped(2.0, 2.0, 0.5));         // repeated
+    A.push_back(shaped(3.0, 2.0, -1.0));        // reflection
     A.push_back(1e-8 * shaped(1.0, 0.6, 0.2));  // tiny
   }
   A.push_back(Eigen::Matrix3d::Zero());
@@ -190,9 +190,10 @@ TEST_CASE("whole runs: GPU energy within 0.5% of the CPU's, positions within 1e-
       const StylizeResult gpu = stylize(m.V, m.F, options, vk::vulkan_backend(context));
       CHECK(gpu.converged);
       const double difference = (gpu.U - cpu.U).cwiseAbs().maxCoeff() / diagonal(m.V);
-      MESSAGE(m.name << std::string(plain ? ", plain" : ", accelerated") << ": energy cpu " << cpu.energy.total() << " gpu "
-                     << gpu.energy.total() << ", " << cpu.history.size() << " vs " << gpu.history.size()
-                     << " iterations, largest position difference " << difference << " of the diagonal");
+      MESSAGE(m.name << std::string(plain ? ", plain" : ", accelerated") << ": energy cpu "
+                     << cpu.energy.total() << " gpu " << gpu.energy.total() << ", " << cpu.history.size()
+                     << " vs " << gpu.history.size() << " iterations, largest position difference "
+                     << difference << " of the diagonal");
       CHECK(gpu.energy.total() == doctest::Approx(cpu.energy.total()).epsilon(plain ? 5e-3 : 1e-3));
       CHECK(std::abs(cubeness(gpu.U, m.F) - cubeness(cpu.U, m.F)) < 0.005);
       CHECK(difference < (plain ? 1e-3 : 1e-2));
@@ -280,8 +281,8 @@ TEST_CASE("polyhedral styles on the GPU agree with the CPU, turned and with loca
     gpu.run();
     const double difference = (gpu.positions() - cpu.positions()).cwiseAbs().maxCoeff() / diagonal(m.V);
     MESSAGE(name << ": energy cpu " << cpu.energy().total() << " gpu " << gpu.energy().total() << " after "
-                 << cpu.history().size() << " / " << gpu.history().size() << " iterations, position difference "
-                 << difference << " of the diagonal");
+                 << cpu.history().size() << " / " << gpu.history().size()
+                 << " iterations, position difference " << difference << " of the diagonal");
     CHECK(gpu.energy().total() == doctest::Approx(cpu.energy().total()).epsilon(5e-3));
     CHECK(gpu.history().back().l1 == doctest::Approx(cpu.history().back().l1).epsilon(5e-3));
     CHECK(difference < 1e-3);

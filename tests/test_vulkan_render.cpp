@@ -55,9 +55,9 @@ TEST_CASE("offscreen render: not blank, framed, and the cubified mesh looks diff
             on_border |= x == 0 || y == 0 || x == width - 1 || y == height - 1;
           }
       const double fraction = static_cast<double>(covered) / (width * height);
-      MESSAGE("smooth " << (options.shading == vk::Shading::smooth) << " edges " << options.edges << " perspective "
-                        << (options.projection == vk::Projection::perspective) << ": foreground covers " << fraction
-                        << " of the image");
+      MESSAGE("smooth " << (options.shading == vk::Shading::smooth) << " edges " << options.edges
+                        << " perspective " << (options.projection == vk::Projection::perspective)
+                        << ": foreground covers " << fraction << " of the image");
       CHECK(fraction > 0.1);
       CHECK(fraction < 0.9);
       CHECK_FALSE(on_border);
@@ -65,7 +65,7 @@ TEST_CASE("offscreen render: not blank, framed, and the cubified mesh looks diff
     CHECK(differing(before, after) > 100);
     befores.push_back(before);
   }
-  CHECK(differing(befores[0], befores[1]) > 100);  // smooth shading is not flat shading
+  CHECK(differing(befores[0], befores[1]) > 100);                // smooth shading is not flat shading
   CHECK(brightness(befores[2]) < brightness(befores[0]) - 5.0);  // the edges darken the surface
   CHECK(differing(befores[0], befores[3]) > 100);  // nor is the perspective camera the orthographic one
   CHECK(context->validation_errors() == 0);
@@ -82,14 +82,15 @@ TEST_CASE("a y-up mesh is drawn as the same mesh turned z-up") {
   y_view.up_axis = 1;
   vk::RenderOptions z_view = y_view;
   z_view.up_axis = 2;
-  const std::vector<uint8_t> a = vk::render(*context, m.V, m.F, y_view), b = vk::render(*context, z_up, m.F, z_view);
+  const std::vector<uint8_t> a = vk::render(*context, m.V, m.F, y_view),
+                             b = vk::render(*context, z_up, m.F, z_view);
   int differing = 0, drawn = 0;
   for (size_t p = 0; p < a.size(); p += 4) {
     differing += std::abs(a[p] - b[p]) > 2;
     drawn += a[p] < 250;
   }
   CHECK(drawn > 500);
-  CHECK(differing < 20);  // float rounding on a few edge pixels at most
+  CHECK(differing < 20);                               // float rounding on a few edge pixels at most
   CHECK(vk::render(*context, m.V, m.F, z_view) != a);  // and the up axis does change the picture
 }
 
@@ -99,8 +100,9 @@ TEST_CASE("cubist render writes a PNG and refuses bad options") {
   cubist::testing::TempDir dir;
   const std::string mesh = dir.file("s.obj"), png = dir.file("s.png");
   REQUIRE(cubist::testing::run_cubist("generate sphere --detail 2 -o '" + mesh + "'").exit_code == 0);
-  const auto run = cubist::testing::run_cubist("render '" + mesh + "' '" + mesh + "' -o '" + png +
-                                               "' --size 64x48 --view top --shading smooth --edges --camera perspective");
+  const auto run =
+      cubist::testing::run_cubist("render '" + mesh + "' '" + mesh + "' -o '" + png +
+                                  "' --size 64x48 --view top --shading smooth --edges --camera perspective");
   CAPTURE(run.output);
   REQUIRE(run.exit_code == 0);
   const std::string bytes = cubist::testing::read_text(png);
@@ -109,19 +111,26 @@ TEST_CASE("cubist render writes a PNG and refuses bad options") {
   // stylize --render: input and result side by side, 2 x 600 by 600 pixels.
   const std::string pair = dir.file("pair.png");
   REQUIRE(cubist::testing::run_cubist("stylize -q '" + mesh + "' -o '" + dir.file("c.obj") + "' --render '" +
-                                      pair + "'").exit_code == 0);
+                                      pair + "'")
+              .exit_code == 0);
   const std::string header = cubist::testing::read_text(pair).substr(16, 8);  // IHDR width, height
   CHECK(header == std::string("\0\0\x04\xb0\0\0\x02\x58", 8));
   // Its look options, checked before the run: a bad one leaves no output behind.
   CHECK(cubist::testing::run_cubist("stylize -q '" + mesh + "' -o '" + dir.file("d.obj") + "' --render '" +
-                                    dir.file("d.png") + "' --size 64x48 --edges --camera perspective").exit_code == 0);
-  CHECK(cubist::testing::read_text(dir.file("d.png")).substr(16, 8) == std::string("\0\0\0\x80\0\0\0\x30", 8));
+                                    dir.file("d.png") + "' --size 64x48 --edges --camera perspective")
+            .exit_code == 0);
+  CHECK(cubist::testing::read_text(dir.file("d.png")).substr(16, 8) ==
+        std::string("\0\0\0\x80\0\0\0\x30", 8));
   CHECK(cubist::testing::run_cubist("stylize -q '" + mesh + "' -o '" + dir.file("e.obj") + "' --render '" +
-                                    dir.file("e.png") + "' --size 1x1").exit_code != 0);
+                                    dir.file("e.png") + "' --size 1x1")
+            .exit_code != 0);
   CHECK_FALSE(std::filesystem::exists(dir.file("e.obj")));
-  CHECK(cubist::testing::run_cubist("render '" + mesh + "' -o '" + dir.file("x.png") + "' --size 3x3").exit_code != 0);
-  CHECK(cubist::testing::run_cubist("render '" + mesh + "' -o '" + dir.file("x.png") + "' --view sideways").exit_code != 0);
+  CHECK(cubist::testing::run_cubist("render '" + mesh + "' -o '" + dir.file("x.png") + "' --size 3x3")
+            .exit_code != 0);
+  CHECK(cubist::testing::run_cubist("render '" + mesh + "' -o '" + dir.file("x.png") + "' --view sideways")
+            .exit_code != 0);
   CHECK(cubist::testing::run_cubist("render '" + mesh + "' -o '" + dir.file("x.jpg") + "'").exit_code != 0);
-  CHECK(cubist::testing::run_cubist("render '" + mesh + "' -o '" + dir.file("x.png") + "' --camera fisheye").exit_code != 0);
+  CHECK(cubist::testing::run_cubist("render '" + mesh + "' -o '" + dir.file("x.png") + "' --camera fisheye")
+            .exit_code != 0);
   CHECK_FALSE(std::filesystem::exists(dir.file("x.png")));
 }

@@ -10,7 +10,6 @@
 
 using namespace cubist;
 
-
 TEST_CASE("intrinsic Delaunay: every flippable edge Delaunay, the surface and its vertices kept") {
   const TriangleMesh m = jittered(blob(3), 0.6, 5);
   const EdgeWeights cotan = edge_weights(m.V, m.F, Weights::cotan);
@@ -41,7 +40,8 @@ TEST_CASE("intrinsic Delaunay: every flippable edge Delaunay, the surface and it
   CHECK((same.C - cotangent_weights(sphere.V, sphere.F)).cwiseAbs().maxCoeff() < 1e-12);
 }
 
-TEST_CASE("obtuse meshes: cotangent weights give a negative ARAP term and flips, clamped and intrinsic do not") {
+TEST_CASE(
+    "obtuse meshes: cotangent weights give a negative ARAP term and flips, clamped and intrinsic do not") {
   const TriangleMesh blob4 = blob(4);
   const CoarseLevel simplified = coarsen(blob4.V, blob4.F, 260);  // hard: a tenth of the vertices
   for (const TriangleMesh& m : {jittered(blob(4), 0.6, 3), simplified.mesh}) {
@@ -54,9 +54,9 @@ TEST_CASE("obtuse meshes: cotangent weights give a negative ARAP term and flips,
       s.run();
       const EnergyTerms e = s.energy();
       const int flipped = flipped_faces(m.V, s.positions(), m.F);
-      MESSAGE(m.V.rows() << " vertices, " << std::string(to_string(s.weights().scheme)) << ": " << s.iterations()
-                         << " iterations, arap " << e.arap << ", energy " << e.total() << ", " << flipped
-                         << " flipped, cubeness " << cubeness(s.positions(), m.F));
+      MESSAGE(m.V.rows() << " vertices, " << std::string(to_string(s.weights().scheme)) << ": "
+                         << s.iterations() << " iterations, arap " << e.arap << ", energy " << e.total()
+                         << ", " << flipped << " flipped, cubeness " << cubeness(s.positions(), m.F));
       CHECK(s.weights().negative > 0);
       if (w == Weights::cotan) continue;  // the failure the other two schemes fix
       CHECK(s.converged());

@@ -19,9 +19,8 @@ static_assert(sizeof(gpu::RotationTerm) == 32 && offsetof(gpu::RotationTerm, ver
 static_assert(sizeof(gpu::AdmmState) == 80 && offsetof(gpu::AdmmState, basis0) == 32);
 static_assert(sizeof(gpu::Partial) == 48 && offsetof(gpu::Partial, max_iterations) == 32);
 static_assert(sizeof(gpu::LocalStepPush) == 80 && offsetof(gpu::LocalStepPush, vertex_count) == 16 &&
-              offsetof(gpu::LocalStepPush, style_faces) == 40 && offsetof(gpu::LocalStepPush, rho_max) == 56 &&
-              offsetof(gpu::LocalStepPush, rhs_base) == 72);
-
+              offsetof(gpu::LocalStepPush, style_faces) == 40 &&
+              offsetof(gpu::LocalStepPush, rho_max) == 56 && offsetof(gpu::LocalStepPush, rhs_base) == 72);
 
 gpu::vec4 to_vec4(const Eigen::Vector3d& v, double w = 0.0) {
   return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z()),
@@ -31,10 +30,9 @@ gpu::vec4 to_vec4(const Eigen::Vector3d& v, double w = 0.0) {
 // A storage buffer larger than the device's maxStorageBufferRange cannot be bound.
 void check_fits(const Context& context, const char* what, size_t bytes) {
   if (bytes > context.info().max_storage_buffer_range)
-    throw VulkanUnavailable(std::string("the mesh is too large for ") + context.info().name + ": " +
-                            what + " need " + std::to_string(bytes >> 20) + " MiB, the device binds " +
-                            std::to_string(context.info().max_storage_buffer_range >> 20) +
-                            " MiB at most");
+    throw VulkanUnavailable(std::string("the mesh is too large for ") + context.info().name + ": " + what +
+                            " need " + std::to_string(bytes >> 20) + " MiB, the device binds " +
+                            std::to_string(context.info().max_storage_buffer_range >> 20) + " MiB at most");
 }
 
 template <class T>
@@ -173,8 +171,9 @@ std::vector<gpu::AdmmState> VulkanBackend::to_gpu(const std::vector<AdmmState>& 
   std::vector<gpu::AdmmState> out(state.size());
   for (size_t i = 0; i < state.size(); ++i) {
     const AdmmState& s = state[i];
-    out[i] = {to_vec4(s.z, s.rho), to_vec4(s.u, data_.admm_scale_of(static_cast<int>(i))), to_vec4(s.basis.row(0).transpose()),
-              to_vec4(s.basis.row(1).transpose()), to_vec4(s.basis.row(2).transpose())};
+    out[i] = {to_vec4(s.z, s.rho), to_vec4(s.u, data_.admm_scale_of(static_cast<int>(i))),
+              to_vec4(s.basis.row(0).transpose()), to_vec4(s.basis.row(1).transpose()),
+              to_vec4(s.basis.row(2).transpose())};
   }
   return out;
 }
@@ -202,13 +201,23 @@ void VulkanBackend::set_warm_start(const std::vector<AdmmState>& state) {
 gpu::LocalStepPush VulkanBackend::push_for(const Chunk& chunk) const {
   const PolyhedralStyle* style = data_.style.polyhedron.get();
   auto count = [](size_t k) { return static_cast<uint32_t>(k); };
-  return {to_vec4(data_.style.weights), count(n_), count(admm_.max_iterations),
-          static_cast<float>(admm_.eps_abs), static_cast<float>(admm_.eps_rel),
-          static_cast<float>(admm_.mu), static_cast<float>(admm_.tau),
-          count(style ? style->faces().size() : 0), count(style ? style->max_sides() : 0),
-          count(style ? style->edges().size() : 0), count(style ? style->vertices().size() : 0),
-          static_cast<float>(std::min(admm_.rho_growth * admm_.rho0, 3e38)), chunk.first, chunk.end,
-          chunk.edge_base, chunk.rhs_base, 0};
+  return {to_vec4(data_.style.weights),
+          count(n_),
+          count(admm_.max_iterations),
+          static_cast<float>(admm_.eps_abs),
+          static_cast<float>(admm_.eps_rel),
+          static_cast<float>(admm_.mu),
+          static_cast<float>(admm_.tau),
+          count(style ? style->faces().size() : 0),
+          count(style ? style->max_sides() : 0),
+          count(style ? style->edges().size() : 0),
+          count(style ? style->vertices().size() : 0),
+          static_cast<float>(std::min(admm_.rho_growth * admm_.rho0, 3e38)),
+          chunk.first,
+          chunk.end,
+          chunk.edge_base,
+          chunk.rhs_base,
+          0};
 }
 
 // Rows of every vertex's cube axes.
@@ -257,19 +266,24 @@ void VulkanBackend::record() {
   // Chunks write disjoint vertices: no barrier between them.
   for (size_t k = 0; k < chunks_.size(); ++k) {
     const gpu::LocalStepPush push = push_for(chunks_[k]);
-    local_kernel_->record(commands_.get(), *sets_[k], &push, (push.vertex_end - push.vertex_first + gpu::kWorkgroupSize - 1) / gpu::kWorkgroupSize);
+    local_kernel_->record(
+        commands_.get(), *sets_[k], &push,
+        (push.vertex_end - push.vertex_first + gpu::kWorkgroupSize - 1) / gpu::kWorkgroupSize);
   }
   // Every rotation is written before the right-hand side gathers its neighbours'.
   memory_barrier(commands_.get(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
   for (size_t k = 0; k < chunks_.size(); ++k) {
     const gpu::LocalStepPush push = push_for(chunks_[k]);
-    rhs_kernel_->record(commands_.get(), *sets_[k], &push, (push.vertex_end - push.vertex_first + gpu::kWorkgroupSize - 1) / gpu::kWorkgroupSize);
+    rhs_kernel_->record(
+        commands_.get(), *sets_[k], &push,
+        (push.vertex_end - push.vertex_first + gpu::kWorkgroupSize - 1) / gpu::kWorkgroupSize);
   }
   // b and the partial sums are complete before they are copied out.
   memory_barrier(commands_.get(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                  VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
-  if (timestamps_) vkCmdWriteTimestamp(commands_.get(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, timestamps_.get(), 2);
+  if (timestamps_)
+    vkCmdWriteTimestamp(commands_.get(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, timestamps_.get(), 2);
   const VkBufferCopy rhs{0, 0, vec4s};
   vkCmdCopyBuffer(commands_.get(), rhs_.handle(), rhs_readback_.handle(), 1, &rhs);
   const VkBufferCopy partials{0, 0, sizeof(gpu::Partial) * partial_count_};
@@ -359,13 +373,15 @@ std::vector<Eigen::Matrix3d> VulkanBackend::covariances() const { return read_ma
 void VulkanBackend::rhs_for(const std::vector<Eigen::Matrix3d>& R, Vertices& b) {
   std::vector<gpu::vec4> rows(3 * static_cast<size_t>(padded_n_), gpu::vec4{});
   for (int i = 0; i < n_; ++i)
-    for (int r = 0; r < 3; ++r) rows[static_cast<size_t>(r) * padded_n_ + i] = to_vec4(R[i].row(r).transpose());
+    for (int r = 0; r < 3; ++r)
+      rows[static_cast<size_t>(r) * padded_n_ + i] = to_vec4(R[i].row(r).transpose());
   write_buffer(*context_, rotations_, rows.data(), rows.size() * sizeof(gpu::vec4));
   run_once(*context_, [&](VkCommandBuffer commands) {
     for (size_t k = 0; k < chunks_.size(); ++k) {
       const gpu::LocalStepPush push = push_for(chunks_[k]);
-      rhs_kernel_->record(commands, *sets_[k], &push,
-                          (push.vertex_end - push.vertex_first + gpu::kWorkgroupSize - 1) / gpu::kWorkgroupSize);
+      rhs_kernel_->record(
+          commands, *sets_[k], &push,
+          (push.vertex_end - push.vertex_first + gpu::kWorkgroupSize - 1) / gpu::kWorkgroupSize);
     }
   });
   std::vector<gpu::vec4> values(n_);

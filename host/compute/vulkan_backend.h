@@ -54,14 +54,14 @@ private:
   uint32_t groups_;
   uint32_t partial_count_;  // subgroups in all workgroups
   AdmmParameters admm_;
-  Buffer edge_terms_, rhs_terms_, offsets_, vertex_data_, positions_, state_, rotations_,
-      covariance_, rhs_, partials_, axes_, style_;
+  Buffer edge_terms_, rhs_terms_, offsets_, vertex_data_, positions_, state_, rotations_, covariance_, rhs_,
+      partials_, axes_, style_;
   Buffer positions_upload_, rhs_readback_, partials_readback_;
   // A run of vertices dispatched with its own windows of the large buffers (layout.h).
   struct Chunk {
-    uint32_t first, end;               // vertices [first, end)
-    uint32_t edge_base, edge_end;      // its window of edge terms
-    uint32_t rhs_base, rhs_end;        // and of right-hand side terms
+    uint32_t first, end;           // vertices [first, end)
+    uint32_t edge_base, edge_end;  // its window of edge terms
+    uint32_t rhs_base, rhs_end;    // and of right-hand side terms
   };
   void plan_chunks(const std::vector<uint32_t>& offsets);
   void bind_chunks();
@@ -72,7 +72,7 @@ private:
   std::optional<Kernel> local_kernel_, rhs_kernel_;
   CommandBuffer commands_;
   Fence fence_;
-  QueryPool timestamps_;  // none where the queue cannot take timestamps
+  QueryPool timestamps_;       // none where the queue cannot take timestamps
   double timestamp_ms_ = 0.0;  // milliseconds per timestamp tick
 };
 

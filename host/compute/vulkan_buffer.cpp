@@ -25,12 +25,12 @@ Buffer::Buffer(const Context& context, VkDeviceSize size, MemoryUse use, VkBuffe
   info.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
                VK_BUFFER_USAGE_TRANSFER_DST_BIT | extra_usage;
   info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-  buffer_ = make_owned<BufferHandle>(device, [&](VkBuffer* created) {
-    VK_CHECK(vkCreateBuffer(device, &info, nullptr, created));
-  });
+  buffer_ = make_owned<BufferHandle>(
+      device, [&](VkBuffer* created) { VK_CHECK(vkCreateBuffer(device, &info, nullptr, created)); });
   VkMemoryRequirements needs;
   vkGetBufferMemoryRequirements(device, buffer_.get(), &needs);
-  const VkMemoryPropertyFlags visible = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+  const VkMemoryPropertyFlags visible =
+      VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
   int type = -1;
   switch (use) {
     case MemoryUse::device:
@@ -40,7 +40,8 @@ Buffer::Buffer(const Context& context, VkDeviceSize size, MemoryUse use, VkBuffe
       type = find_memory_type(context.memory(), needs.memoryTypeBits, visible);
       break;
     case MemoryUse::readback:
-      type = find_memory_type(context.memory(), needs.memoryTypeBits, visible | VK_MEMORY_PROPERTY_HOST_CACHED_BIT);
+      type = find_memory_type(context.memory(), needs.memoryTypeBits,
+                              visible | VK_MEMORY_PROPERTY_HOST_CACHED_BIT);
       if (type < 0) type = find_memory_type(context.memory(), needs.memoryTypeBits, visible);
       break;
   }
@@ -54,7 +55,8 @@ Buffer::Buffer(const Context& context, VkDeviceSize size, MemoryUse use, VkBuffe
   });
   VK_CHECK(vkBindBufferMemory(device, buffer_.get(), memory_.get(), 0));
   const VkMemoryPropertyFlags flags = context.memory().memoryTypes[type].propertyFlags;
-  if ((flags & visible) == visible) VK_CHECK(vkMapMemory(device, memory_.get(), 0, VK_WHOLE_SIZE, 0, &mapped_));
+  if ((flags & visible) == visible)
+    VK_CHECK(vkMapMemory(device, memory_.get(), 0, VK_WHOLE_SIZE, 0, &mapped_));
 }
 
 Buffer::Buffer(Buffer&& other) noexcept
@@ -102,8 +104,8 @@ void read_buffer(const Context& context, const Buffer& buffer, void* data, size_
     VkMemoryBarrier barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
     barrier.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
     barrier.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-    vkCmdPipelineBarrier(commands, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1,
-                         &barrier, 0, nullptr, 0, nullptr);
+    vkCmdPipelineBarrier(commands, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &barrier,
+                         0, nullptr, 0, nullptr);
   });
   std::memcpy(data, staging.mapped(), bytes);
 }

@@ -12,7 +12,8 @@ namespace cubist::vk {
 // vertices (from an aligned start), their warm-start states, axes and covariances.
 void VulkanBackend::plan_chunks(const std::vector<uint32_t>& offsets) {
   const unsigned long long limit = context_->info().max_storage_buffer_range;
-  const unsigned long long alignment = std::max<unsigned long long>(context_->info().storage_offset_alignment, 1);
+  const unsigned long long alignment =
+      std::max<unsigned long long>(context_->info().storage_offset_alignment, 1);
   const uint32_t n = static_cast<uint32_t>(n_), block = gpu::kWorkgroupSize;
   const uint32_t* edge = offsets.data();
   const uint32_t* rhs = offsets.data() + n + 1;
@@ -22,8 +23,10 @@ void VulkanBackend::plan_chunks(const std::vector<uint32_t>& offsets) {
     return first;
   };
   auto fits = [&](uint32_t first, uint32_t end) {
-    const uint32_t e0 = aligned(edge[first], sizeof(gpu::EdgeTerm)), r0 = aligned(rhs[first], sizeof(gpu::RotationTerm));
-    return (edge[end] - e0) * sizeof(gpu::EdgeTerm) <= limit && (rhs[end] - r0) * sizeof(gpu::RotationTerm) <= limit &&
+    const uint32_t e0 = aligned(edge[first], sizeof(gpu::EdgeTerm)),
+                   r0 = aligned(rhs[first], sizeof(gpu::RotationTerm));
+    return (edge[end] - e0) * sizeof(gpu::EdgeTerm) <= limit &&
+           (rhs[end] - r0) * sizeof(gpu::RotationTerm) <= limit &&
            (end - first) * sizeof(gpu::AdmmState) <= limit && (end - first) * 3 * sizeof(gpu::vec4) <= limit;
   };
   chunks_.clear();
@@ -55,7 +58,8 @@ void VulkanBackend::bind_chunks() {
     set->bind(gpu::kBindingOffsets, offsets_);
     set->bind(gpu::kBindingVertexData, vertex_data_);
     set->bind(gpu::kBindingPositions, positions_);
-    set->bind(gpu::kBindingState, state_, sizeof(gpu::AdmmState) * VkDeviceSize{chunk.first}, sizeof(gpu::AdmmState) * count);
+    set->bind(gpu::kBindingState, state_, sizeof(gpu::AdmmState) * VkDeviceSize{chunk.first},
+              sizeof(gpu::AdmmState) * count);
     set->bind(gpu::kBindingRotations, rotations_, 0, rows);
     set->bind(gpu::kBindingRotations1, rotations_, rows, rows);
     set->bind(gpu::kBindingRotations2, rotations_, 2 * rows, rows);
@@ -63,7 +67,8 @@ void VulkanBackend::bind_chunks() {
               3 * sizeof(gpu::vec4) * count);
     set->bind(gpu::kBindingRhs, rhs_);
     set->bind(gpu::kBindingPartials, partials_);
-    set->bind(gpu::kBindingAxes, axes_, 3 * sizeof(gpu::vec4) * VkDeviceSize{chunk.first}, 3 * sizeof(gpu::vec4) * count);
+    set->bind(gpu::kBindingAxes, axes_, 3 * sizeof(gpu::vec4) * VkDeviceSize{chunk.first},
+              3 * sizeof(gpu::vec4) * count);
     set->bind(gpu::kBindingStyle, style_);
     sets_.push_back(std::move(set));
   }

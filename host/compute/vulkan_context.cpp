@@ -17,8 +17,9 @@ namespace {
 void load_loader() {
   static const VkResult loaded = volkInitialize();
   if (loaded != VK_SUCCESS)
-    throw VulkanUnavailable("no Vulkan loader (libvulkan.so.1); install libvulkan1 and a driver, "
-                            "for example mesa-vulkan-drivers");
+    throw VulkanUnavailable(
+        "no Vulkan loader (libvulkan.so.1); install libvulkan1 and a driver, "
+        "for example mesa-vulkan-drivers");
 }
 
 bool has_layer(const char* name) {
@@ -41,8 +42,9 @@ VkInstance create_instance(bool validation, const std::vector<std::string>& requ
   for (const std::string& e : required) extensions.push_back(e.c_str());
   if (validation) {
     if (!has_layer(layer))
-      throw VulkanUnavailable("validation requested but VK_LAYER_KHRONOS_validation is not "
-                              "installed (Debian: vulkan-validationlayers)");
+      throw VulkanUnavailable(
+          "validation requested but VK_LAYER_KHRONOS_validation is not "
+          "installed (Debian: vulkan-validationlayers)");
     info.enabledLayerCount = 1;
     info.ppEnabledLayerNames = &layer;
     extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
@@ -54,8 +56,8 @@ VkInstance create_instance(bool validation, const std::vector<std::string>& requ
   if (result == VK_ERROR_EXTENSION_NOT_PRESENT)
     throw VulkanUnavailable("the Vulkan loader lacks an instance extension a window needs");
   if (result == VK_ERROR_INCOMPATIBLE_DRIVER || result == VK_ERROR_INITIALIZATION_FAILED)
-    throw VulkanUnavailable(std::string("no Vulkan driver (vkCreateInstance: ") +
-                            result_name(result) + "); install mesa-vulkan-drivers or a GPU driver");
+    throw VulkanUnavailable(std::string("no Vulkan driver (vkCreateInstance: ") + result_name(result) +
+                            "); install mesa-vulkan-drivers or a GPU driver");
   VK_CHECK(result);
   volkLoadInstance(instance);
   return instance;
@@ -63,22 +65,32 @@ VkInstance create_instance(bool validation, const std::vector<std::string>& requ
 
 const char* type_name(VkPhysicalDeviceType type) {
   switch (type) {
-    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return "discrete GPU";
-    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return "integrated GPU";
-    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return "virtual GPU";
-    case VK_PHYSICAL_DEVICE_TYPE_CPU: return "CPU";
-    default: return "other";
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
+      return "discrete GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
+      return "integrated GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
+      return "virtual GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_CPU:
+      return "CPU";
+    default:
+      return "other";
   }
 }
 
 // Higher is better: discrete, integrated, virtual, then a CPU implementation.
 int preference(VkPhysicalDeviceType type) {
   switch (type) {
-    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 4;
-    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return 3;
-    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return 2;
-    case VK_PHYSICAL_DEVICE_TYPE_CPU: return 1;
-    default: return 0;
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
+      return 4;
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
+      return 3;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
+      return 2;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU:
+      return 1;
+    default:
+      return 0;
   }
 }
 
@@ -139,8 +151,8 @@ DeviceInfo describe(VkPhysicalDevice device, int index) {
   info.max_workgroup_invocations = p.limits.maxComputeWorkGroupInvocations;
   info.max_storage_buffer_range = p.limits.maxStorageBufferRange;
   if (const char* limit = std::getenv("CUBIST_VK_MAX_STORAGE_RANGE"))
-    info.max_storage_buffer_range = std::min<unsigned long long>(info.max_storage_buffer_range,
-                                                                 std::strtoull(limit, nullptr, 10));
+    info.max_storage_buffer_range =
+        std::min<unsigned long long>(info.max_storage_buffer_range, std::strtoull(limit, nullptr, 10));
   info.storage_offset_alignment = p.limits.minStorageBufferOffsetAlignment;
   for (uint32_t h = 0; h < memory.memoryHeapCount; ++h)
     if (memory.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
@@ -152,7 +164,8 @@ DeviceInfo describe(VkPhysicalDevice device, int index) {
   else if (p.limits.maxComputeWorkGroupSize[0] < 64 || p.limits.maxComputeWorkGroupInvocations < 64)
     info.rejected_because = "workgroups of 64 invocations not supported";
   else if (p.limits.maxPerStageDescriptorStorageBuffers < gpu::kBindingCount)
-    info.rejected_because = "fewer than " + std::to_string(gpu::kBindingCount) + " storage buffers per shader stage";
+    info.rejected_because =
+        "fewer than " + std::to_string(gpu::kBindingCount) + " storage buffers per shader stage";
   else if (!subgroup_sums || subgroup.subgroupSize == 0)
     info.rejected_because = "no subgroup arithmetic in compute shaders";
   info.usable = info.rejected_because.empty();
@@ -172,7 +185,7 @@ std::string rejection_summary(const std::vector<DeviceInfo>& infos) {
   std::string text;
   for (const DeviceInfo& d : infos)
     text += (text.empty() ? "" : "; ") + ("device " + std::to_string(d.index) + " (" + d.name +
-                                           "): " + (d.usable ? "usable" : d.rejected_because));
+                                          "): " + (d.usable ? "usable" : d.rejected_because));
   return text;
 }
 
@@ -212,8 +225,8 @@ Context::Context(const ContextOptions& options) {
   try {
     if (options.validation) {
       VkDebugUtilsMessengerCreateInfoEXT info{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
-      info.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT |
-                             VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT;
+      info.messageSeverity =
+          VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT;
       info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
                          VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
                          VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;

@@ -9,7 +9,7 @@
 namespace cubist::vk {
 
 struct DeviceInfo {
-  int index = -1;             // in the loader's enumeration: what --device takes
+  int index = -1;  // in the loader's enumeration: what --device takes
   std::string name, type, driver;
   std::string api_version;
   bool usable = false;

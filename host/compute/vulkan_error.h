@@ -37,9 +37,8 @@ const char* result_name(VkResult result);
 }  // namespace cubist::vk
 
 // Throws VulkanError naming the call, its VkResult, file and line unless it returned VK_SUCCESS.
-#define VK_CHECK(call)                                                         \
-  do {                                                                         \
-    const VkResult vk_check_result = (call);                                   \
-    if (vk_check_result != VK_SUCCESS)                                         \
-      throw ::cubist::vk::VulkanError(vk_check_result, #call);                 \
+#define VK_CHECK(call)                                                                          \
+  do {                                                                                          \
+    const VkResult vk_check_result = (call);                                                    \
+    if (vk_check_result != VK_SUCCESS) throw ::cubist::vk::VulkanError(vk_check_result, #call); \
   } while (false)

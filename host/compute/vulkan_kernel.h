@@ -24,7 +24,8 @@ public:
 
   // The whole buffer, or `range` bytes of it from `offset` (a multiple of the device's
   // minStorageBufferOffsetAlignment).
-  void bind(uint32_t binding, const Buffer& buffer, VkDeviceSize offset = 0, VkDeviceSize range = VK_WHOLE_SIZE);
+  void bind(uint32_t binding, const Buffer& buffer, VkDeviceSize offset = 0,
+            VkDeviceSize range = VK_WHOLE_SIZE);
   VkDescriptorSetLayout layout() const { return layout_.get(); }
   VkDescriptorSet set() const { return set_; }
 
@@ -41,8 +42,7 @@ public:
          uint32_t push_constant_bytes);
 
   // Binds the pipeline and the set, pushes the constants, dispatches `groups` workgroups.
-  void record(VkCommandBuffer commands, const BufferSet& buffers, const void* push,
-              uint32_t groups) const;
+  void record(VkCommandBuffer commands, const BufferSet& buffers, const void* push, uint32_t groups) const;
 
 private:
   VkDevice device_;

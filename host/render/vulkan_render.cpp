@@ -40,7 +40,8 @@ MeshPush mesh_push(const Eigen::AlignedBox3d& framing, const RenderOptions& o) {
   constexpr double degree = std::numbers::pi / 180.0;
   const double az = o.azimuth_deg * degree, el = o.elevation_deg * degree;
   const Eigen::Vector3d dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-  const Eigen::Vector3d up_hint = std::abs(dir.z()) > 0.99 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d up_hint =
+      std::abs(dir.z()) > 0.99 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d right = up_hint.cross(dir).normalized();
   const Eigen::Vector3d up = dir.cross(right);
   const double aspect = static_cast<double>(o.width) / o.height;
@@ -78,7 +79,8 @@ MeshPush mesh_push(const Eigen::AlignedBox3d& framing, const RenderOptions& o) {
   MeshPush push{};
   std::memcpy(push.view_projection.m, vp.data(), sizeof push.view_projection.m);  // column-major
   const Eigen::Vector3d light = to_z_up.transpose() * (dir + 0.5 * up + 0.3 * right).normalized();  // world
-  push.light = {static_cast<float>(light(0)), static_cast<float>(light(1)), static_cast<float>(light(2)), 0.0f};
+  push.light = {static_cast<float>(light(0)), static_cast<float>(light(1)), static_cast<float>(light(2)),
+                0.0f};
   push.flags.x = o.shading == Shading::smooth ? 1u : 0u;
   push.flags.y = o.edges ? 1u : 0u;
   return push;
@@ -98,8 +100,8 @@ std::vector<float> mesh_corners(const Vertices& V, const Faces& F) {
   return corners;
 }
 
-AttachmentImage::AttachmentImage(const Context& c, VkExtent2D extent, VkFormat format, VkImageUsageFlags usage,
-                                 VkImageAspectFlags aspect)
+AttachmentImage::AttachmentImage(const Context& c, VkExtent2D extent, VkFormat format,
+                                 VkImageUsageFlags usage, VkImageAspectFlags aspect)
     : device_(c.device()) {
   VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
   info.imageType = VK_IMAGE_TYPE_2D;
@@ -111,7 +113,8 @@ AttachmentImage::AttachmentImage(const Context& c, VkExtent2D extent, VkFormat f
   info.tiling = VK_IMAGE_TILING_OPTIMAL;
   info.usage = usage;
   info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-  image_ = make_owned<Image>(device_, [&](VkImage* created) { VK_CHECK(vkCreateImage(device_, &info, nullptr, created)); });
+  image_ = make_owned<Image>(
+      device_, [&](VkImage* created) { VK_CHECK(vkCreateImage(device_, &info, nullptr, created)); });
   VkMemoryRequirements needs;
   vkGetImageMemoryRequirements(device_, image_.get(), &needs);
   uint32_t type = 0;
@@ -169,7 +172,8 @@ MeshPipeline::MeshPipeline(const Context& c, VkFormat colour_format, VkImageLayo
       VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
   dependencies[0].dstStageMask =
       VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT;
-  dependencies[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+  dependencies[0].dstAccessMask =
+      VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
   // The colour writes are done before a copy out of the image reads them.
   dependencies[1].srcSubpass = 0;
   dependencies[1].dstSubpass = VK_SUBPASS_EXTERNAL;
@@ -189,7 +193,8 @@ MeshPipeline::MeshPipeline(const Context& c, VkFormat colour_format, VkImageLayo
   });
   vertex_ = create_shader_module(device_, std::span<const uint32_t>(render_vert_spirv));
   fragment_ = create_shader_module(device_, std::span<const uint32_t>(render_frag_spirv));
-  const VkPushConstantRange range{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(MeshPush)};
+  const VkPushConstantRange range{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                                  sizeof(MeshPush)};
   VkPipelineLayoutCreateInfo layout{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
   layout.pushConstantRangeCount = 1;
   layout.pPushConstantRanges = &range;
@@ -210,16 +215,19 @@ void MeshPipeline::create_pipeline() {
   stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
   stages[1].module = fragment_.get();
   stages[1].pName = "main";
-  const VkVertexInputBindingDescription binding{0, kFloatsPerCorner * sizeof(float), VK_VERTEX_INPUT_RATE_VERTEX};
-  const VkVertexInputAttributeDescription attributes[3] = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0},
-                                                           {1, 0, VK_FORMAT_R32G32B32_SFLOAT, 3 * sizeof(float)},
-                                                           {2, 0, VK_FORMAT_R32G32B32_SFLOAT, 6 * sizeof(float)}};
+  const VkVertexInputBindingDescription binding{0, kFloatsPerCorner * sizeof(float),
+                                                VK_VERTEX_INPUT_RATE_VERTEX};
+  const VkVertexInputAttributeDescription attributes[3] = {
+      {0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0},
+      {1, 0, VK_FORMAT_R32G32B32_SFLOAT, 3 * sizeof(float)},
+      {2, 0, VK_FORMAT_R32G32B32_SFLOAT, 6 * sizeof(float)}};
   VkPipelineVertexInputStateCreateInfo input{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
   input.vertexBindingDescriptionCount = 1;
   input.pVertexBindingDescriptions = &binding;
   input.vertexAttributeDescriptionCount = 3;
   input.pVertexAttributeDescriptions = attributes;
-  VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+  VkPipelineInputAssemblyStateCreateInfo assembly{
+      VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
   assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
   // Viewport and scissor are set when recording, so a window can change size.
   VkPipelineViewportStateCreateInfo viewport_state{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
@@ -280,8 +288,8 @@ void MeshPipeline::record(VkCommandBuffer commands, VkFramebuffer framebuffer, V
   const VkViewport viewport{0, 0, static_cast<float>(extent.width), static_cast<float>(extent.height), 0, 1};
   vkCmdSetViewport(commands, 0, 1, &viewport);
   vkCmdSetScissor(commands, 0, 1, &begin.renderArea);
-  vkCmdPushConstants(commands, layout_.get(), VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push,
-                     &push);
+  vkCmdPushConstants(commands, layout_.get(), VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                     sizeof push, &push);
   if (corner_count > 0) {
     const VkDeviceSize offset = 0;
     vkCmdBindVertexBuffers(commands, 0, 1, &corners, &offset);
@@ -298,8 +306,8 @@ std::vector<uint8_t> render(const Context& c, const Vertices& V, const Faces& F,
   const AttachmentImage colour(c, extent, kColourFormat,
                                VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
                                VK_IMAGE_ASPECT_COLOR_BIT);
-  const AttachmentImage depth(c, extent, MeshPipeline::depth_format, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
-                              VK_IMAGE_ASPECT_DEPTH_BIT);
+  const AttachmentImage depth(c, extent, MeshPipeline::depth_format,
+                              VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, VK_IMAGE_ASPECT_DEPTH_BIT);
   const MeshPipeline pipeline(c, kColourFormat, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
   const VkImageView views[2] = {colour.view(), depth.view()};
   VkFramebufferCreateInfo info{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
@@ -327,13 +335,14 @@ std::vector<uint8_t> render(const Context& c, const Vertices& V, const Faces& F,
     VkBufferImageCopy copy{};
     copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     copy.imageExtent = {extent.width, extent.height, 1};
-    vkCmdCopyImageToBuffer(commands, colour.image(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, pixels.handle(), 1, &copy);
+    vkCmdCopyImageToBuffer(commands, colour.image(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, pixels.handle(), 1,
+                           &copy);
     // The copied pixels are visible to the host read after the wait.
     VkMemoryBarrier barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
     barrier.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
     barrier.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-    vkCmdPipelineBarrier(commands, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &barrier, 0,
-                         nullptr, 0, nullptr);
+    vkCmdPipelineBarrier(commands, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &barrier,
+                         0, nullptr, 0, nullptr);
   });
   std::vector<uint8_t> rgba(pixel_bytes);
   std::memcpy(rgba.data(), pixels.mapped(), pixel_bytes);

@@ -47,7 +47,7 @@ std::vector<float> mesh_corners(const Vertices& V, const Faces& F);
 
 // A colour and depth render pass cleared to white, and the mesh pipeline in it.
 class MeshPipeline {
- public:
+public:
   // `final_layout`: what the colour image is left in (transfer source offscreen, present source
   // in a window).
   MeshPipeline(const Context& context, VkFormat colour_format, VkImageLayout final_layout);
@@ -59,7 +59,7 @@ class MeshPipeline {
   void record(VkCommandBuffer commands, VkFramebuffer framebuffer, VkExtent2D extent, const MeshPush& push,
               VkBuffer corners, uint32_t corner_count) const;
 
- private:
+private:
   void create_pipeline();
   VkDevice device_;
   RenderPass pass_;
@@ -70,13 +70,13 @@ class MeshPipeline {
 
 // A 2D image in device memory with a view, for a colour or depth attachment.
 class AttachmentImage {
- public:
+public:
   AttachmentImage(const Context& context, VkExtent2D extent, VkFormat format, VkImageUsageFlags usage,
                   VkImageAspectFlags aspect);
   VkImage image() const { return image_.get(); }
   VkImageView view() const { return view_.get(); }
 
- private:
+private:
   VkDevice device_;
   DeviceMemory memory_;  // destroyed last: declared first
   Image image_;

@@ -19,7 +19,9 @@ std::string& last_glfw_error() {
 
 void on_glfw_error(int, const char* description) { last_glfw_error() = description ? description : "?"; }
 
-PreviewWindow& owner(GLFWwindow* window) { return *static_cast<PreviewWindow*>(glfwGetWindowUserPointer(window)); }
+PreviewWindow& owner(GLFWwindow* window) {
+  return *static_cast<PreviewWindow*>(glfwGetWindowUserPointer(window));
+}
 
 }  // namespace
 
@@ -34,7 +36,8 @@ PreviewWindow::PreviewWindow(int width, int height, const std::string& title, co
     if (!glfwVulkanSupported()) throw VulkanUnavailable("GLFW finds no Vulkan loader for a window");
     uint32_t count = 0;
     const char** names = glfwGetRequiredInstanceExtensions(&count);
-    if (!names) throw VulkanUnavailable("GLFW knows no Vulkan surface for this display: " + last_glfw_error());
+    if (!names)
+      throw VulkanUnavailable("GLFW knows no Vulkan surface for this display: " + last_glfw_error());
     ContextOptions options = device;
     for (uint32_t k = 0; k < count; ++k) options.instance_extensions.push_back(names[k]);
     options.device_extensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
@@ -43,7 +46,8 @@ PreviewWindow::PreviewWindow(int width, int height, const std::string& title, co
     if (!window_) throw VulkanUnavailable("cannot open a window: " + last_glfw_error());
     glfwSetWindowUserPointer(window_, this);
     glfwSetKeyCallback(window_, [](GLFWwindow* w, int key, int, int action, int mods) {
-      if ((action == GLFW_PRESS || action == GLFW_REPEAT) && owner(w).input_.key) owner(w).input_.key(key, mods);
+      if ((action == GLFW_PRESS || action == GLFW_REPEAT) && owner(w).input_.key)
+        owner(w).input_.key(key, mods);
     });
     glfwSetMouseButtonCallback(window_, [](GLFWwindow* w, int button, int action, int) {
       if (button != GLFW_MOUSE_BUTTON_LEFT) return;
@@ -66,11 +70,12 @@ PreviewWindow::PreviewWindow(int width, int height, const std::string& title, co
     if (glfwCreateWindowSurface(context_->instance(), window_, nullptr, &surface_) != VK_SUCCESS)
       throw VulkanUnavailable("cannot make a Vulkan surface for the window: " + last_glfw_error());
     VkBool32 presents = VK_FALSE;
-    VK_CHECK(vkGetPhysicalDeviceSurfaceSupportKHR(context_->physical_device(), context_->queue_family(), surface_,
-                                                  &presents));
+    VK_CHECK(vkGetPhysicalDeviceSurfaceSupportKHR(context_->physical_device(), context_->queue_family(),
+                                                  surface_, &presents));
     if (!presents) throw VulkanUnavailable(context_->info().name + " cannot present to this window");
     uint32_t format_count = 0;
-    VK_CHECK(vkGetPhysicalDeviceSurfaceFormatsKHR(context_->physical_device(), surface_, &format_count, nullptr));
+    VK_CHECK(
+        vkGetPhysicalDeviceSurfaceFormatsKHR(context_->physical_device(), surface_, &format_count, nullptr));
     std::vector<VkSurfaceFormatKHR> formats(format_count);
     VK_CHECK(vkGetPhysicalDeviceSurfaceFormatsKHR(context_->physical_device(), surface_, &format_count,
                                                   formats.data()));
@@ -128,27 +133,29 @@ void PreviewWindow::create_swapchain() {
   glfwGetFramebufferSize(window_, &width, &height);
   extent_ = caps.currentExtent;
   if (extent_.width == UINT32_MAX) {  // the surface takes the swapchain's size
-    extent_.width = std::clamp(static_cast<uint32_t>(width), caps.minImageExtent.width, caps.maxImageExtent.width);
+    extent_.width =
+        std::clamp(static_cast<uint32_t>(width), caps.minImageExtent.width, caps.maxImageExtent.width);
     extent_.height =
         std::clamp(static_cast<uint32_t>(height), caps.minImageExtent.height, caps.maxImageExtent.height);
   }
   if (extent_.width == 0 || extent_.height == 0) return;  // minimised: nothing to draw into
   VkSwapchainCreateInfoKHR info{VK_STRUCTURE_TYPE_SWAPCHAIN_CREATE_INFO_KHR};
   info.surface = surface_;
-  info.minImageCount = caps.maxImageCount > 0 ? std::min(caps.minImageCount + 1, caps.maxImageCount)
-                                              : caps.minImageCount + 1;
+  info.minImageCount =
+      caps.maxImageCount > 0 ? std::min(caps.minImageCount + 1, caps.maxImageCount) : caps.minImageCount + 1;
   info.imageFormat = format_.format;
   info.imageColorSpace = format_.colorSpace;
   info.imageExtent = extent_;
   info.imageArrayLayers = 1;
   // Copied from for screenshots where the surface allows it.
-  info.imageUsage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | (caps.supportedUsageFlags & VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
+  info.imageUsage =
+      VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | (caps.supportedUsageFlags & VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
   info.imageSharingMode = VK_SHARING_MODE_EXCLUSIVE;
   info.preTransform = caps.currentTransform;
   info.compositeAlpha = VK_COMPOSITE_ALPHA_OPAQUE_BIT_KHR;
-  for (VkCompositeAlphaFlagBitsKHR alpha : {VK_COMPOSITE_ALPHA_OPAQUE_BIT_KHR, VK_COMPOSITE_ALPHA_INHERIT_BIT_KHR,
-                                            VK_COMPOSITE_ALPHA_PRE_MULTIPLIED_BIT_KHR,
-                                            VK_COMPOSITE_ALPHA_POST_MULTIPLIED_BIT_KHR})
+  for (VkCompositeAlphaFlagBitsKHR alpha :
+       {VK_COMPOSITE_ALPHA_OPAQUE_BIT_KHR, VK_COMPOSITE_ALPHA_INHERIT_BIT_KHR,
+        VK_COMPOSITE_ALPHA_PRE_MULTIPLIED_BIT_KHR, VK_COMPOSITE_ALPHA_POST_MULTIPLIED_BIT_KHR})
     if (caps.supportedCompositeAlpha & alpha) {
       info.compositeAlpha = alpha;
       break;
@@ -210,8 +217,9 @@ void PreviewWindow::set_title(const std::string& title) { glfwSetWindowTitle(win
 namespace {
 
 // Moves a swapchain image between presentation and being copied from.
-void transition(VkCommandBuffer commands, VkImage image, VkImageLayout from, VkImageLayout to, VkAccessFlags src,
-                VkAccessFlags dst, VkPipelineStageFlags src_stage, VkPipelineStageFlags dst_stage) {
+void transition(VkCommandBuffer commands, VkImage image, VkImageLayout from, VkImageLayout to,
+                VkAccessFlags src, VkAccessFlags dst, VkPipelineStageFlags src_stage,
+                VkPipelineStageFlags dst_stage) {
   VkImageMemoryBarrier barrier{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
   barrier.srcAccessMask = src;
   barrier.dstAccessMask = dst;
@@ -238,19 +246,22 @@ void PreviewWindow::set_mesh(const std::vector<float>& corners) {
   corner_count_ = count;
 }
 
-void PreviewWindow::draw(const Eigen::AlignedBox3d& framing, RenderOptions view, std::vector<uint8_t>* screenshot) {
+void PreviewWindow::draw(const Eigen::AlignedBox3d& framing, RenderOptions view,
+                         std::vector<uint8_t>* screenshot) {
   const VkDevice d = context_->device();
   int width = 0, height = 0;
   glfwGetFramebufferSize(window_, &width, &height);
   if (width == 0 || height == 0) return;
-  if (!swapchain_ || static_cast<uint32_t>(width) != extent_.width || static_cast<uint32_t>(height) != extent_.height) {
+  if (!swapchain_ || static_cast<uint32_t>(width) != extent_.width ||
+      static_cast<uint32_t>(height) != extent_.height) {
     destroy_swapchain();
     create_swapchain();
     if (!swapchain_) return;
   }
   VK_CHECK(vkWaitForFences(d, 1, &done_, VK_TRUE, UINT64_MAX));  // the last frame is done with the buffers
   uint32_t index = 0;
-  const VkResult acquired = vkAcquireNextImageKHR(d, swapchain_, UINT64_MAX, acquired_, VK_NULL_HANDLE, &index);
+  const VkResult acquired =
+      vkAcquireNextImageKHR(d, swapchain_, UINT64_MAX, acquired_, VK_NULL_HANDLE, &index);
   if (acquired == VK_ERROR_OUT_OF_DATE_KHR) {
     destroy_swapchain();
     return;  // made again at the next frame
@@ -270,23 +281,26 @@ void PreviewWindow::draw(const Eigen::AlignedBox3d& framing, RenderOptions view,
   const size_t pixel_bytes = 4 * static_cast<size_t>(extent_.width) * extent_.height;
   Buffer pixels;
   if (screenshot) {
-    if (!copyable_) throw VulkanUnavailable("this window's surface does not let its images be copied for a screenshot");
+    if (!copyable_)
+      throw VulkanUnavailable("this window's surface does not let its images be copied for a screenshot");
     pixels = Buffer(*context_, pixel_bytes, MemoryUse::readback);
-    transition(commands_, images_[index], VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-               VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT,
-               VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
+    transition(commands_, images_[index], VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
+               VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+               VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+               VK_PIPELINE_STAGE_TRANSFER_BIT);
     VkBufferImageCopy copy{};
     copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     copy.imageExtent = {extent_.width, extent_.height, 1};
-    vkCmdCopyImageToBuffer(commands_, images_[index], VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, pixels.handle(), 1,
-                           &copy);
-    transition(commands_, images_[index], VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
-               VK_ACCESS_TRANSFER_READ_BIT, 0, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
+    vkCmdCopyImageToBuffer(commands_, images_[index], VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, pixels.handle(),
+                           1, &copy);
+    transition(commands_, images_[index], VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+               VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_ACCESS_TRANSFER_READ_BIT, 0,
+               VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
     VkMemoryBarrier host{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
     host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
     host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-    vkCmdPipelineBarrier(commands_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &host, 0,
-                         nullptr, 0, nullptr);
+    vkCmdPipelineBarrier(commands_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &host,
+                         0, nullptr, 0, nullptr);
   }
   VK_CHECK(vkEndCommandBuffer(commands_));
   const VkPipelineStageFlags wait_stage = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;

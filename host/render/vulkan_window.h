@@ -24,10 +24,11 @@ struct WindowInput {
 };
 
 class PreviewWindow {
- public:
+public:
   // Opens the window and a Vulkan device that can present to it. Throws VulkanUnavailable with
   // the reason when there is no display, no GLFW Vulkan support, or no device that presents.
-  PreviewWindow(int width, int height, const std::string& title, const ContextOptions& device, WindowInput input);
+  PreviewWindow(int width, int height, const std::string& title, const ContextOptions& device,
+                WindowInput input);
   ~PreviewWindow();
   PreviewWindow(const PreviewWindow&) = delete;
   PreviewWindow& operator=(const PreviewWindow&) = delete;
@@ -44,12 +45,13 @@ class PreviewWindow {
   // height are replaced by the window's. Waits for the previous frame only. With `screenshot`,
   // also copies the frame out of the swapchain image before presenting it and waits for it:
   // RGBA8 rows top to bottom, width() by height().
-  void draw(const Eigen::AlignedBox3d& framing, RenderOptions view, std::vector<uint8_t>* screenshot = nullptr);
+  void draw(const Eigen::AlignedBox3d& framing, RenderOptions view,
+            std::vector<uint8_t>* screenshot = nullptr);
   const Context& context() const { return *context_; }
   int width() const { return static_cast<int>(extent_.width); }
   int height() const { return static_cast<int>(extent_.height); }
 
- private:
+private:
   void create_swapchain();
   void destroy_swapchain();
   void release();

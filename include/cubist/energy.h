@@ -28,14 +28,12 @@ AdmmParameters evaluation_admm();
 // E(U, R) with each R_i refitted for U: ADMM started from the pure-ARAP rotation R0
 // (z = R0 n, u = 0, rho = rho0), then arap = sum_i 1/2 sum_{E_i} w |R_i d - e|^2 and
 // l1 = sum_i lambda a_i |R_i n_i|_1. V and U are #V by 3, in the same (normalised) frame.
-EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertices& U,
-                                 double lambda,
+EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertices& U, double lambda,
                                  const AdmmParameters& admm = evaluation_admm());
 // The same with one lambda per vertex.
 EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertices& U,
                                  const Eigen::VectorXd& lambda,
-                                 const AdmmParameters& admm = evaluation_admm(),
-                                 const StyleFrame& style = {},
+                                 const AdmmParameters& admm = evaluation_admm(), const StyleFrame& style = {},
                                  const std::vector<Eigen::Matrix3d>& vertex_axes = {},
                                  Weights weights = Weights::cotan);
 

@@ -21,7 +21,7 @@ struct TriangleMesh {
 // largest bounding-box extent, centred at the vertex mean) so that lambda and every tolerance
 // mean the same on any input size; results go back to the input's frame.
 struct Frame {
-  double scale = 1.0;             // input length = scale * normalised length
+  double scale = 1.0;                  // input length = scale * normalised length
   Eigen::RowVector3d origin{0, 0, 0};  // input position of the normalised origin
 
   Vertices to_normalised(const Vertices& V) const;

@@ -13,8 +13,8 @@
 
 namespace cubist {
 
-struct PlyData;  // ply_io.h: a PLY's elements and properties as read
-struct StlData;  // stl_io.h: an STL's encoding, header and attribute words
+struct PlyData;   // ply_io.h: a PLY's elements and properties as read
+struct StlData;   // stl_io.h: an STL's encoding, header and attribute words
 struct GltfData;  // gltf_io.h: the whole glTF model, and where its position accessors are
 
 enum class MeshFormat { obj, off, ply, stl, gltf, glb };
@@ -49,18 +49,18 @@ private:
 struct MeshFile {
   std::string path;
   MeshFormat format = MeshFormat::obj;
-  Vertices V;                         // positions as read
-  std::vector<int> polygon_offsets;   // polygon p has corners [offsets[p], offsets[p+1])
-  std::vector<int> polygon_corners;   // 0-based vertex index of each corner
-  Faces F;                            // fan triangulation of the polygons, for the solver
+  Vertices V;                        // positions as read
+  std::vector<int> polygon_offsets;  // polygon p has corners [offsets[p], offsets[p+1])
+  std::vector<int> polygon_corners;  // 0-based vertex index of each corner
+  Faces F;                           // fan triangulation of the polygons, for the solver
 
   // OBJ only: the file's lines, and for each line what it holds. A `v` line's text is not kept
   // (it is written again from the positions and vertex_tail).
   TextLines lines;
-  std::vector<int> line_vertex;       // vertex index on a `v` line, else -1
-  std::vector<int> line_normal;       // normal index on a `vn` line, else -1
+  std::vector<int> line_vertex;          // vertex index on a `v` line, else -1
+  std::vector<int> line_normal;          // normal index on a `vn` line, else -1
   std::vector<std::string> vertex_tail;  // what follows x y z on a `v` line (w, or r g b)
-  std::vector<int> corner_normal;     // per polygon corner: 0-based normal index, or -1
+  std::vector<int> corner_normal;        // per polygon corner: 0-based normal index, or -1
 
   // What every format reader gives in one form, so that a file of another format gets it too:
   // per-vertex colours in [0, 1] (OBJ `v x y z r g b`, PLY red/green/blue, glTF COLOR_0) and
@@ -75,8 +75,8 @@ struct MeshFile {
   // Per-vertex values by name: PLY vertex properties (x, red, quality, ...), and for an OBJ with
   // vertex colours "red", "green", "blue".
   std::map<std::string, Eigen::VectorXd> vertex_attributes;
-  std::shared_ptr<const PlyData> ply;  // PLY only: every element, kept for writing back
-  std::shared_ptr<const StlData> stl;  // STL only: binary or ASCII, header, attribute words
+  std::shared_ptr<const PlyData> ply;    // PLY only: every element, kept for writing back
+  std::shared_ptr<const StlData> stl;    // STL only: binary or ASCII, header, attribute words
   std::shared_ptr<const GltfData> gltf;  // glTF only: the model, kept for writing back
   int normal_count = 0;
 
@@ -108,7 +108,8 @@ void write_mesh(const std::string& path, const MeshFile& source, const Vertices&
 // With `rewritten` the target is a new file of positions, faces and the attributes every format
 // reads alike (colours, texture coordinates, normals), as `cubist subdivide` writes it: the
 // source's own format then loses its other data too.
-std::vector<std::string> lost_in_conversion(const MeshFile& source, MeshFormat target, bool rewritten = false);
+std::vector<std::string> lost_in_conversion(const MeshFile& source, MeshFormat target,
+                                            bool rewritten = false);
 
 // A mesh with only vertices and triangles, as a generator makes it.
 MeshFile make_mesh_file(const Vertices& V, const Faces& F);

@@ -51,7 +51,7 @@ struct StylizeOptions {
   // its start. 0: none; automatic_levels: as many as pay for themselves at the mesh's size.
   static constexpr int automatic_levels = -1;
   int hierarchy_levels = automatic_levels;
-  StyleFrame style;               // the style: its polyhedron, orientation and (cube) axis weights
+  StyleFrame style;  // the style: its polyhedron, orientation and (cube) axis weights
   // Edge weights (intrinsic_delaunay.h): cotangent weights where none is negative, else clamped.
   // `cubist bench --weights-study` (docs/benchmarks.md): on meshes simplified to a tenth or
   // jittered, cotan hit the iteration cap in 12 of 16, every one with a negative ARAP term, up
@@ -81,7 +81,7 @@ struct StylizeOptions {
   // Threads of every parallel part (OpenMP): 0 uses OpenMP's default (all cores, or
   // OMP_NUM_THREADS); 1 also keeps the sparse solve on one thread.
   int threads = 0;
-  void validate() const;          // throws InputError for negative or non-finite values
+  void validate() const;  // throws InputError for negative or non-finite values
 
   // DESIGN.md's iteration exactly, as the authors run it: no Anderson acceleration, no coarse
   // levels, their absolute ADMM constants.
@@ -96,15 +96,15 @@ const char* to_string(StopReason reason);
 struct IterationRecord {
   int iteration = 0;  // 1-based
   double energy = 0.0, arap = 0.0, l1 = 0.0;
-  double reldV = 0.0;  // max |U - U_prev| / max |U - V| after the global step
+  double reldV = 0.0;          // max |U - U_prev| / max |U - V| after the global step
   double energy_change = 0.0;  // |E - E_prev| / E_prev (NaN at the first iteration)
   double admm_mean = 0.0;
   int admm_max = 0, admm_capped = 0;
   double primal_mean = 0.0, primal_max = 0.0;  // last ADMM residuals r = |z - R n| per vertex
   double dual_mean = 0.0, dual_max = 0.0;      // and s = rho |z - z_prev|
-  double local_ms = 0.0;     // rotations and right-hand side (on the backend)
-  double transfer_ms = 0.0;  // the part of local_ms spent moving data to and from a device
-  double global_ms = 0.0;    // the sparse solve
+  double local_ms = 0.0;                       // rotations and right-hand side (on the backend)
+  double transfer_ms = 0.0;                    // the part of local_ms spent moving data to and from a device
+  double global_ms = 0.0;                      // the sparse solve
   // Anderson acceleration: the iterate of this record was extrapolated and kept (accelerated),
   // or extrapolated, found not to lower the energy and replaced by the plain one (rejected: the
   // record's local step ran twice).
@@ -115,8 +115,8 @@ struct IterationRecord {
 // One level of a coarse-to-fine solve, as far as it has run.
 struct LevelSummary {
   int level = 0, vertices = 0, iterations = 0;
-  double setup_s = 0.0;    // simplifying to this level and precomputing its solver
-  double seconds = 0.0;    // its iterations, and carrying its result to the level above
+  double setup_s = 0.0;  // simplifying to this level and precomputing its solver
+  double seconds = 0.0;  // its iterations, and carrying its result to the level above
   StopReason stop = StopReason::running;
 };
 

@@ -32,7 +32,7 @@ struct StyleEdge {  // start + s direction for s in [0, 1]
 };
 
 class PolyhedralStyle {
- public:
+public:
   // Throws InputError naming the direction that is zero, not finite, parallel to another, has a
   // distance that is not > 0, or when the directions do not span space (P would be unbounded).
   // At most 32 directions. Messages call direction k `labels[k]` ("direction k+1" by default;
@@ -56,7 +56,7 @@ class PolyhedralStyle {
   // h_P(y) = max over P's vertices of v . y.
   double support(const Eigen::Vector3d& y) const;
 
- private:
+private:
   std::string name_;
   std::vector<Eigen::Vector3d> directions_;
   std::vector<double> distances_;

@@ -12,13 +12,13 @@
 namespace cubist {
 
 struct Weld {
-  Vertices V;                  // one row per welded vertex: its first copy's position
-  Faces F;                     // the faces over welded vertices, less those that collapsed
-  std::vector<int> of_input;   // the welded vertex of each input vertex
-  std::vector<int> first_copy; // the first input vertex of each welded vertex
-  int merged = 0;              // input vertices that joined an earlier one
-  int collapsed_faces = 0;     // faces with two corners welded together: left out of the solve
-  int components = 0;          // connected components of F
+  Vertices V;                   // one row per welded vertex: its first copy's position
+  Faces F;                      // the faces over welded vertices, less those that collapsed
+  std::vector<int> of_input;    // the welded vertex of each input vertex
+  std::vector<int> first_copy;  // the first input vertex of each welded vertex
+  int merged = 0;               // input vertices that joined an earlier one
+  int collapsed_faces = 0;      // faces with two corners welded together: left out of the solve
+  int components = 0;           // connected components of F
 
   // Per input vertex, the row of its welded vertex.
   Vertices scatter(const Vertices& welded) const;

@@ -27,10 +27,11 @@ int main(int argc, char** argv) {
 
   cubist::write_mesh(out.string(), cubist::make_mesh_file(blob.V, blob.F), result.U);
   const cubist::MeshFile back = cubist::read_mesh(out.string());
-  std::printf("cubist %s: %d vertices, %zu iterations, converged %d, energy %.6f, cubeness %.4f -> %.4f, "
-              "read back %d vertices, Stylizer and stylize() agree: %d\n",
-              CUBIST_VERSION_STRING, static_cast<int>(blob.V.rows()), result.history.size(),
-              result.converged, result.energy.total(), rest_cubeness, cubeness, static_cast<int>(back.V.rows()), same);
+  std::printf(
+      "cubist %s: %d vertices, %zu iterations, converged %d, energy %.6f, cubeness %.4f -> %.4f, "
+      "read back %d vertices, Stylizer and stylize() agree: %d\n",
+      CUBIST_VERSION_STRING, static_cast<int>(blob.V.rows()), result.history.size(), result.converged,
+      result.energy.total(), rest_cubeness, cubeness, static_cast<int>(back.V.rows()), same);
   const bool ok = result.converged && result.U.allFinite() && cubeness < rest_cubeness - 0.1 &&
                   back.V.rows() == blob.V.rows() && same;
   return ok ? 0 : 1;
