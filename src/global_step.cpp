@@ -61,21 +61,6 @@ std::vector<int> pinned_vertices(int vertex_count, const Faces& F, const FaceWei
   return pinned;
 }
 
-void arap_rhs(const RhsGather& gather, const std::vector<Eigen::Matrix3d>& R, Vertices& b) {
-  const int n = static_cast<int>(gather.offsets.size()) - 1;
-  // Dynamic chunks: a thread that lost its core to another process does not hold the others up.
-  // Below some 20k vertices the work is less than waking a second thread.
-#pragma omp parallel for schedule(dynamic, 4096) if (n > 20000)
-  for (int v = 0; v < n; ++v) {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    for (int t = gather.offsets[v]; t < gather.offsets[v + 1]; ++t) {
-      const RotationTerm& term = gather.terms[t];
-      sum += R[term.vertex] * Eigen::Map<const Eigen::Vector3d>(term.rest);
-    }
-    b.row(v) = sum.transpose();
-  }
-}
-
 // reduced index -> row of the factor. Above nested_dissection_threshold METIS's nested
 // dissection on the graph of L_ff (as Eigen's MetisOrdering builds it for a symmetric matrix,
 // without its O(nnz) symmetrisation pass), below it AMD.

@@ -20,10 +20,6 @@ namespace cubist {
 std::vector<int> pinned_vertices(int vertex_count, const Faces& F, const FaceWeights& C,
                                  const std::vector<int>& user_pins = {});
 
-// b_v = sum over x of R_x h_vx (see RhsGather): libigl's arap_rhs for spokes and rims applied
-// to the rotations, one independent gather per vertex.
-void arap_rhs(const RhsGather& gather, const std::vector<Eigen::Matrix3d>& R, Vertices& b);
-
 // The reduced Laplacian L_ff factored once. Changing targets needs no new factorisation.
 class GlobalSolver {
 public:

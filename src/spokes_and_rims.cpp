@@ -101,4 +101,19 @@ RhsGather rhs_gather(const Vertices& V, const Faces& F, const FaceWeights& C) {
   return g;
 }
 
+void arap_rhs(const RhsGather& gather, const std::vector<Eigen::Matrix3d>& R, Vertices& b) {
+  const int n = static_cast<int>(gather.offsets.size()) - 1;
+  // Dynamic chunks: a thread that lost its core to another process does not hold the others up.
+  // Below some 20k vertices the work is less than waking a second thread.
+#pragma omp parallel for schedule(dynamic, 4096) if (n > 20000)
+  for (int v = 0; v < n; ++v) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (int t = gather.offsets[v]; t < gather.offsets[v + 1]; ++t) {
+      const RotationTerm& term = gather.terms[t];
+      sum += R[term.vertex] * Eigen::Map<const Eigen::Vector3d>(term.rest);
+    }
+    b.row(v) = sum.transpose();
+  }
+}
+
 }  // namespace cubist

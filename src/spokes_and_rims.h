@@ -50,4 +50,8 @@ struct RhsGather {
 };
 RhsGather rhs_gather(const Vertices& V, const Faces& F, const FaceWeights& C);
 
+// b_v = sum over x of R_x h_vx: libigl's arap_rhs for spokes and rims applied to the rotations,
+// one independent gather per vertex.
+void arap_rhs(const RhsGather& gather, const std::vector<Eigen::Matrix3d>& R, Vertices& b);
+
 }  // namespace cubist

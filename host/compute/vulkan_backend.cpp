@@ -148,13 +148,7 @@ VulkanBackend::VulkanBackend(const StepInput& input, std::shared_ptr<Context> co
   VkFence created_fence = VK_NULL_HANDLE;
   VK_CHECK(vkCreateFence(c.device(), &fence, nullptr, &created_fence));
   fence_ = Fence(c.device(), created_fence);
-  VkCommandBufferAllocateInfo allocate{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  allocate.commandPool = c.command_pool();
-  allocate.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  allocate.commandBufferCount = 1;
-  VkCommandBuffer allocated = VK_NULL_HANDLE;
-  VK_CHECK(vkAllocateCommandBuffers(c.device(), &allocate, &allocated));
-  commands_ = CommandBuffer(c.device(), c.command_pool(), allocated);
+  commands_ = allocate_command_buffer(c);
   record();
 }
 

@@ -110,4 +110,14 @@ void read_buffer(const Context& context, const Buffer& buffer, void* data, size_
   std::memcpy(data, staging.mapped(), bytes);
 }
 
+CommandBuffer allocate_command_buffer(const Context& context) {
+  VkCommandBufferAllocateInfo allocate{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+  allocate.commandPool = context.command_pool();
+  allocate.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  allocate.commandBufferCount = 1;
+  VkCommandBuffer allocated = VK_NULL_HANDLE;
+  VK_CHECK(vkAllocateCommandBuffers(context.device(), &allocate, &allocated));
+  return CommandBuffer(context.device(), context.command_pool(), allocated);
+}
+
 }  // namespace cubist::vk

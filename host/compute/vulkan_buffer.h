@@ -47,6 +47,9 @@ void read_buffer(const Context& context, const Buffer& buffer, void* data, size_
 template <class Record>
 void run_once(const Context& context, Record record);
 
+// A primary command buffer from the context's pool.
+CommandBuffer allocate_command_buffer(const Context& context);
+
 }  // namespace cubist::vk
 
 #include "vulkan_buffer_inl.h"

@@ -8,13 +8,7 @@ namespace cubist::vk {
 
 template <class Record>
 void run_once(const Context& context, Record record) {
-  VkCommandBufferAllocateInfo allocate{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  allocate.commandPool = context.command_pool();
-  allocate.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  allocate.commandBufferCount = 1;
-  VkCommandBuffer allocated = VK_NULL_HANDLE;
-  VK_CHECK(vkAllocateCommandBuffers(context.device(), &allocate, &allocated));
-  const CommandBuffer commands(context.device(), context.command_pool(), allocated);
+  const CommandBuffer commands = allocate_command_buffer(context);
   VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   VK_CHECK(vkBeginCommandBuffer(commands.get(), &begin));
