@@ -5,6 +5,7 @@ find_package(PNG REQUIRED)  # cubist render
 
 add_executable(cubist
   app/cubist.cpp
+  app/solver_options.cpp
   app/commands.cpp
   app/report.cpp
   app/bench.cpp

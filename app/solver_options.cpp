@@ -1,0 +1,177 @@
+#include "solver_options.h"
+
+#include <cmath>
+#include <exception>
+#include <string>
+
+#include "cubist/error.h"
+#include "stylize_inputs.h"
+
+namespace cubist::cli {
+
+// CLI11's own validators accept "nan" and "inf"; the solver checks ranges again, but a clear
+// message at parse time is friendlier.
+const CLI::Validator finite_nonnegative = CLI::Validator(
+    [](const std::string& text) -> std::string {
+      try {
+        size_t used = 0;
+        const double value = std::stod(text, &used);
+        if (used != text.size() || !std::isfinite(value) || value < 0.0)
+          return "must be a finite number >= 0, got '" + text + "'";
+      } catch (const std::exception&) {
+        return "must be a finite number >= 0, got '" + text + "'";
+      }
+      return {};
+    },
+    "NUMBER>=0");
+
+const CLI::Validator finite_above_one = CLI::Validator(
+    [](const std::string& text) -> std::string {
+      try {
+        size_t used = 0;
+        const double value = std::stod(text, &used);
+        if (used == text.size() && std::isfinite(value) && value > 1.0) return {};
+      } catch (const std::exception&) {}
+      return "must be a finite number > 1, got '" + text + "'";
+    },
+    "NUMBER>1");
+
+const CLI::Validator whole_nonnegative = CLI::Validator(
+    [](const std::string& text) -> std::string {
+      try {
+        size_t used = 0;
+        const long value = std::stol(text, &used);
+        if (used == text.size() && value >= 0 && value <= 1'000'000'000) return {};
+      } catch (const std::exception&) {}
+      return "must be a whole number >= 0, got '" + text + "'";
+    },
+    "INTEGER>=0");
+
+void add_solver_options(CLI::App* s, StylizeArgs& stylize) {
+  s->add_option("--mesh", stylize.gltf_mesh,
+                "glTF: stylize only the mesh of this name (default: every mesh of the file, as one)");
+  s->add_option("--lambda", stylize.lambda, "Cubeness (0: unchanged; authors' default 0.2)")
+      ->check(finite_nonnegative)
+      ->capture_default_str();
+  s->add_option("--tol", stylize.tolerance, "Stop when max|U - U_prev| / max|U - V| < tol")
+      ->check(finite_nonnegative)
+      ->capture_default_str();
+  s->add_option("--max-iters", stylize.max_iterations, "Most local-global iterations")
+      ->check(whole_nonnegative)
+      ->capture_default_str();
+  s->add_option("--threads", stylize.threads, "Threads (0: all cores)")
+      ->check(whole_nonnegative)
+      ->capture_default_str();
+  s->add_option("--energy-tol", stylize.energy_tolerance,
+                "Also stop when the relative energy change of an iteration is below this (0: off)")
+      ->check(finite_nonnegative)
+      ->capture_default_str();
+  s->add_option("--time-budget", stylize.time_budget_s,
+                "Also stop once the iterations took this many seconds (0: off)")
+      ->check(finite_nonnegative)
+      ->capture_default_str();
+  s->add_option("--lambda-file", stylize.lambda_file,
+                "Per-vertex cubeness: one number per line, one line per vertex (replaces --lambda and "
+                "--lambda-colour)");
+  s->add_option("--lambda-colour", stylize.lambda_colour,
+                "Per-vertex cubeness from OBJ vertex colours (v x y z r g b): lambda times the "
+                "channel (0..1, or 0..255 if any value exceeds 1)")
+      ->check(CLI::IsMember({"red", "green", "blue", "luminance"}));
+  s->add_option("--lambda-attribute", stylize.lambda_attribute,
+                "Per-vertex cubeness from a PLY vertex property (or OBJ colour channel) by name, "
+                "taken as lambda");
+  s->add_option("--lambda-region", stylize.lambda_regions,
+                "Lambda inside a region, blended over what is outside: sphere:CX,CY,CZ,R,LAMBDA[,FALLOFF] "
+                "or box:X0,Y0,Z0,X1,Y1,Z1,LAMBDA[,FALLOFF], input coordinates; repeatable, applied in "
+                "order after --lambda, --lambda-colour and --lambda-file")
+      ->expected(1)
+      ->allow_extra_args(false)
+      ->take_all();
+  s->add_option("--orientation", stylize.orientation,
+                "Rotate the cube's axes by Euler angles in degrees, RX,RY,RZ (R = Rz Ry Rx)")
+      ->delimiter(',')
+      ->expected(3)
+      ->allow_extra_args(false);
+  s->add_option("--orientation-axis", stylize.orientation_axis,
+                "Rotate the cube's axes about an axis: AX,AY,AZ,DEGREES")
+      ->delimiter(',')
+      ->expected(4)
+      ->allow_extra_args(false)
+      ->excludes("--orientation");
+  s->add_option("--orientation-file", stylize.orientation_file,
+                "Local orientations: one line 'RX RY RZ' (degrees) per vertex, replacing --orientation");
+  s->add_option("--orientation-region", stylize.orientation_regions,
+                "Turn the cube inside a region: sphere:CX,CY,CZ,R,RX,RY,RZ[,FALLOFF] or "
+                "box:X0,Y0,Z0,X1,Y1,Z1,RX,RY,RZ[,FALLOFF]; blended (slerp) over the falloff; repeatable")
+      ->expected(1)
+      ->allow_extra_args(false)
+      ->take_all();
+  s->add_option("--style", stylize.style,
+                "The polyhedron the normals turn toward: cube, octahedron, dodecahedron, or a file with "
+                "one line 'x y z [distance]' per pair of opposite face normals")
+      ->capture_default_str();
+  s->add_option("--axis-weights", stylize.axis_weights,
+                "Cubeness per cube axis WX,WY,WZ (multiplies lambda; default 1,1,1)")
+      ->delimiter(',')
+      ->expected(3)
+      ->allow_extra_args(false);
+  s->add_option("--pin", stylize.pin_file,
+                "Pin vertices: lines 'index' (held at rest) or 'index x y z' (moved there); indices "
+                "from 0, positions in the input's frame. Default: one pin per connected component");
+  s->add_option("--rho0", stylize.rho0,
+                "ADMM's initial penalty, absolute (the authors' 1e-3); makes ADMM's constants absolute "
+                "as under --plain (default: 0.5 times each vertex's area)")
+      ->check(finite_nonnegative);
+  s->add_option("--mu", stylize.mu, "ADMM's residual ratio for a penalty change")
+      ->check(finite_above_one)
+      ->capture_default_str();
+  s->add_option("--anderson", stylize.anderson,
+                "Anderson acceleration of the outer iteration: past steps combined (0: off)")
+      ->check(CLI::Range(0, 32))
+      ->capture_default_str();
+  s->add_option("--hierarchy", stylize.hierarchy,
+                "Coarse-to-fine: stylize simplified meshes first; auto (by the mesh's size), off, or a "
+                "number of coarse levels")
+      ->check(CLI::Validator(
+          [](const std::string& text) -> std::string {
+            try {
+              cubist::cli::hierarchy_levels(text);
+            } catch (const cubist::InputError& e) {
+              return e.what();
+            }
+            return {};
+          },
+          "auto|off|N"))
+      ->capture_default_str();
+  s->add_option("--weld-tolerance", stylize.weld_tolerance,
+                "Vertices closer than this fraction of the bounding-box diagonal are one vertex for the "
+                "solve (seams, STL soups); every copy gets the solved position, the file keeps its layout")
+      ->check(finite_nonnegative)
+      ->capture_default_str();
+  s->add_flag("--no-weld", stylize.no_weld,
+              "Solve every vertex of the file on its own, copies at one position too");
+  s->add_option("--anchor", stylize.anchor,
+                "Where the result is placed: centroid (its area-weighted centroid where the input's was), "
+                "bottom (centroid over the input's, lowest point along --up on the input's lowest), pin "
+                "(where the pins hold it), or auto: pin when --pin is given, else centroid (--plain: pin)")
+      ->check(CLI::IsMember({"auto", "pin", "centroid", "bottom"}))
+      ->capture_default_str();
+  s->add_option("--up", stylize.up,
+                "The up axis for --anchor bottom, --render and the preview camera: x, y or z (default: z for "
+                "STL, y otherwise)")
+      ->check(CLI::IsMember({"x", "y", "z"}));
+  s->add_option(
+       "--weights", stylize.weights,
+       "Edge weights: cotan, clamped (no face's share below 0), intrinsic (intrinsic Delaunay "
+       "cotangents), or auto (cotan where none is negative, else clamped); default auto, cotan with --plain")
+      ->check(CLI::IsMember({"cotan", "clamped", "intrinsic", "auto"}));
+  s->add_flag("--plain", stylize.plain,
+              "DESIGN.md's iteration exactly, as the authors run it: no Anderson acceleration, no coarse "
+              "levels, their absolute ADMM constants")
+      ->excludes("--anderson")
+      ->excludes("--hierarchy");
+  s->add_flag("--no-warm-start", stylize.no_warm_start,
+              "Restart ADMM from z = n, u = 0, rho0 every iteration (for studies)");
+}
+
+}  // namespace cubist::cli
