@@ -45,8 +45,7 @@ EnergyEvaluation evaluate_energy(const LocalStepData& data, const Vertices& V, c
   Eigen::VectorXd arap(n), l1(n);
 #pragma omp parallel for schedule(dynamic, 256)
   for (int i = 0; i < n; ++i) {
-    double unused = 0.0;
-    const Eigen::Matrix3d S_pre = gather_covariance(edges, i, U, unused);
+    const Eigen::Matrix3d S_pre = gather_covariance(edges, i, U);
     const Eigen::Vector3d normal = data.normals.row(i);
     const StyleFrame local{data.axes(i), style.weights, style.polyhedron};
     AdmmState state;
@@ -60,15 +59,7 @@ EnergyEvaluation evaluate_energy(const LocalStepData& data, const Vertices& V, c
     AdmmOutcome outcome;
     const Eigen::Matrix3d R =
         fit_rotation_admm(S_pre, normal, data.style_weight(i), state, admm, outcome, local);
-    // Summed term by term rather than through tr(R S_pre), which would cancel digits.
-    double sum = 0.0;
-    for (int t = edges.offsets[i]; t < edges.offsets[i + 1]; ++t) {
-      const EdgeTerm& term = edges.terms[t];
-      const Eigen::Vector3d d = Eigen::Vector3d(V.row(term.b) - V.row(term.a));
-      const Eigen::Vector3d e = Eigen::Vector3d(U.row(term.b) - U.row(term.a));
-      sum += term.weight * (R * d - e).squaredNorm();
-    }
-    arap(i) = 0.5 * sum;
+    arap(i) = arap_vertex_energy(edges, i, U, R);
     l1(i) = style_energy(data, i, R);
   }
   EnergyEvaluation result;

@@ -34,27 +34,40 @@ void LocalStepBuffers::reset(const LocalStepData& data, const AdmmParameters& p)
   capped = Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(n, false);
 }
 
-Eigen::Matrix3d gather_covariance(const SpokesAndRims& edges, int i, const Vertices& U,
-                                  double& half_deformed_energy) {
+Eigen::Matrix3d gather_covariance(const SpokesAndRims& edges, int i, const Vertices& U) {
   Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
-  double deformed = 0.0;
   const double* u = U.data();
   const double* v = edges.rest.data();
   for (int t = edges.offsets[i]; t < edges.offsets[i + 1]; ++t) {
     const EdgeTerm& term = edges.terms[t];
-    const double* ua = u + 3 * term.a;
-    const double* ub = u + 3 * term.b;
-    const double* va = v + 3 * term.a;
-    const double* vb = v + 3 * term.b;
+    const double *ua = u + 3 * term.a, *ub = u + 3 * term.b;
+    const double *va = v + 3 * term.a, *vb = v + 3 * term.b;
     const double e[3] = {ub[0] - ua[0], ub[1] - ua[1], ub[2] - ua[2]};
     const double wd[3] = {term.weight * (vb[0] - va[0]), term.weight * (vb[1] - va[1]),
                           term.weight * (vb[2] - va[2])};
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) S(r, c) += wd[r] * e[c];
-    deformed += term.weight * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
   }
-  half_deformed_energy = 0.5 * deformed;
   return S;
+}
+
+double arap_vertex_energy(const SpokesAndRims& edges, int i, const Vertices& U, const Eigen::Matrix3d& R) {
+  const double* u = U.data();
+  const double* v = edges.rest.data();
+  double sum = 0.0;
+  for (int t = edges.offsets[i]; t < edges.offsets[i + 1]; ++t) {
+    const EdgeTerm& term = edges.terms[t];
+    const double *ua = u + 3 * term.a, *ub = u + 3 * term.b;
+    const double *va = v + 3 * term.a, *vb = v + 3 * term.b;
+    const double d[3] = {vb[0] - va[0], vb[1] - va[1], vb[2] - va[2]};
+    double squared = 0.0;
+    for (int r = 0; r < 3; ++r) {
+      const double residual = R(r, 0) * d[0] + R(r, 1) * d[1] + R(r, 2) * d[2] - (ub[r] - ua[r]);
+      squared += residual * residual;
+    }
+    sum += term.weight * squared;
+  }
+  return 0.5 * sum;
 }
 
 namespace {
@@ -175,9 +188,7 @@ LocalStepSummary local_step(const LocalStepData& data, const Vertices& U, const 
   for (int c = 0; c < chunks; ++c) {
     const int first = c * chunk_size, last = std::min(n, first + chunk_size);
     Eigen::Matrix3d covariance[chunk_size];
-    double half_deformed[chunk_size];
-    for (int i = first; i < last; ++i)
-      covariance[i - first] = gather_covariance(data.edges, i, U, half_deformed[i - first]);
+    for (int i = first; i < last; ++i) covariance[i - first] = gather_covariance(data.edges, i, U);
     const Chunk chunk{data, p, buffers, first, last, covariance};
     if (wide)
       fit_chunk_avx2(chunk);
@@ -185,9 +196,7 @@ LocalStepSummary local_step(const LocalStepData& data, const Vertices& U, const 
       fit_chunk_sse2(chunk);
     for (int i = first; i < last; ++i) {
       const Eigen::Matrix3d& R = buffers.rotations[i];
-      // 1/2 sum w |R d - e|^2 = 1/2 sum w |d|^2 + 1/2 sum w |e|^2 - tr(R S_pre)
-      buffers.arap(i) =
-          data.edges.rest_energy(i) + half_deformed[i - first] - (R * covariance[i - first]).trace();
+      buffers.arap(i) = arap_vertex_energy(data.edges, i, U, R);
       buffers.l1(i) = style_energy(data, i, R);
     }
   }

@@ -55,9 +55,13 @@ struct LocalStepSummary {
   int capped = 0;
 };
 
-// S_pre_i = sum over E_i of w d e^T at positions U, and 1/2 sum w |e|^2.
-Eigen::Matrix3d gather_covariance(const SpokesAndRims& edges, int i, const Vertices& U,
-                                  double& half_deformed_energy);
+// S_pre_i = sum over E_i of w d e^T at positions U.
+Eigen::Matrix3d gather_covariance(const SpokesAndRims& edges, int i, const Vertices& U);
+
+// ARAP_i = 1/2 sum over E_i of w |R d - e|^2, term by term: the expansion
+// 1/2 sum w |d|^2 + 1/2 sum w |e|^2 - tr(R S_pre) would cancel digits where the vertex is nearly
+// rigid. The one formula of the CPU local step, the energy evaluator and the GPU kernel.
+double arap_vertex_energy(const SpokesAndRims& edges, int i, const Vertices& U, const Eigen::Matrix3d& R);
 
 // How many vertices the kernel fits side by side: four where the processor has AVX2, else two.
 // The results are the same bit for bit; `two` is there to test that.

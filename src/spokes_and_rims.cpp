@@ -36,7 +36,6 @@ SpokesAndRims spokes_and_rims(const Vertices& V, const Faces& F, const Eigen::Sp
   SpokesAndRims sr;
   sr.rest = V;
   sr.offsets.assign(n + 1, 0);
-  sr.rest_energy = Eigen::VectorXd::Zero(n);
   // Reserved for the most terms there can be (three per incident face, before merging): grown by
   // doubling instead, the array was copied whole at each step and held up to twice its size.
   // Pages of the reserve that are never written are never resident.
@@ -60,9 +59,7 @@ SpokesAndRims spokes_and_rims(const Vertices& V, const Faces& F, const Eigen::Sp
       const double w = a == b ? 0.0 : -L.coeff(a, b) * static_cast<double>(copies);
       e += copies;
       if (w == 0.0) continue;
-      const Eigen::Vector3d d = V.row(b) - V.row(a);
       sr.terms.push_back(EdgeTerm{a, b, w});
-      sr.rest_energy(i) += 0.5 * w * d.squaredNorm();
     }
     sr.offsets[i + 1] = static_cast<int>(sr.terms.size());
   }

@@ -27,8 +27,7 @@ struct EdgeTerm {
 struct SpokesAndRims {
   std::vector<int> offsets;
   std::vector<EdgeTerm> terms;
-  Vertices rest;                // the rest positions the terms' edges join
-  Eigen::VectorXd rest_energy;  // per vertex: 1/2 sum w |d|^2, the constant part of ARAP_i
+  Vertices rest;  // the rest positions the terms' edges join
 };
 
 // L is the cotangent Laplacian of (V, F), which supplies w_ab = -L(a, b).

@@ -60,10 +60,9 @@ TEST_CASE("the batched local step computes exactly what the one-vertex kernel co
       for (Eigen::Index i = 0; i < m.V.rows(); ++i) {
         CHECK(narrow.rotations[i] == batched.rotations[i]);
         CHECK(narrow.admm[i].basis == batched.admm[i].basis);
-        double unused = 0.0;
-        AdmmOutcome outcome;
+                AdmmOutcome outcome;
         const Eigen::Matrix3d R = fit_rotation_admm(
-            gather_covariance(data.edges, static_cast<int>(i), U, unused), data.normals.row(i).transpose(),
+            gather_covariance(data.edges, static_cast<int>(i), U), data.normals.row(i).transpose(),
             data.style_weight(i), single[i], p, outcome, data.style);
         CHECK(R == batched.rotations[i]);
         CHECK(single[i].z == batched.admm[i].z);

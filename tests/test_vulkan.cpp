@@ -147,8 +147,7 @@ TEST_CASE("one local step on the GPU agrees with the CPU: S_pre, rotations, righ
   int compared = 0;
   double worst_rotation = 0.0;
   for (Eigen::Index i = 0; i < V.rows(); ++i) {
-    double unused = 0.0;
-    const Eigen::Matrix3d S_cpu = gather_covariance(data.edges, static_cast<int>(i), U, unused);
+        const Eigen::Matrix3d S_cpu = gather_covariance(data.edges, static_cast<int>(i), U);
     const double scale = S_cpu.cwiseAbs().maxCoeff();
     CHECK((S[i] - S_cpu).cwiseAbs().maxCoeff() <= 1e-5 * scale);
     const Eigen::Vector3d sigma = svd3::svd(S_cpu).sigma;
