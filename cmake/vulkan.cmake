@@ -7,7 +7,7 @@ set(shader_dir ${PROJECT_SOURCE_DIR}/shaders)
 set(shader_out ${PROJECT_BINARY_DIR}/shaders)
 file(MAKE_DIRECTORY ${shader_out})
 set(shader_headers)
-foreach(kernel local_step rhs svd_test)
+foreach(kernel local_step rhs svd_test admm_test)
   add_custom_command(
     OUTPUT ${shader_out}/${kernel}.spv.h
     COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 -I${shader_dir}
@@ -36,6 +36,7 @@ add_library(cubist_vulkan STATIC
   host/compute/vulkan_buffer.cpp
   host/compute/vulkan_context.cpp
   host/compute/vulkan_error.cpp
+  host/compute/gpu_layout.cpp
   host/compute/vulkan_kernel.cpp
 )
 add_dependencies(cubist_vulkan cubist_shaders)

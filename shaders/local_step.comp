@@ -25,6 +25,8 @@ layout(push_constant) uniform Push { LocalStepPush push; };
 
 #include "admm.glsl"
 
+vec4 style_element(uint index) { return style[index]; }
+
 mat3 from_rows(vec4 r0, vec4 r1, vec4 r2) { return transpose(mat3(r0.xyz, r1.xyz, r2.xyz)); }
 
 void main() {
@@ -42,19 +44,15 @@ void main() {
       S_pre += outerProduct(term.rest_weight.w * term.rest_weight.xyz, e);
     }
     AdmmState s = state[local];
-    vec3 z = s.z_rho.xyz, u = s.u.xyz;
-    float rho = s.z_rho.w;
-    mat3 basis = from_rows(s.basis0, s.basis1, s.basis2);
+    AdmmVariables v = AdmmVariables(s.z_rho.xyz, s.u.xyz, s.z_rho.w, from_rows(s.basis0, s.basis1, s.basis2));
     vec3 n = vertex_data[i].xyz;
     float style_weight = vertex_data[i].w;
-    mat3 A = from_rows(axes[3u * local], axes[3u * local + 1u], axes[3u * local + 2u]);
-    vec3 W = push.axis_weights.xyz;
+    StyleFrame frame = StyleFrame(from_rows(axes[3u * local], axes[3u * local + 1u], axes[3u * local + 2u]),
+                                  push.axis_weights.xyz, style_counts(push));
     float scale = s.u.w;  // per vertex: eps_abs and the bound on rho scale with it
-    AdmmResult fit = fit_rotation_admm(S_pre, n, style_weight, z, u, rho, basis,
-                                       push.max_iterations, push.eps_abs * scale, push.eps_rel, push.mu,
-                                       push.tau, push.rho_max * scale, A, W);
+    AdmmResult fit = fit_rotation_admm(S_pre, n, style_weight, v, admm_constants(push, scale), frame);
     mat3 R = fit.R;
-    // Energy term by term: in float, 1/2 sum w |d|^2 + 1/2 sum w |e|^2 - tr(R S) would cancel.
+    // ARAP_i term by term, as src/local_step.h arap_vertex_energy (the expansion would cancel).
     float arap = 0.0;
     for (uint t = first; t < last; ++t) {
       EdgeTerm term = edge_terms[t];
@@ -62,18 +60,18 @@ void main() {
       vec3 r = R * term.rest_weight.xyz - e;
       arap += 0.5 * term.rest_weight.w * dot(r, r);
     }
-    vec3 y = transpose(A) * (R * n);
-    sums = vec4(arap, style_weight * cubic_norm(y, W), float(fit.iterations),
+    vec3 y = transpose(frame.A) * (R * n);
+    sums = vec4(arap, style_weight * style_norm(y, frame), float(fit.iterations),
                 fit.converged ? 0.0 : 1.0);
     iterations = fit.iterations;
     residuals = vec2(fit.primal, fit.dual);
 
-    mat3 Rt = transpose(R), St = transpose(S_pre), Vt = transpose(basis);
+    mat3 Rt = transpose(R), St = transpose(S_pre), Vt = transpose(v.basis);
     rotations0[i] = vec4(Rt[0], 0.0);
     rotations1[i] = vec4(Rt[1], 0.0);
     rotations2[i] = vec4(Rt[2], 0.0);
     for (int r = 0; r < 3; ++r) covariance[3u * local + uint(r)] = vec4(St[r], 0.0);
-    state[local] = AdmmState(vec4(z, rho), vec4(u, scale), vec4(Vt[0], 0.0), vec4(Vt[1], 0.0),
+    state[local] = AdmmState(vec4(v.z, v.rho), vec4(v.u, scale), vec4(Vt[0], 0.0), vec4(Vt[1], 0.0),
                          vec4(Vt[2], 0.0));
   }
   // Sums per subgroup, written by one of its invocations; the host adds them up in double.

@@ -14,7 +14,14 @@ bool jacobi_rotate(inout mat3 M, inout mat3 V, int p, int q) {
   float a = dot(M[p], M[p]), b = dot(M[q], M[q]), c = dot(M[p], M[q]);
   bool rotate = c * c > (JACOBI_TOLERANCE * JACOBI_TOLERANCE) * a * b;
   bool far = c * c > JACOBI_TOLERANCE * a * b;
+  // h and g scaled to at most 1 in magnitude (unlike the double twin): the columns of a rank
+  // deficient M reach 1e-19, whose squares are denormal in float and would give a (cs, sn) off
+  // the unit circle, so a V that is no longer a rotation.
   float h = b - a, g = 2.0 * c;
+  float largest = max(abs(h), abs(g));
+  float unit = 1.0 / (largest > 0.0 ? largest : 1.0);
+  h *= unit;
+  g *= unit;
   float root = sqrt(h * h + g * g);
   float k = abs(h) + root;
   float w = 1.0 / sqrt(rotate ? 2.0 * k * root : 1.0);
@@ -56,9 +63,11 @@ void sort_singular_values(inout mat3 M, inout mat3 V) {
 // Zeroes M(q, col) by a Givens rotation of rows p and q; U <- U G^T keeps U M fixed.
 void givens_zero(inout mat3 M, inout mat3 U, int p, int q, int col) {
   float a = M[col][p], b = M[col][q];
-  float r = sqrt(a * a + b * b);
-  bool nonzero = r > 0.0;
-  float inverse = 1.0 / (nonzero ? r : 1.0);
+  float largest = max(abs(a), abs(b));  // scaled as in jacobi_rotate, against denormal squares
+  bool nonzero = largest > 0.0;
+  a /= nonzero ? largest : 1.0;
+  b /= nonzero ? largest : 1.0;
+  float inverse = 1.0 / sqrt(nonzero ? a * a + b * b : 1.0);
   float c = nonzero ? a * inverse : 1.0, s = nonzero ? b * inverse : 0.0;
   for (int k = 0; k < 3; ++k) {
     float mp = M[k][p], mq = M[k][q];
@@ -90,6 +99,13 @@ mat3 svd(mat3 A, inout mat3 V, out vec3 sigma) {
   mat3 U = qr_givens(M);
   sigma = vec3(M[0][0], M[1][1], M[2][2]) * scale;
   return U;
+}
+
+// Gram-Schmidt on the columns, keeping the first one's direction and the handedness.
+mat3 orthonormalised(mat3 V) {
+  vec3 x = normalize(V[0]);
+  vec3 y = normalize(V[1] - dot(x, V[1]) * x);
+  return mat3(x, y, cross(x, y));
 }
 
 mat3 closest_rotation(mat3 S, inout mat3 V) {

@@ -16,25 +16,22 @@ foreach(suite svd geometry local_step global_step stylizer acceleration weights 
     CUBIST_EXE="$<TARGET_FILE:cubist>")
   add_test(NAME ${suite} COMMAND test_${suite})
 endforeach()
+# A suite on the Vulkan device (lavapipe in CI), linked with `library` and any further targets.
+function(cubist_vulkan_suite suite library)
+  add_executable(test_${suite} test_${suite}.cpp)
+  target_link_libraries(test_${suite} PRIVATE ${library} cubist_test_main cubist_warnings ${ARGN})
+  target_compile_definitions(test_${suite} PRIVATE
+    CUBIST_SHARED_DIR="${CUBIST_SHARED_DIR}"
+    CUBIST_EXE="$<TARGET_FILE:cubist>")
+  target_compile_options(test_${suite} PRIVATE -Wno-missing-field-initializers)
+  add_test(NAME ${suite} COMMAND test_${suite})
+  add_dependencies(test_${suite} cubist)
+endfunction()
 if(CUBIST_VULKAN)
-  add_executable(test_vulkan test_vulkan.cpp)
-  target_link_libraries(test_vulkan PRIVATE cubist_vulkan cubist_test_main nlohmann_json::nlohmann_json
-                        cubist_warnings)
-  target_compile_definitions(test_vulkan PRIVATE
-    CUBIST_SHARED_DIR="${CUBIST_SHARED_DIR}"
-    CUBIST_EXE="$<TARGET_FILE:cubist>")
-  target_compile_options(test_vulkan PRIVATE -Wno-missing-field-initializers)
-  add_test(NAME vulkan COMMAND test_vulkan)
-  add_dependencies(test_vulkan cubist)
+  cubist_vulkan_suite(vulkan cubist_vulkan nlohmann_json::nlohmann_json)
   set_tests_properties(vulkan PROPERTIES TIMEOUT 1800)
-  add_executable(test_vulkan_render test_vulkan_render.cpp)
-  target_link_libraries(test_vulkan_render PRIVATE cubist_render cubist_test_main cubist_warnings)
-  target_compile_definitions(test_vulkan_render PRIVATE
-    CUBIST_SHARED_DIR="${CUBIST_SHARED_DIR}"
-    CUBIST_EXE="$<TARGET_FILE:cubist>")
-  target_compile_options(test_vulkan_render PRIVATE -Wno-missing-field-initializers)
-  add_test(NAME vulkan_render COMMAND test_vulkan_render)
-  add_dependencies(test_vulkan_render cubist)
+  cubist_vulkan_suite(vulkan_admm cubist_vulkan)
+  cubist_vulkan_suite(vulkan_render cubist_render)
 endif()
 if(TARGET cubist_preview)
   add_executable(test_preview test_preview.cpp)
@@ -53,7 +50,7 @@ set_tests_properties(reference PROPERTIES TIMEOUT 1800)
 if(CUBIST_SANITIZE)
   # The Vulkan loader and Mesa's drivers leave per-thread buffers of the dynamic loader behind
   # (2 x 56 bytes from dlerror, reported without a frame of ours): leak checks stay on elsewhere.
-  foreach(suite vulkan vulkan_render preview)
+  foreach(suite vulkan vulkan_admm vulkan_render preview)
     if(TEST ${suite})
       set_tests_properties(${suite} PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
     endif()

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstddef>
 
+#include "gpu_layout.h"
 #include "layout.h"
 #include "local_step.spv.h"
 #include "rhs.spv.h"
@@ -13,19 +14,6 @@
 namespace cubist::vk {
 
 namespace {
-static_assert(sizeof(gpu::vec4) == 16);
-static_assert(sizeof(gpu::EdgeTerm) == 32 && offsetof(gpu::EdgeTerm, a) == 16);
-static_assert(sizeof(gpu::RotationTerm) == 32 && offsetof(gpu::RotationTerm, vertex) == 16);
-static_assert(sizeof(gpu::AdmmState) == 80 && offsetof(gpu::AdmmState, basis0) == 32);
-static_assert(sizeof(gpu::Partial) == 48 && offsetof(gpu::Partial, max_iterations) == 32);
-static_assert(sizeof(gpu::LocalStepPush) == 80 && offsetof(gpu::LocalStepPush, vertex_count) == 16 &&
-              offsetof(gpu::LocalStepPush, style_faces) == 40 &&
-              offsetof(gpu::LocalStepPush, rho_max) == 56 && offsetof(gpu::LocalStepPush, rhs_base) == 72);
-
-gpu::vec4 to_vec4(const Eigen::Vector3d& v, double w = 0.0) {
-  return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z()),
-          static_cast<float>(w)};
-}
 
 // A storage buffer larger than the device's maxStorageBufferRange cannot be bound.
 void check_fits(const Context& context, const char* what, size_t bytes) {
@@ -47,23 +35,6 @@ std::vector<gpu::vec4> vertex_data(const LocalStepData& data) {
   for (Eigen::Index i = 0; i < data.normals.rows(); ++i)
     out[i] = to_vec4(data.normals.row(i).transpose(), data.style_weight(i));
   return out;
-}
-
-gpu::vec4 to_vec4(const StylePlane& plane) { return to_vec4(plane.normal, plane.distance); }
-
-// The style polyhedron in the order of layout.h's LocalStepPush; one unused vec4 for the cube,
-// since a binding needs a buffer.
-std::vector<gpu::vec4> style_rows(const PolyhedralStyle* style) {
-  if (!style) return {gpu::vec4{}};
-  std::vector<gpu::vec4> rows;
-  for (const StylePlane& face : style->faces()) rows.push_back(to_vec4(face));
-  for (const StylePlane& side : style->sides()) rows.push_back(to_vec4(side));
-  for (const StyleEdge& edge : style->edges()) {
-    rows.push_back(to_vec4(edge.start));
-    rows.push_back(to_vec4(edge.direction, 1.0 / edge.direction.squaredNorm()));
-  }
-  for (const Eigen::Vector3d& v : style->vertices()) rows.push_back(to_vec4(v));
-  return rows;
 }
 
 // Makes writes of `src_stage` visible to accesses of `dst_stage`.
@@ -163,12 +134,8 @@ std::vector<gpu::AdmmState> VulkanBackend::initial_state() const {
 
 std::vector<gpu::AdmmState> VulkanBackend::to_gpu(const std::vector<AdmmState>& state) const {
   std::vector<gpu::AdmmState> out(state.size());
-  for (size_t i = 0; i < state.size(); ++i) {
-    const AdmmState& s = state[i];
-    out[i] = {to_vec4(s.z, s.rho), to_vec4(s.u, data_.admm_scale_of(static_cast<int>(i))),
-              to_vec4(s.basis.row(0).transpose()), to_vec4(s.basis.row(1).transpose()),
-              to_vec4(s.basis.row(2).transpose())};
-  }
+  for (size_t i = 0; i < state.size(); ++i)
+    out[i] = vk::to_gpu(state[i], data_.admm_scale_of(static_cast<int>(i)));
   return out;
 }
 
@@ -176,14 +143,7 @@ std::vector<AdmmState> VulkanBackend::warm_start() const {
   std::vector<gpu::AdmmState> state(n_);
   read_buffer(*context_, state_, state.data(), state.size() * sizeof(gpu::AdmmState));
   std::vector<AdmmState> out(n_);
-  for (int i = 0; i < n_; ++i) {
-    const gpu::AdmmState& s = state[i];
-    out[i].z = Eigen::Vector3d(s.z_rho.x, s.z_rho.y, s.z_rho.z);
-    out[i].rho = s.z_rho.w;
-    out[i].u = Eigen::Vector3d(s.u.x, s.u.y, s.u.z);
-    const gpu::vec4* rows[3] = {&s.basis0, &s.basis1, &s.basis2};
-    for (int r = 0; r < 3; ++r) out[i].basis.row(r) = Eigen::RowVector3d(rows[r]->x, rows[r]->y, rows[r]->z);
-  }
+  for (int i = 0; i < n_; ++i) out[i] = from_gpu(state[i]);
   return out;
 }
 
@@ -193,25 +153,12 @@ void VulkanBackend::set_warm_start(const std::vector<AdmmState>& state) {
 }
 
 gpu::LocalStepPush VulkanBackend::push_for(const Chunk& chunk) const {
-  const PolyhedralStyle* style = data_.style.polyhedron.get();
-  auto count = [](size_t k) { return static_cast<uint32_t>(k); };
-  return {to_vec4(data_.style.weights),
-          count(n_),
-          count(admm_.max_iterations),
-          static_cast<float>(admm_.eps_abs),
-          static_cast<float>(admm_.eps_rel),
-          static_cast<float>(admm_.mu),
-          static_cast<float>(admm_.tau),
-          count(style ? style->faces().size() : 0),
-          count(style ? style->max_sides() : 0),
-          count(style ? style->edges().size() : 0),
-          count(style ? style->vertices().size() : 0),
-          static_cast<float>(std::min(admm_.rho_growth * admm_.rho0, 3e38)),
-          chunk.first,
-          chunk.end,
-          chunk.edge_base,
-          chunk.rhs_base,
-          0};
+  gpu::LocalStepPush push = admm_push(admm_, data_.style, static_cast<size_t>(n_));
+  push.vertex_first = chunk.first;
+  push.vertex_end = chunk.end;
+  push.edge_base = chunk.edge_base;
+  push.rhs_base = chunk.rhs_base;
+  return push;
 }
 
 // Rows of every vertex's cube axes.
