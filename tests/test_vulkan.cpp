@@ -144,22 +144,28 @@ TEST_CASE("one local step on the GPU agrees with the CPU: S_pre, rotations, righ
 
   const std::vector<Eigen::Matrix3d> S = gpu.covariances();
   const std::vector<Eigen::Matrix3d> R_cpu = cpu->rotations(), R_gpu = gpu.rotations();
-  int compared = 0;
-  double worst_rotation = 0.0;
+  // Every vertex: a rotation is determined to float's accuracy over the gap between S_pre's
+  // singular values (the sensitivity of the polar factor), so the two agree to that, and where
+  // the gap closes (R not unique) they are held to the ADMM objective they reach instead.
+  double worst_rotation = 0.0, worst_objective = 0.0;
   for (Eigen::Index i = 0; i < V.rows(); ++i) {
-        const Eigen::Matrix3d S_cpu = gather_covariance(data.edges, static_cast<int>(i), U);
+    const int v = static_cast<int>(i);
+    const Eigen::Matrix3d S_cpu = gather_covariance(data.edges, v, U);
     const double scale = S_cpu.cwiseAbs().maxCoeff();
     CHECK((S[i] - S_cpu).cwiseAbs().maxCoeff() <= 1e-5 * scale);
     const Eigen::Vector3d sigma = svd3::svd(S_cpu).sigma;
-    if (std::min(sigma(0) - sigma(1), sigma(1) + sigma(2)) > 0.05 * sigma(0)) {
-      worst_rotation = std::max(worst_rotation, (R_gpu[i] - R_cpu[i]).cwiseAbs().maxCoeff());
-      ++compared;
-    }
+    const double gap = std::min(sigma(0) - sigma(1), sigma(1) + sigma(2)) / std::max(sigma(0), 1e-300);
+    worst_rotation = std::max(worst_rotation, (R_gpu[i] - R_cpu[i]).cwiseAbs().maxCoeff() * std::min(gap, 1.0));
+    auto objective = [&](const Eigen::Matrix3d& R) {
+      return -(R * S_cpu).trace() + style_energy(data, v, R);
+    };
+    worst_objective = std::max(worst_objective, std::abs(objective(R_gpu[i]) - objective(R_cpu[i])) /
+                                                    (S_cpu.norm() + data.style_weight(i)));
   }
-  MESSAGE(m.name << ": rotations of " << compared << " of " << V.rows()
-                 << " vertices compared, largest entry difference " << worst_rotation);
-  CHECK(compared > V.rows() / 4);
-  CHECK(worst_rotation < 1e-4);
+  MESSAGE(m.name << ": over all " << V.rows() << " vertices, rotations within " << worst_rotation
+                 << " / gap, ADMM objectives within " << worst_objective << " relative");
+  CHECK(worst_rotation < 1e-4);  // measured on lavapipe (spot): 3.1e-5
+  CHECK(worst_objective < 2e-5);  // 7.2e-6
   CHECK(gpu_sums.arap == doctest::Approx(cpu_sums.arap).epsilon(1e-3));
   CHECK(gpu_sums.l1 == doctest::Approx(cpu_sums.l1).epsilon(1e-3));
 
@@ -169,7 +175,7 @@ TEST_CASE("one local step on the GPU agrees with the CPU: S_pre, rotations, righ
   CHECK((b_from_cpu_rotations - b_cpu).cwiseAbs().maxCoeff() <= 1e-5 * b_cpu.cwiseAbs().maxCoeff());
 }
 
-TEST_CASE("whole runs: GPU energy within 0.5% of the CPU's, positions within 1e-3 of the diagonal") {
+TEST_CASE("whole runs on spot, bunny and rockerArm: the GPU ends where the CPU does") {
   const auto context = device();
   if (!context) return;
   const bool have_shared = !cubist::testing::shared_dir().empty();
@@ -193,7 +199,8 @@ TEST_CASE("whole runs: GPU energy within 0.5% of the CPU's, positions within 1e-
                      << cpu.energy.total() << " gpu " << gpu.energy.total() << ", " << cpu.history.size()
                      << " vs " << gpu.history.size() << " iterations, largest position difference "
                      << difference << " of the diagonal");
-      CHECK(gpu.energy.total() == doctest::Approx(cpu.energy.total()).epsilon(plain ? 5e-3 : 1e-3));
+      // Measured on lavapipe: within 1.3e-5 (plain) and 6.5e-5 (accelerated) relative.
+      CHECK(gpu.energy.total() == doctest::Approx(cpu.energy.total()).epsilon(plain ? 1e-4 : 5e-4));
       CHECK(std::abs(cubeness(gpu.U, m.F) - cubeness(cpu.U, m.F)) < 0.005);
       CHECK(difference < (plain ? 1e-3 : 1e-2));
     }
