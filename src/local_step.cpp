@@ -177,8 +177,8 @@ bool use_avx2(LaneWidth lanes) {
 
 }  // namespace
 
-LocalStepSummary local_step(const LocalStepData& data, const Vertices& U, const AdmmParameters& p,
-                            LocalStepBuffers& buffers, LaneWidth lanes) {
+LocalStepSums local_step(const LocalStepData& data, const Vertices& U, const AdmmParameters& p,
+                         LocalStepBuffers& buffers, LaneWidth lanes) {
   const int n = static_cast<int>(data.normals.rows());
   const bool wide = use_avx2(lanes);
   // Fixed chunks: each lane computes exactly what the one-vertex kernel would, so neither the
@@ -203,18 +203,23 @@ LocalStepSummary local_step(const LocalStepData& data, const Vertices& U, const 
   return summarise(buffers);
 }
 
-LocalStepSummary summarise(const LocalStepBuffers& buffers) {
-  LocalStepSummary s;
+LocalStepSums summarise(const LocalStepBuffers& buffers) {
+  LocalStepSums s;
   const Eigen::Index n = buffers.arap.size();
   long total = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
     s.arap += buffers.arap(i);
     s.l1 += buffers.l1(i);
     total += buffers.iterations(i);
-    s.max_iterations = std::max(s.max_iterations, buffers.iterations(i));
-    s.capped += buffers.capped(i) ? 1 : 0;
+    s.admm_max = std::max(s.admm_max, buffers.iterations(i));
+    s.admm_capped += buffers.capped(i) ? 1 : 0;
   }
-  s.mean_iterations = n > 0 ? static_cast<double>(total) / static_cast<double>(n) : 0.0;
+  if (n == 0) return s;
+  s.admm_mean = static_cast<double>(total) / static_cast<double>(n);
+  s.primal_mean = buffers.primal.mean();
+  s.primal_max = buffers.primal.maxCoeff();
+  s.dual_mean = buffers.dual.mean();
+  s.dual_max = buffers.dual.maxCoeff();
   return s;
 }
 

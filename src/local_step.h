@@ -47,14 +47,6 @@ struct LocalStepBuffers {
   void reset(const LocalStepData& data, const AdmmParameters& p);  // deterministic start
 };
 
-// Sums of a local step, in vertex order so that they do not depend on the thread count.
-struct LocalStepSummary {
-  double arap = 0.0, l1 = 0.0;
-  double mean_iterations = 0.0;
-  int max_iterations = 0;
-  int capped = 0;
-};
-
 // S_pre_i = sum over E_i of w d e^T at positions U.
 Eigen::Matrix3d gather_covariance(const SpokesAndRims& edges, int i, const Vertices& U);
 
@@ -68,9 +60,10 @@ double arap_vertex_energy(const SpokesAndRims& edges, int i, const Vertices& U, 
 enum class LaneWidth { automatic, two };
 
 // Fits every rotation at positions U, warm-started from and updating `buffers.admm`.
-LocalStepSummary local_step(const LocalStepData& data, const Vertices& U, const AdmmParameters& p,
-                            LocalStepBuffers& buffers, LaneWidth lanes = LaneWidth::automatic);
+LocalStepSums local_step(const LocalStepData& data, const Vertices& U, const AdmmParameters& p,
+                         LocalStepBuffers& buffers, LaneWidth lanes = LaneWidth::automatic);
 
-LocalStepSummary summarise(const LocalStepBuffers& buffers);
+// The sums of the last step, in vertex order so that they do not depend on the thread count.
+LocalStepSums summarise(const LocalStepBuffers& buffers);
 
 }  // namespace cubist

@@ -13,14 +13,9 @@ public:
     buffers_.reset(data_, admm_);
   }
 
-  StepSums run(const Vertices& U, Vertices& b) override {
-    const LocalStepSummary s = local_step(data_, U, admm_, buffers_);
+  LocalStepSums run(const Vertices& U, Vertices& b) override {
+    const LocalStepSums sums = local_step(data_, U, admm_, buffers_);
     arap_rhs(rhs_, buffers_.rotations, b);
-    StepSums sums{s.arap, s.l1, s.mean_iterations, s.max_iterations, s.capped};
-    sums.primal_mean = buffers_.primal.mean();
-    sums.primal_max = buffers_.primal.maxCoeff();
-    sums.dual_mean = buffers_.dual.mean();
-    sums.dual_max = buffers_.dual.maxCoeff();
     return sums;
   }
 

@@ -25,21 +25,12 @@ struct StepInput {
   const AdmmParameters& admm;
 };
 
-// Sums over the vertices of one local step.
-struct StepSums {
-  double arap = 0.0, l1 = 0.0;
-  double mean_iterations = 0.0;
-  int max_iterations = 0, capped = 0;
-  double primal_mean = 0.0, primal_max = 0.0, dual_mean = 0.0, dual_max = 0.0;
-  double transfer_ms = 0.0;  // of the time spent, moving data to and from a device
-};
-
 class StepBackend {
 public:
   virtual ~StepBackend() = default;
   // Fits every vertex's rotation at positions U (normalised frame), warm-started, and writes the
   // spokes-and-rims right-hand side b for those rotations.
-  virtual StepSums run(const Vertices& U, Vertices& b) = 0;
+  virtual LocalStepSums run(const Vertices& U, Vertices& b) = 0;
   // Back to the deterministic start z = n, u = 0, rho = rho0 (to study the warm start's worth).
   virtual void reset_warm_start() = 0;
   // input.local.vertex_axes changed: the split variable's frame changed, so the warm start

@@ -183,7 +183,7 @@ const IterationRecord& StylizerEngine::step() {
   const auto step_start = Clock::now();
   auto start = step_start;
   if (!options_.warm_start) backend_->reset_warm_start();
-  StepSums local = backend_->run(U_, b_);
+  LocalStepSums local = backend_->run(U_, b_);
   if (extrapolated_ && !(local.arap + local.l1 < accepted_energy_)) {
     // Peng et al.'s safeguard: the accelerated iterate did not lower the energy, so the plain
     // step G(x_k) is taken instead, whose energy is no higher than x_k's. The history stays:
@@ -198,18 +198,9 @@ const IterationRecord& StylizerEngine::step() {
   record.accelerated = extrapolated_ && !record.rejected;
   extrapolated_ = false;
   record.local_ms = milliseconds_since(start);
-  record.transfer_ms = local.transfer_ms;
-  record.arap = local.arap;
-  record.l1 = local.l1;
+  static_cast<LocalStepSums&>(record) = local;
   record.energy = local.arap + local.l1;
   accepted_energy_ = record.energy;
-  record.admm_mean = local.mean_iterations;
-  record.admm_max = local.max_iterations;
-  record.admm_capped = local.capped;
-  record.primal_mean = local.primal_mean;
-  record.primal_max = local.primal_max;
-  record.dual_mean = local.dual_mean;
-  record.dual_max = local.dual_max;
   record.energy_change = std::abs(record.energy - previous_energy_) / std::abs(previous_energy_);
   previous_energy_ = record.energy;
 

@@ -23,7 +23,7 @@ TEST_CASE("the local step's energy terms match a direct evaluation with its rota
   buffers.reset(data, p);
   Vertices U = m.V;
   U.col(1) *= 0.8;
-  const LocalStepSummary summary = local_step(data, U, p, buffers);
+  const LocalStepSums summary = local_step(data, U, p, buffers);
   double arap = 0.0, l1 = 0.0;
   for (Eigen::Index i = 0; i < m.V.rows(); ++i) {
     const Eigen::Matrix3d& R = buffers.rotations[i];
@@ -37,7 +37,7 @@ TEST_CASE("the local step's energy terms match a direct evaluation with its rota
   }
   CHECK(summary.arap == doctest::Approx(arap).epsilon(1e-9));
   CHECK(summary.l1 == doctest::Approx(l1).epsilon(1e-12));
-  CHECK(summary.mean_iterations >= 1.0);
+  CHECK(summary.admm_mean >= 1.0);
 }
 
 TEST_CASE("the batched local step computes exactly what the one-vertex kernel computes") {

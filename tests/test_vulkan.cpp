@@ -139,8 +139,8 @@ TEST_CASE("one local step on the GPU agrees with the CPU: S_pre, rotations, righ
   auto cpu = make_cpu_backend(input);
   vk::VulkanBackend gpu(input, context);
   Vertices b_cpu(V.rows(), 3), b_gpu(V.rows(), 3);
-  const StepSums cpu_sums = cpu->run(U, b_cpu);
-  const StepSums gpu_sums = gpu.run(U, b_gpu);
+  const LocalStepSums cpu_sums = cpu->run(U, b_cpu);
+  const LocalStepSums gpu_sums = gpu.run(U, b_gpu);
 
   const std::vector<Eigen::Matrix3d> S = gpu.covariances();
   const std::vector<Eigen::Matrix3d> R_cpu = cpu->rotations(), R_gpu = gpu.rotations();

@@ -236,8 +236,8 @@ void VulkanBackend::record() {
   VK_CHECK(vkEndCommandBuffer(commands_.get()));
 }
 
-StepSums VulkanBackend::run(const Vertices& U, Vertices& b) {
-  StepSums sums;
+LocalStepSums VulkanBackend::run(const Vertices& U, Vertices& b) {
+  LocalStepSums sums;
   auto start = Clock::now();
   auto* up = static_cast<gpu::vec4*>(positions_upload_.mapped());
   for (int i = 0; i < n_; ++i) up[i] = to_vec4(U.row(i).transpose());
@@ -259,14 +259,14 @@ StepSums VulkanBackend::run(const Vertices& U, Vertices& b) {
     sums.arap += partial[g].sums.x;
     sums.l1 += partial[g].sums.y;
     iterations += partial[g].sums.z;
-    sums.capped += static_cast<int>(partial[g].sums.w);
-    sums.max_iterations = std::max(sums.max_iterations, static_cast<int>(partial[g].max_iterations));
+    sums.admm_capped += static_cast<int>(partial[g].sums.w);
+    sums.admm_max = std::max(sums.admm_max, static_cast<int>(partial[g].max_iterations));
     sums.primal_mean += partial[g].residuals.x;
     sums.dual_mean += partial[g].residuals.y;
     sums.primal_max = std::max(sums.primal_max, static_cast<double>(partial[g].residuals.z));
     sums.dual_max = std::max(sums.dual_max, static_cast<double>(partial[g].residuals.w));
   }
-  sums.mean_iterations = n_ > 0 ? iterations / n_ : 0.0;
+  sums.admm_mean = n_ > 0 ? iterations / n_ : 0.0;
   sums.primal_mean /= std::max(n_, 1);
   sums.dual_mean /= std::max(n_, 1);
   host_ms += milliseconds_since(start);

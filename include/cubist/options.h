@@ -91,20 +91,26 @@ struct StylizeOptions {
 enum class StopReason { running, reldV, energy, time_budget, max_iterations };
 const char* to_string(StopReason reason);
 
-// One outer iteration. The energy is that of the positions the iteration started from, with the
-// rotations its local step fitted to them.
-struct IterationRecord {
-  int iteration = 0;  // 1-based
-  double energy = 0.0, arap = 0.0, l1 = 0.0;
-  double reldV = 0.0;          // max |U - U_prev| / max |U - V| after the global step
-  double energy_change = 0.0;  // |E - E_prev| / E_prev (NaN at the first iteration)
-  double admm_mean = 0.0;
-  int admm_max = 0, admm_capped = 0;
+// Sums over the vertices of one local step, as every backend reports them: the first part of
+// an IterationRecord.
+struct LocalStepSums {
+  double arap = 0.0, l1 = 0.0;  // the energy's two terms at the step's positions and rotations
+  double admm_mean = 0.0;       // ADMM iterations per vertex
+  int admm_max = 0, admm_capped = 0;           // the most, and how many vertices hit the cap
   double primal_mean = 0.0, primal_max = 0.0;  // last ADMM residuals r = |z - R n| per vertex
   double dual_mean = 0.0, dual_max = 0.0;      // and s = rho |z - z_prev|
-  double local_ms = 0.0;                       // rotations and right-hand side (on the backend)
-  double transfer_ms = 0.0;                    // the part of local_ms spent moving data to and from a device
-  double global_ms = 0.0;                      // the sparse solve
+  double transfer_ms = 0.0;                    // of the local step's time, moving data to and from a device
+};
+
+// One outer iteration. The energy is that of the positions the iteration started from, with the
+// rotations its local step fitted to them.
+struct IterationRecord : LocalStepSums {
+  int iteration = 0;  // 1-based
+  double energy = 0.0;
+  double reldV = 0.0;          // max |U - U_prev| / max |U - V| after the global step
+  double energy_change = 0.0;  // |E - E_prev| / E_prev (NaN at the first iteration)
+  double local_ms = 0.0;       // rotations and right-hand side (on the backend)
+  double global_ms = 0.0;      // the sparse solve
   // Anderson acceleration: the iterate of this record was extrapolated and kept (accelerated),
   // or extrapolated, found not to lower the energy and replaced by the plain one (rejected: the
   // record's local step ran twice).
