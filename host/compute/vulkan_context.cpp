@@ -31,7 +31,7 @@ bool has_layer(const char* name) {
                      [&](const VkLayerProperties& l) { return std::strcmp(l.layerName, name) == 0; });
 }
 
-VkInstance create_instance(bool validation, const std::vector<std::string>& required) {
+Instance create_instance(bool validation, const std::vector<std::string>& required) {
   VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
   app.pApplicationName = "cubist";
   app.apiVersion = VK_API_VERSION_1_1;
@@ -60,7 +60,7 @@ VkInstance create_instance(bool validation, const std::vector<std::string>& requ
                             "); install mesa-vulkan-drivers or a GPU driver");
   VK_CHECK(result);
   volkLoadInstance(instance);
-  return instance;
+  return Instance(instance);
 }
 
 const char* type_name(VkPhysicalDeviceType type) {
@@ -189,20 +189,65 @@ std::string rejection_summary(const std::vector<DeviceInfo>& infos) {
   return text;
 }
 
+// The device `requested` (-1: the preferred kind among the usable ones), or why there is none.
+int choose_device(const std::vector<VkPhysicalDevice>& devices, const std::vector<DeviceInfo>& infos,
+                  int requested) {
+  if (requested >= 0) {
+    if (requested >= static_cast<int>(infos.size()))
+      throw NoSuchDevice("device " + std::to_string(requested) + ": there are " + std::to_string(infos.size()) +
+                         " Vulkan devices (cubist devices lists them)");
+    if (!infos[requested].usable)
+      throw VulkanUnavailable("device " + std::to_string(requested) + " (" + infos[requested].name +
+                              ") cannot be used: " + infos[requested].rejected_because);
+    return requested;
+  }
+  int chosen = -1, best = 0;
+  for (const DeviceInfo& d : infos) {
+    if (!d.usable) continue;
+    VkPhysicalDeviceProperties p;
+    vkGetPhysicalDeviceProperties(devices[d.index], &p);
+    if (preference(p.deviceType) + 1 > best) {
+      best = preference(p.deviceType) + 1;
+      chosen = d.index;
+    }
+  }
+  if (chosen < 0) throw VulkanUnavailable("no usable Vulkan device: " + rejection_summary(infos));
+  return chosen;
+}
+
+// One compute queue of `family` and the extensions asked for, each checked first.
+Device create_device(VkPhysicalDevice physical, const DeviceInfo& info, uint32_t family,
+                     const std::vector<std::string>& wanted) {
+  const float priority = 1.0f;
+  VkDeviceQueueCreateInfo queue{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+  queue.queueFamilyIndex = family;
+  queue.queueCount = 1;
+  queue.pQueuePriorities = &priority;
+  std::vector<const char*> extensions;
+  for (const std::string& e : wanted) {
+    if (!has_device_extension(physical, e))
+      throw VulkanUnavailable("device " + std::to_string(info.index) + " (" + info.name + ") lacks " + e);
+    extensions.push_back(e.c_str());
+  }
+  VkDeviceCreateInfo create{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
+  create.queueCreateInfoCount = 1;
+  create.pQueueCreateInfos = &queue;
+  create.enabledExtensionCount = static_cast<uint32_t>(extensions.size());
+  create.ppEnabledExtensionNames = extensions.data();
+  VkDevice device = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateDevice(physical, &create, nullptr, &device));
+  volkLoadDevice(device);
+  return Device(device);
+}
+
 }  // namespace
 
 std::vector<DeviceInfo> list_devices() {
   load_loader();
-  const VkInstance instance = create_instance(false, {});
+  const Instance instance = create_instance(false, {});
+  const auto devices = physical_devices(instance.get());
   std::vector<DeviceInfo> infos;
-  try {
-    const auto devices = physical_devices(instance);
-    for (size_t i = 0; i < devices.size(); ++i) infos.push_back(describe(devices[i], static_cast<int>(i)));
-  } catch (...) {
-    vkDestroyInstance(instance, nullptr);
-    throw;
-  }
-  vkDestroyInstance(instance, nullptr);
+  for (size_t i = 0; i < devices.size(); ++i) infos.push_back(describe(devices[i], static_cast<int>(i)));
   return infos;
 }
 
@@ -219,92 +264,38 @@ VKAPI_ATTR VkBool32 VKAPI_CALL Context::on_message(VkDebugUtilsMessageSeverityFl
   return VK_FALSE;
 }
 
+// Each handle is owned as soon as it is made, so a throw part way frees what came before.
 Context::Context(const ContextOptions& options) {
   load_loader();
   instance_ = create_instance(options.validation, options.instance_extensions);
-  try {
-    if (options.validation) {
-      VkDebugUtilsMessengerCreateInfoEXT info{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
-      info.messageSeverity =
-          VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT;
-      info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
-                         VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
-                         VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
-      info.pfnUserCallback = on_message;
-      info.pUserData = this;
-      VK_CHECK(vkCreateDebugUtilsMessengerEXT(instance_, &info, nullptr, &messenger_));
-    }
-    const auto devices = physical_devices(instance_);
-    std::vector<DeviceInfo> infos;
-    for (size_t i = 0; i < devices.size(); ++i) infos.push_back(describe(devices[i], static_cast<int>(i)));
-    int chosen = -1;
-    if (options.device_index >= 0) {
-      if (options.device_index >= static_cast<int>(infos.size()))
-        throw NoSuchDevice("device " + std::to_string(options.device_index) + ": there are " +
-                           std::to_string(infos.size()) + " Vulkan devices (cubist devices lists them)");
-      if (!infos[options.device_index].usable)
-        throw VulkanUnavailable("device " + std::to_string(options.device_index) + " (" +
-                                infos[options.device_index].name +
-                                ") cannot be used: " + infos[options.device_index].rejected_because);
-      chosen = options.device_index;
-    } else {
-      int best = 0;
-      for (const DeviceInfo& d : infos) {
-        if (!d.usable) continue;
-        VkPhysicalDeviceProperties p;
-        vkGetPhysicalDeviceProperties(devices[d.index], &p);
-        if (preference(p.deviceType) + 1 > best) {
-          best = preference(p.deviceType) + 1;
-          chosen = d.index;
-        }
-      }
-      if (chosen < 0) throw VulkanUnavailable("no usable Vulkan device: " + rejection_summary(infos));
-    }
-    physical_ = devices[chosen];
-    info_ = infos[chosen];
-    vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
-
-    const float priority = 1.0f;
-    VkDeviceQueueCreateInfo queue{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
-    queue.queueFamilyIndex = static_cast<uint32_t>(compute_queue_family(physical_));
-    queue.queueCount = 1;
-    queue.pQueuePriorities = &priority;
-    std::vector<const char*> extensions;
-    for (const std::string& e : options.device_extensions) {
-      if (!has_device_extension(physical_, e))
-        throw VulkanUnavailable("device " + std::to_string(chosen) + " (" + info_.name + ") lacks " + e);
-      extensions.push_back(e.c_str());
-    }
-    queue_family_ = queue.queueFamilyIndex;
-    VkDeviceCreateInfo device{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
-    device.queueCreateInfoCount = 1;
-    device.pQueueCreateInfos = &queue;
-    device.enabledExtensionCount = static_cast<uint32_t>(extensions.size());
-    device.ppEnabledExtensionNames = extensions.data();
-    VK_CHECK(vkCreateDevice(physical_, &device, nullptr, &device_));
-    volkLoadDevice(device_);
-    vkGetDeviceQueue(device_, queue.queueFamilyIndex, 0, &queue_);
-    VkCommandPoolCreateInfo pool{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-    pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-    pool.queueFamilyIndex = queue.queueFamilyIndex;
-    VK_CHECK(vkCreateCommandPool(device_, &pool, nullptr, &pool_));
-  } catch (...) {
-    release();
-    throw;
+  if (options.validation) {
+    VkDebugUtilsMessengerCreateInfoEXT info{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+    info.messageSeverity =
+        VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT;
+    info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                       VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+    info.pfnUserCallback = on_message;
+    info.pUserData = this;
+    messenger_ = make_owned<DebugMessenger>(instance_.get(), [&](VkDebugUtilsMessengerEXT* messenger) {
+      VK_CHECK(vkCreateDebugUtilsMessengerEXT(instance_.get(), &info, nullptr, messenger));
+    });
   }
-}
-
-Context::~Context() { release(); }
-
-void Context::release() {
-  if (pool_) vkDestroyCommandPool(device_, pool_, nullptr);
-  if (device_) vkDestroyDevice(device_, nullptr);
-  if (messenger_) vkDestroyDebugUtilsMessengerEXT(instance_, messenger_, nullptr);
-  if (instance_) vkDestroyInstance(instance_, nullptr);
-  pool_ = VK_NULL_HANDLE;
-  device_ = VK_NULL_HANDLE;
-  messenger_ = VK_NULL_HANDLE;
-  instance_ = VK_NULL_HANDLE;
+  const auto devices = physical_devices(instance_.get());
+  std::vector<DeviceInfo> infos;
+  for (size_t i = 0; i < devices.size(); ++i) infos.push_back(describe(devices[i], static_cast<int>(i)));
+  const int chosen = choose_device(devices, infos, options.device_index);
+  physical_ = devices[chosen];
+  info_ = infos[chosen];
+  vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
+  queue_family_ = static_cast<uint32_t>(compute_queue_family(physical_));
+  device_ = create_device(physical_, info_, queue_family_, options.device_extensions);
+  vkGetDeviceQueue(device(), queue_family_, 0, &queue_);
+  VkCommandPoolCreateInfo pool{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+  pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+  pool.queueFamilyIndex = queue_family_;
+  pool_ = make_owned<CommandPool>(device(), [&](VkCommandPool* made) {
+    VK_CHECK(vkCreateCommandPool(device(), &pool, nullptr, made));
+  });
 }
 
 }  // namespace cubist::vk

@@ -6,6 +6,8 @@
 
 #include <volk.h>
 
+#include "vulkan_handle.h"
+
 namespace cubist::vk {
 
 struct DeviceInfo {
@@ -37,35 +39,34 @@ struct ContextOptions {
 class Context {
 public:
   explicit Context(const ContextOptions& options = {});
-  ~Context();
   Context(const Context&) = delete;
   Context& operator=(const Context&) = delete;
 
-  VkInstance instance() const { return instance_; }
-  VkDevice device() const { return device_; }
+  VkInstance instance() const { return instance_.get(); }
+  VkDevice device() const { return device_.get(); }
   VkPhysicalDevice physical_device() const { return physical_; }
   VkQueue queue() const { return queue_; }
   uint32_t queue_family() const { return queue_family_; }
-  VkCommandPool command_pool() const { return pool_; }
+  VkCommandPool command_pool() const { return pool_.get(); }
   const DeviceInfo& info() const { return info_; }
   const VkPhysicalDeviceMemoryProperties& memory() const { return memory_; }
   // Messages of severity error the validation layer reported so far (0 without validation).
   int validation_errors() const { return validation_errors_; }
 
 private:
-  void release();  // destroys the handles in reverse order of creation
   static VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
                                                    VkDebugUtilsMessageTypeFlagsEXT,
                                                    const VkDebugUtilsMessengerCallbackDataEXT* data,
                                                    void* self);
 
-  VkInstance instance_ = VK_NULL_HANDLE;
-  VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+  // Destroyed in reverse order of declaration: the pool, the device, the messenger, the instance.
+  Instance instance_;
+  DebugMessenger messenger_;
   VkPhysicalDevice physical_ = VK_NULL_HANDLE;
-  VkDevice device_ = VK_NULL_HANDLE;
+  Device device_;
   VkQueue queue_ = VK_NULL_HANDLE;
   uint32_t queue_family_ = 0;
-  VkCommandPool pool_ = VK_NULL_HANDLE;
+  CommandPool pool_;
   VkPhysicalDeviceMemoryProperties memory_{};
   DeviceInfo info_;
   int validation_errors_ = 0;

@@ -8,30 +8,31 @@
 
 namespace cubist::vk {
 
-// A device-level object destroyed by `*Destroy` (the address of volk's function pointer, say
-// &vkDestroyFence: the pointer itself is loaded at run time).
-template <class Handle, auto* Destroy>
-class DeviceHandle {
+// An object made from `Owner` (a VkDevice or a VkInstance) and destroyed by `*Destroy` (the
+// address of volk's function pointer, say &vkDestroyFence: the pointer itself is loaded at run
+// time).
+template <class Owner, class Handle, auto* Destroy>
+class ChildHandle {
 public:
   using handle_type = Handle;
-  DeviceHandle() = default;
-  DeviceHandle(VkDevice device, Handle handle) : device_(device), handle_(handle) {}
-  DeviceHandle(DeviceHandle&& other) noexcept
-      : device_(other.device_), handle_(std::exchange(other.handle_, VK_NULL_HANDLE)) {}
-  DeviceHandle& operator=(DeviceHandle&& other) noexcept {
+  ChildHandle() = default;
+  ChildHandle(Owner owner, Handle handle) : owner_(owner), handle_(handle) {}
+  ChildHandle(ChildHandle&& other) noexcept
+      : owner_(other.owner_), handle_(std::exchange(other.handle_, VK_NULL_HANDLE)) {}
+  ChildHandle& operator=(ChildHandle&& other) noexcept {
     if (this != &other) {
       reset();
-      device_ = other.device_;
+      owner_ = other.owner_;
       handle_ = std::exchange(other.handle_, VK_NULL_HANDLE);
     }
     return *this;
   }
-  DeviceHandle(const DeviceHandle&) = delete;
-  DeviceHandle& operator=(const DeviceHandle&) = delete;
-  ~DeviceHandle() { reset(); }
+  ChildHandle(const ChildHandle&) = delete;
+  ChildHandle& operator=(const ChildHandle&) = delete;
+  ~ChildHandle() { reset(); }
 
   void reset() {
-    if (handle_ != VK_NULL_HANDLE) (*Destroy)(device_, handle_, nullptr);
+    if (handle_ != VK_NULL_HANDLE) (*Destroy)(owner_, handle_, nullptr);
     handle_ = VK_NULL_HANDLE;
   }
   Handle get() const { return handle_; }
@@ -39,10 +40,49 @@ public:
   explicit operator bool() const { return handle_ != VK_NULL_HANDLE; }
 
 private:
-  VkDevice device_ = VK_NULL_HANDLE;
+  Owner owner_ = VK_NULL_HANDLE;
   Handle handle_ = VK_NULL_HANDLE;
 };
 
+template <class Handle, auto* Destroy>
+using DeviceHandle = ChildHandle<VkDevice, Handle, Destroy>;
+template <class Handle, auto* Destroy>
+using InstanceHandle = ChildHandle<VkInstance, Handle, Destroy>;
+
+// The instance and the device, which nothing owns: destroyed by `*Destroy(handle, nullptr)`.
+template <class Handle, auto* Destroy>
+class RootHandle {
+public:
+  RootHandle() = default;
+  explicit RootHandle(Handle handle) : handle_(handle) {}
+  RootHandle(RootHandle&& other) noexcept : handle_(std::exchange(other.handle_, VK_NULL_HANDLE)) {}
+  RootHandle& operator=(RootHandle&& other) noexcept {
+    if (this != &other) {
+      reset();
+      handle_ = std::exchange(other.handle_, VK_NULL_HANDLE);
+    }
+    return *this;
+  }
+  RootHandle(const RootHandle&) = delete;
+  RootHandle& operator=(const RootHandle&) = delete;
+  ~RootHandle() { reset(); }
+
+  void reset() {
+    if (handle_ != VK_NULL_HANDLE) (*Destroy)(handle_, nullptr);
+    handle_ = VK_NULL_HANDLE;
+  }
+  Handle get() const { return handle_; }
+
+private:
+  Handle handle_ = VK_NULL_HANDLE;
+};
+
+using Instance = RootHandle<VkInstance, &vkDestroyInstance>;
+using Device = RootHandle<VkDevice, &vkDestroyDevice>;
+using DebugMessenger = InstanceHandle<VkDebugUtilsMessengerEXT, &vkDestroyDebugUtilsMessengerEXT>;
+using Surface = InstanceHandle<VkSurfaceKHR, &vkDestroySurfaceKHR>;
+using CommandPool = DeviceHandle<VkCommandPool, &vkDestroyCommandPool>;
+using Swapchain = DeviceHandle<VkSwapchainKHR, &vkDestroySwapchainKHR>;
 using Fence = DeviceHandle<VkFence, &vkDestroyFence>;
 using QueryPool = DeviceHandle<VkQueryPool, &vkDestroyQueryPool>;
 using DescriptorSetLayout = DeviceHandle<VkDescriptorSetLayout, &vkDestroyDescriptorSetLayout>;
@@ -59,11 +99,11 @@ using Framebuffer = DeviceHandle<VkFramebuffer, &vkDestroyFramebuffer>;
 using Semaphore = DeviceHandle<VkSemaphore, &vkDestroySemaphore>;
 
 // `create(&handle)` runs one vkCreate* call (through VK_CHECK); what it made is owned from then on.
-template <class Owned, class Create>
-Owned make_owned(VkDevice device, Create create) {
+template <class Owned, class Owner, class Create>
+Owned make_owned(Owner owner, Create create) {
   typename Owned::handle_type handle = VK_NULL_HANDLE;
   create(&handle);
-  return Owned(device, handle);
+  return Owned(owner, handle);
 }
 
 // A primary command buffer, given back to its pool.

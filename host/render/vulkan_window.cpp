@@ -25,112 +25,103 @@ PreviewWindow& owner(GLFWwindow* window) {
 
 }  // namespace
 
-PreviewWindow::PreviewWindow(int width, int height, const std::string& title, const ContextOptions& device,
-                             WindowInput input)
-    : input_(std::move(input)) {
+PreviewWindow::GlfwSession::GlfwSession() {
   glfwSetErrorCallback(on_glfw_error);
   if (!glfwInit())
     throw VulkanUnavailable("cannot open a window: " + last_glfw_error() +
                             " (no display? run it under xvfb-run, or draw PNGs with cubist render)");
-  try {
-    if (!glfwVulkanSupported()) throw VulkanUnavailable("GLFW finds no Vulkan loader for a window");
-    uint32_t count = 0;
-    const char** names = glfwGetRequiredInstanceExtensions(&count);
-    if (!names)
-      throw VulkanUnavailable("GLFW knows no Vulkan surface for this display: " + last_glfw_error());
-    ContextOptions options = device;
-    for (uint32_t k = 0; k < count; ++k) options.instance_extensions.push_back(names[k]);
-    options.device_extensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
-    glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
-    window_ = glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr);
-    if (!window_) throw VulkanUnavailable("cannot open a window: " + last_glfw_error());
-    glfwSetWindowUserPointer(window_, this);
-    glfwSetKeyCallback(window_, [](GLFWwindow* w, int key, int, int action, int mods) {
-      if ((action == GLFW_PRESS || action == GLFW_REPEAT) && owner(w).input_.key)
-        owner(w).input_.key(key, mods);
-    });
-    glfwSetMouseButtonCallback(window_, [](GLFWwindow* w, int button, int action, int) {
-      if (button != GLFW_MOUSE_BUTTON_LEFT) return;
-      PreviewWindow& self = owner(w);
-      self.dragging_ = action == GLFW_PRESS;
-      glfwGetCursorPos(w, &self.last_x_, &self.last_y_);
-    });
-    glfwSetCursorPosCallback(window_, [](GLFWwindow* w, double x, double y) {
-      PreviewWindow& self = owner(w);
-      if (self.dragging_ && self.input_.drag) self.input_.drag(x - self.last_x_, y - self.last_y_);
-      self.last_x_ = x;
-      self.last_y_ = y;
-    });
-    glfwSetScrollCallback(window_, [](GLFWwindow* w, double, double notches) {
-      if (owner(w).input_.scroll) owner(w).input_.scroll(notches);
-    });
-
-    context_ = std::make_unique<Context>(options);
-    const VkDevice d = context_->device();
-    if (glfwCreateWindowSurface(context_->instance(), window_, nullptr, &surface_) != VK_SUCCESS)
-      throw VulkanUnavailable("cannot make a Vulkan surface for the window: " + last_glfw_error());
-    VkBool32 presents = VK_FALSE;
-    VK_CHECK(vkGetPhysicalDeviceSurfaceSupportKHR(context_->physical_device(), context_->queue_family(),
-                                                  surface_, &presents));
-    if (!presents) throw VulkanUnavailable(context_->info().name + " cannot present to this window");
-    uint32_t format_count = 0;
-    VK_CHECK(
-        vkGetPhysicalDeviceSurfaceFormatsKHR(context_->physical_device(), surface_, &format_count, nullptr));
-    std::vector<VkSurfaceFormatKHR> formats(format_count);
-    VK_CHECK(vkGetPhysicalDeviceSurfaceFormatsKHR(context_->physical_device(), surface_, &format_count,
-                                                  formats.data()));
-    if (formats.empty()) throw VulkanUnavailable("the window's surface offers no pixel format");
-    // Plain 8-bit UNORM, as the offscreen renderer writes, so a screenshot and the window agree.
-    format_ = formats[0];
-    for (const VkSurfaceFormatKHR& f : formats)
-      if (f.format == VK_FORMAT_B8G8R8A8_UNORM || f.format == VK_FORMAT_R8G8B8A8_UNORM) format_ = f;
-    pipeline_ = std::make_unique<MeshPipeline>(*context_, format_.format, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR);
-    VkCommandBufferAllocateInfo allocate{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-    allocate.commandPool = context_->command_pool();
-    allocate.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-    allocate.commandBufferCount = 1;
-    VK_CHECK(vkAllocateCommandBuffers(d, &allocate, &commands_));
-    VkSemaphoreCreateInfo semaphore{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
-    VK_CHECK(vkCreateSemaphore(d, &semaphore, nullptr, &acquired_));
-    VkFenceCreateInfo fence{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-    fence.flags = VK_FENCE_CREATE_SIGNALED_BIT;
-    VK_CHECK(vkCreateFence(d, &fence, nullptr, &done_));
-    create_swapchain();
-  } catch (...) {
-    release();
-    throw;
-  }
 }
 
-PreviewWindow::~PreviewWindow() { release(); }
+PreviewWindow::GlfwSession::~GlfwSession() { glfwTerminate(); }
 
-void PreviewWindow::release() {
-  if (context_) {
-    const VkDevice d = context_->device();
-    destroy_swapchain();
-    if (done_) vkDestroyFence(d, done_, nullptr);
-    if (acquired_) vkDestroySemaphore(d, acquired_, nullptr);
-    if (commands_) vkFreeCommandBuffers(d, context_->command_pool(), 1, &commands_);
-    done_ = VK_NULL_HANDLE;
-    acquired_ = VK_NULL_HANDLE;
-    commands_ = VK_NULL_HANDLE;
-    corners_ = Buffer();
-    pipeline_.reset();
-    if (surface_) vkDestroySurfaceKHR(context_->instance(), surface_, nullptr);
-    surface_ = VK_NULL_HANDLE;
-    context_.reset();
-  }
-  if (window_) glfwDestroyWindow(window_);
-  window_ = nullptr;
-  glfwTerminate();
+void PreviewWindow::WindowDeleter::operator()(GLFWwindow* window) const { glfwDestroyWindow(window); }
+
+PreviewWindow::PreviewWindow(int width, int height, const std::string& title, const ContextOptions& device,
+                             WindowInput input)
+    : input_(std::move(input)) {
+  if (!glfwVulkanSupported()) throw VulkanUnavailable("GLFW finds no Vulkan loader for a window");
+  uint32_t count = 0;
+  const char** names = glfwGetRequiredInstanceExtensions(&count);
+  if (!names) throw VulkanUnavailable("GLFW knows no Vulkan surface for this display: " + last_glfw_error());
+  ContextOptions options = device;
+  for (uint32_t k = 0; k < count; ++k) options.instance_extensions.push_back(names[k]);
+  options.device_extensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+  glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
+  window_.reset(glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr));
+  if (!window_) throw VulkanUnavailable("cannot open a window: " + last_glfw_error());
+  listen();
+
+  context_ = std::make_unique<Context>(options);
+  const VkDevice d = context_->device();
+  surface_ = make_owned<Surface>(context_->instance(), [&](VkSurfaceKHR* made) {
+    if (glfwCreateWindowSurface(context_->instance(), window_.get(), nullptr, made) != VK_SUCCESS)
+      throw VulkanUnavailable("cannot make a Vulkan surface for the window: " + last_glfw_error());
+  });
+  format_ = surface_format();
+  pipeline_ = std::make_unique<MeshPipeline>(*context_, format_.format, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR);
+  commands_ = allocate_command_buffer(*context_);
+  VkSemaphoreCreateInfo semaphore{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
+  acquired_ = make_owned<Semaphore>(d, [&](VkSemaphore* made) {
+    VK_CHECK(vkCreateSemaphore(d, &semaphore, nullptr, made));
+  });
+  VkFenceCreateInfo fence{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  fence.flags = VK_FENCE_CREATE_SIGNALED_BIT;
+  done_ = make_owned<Fence>(d, [&](VkFence* made) { VK_CHECK(vkCreateFence(d, &fence, nullptr, made)); });
+  create_swapchain();
+}
+
+// The members free themselves in order (see the header) once no frame uses them.
+PreviewWindow::~PreviewWindow() {
+  if (context_) vkDeviceWaitIdle(context_->device());
+}
+
+void PreviewWindow::listen() {
+  GLFWwindow* window = window_.get();
+  glfwSetWindowUserPointer(window, this);
+  glfwSetKeyCallback(window, [](GLFWwindow* w, int key, int, int action, int mods) {
+    if ((action == GLFW_PRESS || action == GLFW_REPEAT) && owner(w).input_.key) owner(w).input_.key(key, mods);
+  });
+  glfwSetMouseButtonCallback(window, [](GLFWwindow* w, int button, int action, int) {
+    if (button != GLFW_MOUSE_BUTTON_LEFT) return;
+    PreviewWindow& self = owner(w);
+    self.dragging_ = action == GLFW_PRESS;
+    glfwGetCursorPos(w, &self.last_x_, &self.last_y_);
+  });
+  glfwSetCursorPosCallback(window, [](GLFWwindow* w, double x, double y) {
+    PreviewWindow& self = owner(w);
+    if (self.dragging_ && self.input_.drag) self.input_.drag(x - self.last_x_, y - self.last_y_);
+    self.last_x_ = x;
+    self.last_y_ = y;
+  });
+  glfwSetScrollCallback(window, [](GLFWwindow* w, double, double notches) {
+    if (owner(w).input_.scroll) owner(w).input_.scroll(notches);
+  });
+}
+
+// Plain 8-bit UNORM where the surface offers it, as the offscreen renderer writes, so that a
+// screenshot and the window agree; checks first that the device presents to the surface.
+VkSurfaceFormatKHR PreviewWindow::surface_format() const {
+  const VkPhysicalDevice physical = context_->physical_device();
+  VkBool32 presents = VK_FALSE;
+  VK_CHECK(vkGetPhysicalDeviceSurfaceSupportKHR(physical, context_->queue_family(), surface_.get(), &presents));
+  if (!presents) throw VulkanUnavailable(context_->info().name + " cannot present to this window");
+  uint32_t format_count = 0;
+  VK_CHECK(vkGetPhysicalDeviceSurfaceFormatsKHR(physical, surface_.get(), &format_count, nullptr));
+  std::vector<VkSurfaceFormatKHR> formats(format_count);
+  VK_CHECK(vkGetPhysicalDeviceSurfaceFormatsKHR(physical, surface_.get(), &format_count, formats.data()));
+  if (formats.empty()) throw VulkanUnavailable("the window's surface offers no pixel format");
+  VkSurfaceFormatKHR chosen = formats[0];
+  for (const VkSurfaceFormatKHR& f : formats)
+    if (f.format == VK_FORMAT_B8G8R8A8_UNORM || f.format == VK_FORMAT_R8G8B8A8_UNORM) chosen = f;
+  return chosen;
 }
 
 void PreviewWindow::create_swapchain() {
   const VkDevice d = context_->device();
   VkSurfaceCapabilitiesKHR caps;
-  VK_CHECK(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(context_->physical_device(), surface_, &caps));
+  VK_CHECK(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(context_->physical_device(), surface_.get(), &caps));
   int width = 0, height = 0;
-  glfwGetFramebufferSize(window_, &width, &height);
+  glfwGetFramebufferSize(window_.get(), &width, &height);
   extent_ = caps.currentExtent;
   if (extent_.width == UINT32_MAX) {  // the surface takes the swapchain's size
     extent_.width =
@@ -140,7 +131,7 @@ void PreviewWindow::create_swapchain() {
   }
   if (extent_.width == 0 || extent_.height == 0) return;  // minimised: nothing to draw into
   VkSwapchainCreateInfoKHR info{VK_STRUCTURE_TYPE_SWAPCHAIN_CREATE_INFO_KHR};
-  info.surface = surface_;
+  info.surface = surface_.get();
   info.minImageCount =
       caps.maxImageCount > 0 ? std::min(caps.minImageCount + 1, caps.maxImageCount) : caps.minImageCount + 1;
   info.imageFormat = format_.format;
@@ -162,11 +153,13 @@ void PreviewWindow::create_swapchain() {
     }
   info.presentMode = VK_PRESENT_MODE_FIFO_KHR;  // always there; the solver runs on its own thread
   info.clipped = VK_TRUE;
-  VK_CHECK(vkCreateSwapchainKHR(d, &info, nullptr, &swapchain_));
+  swapchain_ = make_owned<Swapchain>(d, [&](VkSwapchainKHR* made) {
+    VK_CHECK(vkCreateSwapchainKHR(d, &info, nullptr, made));
+  });
   uint32_t count = 0;
-  VK_CHECK(vkGetSwapchainImagesKHR(d, swapchain_, &count, nullptr));
+  VK_CHECK(vkGetSwapchainImagesKHR(d, swapchain_.get(), &count, nullptr));
   images_.resize(count);
-  VK_CHECK(vkGetSwapchainImagesKHR(d, swapchain_, &count, images_.data()));
+  VK_CHECK(vkGetSwapchainImagesKHR(d, swapchain_.get(), &count, images_.data()));
   copyable_ = (info.imageUsage & VK_IMAGE_USAGE_TRANSFER_SRC_BIT) != 0;
   depth_.emplace(*context_, extent_, MeshPipeline::depth_format, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
                  VK_IMAGE_ASPECT_DEPTH_BIT);
@@ -177,9 +170,10 @@ void PreviewWindow::create_swapchain() {
     view.viewType = VK_IMAGE_VIEW_TYPE_2D;
     view.format = format_.format;
     view.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-    views_.push_back(VK_NULL_HANDLE);
-    VK_CHECK(vkCreateImageView(d, &view, nullptr, &views_.back()));
-    const VkImageView attachments[2] = {views_.back(), depth_->view()};
+    views_.push_back(make_owned<ImageView>(d, [&](VkImageView* made) {
+      VK_CHECK(vkCreateImageView(d, &view, nullptr, made));
+    }));
+    const VkImageView attachments[2] = {views_.back().get(), depth_->view()};
     VkFramebufferCreateInfo framebuffer{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
     framebuffer.renderPass = pipeline_->pass();
     framebuffer.attachmentCount = 2;
@@ -187,32 +181,29 @@ void PreviewWindow::create_swapchain() {
     framebuffer.width = extent_.width;
     framebuffer.height = extent_.height;
     framebuffer.layers = 1;
-    framebuffers_.push_back(VK_NULL_HANDLE);
-    VK_CHECK(vkCreateFramebuffer(d, &framebuffer, nullptr, &framebuffers_.back()));
-    rendered_.push_back(VK_NULL_HANDLE);
-    VK_CHECK(vkCreateSemaphore(d, &semaphore, nullptr, &rendered_.back()));
+    framebuffers_.push_back(make_owned<Framebuffer>(d, [&](VkFramebuffer* made) {
+      VK_CHECK(vkCreateFramebuffer(d, &framebuffer, nullptr, made));
+    }));
+    rendered_.push_back(make_owned<Semaphore>(d, [&](VkSemaphore* made) {
+      VK_CHECK(vkCreateSemaphore(d, &semaphore, nullptr, made));
+    }));
   }
 }
 
 void PreviewWindow::destroy_swapchain() {
-  const VkDevice d = context_->device();
-  vkDeviceWaitIdle(d);  // no frame may still use what goes
-  for (VkFramebuffer f : framebuffers_) vkDestroyFramebuffer(d, f, nullptr);
-  for (VkImageView v : views_) vkDestroyImageView(d, v, nullptr);
-  for (VkSemaphore s : rendered_) vkDestroySemaphore(d, s, nullptr);
+  vkDeviceWaitIdle(context_->device());  // no frame may still use what goes
+  rendered_.clear();
   framebuffers_.clear();
   views_.clear();
   images_.clear();
-  rendered_.clear();
   depth_.reset();
-  if (swapchain_) vkDestroySwapchainKHR(d, swapchain_, nullptr);
-  swapchain_ = VK_NULL_HANDLE;
+  swapchain_.reset();
 }
 
-bool PreviewWindow::should_close() const { return glfwWindowShouldClose(window_); }
-void PreviewWindow::close() { glfwSetWindowShouldClose(window_, GLFW_TRUE); }
+bool PreviewWindow::should_close() const { return glfwWindowShouldClose(window_.get()); }
+void PreviewWindow::close() { glfwSetWindowShouldClose(window_.get(), GLFW_TRUE); }
 void PreviewWindow::poll() { glfwPollEvents(); }
-void PreviewWindow::set_title(const std::string& title) { glfwSetWindowTitle(window_, title.c_str()); }
+void PreviewWindow::set_title(const std::string& title) { glfwSetWindowTitle(window_.get(), title.c_str()); }
 
 namespace {
 
@@ -235,7 +226,7 @@ void transition(VkCommandBuffer commands, VkImage image, VkImageLayout from, VkI
 }  // namespace
 
 void PreviewWindow::set_mesh(const std::vector<float>& corners) {
-  VK_CHECK(vkWaitForFences(context_->device(), 1, &done_, VK_TRUE, UINT64_MAX));  // the buffer is free
+  VK_CHECK(vkWaitForFences(context_->device(), 1, done_.address(), VK_TRUE, UINT64_MAX));  // the buffer is free
   const size_t count = corners.size() / kFloatsPerCorner;
   if (count > corner_capacity_ || !corners_.handle()) {
     corner_capacity_ = std::max<size_t>(count, 1);
@@ -250,7 +241,7 @@ void PreviewWindow::draw(const Eigen::AlignedBox3d& framing, RenderOptions view,
                          std::vector<uint8_t>* screenshot) {
   const VkDevice d = context_->device();
   int width = 0, height = 0;
-  glfwGetFramebufferSize(window_, &width, &height);
+  glfwGetFramebufferSize(window_.get(), &width, &height);
   if (width == 0 || height == 0) return;
   if (!swapchain_ || static_cast<uint32_t>(width) != extent_.width ||
       static_cast<uint32_t>(height) != extent_.height) {
@@ -258,10 +249,10 @@ void PreviewWindow::draw(const Eigen::AlignedBox3d& framing, RenderOptions view,
     create_swapchain();
     if (!swapchain_) return;
   }
-  VK_CHECK(vkWaitForFences(d, 1, &done_, VK_TRUE, UINT64_MAX));  // the last frame is done with the buffers
+  VK_CHECK(vkWaitForFences(d, 1, done_.address(), VK_TRUE, UINT64_MAX));  // the last frame is done with the buffers
   uint32_t index = 0;
   const VkResult acquired =
-      vkAcquireNextImageKHR(d, swapchain_, UINT64_MAX, acquired_, VK_NULL_HANDLE, &index);
+      vkAcquireNextImageKHR(d, swapchain_.get(), UINT64_MAX, acquired_.get(), VK_NULL_HANDLE, &index);
   if (acquired == VK_ERROR_OUT_OF_DATE_KHR) {
     destroy_swapchain();
     return;  // made again at the next frame
@@ -271,12 +262,13 @@ void PreviewWindow::draw(const Eigen::AlignedBox3d& framing, RenderOptions view,
   view.height = static_cast<int>(extent_.height);
   const MeshPush push = mesh_push(framing, view);
 
-  VK_CHECK(vkResetFences(d, 1, &done_));
-  VK_CHECK(vkResetCommandBuffer(commands_, 0));
+  VK_CHECK(vkResetFences(d, 1, done_.address()));
+  const VkCommandBuffer commands = commands_.get();
+  VK_CHECK(vkResetCommandBuffer(commands, 0));
   VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-  VK_CHECK(vkBeginCommandBuffer(commands_, &begin));
-  pipeline_->record(commands_, framebuffers_[index], extent_, push, corners_.handle(),
+  VK_CHECK(vkBeginCommandBuffer(commands, &begin));
+  pipeline_->record(commands, framebuffers_[index].get(), extent_, push, corners_.handle(),
                     static_cast<uint32_t>(corner_count_));
   const size_t pixel_bytes = 4 * static_cast<size_t>(extent_.width) * extent_.height;
   Buffer pixels;
@@ -284,44 +276,44 @@ void PreviewWindow::draw(const Eigen::AlignedBox3d& framing, RenderOptions view,
     if (!copyable_)
       throw VulkanUnavailable("this window's surface does not let its images be copied for a screenshot");
     pixels = Buffer(*context_, pixel_bytes, MemoryUse::readback);
-    transition(commands_, images_[index], VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
+    transition(commands, images_[index], VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
                VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
                VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
                VK_PIPELINE_STAGE_TRANSFER_BIT);
     VkBufferImageCopy copy{};
     copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     copy.imageExtent = {extent_.width, extent_.height, 1};
-    vkCmdCopyImageToBuffer(commands_, images_[index], VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, pixels.handle(),
+    vkCmdCopyImageToBuffer(commands, images_[index], VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, pixels.handle(),
                            1, &copy);
-    transition(commands_, images_[index], VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+    transition(commands, images_[index], VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
                VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_ACCESS_TRANSFER_READ_BIT, 0,
                VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
     VkMemoryBarrier host{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
     host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
     host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-    vkCmdPipelineBarrier(commands_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &host,
+    vkCmdPipelineBarrier(commands, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &host,
                          0, nullptr, 0, nullptr);
   }
-  VK_CHECK(vkEndCommandBuffer(commands_));
+  VK_CHECK(vkEndCommandBuffer(commands));
   const VkPipelineStageFlags wait_stage = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
   VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   submit.waitSemaphoreCount = 1;
-  submit.pWaitSemaphores = &acquired_;
+  submit.pWaitSemaphores = acquired_.address();
   submit.pWaitDstStageMask = &wait_stage;
   submit.commandBufferCount = 1;
-  submit.pCommandBuffers = &commands_;
+  submit.pCommandBuffers = commands_.address();
   submit.signalSemaphoreCount = 1;
-  submit.pSignalSemaphores = &rendered_[index];
-  VK_CHECK(vkQueueSubmit(context_->queue(), 1, &submit, done_));
+  submit.pSignalSemaphores = rendered_[index].address();
+  VK_CHECK(vkQueueSubmit(context_->queue(), 1, &submit, done_.get()));
   VkPresentInfoKHR present{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
   present.waitSemaphoreCount = 1;
-  present.pWaitSemaphores = &rendered_[index];
+  present.pWaitSemaphores = rendered_[index].address();
   present.swapchainCount = 1;
-  present.pSwapchains = &swapchain_;
+  present.pSwapchains = swapchain_.address();
   present.pImageIndices = &index;
   const VkResult presented = vkQueuePresentKHR(context_->queue(), &present);
   if (screenshot) {
-    VK_CHECK(vkWaitForFences(d, 1, &done_, VK_TRUE, UINT64_MAX));
+    VK_CHECK(vkWaitForFences(d, 1, done_.address(), VK_TRUE, UINT64_MAX));
     screenshot->resize(pixel_bytes);
     const auto* source = static_cast<const uint8_t*>(pixels.mapped());
     const bool bgra = format_.format == VK_FORMAT_B8G8R8A8_UNORM || format_.format == VK_FORMAT_B8G8R8A8_SRGB;

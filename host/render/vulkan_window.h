@@ -52,29 +52,44 @@ public:
   int height() const { return static_cast<int>(extent_.height); }
 
 private:
+  void listen();  // the input callbacks
+  VkSurfaceFormatKHR surface_format() const;
   void create_swapchain();
   void destroy_swapchain();
-  void release();
 
-  GLFWwindow* window_ = nullptr;
+  // glfwInit .. glfwTerminate, around everything else.
+  struct GlfwSession {
+    GlfwSession();
+    ~GlfwSession();
+    GlfwSession(const GlfwSession&) = delete;
+    GlfwSession& operator=(const GlfwSession&) = delete;
+  };
+  struct WindowDeleter {
+    void operator()(GLFWwindow* window) const;
+  };
+
+  // Destroyed in reverse order of declaration, after the destructor has waited for the device:
+  // the frame's objects, the swapchain, the surface, the device, the window, GLFW.
+  GlfwSession glfw_;
+  std::unique_ptr<GLFWwindow, WindowDeleter> window_;
   WindowInput input_;
   double last_x_ = 0.0, last_y_ = 0.0;
   bool dragging_ = false;
   std::unique_ptr<Context> context_;
-  VkSurfaceKHR surface_ = VK_NULL_HANDLE;
+  Surface surface_;
   VkSurfaceFormatKHR format_{};
-  VkSwapchainKHR swapchain_ = VK_NULL_HANDLE;
+  std::unique_ptr<MeshPipeline> pipeline_;
+  Swapchain swapchain_;
   VkExtent2D extent_{0, 0};
   bool copyable_ = false;  // the swapchain images can be copied from (screenshots)
-  std::vector<VkImage> images_;
-  std::vector<VkImageView> views_;
-  std::vector<VkFramebuffer> framebuffers_;
+  std::vector<VkImage> images_;  // the swapchain's own
+  std::vector<ImageView> views_;
+  std::vector<Framebuffer> framebuffers_;
   std::optional<AttachmentImage> depth_;
-  std::unique_ptr<MeshPipeline> pipeline_;
-  VkCommandBuffer commands_ = VK_NULL_HANDLE;
-  VkSemaphore acquired_ = VK_NULL_HANDLE;
-  std::vector<VkSemaphore> rendered_;  // one per swapchain image: presentation may still wait on it
-  VkFence done_ = VK_NULL_HANDLE;
+  std::vector<Semaphore> rendered_;  // one per swapchain image: presentation may still wait on it
+  CommandBuffer commands_;
+  Semaphore acquired_;
+  Fence done_;
   Buffer corners_;
   size_t corner_capacity_ = 0, corner_count_ = 0;  // in corners
 };
