@@ -17,6 +17,7 @@ add_executable(cubist
   app/png_writer.cpp
   app/render_command.cpp
   app/preview.cpp
+  app/preview_solver.cpp
 )
 target_link_libraries(cubist PRIVATE cubist_internal CLI11::CLI11 nlohmann_json::nlohmann_json PNG::PNG
                       cubist_warnings $<$<BOOL:${CUBIST_VULKAN}>:cubist_render>
