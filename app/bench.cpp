@@ -3,7 +3,6 @@
 #include <omp.h>
 #include <signal.h>
 #include <spawn.h>
-#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -12,12 +11,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include <nlohmann/json.hpp>
 
 #include "atomic_file.h"
-#include "backend_choice.h"
-#include "commands.h"
+#include "bench_sections.h"
 #include "cubist/energy.h"
 #include "cubist/error.h"
 #include "cubist/mesh_io.h"
@@ -117,137 +116,6 @@ void print_row(const Row& r) {
   std::fflush(stdout);
 }
 
-double median(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  return values[values.size() / 2];
-}
-
-struct StepTimes {
-  double local_ms = 0.0, transfer_ms = 0.0, global_ms = 0.0;  // medians over iterations
-  double setup_s = 0.0;
-};
-
-// A fixed number of iterations (no stopping test), so both backends do the same work.
-StepTimes time_steps(const TriangleMesh& m, int iterations, const BackendFactory& backend) {
-  StylizeOptions options = StylizeOptions::plain();  // the same work per iteration on both backends
-  options.max_iterations = iterations;
-  options.tolerance = 0.0;
-  const auto start = Clock::now();
-  Stylizer stylizer(m.V, m.F, options, backend);
-  StepTimes t;
-  t.setup_s = seconds_since(start);
-  stylizer.run();
-  std::vector<double> local, transfer, global;
-  for (const IterationRecord& r : stylizer.history()) {
-    local.push_back(r.local_ms);
-    transfer.push_back(r.transfer_ms);
-    global.push_back(r.global_ms);
-  }
-  t.local_ms = median(local);
-  t.transfer_ms = median(transfer);
-  t.global_ms = median(global);
-  return t;
-}
-
-// CPU against the chosen Vulkan device, per iteration: local step (with the right-hand side),
-// the transfers inside it, and the CPU solve.
-void compare_backends(const std::string& name, const TriangleMesh& m, int iterations,
-                      const BackendChoice& vulkan, nlohmann::json& rows) {
-  const StepTimes cpu = time_steps(m, iterations, BackendFactory{});
-  std::printf("%-22s %9lld %11.3f", name.c_str(), static_cast<long long>(m.V.rows()), cpu.local_ms);
-  std::fflush(stdout);
-  nlohmann::json row = {{"mesh", name},
-                        {"vertices", m.V.rows()},
-                        {"cpu_local_ms", cpu.local_ms},
-                        {"cpu_global_ms", cpu.global_ms}};
-  try {
-    const StepTimes gpu = time_steps(m, iterations, vulkan.factory);
-    std::printf(" %11.3f %11.3f %10.3f %10.3f %8.2f\n", gpu.local_ms, gpu.transfer_ms, cpu.global_ms,
-                gpu.global_ms, gpu.local_ms / cpu.local_ms);
-    row.update({{"vulkan_local_ms", gpu.local_ms},
-                {"vulkan_transfer_ms", gpu.transfer_ms},
-                {"vulkan_global_ms", gpu.global_ms}});
-  } catch (const std::exception& e) {  // a mesh too large for the device, say
-    std::printf("  vulkan: %s\n", e.what());
-    row["vulkan_error"] = e.what();
-  }
-  rows.push_back(row);
-}
-
-// A whole run to convergence in a child process: its figures and its own peak memory.
-struct LargeRun {
-  std::string mesh, mode;
-  int vertices = 0, iterations = 0;
-  bool converged = false;
-  double setup_s = 0.0, iterate_s = 0.0, total_s = 0.0, energy = 0.0, cubeness = 0.0;
-  double peak_mib = 0.0;
-  std::string levels;  // "vertices:iterations" per level, coarsest first
-};
-
-// `cubist stylize` on the mesh, written to a temporary OBJ, in a process of its own (a fork of this
-// one would inherit its OpenMP threads' locks): the whole process timed as a user runs it, its
-// peak memory its own, its figures from --stats.
-LargeRun run_large(const TriangleMesh& m, const std::string& name, bool plain) {
-  LargeRun row;
-  row.mesh = name;
-  row.mode = plain ? "plain" : "default";
-  row.vertices = static_cast<int>(m.V.rows());
-  const std::filesystem::path dir = std::filesystem::temp_directory_path();
-  const std::string stem = (dir / ("cubist-bench-" + std::to_string(getpid()))).string();
-  const std::string input = stem + ".obj", output = stem + "-out.obj", stats = stem + ".json";
-  write_mesh(input, make_mesh_file(m.V, m.F), m.V);
-  std::vector<std::string> arguments = {"cubist",  "stylize", input, "-o",        output,
-                                        "--stats", stats,     "-q",  "--backend", "cpu"};
-  if (plain) arguments.push_back("--plain");
-  std::vector<char*> argv;
-  for (std::string& a : arguments) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::fflush(stdout);
-  const auto start = Clock::now();
-  pid_t child = 0;
-  if (posix_spawn(&child, "/proc/self/exe", nullptr, nullptr, argv.data(), environ) != 0)
-    throw InternalError("bench: cannot start cubist stylize");
-  int status = 0;
-  rusage usage{};
-  wait4(child, &status, 0, &usage);
-  row.total_s = seconds_since(start);
-  row.peak_mib = static_cast<double>(usage.ru_maxrss) / 1024.0;  // Linux: kilobytes
-  std::ifstream in(stats);
-  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  for (const std::string& path : {input, output, stats}) std::filesystem::remove(path);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || j.is_discarded())
-    throw InternalError("bench: cubist stylize failed on " + name);
-  row.iterations = j["iterations"];
-  row.converged = j["converged"];
-  row.setup_s = j["seconds"]["read"].get<double>() + j["seconds"]["setup"].get<double>();
-  row.iterate_s = j["seconds"]["iterations"];
-  row.energy = j["energy"]["energy"];
-  row.cubeness = j["cubeness"]["result"];
-  for (const auto& level : j["levels"]) {
-    if (!row.levels.empty()) row.levels += ' ';
-    row.levels +=
-        std::to_string(level["vertices"].get<int>()) + ":" + std::to_string(level["iterations"].get<int>());
-  }
-  return row;
-}
-
-void print_large(const LargeRun& r) {
-  std::printf("%-22s %-8s %9d %6d%s %8.2f %9.2f %8.2f %9.0f %11.6g %8.4f  %s\n", r.mesh.c_str(),
-              r.mode.c_str(), r.vertices, r.iterations, r.converged ? " " : "*", r.setup_s, r.iterate_s,
-              r.total_s, r.peak_mib, r.energy, r.cubeness, r.levels.c_str());
-  std::fflush(stdout);
-}
-
-nlohmann::json large_json(const LargeRun& r) {
-  return {{"mesh", r.mesh},           {"mode", r.mode},
-          {"vertices", r.vertices},   {"iterations", r.iterations},
-          {"converged", r.converged}, {"setup_s", r.setup_s},
-          {"iterate_s", r.iterate_s}, {"total_s", r.total_s},
-          {"peak_mib", r.peak_mib},   {"energy", r.energy},
-          {"cubeness", r.cubeness},   {"levels", r.levels}};
-}
-
 struct IdleRun {
   std::string path, name;
   double lambda, total_s;
@@ -291,30 +159,29 @@ nlohmann::json row_json(const Row& r) {
 }
 }  // namespace
 
-int run_bench(const BenchArgs& args) {
-  if (args.threads > 0) omp_set_num_threads(args.threads);
-  const std::filesystem::path shared = args.shared_dir.empty() ? std::filesystem::path(CUBIST_SHARED_DIR)
-                                                               : std::filesystem::path(args.shared_dir);
-  const std::filesystem::path reference_path = shared / "reference" / "reference.json";
-  std::ifstream in(reference_path);
-  if (!in) throw InputError(reference_path.string() + ": cannot open (pass --shared DIR)");
-  const nlohmann::json reference = nlohmann::json::parse(in, nullptr, false);
-  if (reference.is_discarded()) throw InputError(reference_path.string() + ": not valid JSON");
+bool BenchRun::selected(const std::string& name) const {
+  return args.meshes.empty() || std::find(args.meshes.begin(), args.meshes.end(), name) != args.meshes.end();
+}
 
-  if (args.weights_study) {
-    std::vector<std::string> names = args.meshes;
-    for (const auto& entry : reference)
-      if (args.meshes.empty() && std::find(names.begin(), names.end(), entry.at("mesh")) == names.end())
-        names.push_back(entry.at("mesh"));
-    run_weights_study(shared, names);
-    return 0;
+void BenchRun::for_each_subdivision(
+    std::vector<int> levels,
+    const std::function<void(const TriangleMesh&, const std::string&, int)>& run) const {
+  if (levels.empty()) return;
+  std::sort(levels.begin(), levels.end());
+  const MeshFile mesh = read_mesh(mesh_path(args.scaling_mesh));
+  TriangleMesh m{mesh.V, mesh.F};
+  int done = 0;
+  for (int level : levels) {
+    for (; done < level; ++done) m = subdivide_midpoint(m.V, m.F);
+    run(m, args.scaling_mesh + "/sub" + std::to_string(level), level);
   }
-  if (args.solve_study) {
-    const std::string path = (shared / "meshes" / (args.scaling_mesh + ".obj")).string();
-    const MeshFile mesh = read_mesh(path);
-    run_solve_study(TriangleMesh{mesh.V, mesh.F}, args.scaling_mesh, args.scaling_levels);
-    return 0;
-  }
+}
+
+namespace {
+
+// The shared meshes at the authors' lambdas, against their runs; returns the idle times for
+// --load.
+std::vector<IdleRun> run_shared_section(BenchRun& bench) {
   std::printf(
       "cubist bench: %d threads; lambda 0.2, tol 1e-3 unless named; * = iteration cap hit\n"
       "total_s: read + setup + iterations + write (as the authors' wall_s); energy by "
@@ -322,99 +189,59 @@ int run_bench(const BenchArgs& args) {
       "iteration; a_*: the authors' run (shared/reference)\n",
       omp_get_max_threads());
   print_header();
-  nlohmann::json rows = nlohmann::json::array();
   std::vector<IdleRun> idle;
-  for (const auto& entry : reference) {
+  for (const auto& entry : bench.reference) {
     const std::string name = entry.at("mesh");
     const double lambda = entry.at("lambda");
-    if (!args.meshes.empty() && std::find(args.meshes.begin(), args.meshes.end(), name) == args.meshes.end())
-      continue;
-    Row row = run_shared((shared / "meshes" / (name + ".obj")).string(),
-                         lambda == 0.2 ? name : name + "@" + entry.at("lambda").dump(), lambda);
+    if (!bench.selected(name)) continue;
+    Row row = run_shared(bench.mesh_path(name), lambda == 0.2 ? name : name + "@" + entry.at("lambda").dump(),
+                         lambda);
     row.authors_s = entry.at("wall_s");
     row.authors_energy = entry.at("eval").at("energy");
     row.authors_iterations = entry.at("iterations");
     print_row(row);
-    rows.push_back(row_json(row));
-    idle.push_back({(shared / "meshes" / (name + ".obj")).string(), row.mesh, lambda, row.total_s});
+    bench.rows.push_back(row_json(row));
+    idle.push_back({bench.mesh_path(name), row.mesh, lambda, row.total_s});
   }
-  if (args.load) compare_under_load(idle, rows);
-  if (!args.scaling_levels.empty()) {
-    const std::string path = (shared / "meshes" / (args.scaling_mesh + ".obj")).string();
-    const MeshFile mesh = read_mesh(path);
-    TriangleMesh m{mesh.V, mesh.F};
-    int done = 0;
-    for (int level : args.scaling_levels) {
-      for (; done < level; ++done) m = subdivide_midpoint(m.V, m.F);
-      const Row row =
-          run_scaling(m, args.scaling_mesh + "/sub" + std::to_string(level), args.scaling_max_iterations);
-      print_row(row);
-      rows.push_back(row_json(row));
-    }
+  return idle;
+}
+
+}  // namespace
+
+int run_bench(const BenchArgs& args) {
+  if (args.threads > 0) omp_set_num_threads(args.threads);
+  const std::filesystem::path shared = args.shared_dir.empty() ? std::filesystem::path(CUBIST_SHARED_DIR)
+                                                               : std::filesystem::path(args.shared_dir);
+  BenchRun bench{args, shared, nlohmann::json(), nlohmann::json::array()};
+  const std::filesystem::path reference_path = bench.shared / "reference" / "reference.json";
+  std::ifstream in(reference_path);
+  if (!in) throw InputError(reference_path.string() + ": cannot open (pass --shared DIR)");
+  bench.reference = nlohmann::json::parse(in, nullptr, false);
+  if (bench.reference.is_discarded()) throw InputError(reference_path.string() + ": not valid JSON");
+
+  if (args.weights_study) {
+    std::vector<std::string> names = args.meshes;
+    for (const auto& entry : bench.reference)
+      if (args.meshes.empty() && std::find(names.begin(), names.end(), entry.at("mesh")) == names.end())
+        names.push_back(entry.at("mesh"));
+    run_weights_study(bench.shared, names);
+    return 0;
   }
-  if (!args.large_levels.empty() || args.bumpy_vertices > 0) {
-    std::printf(
-        "\nwhole runs of `cubist stylize` to convergence, each a process of its own: total_s its wall "
-        "time, peak_MiB its peak resident memory;\nsetup_s reading and set-up, iterate_s the "
-        "iterations (the fine factorisation runs beside the coarse levels); levels: vertices:iterations, "
-        "coarsest first\n");
-    std::printf("%-22s %-8s %9s %6s %8s %9s %8s %9s %11s %8s  %s\n", "mesh", "mode", "vertices", "iters",
-                "setup_s", "iterate_s", "total_s", "peak_MiB", "energy", "cubeness", "levels");
-    const MeshFile mesh = read_mesh((shared / "meshes" / (args.scaling_mesh + ".obj")).string());
-    TriangleMesh m{mesh.V, mesh.F};
-    int done = 0;
-    std::vector<int> levels = args.large_levels;
-    std::sort(levels.begin(), levels.end());
-    for (int level : levels) {
-      for (; done < level; ++done) m = subdivide_midpoint(m.V, m.F);
-      const std::string name = args.scaling_mesh + "/sub" + std::to_string(level);
-      const LargeRun fast = run_large(m, name, false);
-      print_large(fast);
-      nlohmann::json row = large_json(fast);
-      if (std::find(args.large_plain_levels.begin(), args.large_plain_levels.end(), level) !=
-          args.large_plain_levels.end()) {
-        const LargeRun plain = run_large(m, name, true);
-        print_large(plain);
-        std::printf("%-22s plain/default: %.1fx the time, energy %+.3f%%\n", "", plain.total_s / fast.total_s,
-                    100.0 * (fast.energy - plain.energy) / plain.energy);
-        row["plain"] = large_json(plain);
-      }
-      rows.push_back(row);
-    }
-    if (args.bumpy_vertices > 0) {
-      const TriangleMesh bumpy = sample_mesh("bumpy", 0, args.bumpy_vertices);
-      const LargeRun fast = run_large(bumpy, "bumpy", false);
-      print_large(fast);
-      rows.push_back(large_json(fast));
-    }
+  if (args.solve_study) {
+    const MeshFile mesh = read_mesh(bench.mesh_path(args.scaling_mesh));
+    run_solve_study(TriangleMesh{mesh.V, mesh.F}, args.scaling_mesh, args.scaling_levels);
+    return 0;
   }
-  if (args.backend.backend == "vulkan") {
-    const BackendChoice vulkan = choose_backend(args.backend);
-    std::printf(
-        "\nper iteration, medians of %d iterations at lambda 0.2; vulkan on %s; local "
-        "includes the right-hand side and, for vulkan, the transfers\n",
-        args.scaling_max_iterations, vulkan.name.c_str());
-    std::printf("%-22s %9s %11s %11s %11s %10s %10s %8s\n", "mesh", "vertices", "cpu_local", "vk_local",
-                "vk_transfer", "cpu_global", "vk_global", "vk/cpu");
-    for (const auto& entry : reference) {
-      const std::string name = entry.at("mesh");
-      if (entry.at("lambda") != 0.2) continue;
-      if (!args.meshes.empty() &&
-          std::find(args.meshes.begin(), args.meshes.end(), name) == args.meshes.end())
-        continue;
-      const MeshFile mesh = read_mesh((shared / "meshes" / (name + ".obj")).string());
-      compare_backends(name, TriangleMesh{mesh.V, mesh.F}, args.scaling_max_iterations, vulkan, rows);
-    }
-    const MeshFile mesh = read_mesh((shared / "meshes" / (args.scaling_mesh + ".obj")).string());
-    TriangleMesh m{mesh.V, mesh.F};
-    int done = 0;
-    for (int level : args.scaling_levels) {
-      for (; done < level; ++done) m = subdivide_midpoint(m.V, m.F);
-      compare_backends(args.scaling_mesh + "/sub" + std::to_string(level), m, args.scaling_max_iterations,
-                       vulkan, rows);
-    }
-  }
-  if (!args.json.empty()) write_file_atomically(args.json, rows.dump(1) + "\n");
+  const std::vector<IdleRun> idle = run_shared_section(bench);
+  if (args.load) compare_under_load(idle, bench.rows);
+  bench.for_each_subdivision(args.scaling_levels, [&](const TriangleMesh& m, const std::string& name, int) {
+    const Row row = run_scaling(m, name, args.scaling_max_iterations);
+    print_row(row);
+    bench.rows.push_back(row_json(row));
+  });
+  if (!args.large_levels.empty() || args.bumpy_vertices > 0) run_large_section(bench);
+  if (args.backend.backend == "vulkan") run_backend_section(bench);
+  if (!args.json.empty()) write_file_atomically(args.json, bench.rows.dump(1) + "\n");
   return 0;
 }
 

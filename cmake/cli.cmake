@@ -9,6 +9,8 @@ add_executable(cubist
   app/commands.cpp
   app/report.cpp
   app/bench.cpp
+  app/bench_large.cpp
+  app/bench_backends.cpp
   app/weights_study.cpp
   app/solve_study.cpp
   app/material_files.cpp
