@@ -37,6 +37,7 @@ add_library(cubist_core
   src/global_step.cpp
   src/supernodal_factor.cpp
   src/gltf_read.cpp
+  src/gltf_accessors.cpp
   src/gltf_write.cpp
   src/intrinsic_delaunay.cpp
   src/lambda_field.cpp

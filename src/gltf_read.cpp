@@ -11,6 +11,7 @@
 
 #include "cubist/error.h"
 #include "cubist/mesh_io.h"
+#include "gltf_accessors.h"
 #include "gltf_io.h"
 #include "text_reader.h"
 
@@ -52,115 +53,6 @@ bool never_write(std::string* error, const std::string&, const std::vector<unsig
   if (error) *error += "cubist's glTF reader writes no files\n";
   return false;
 }
-
-class GltfReader {
-public:
-  GltfReader(const std::string& path, tinygltf::Model& model) : path_(path), model_(model) {}
-
-  const tinygltf::Model& model() const { return model_; }
-  [[noreturn]] void fail(const std::string& what) const { throw InputError(path_ + ": " + what); }
-
-  // The accessor's elements as the bytes of one element each, checked to lie inside its buffer.
-  struct Elements {
-    const unsigned char* first = nullptr;
-    size_t stride = 0;
-    int count = 0;
-    int component_type = 0;
-    int buffer = -1;
-    size_t begin = 0, element = 0;  // where the first element starts in the buffer, its size
-  };
-  Elements elements(int index, int type, const std::string& what) const {
-    if (index < 0 || index >= static_cast<int>(model_.accessors.size()))
-      fail(what + ": accessor " + std::to_string(index) + " does not exist");
-    const tinygltf::Accessor& a = model_.accessors[index];
-    const std::string name = what + " (accessor " + std::to_string(index) + ")";
-    if (a.type != type) fail(name + " has the wrong type");
-    if (a.sparse.isSparse) fail(name + " is sparse, which cubist does not read");
-    if (a.bufferView < 0 || a.bufferView >= static_cast<int>(model_.bufferViews.size()))
-      fail(name + " has no buffer view (a compressed mesh?)");
-    const tinygltf::BufferView& view = model_.bufferViews[a.bufferView];
-    if (view.buffer < 0 || view.buffer >= static_cast<int>(model_.buffers.size()))
-      fail(name + ": buffer view " + std::to_string(a.bufferView) + " names no buffer");
-    const size_t buffer_size = model_.buffers[view.buffer].data.size();
-    const int component = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType));
-    const int components = tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type));
-    if (component <= 0 || components <= 0) fail(name + " has an unknown component type");
-    const size_t element = static_cast<size_t>(component) * static_cast<size_t>(components);
-    const size_t stride = view.byteStride > 0 ? view.byteStride : element;
-    if (a.count <= 0) fail(name + " is empty");
-    const size_t end = a.byteOffset + (a.count - 1) * stride + element;  // of its last element
-    if (view.byteOffset > buffer_size || view.byteLength > buffer_size - view.byteOffset ||
-        a.byteOffset > view.byteLength || end > view.byteLength || stride < element)
-      fail(name + " reaches past the end of its buffer (" + std::to_string(buffer_size) + " bytes)");
-    const unsigned char* base = model_.buffers[view.buffer].data.data() + view.byteOffset + a.byteOffset;
-    return {base,
-            stride,
-            static_cast<int>(a.count),
-            a.componentType,
-            view.buffer,
-            static_cast<size_t>(base - model_.buffers[view.buffer].data.data()),
-            element};
-  }
-
-  Eigen::Vector3d float3(const Elements& e, int i) const {
-    float xyz[3];
-    std::memcpy(xyz, e.first + i * e.stride, sizeof xyz);
-    return {xyz[0], xyz[1], xyz[2]};
-  }
-
-  // Component c of element i as a number: floats as they are, normalized integers in [0, 1].
-  double component(const Elements& e, int i, int c) const {
-    const unsigned char* at = e.first + i * e.stride;
-    switch (e.component_type) {
-      case TINYGLTF_COMPONENT_TYPE_FLOAT: {
-        float value;
-        std::memcpy(&value, at + 4 * c, 4);
-        return value;
-      }
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
-        return at[c] / 255.0;
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-        uint16_t value;
-        std::memcpy(&value, at + 2 * c, 2);
-        return value / 65535.0;
-      }
-    }
-    return std::nan("");
-  }
-
-  std::vector<int> indices(const tinygltf::Primitive& p, int vertices, const std::string& what) const {
-    std::vector<int> out;
-    if (p.indices < 0) {
-      for (int i = 0; i < vertices; ++i) out.push_back(i);
-      return out;
-    }
-    const Elements e = elements(p.indices, TINYGLTF_TYPE_SCALAR, what + " indices");
-    out.resize(e.count);
-    for (int i = 0; i < e.count; ++i) {
-      const unsigned char* at = e.first + i * e.stride;
-      uint32_t value = 0;
-      if (e.component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE)
-        value = *at;
-      else if (e.component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) {
-        uint16_t v16;
-        std::memcpy(&v16, at, 2);
-        value = v16;
-      } else if (e.component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
-        std::memcpy(&value, at, 4);
-      else
-        fail(what + ": indices must be unsigned bytes, shorts or ints");
-      if (value >= static_cast<uint32_t>(vertices))
-        fail(what + ": index " + std::to_string(value) + " is out of range (" + std::to_string(vertices) +
-             " vertices)");
-      out[i] = static_cast<int>(value);
-    }
-    return out;
-  }
-
-private:
-  const std::string& path_;
-  tinygltf::Model& model_;
-};
 
 Eigen::Matrix4d local_transform(const tinygltf::Node& node) {
   Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
@@ -244,62 +136,6 @@ void read_colours_and_texcoords(const GltfReader& reader, const tinygltf::Primit
   }
 }
 
-// Two accessors' bytes meet: their spans cross, unless they interleave in one stride.
-bool share_bytes(const GltfReader::Elements& a, const GltfReader::Elements& b) {
-  const size_t a_end = a.begin + (a.count - 1) * a.stride + a.element,
-               b_end = b.begin + (b.count - 1) * b.stride + b.element;
-  if (a.buffer != b.buffer || a_end <= b.begin || b_end <= a.begin) return false;
-  if (a.stride != b.stride) return true;
-  const size_t s = a.stride,
-               gap = (b.begin % s + s - a.begin % s) % s;  // b's element after a's, within a stride
-  return gap < a.element || s - gap < b.element;
-}
-
-// Writing back overwrites the position and normal accessors: none may share bytes with another
-// accessor or an image, or writing would change that too.
-void refuse_shared_bytes(const GltfData& data, const GltfReader& reader) {
-  for (const GltfSpan& span : data.spans)
-    for (const GltfSpan& other : data.spans)
-      for (const int normal : other.normal_accessors)
-        if (normal == span.accessor)
-          reader.fail("accessor " + std::to_string(normal) + " is both a POSITION and a NORMAL");
-  std::vector<int> written;
-  for (const GltfSpan& span : data.spans) {
-    written.push_back(span.accessor);
-    written.insert(written.end(), span.normal_accessors.begin(), span.normal_accessors.end());
-  }
-  std::sort(written.begin(), written.end());
-  written.erase(std::unique(written.begin(), written.end()), written.end());
-  const tinygltf::Model& model = reader.model();
-  std::vector<GltfReader::Elements> all(model.accessors.size());  // count 0: not checked against
-  for (size_t a = 0; a < all.size(); ++a) {
-    try {
-      all[a] = reader.elements(static_cast<int>(a), model.accessors[a].type, "accessor");
-    } catch (const InputError&) {
-      // an accessor no primitive reads need not be valid
-    }
-  }
-  for (const int w : written) {
-    const GltfReader::Elements& mine = all[w];
-    for (int other = 0; other < static_cast<int>(all.size()); ++other) {
-      if (other == w || all[other].count == 0) continue;
-      if (share_bytes(mine, all[other]))
-        reader.fail("accessor " + std::to_string(w) +
-                    " (a position or normal, which cubist rewrites) shares bytes with accessor " +
-                    std::to_string(other));
-    }
-    for (const tinygltf::Image& image : model.images) {
-      if (image.bufferView < 0 || image.bufferView >= static_cast<int>(model.bufferViews.size())) continue;
-      const tinygltf::BufferView& view = model.bufferViews[image.bufferView];
-      const size_t end = mine.begin + (mine.count - 1) * mine.stride + mine.element;
-      if (view.buffer == mine.buffer && view.byteOffset < end &&
-          mine.begin < view.byteOffset + view.byteLength)
-        reader.fail("accessor " + std::to_string(w) +
-                    " (a position or normal, which cubist rewrites) shares bytes with an image");
-    }
-  }
-}
-
 void refuse_compression(const tinygltf::Model& model, const GltfReader& reader) {
   for (const std::string& extension : model.extensionsRequired)
     if (extension == "KHR_draco_mesh_compression" || extension == "EXT_meshopt_compression" ||
@@ -309,102 +145,132 @@ void refuse_compression(const tinygltf::Model& model, const GltfReader& reader) 
 
 }  // namespace
 
-void read_gltf(const std::string& path, MeshFile& mesh, const std::string& only) {
-  auto data = std::make_shared<GltfData>();
-  tinygltf::Model& model = data->model;
+namespace {
+
+tinygltf::Model load_model(const std::string& path, bool binary) {
+  tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keep_encoded_image, nullptr);
   loader.SetFsCallbacks({file_exists, path_as_given, read_named_file, never_write, nullptr});
   loader.SetStoreOriginalJSONForExtrasAndExtensions(false);
   std::string error, warning;
-  const bool binary = mesh.format == MeshFormat::glb;
   const bool ok = binary ? loader.LoadBinaryFromFile(&model, &error, &warning, path)
                          : loader.LoadASCIIFromFile(&model, &error, &warning, path);
-  if (!ok) {
-    std::string first = error.empty() ? "not a readable glTF" : error.substr(0, error.find('\n'));
-    throw InputError(path + ": " + first);
-  }
-  GltfReader reader(path, model);
-  refuse_compression(model, reader);
-  const std::vector<Eigen::Matrix4d> world = mesh_transforms(model, reader);
+  if (!ok)
+    throw InputError(path + ": " +
+                     (error.empty() ? "not a readable glTF" : error.substr(0, error.find('\n'))));
+  return model;
+}
 
+void require_mesh_named(const tinygltf::Model& model, const std::string& only, const GltfReader& reader) {
+  if (only.empty() || std::any_of(model.meshes.begin(), model.meshes.end(),
+                                  [&](const tinygltf::Mesh& m) { return m.name == only; }))
+    return;
+  std::string names;
+  for (const tinygltf::Mesh& m : model.meshes) names += (names.empty() ? "'" : ", '") + m.name + "'";
+  reader.fail("no mesh is named '" + only + "' (the meshes: " + (names.empty() ? "none" : names) + ")");
+}
+
+// The world-space vertices and triangles of the primitives read so far, with TEXCOORD_0 and
+// COLOR_0 where a primitive has them (NaN where not), for other formats.
+struct Gathered {
   std::vector<Eigen::RowVector3d> positions;
   std::vector<int> triangles;
-  // TEXCOORD_0 and COLOR_0 where a primitive has them (NaN where not), for other formats.
   std::vector<Eigen::RowVector2d> uv;
   std::vector<Eigen::RowVector3d> rgb;
-  if (!only.empty() && std::none_of(model.meshes.begin(), model.meshes.end(),
-                                    [&](const tinygltf::Mesh& m) { return m.name == only; })) {
-    std::string names;
-    for (const tinygltf::Mesh& m : model.meshes) names += (names.empty() ? "'" : ", '") + m.name + "'";
-    reader.fail("no mesh is named '" + only + "' (the meshes: " + (names.empty() ? "none" : names) + ")");
-  }
-  for (size_t m = 0; m < model.meshes.size(); ++m) {
-    if (!only.empty() && model.meshes[m].name != only) continue;
-    data->meshes.push_back(static_cast<int>(m));
-    for (size_t p = 0; p < model.meshes[m].primitives.size(); ++p) {
-      const tinygltf::Primitive& primitive = model.meshes[m].primitives[p];
-      const std::string what = "mesh " + std::to_string(m) +
-                               (model.meshes[m].name.empty() ? "" : " '" + model.meshes[m].name + "'") +
-                               " primitive " + std::to_string(p);
-      if (primitive.mode != TINYGLTF_MODE_TRIANGLES && primitive.mode != -1)
-        reader.fail(what + ": mode " + std::to_string(primitive.mode) +
-                    " is not triangles (points, lines and strips are not stylized)");
-      const auto position = primitive.attributes.find("POSITION");
-      if (position == primitive.attributes.end()) reader.fail(what + " has no POSITION");
-      const auto e = reader.elements(position->second, TINYGLTF_TYPE_VEC3, what + " POSITION");
-      if (e.component_type != TINYGLTF_COMPONENT_TYPE_FLOAT) reader.fail(what + ": POSITION is not float");
-      auto span = std::find_if(data->spans.begin(), data->spans.end(),
-                               [&](const GltfSpan& s) { return s.accessor == position->second; });
-      if (span == data->spans.end()) {
-        GltfSpan s{position->second, static_cast<int>(positions.size()), e.count, world[m], {}};
-        for (int i = 0; i < e.count; ++i) {
-          const Eigen::Vector3d p3 = (s.world * reader.float3(e, i).homogeneous()).hnormalized();
-          if (!p3.allFinite()) reader.fail(what + ": POSITION " + std::to_string(i) + " is not finite");
-          positions.emplace_back(p3.transpose());
-        }
-        data->spans.push_back(s);
-        span = data->spans.end() - 1;
-        uv.resize(positions.size(), Eigen::RowVector2d::Constant(std::nan("")));
-        rgb.resize(positions.size(), Eigen::RowVector3d::Constant(std::nan("")));
-        read_colours_and_texcoords(reader, primitive, *span, uv, rgb, what);
-      }
-      if (const auto normal = primitive.attributes.find("NORMAL"); normal != primitive.attributes.end()) {
-        mesh.normals = true;
-        const auto n = reader.elements(normal->second, TINYGLTF_TYPE_VEC3, what + " NORMAL");
-        if (n.component_type != TINYGLTF_COMPONENT_TYPE_FLOAT || n.count != e.count)
-          reader.fail(what + ": NORMAL must be float, one per position");
-        span->normal_accessors.push_back(normal->second);
-      }
-      data->tangents = data->tangents || primitive.attributes.count("TANGENT") > 0;
-      const std::vector<int> corners = reader.indices(primitive, e.count, what);
-      if (corners.size() % 3 != 0)
-        reader.fail(what + ": " + std::to_string(corners.size()) + " indices are not whole triangles");
-      for (const int c : corners) triangles.push_back(span->first_vertex + c);
+  bool normals = false;
+};
+
+// Primitive p of mesh m: its positions once per POSITION accessor (primitives may share one),
+// its triangles in the gathered numbering.
+void read_primitive(const GltfReader& reader, int m, int p, const Eigen::Matrix4d& world, GltfData& data,
+                    Gathered& out) {
+  const tinygltf::Model& model = reader.model();
+  const tinygltf::Primitive& primitive = model.meshes[m].primitives[p];
+  const std::string what = "mesh " + std::to_string(m) +
+                           (model.meshes[m].name.empty() ? "" : " '" + model.meshes[m].name + "'") +
+                           " primitive " + std::to_string(p);
+  if (primitive.mode != TINYGLTF_MODE_TRIANGLES && primitive.mode != -1)
+    reader.fail(what + ": mode " + std::to_string(primitive.mode) +
+                " is not triangles (points, lines and strips are not stylized)");
+  const auto position = primitive.attributes.find("POSITION");
+  if (position == primitive.attributes.end()) reader.fail(what + " has no POSITION");
+  const auto e = reader.elements(position->second, TINYGLTF_TYPE_VEC3, what + " POSITION");
+  if (e.component_type != TINYGLTF_COMPONENT_TYPE_FLOAT) reader.fail(what + ": POSITION is not float");
+  auto span = std::find_if(data.spans.begin(), data.spans.end(),
+                           [&](const GltfSpan& s) { return s.accessor == position->second; });
+  if (span == data.spans.end()) {
+    GltfSpan s{position->second, static_cast<int>(out.positions.size()), e.count, world, {}};
+    for (int i = 0; i < e.count; ++i) {
+      const Eigen::Vector3d p3 = (s.world * reader.float3(e, i).homogeneous()).hnormalized();
+      if (!p3.allFinite()) reader.fail(what + ": POSITION " + std::to_string(i) + " is not finite");
+      out.positions.emplace_back(p3.transpose());
     }
+    data.spans.push_back(s);
+    span = data.spans.end() - 1;
+    out.uv.resize(out.positions.size(), Eigen::RowVector2d::Constant(std::nan("")));
+    out.rgb.resize(out.positions.size(), Eigen::RowVector3d::Constant(std::nan("")));
+    read_colours_and_texcoords(reader, primitive, *span, out.uv, out.rgb, what);
   }
-  refuse_shared_bytes(*data, reader);
-  if (triangles.empty())
-    reader.fail(only.empty() ? "no triangles in any mesh" : "no triangles in mesh '" + only + "'");
-  mesh.V.resize(static_cast<Eigen::Index>(positions.size()), 3);
-  for (size_t i = 0; i < positions.size(); ++i) mesh.V.row(static_cast<Eigen::Index>(i)) = positions[i];
+  if (const auto normal = primitive.attributes.find("NORMAL"); normal != primitive.attributes.end()) {
+    out.normals = true;
+    const auto n = reader.elements(normal->second, TINYGLTF_TYPE_VEC3, what + " NORMAL");
+    if (n.component_type != TINYGLTF_COMPONENT_TYPE_FLOAT || n.count != e.count)
+      reader.fail(what + ": NORMAL must be float, one per position");
+    span->normal_accessors.push_back(normal->second);
+  }
+  data.tangents = data.tangents || primitive.attributes.count("TANGENT") > 0;
+  const std::vector<int> corners = reader.indices(primitive, e.count, what);
+  if (corners.size() % 3 != 0)
+    reader.fail(what + ": " + std::to_string(corners.size()) + " indices are not whole triangles");
+  for (const int c : corners) out.triangles.push_back(span->first_vertex + c);
+}
+
+void fill_mesh(const Gathered& in, MeshFile& mesh) {
+  mesh.normals = in.normals;
+  mesh.V.resize(static_cast<Eigen::Index>(in.positions.size()), 3);
+  for (size_t i = 0; i < in.positions.size(); ++i) mesh.V.row(static_cast<Eigen::Index>(i)) = in.positions[i];
+  const std::vector<int>& triangles = in.triangles;
   mesh.F.resize(static_cast<Eigen::Index>(triangles.size() / 3), 3);
   for (size_t t = 0; t < triangles.size() / 3; ++t)
     for (int c = 0; c < 3; ++c) mesh.F(static_cast<Eigen::Index>(t), c) = triangles[3 * t + c];
   const auto no_uv = [](const Eigen::RowVector2d& t) { return t.hasNaN(); };
-  if (std::none_of(uv.begin(), uv.end(), no_uv)) {
+  if (std::none_of(in.uv.begin(), in.uv.end(), no_uv)) {
     mesh.texcoords.resize(mesh.V.rows(), 2);
-    for (size_t i = 0; i < uv.size(); ++i) mesh.texcoords.row(static_cast<Eigen::Index>(i)) = uv[i];
+    for (size_t i = 0; i < in.uv.size(); ++i) mesh.texcoords.row(static_cast<Eigen::Index>(i)) = in.uv[i];
   } else {
-    mesh.texcoords_at_seams = !std::all_of(uv.begin(), uv.end(), no_uv);  // on some primitives only
+    mesh.texcoords_at_seams = !std::all_of(in.uv.begin(), in.uv.end(), no_uv);  // on some primitives only
   }
-  if (std::none_of(rgb.begin(), rgb.end(), [](const Eigen::RowVector3d& c) { return c.hasNaN(); })) {
+  if (std::none_of(in.rgb.begin(), in.rgb.end(), [](const Eigen::RowVector3d& c) { return c.hasNaN(); })) {
     mesh.colours.resize(mesh.V.rows(), 3);
-    for (size_t i = 0; i < rgb.size(); ++i) mesh.colours.row(static_cast<Eigen::Index>(i)) = rgb[i];
+    for (size_t i = 0; i < in.rgb.size(); ++i) mesh.colours.row(static_cast<Eigen::Index>(i)) = in.rgb[i];
   }
   mesh.polygon_corners = triangles;
   mesh.polygon_offsets.resize(triangles.size() / 3 + 1);
   for (size_t t = 0; t < mesh.polygon_offsets.size(); ++t) mesh.polygon_offsets[t] = static_cast<int>(3 * t);
+}
+
+}  // namespace
+
+void read_gltf(const std::string& path, MeshFile& mesh, const std::string& only) {
+  auto data = std::make_shared<GltfData>();
+  data->model = load_model(path, mesh.format == MeshFormat::glb);
+  const tinygltf::Model& model = data->model;
+  GltfReader reader(path, data->model);
+  refuse_compression(model, reader);
+  const std::vector<Eigen::Matrix4d> world = mesh_transforms(model, reader);
+  require_mesh_named(model, only, reader);
+  Gathered gathered;
+  for (size_t m = 0; m < model.meshes.size(); ++m) {
+    if (!only.empty() && model.meshes[m].name != only) continue;
+    data->meshes.push_back(static_cast<int>(m));
+    for (size_t p = 0; p < model.meshes[m].primitives.size(); ++p)
+      read_primitive(reader, static_cast<int>(m), static_cast<int>(p), world[m], *data, gathered);
+  }
+  refuse_shared_bytes(*data, reader);
+  if (gathered.triangles.empty())
+    reader.fail(only.empty() ? "no triangles in any mesh" : "no triangles in mesh '" + only + "'");
+  fill_mesh(gathered, mesh);
   mesh.gltf = std::move(data);
 }
 
