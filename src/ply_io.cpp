@@ -112,12 +112,8 @@ void neutral_attributes(MeshFile& mesh, const PlyData& data) {
   mesh.colours /= highest;
 }
 
-}  // namespace
-
-void read_ply(const std::string& path, MeshFile& mesh) {
-  const std::string bytes = read_whole_file(path);
-  auto data = std::make_shared<PlyData>();
-  // Header: lines up to end_header.
+// The header, lines up to end_header; returns where the body starts.
+size_t read_header(const std::string& bytes, const std::string& path, PlyData& data) {
   size_t pos = 0;
   int line_number = 0;
   auto next_line = [&]() {
@@ -141,9 +137,9 @@ void read_ply(const std::string& path, MeshFile& mesh) {
       std::string format;
       words >> format;
       if (format == "binary_little_endian")
-        data->binary = true;
+        data.binary = true;
       else if (format == "binary_big_endian")
-        data->binary = data->big_endian = true;
+        data.binary = data.big_endian = true;
       else if (format != "ascii")
         fail("unknown PLY format '" + format + "'");
     } else if (keyword == "element") {
@@ -157,9 +153,9 @@ void read_ply(const std::string& path, MeshFile& mesh) {
           end != count_text.data() + count_text.size() || !rest.empty())
         fail("expected 'element NAME COUNT' with a whole COUNT, got '" + line + "'");
       element.count = static_cast<size_t>(count);
-      data->elements.push_back(element);
+      data.elements.push_back(element);
     } else if (keyword == "property") {
-      if (data->elements.empty()) fail("a property before any element");
+      if (data.elements.empty()) fail("a property before any element");
       PlyProperty property;
       std::string type;
       words >> type;
@@ -175,20 +171,24 @@ void read_ply(const std::string& path, MeshFile& mesh) {
         words >> property.name;
         if (property.type < 0) fail("unknown property type '" + type + "'");
       }
-      data->elements.back().properties.push_back(property);
+      data.elements.back().properties.push_back(property);
     } else if (keyword != "comment" && keyword != "obj_info" && !keyword.empty()) {
       fail("unexpected header line '" + line + "'");
     }
-    data->header_lines.push_back(line);
+    data.header_lines.push_back(line);
   }
-  // Body.
+  return pos;
+}
+
+// Every element's records from `pos` on, each value checked against its type.
+void read_body(const std::string& bytes, size_t pos, const std::string& path, PlyData& data) {
   const char* p = bytes.data() + pos;
   const char* end = bytes.data() + bytes.size();
-  std::istringstream ascii(data->binary ? std::string() : bytes.substr(pos));
+  std::istringstream ascii(data.binary ? std::string() : bytes.substr(pos));
   auto value_of = [&](int type, const std::string& element) -> double {
-    if (data->binary) {
+    if (data.binary) {
       try {
-        return read_scalar(p, end, type, data->big_endian);
+        return read_scalar(p, end, type, data.big_endian);
       } catch (const std::out_of_range&) {
         throw InputError(path + ": the file ends inside the " + element + " data");
       }
@@ -209,18 +209,17 @@ void read_ply(const std::string& path, MeshFile& mesh) {
   // record takes at least its fixed-size properties' bytes (binary) or a character a value
   // (ASCII), and at least one byte even when it has no properties.
   const size_t body_bytes = bytes.size() - pos;
-  for (const PlyElement& element : data->elements) {
+  for (const PlyElement& element : data.elements) {
     size_t least = 0;
     for (const PlyProperty& property : element.properties)
-      least +=
-          data->binary ? kTypes[property.count_type >= 0 ? property.count_type : property.type].bytes : 1;
+      least += data.binary ? kTypes[property.count_type >= 0 ? property.count_type : property.type].bytes : 1;
     least = std::max<size_t>(least, 1);
     if (element.count > body_bytes / least)
       throw InputError(path + ": the header declares " + std::to_string(element.count) + " " + element.name +
                        " records, but the " + std::to_string(body_bytes) + " bytes after it hold at most " +
                        std::to_string(body_bytes / least));
   }
-  for (PlyElement& element : data->elements) {
+  for (PlyElement& element : data.elements) {
     element.records.resize(element.count);
     for (auto& record : element.records)
       for (const PlyProperty& property : element.properties) {
@@ -236,30 +235,31 @@ void read_ply(const std::string& path, MeshFile& mesh) {
           record.push_back(value_of(property.type, element.name));
       }
   }
-  // Vertices and faces.
-  const int n_elements = static_cast<int>(data->elements.size());
-  int face_element = -1;
+}
+
+// x, y, z (finite) and every vertex property by name; returns the vertex count.
+int read_vertices(const std::string& path, PlyData& data, MeshFile& mesh) {
+  const int n_elements = static_cast<int>(data.elements.size());
   for (int e = 0; e < n_elements; ++e) {
-    if (data->elements[e].name == "vertex") data->vertex_element = e;
-    if (data->elements[e].name == "face") face_element = e;
+    if (data.elements[e].name == "vertex") data.vertex_element = e;
   }
-  if (data->vertex_element < 0) throw InputError(path + ": no vertex element");
-  const PlyElement& vertices = data->elements[data->vertex_element];
+  if (data.vertex_element < 0) throw InputError(path + ": no vertex element");
+  const PlyElement& vertices = data.elements[data.vertex_element];
   for (int k = 0; k < static_cast<int>(vertices.properties.size()); ++k) {
     const PlyProperty& property = vertices.properties[k];
     if (property.count_type >= 0) throw InputError(path + ": list properties on vertices are not supported");
-    if (property.name == "x") data->x = k;
-    if (property.name == "y") data->y = k;
-    if (property.name == "z") data->z = k;
-    if (property.name == "nx") data->nx = k;
-    if (property.name == "ny") data->ny = k;
-    if (property.name == "nz") data->nz = k;
+    if (property.name == "x") data.x = k;
+    if (property.name == "y") data.y = k;
+    if (property.name == "z") data.z = k;
+    if (property.name == "nx") data.nx = k;
+    if (property.name == "ny") data.ny = k;
+    if (property.name == "nz") data.nz = k;
   }
-  if (data->x < 0 || data->y < 0 || data->z < 0) throw InputError(path + ": vertices lack x, y or z");
+  if (data.x < 0 || data.y < 0 || data.z < 0) throw InputError(path + ": vertices lack x, y or z");
   const int n = static_cast<int>(vertices.count);
   mesh.V.resize(n, 3);
   for (int i = 0; i < n; ++i) {
-    mesh.V.row(i) << vertices.records[i][data->x], vertices.records[i][data->y], vertices.records[i][data->z];
+    mesh.V.row(i) << vertices.records[i][data.x], vertices.records[i][data.y], vertices.records[i][data.z];
     // ASCII numbers are checked as they are read; binary floats can hold NaN and infinity.
     if (!mesh.V.row(i).allFinite())
       throw InputError(path + ": vertex " + std::to_string(i) + " has a non-finite coordinate");
@@ -269,10 +269,18 @@ void read_ply(const std::string& path, MeshFile& mesh) {
     for (int i = 0; i < n; ++i) values(i) = vertices.records[i][k];
     mesh.vertex_attributes[vertices.properties[k].name] = values;
   }
-  neutral_attributes(mesh, *data);
+  neutral_attributes(mesh, data);
+  return n;
+}
+
+// The faces' vertex_indices lists as polygons of n vertices.
+void read_faces(const std::string& path, const PlyData& data, int n, MeshFile& mesh) {
+  int face_element = -1;
+  for (int e = 0; e < static_cast<int>(data.elements.size()); ++e)
+    if (data.elements[e].name == "face") face_element = e;
   mesh.polygon_offsets.assign(1, 0);
-  if (face_element < 0 || data->elements[face_element].count == 0) throw InputError(path + ": no faces");
-  const PlyElement& faces = data->elements[face_element];
+  if (face_element < 0 || data.elements[face_element].count == 0) throw InputError(path + ": no faces");
+  const PlyElement& faces = data.elements[face_element];
   int list = -1;
   for (int k = 0; k < static_cast<int>(faces.properties.size()); ++k)
     if (faces.properties[k].count_type >= 0 &&
@@ -302,6 +310,17 @@ void read_ply(const std::string& path, MeshFile& mesh) {
     }
     mesh.polygon_offsets.push_back(static_cast<int>(mesh.polygon_corners.size()));
   }
+}
+
+}  // namespace
+
+void read_ply(const std::string& path, MeshFile& mesh) {
+  const std::string bytes = read_whole_file(path);
+  auto data = std::make_shared<PlyData>();
+  const size_t body = read_header(bytes, path, *data);
+  read_body(bytes, body, path, *data);
+  const int n = read_vertices(path, *data, mesh);
+  read_faces(path, *data, n, mesh);
   mesh.ply = data;
 }
 
