@@ -34,6 +34,33 @@ AdmmState from_gpu(const gpu::AdmmState& s) {
   return out;
 }
 
+std::vector<gpu::EdgeTerm> edge_terms(const SpokesAndRims& edges) {
+  std::vector<gpu::EdgeTerm> out(edges.terms.size());
+  for (size_t t = 0; t < edges.terms.size(); ++t) {
+    const EdgeTerm& e = edges.terms[t];
+    const Eigen::Vector3d d = (edges.rest.row(e.b) - edges.rest.row(e.a)).transpose();
+    out[t] = {to_vec4(d, e.weight), static_cast<uint32_t>(e.a), static_cast<uint32_t>(e.b), 0, 0};
+  }
+  return out;
+}
+
+std::vector<gpu::RotationTerm> rotation_terms(const RhsGather& rhs) {
+  std::vector<gpu::RotationTerm> out(rhs.terms.size());
+  for (size_t t = 0; t < out.size(); ++t) {
+    const RotationTerm& r = rhs.terms[t];
+    out[t] = {to_vec4(Eigen::Vector3d(r.rest[0], r.rest[1], r.rest[2])), static_cast<uint32_t>(r.vertex), 0,
+              0, 0};
+  }
+  return out;
+}
+
+std::vector<gpu::vec4> vertex_data(const LocalStepData& data) {
+  std::vector<gpu::vec4> out(data.normals.rows());
+  for (Eigen::Index i = 0; i < data.normals.rows(); ++i)
+    out[i] = to_vec4(data.normals.row(i).transpose(), data.style_weight(i));
+  return out;
+}
+
 namespace {
 gpu::vec4 to_vec4(const StylePlane& plane) { return vk::to_vec4(plane.normal, plane.distance); }
 }  // namespace

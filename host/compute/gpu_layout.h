@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include "admm.h"
+#include "local_step.h"
 #include "layout.h"
 #include "polyhedral_style.h"
 
@@ -17,6 +18,12 @@ gpu::vec4 to_vec4(const Eigen::Vector3d& v, double w = 0.0);
 // One warm start in layout.h's form; `scale` is the vertex's factor on eps_abs and rho_max.
 gpu::AdmmState to_gpu(const AdmmState& state, double scale);
 AdmmState from_gpu(const gpu::AdmmState& state);
+
+// Each term's rest edge d with its weight, and its two vertices.
+std::vector<gpu::EdgeTerm> edge_terms(const SpokesAndRims& edges);
+std::vector<gpu::RotationTerm> rotation_terms(const RhsGather& rhs);
+// Per vertex: the rest normal and lambda_i a_i.
+std::vector<gpu::vec4> vertex_data(const LocalStepData& data);
 
 // The style polyhedron in the order LocalStepPush describes; one unused vec4 for the cube, since
 // a binding needs a buffer.

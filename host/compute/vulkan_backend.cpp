@@ -30,13 +30,6 @@ Buffer device_buffer(const Context& context, const std::vector<T>& contents) {
   return buffer;
 }
 
-std::vector<gpu::vec4> vertex_data(const LocalStepData& data) {
-  std::vector<gpu::vec4> out(data.normals.rows());
-  for (Eigen::Index i = 0; i < data.normals.rows(); ++i)
-    out[i] = to_vec4(data.normals.row(i).transpose(), data.style_weight(i));
-  return out;
-}
-
 // Makes writes of `src_stage` visible to accesses of `dst_stage`.
 void memory_barrier(VkCommandBuffer commands, VkPipelineStageFlags src_stage, VkAccessFlags src,
                     VkPipelineStageFlags dst_stage, VkAccessFlags dst) {
@@ -55,36 +48,37 @@ VulkanBackend::VulkanBackend(const StepInput& input, std::shared_ptr<Context> co
       partial_count_(groups_ * ((gpu::kWorkgroupSize + context_->info().subgroup_size - 1) /
                                 context_->info().subgroup_size)),
       admm_(input.admm) {
+  create_buffers(input.rhs);
+  bind_chunks();
+  local_kernel_.emplace(*context_, std::span<const uint32_t>(local_step_spirv), *sets_.front(),
+                        static_cast<uint32_t>(sizeof(gpu::LocalStepPush)));
+  rhs_kernel_.emplace(*context_, std::span<const uint32_t>(rhs_spirv), *sets_.front(),
+                      static_cast<uint32_t>(sizeof(gpu::LocalStepPush)));
+  create_timestamps();
+  VkFenceCreateInfo fence{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  fence_ = make_owned<Fence>(context_->device(), [&](VkFence* made) {
+    VK_CHECK(vkCreateFence(context_->device(), &fence, nullptr, made));
+  });
+  commands_ = allocate_command_buffer(*context_);
+  record();
+}
+
+void VulkanBackend::create_buffers(const RhsGather& rhs) {
   const Context& c = *context_;
-  const SpokesAndRims& edges = data_.edges;
-  std::vector<gpu::EdgeTerm> edge_terms(edges.terms.size());
-  for (size_t t = 0; t < edges.terms.size(); ++t) {
-    const EdgeTerm& e = edges.terms[t];
-    const Eigen::Vector3d d = (edges.rest.row(e.b) - edges.rest.row(e.a)).transpose();
-    edge_terms[t] = {to_vec4(d, e.weight), static_cast<uint32_t>(e.a), static_cast<uint32_t>(e.b), 0, 0};
-  }
-  std::vector<gpu::RotationTerm> rhs_terms(input.rhs.terms.size());
-  for (size_t t = 0; t < rhs_terms.size(); ++t) {
-    const RotationTerm& r = input.rhs.terms[t];
-    rhs_terms[t] = {to_vec4(Eigen::Vector3d(r.rest[0], r.rest[1], r.rest[2])),
-                    static_cast<uint32_t>(r.vertex), 0, 0, 0};
-  }
   std::vector<uint32_t> offsets;
   offsets.reserve(2 * n_ + 2);
-  for (int o : edges.offsets) offsets.push_back(static_cast<uint32_t>(o));
-  for (int o : input.rhs.offsets) offsets.push_back(static_cast<uint32_t>(o));
-  const std::vector<gpu::AdmmState> state = initial_state();
-
+  for (int o : data_.edges.offsets) offsets.push_back(static_cast<uint32_t>(o));
+  for (int o : rhs.offsets) offsets.push_back(static_cast<uint32_t>(o));
   // What every dispatch binds whole must fit one binding; the rest is split (plan_chunks).
   padded_n_ = groups_ * gpu::kWorkgroupSize;
   check_fits(c, "the positions", sizeof(gpu::vec4) * padded_n_);
   check_fits(c, "the offsets", sizeof(uint32_t) * offsets.size());
   plan_chunks(offsets);
-  edge_terms_ = device_buffer(c, edge_terms);
-  rhs_terms_ = device_buffer(c, rhs_terms);
+  edge_terms_ = device_buffer(c, edge_terms(data_.edges));
+  rhs_terms_ = device_buffer(c, rotation_terms(rhs));
   offsets_ = device_buffer(c, offsets);
   vertex_data_ = device_buffer(c, vertex_data(data_));
-  state_ = device_buffer(c, state);
+  state_ = device_buffer(c, initial_state());
   const VkDeviceSize vec4s = sizeof(gpu::vec4) * static_cast<VkDeviceSize>(n_);
   positions_ = Buffer(c, vec4s, MemoryUse::device);
   rotations_ = Buffer(c, 3 * sizeof(gpu::vec4) * static_cast<VkDeviceSize>(padded_n_), MemoryUse::device);
@@ -97,30 +91,20 @@ VulkanBackend::VulkanBackend(const StepInput& input, std::shared_ptr<Context> co
   partials_readback_ = Buffer(c, sizeof(gpu::Partial) * partial_count_, MemoryUse::readback);
   axes_ = device_buffer(c, axis_rows());
   style_ = device_buffer(c, style_rows(data_.style.polyhedron.get()));
+}
 
-  bind_chunks();
-  local_kernel_.emplace(c, std::span<const uint32_t>(local_step_spirv), *sets_.front(),
-                        static_cast<uint32_t>(sizeof(gpu::LocalStepPush)));
-  rhs_kernel_.emplace(c, std::span<const uint32_t>(rhs_spirv), *sets_.front(),
-                      static_cast<uint32_t>(sizeof(gpu::LocalStepPush)));
-
+// Where the queue can take timestamps: the kernels' own time, apart from the host's.
+void VulkanBackend::create_timestamps() {
   VkPhysicalDeviceProperties properties;
-  vkGetPhysicalDeviceProperties(c.physical_device(), &properties);
+  vkGetPhysicalDeviceProperties(context_->physical_device(), &properties);
   timestamp_ms_ = properties.limits.timestampPeriod * 1e-6;
-  if (properties.limits.timestampComputeAndGraphics) {
-    VkQueryPoolCreateInfo pool{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
-    pool.queryType = VK_QUERY_TYPE_TIMESTAMP;
-    pool.queryCount = 4;
-    VkQueryPool created = VK_NULL_HANDLE;
-    VK_CHECK(vkCreateQueryPool(c.device(), &pool, nullptr, &created));
-    timestamps_ = QueryPool(c.device(), created);
-  }
-  VkFenceCreateInfo fence{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-  VkFence created_fence = VK_NULL_HANDLE;
-  VK_CHECK(vkCreateFence(c.device(), &fence, nullptr, &created_fence));
-  fence_ = Fence(c.device(), created_fence);
-  commands_ = allocate_command_buffer(c);
-  record();
+  if (!properties.limits.timestampComputeAndGraphics) return;
+  VkQueryPoolCreateInfo pool{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+  pool.queryType = VK_QUERY_TYPE_TIMESTAMP;
+  pool.queryCount = 4;
+  timestamps_ = make_owned<QueryPool>(context_->device(), [&](VkQueryPool* made) {
+    VK_CHECK(vkCreateQueryPool(context_->device(), &pool, nullptr, made));
+  });
 }
 
 // The deterministic start z = A^T n, u = 0, rho = rho0 (times the vertex's scale), V = I.

@@ -42,6 +42,8 @@ public:
   void rhs_for(const std::vector<Eigen::Matrix3d>& R, Vertices& b);
 
 private:
+  void create_buffers(const RhsGather& rhs);
+  void create_timestamps();
   void record();
   std::vector<gpu::AdmmState> initial_state() const;
   std::vector<gpu::AdmmState> to_gpu(const std::vector<AdmmState>& state) const;

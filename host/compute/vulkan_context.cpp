@@ -194,8 +194,8 @@ int choose_device(const std::vector<VkPhysicalDevice>& devices, const std::vecto
                   int requested) {
   if (requested >= 0) {
     if (requested >= static_cast<int>(infos.size()))
-      throw NoSuchDevice("device " + std::to_string(requested) + ": there are " + std::to_string(infos.size()) +
-                         " Vulkan devices (cubist devices lists them)");
+      throw NoSuchDevice("device " + std::to_string(requested) + ": there are " +
+                         std::to_string(infos.size()) + " Vulkan devices (cubist devices lists them)");
     if (!infos[requested].usable)
       throw VulkanUnavailable("device " + std::to_string(requested) + " (" + infos[requested].name +
                               ") cannot be used: " + infos[requested].rejected_because);
@@ -272,7 +272,8 @@ Context::Context(const ContextOptions& options) {
     VkDebugUtilsMessengerCreateInfoEXT info{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
     info.messageSeverity =
         VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT;
-    info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+    info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
+                       VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
                        VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
     info.pfnUserCallback = on_message;
     info.pUserData = this;
@@ -293,9 +294,8 @@ Context::Context(const ContextOptions& options) {
   VkCommandPoolCreateInfo pool{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
   pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
   pool.queueFamilyIndex = queue_family_;
-  pool_ = make_owned<CommandPool>(device(), [&](VkCommandPool* made) {
-    VK_CHECK(vkCreateCommandPool(device(), &pool, nullptr, made));
-  });
+  pool_ = make_owned<CommandPool>(
+      device(), [&](VkCommandPool* made) { VK_CHECK(vkCreateCommandPool(device(), &pool, nullptr, made)); });
 }
 
 }  // namespace cubist::vk
