@@ -98,7 +98,8 @@ int apply_threads(int threads) {
   return omp_get_max_threads();
 }
 
-int run_stylize(const StylizeArgs& args) {
+// Every output named is writable and of a known kind before anything is computed.
+void check_stylize_outputs(const StylizeArgs& args) {
   check_output_format(args.output);
   if (args.stats == standard_output && args.log == standard_output)
     throw UsageError("--stats - and --log -: only one of them can go to stdout");
@@ -109,6 +110,27 @@ int run_stylize(const StylizeArgs& args) {
     require_png_path(args.render, "--render writes a .png file");
     check_view_args(args.render_look);
   }
+}
+
+// The result in the input's own file kind or another, with a note for what does not carry over.
+void write_result(const StylizeArgs& args, const MeshFile& mesh, const Vertices& U) {
+  write_mesh(args.output, mesh, U);
+  if (mesh.ply && format_from_extension(args.output) == MeshFormat::ply && !args.quiet)
+    if (const std::vector<std::string> widened = ply_widened_properties(*mesh.ply); !widened.empty()) {
+      std::string names;
+      for (const std::string& name : widened) names += (names.empty() ? "" : ", ") + name;
+      std::fprintf(stderr, "cubist: note: %s: %s are integers in %s; written as double\n",
+                   args.output.c_str(), names.c_str(), args.input.c_str());
+    }
+  const std::vector<std::string> material_notes = carry_material_libraries(mesh, args.output);
+  if (!args.quiet)
+    for (const std::string& note : material_notes) std::fprintf(stderr, "cubist: note: %s\n", note.c_str());
+  if (!args.quiet)
+    warn_of_losses(lost_in_conversion(mesh, format_from_extension(args.output)), args.input, args.output);
+}
+
+int run_stylize(const StylizeArgs& args) {
+  check_stylize_outputs(args);
   RunReport report;
   report.threads = apply_threads(args.threads);
   report.input = args.input;
@@ -164,21 +186,8 @@ int run_stylize(const StylizeArgs& args) {
 
   start = Clock::now();
   const Vertices U = weld.scatter(stylizer.positions());
-  write_mesh(args.output, mesh, U);
-  if (mesh.ply && format_from_extension(args.output) == MeshFormat::ply && !args.quiet)
-    if (const std::vector<std::string> widened = ply_widened_properties(*mesh.ply); !widened.empty()) {
-      std::string names;
-      for (const std::string& name : widened) names += (names.empty() ? "" : ", ") + name;
-      std::fprintf(stderr, "cubist: note: %s: %s are integers in %s; written as double\n",
-                   args.output.c_str(), names.c_str(), args.input.c_str());
-    }
+  write_result(args, mesh, U);
   report.seconds.write = seconds_since(start);
-  const std::vector<std::string> material_notes = carry_material_libraries(mesh, args.output);
-  if (!args.quiet)
-    for (const std::string& note : material_notes) std::fprintf(stderr, "cubist: note: %s\n", note.c_str());
-  if (!args.quiet)
-    warn_of_losses(lost_in_conversion(mesh, format_from_extension(args.output)), args.input, args.output);
-
   // Measured after the output is safe, and outside the timings above.
   report.energy = stylizer.energy();
   // Against the polyhedron the run aimed at (turned under --orientation, the style's under --style).

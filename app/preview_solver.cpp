@@ -53,85 +53,116 @@ void PreviewSolver::publish(Vertices U, int iteration, double reldV) {
   status_.reldV = reldV;
 }
 
+namespace {
+
+// The solver thread's own state: the welded mesh, its controls as read once, and what the keys
+// changed of them.
+class Session {
+public:
+  Session(const PreviewArgs& args, const MeshFile& mesh, const StylizeOptions& options,
+          const BackendChoice& backend)
+      : options_(options),
+        backend_(backend),
+        weld_(weld_input(args.stylize, mesh)),
+        controls_(welded_controls(read_controls(args.stylize, mesh, options), weld_, args.stylize.input)),
+        stylizer_(fresh_stylizer()) {}
+
+  Stylizer& stylizer() { return *stylizer_; }
+  const Weld& weld() const { return weld_; }
+  double lambda() const { return scale_ * options_.lambda; }
+  double turn_deg() const { return turn_deg_; }
+  bool paused = false;
+  int steps = 0;  // single steps asked for while paused
+
+  void apply(PreviewCommand command) {
+    switch (command) {
+      case PreviewCommand::toggle_pause:
+        paused = !paused;
+        break;
+      case PreviewCommand::step:
+        ++steps;
+        break;
+      case PreviewCommand::reset:
+        stylizer_ = fresh_stylizer();
+        if (scale_ != 1.0) apply_lambda();
+        if (turn_deg_ != 0.0) apply_turn();
+        break;
+      case PreviewCommand::lambda_up:
+        scale_ *= 1.25, apply_lambda();
+        break;
+      case PreviewCommand::lambda_down:
+        scale_ /= 1.25, apply_lambda();
+        break;
+      case PreviewCommand::turn_left:
+        turn_deg_ -= 15.0, apply_turn();
+        break;
+      case PreviewCommand::turn_right:
+        turn_deg_ += 15.0, apply_turn();
+        break;
+    }
+  }
+
+private:
+  std::unique_ptr<Stylizer> fresh_stylizer() const {
+    auto s = std::make_unique<Stylizer>(weld_.V, weld_.F, options_, backend_.factory);
+    apply_controls(controls_, *s);
+    return s;
+  }
+  void apply_lambda() {
+    if (controls_.lambda)
+      stylizer_->set_lambda(Eigen::VectorXd(scale_ * *controls_.lambda));
+    else
+      stylizer_->set_lambda(scale_ * options_.lambda);
+  }
+  void apply_turn() {
+    const Eigen::Matrix3d turn =
+        Eigen::AngleAxisd(turn_deg_ * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    std::vector<Eigen::Matrix3d> axes =
+        controls_.axes.empty() ? std::vector<Eigen::Matrix3d>(weld_.V.rows(), options_.style.axes)
+                               : controls_.axes;
+    for (Eigen::Matrix3d& A : axes) A = turn * A;
+    stylizer_->set_vertex_axes(axes);
+  }
+
+  const StylizeOptions& options_;
+  const BackendChoice& backend_;
+  const Weld weld_;
+  const StylizeControls controls_;  // files read once
+  std::unique_ptr<Stylizer> stylizer_;
+  double scale_ = 1.0, turn_deg_ = 0.0;
+};
+
+}  // namespace
+
 void PreviewSolver::run() {
   try {
-    const Weld weld = weld_input(args_.stylize, mesh_);
-    const StylizeControls controls = welded_controls(read_controls(args_.stylize, mesh_, options_), weld,
-                                                     args_.stylize.input);  // files read once
-    double scale = 1.0, turn_deg = 0.0;
-    bool paused = false;
-    int steps = 0;
-    auto fresh_stylizer = [&] {
-      auto s = std::make_unique<Stylizer>(weld.V, weld.F, options_, backend_.factory);
-      apply_controls(controls, *s);
-      return s;
-    };
-    std::unique_ptr<Stylizer> stylizer = fresh_stylizer();
-    auto apply_lambda = [&] {
-      if (controls.lambda)
-        stylizer->set_lambda(Eigen::VectorXd(scale * *controls.lambda));
-      else
-        stylizer->set_lambda(scale * options_.lambda);
-    };
-    auto apply_turn = [&] {
-      const Eigen::Matrix3d turn =
-          Eigen::AngleAxisd(turn_deg * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-      std::vector<Eigen::Matrix3d> axes =
-          controls.axes.empty() ? std::vector<Eigen::Matrix3d>(weld.V.rows(), options_.style.axes)
-                                : controls.axes;
-      for (Eigen::Matrix3d& A : axes) A = turn * A;
-      stylizer->set_vertex_axes(axes);
-    };
+    Session session(args_, mesh_, options_, backend_);
     for (;;) {
       std::deque<PreviewCommand> todo;
       {
         std::unique_lock lock(mutex_);
-        status_.paused = paused;
-        status_.finished = stylizer->finished();
+        const Stylizer& s = session.stylizer();
+        status_.paused = session.paused;
+        status_.finished = s.finished();
         wake_.wait(lock, [&] {
-          return quit_ || !commands_.empty() || (!stylizer->finished() && (!paused || steps > 0));
+          return quit_ || !commands_.empty() || (!s.finished() && (!session.paused || session.steps > 0));
         });
         if (quit_) return;
         todo.swap(commands_);
       }
-      for (PreviewCommand c : todo) {
-        switch (c) {
-          case PreviewCommand::toggle_pause:
-            paused = !paused;
-            break;
-          case PreviewCommand::step:
-            ++steps;
-            break;
-          case PreviewCommand::reset:
-            stylizer = fresh_stylizer();
-            if (scale != 1.0) apply_lambda();
-            if (turn_deg != 0.0) apply_turn();
-            break;
-          case PreviewCommand::lambda_up:
-            scale *= 1.25, apply_lambda();
-            break;
-          case PreviewCommand::lambda_down:
-            scale /= 1.25, apply_lambda();
-            break;
-          case PreviewCommand::turn_left:
-            turn_deg -= 15.0, apply_turn();
-            break;
-          case PreviewCommand::turn_right:
-            turn_deg += 15.0, apply_turn();
-            break;
-        }
-      }
+      for (PreviewCommand c : todo) session.apply(c);
       {
         std::lock_guard lock(mutex_);
-        status_.lambda = scale * options_.lambda;
-        status_.turn_deg = turn_deg;
+        status_.lambda = session.lambda();
+        status_.turn_deg = session.turn_deg();
       }
-      if (!todo.empty() && stylizer->iterations() == 0)  // a restart shows at once
-        publish(weld.scatter(stylizer->positions()), 0, 0.0);
-      if (stylizer->finished() || (paused && steps == 0)) continue;
-      if (paused) --steps;
-      const double reldV = stylizer->step().reldV;
-      publish(weld.scatter(stylizer->positions()), stylizer->iterations(), reldV);
+      Stylizer& stylizer = session.stylizer();
+      if (!todo.empty() && stylizer.iterations() == 0)  // a restart shows at once
+        publish(session.weld().scatter(stylizer.positions()), 0, 0.0);
+      if (stylizer.finished() || (session.paused && session.steps == 0)) continue;
+      if (session.paused) --session.steps;
+      const double reldV = stylizer.step().reldV;
+      publish(session.weld().scatter(stylizer.positions()), stylizer.iterations(), reldV);
     }
   } catch (const std::exception& error) {
     std::lock_guard lock(mutex_);

@@ -26,6 +26,46 @@ AndersonAcceleration::AndersonAcceleration(int history, Eigen::Index dimension) 
   partial_.resize(static_cast<size_t>((n_ + block - 1) / block) * 2 * max_history);
 }
 
+namespace {
+
+// gamma minimising |f - dF gamma| over s columns, from gram = dF^T dF and projection = dF^T f:
+// the normal equations, scaled to unit diagonal and slightly regularised (successive
+// differences are often nearly parallel). gamma stays zero, the plain step, where they are not
+// positive definite.
+void least_squares_coefficients(const Eigen::MatrixXd& gram, const Eigen::VectorXd& projection, int s,
+                                double* gamma) {
+  double scale[max_history], A[max_history][max_history], y[max_history];
+  for (int i = 0; i < s; ++i) scale[i] = gram(i, i) > 0.0 ? 1.0 / std::sqrt(gram(i, i)) : 0.0;
+  for (int i = 0; i < s; ++i) {
+    for (int k = 0; k < s; ++k) A[i][k] = gram(i, k) * scale[i] * scale[k];
+    A[i][i] += 1e-10;
+    y[i] = projection(i) * scale[i];
+  }
+  // Cholesky A = C C^T in place (lower), then two substitutions.
+  for (int k = 0; k < s; ++k) {
+    double d = A[k][k];
+    for (int p = 0; p < k; ++p) d -= A[k][p] * A[k][p];
+    if (!(d > 0.0)) return;
+    A[k][k] = std::sqrt(d);
+    for (int i = k + 1; i < s; ++i) {
+      double v = A[i][k];
+      for (int p = 0; p < k; ++p) v -= A[i][p] * A[k][p];
+      A[i][k] = v / A[k][k];
+    }
+  }
+  for (int i = 0; i < s; ++i) {
+    for (int p = 0; p < i; ++p) y[i] -= A[i][p] * y[p];
+    y[i] /= A[i][i];
+  }
+  for (int i = s - 1; i >= 0; --i) {
+    for (int p = i + 1; p < s; ++p) y[i] -= A[p][i] * y[p];
+    y[i] /= A[i][i];
+  }
+  for (int i = 0; i < s; ++i) gamma[i] = y[i] * scale[i];
+}
+
+}  // namespace
+
 void AndersonAcceleration::extrapolate(const double* g, double* x) {
   const Eigen::Index blocks = static_cast<Eigen::Index>((n_ + block - 1) / block);
   if (!started_) {  // nothing to combine yet: the plain step
@@ -71,43 +111,8 @@ void AndersonAcceleration::extrapolate(const double* g, double* x) {
     gram_(i, j) = gram_(j, i) = gram;
     projection_(i) = projection;
   }
-  // min |f - dF gamma| by the normal equations, scaled to unit diagonal and slightly
-  // regularised: successive differences are often nearly parallel.
-  double scale[max_history], A[max_history][max_history], y[max_history];
-  for (int i = 0; i < s; ++i) scale[i] = gram_(i, i) > 0.0 ? 1.0 / std::sqrt(gram_(i, i)) : 0.0;
-  for (int i = 0; i < s; ++i) {
-    for (int k = 0; k < s; ++k) A[i][k] = gram_(i, k) * scale[i] * scale[k];
-    A[i][i] += 1e-10;
-    y[i] = projection_(i) * scale[i];
-  }
-  // Cholesky A = C C^T in place (lower), then two substitutions.
-  bool positive = true;
-  for (int k = 0; k < s && positive; ++k) {
-    double d = A[k][k];
-    for (int p = 0; p < k; ++p) d -= A[k][p] * A[k][p];
-    if (!(d > 0.0)) {
-      positive = false;
-      break;
-    }
-    A[k][k] = std::sqrt(d);
-    for (int i = k + 1; i < s; ++i) {
-      double v = A[i][k];
-      for (int p = 0; p < k; ++p) v -= A[i][p] * A[k][p];
-      A[i][k] = v / A[k][k];
-    }
-  }
   double gamma[max_history] = {};
-  if (positive) {
-    for (int i = 0; i < s; ++i) {
-      for (int p = 0; p < i; ++p) y[i] -= A[i][p] * y[p];
-      y[i] /= A[i][i];
-    }
-    for (int i = s - 1; i >= 0; --i) {
-      for (int p = i + 1; p < s; ++p) y[i] -= A[p][i] * y[p];
-      y[i] /= A[i][i];
-    }
-    for (int i = 0; i < s; ++i) gamma[i] = y[i] * scale[i];
-  }
+  least_squares_coefficients(gram_, projection_, s, gamma);
   f_previous_.swap(f_);
   // x = g - dG gamma over the columns in use.
 #pragma omp parallel for schedule(static) if (blocks > 16)

@@ -111,6 +111,44 @@ std::string converted_obj(const MeshFile& mesh, const Vertices& U) {
   return out;
 }
 
+// The corners of one 'f' line (v, v/vt, v//vn or v/vt/vn), each index resolved and checked
+// against what the file has defined so far.
+void read_face(const TextReader& reader, const std::vector<std::string_view>& tokens, int line,
+               long vertex_count, long texcoord_count, MeshFile& mesh, std::vector<long>& corner_texcoord) {
+  for (size_t c = 1; c < tokens.size(); ++c) {
+    const std::string_view corner = tokens[c];
+    const size_t slash = corner.find('/');
+    const long v = reader.integer(corner.substr(0, slash), line, "vertex index");
+    if (v == 0) reader.fail(line, "vertex index 0 (OBJ indices start at 1)");
+    const long resolved = resolve_index(v, vertex_count);
+    if (resolved < 0 || resolved > std::numeric_limits<int>::max())  // before any narrowing
+      reader.fail(line, "vertex index " + std::string(corner.substr(0, slash)) + " out of range (" +
+                            std::to_string(vertex_count) + " vertices so far)");
+    mesh.polygon_corners.push_back(static_cast<int>(resolved));
+    long normal = -1, texcoord = -1;
+    if (slash != std::string_view::npos) {
+      const std::string_view rest = corner.substr(slash + 1);
+      const size_t slash2 = rest.find('/');
+      const std::string_view vt = rest.substr(0, slash2);
+      if (!vt.empty()) {
+        texcoord = resolve_index(reader.integer(vt, line, "texture index"), texcoord_count);
+        if (texcoord < 0 || texcoord >= texcoord_count)
+          reader.fail(line, "texture coordinate index " + std::string(vt) + " out of range (" +
+                                std::to_string(texcoord_count) + " so far)");
+      }
+      if (slash2 != std::string_view::npos) {
+        const std::string_view vn = rest.substr(slash2 + 1);
+        normal = resolve_index(reader.integer(vn, line, "normal index"), mesh.normal_count);
+        if (normal < 0 || normal >= mesh.normal_count)
+          reader.fail(line, "normal index " + std::string(vn) + " out of range (" +
+                                std::to_string(mesh.normal_count) + " so far)");
+      }
+    }
+    mesh.corner_normal.push_back(static_cast<int>(normal));
+    corner_texcoord.push_back(texcoord);
+  }
+}
+
 }  // namespace
 
 MeshFile read_obj(const std::string& path) {
@@ -161,39 +199,8 @@ MeshFile read_obj(const std::string& path) {
       if (tokens.size() < 4)
         reader.fail(line,
                     "a face needs at least 3 vertices, this one has " + std::to_string(tokens.size() - 1));
-      const long vertex_count = static_cast<long>(xyz.size() / 3);
-      for (size_t c = 1; c < tokens.size(); ++c) {
-        const std::string_view corner = tokens[c];
-        const size_t slash = corner.find('/');
-        const long v = reader.integer(corner.substr(0, slash), line, "vertex index");
-        if (v == 0) reader.fail(line, "vertex index 0 (OBJ indices start at 1)");
-        const long resolved = resolve_index(v, vertex_count);
-        if (resolved < 0 || resolved > std::numeric_limits<int>::max())  // before any narrowing
-          reader.fail(line, "vertex index " + std::string(corner.substr(0, slash)) + " out of range (" +
-                                std::to_string(vertex_count) + " vertices so far)");
-        mesh.polygon_corners.push_back(static_cast<int>(resolved));
-        long normal = -1, texcoord = -1;
-        if (slash != std::string_view::npos) {
-          const std::string_view rest = corner.substr(slash + 1);
-          const size_t slash2 = rest.find('/');
-          const std::string_view vt = rest.substr(0, slash2);
-          if (!vt.empty()) {
-            texcoord = resolve_index(reader.integer(vt, line, "texture index"), texcoord_count);
-            if (texcoord < 0 || texcoord >= texcoord_count)
-              reader.fail(line, "texture coordinate index " + std::string(vt) + " out of range (" +
-                                    std::to_string(texcoord_count) + " so far)");
-          }
-          if (slash2 != std::string_view::npos) {
-            const std::string_view vn = rest.substr(slash2 + 1);
-            normal = resolve_index(reader.integer(vn, line, "normal index"), mesh.normal_count);
-            if (normal < 0 || normal >= mesh.normal_count)
-              reader.fail(line, "normal index " + std::string(vn) + " out of range (" +
-                                    std::to_string(mesh.normal_count) + " so far)");
-          }
-        }
-        mesh.corner_normal.push_back(static_cast<int>(normal));
-        corner_texcoord.push_back(texcoord);
-      }
+      read_face(reader, tokens, line, static_cast<long>(xyz.size() / 3), texcoord_count, mesh,
+                corner_texcoord);
       mesh.polygon_offsets.push_back(static_cast<int>(mesh.polygon_corners.size()));
       polygon_line.push_back(line);
     }
