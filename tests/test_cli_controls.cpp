@@ -19,6 +19,7 @@ using cubist::testing::run_cubist;
 using cubist::testing::TempDir;
 using cubist::testing::write_text;
 using cubist::testing::check_bad_control_file;
+using cubist::testing::check_option_refused;
 using cubist::testing::check_refused;
 using cubist::testing::line_count;
 
@@ -97,10 +98,8 @@ TEST_CASE("--orientation, --axis-weights and --pin from the command line") {
   refused("1 2 3\n", "bad.txt:1: expected 'index' or 'index x y z'");
   refused("4\n4\n", "bad.txt:2: vertex 4 is pinned twice");
   refused("4 0 nan 0\n", "bad.txt:1: cannot read a finite coordinate");
-  check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --orientation-axis 0,0,0,30",
-                "non-zero direction", dir.file("x.obj"));
-  check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --axis-weights 1,-1,1",
-                "axis weight must be", dir.file("x.obj"));
+  check_option_refused(dir, sample, "--orientation-axis 0,0,0,30", "non-zero direction");
+  check_option_refused(dir, sample, "--axis-weights 1,-1,1", "axis weight must be");
 }
 
 TEST_CASE("non-uniform cubeness: a lambda-0 region stays near its rest shape, colours feed lambda") {
@@ -146,16 +145,13 @@ TEST_CASE("non-uniform cubeness: a lambda-0 region stays near its rest shape, co
                              "' --lambda-colour red --stats '" + dir.file("r.json") + "'");
   REQUIRE(red.exit_code == 0);
   CHECK(nlohmann::json::parse(read_text(dir.file("r.json")))["energy"]["energy"].get<double>() < 1e-12);
-  check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --lambda-colour blue",
-                "needs a colour on every vertex", dir.file("x.obj"));
+  check_option_refused(dir, sample, "--lambda-colour blue", "needs a colour on every vertex");
   // Options that take lists leave the input path alone wherever they stand.
   CHECK(run_cubist("stylize -q --lambda-region sphere:0,0,0,0.3,0 --orientation 0,0,10 '" + sample +
                    "' -o '" + dir.file("y.obj") + "' --max-iters 2")
             .exit_code == 0);
-  check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --lambda-region cone:1,2",
-                "expected sphere:", dir.file("x.obj"));
-  check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' --lambda-region sphere:0,0,0,-1,0",
-                "the radius must be > 0", dir.file("x.obj"));
+  check_option_refused(dir, sample, "--lambda-region cone:1,2", "expected sphere:");
+  check_option_refused(dir, sample, "--lambda-region sphere:0,0,0,-1,0", "the radius must be > 0");
 }
 
 TEST_CASE("PLY in and out, with lambda from a vertex property") {
