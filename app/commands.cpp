@@ -255,7 +255,7 @@ int run_energy(const EnergyArgs& args) {
                               {"weights", args.weights},
                               {"energy", e.energy()},
                               {"arap", e.arap},
-                              {"l1", e.l1},
+                              {"l1", e.style_term},
                               {"cubeness", e.cubeness}};
   std::puts(out.dump(1).c_str());
   return 0;

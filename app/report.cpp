@@ -82,7 +82,7 @@ std::string summary_text(const RunReport& r, const Stylizer& stylizer) {
   const std::string measure = r.options.style.polyhedron ? "fit to the " + r.options.style.polyhedron->name()
                                                          : std::string("cubeness");
   text += format("energy %.6g (arap %.6g, cubic %.6g), %s %.4f -> %.4f\n", r.energy.total(), r.energy.arap,
-                 r.energy.l1, measure.c_str(), r.rest_cubeness, r.result_cubeness);
+                 r.energy.style_term, measure.c_str(), r.rest_cubeness, r.result_cubeness);
   const WeightsInUse& w = stylizer.weights();
   if (w.negative > 0 || w.scheme != WeightScheme::cotan)
     text += format(
@@ -103,7 +103,7 @@ nlohmann::json iteration_json(const IterationRecord& record) {
           {"rejected", record.rejected},
           {"energy", record.energy},
           {"arap", record.arap},
-          {"l1", record.l1},
+          {"l1", record.style_term},
           {"reldV", record.reldV},
           {"energy_change", number_or_null(record.energy_change)},
           {"admm_mean", record.admm_mean},
@@ -126,7 +126,7 @@ std::string history_csv(const Stylizer& stylizer) {
     const std::string change = std::isfinite(r.energy_change) ? format("%.9g", r.energy_change) : "";
     csv +=
         format("%d,%.12g,%.12g,%.12g,%.9g,%s,%.6g,%d,%d,%.6g,%.6g,%.6g,%.6g,%.4f,%.4f,%.4f\n", r.iteration,
-               r.energy, r.arap, r.l1, r.reldV, change.c_str(), r.admm_mean, r.admm_max, r.admm_capped,
+               r.energy, r.arap, r.style_term, r.reldV, change.c_str(), r.admm_mean, r.admm_max, r.admm_capped,
                r.primal_mean, r.primal_max, r.dual_mean, r.dual_max, r.local_ms, r.transfer_ms, r.global_ms);
   }
   return csv;
@@ -204,7 +204,7 @@ nlohmann::json stats_json(const RunReport& r, const Stylizer& stylizer) {
       {"stop_reason", r.stop_reason},
       {"final_reldV", r.final_reldV},
       {"energy",
-       {{"energy", r.energy.total()}, {"arap", r.energy.arap}, {"l1", r.energy.l1}, {"frame", "normalized"}}},
+       {{"energy", r.energy.total()}, {"arap", r.energy.arap}, {"l1", r.energy.style_term}, {"frame", "normalized"}}},
       {"cubeness", {{"rest", r.rest_cubeness}, {"result", r.result_cubeness}}},
       {"weights",
        {{"scheme", to_string(stylizer.weights().scheme)},

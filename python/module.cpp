@@ -23,7 +23,7 @@ py::dict record_dict(const IterationRecord& r) {
   d["level"] = r.level;
   d["energy"] = r.energy;
   d["arap"] = r.arap;
-  d["l1"] = r.l1;
+  d["l1"] = r.style_term;
   d["reldV"] = r.reldV;
   d["energy_change"] = r.energy_change;
   d["admm_mean"] = r.admm_mean;
@@ -45,7 +45,7 @@ py::dict energy_dict(const EnergyTerms& e) {
   py::dict d;
   d["energy"] = e.total();
   d["arap"] = e.arap;
-  d["l1"] = e.l1;
+  d["l1"] = e.style_term;
   return d;
 }
 
@@ -176,7 +176,7 @@ PYBIND11_MODULE(_cubist, m) {
         py::dict d;
         d["energy"] = e.energy();
         d["arap"] = e.arap;
-        d["l1"] = e.l1;
+        d["l1"] = e.style_term;
         d["cubeness"] = e.cubeness;
         return d;
       },

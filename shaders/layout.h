@@ -72,7 +72,7 @@ struct AdmmState {
 // What a subgroup's vertices add up to: ARAP and cubic energy, ADMM iterations (sum, max), how
 // many vertices hit the iteration cap, and their last ADMM residuals.
 struct Partial {
-  vec4 sums;       // x arap, y l1, z iterations, w capped
+  vec4 sums;       // x arap, y the style term, z iterations, w capped
   vec4 residuals;  // last ADMM residuals: x sum of r, y sum of s, z max r, w max s
   uint max_iterations, pad0, pad1, pad2;
 };

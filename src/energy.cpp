@@ -42,7 +42,7 @@ EnergyEvaluation evaluate_energy(const LocalStepData& data, const Vertices& V, c
   const int n = static_cast<int>(V.rows());
   const StyleFrame& style = data.style;
   const SpokesAndRims& edges = data.edges;
-  Eigen::VectorXd arap(n), l1(n);
+  Eigen::VectorXd arap(n), style_term(n);
 #pragma omp parallel for schedule(dynamic, 256)
   for (int i = 0; i < n; ++i) {
     const Eigen::Matrix3d S_pre = gather_covariance(edges, i, U);
@@ -60,12 +60,12 @@ EnergyEvaluation evaluate_energy(const LocalStepData& data, const Vertices& V, c
     const Eigen::Matrix3d R =
         fit_rotation_admm(S_pre, normal, data.style_weight(i), state, admm, outcome, local);
     arap(i) = arap_vertex_energy(edges, i, U, R);
-    l1(i) = style_energy(data, i, R);
+    style_term(i) = style_energy(data, i, R);
   }
   EnergyEvaluation result;
   for (int i = 0; i < n; ++i) {  // in vertex order: the same sum on any thread count
     result.arap += arap(i);
-    result.l1 += l1(i);
+    result.style_term += style_term(i);
   }
   result.cubeness = cubeness(U, F, style.axes, style.polyhedron.get());
   return result;

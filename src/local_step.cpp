@@ -29,7 +29,7 @@ void LocalStepBuffers::reset(const LocalStepData& data, const AdmmParameters& p)
   for (Eigen::Index i = 0; i < n; ++i)
     admm[i] = initial_admm_state(data.axes(static_cast<int>(i)).transpose() * data.normals.row(i).transpose(),
                                  p, data.admm_scale_of(static_cast<int>(i)));
-  arap = l1 = primal = dual = Eigen::VectorXd::Zero(n);
+  arap = style_term = primal = dual = Eigen::VectorXd::Zero(n);
   iterations = Eigen::VectorXi::Zero(n);
   capped = Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(n, false);
 }
@@ -197,7 +197,7 @@ LocalStepSums local_step(const LocalStepData& data, const Vertices& U, const Adm
     for (int i = first; i < last; ++i) {
       const Eigen::Matrix3d& R = buffers.rotations[i];
       buffers.arap(i) = arap_vertex_energy(data.edges, i, U, R);
-      buffers.l1(i) = style_energy(data, i, R);
+      buffers.style_term(i) = style_energy(data, i, R);
     }
   }
   return summarise(buffers);
@@ -209,7 +209,7 @@ LocalStepSums summarise(const LocalStepBuffers& buffers) {
   long total = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
     s.arap += buffers.arap(i);
-    s.l1 += buffers.l1(i);
+    s.style_term += buffers.style_term(i);
     total += buffers.iterations(i);
     s.admm_max = std::max(s.admm_max, buffers.iterations(i));
     s.admm_capped += buffers.capped(i) ? 1 : 0;

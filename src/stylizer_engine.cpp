@@ -184,7 +184,7 @@ const IterationRecord& StylizerEngine::step() {
   auto start = step_start;
   if (!options_.warm_start) backend_->reset_warm_start();
   LocalStepSums local = backend_->run(U_, b_);
-  if (extrapolated_ && !(local.arap + local.l1 < accepted_energy_)) {
+  if (extrapolated_ && !(local.arap + local.style_term < accepted_energy_)) {
     // Peng et al.'s safeguard: the accelerated iterate did not lower the energy, so the plain
     // step G(x_k) is taken instead, whose energy is no higher than x_k's. The history stays:
     // (G(x_k), G(G(x_k))) is as good a secant pair as any, and starting it again after every
@@ -199,7 +199,7 @@ const IterationRecord& StylizerEngine::step() {
   extrapolated_ = false;
   record.local_ms = milliseconds_since(start);
   static_cast<LocalStepSums&>(record) = local;
-  record.energy = local.arap + local.l1;
+  record.energy = local.arap + local.style_term;
   accepted_energy_ = record.energy;
   record.energy_change = std::abs(record.energy - previous_energy_) / std::abs(previous_energy_);
   previous_energy_ = record.energy;
@@ -360,7 +360,7 @@ EnergyTerms StylizerEngine::energy() const {
   const EnergyEvaluation e =
       evaluate_energy(data_, V_, F_, U_, evaluation_admm(),
                       history_.empty() || coarse_ ? std::vector<AdmmState>{} : backend_->warm_start());
-  return {e.arap, e.l1};
+  return {e.arap, e.style_term};
 }
 
 }  // namespace cubist

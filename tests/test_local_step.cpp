@@ -24,7 +24,7 @@ TEST_CASE("the local step's energy terms match a direct evaluation with its rota
   Vertices U = m.V;
   U.col(1) *= 0.8;
   const LocalStepSums summary = local_step(data, U, p, buffers);
-  double arap = 0.0, l1 = 0.0;
+  double arap = 0.0, style_term = 0.0;
   for (Eigen::Index i = 0; i < m.V.rows(); ++i) {
     const Eigen::Matrix3d& R = buffers.rotations[i];
     CHECK(R.determinant() == doctest::Approx(1.0));
@@ -33,10 +33,10 @@ TEST_CASE("the local step's energy terms match a direct evaluation with its rota
       const Eigen::Vector3d d = m.V.row(term.b) - m.V.row(term.a), e = U.row(term.b) - U.row(term.a);
       arap += 0.5 * term.weight * (R * d - e).squaredNorm();
     }
-    l1 += data.style_weight(i) * (R * Eigen::Vector3d(data.normals.row(i))).lpNorm<1>();
+    style_term += data.style_weight(i) * (R * Eigen::Vector3d(data.normals.row(i))).lpNorm<1>();
   }
   CHECK(summary.arap == doctest::Approx(arap).epsilon(1e-9));
-  CHECK(summary.l1 == doctest::Approx(l1).epsilon(1e-12));
+  CHECK(summary.style_term == doctest::Approx(style_term).epsilon(1e-12));
   CHECK(summary.admm_mean >= 1.0);
 }
 

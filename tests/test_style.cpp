@@ -281,5 +281,5 @@ TEST_CASE(
   CHECK(measure(as_cube.U, nullptr) < measure(as_octahedron.U, nullptr) - 0.1);
   CHECK(measure(as_dodecahedron.U, dodecahedron) - 1.0 < (cube_progress + 0.1) * (rest_dodecahedral - 1.0));
   // The energy the solver reports is the style's: lambda a h_P summed over vertices.
-  CHECK(as_octahedron.energy.l1 > 0.0);
+  CHECK(as_octahedron.energy.style_term > 0.0);
 }

@@ -167,7 +167,7 @@ TEST_CASE("one local step on the GPU agrees with the CPU: S_pre, rotations, righ
   CHECK(worst_rotation < 1e-4);  // measured on lavapipe (spot): 3.1e-5
   CHECK(worst_objective < 2e-5);  // 7.2e-6
   CHECK(gpu_sums.arap == doctest::Approx(cpu_sums.arap).epsilon(1e-3));
-  CHECK(gpu_sums.l1 == doctest::Approx(cpu_sums.l1).epsilon(1e-3));
+  CHECK(gpu_sums.style_term == doctest::Approx(cpu_sums.style_term).epsilon(1e-3));
 
   // The right-hand side for the same (CPU) rotations.
   Vertices b_from_cpu_rotations(V.rows(), 3);
@@ -290,7 +290,7 @@ TEST_CASE("polyhedral styles on the GPU agree with the CPU, turned and with loca
                  << cpu.history().size() << " / " << gpu.history().size()
                  << " iterations, position difference " << difference << " of the diagonal");
     CHECK(gpu.energy().total() == doctest::Approx(cpu.energy().total()).epsilon(5e-3));
-    CHECK(gpu.history().back().l1 == doctest::Approx(cpu.history().back().l1).epsilon(5e-3));
+    CHECK(gpu.history().back().style_term == doctest::Approx(cpu.history().back().style_term).epsilon(5e-3));
     CHECK(difference < 1e-3);
   }
 }

@@ -241,7 +241,7 @@ LocalStepSums VulkanBackend::run(const Vertices& U, Vertices& b) {
   double iterations = 0.0;
   for (uint32_t g = 0; g < partial_count_; ++g) {  // in a fixed order: the same sum every time
     sums.arap += partial[g].sums.x;
-    sums.l1 += partial[g].sums.y;
+    sums.style_term += partial[g].sums.y;
     iterations += partial[g].sums.z;
     sums.admm_capped += static_cast<int>(partial[g].sums.w);
     sums.admm_max = std::max(sums.admm_max, static_cast<int>(partial[g].max_iterations));

@@ -16,8 +16,8 @@
 namespace cubist {
 
 struct EnergyEvaluation {
-  double arap = 0.0, l1 = 0.0;
-  double energy() const { return arap + l1; }
+  double arap = 0.0, style_term = 0.0;
+  double energy() const { return arap + style_term; }
   double cubeness = 0.0;  // area-weighted mean |n_f|_1 of the deformed mesh
 };
 
@@ -27,7 +27,7 @@ AdmmParameters evaluation_admm();
 
 // E(U, R) with each R_i refitted for U: ADMM started from the pure-ARAP rotation R0
 // (z = R0 n, u = 0, rho = rho0), then arap = sum_i 1/2 sum_{E_i} w |R_i d - e|^2 and
-// l1 = sum_i lambda a_i |R_i n_i|_1. V and U are #V by 3, in the same (normalised) frame.
+// style_term = sum_i lambda a_i |R_i n_i|_1 (h_P(A^T R_i n_i) for a polyhedral style; "l1" in files, as the authors name it). V and U are #V by 3, in the same (normalised) frame.
 EnergyEvaluation evaluate_energy(const Vertices& V, const Faces& F, const Vertices& U, double lambda,
                                  const AdmmParameters& admm = evaluation_admm());
 // The same with one lambda per vertex.

@@ -94,7 +94,7 @@ const char* to_string(StopReason reason);
 // Sums over the vertices of one local step, as every backend reports them: the first part of
 // an IterationRecord.
 struct LocalStepSums {
-  double arap = 0.0, l1 = 0.0;  // the energy's two terms at the step's positions and rotations
+  double arap = 0.0, style_term = 0.0;  // the energy's two terms at the step's positions and rotations
   double admm_mean = 0.0;       // ADMM iterations per vertex
   int admm_max = 0, admm_capped = 0;           // the most, and how many vertices hit the cap
   double primal_mean = 0.0, primal_max = 0.0;  // last ADMM residuals r = |z - R n| per vertex
@@ -127,8 +127,8 @@ struct LevelSummary {
 };
 
 struct EnergyTerms {
-  double arap = 0.0, l1 = 0.0;
-  double total() const { return arap + l1; }
+  double arap = 0.0, style_term = 0.0;
+  double total() const { return arap + style_term; }
 };
 
 // The edge weights a solver uses: their scheme, how many of the mesh's own cotangent weights are
