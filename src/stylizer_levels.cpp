@@ -2,6 +2,7 @@
 // is given, and the solution taken from it.
 #include <algorithm>
 
+#include "free_memory.h"
 #include "stylizer_engine.h"
 #include "timer.h"
 
@@ -74,6 +75,7 @@ void StylizerEngine::take_coarse_solution() {
   backend_->set_warm_start(state);
   elapsed_s_ = coarse_->elapsed_s_;
   coarse_.reset();
+  return_free_memory();  // the coarse levels' and the factorisation's
   const double seconds = seconds_since(start);
   coarse_levels.back().seconds += seconds;
   elapsed_s_ += seconds;
