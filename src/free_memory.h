@@ -5,8 +5,15 @@
 // 643k vertices that was some 200 MB of the iterations' resident memory.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
+
 #if defined(__GLIBC__)
 #include <malloc.h>
+#endif
+#if defined(__linux__)
+#include <sys/mman.h>
+#include <unistd.h>
 #endif
 
 namespace cubist {
@@ -16,6 +23,22 @@ namespace cubist {
 inline void return_free_memory() {
 #if defined(__GLIBC__)
   malloc_trim(0);
+#endif
+}
+
+// Gives the pages that lie wholly inside [begin, begin + bytes) back to the system while the
+// block stays allocated: for an array that is never read again but cannot be freed apart from
+// the object that owns it. The block's own bookkeeping (before `begin`) and its neighbours are
+// untouched; what the released pages held reads as zeros from then on.
+inline void release_pages(void* begin, std::size_t bytes) {
+#if defined(__linux__)
+  const auto page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
+  const auto first = (reinterpret_cast<std::uintptr_t>(begin) + page - 1) / page * page;
+  const auto end = (reinterpret_cast<std::uintptr_t>(begin) + bytes) / page * page;
+  if (end > first) madvise(reinterpret_cast<void*>(first), end - first, MADV_DONTNEED);
+#else
+  (void)begin;
+  (void)bytes;
 #endif
 }
 

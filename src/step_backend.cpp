@@ -9,26 +9,41 @@ namespace cubist {
 namespace {
 class CpuBackend final : public StepBackend {
 public:
-  explicit CpuBackend(const StepInput& input) : data_(input.local), rhs_(input.rhs), admm_(input.admm) {
-    buffers_.reset(data_, admm_);
-  }
+  // The per-vertex buffers come with the first run or warm start, not with the backend: a fine
+  // level's backend is made while its coarse levels still run and hold their own.
+  explicit CpuBackend(const StepInput& input) : data_(input.local), rhs_(input.rhs), admm_(input.admm) {}
 
   LocalStepSums run(const Vertices& U, Vertices& b) override {
+    allocate();
     const LocalStepSums sums = local_step(data_, U, admm_, buffers_);
     arap_rhs(rhs_, buffers_.rotations, b);
     return sums;
   }
 
-  void reset_warm_start() override { buffers_.reset(data_, admm_); }
+  void reset_warm_start() override {
+    buffers_.reset(data_, admm_);
+    allocated_ = true;
+  }
   void vertex_axes_changed() override { reset_warm_start(); }
 
   // data_ is the Stylizer's own, which already holds the new weights.
   void style_weight_changed() override {}  // local_step() reads it every run
 
-  std::vector<AdmmState> warm_start() const override { return buffers_.admm; }
-  void set_warm_start(const std::vector<AdmmState>& state) override { buffers_.admm = state; }
+  std::vector<AdmmState> warm_start() const override {
+    if (allocated_) return buffers_.admm;
+    LocalStepBuffers fresh;
+    fresh.reset(data_, admm_);
+    return fresh.admm;
+  }
+  void set_warm_start(const std::vector<AdmmState>& state) override {
+    allocate();
+    buffers_.admm = state;
+  }
 
-  std::vector<Eigen::Matrix3d> rotations() const override { return buffers_.rotations; }
+  std::vector<Eigen::Matrix3d> rotations() const override {
+    if (allocated_) return buffers_.rotations;
+    return std::vector<Eigen::Matrix3d>(data_.normals.rows(), Eigen::Matrix3d::Identity());
+  }
   std::string name() const override { return "cpu"; }
 
 private:
@@ -36,6 +51,10 @@ private:
   const RhsGather& rhs_;
   AdmmParameters admm_;
   LocalStepBuffers buffers_;
+  bool allocated_ = false;
+  void allocate() {
+    if (!allocated_) reset_warm_start();
+  }
 };
 }  // namespace
 

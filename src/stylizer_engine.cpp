@@ -119,7 +119,6 @@ StylizerEngine::StylizerEngine(const Vertices& V, const Faces& F, const StylizeO
   }
   set_pins({}, Vertices(0, 3));
   backend_ = backend(StepInput{data_, rhs_, options_.admm});
-  if (options_.anderson_history > 0) anderson_.emplace(options_.anderson_history, U_.size());
   history_.reserve(std::min(options_.max_iterations, 10000));  // the cap may be huge
   setup_s_ = seconds_since(setup_start);
   build_coarse_levels(backend);
@@ -176,6 +175,9 @@ const IterationRecord& StylizerEngine::step() {
     if (coarse_->finished()) take_coarse_solution();
     return history_.back();
   }
+  // Made with the level's first step, once its coarse levels are gone: it holds 2m + 3 copies of
+  // the positions.
+  if (!anderson_ && options_.anderson_history > 0) anderson_.emplace(options_.anderson_history, U_.size());
   IterationRecord record;
   record.iteration = ++level_iterations_;
   record.level = depth_;

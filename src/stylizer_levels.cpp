@@ -72,10 +72,10 @@ void StylizerEngine::take_coarse_solution() {
     state[v].u = coarse_state[c].u;
     state[v].rho = coarse_state[c].rho * data_.admm_scale_of(v) / coarse_->data_.admm_scale_of(c);
   }
-  backend_->set_warm_start(state);
   elapsed_s_ = coarse_->elapsed_s_;
   coarse_.reset();
-  return_free_memory();  // the coarse levels' and the factorisation's
+  return_free_memory();  // the coarse levels' and the factorisation's, before this level's buffers
+  backend_->set_warm_start(state);
   const double seconds = seconds_since(start);
   coarse_levels.back().seconds += seconds;
   elapsed_s_ += seconds;

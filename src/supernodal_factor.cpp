@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "cubist/error.h"
+#include "free_memory.h"
 
 namespace cubist {
 
@@ -51,6 +52,9 @@ SupernodalFactor::SupernodalFactor(Eigen::SparseMatrix<double>& L, const Eigen::
     if (node.row_end > node.row_begin) parent[s] = node_of[rows_[node.row_begin]];
     widest_ = std::max(widest_, width);
   }
+  // The CSC row indices (a third of the factor) are never read again; Eigen keeps them with the
+  // values, so their pages are given back instead of the array.
+  release_pages(factor.innerIndexPtr(), static_cast<std::size_t>(factor.nonZeros()) * sizeof(int));
   inverse_D_ = D.cwiseInverse();
   split(parent);
 }

@@ -19,7 +19,8 @@ public:
   // `L`: the strictly lower part of the unit lower-triangular factor, compressed columns with
   // sorted rows (as Eigen's SimplicialLDLT keeps it); `D` its diagonal, all positive. L's values
   // are rearranged in place, so that the factor is never held twice (at 643k vertices it is
-  // 26M values); its row indices stay allocated but are never read again. L is left empty.
+  // 26M values); its row indices, never read again, stay allocated but give their pages back.
+  // L is left empty.
   SupernodalFactor(Eigen::SparseMatrix<double>& L, const Eigen::VectorXd& D);
 
   // y <- (L D L^T)^-1 y for the n by 3 row-major right-hand sides in y. With two threads the
