@@ -46,6 +46,10 @@ void install_handlers_once() {
 }  // namespace
 
 void write_file_atomically(const std::string& path, const std::string& contents) {
+  write_file_atomically(path, [&](const ContentSink& sink) { sink(contents); });
+}
+
+void write_file_atomically(const std::string& path, const std::function<void(const ContentSink&)>& produce) {
   install_handlers_once();
   const std::filesystem::path target(path);
   const std::filesystem::path folder =
@@ -59,21 +63,35 @@ void write_file_atomically(const std::string& path, const std::string& contents)
   if (fd < 0) fail(path, "cannot create a temporary file in " + folder.string(), errno);
   std::memcpy(pending_path, temp.c_str(), temp.size() + 1);
   pending.store(true);
+  bool abandoned = false;
   auto abandon = [&](const char* what) {
     const int error = errno;
+    abandoned = true;
     close(fd);
     unlink(temp.c_str());
     pending.store(false);
     fail(path, what, error);
   };
-  size_t written = 0;
-  while (written < contents.size()) {
-    const ssize_t n = ::write(fd, contents.data() + written, contents.size() - written);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      abandon("write failed");
+  const ContentSink sink = [&](std::string_view piece) {
+    size_t written = 0;
+    while (written < piece.size()) {
+      const ssize_t n = ::write(fd, piece.data() + written, piece.size() - written);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        abandon("write failed");
+      }
+      written += static_cast<size_t>(n);
     }
-    written += static_cast<size_t>(n);
+  };
+  try {
+    produce(sink);
+  } catch (...) {
+    if (!abandoned) {  // a throw of the producer's own
+      close(fd);
+      unlink(temp.c_str());
+      pending.store(false);
+    }
+    throw;
   }
   // mkstemp makes the file private; give it the permissions a normally created file gets.
   const mode_t mask = umask(0);

@@ -174,8 +174,9 @@ void write_mesh(const std::string& path, const MeshFile& source, const Vertices&
   if (!U.allFinite()) throw InternalError("refusing to write non-finite positions");
   const MeshFormat format = format_from_extension(path);
   if (format == MeshFormat::gltf || format == MeshFormat::glb) return write_gltf(path, source, U);
-  write_file_atomically(path, format == MeshFormat::obj   ? obj_text(source, U)
-                              : format == MeshFormat::off ? off_text(source, U)
+  if (format == MeshFormat::obj)
+    return write_file_atomically(path, [&](const ContentSink& sink) { write_obj(source, U, sink); });
+  write_file_atomically(path, format == MeshFormat::off   ? off_text(source, U)
                               : format == MeshFormat::stl ? stl_bytes(source, U)
                                                           : ply_bytes(source, U));
 }

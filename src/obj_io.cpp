@@ -66,15 +66,10 @@ void per_vertex_texcoords(MeshFile& mesh, const std::vector<double>& uv,
 
 // An OBJ of what another format gave: positions with their colours (`v x y z r g b`), one
 // texture coordinate and one normal (recomputed) per vertex where the source had them.
-std::string converted_obj(const MeshFile& mesh, const Vertices& U) {
+void write_converted_obj(const MeshFile& mesh, const Vertices& U, const ContentSink& sink) {
   const bool colours = mesh.colours.rows() == U.rows(), texcoords = mesh.texcoords.rows() == U.rows();
-  // An upper bound (numbers of at most 24 characters, indices of 10), so the text is not copied
-  // as it grows.
-  const std::size_t per_vertex = 80 + (colours ? 75 : 0) + (texcoords ? 53 : 0) + (mesh.normals ? 80 : 0);
-  const std::size_t per_corner = 11 * (1 + (texcoords ? 1 : 0) + (mesh.normals ? 1 : 0)) + 1;
-  std::string out;
-  out.reserve(per_vertex * static_cast<std::size_t>(U.rows()) + per_corner * mesh.polygon_corners.size() +
-              3 * static_cast<std::size_t>(mesh.polygon_count()));
+  PieceBuffer pieces(sink);
+  std::string& out = pieces.text;
   for (Eigen::Index i = 0; i < U.rows(); ++i) {
     append_xyz(out, "v", U.row(i));
     if (colours)
@@ -83,6 +78,7 @@ std::string converted_obj(const MeshFile& mesh, const Vertices& U) {
         append_number(out, mesh.colours(i, c));
       }
     out += '\n';
+    pieces.pass_on();
   }
   for (Eigen::Index i = 0; texcoords && i < U.rows(); ++i) {
     out += "vt ";
@@ -90,12 +86,14 @@ std::string converted_obj(const MeshFile& mesh, const Vertices& U) {
     out += ' ';
     append_number(out, mesh.texcoords(i, 1));
     out += '\n';
+    pieces.pass_on();
   }
   if (mesh.normals) {
     const Vertices N = area_weighted_vertex_normals(U, mesh.F);
     for (Eigen::Index i = 0; i < U.rows(); ++i) {
       append_xyz(out, "vn", N.row(i));
       out += '\n';
+      pieces.pass_on();
     }
   }
   for (int p = 0; p < mesh.polygon_count(); ++p) {
@@ -107,8 +105,9 @@ std::string converted_obj(const MeshFile& mesh, const Vertices& U) {
       if (mesh.normals) out += (texcoords ? "/" : "//") + index;
     }
     out += '\n';
+    pieces.pass_on();
   }
-  return out;
+  pieces.finish();
 }
 
 // The corners of one 'f' line (v, v/vt, v//vn or v/vt/vn), each index resolved and checked
@@ -225,19 +224,14 @@ MeshFile read_obj(const std::string& path) {
   return mesh;
 }
 
-std::string obj_text(const MeshFile& mesh, const Vertices& U) {
-  if (mesh.format != MeshFormat::obj) return converted_obj(mesh, U);
-  // Reserved to an upper bound, so that a large file is not copied as the text grows: a `v` or
-  // `vn` line is at most 3 numbers of 24 characters (shortest round trip) and its keyword.
-  std::size_t size = 0;
-  for (std::size_t l = 0; l < mesh.lines.size(); ++l) size += mesh.lines[l].size() + 1;
-  for (const std::string& tail : mesh.vertex_tail) size += tail.size() + 80;
-  std::string out;
-  out.reserve(size + 80 * static_cast<std::size_t>(mesh.normal_count));
+void write_obj(const MeshFile& mesh, const Vertices& U, const ContentSink& sink) {
+  if (mesh.format != MeshFormat::obj) return write_converted_obj(mesh, U, sink);
   const Vertices N = recomputed_normals(mesh, U);
   std::vector<bool> normal_used(mesh.normal_count, false);
   for (int k : mesh.corner_normal)
     if (k >= 0) normal_used[k] = true;
+  PieceBuffer pieces(sink);
+  std::string& out = pieces.text;
   for (size_t l = 0; l < mesh.lines.size(); ++l) {
     if (const int v = mesh.line_vertex[l]; v >= 0) {
       append_xyz(out, "v", U.row(v));
@@ -248,8 +242,9 @@ std::string obj_text(const MeshFile& mesh, const Vertices& U) {
       out += mesh.lines[l];
     }
     out += '\n';
+    pieces.pass_on();
   }
-  return out;
+  pieces.finish();
 }
 
 }  // namespace cubist

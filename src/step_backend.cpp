@@ -35,6 +35,9 @@ public:
     fresh.reset(data_, admm_);
     return fresh.admm;
   }
+  const std::vector<AdmmState>* host_warm_start() const override {
+    return allocated_ ? &buffers_.admm : nullptr;
+  }
   void set_warm_start(const std::vector<AdmmState>& state) override {
     allocate();
     buffers_.admm = state;

@@ -42,6 +42,9 @@ public:
   // coarser level's solution is carried to this mesh).
   virtual std::vector<AdmmState> warm_start() const = 0;
   virtual void set_warm_start(const std::vector<AdmmState>& state) = 0;
+  // The warm start where the backend holds it in host memory already (no copy: at a million
+  // vertices it is 128 MB), else null.
+  virtual const std::vector<AdmmState>* host_warm_start() const { return nullptr; }
   // The rotations of the last run.
   virtual std::vector<Eigen::Matrix3d> rotations() const = 0;
   // "cpu", or the device's name.

@@ -359,9 +359,14 @@ Vertices StylizerEngine::positions() const {
 EnergyTerms StylizerEngine::energy() const {
   // Started from this solver's ADMM state once it has run: at a million vertices that is a
   // few seconds less than refitting from the pure-ARAP rotations, for the same optimum.
-  const EnergyEvaluation e =
-      evaluate_energy(data_, V_, F_, U_, evaluation_admm(),
-                      history_.empty() || coarse_ ? std::vector<AdmmState>{} : backend_->warm_start());
+  if (history_.empty() || coarse_) {
+    const EnergyEvaluation e = evaluate_energy(data_, V_, F_, U_, evaluation_admm());
+    return {e.arap, e.style_term};
+  }
+  // Not `held ? *held : warm_start()`, whose result is a copy either way.
+  const std::vector<AdmmState>* held = backend_->host_warm_start();
+  const EnergyEvaluation e = held ? evaluate_energy(data_, V_, F_, U_, evaluation_admm(), *held)
+                                  : evaluate_energy(data_, V_, F_, U_, evaluation_admm(), backend_->warm_start());
   return {e.arap, e.style_term};
 }
 

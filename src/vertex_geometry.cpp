@@ -56,23 +56,25 @@ Eigen::RowVector3d area_weighted_centroid(const Vertices& V, const Faces& F) {
   return sum;
 }
 
+// Face by face, storing nothing: at a million faces the two arrays of normals were 50 MB.
 int flipped_faces(const Vertices& rest, const Vertices& deformed, const Faces& F) {
-  const Vertices before = face_normals(rest, F), after = face_normals(deformed, F);
   int flipped = 0;
-  for (Eigen::Index f = 0; f < F.rows(); ++f) flipped += before.row(f).dot(after.row(f)) < 0.0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    flipped += doubled_area_normal(rest, F, f).dot(doubled_area_normal(deformed, F, f)) < 0.0;
   return flipped;
 }
 
 double cubeness(const Vertices& V, const Faces& F, const Eigen::Matrix3d& axes,
                 const PolyhedralStyle* style) {
-  const Vertices N = face_normals(V, F);
-  const Eigen::VectorXd A = face_areas(V, F);
-  double weighted = 0.0;
+  double weighted = 0.0, total = 0.0;
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    const Eigen::Vector3d y = axes.transpose() * N.row(f).transpose();
-    weighted += A(f) * (style ? style->support(y) : y.lpNorm<1>());
+    const Eigen::Vector3d n = doubled_area_normal(V, F, f);
+    const double length = n.norm();
+    if (!(length > 0.0)) continue;  // no area, no normal
+    const Eigen::Vector3d y = axes.transpose() * (n / length);
+    weighted += 0.5 * length * (style ? style->support(y) : y.lpNorm<1>());
+    total += 0.5 * length;
   }
-  const double total = A.sum();
   return total > 0.0 ? weighted / total : 0.0;
 }
 
