@@ -134,8 +134,10 @@ GlobalSolver::GlobalSolver(const Eigen::SparseMatrix<double>& L, std::vector<int
   permutation_ = fill_reducing_ordering(L_ff);
   Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P;
   P.indices() = permutation_;
+  // Its lower triangle only: the factorisation reads no other.
   Eigen::SparseMatrix<double> ordered(nf, nf);
-  ordered = L_ff.selfadjointView<Eigen::Lower>().twistedBy(P);
+  ordered.selfadjointView<Eigen::Lower>() = L_ff.selfadjointView<Eigen::Lower>().twistedBy(P);
+  L_ff = Eigen::SparseMatrix<double>();  // not held through the factorisation, its peak
   {
     // Eigen's simplicial factorisation, its factor then handed over and stored by supernodes.
     Factorisation ldlt;

@@ -53,16 +53,23 @@ void StylizerEngine::pin_coarse_level() {
   coarse_->set_pins(vertices, targets.topRows(static_cast<Eigen::Index>(vertices.size())));
 }
 
+// The coarse level is freed as soon as what the fine one needs of it is taken (its rotations
+// carried over, its ADMM state), before the fine level's own buffers are made: at 643k vertices
+// the two would otherwise be resident together.
 void StylizerEngine::take_coarse_solution() {
   const auto start = Clock::now();
   std::vector<LevelSummary> coarse_levels = coarse_->levels();
-  const std::vector<Eigen::Matrix3d> R = prolong_rotations(coarse_link_, F_, coarse_->rotations());
+  std::vector<Eigen::Matrix3d> R = prolong_rotations(coarse_link_, F_, coarse_->rotations());
+  const std::vector<AdmmState> coarse_state = coarse_->backend_->warm_start();
+  const Eigen::VectorXd coarse_scale = coarse_->data_.admm_scale;
+  elapsed_s_ = coarse_->elapsed_s_;
+  coarse_.reset();
   arap_rhs(rhs_, R, b_);
   U_ = V_;
-  solver().solve(b_, U_, V_);
+  solver().solve(b_, U_, V_);  // waits for the factorisation where it still runs
+  return_free_memory();        // the coarse levels' and the factorisation's
   // ADMM starts at the carried rotations, with the coarse vertex's penalty and scaled dual u: every
   // term of a vertex's problem scales with its area, rho among them, while u = y / rho does not.
-  const std::vector<AdmmState> coarse_state = coarse_->backend_->warm_start();
   std::vector<AdmmState> state(V_.rows());
   for (int v = 0; v < static_cast<int>(V_.rows()); ++v) {
     const Eigen::Vector3d z = data_.axes(v).transpose() * (R[v] * data_.normals.row(v).transpose());
@@ -70,11 +77,10 @@ void StylizerEngine::take_coarse_solution() {
     const int c = coarse_link_.seed[v];
     if (c < 0) continue;
     state[v].u = coarse_state[c].u;
-    state[v].rho = coarse_state[c].rho * data_.admm_scale_of(v) / coarse_->data_.admm_scale_of(c);
+    state[v].rho =
+        coarse_state[c].rho * data_.admm_scale_of(v) / (coarse_scale.size() == 0 ? 1.0 : coarse_scale(c));
   }
-  elapsed_s_ = coarse_->elapsed_s_;
-  coarse_.reset();
-  return_free_memory();  // the coarse levels' and the factorisation's, before this level's buffers
+  R = std::vector<Eigen::Matrix3d>();
   backend_->set_warm_start(state);
   const double seconds = seconds_since(start);
   coarse_levels.back().seconds += seconds;
