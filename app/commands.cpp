@@ -159,7 +159,7 @@ int run_stylize(const StylizeArgs& args) {
   report.backend = backend.name;
 
   start = Clock::now();
-  const Weld weld = weld_input(args, mesh);
+  Weld weld = weld_input(args, mesh);
   report.weld = {weld.merged, weld.collapsed_faces, weld.components,
                  args.no_weld ? -1.0 : args.weld_tolerance};
   Stylizer stylizer = [&] {
@@ -171,6 +171,9 @@ int run_stylize(const StylizeArgs& args) {
   }();
   const StylizeControls controls = read_controls(args, mesh, report.options);
   apply_controls(welded_controls(controls, weld, args.input), stylizer);
+  // The Stylizer holds its own copy of the welded mesh; scatter() needs only the weld's map.
+  weld.V = Vertices();
+  weld.F = Faces();
   report.user_pins = static_cast<int>(controls.pins.size());
   report.seconds.setup = seconds_since(start);
 

@@ -100,6 +100,16 @@ Eigen::VectorXi GlobalSolver::fill_reducing_ordering(const Eigen::SparseMatrix<d
 GlobalSolver::GlobalSolver(const Eigen::SparseMatrix<double>& L, std::vector<int> pinned,
                            const Vertices& targets)
     : pinned_(std::move(pinned)) {
+  build(L, nullptr, targets);
+}
+
+GlobalSolver::GlobalSolver(Eigen::SparseMatrix<double>&& L, std::vector<int> pinned, const Vertices& targets)
+    : pinned_(std::move(pinned)) {
+  build(L, &L, targets);
+}
+
+void GlobalSolver::build(const Eigen::SparseMatrix<double>& L, Eigen::SparseMatrix<double>* consumed,
+                         const Vertices& targets) {
   const int n = static_cast<int>(L.rows());
   std::vector<int> reduced(n, 0);  // vertex -> reduced index, or -1 for pinned
   for (int v : pinned_) {
@@ -131,6 +141,7 @@ GlobalSolver::GlobalSolver(const Eigen::SparseMatrix<double>& L, std::vector<int
         L_fp_.insertBack(row, static_cast<Eigen::Index>(k)) = it.value();
   }
   L_fp_.finalize();
+  if (consumed) *consumed = Eigen::SparseMatrix<double>();  // L is in L_ff and L_fp now
   permutation_ = fill_reducing_ordering(L_ff);
   Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P;
   P.indices() = permutation_;

@@ -25,6 +25,8 @@ class GlobalSolver {
 public:
   // Throws InternalError if the reduced system is not positive definite.
   GlobalSolver(const Eigen::SparseMatrix<double>& L, std::vector<int> pinned, const Vertices& targets);
+  // The same, freeing L once its blocks are taken, before the factorisation's peak.
+  GlobalSolver(Eigen::SparseMatrix<double>&& L, std::vector<int> pinned, const Vertices& targets);
 
   // U_f = L_ff^-1 (b_f - L_fp U_p); pinned rows of U are set to their targets. Returns how far
   // the step moved U (max |U_new - U_old| over all coordinates) and how far U now is from `rest`
@@ -49,6 +51,8 @@ private:
   // faster for the same fill.
   static constexpr int nested_dissection_threshold = 50000;
 
+  void build(const Eigen::SparseMatrix<double>& L, Eigen::SparseMatrix<double>* consumed,
+             const Vertices& targets);
   static Eigen::VectorXi fill_reducing_ordering(const Eigen::SparseMatrix<double>& L_ff);
 
   int threads_ = 2;

@@ -4,12 +4,14 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <string>
 
 #include <omp.h>
 
 #include "cotmatrix.h"
 #include "cubist/error.h"
+#include "free_memory.h"
 #include "intrinsic_delaunay.h"
 #include "solver_energy.h"
 #include "timer.h"
@@ -82,12 +84,14 @@ StylizerEngine::StylizerEngine(const Vertices& V, const Faces& F, const StylizeO
 
 StylizerEngine::StylizerEngine(const Vertices& V, const Faces& F, const StylizeOptions& options,
                                const BackendFactory& backend, int depth)
-    : options_(options), V_input_(V), F_(F), depth_(depth) {
+    : options_(options), F_(F), depth_(depth) {
   const auto setup_start = Clock::now();
   options_.validate();
   validate_mesh(V, F);
   frame_ = normalising_frame(V, F);
   referenced_ = referenced_vertices(static_cast<int>(V.rows()), F);
+  for (Eigen::Index i = 0; i < V.rows(); ++i)
+    if (!referenced_(i)) unreferenced_input_.emplace_back(static_cast<int>(i), V.row(i));
   V_ = frame_.to_normalised(V);
   rest_centroid_ = area_weighted_centroid(V_, F_);
   rest_lowest_ = lowest_along_up(V_);
@@ -149,10 +153,17 @@ void StylizerEngine::set_lambda(const Eigen::VectorXd& per_vertex_lambda) {
 
 void StylizerEngine::start_solver_build() {
   if (solver_ || solver_build_.valid()) return;
-  solver_build_ = std::async(std::launch::async, [this, targets = pin_targets(pinned_)] {
+  // The set-up's Laplacian goes to the first build and is freed with it (at 643k vertices it is
+  // some 50 MB); a rebuild, when the pins change, makes it again from the weights.
+  auto L = std::make_shared<Eigen::SparseMatrix<double>>();
+  L->swap(L_);  // Eigen 3.4's SparseMatrix copies on a move
+  solver_build_ = std::async(std::launch::async, [this, targets = pin_targets(pinned_), L]() mutable {
     if (options_.threads > 0) omp_set_num_threads(options_.threads);  // a new thread has its own
     const auto start = Clock::now();
-    auto solver = std::make_unique<GlobalSolver>(L_, pinned_, targets);
+    if (L->rows() == 0 && V_.rows() > 0)
+      *L = cotangent_laplacian(static_cast<int>(V_.rows()), weight_faces(), C_);
+    auto solver = std::make_unique<GlobalSolver>(std::move(*L), pinned_, targets);
+    return_free_memory();  // the factorisation's temporaries, while a coarse level still runs
     solver_build_s_ = seconds_since(start);
     return solver;
   });
@@ -349,8 +360,7 @@ Vertices StylizerEngine::positions() const {
     if (a == StylizeOptions::Anchor::bottom) shift(options_.up_axis) = rest_lowest_ - lowest_along_up(U_);
     U = frame_.to_input(U_.rowwise() + shift);
   }
-  for (Eigen::Index i = 0; i < U.rows(); ++i)
-    if (!referenced_(i)) U.row(i) = V_input_.row(i);
+  for (const auto& [i, position] : unreferenced_input_) U.row(i) = position;
   if (a == StylizeOptions::Anchor::pin)
     for (size_t k = 0; k < user_pins_.size(); ++k) U.row(user_pins_[k]) = user_targets_.row(k);
   return U;
@@ -365,8 +375,9 @@ EnergyTerms StylizerEngine::energy() const {
   }
   // Not `held ? *held : warm_start()`, whose result is a copy either way.
   const std::vector<AdmmState>* held = backend_->host_warm_start();
-  const EnergyEvaluation e = held ? evaluate_energy(data_, V_, F_, U_, evaluation_admm(), *held)
-                                  : evaluate_energy(data_, V_, F_, U_, evaluation_admm(), backend_->warm_start());
+  const EnergyEvaluation e =
+      held ? evaluate_energy(data_, V_, F_, U_, evaluation_admm(), *held)
+           : evaluate_energy(data_, V_, F_, U_, evaluation_admm(), backend_->warm_start());
   return {e.arap, e.style_term};
 }
 

@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -84,7 +85,10 @@ private:
   void restart_acceleration();
 
   StylizeOptions options_;
-  Vertices V_input_, V_, U_, b_;
+  Vertices V_, U_, b_;
+  // The input positions of the vertices no face uses, written back as they came (not a copy of
+  // every position: at a million vertices that is 24 MB).
+  std::vector<std::pair<int, Eigen::RowVector3d>> unreferenced_input_;
   Eigen::RowVector3d rest_centroid_;  // area-weighted, normalised frame
   double rest_lowest_ = 0.0;          // along options.up_axis, normalised frame
   double lowest_along_up(const Vertices& U) const;
@@ -94,7 +98,7 @@ private:
   WeightsInUse weights_;
   Frame frame_;
   Eigen::Array<bool, Eigen::Dynamic, 1> referenced_;
-  Eigen::SparseMatrix<double> L_;
+  Eigen::SparseMatrix<double> L_;  // until the first solver build takes it
   FaceWeights C_;
   std::vector<int> user_pins_;
   Vertices user_targets_;  // input frame
