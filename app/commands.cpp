@@ -248,18 +248,12 @@ int run_energy(const EnergyArgs& args) {
   const Vertices& U = chosen == "input" ? as_input : deformed.V;
   const EnergyEvaluation e = evaluate_energy(V, rest.F, U, Eigen::VectorXd::Constant(V.rows(), args.lambda),
                                              evaluation_admm(), style, {}, weights_option(args.weights));
-  const nlohmann::json out = {{"rest", args.rest},
-                              {"deformed", args.deformed},
-                              {"frame", chosen},
-                              {"vertices", rest.V.rows()},
-                              {"faces", rest.F.rows()},
-                              {"lambda", args.lambda},
-                              {"style", args.style},
-                              {"weights", args.weights},
-                              {"energy", e.energy()},
-                              {"arap", e.arap},
-                              {"l1", e.style_term},
-                              {"cubeness", e.cubeness}};
+  const nlohmann::json out = {{"rest", args.rest},      {"deformed", args.deformed},
+                              {"frame", chosen},        {"vertices", rest.V.rows()},
+                              {"faces", rest.F.rows()}, {"lambda", args.lambda},
+                              {"style", args.style},    {"weights", args.weights},
+                              {"energy", e.energy()},   {"arap", e.arap},
+                              {"l1", e.style_term},     {"cubeness", e.cubeness}};
   std::puts(out.dump(1).c_str());
   return 0;
 }

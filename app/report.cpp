@@ -124,10 +124,10 @@ std::string history_csv(const Stylizer& stylizer) {
       "primal_max,dual_mean,dual_max,local_ms,transfer_ms,global_ms\n";
   for (const IterationRecord& r : stylizer.history()) {
     const std::string change = std::isfinite(r.energy_change) ? format("%.9g", r.energy_change) : "";
-    csv +=
-        format("%d,%.12g,%.12g,%.12g,%.9g,%s,%.6g,%d,%d,%.6g,%.6g,%.6g,%.6g,%.4f,%.4f,%.4f\n", r.iteration,
-               r.energy, r.arap, r.style_term, r.reldV, change.c_str(), r.admm_mean, r.admm_max, r.admm_capped,
-               r.primal_mean, r.primal_max, r.dual_mean, r.dual_max, r.local_ms, r.transfer_ms, r.global_ms);
+    csv += format("%d,%.12g,%.12g,%.12g,%.9g,%s,%.6g,%d,%d,%.6g,%.6g,%.6g,%.6g,%.4f,%.4f,%.4f\n", r.iteration,
+                  r.energy, r.arap, r.style_term, r.reldV, change.c_str(), r.admm_mean, r.admm_max,
+                  r.admm_capped, r.primal_mean, r.primal_max, r.dual_mean, r.dual_max, r.local_ms,
+                  r.transfer_ms, r.global_ms);
   }
   return csv;
 }
@@ -204,7 +204,10 @@ nlohmann::json stats_json(const RunReport& r, const Stylizer& stylizer) {
       {"stop_reason", r.stop_reason},
       {"final_reldV", r.final_reldV},
       {"energy",
-       {{"energy", r.energy.total()}, {"arap", r.energy.arap}, {"l1", r.energy.style_term}, {"frame", "normalized"}}},
+       {{"energy", r.energy.total()},
+        {"arap", r.energy.arap},
+        {"l1", r.energy.style_term},
+        {"frame", "normalized"}}},
       {"cubeness", {{"rest", r.rest_cubeness}, {"result", r.result_cubeness}}},
       {"weights",
        {{"scheme", to_string(stylizer.weights().scheme)},

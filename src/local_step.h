@@ -39,7 +39,7 @@ LocalStepData local_step_data(const Vertices& V, const Faces& F, const Eigen::Sp
 struct LocalStepBuffers {
   std::vector<Eigen::Matrix3d> rotations;        // R_i
   std::vector<AdmmState> admm;                   // warm-start state z, u, rho
-  Eigen::VectorXd arap, style_term;                      // per-vertex energy terms at the current U and R
+  Eigen::VectorXd arap, style_term;              // per-vertex energy terms at the current U and R
   Eigen::VectorXi iterations;                    // ADMM iterations
   Eigen::Array<bool, Eigen::Dynamic, 1> capped;  // hit the iteration cap
   Eigen::VectorXd primal, dual;                  // last ADMM residuals

@@ -31,7 +31,8 @@ inline void check_refused(const std::string& arguments, const std::string& expec
 // `cubist stylize sample` with `options` is refused with `expected`, and writes nothing.
 inline void check_option_refused(const TempDir& dir, const std::string& sample, const std::string& options,
                                  const std::string& expected) {
-  check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' " + options, expected, dir.file("x.obj"));
+  check_refused("stylize '" + sample + "' -o '" + dir.file("x.obj") + "' " + options, expected,
+                dir.file("x.obj"));
 }
 
 // `option` given a file holding `contents` is refused with `expected` (the file is bad.txt).

@@ -12,15 +12,14 @@
 #include "cli_checks.h"
 #include "test_files.h"
 
+using cubist::testing::check_bad_control_file;
+using cubist::testing::check_refused;
+using cubist::testing::line_count;
 using cubist::testing::read_text;
 using cubist::testing::Run;
 using cubist::testing::run_cubist;
 using cubist::testing::TempDir;
 using cubist::testing::write_text;
-using cubist::testing::check_bad_control_file;
-using cubist::testing::check_refused;
-using cubist::testing::line_count;
-
 
 TEST_CASE("help and version exit 0") {
   for (const char* arguments :

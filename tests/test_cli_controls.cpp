@@ -13,16 +13,15 @@
 #include "cli_checks.h"
 #include "test_files.h"
 
+using cubist::testing::check_bad_control_file;
+using cubist::testing::check_option_refused;
+using cubist::testing::check_refused;
+using cubist::testing::line_count;
 using cubist::testing::read_text;
 using cubist::testing::Run;
 using cubist::testing::run_cubist;
 using cubist::testing::TempDir;
 using cubist::testing::write_text;
-using cubist::testing::check_bad_control_file;
-using cubist::testing::check_option_refused;
-using cubist::testing::check_refused;
-using cubist::testing::line_count;
-
 
 TEST_CASE("stopping rules, the CSV log, per-vertex lambda and the warm start switch") {
   TempDir dir;
@@ -289,4 +288,3 @@ TEST_CASE(
           .exit_code == 0);
   CHECK(nlohmann::json::parse(read_text(stats))["weights"]["scheme"] == "cotan");
 }
-

@@ -227,4 +227,3 @@ TEST_CASE("binary big-endian PLY: read, and written back big-endian byte for byt
   CHECK(reading_error(dir.file("cut.ply"), bytes.substr(0, bytes.size() - 3))
             .find("ends inside the face data") != std::string::npos);
 }
-

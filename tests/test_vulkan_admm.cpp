@@ -68,13 +68,13 @@ std::vector<Case> hard_cases() {
   const Eigen::Vector3d diagonal = Eigen::Vector3d::Ones().normalized();
   for (int k = 0; k < 8; ++k) {
     for (const double weight : {0.0, 0.02, 0.2, 1.0, 30.0}) {
-      add(covariance(1.0, 0.8, 0.5), unit(), weight);         // a typical vertex
-      add(covariance(1.0, 0.6, 0.0), unit(), weight);         // flat: every edge in one plane
-      add(covariance(1.0, 0.5, 0.2), diagonal, weight);       // the normal farthest from an axis
+      add(covariance(1.0, 0.8, 0.5), unit(), weight);                    // a typical vertex
+      add(covariance(1.0, 0.6, 0.0), unit(), weight);                    // flat: every edge in one plane
+      add(covariance(1.0, 0.5, 0.2), diagonal, weight);                  // the normal farthest from an axis
       add(covariance(1.0, 0.7, 0.3), Eigen::Vector3d::UnitY(), weight);  // already on an axis
     }
-    add(covariance(1.0, 0.0, 0.0), unit(), 0.2, false);  // a line of edges: R is not unique
-    add(Eigen::Matrix3d::Zero(), unit(), 0.2, false);    // no edges at all
+    add(covariance(1.0, 0.0, 0.0), unit(), 0.2, false);            // a line of edges: R is not unique
+    add(Eigen::Matrix3d::Zero(), unit(), 0.2, false);              // no edges at all
     add(covariance(1.0, 0.7, 0.4), Eigen::Vector3d::Zero(), 0.2);  // no normal: pure ARAP
   }
   const size_t plain = cases.size();
@@ -136,7 +136,8 @@ std::vector<Fit> gpu_fits(const vk::Context& context, const std::vector<Case>& c
   set.bind(2, polyhedron);
   const gpu::LocalStepPush push = vk::admm_push(p, style, cases.size());
   const vk::Kernel kernel(context, std::span<const uint32_t>(admm_test_spirv), set, sizeof(push));
-  const uint32_t groups = static_cast<uint32_t>((cases.size() + gpu::kWorkgroupSize - 1) / gpu::kWorkgroupSize);
+  const uint32_t groups =
+      static_cast<uint32_t>((cases.size() + gpu::kWorkgroupSize - 1) / gpu::kWorkgroupSize);
   vk::run_once(context, [&](VkCommandBuffer commands) { kernel.record(commands, set, &push, groups); });
   std::vector<gpu::vec4> result(9 * cases.size());
   vk::read_buffer(context, out, result.data(), result.size() * sizeof(gpu::vec4));
@@ -148,7 +149,8 @@ std::vector<Fit> gpu_fits(const vk::Context& context, const std::vector<Case>& c
   std::vector<Fit> fits;
   for (size_t k = 0; k < cases.size(); ++k) {
     const size_t base = 9 * k;
-    gpu::AdmmState s{result[base + 3], result[base + 4], result[base + 5], result[base + 6], result[base + 7]};
+    gpu::AdmmState s{result[base + 3], result[base + 4], result[base + 5], result[base + 6],
+                     result[base + 7]};
     const gpu::vec4 outcome = result[base + 8];
     fits.push_back({rows(base), vk::from_gpu(s), static_cast<int>(outcome.x), outcome.y != 0.0f});
   }
@@ -190,12 +192,12 @@ void check_agreement(const vk::Context& context, const StyleFrame& style) {
     if (c.style_weight > 5.0 * c.S.norm()) continue;
     ++compared;
     const double gap = std::abs(objective(c, g.R, style) - objective(c, cpu.R, style));
-    same += gap <= 1e-5 * size && std::abs(g.iterations - cpu.iterations) <= 2 && g.converged == cpu.converged &&
-            (!c.unique || (g.R - cpu.R).cwiseAbs().maxCoeff() < 1e-4);
+    same += gap <= 1e-5 * size && std::abs(g.iterations - cpu.iterations) <= 2 &&
+            g.converged == cpu.converged && (!c.unique || (g.R - cpu.R).cwiseAbs().maxCoeff() < 1e-4);
     other_minimum += gap > 2e-3 * size;
   }
   MESSAGE(same << " of " << compared << " vertices end where the CPU does; " << other_minimum
-                << " in another minimum");
+               << " in another minimum");
   CHECK(same >= 0.95 * compared);
   CHECK(other_minimum <= compared / 100);
   // One iteration from the same start: the same step, not only the same end.
@@ -232,7 +234,8 @@ TEST_CASE("the GLSL ADMM agrees with src/admm.h: polyhedral styles") {
   if (!context) return;
   for (const char* name : {"octahedron", "dodecahedron"}) {
     CAPTURE(name);
-    check_agreement(*context, StyleFrame{Eigen::Matrix3d::Identity(), Eigen::Vector3d::Ones(), named_style(name)});
+    check_agreement(*context,
+                    StyleFrame{Eigen::Matrix3d::Identity(), Eigen::Vector3d::Ones(), named_style(name)});
   }
 }
 

@@ -61,9 +61,8 @@ PreviewWindow::PreviewWindow(int width, int height, const std::string& title, co
   pipeline_ = std::make_unique<MeshPipeline>(*context_, format_.format, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR);
   commands_ = allocate_command_buffer(*context_);
   VkSemaphoreCreateInfo semaphore{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
-  acquired_ = make_owned<Semaphore>(d, [&](VkSemaphore* made) {
-    VK_CHECK(vkCreateSemaphore(d, &semaphore, nullptr, made));
-  });
+  acquired_ = make_owned<Semaphore>(
+      d, [&](VkSemaphore* made) { VK_CHECK(vkCreateSemaphore(d, &semaphore, nullptr, made)); });
   VkFenceCreateInfo fence{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
   fence.flags = VK_FENCE_CREATE_SIGNALED_BIT;
   done_ = make_owned<Fence>(d, [&](VkFence* made) { VK_CHECK(vkCreateFence(d, &fence, nullptr, made)); });
@@ -79,7 +78,8 @@ void PreviewWindow::listen() {
   GLFWwindow* window = window_.get();
   glfwSetWindowUserPointer(window, this);
   glfwSetKeyCallback(window, [](GLFWwindow* w, int key, int, int action, int mods) {
-    if ((action == GLFW_PRESS || action == GLFW_REPEAT) && owner(w).input_.key) owner(w).input_.key(key, mods);
+    if ((action == GLFW_PRESS || action == GLFW_REPEAT) && owner(w).input_.key)
+      owner(w).input_.key(key, mods);
   });
   glfwSetMouseButtonCallback(window, [](GLFWwindow* w, int button, int action, int) {
     if (button != GLFW_MOUSE_BUTTON_LEFT) return;
@@ -103,7 +103,8 @@ void PreviewWindow::listen() {
 VkSurfaceFormatKHR PreviewWindow::surface_format() const {
   const VkPhysicalDevice physical = context_->physical_device();
   VkBool32 presents = VK_FALSE;
-  VK_CHECK(vkGetPhysicalDeviceSurfaceSupportKHR(physical, context_->queue_family(), surface_.get(), &presents));
+  VK_CHECK(
+      vkGetPhysicalDeviceSurfaceSupportKHR(physical, context_->queue_family(), surface_.get(), &presents));
   if (!presents) throw VulkanUnavailable(context_->info().name + " cannot present to this window");
   uint32_t format_count = 0;
   VK_CHECK(vkGetPhysicalDeviceSurfaceFormatsKHR(physical, surface_.get(), &format_count, nullptr));
@@ -153,9 +154,8 @@ void PreviewWindow::create_swapchain() {
     }
   info.presentMode = VK_PRESENT_MODE_FIFO_KHR;  // always there; the solver runs on its own thread
   info.clipped = VK_TRUE;
-  swapchain_ = make_owned<Swapchain>(d, [&](VkSwapchainKHR* made) {
-    VK_CHECK(vkCreateSwapchainKHR(d, &info, nullptr, made));
-  });
+  swapchain_ = make_owned<Swapchain>(
+      d, [&](VkSwapchainKHR* made) { VK_CHECK(vkCreateSwapchainKHR(d, &info, nullptr, made)); });
   uint32_t count = 0;
   VK_CHECK(vkGetSwapchainImagesKHR(d, swapchain_.get(), &count, nullptr));
   images_.resize(count);
@@ -170,9 +170,8 @@ void PreviewWindow::create_swapchain() {
     view.viewType = VK_IMAGE_VIEW_TYPE_2D;
     view.format = format_.format;
     view.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-    views_.push_back(make_owned<ImageView>(d, [&](VkImageView* made) {
-      VK_CHECK(vkCreateImageView(d, &view, nullptr, made));
-    }));
+    views_.push_back(make_owned<ImageView>(
+        d, [&](VkImageView* made) { VK_CHECK(vkCreateImageView(d, &view, nullptr, made)); }));
     const VkImageView attachments[2] = {views_.back().get(), depth_->view()};
     VkFramebufferCreateInfo framebuffer{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
     framebuffer.renderPass = pipeline_->pass();
@@ -181,12 +180,10 @@ void PreviewWindow::create_swapchain() {
     framebuffer.width = extent_.width;
     framebuffer.height = extent_.height;
     framebuffer.layers = 1;
-    framebuffers_.push_back(make_owned<Framebuffer>(d, [&](VkFramebuffer* made) {
-      VK_CHECK(vkCreateFramebuffer(d, &framebuffer, nullptr, made));
-    }));
-    rendered_.push_back(make_owned<Semaphore>(d, [&](VkSemaphore* made) {
-      VK_CHECK(vkCreateSemaphore(d, &semaphore, nullptr, made));
-    }));
+    framebuffers_.push_back(make_owned<Framebuffer>(
+        d, [&](VkFramebuffer* made) { VK_CHECK(vkCreateFramebuffer(d, &framebuffer, nullptr, made)); }));
+    rendered_.push_back(make_owned<Semaphore>(
+        d, [&](VkSemaphore* made) { VK_CHECK(vkCreateSemaphore(d, &semaphore, nullptr, made)); }));
   }
 }
 
@@ -226,7 +223,8 @@ void transition(VkCommandBuffer commands, VkImage image, VkImageLayout from, VkI
 }  // namespace
 
 void PreviewWindow::set_mesh(const std::vector<float>& corners) {
-  VK_CHECK(vkWaitForFences(context_->device(), 1, done_.address(), VK_TRUE, UINT64_MAX));  // the buffer is free
+  VK_CHECK(
+      vkWaitForFences(context_->device(), 1, done_.address(), VK_TRUE, UINT64_MAX));  // the buffer is free
   const size_t count = corners.size() / kFloatsPerCorner;
   if (count > corner_capacity_ || !corners_.handle()) {
     corner_capacity_ = std::max<size_t>(count, 1);
@@ -249,7 +247,8 @@ void PreviewWindow::draw(const Eigen::AlignedBox3d& framing, RenderOptions view,
     create_swapchain();
     if (!swapchain_) return;
   }
-  VK_CHECK(vkWaitForFences(d, 1, done_.address(), VK_TRUE, UINT64_MAX));  // the last frame is done with the buffers
+  VK_CHECK(vkWaitForFences(d, 1, done_.address(), VK_TRUE,
+                           UINT64_MAX));  // the last frame is done with the buffers
   uint32_t index = 0;
   const VkResult acquired =
       vkAcquireNextImageKHR(d, swapchain_.get(), UINT64_MAX, acquired_.get(), VK_NULL_HANDLE, &index);
@@ -283,16 +282,16 @@ void PreviewWindow::draw(const Eigen::AlignedBox3d& framing, RenderOptions view,
     VkBufferImageCopy copy{};
     copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     copy.imageExtent = {extent_.width, extent_.height, 1};
-    vkCmdCopyImageToBuffer(commands, images_[index], VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, pixels.handle(),
-                           1, &copy);
+    vkCmdCopyImageToBuffer(commands, images_[index], VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, pixels.handle(), 1,
+                           &copy);
     transition(commands, images_[index], VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
                VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_ACCESS_TRANSFER_READ_BIT, 0,
                VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
     VkMemoryBarrier host{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
     host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
     host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-    vkCmdPipelineBarrier(commands, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &host,
-                         0, nullptr, 0, nullptr);
+    vkCmdPipelineBarrier(commands, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &host, 0,
+                         nullptr, 0, nullptr);
   }
   VK_CHECK(vkEndCommandBuffer(commands));
   const VkPipelineStageFlags wait_stage = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;

@@ -81,7 +81,7 @@ private:
   std::unique_ptr<MeshPipeline> pipeline_;
   Swapchain swapchain_;
   VkExtent2D extent_{0, 0};
-  bool copyable_ = false;  // the swapchain images can be copied from (screenshots)
+  bool copyable_ = false;        // the swapchain images can be copied from (screenshots)
   std::vector<VkImage> images_;  // the swapchain's own
   std::vector<ImageView> views_;
   std::vector<Framebuffer> framebuffers_;

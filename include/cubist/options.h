@@ -94,8 +94,8 @@ const char* to_string(StopReason reason);
 // Sums over the vertices of one local step, as every backend reports them: the first part of
 // an IterationRecord.
 struct LocalStepSums {
-  double arap = 0.0, style_term = 0.0;  // the energy's two terms at the step's positions and rotations
-  double admm_mean = 0.0;       // ADMM iterations per vertex
+  double arap = 0.0, style_term = 0.0;         // the energy's two terms at the step's positions and rotations
+  double admm_mean = 0.0;                      // ADMM iterations per vertex
   int admm_max = 0, admm_capped = 0;           // the most, and how many vertices hit the cap
   double primal_mean = 0.0, primal_max = 0.0;  // last ADMM residuals r = |z - R n| per vertex
   double dual_mean = 0.0, dual_max = 0.0;      // and s = rho |z - z_prev|
