@@ -21,14 +21,19 @@ double style_energy(const LocalStepData& data, int i, const Eigen::Matrix3d& R) 
   return data.style_weight(i) * data.style.weights.dot(y.cwiseAbs());
 }
 
+std::vector<AdmmState> initial_admm_states(const LocalStepData& data, const AdmmParameters& p) {
+  std::vector<AdmmState> states(data.normals.rows());
+  // z = A^T n: the split variable lives in the cube's frame.
+  for (int i = 0; i < static_cast<int>(states.size()); ++i)
+    states[i] = initial_admm_state(data.axes(i).transpose() * data.normals.row(i).transpose(), p,
+                                   data.admm_scale_of(i));
+  return states;
+}
+
 void LocalStepBuffers::reset(const LocalStepData& data, const AdmmParameters& p) {
   const Eigen::Index n = data.normals.rows();
   rotations.assign(n, Eigen::Matrix3d::Identity());
-  admm.resize(n);
-  // z = A^T n: the split variable lives in the cube's frame.
-  for (Eigen::Index i = 0; i < n; ++i)
-    admm[i] = initial_admm_state(data.axes(static_cast<int>(i)).transpose() * data.normals.row(i).transpose(),
-                                 p, data.admm_scale_of(static_cast<int>(i)));
+  admm = initial_admm_states(data, p);
   arap = style_term = primal = dual = Eigen::VectorXd::Zero(n);
   iterations = Eigen::VectorXi::Zero(n);
   capped = Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(n, false);

@@ -35,6 +35,9 @@ double style_energy(const LocalStepData& data, int i, const Eigen::Matrix3d& R);
 LocalStepData local_step_data(const Vertices& V, const Faces& F, const Eigen::SparseMatrix<double>& L,
                               double lambda);
 
+// Every vertex's deterministic ADMM start (z = A^T n, u = 0, rho0 times its scale).
+std::vector<AdmmState> initial_admm_states(const LocalStepData& data, const AdmmParameters& p);
+
 // Per-vertex results of one local step. Allocated once; a step overwrites them.
 struct LocalStepBuffers {
   std::vector<Eigen::Matrix3d> rotations;        // R_i

@@ -30,10 +30,7 @@ public:
   void style_weight_changed() override {}  // local_step() reads it every run
 
   std::vector<AdmmState> warm_start() const override {
-    if (allocated_) return buffers_.admm;
-    LocalStepBuffers fresh;
-    fresh.reset(data_, admm_);
-    return fresh.admm;
+    return allocated_ ? buffers_.admm : initial_admm_states(data_, admm_);
   }
   const std::vector<AdmmState>* host_warm_start() const override {
     return allocated_ ? &buffers_.admm : nullptr;

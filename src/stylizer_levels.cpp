@@ -61,7 +61,9 @@ void StylizerEngine::take_coarse_solution() {
   std::vector<LevelSummary> coarse_levels = coarse_->levels();
   std::vector<Eigen::Matrix3d> R = prolong_rotations(coarse_link_, F_, coarse_->rotations());
   const std::vector<AdmmState> coarse_state = coarse_->backend_->warm_start();
-  const Eigen::VectorXd coarse_scale = coarse_->data_.admm_scale;
+  std::vector<double> coarse_scale(coarse_state.size());
+  for (size_t c = 0; c < coarse_scale.size(); ++c)
+    coarse_scale[c] = coarse_->data_.admm_scale_of(static_cast<int>(c));
   elapsed_s_ = coarse_->elapsed_s_;
   coarse_.reset();
   arap_rhs(rhs_, R, b_);
@@ -77,8 +79,7 @@ void StylizerEngine::take_coarse_solution() {
     const int c = coarse_link_.seed[v];
     if (c < 0) continue;
     state[v].u = coarse_state[c].u;
-    state[v].rho =
-        coarse_state[c].rho * data_.admm_scale_of(v) / (coarse_scale.size() == 0 ? 1.0 : coarse_scale(c));
+    state[v].rho = coarse_state[c].rho * data_.admm_scale_of(v) / coarse_scale[c];
   }
   R = std::vector<Eigen::Matrix3d>();
   backend_->set_warm_start(state);

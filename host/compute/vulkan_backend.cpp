@@ -109,11 +109,7 @@ void VulkanBackend::create_timestamps() {
 
 // The deterministic start z = A^T n, u = 0, rho = rho0 (times the vertex's scale), V = I.
 std::vector<gpu::AdmmState> VulkanBackend::initial_state() const {
-  std::vector<AdmmState> state(n_);
-  for (int i = 0; i < n_; ++i)
-    state[i] = initial_admm_state(data_.axes(i).transpose() * data_.normals.row(i).transpose(), admm_,
-                                  data_.admm_scale_of(i));
-  return to_gpu(state);
+  return to_gpu(initial_admm_states(data_, admm_));
 }
 
 std::vector<gpu::AdmmState> VulkanBackend::to_gpu(const std::vector<AdmmState>& state) const {
