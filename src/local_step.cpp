@@ -1,7 +1,10 @@
 #include "local_step.h"
 
 #include <algorithm>
+#include <string>
+#include <utility>
 
+#include "cubist/error.h"
 #include "vertex_geometry.h"
 
 namespace cubist {
@@ -31,9 +34,16 @@ std::vector<AdmmState> initial_admm_states(const LocalStepData& data, const Admm
 }
 
 void LocalStepBuffers::reset(const LocalStepData& data, const AdmmParameters& p) {
+  reset(data, initial_admm_states(data, p));
+}
+
+void LocalStepBuffers::reset(const LocalStepData& data, std::vector<AdmmState> warm_start) {
   const Eigen::Index n = data.normals.rows();
+  if (static_cast<Eigen::Index>(warm_start.size()) != n)
+    throw InternalError("a warm start of " + std::to_string(warm_start.size()) + " states for " +
+                        std::to_string(n) + " vertices");
   rotations.assign(n, Eigen::Matrix3d::Identity());
-  admm = initial_admm_states(data, p);
+  admm = std::move(warm_start);
   arap = style_term = primal = dual = Eigen::VectorXd::Zero(n);
   iterations = Eigen::VectorXi::Zero(n);
   capped = Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(n, false);

@@ -48,6 +48,9 @@ struct LocalStepBuffers {
   Eigen::VectorXd primal, dual;                  // last ADMM residuals
 
   void reset(const LocalStepData& data, const AdmmParameters& p);  // deterministic start
+  // The same buffers with `admm` as the warm start (one state per vertex), without making the
+  // deterministic one first.
+  void reset(const LocalStepData& data, std::vector<AdmmState> warm_start);
 };
 
 // S_pre_i = sum over E_i of w d e^T at positions U.

@@ -86,7 +86,6 @@ MeshFile read_off(const std::string& path) {
         reader.fail(line, "vertex index " + std::to_string(v) + " out of range (the file has " +
                               std::to_string(n) + " vertices)");
       mesh.polygon_corners.push_back(static_cast<int>(v));
-      mesh.corner_normal.push_back(-1);
     }
     mesh.polygon_offsets.push_back(static_cast<int>(mesh.polygon_corners.size()));
   }
@@ -267,7 +266,6 @@ MeshFile make_mesh_file(const Vertices& V, const Faces& F) {
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     for (int k = 0; k < 3; ++k) {
       mesh.polygon_corners.push_back(F(f, k));
-      mesh.corner_normal.push_back(-1);
     }
     mesh.polygon_offsets.push_back(static_cast<int>(mesh.polygon_corners.size()));
   }

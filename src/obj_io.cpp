@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "text_reader.h"
 #include "vertex_geometry.h"
@@ -17,6 +18,7 @@ long resolve_index(long index, long count) { return index < 0 ? count + index : 
 // name; a normal no corner names is written as it was read.
 Vertices recomputed_normals(const MeshFile& mesh, const Vertices& U) {
   Vertices N = Vertices::Zero(mesh.normal_count, 3);
+  if (mesh.corner_normal.empty()) return N;
   for (int p = 0; p < mesh.polygon_count(); ++p) {
     Eigen::RowVector3d area_normal = Eigen::RowVector3d::Zero();
     const int begin = mesh.polygon_offsets[p], end = mesh.polygon_offsets[p + 1];
@@ -32,6 +34,27 @@ Vertices recomputed_normals(const MeshFile& mesh, const Vertices& U) {
     if (length > 0.0) N.row(i) /= length;
   }
   return N;
+}
+
+std::vector<bool> named_normals(const MeshFile& mesh) {
+  std::vector<bool> named(mesh.normal_count, false);
+  for (int k : mesh.corner_normal)
+    if (k >= 0) named[k] = true;
+  return named;
+}
+
+// The text of a `vn` line that a corner names is never written (its normal is recomputed), so
+// it is not kept either; at 643k vertices with one normal each that is 26 MB.
+void drop_named_normal_text(MeshFile& mesh) {
+  if (mesh.corner_normal.empty()) return;
+  const std::vector<bool> named = named_normals(mesh);
+  TextLines kept;
+  kept.reserve(mesh.lines.size(), mesh.lines.characters());
+  int normal = 0;
+  for (size_t l = 0; l < mesh.lines.size(); ++l)
+    kept.push_back(mesh.line_kind[l] == MeshFile::Line::normal && named[normal++] ? std::string_view()
+                                                                                  : mesh.lines[l]);
+  mesh.lines = std::move(kept);
 }
 
 // An OBJ's texture coordinates are per corner; other formats hold one per vertex, which they
@@ -143,7 +166,10 @@ void read_face(const TextReader& reader, const std::vector<std::string_view>& to
                                 std::to_string(mesh.normal_count) + " so far)");
       }
     }
-    mesh.corner_normal.push_back(static_cast<int>(normal));
+    if (normal >= 0 || !mesh.corner_normal.empty()) {  // -1 for the corners before the first
+      mesh.corner_normal.resize(mesh.polygon_corners.size() - 1, -1);
+      mesh.corner_normal.push_back(static_cast<int>(normal));
+    }
     corner_texcoord.push_back(texcoord);
   }
 }
@@ -163,8 +189,7 @@ MeshFile read_obj(const std::string& path) {
   std::vector<int> polygon_line;  // for error messages found after the whole file is read
   long texcoord_count = 0;
   mesh.polygon_offsets.push_back(0);
-  mesh.line_vertex.assign(lines.size(), -1);
-  mesh.line_normal.assign(lines.size(), -1);
+  mesh.line_kind.assign(lines.size(), MeshFile::Line::other);
   mesh.lines.reserve(lines.size(), 0);
   for (size_t l = 0; l < lines.size(); ++l) {
     const int line = static_cast<int>(l) + 1;
@@ -184,11 +209,12 @@ MeshFile read_obj(const std::string& path) {
       else
         all_coloured = false;
       const size_t tail = tokens[3].data() + tokens[3].size() - lines[l].data();
-      mesh.line_vertex[l] = static_cast<int>(mesh.vertex_tail.size());
-      mesh.vertex_tail.emplace_back(lines[l].substr(tail));
+      mesh.line_kind[l] = MeshFile::Line::vertex;
+      mesh.vertex_tail.push_back(lines[l].substr(tail));
     } else if (keyword == "vn") {
       if (tokens.size() < 4) reader.fail(line, "a normal needs three coordinates");
-      mesh.line_normal[l] = mesh.normal_count++;
+      mesh.line_kind[l] = MeshFile::Line::normal;
+      ++mesh.normal_count;
     } else if (keyword == "vt") {
       if (tokens.size() < 2) reader.fail(line, "a texture coordinate needs a value");
       uv.push_back(reader.number(tokens[1], line, "texture coordinate"));
@@ -214,6 +240,7 @@ MeshFile read_obj(const std::string& path) {
   if (mesh.polygon_count() == 0) reader.fail("no faces");
   mesh.V = Eigen::Map<const Vertices>(xyz.data(), n, 3);
   mesh.normals = mesh.normal_count > 0;
+  drop_named_normal_text(mesh);
   per_vertex_texcoords(mesh, uv, corner_texcoord);
   if (all_coloured && n > 0) {
     mesh.colours = Eigen::Map<const Vertices>(rgb.data(), n, 3);
@@ -227,17 +254,16 @@ MeshFile read_obj(const std::string& path) {
 void write_obj(const MeshFile& mesh, const Vertices& U, const ContentSink& sink) {
   if (mesh.format != MeshFormat::obj) return write_converted_obj(mesh, U, sink);
   const Vertices N = recomputed_normals(mesh, U);
-  std::vector<bool> normal_used(mesh.normal_count, false);
-  for (int k : mesh.corner_normal)
-    if (k >= 0) normal_used[k] = true;
+  const std::vector<bool> named = named_normals(mesh);
   PieceBuffer pieces(sink);
   std::string& out = pieces.text;
+  int vertex = 0, normal = 0;
   for (size_t l = 0; l < mesh.lines.size(); ++l) {
-    if (const int v = mesh.line_vertex[l]; v >= 0) {
-      append_xyz(out, "v", U.row(v));
-      out += mesh.vertex_tail[v];
-    } else if (const int k = mesh.line_normal[l]; k >= 0 && normal_used[k]) {
-      append_xyz(out, "vn", N.row(k));
+    if (mesh.line_kind[l] == MeshFile::Line::vertex) {
+      append_xyz(out, "v", U.row(vertex));
+      out += mesh.vertex_tail[vertex++];
+    } else if (mesh.line_kind[l] == MeshFile::Line::normal && named[normal++]) {
+      append_xyz(out, "vn", N.row(normal - 1));
     } else {
       out += mesh.lines[l];
     }

@@ -306,7 +306,6 @@ void read_faces(const std::string& path, const PlyData& data, int n, MeshFile& m
         throw InputError(path + ": face " + std::to_string(f) + " has vertex index " + number_text(v) +
                          ", not a whole number");
       mesh.polygon_corners.push_back(static_cast<int>(v));
-      mesh.corner_normal.push_back(-1);
     }
     mesh.polygon_offsets.push_back(static_cast<int>(mesh.polygon_corners.size()));
   }

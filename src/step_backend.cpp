@@ -1,6 +1,7 @@
 #include "step_backend.h"
 
 #include <string>
+#include <utility>
 
 #include "global_step.h"
 
@@ -35,9 +36,13 @@ public:
   const std::vector<AdmmState>* host_warm_start() const override {
     return allocated_ ? &buffers_.admm : nullptr;
   }
-  void set_warm_start(const std::vector<AdmmState>& state) override {
-    allocate();
-    buffers_.admm = state;
+  void set_warm_start(std::vector<AdmmState> state) override {
+    if (allocated_) {
+      buffers_.admm = std::move(state);
+      return;
+    }
+    buffers_.reset(data_, std::move(state));
+    allocated_ = true;
   }
 
   std::vector<Eigen::Matrix3d> rotations() const override {

@@ -39,9 +39,10 @@ public:
   // input.local.style_weight changed (lambda did): the warm start is kept.
   virtual void style_weight_changed() = 0;
   // The warm start as it is now, one state per vertex, and a replacement for it (as when a
-  // coarser level's solution is carried to this mesh).
+  // coarser level's solution is carried to this mesh). Taken by value, so that a caller that
+  // moves it in leaves one copy resident, not two (at a million vertices each is 128 MB).
   virtual std::vector<AdmmState> warm_start() const = 0;
-  virtual void set_warm_start(const std::vector<AdmmState>& state) = 0;
+  virtual void set_warm_start(std::vector<AdmmState> state) = 0;
   // The warm start where the backend holds it in host memory already (no copy: at a million
   // vertices it is 128 MB), else null.
   virtual const std::vector<AdmmState>* host_warm_start() const { return nullptr; }

@@ -15,7 +15,6 @@ constexpr size_t kHeaderBytes = 80, kTriangleBytes = 50;
 void add_triangle(MeshFile& mesh) {
   for (int k = 0; k < 3; ++k) {
     mesh.polygon_corners.push_back(static_cast<int>(mesh.polygon_corners.size()));
-    mesh.corner_normal.push_back(-1);
   }
   mesh.polygon_offsets.push_back(static_cast<int>(mesh.polygon_corners.size()));
 }

@@ -248,6 +248,13 @@ const IterationRecord& StylizerEngine::step() {
     record.global_ms += ms;
     elapsed_s_ += ms / 1e3;
   }
+  // A level that stops lets Anderson's history go (2m + 3 copies of the positions: at 643k
+  // vertices 140 MB, resident while the result is written and measured). Should the caller step
+  // on, the first step makes it again, empty, as after any change of lambda, axes or pins.
+  if (stop_ != StopReason::running) {
+    anderson_.reset();
+    anderson_x_ = Vertices();
+  }
   level_seconds_ += (record.local_ms + record.global_ms) / 1e3;
   history_.push_back(record);
   return history_.back();

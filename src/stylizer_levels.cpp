@@ -1,6 +1,7 @@
 // The coarse-to-fine part of the StylizerEngine: the simplified level below this one, the controls it
 // is given, and the solution taken from it.
 #include <algorithm>
+#include <utility>
 
 #include "free_memory.h"
 #include "stylizer_engine.h"
@@ -66,10 +67,13 @@ void StylizerEngine::take_coarse_solution() {
     coarse_scale[c] = coarse_->data_.admm_scale_of(static_cast<int>(c));
   elapsed_s_ = coarse_->elapsed_s_;
   coarse_.reset();
+  // Now, not once the solve below has waited for the factorisation: that runs on a thread of its
+  // own, whose allocations come from another heap and cannot reuse what the coarse level left.
+  return_free_memory();
   arap_rhs(rhs_, R, b_);
   U_ = V_;
   solver().solve(b_, U_, V_);  // waits for the factorisation where it still runs
-  return_free_memory();        // the coarse levels' and the factorisation's
+  return_free_memory();        // the factorisation's, and what the first solve left
   // ADMM starts at the carried rotations, with the coarse vertex's penalty and scaled dual u: every
   // term of a vertex's problem scales with its area, rho among them, while u = y / rho does not.
   std::vector<AdmmState> state(V_.rows());
@@ -82,7 +86,7 @@ void StylizerEngine::take_coarse_solution() {
     state[v].rho = coarse_state[c].rho * data_.admm_scale_of(v) / coarse_scale[c];
   }
   R = std::vector<Eigen::Matrix3d>();
-  backend_->set_warm_start(state);
+  backend_->set_warm_start(std::move(state));
   const double seconds = seconds_since(start);
   coarse_levels.back().seconds += seconds;
   elapsed_s_ += seconds;

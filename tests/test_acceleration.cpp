@@ -238,3 +238,26 @@ TEST_CASE("coarse levels: none below their smallest size, and a control changed 
   CHECK(a.converged());
   CHECK(a.levels().front().stop != StopReason::running);
 }
+
+TEST_CASE("Anderson's history, let go when a run stops, is made again when the caller goes on") {
+  const TriangleMesh m = blob(2);
+  Stylizer continued(m.V, m.F, StylizeOptions{});
+  continued.run();
+  REQUIRE(continued.converged());
+  const size_t first_run = continued.history().size();
+  continued.set_lambda(0.6);
+  continued.run();
+  CHECK(continued.converged());
+  int accelerated = 0;
+  for (size_t k = first_run; k < continued.history().size(); ++k)
+    accelerated += continued.history()[k].accelerated;
+  CHECK(accelerated > 0);
+  // The same shape as a run at 0.6 from rest: it started elsewhere, so to the tolerance's order.
+  StylizeOptions at_once;
+  at_once.lambda = 0.6;
+  Stylizer fresh(m.V, m.F, at_once);
+  fresh.run();
+  const double e_continued = continued.energy().total(), e_fresh = fresh.energy().total();
+  MESSAGE("energy continued " << e_continued << ", from rest " << e_fresh);
+  CHECK(e_continued == doctest::Approx(e_fresh).epsilon(1e-3));
+}

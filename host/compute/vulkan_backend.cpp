@@ -127,7 +127,7 @@ std::vector<AdmmState> VulkanBackend::warm_start() const {
   return out;
 }
 
-void VulkanBackend::set_warm_start(const std::vector<AdmmState>& state) {
+void VulkanBackend::set_warm_start(std::vector<AdmmState> state) {
   const std::vector<gpu::AdmmState> gpu_state = to_gpu(state);
   write_buffer(*context_, state_, gpu_state.data(), gpu_state.size() * sizeof(gpu::AdmmState));
 }

@@ -29,7 +29,7 @@ public:
   void reset_warm_start() override;
   void vertex_axes_changed() override;
   std::vector<AdmmState> warm_start() const override;
-  void set_warm_start(const std::vector<AdmmState>& state) override;
+  void set_warm_start(std::vector<AdmmState> state) override;
   std::vector<Eigen::Matrix3d> rotations() const override;
   std::string name() const override;
   bool shares_host_cores() const override { return context_->info().type == "CPU"; }

@@ -3,6 +3,7 @@
 // positions, and the normals that depend on them.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <string>
@@ -31,6 +32,7 @@ public:
     ends_.push_back(text_.size());
   }
   std::size_t size() const { return ends_.size(); }
+  std::size_t characters() const { return text_.size(); }
   bool empty() const { return ends_.empty(); }
   std::string_view operator[](std::size_t i) const {
     const std::size_t begin = i == 0 ? 0 : ends_[i - 1];
@@ -54,13 +56,16 @@ struct MeshFile {
   std::vector<int> polygon_corners;  // 0-based vertex index of each corner
   Faces F;                           // fan triangulation of the polygons, for the solver
 
-  // OBJ only: the file's lines, and for each line what it holds. A `v` line's text is not kept
-  // (it is written again from the positions and vertex_tail).
+  // OBJ only: the file's lines, and for each line what it holds. The text of a `v` line is not
+  // kept, nor that of a `vn` line some corner names: both are written again from the positions
+  // (and vertex_tail). The k-th `v` line holds vertex k, the k-th `vn` line normal k.
+  enum class Line : std::uint8_t { other, vertex, normal };
   TextLines lines;
-  std::vector<int> line_vertex;          // vertex index on a `v` line, else -1
-  std::vector<int> line_normal;          // normal index on a `vn` line, else -1
-  std::vector<std::string> vertex_tail;  // what follows x y z on a `v` line (w, or r g b)
-  std::vector<int> corner_normal;        // per polygon corner: 0-based normal index, or -1
+  std::vector<Line> line_kind;  // per line of `lines`
+  TextLines vertex_tail;        // per vertex, what follows x y z on its `v` line (w, or r g b)
+  // Per polygon corner, the 0-based normal index or -1; empty where no corner names a normal
+  // (most large meshes have none: at a million vertices it would hold 24 MB of -1).
+  std::vector<int> corner_normal;
 
   // What every format reader gives in one form, so that a file of another format gets it too:
   // per-vertex colours in [0, 1] (OBJ `v x y z r g b`, PLY red/green/blue, glTF COLOR_0) and
