@@ -53,6 +53,7 @@ add_library(cubist_core
   src/spokes_and_rims.cpp
   src/stl_io.cpp
   src/step_backend.cpp
+  src/stylize_options.cpp
   src/stylizer.cpp
   src/stylizer_engine.cpp
   src/stylizer_levels.cpp

@@ -3,6 +3,7 @@
 #include <metis.h>
 
 #include <algorithm>
+#include <memory>
 #include <mutex>
 #include <numeric>
 
@@ -10,6 +11,7 @@
 #include <Eigen/SparseCholesky>
 
 #include "cubist/error.h"
+#include "free_memory.h"
 
 namespace cubist {
 
@@ -61,9 +63,61 @@ std::vector<int> pinned_vertices(int vertex_count, const Faces& F, const FaceWei
   return pinned;
 }
 
+namespace {
+// The graph of a symmetric matrix with both triangles stored, without its diagonal, as METIS
+// reads it (as Eigen's MetisOrdering builds it, without its O(nnz) symmetrisation pass).
+struct AdjacencyGraph {
+  std::vector<idx_t> start, neighbours;
+};
+
+AdjacencyGraph graph_of(const Eigen::SparseMatrix<double>& A) {
+  const int n = static_cast<int>(A.cols());
+  AdjacencyGraph g;
+  g.start.resize(n + 1);
+  g.neighbours.reserve(static_cast<size_t>(A.nonZeros()));
+  for (int j = 0; j < n; ++j) {
+    g.start[j] = static_cast<idx_t>(g.neighbours.size());
+    for (Eigen::SparseMatrix<double>::InnerIterator it(A, j); it; ++it)
+      if (it.row() != j) g.neighbours.push_back(static_cast<idx_t>(it.row()));
+  }
+  g.start[n] = static_cast<idx_t>(g.neighbours.size());
+  return g;
+}
+
+// Entry k: the k-th vertex eliminated.
+VertexOrder nested_dissection(AdjacencyGraph& g) {
+  idx_t count = static_cast<idx_t>(g.start.size()) - 1;
+  std::vector<idx_t> sequence(count), position(count);
+  // METIS draws from one random number generator for the whole process: two orderings at once
+  // (a coarse level's beside the fine level's, each on a thread of its own) interleave their
+  // draws, and the orderings, the factors' rounding and so the results changed from run to run.
+  // One at a time, each starts from METIS's fixed seed.
+  static std::mutex metis_mutex;
+  const std::lock_guard lock(metis_mutex);
+  if (count > 0 && METIS_NodeND(&count, g.start.data(), g.neighbours.data(), nullptr, nullptr,
+                                sequence.data(), position.data()) != METIS_OK)
+    throw InternalError("METIS could not order the Laplacian");
+  return VertexOrder(sequence.begin(), sequence.end());
+}
+}  // namespace
+
+std::function<VertexOrder()> vertex_order_task(const Eigen::SparseMatrix<double>& L) {
+  return [graph = std::make_shared<AdjacencyGraph>(graph_of(L))]() mutable {
+    VertexOrder order;
+    {
+      AdjacencyGraph g = std::move(*graph);  // freed when the ordering is done, not with the task
+      graph.reset();
+      order = nested_dissection(g);
+    }
+    // METIS's workspace (some hundreds of MB at 643k vertices) was taken from this thread's own
+    // heap, which no other thread's allocations reuse: given back before the factorisation.
+    return_free_memory();
+    return order;
+  };
+}
+
 // reduced index -> row of the factor. Above nested_dissection_threshold METIS's nested
-// dissection on the graph of L_ff (as Eigen's MetisOrdering builds it for a symmetric matrix,
-// without its O(nnz) symmetrisation pass), below it AMD.
+// dissection on the graph of L_ff, below it AMD.
 Eigen::VectorXi GlobalSolver::fill_reducing_ordering(const Eigen::SparseMatrix<double>& L_ff) {
   const int nf = static_cast<int>(L_ff.rows());
   // The orderings give the inverse of the permutation to apply (as Eigen's own solvers use it).
@@ -73,43 +127,47 @@ Eigen::VectorXi GlobalSolver::fill_reducing_ordering(const Eigen::SparseMatrix<d
     const Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P = P_inverse.inverse();
     return P.indices();
   }
-  std::vector<idx_t> start(nf + 1), neighbours;
-  neighbours.reserve(static_cast<size_t>(L_ff.nonZeros()));
-  for (int j = 0; j < nf; ++j) {
-    start[j] = static_cast<idx_t>(neighbours.size());
-    for (Eigen::SparseMatrix<double>::InnerIterator it(L_ff, j); it; ++it)
-      if (it.row() != j) neighbours.push_back(static_cast<idx_t>(it.row()));
+  AdjacencyGraph graph = graph_of(L_ff);
+  const VertexOrder sequence = nested_dissection(graph);
+  Eigen::VectorXi row(nf);
+  for (int k = 0; k < nf; ++k) row(sequence[k]) = k;
+  return row;
+}
+
+// The free vertices in the order's sequence, the pinned ones left out: a nested dissection
+// without a few of its vertices is one of the rest (each separator still separates), and with a
+// pin or two per component it leaves the fill an ordering of L_ff alone would.
+Eigen::VectorXi GlobalSolver::restricted_ordering(const VertexOrder& order) const {
+  const int n = static_cast<int>(order.size());
+  std::vector<int> reduced(n, -1);
+  for (int k = 0; k < static_cast<int>(free_.size()); ++k) reduced[free_[k]] = k;
+  Eigen::VectorXi row(static_cast<Eigen::Index>(free_.size()));
+  int next = 0;
+  for (int v : order) {
+    check(v >= 0 && v < n, "the vertex order names a vertex out of range");
+    if (reduced[v] < 0) continue;  // pinned, or named twice
+    row(reduced[v]) = next++;
+    reduced[v] = -1;
   }
-  start[nf] = static_cast<idx_t>(neighbours.size());
-  idx_t count = nf;
-  std::vector<idx_t> permutation(nf), inverse(nf);
-  // METIS draws from one random number generator for the whole process: two orderings at once
-  // (a coarse level's beside the fine level's, each built on a thread of its own) interleave
-  // their draws, and the orderings, the factors' rounding and so the results changed from run
-  // to run. One at a time, each starts from METIS's fixed seed.
-  static std::mutex metis_mutex;
-  const std::lock_guard lock(metis_mutex);
-  if (METIS_NodeND(&count, start.data(), neighbours.data(), nullptr, nullptr, permutation.data(),
-                   inverse.data()) != METIS_OK)
-    throw InternalError("METIS could not order the reduced Laplacian");
-  Eigen::VectorXi order(nf);
-  for (int j = 0; j < nf; ++j) order(j) = static_cast<int>(inverse[j]);
-  return order;
+  check(next == static_cast<int>(free_.size()), "the vertex order misses free vertices");
+  return row;
 }
 
 GlobalSolver::GlobalSolver(const Eigen::SparseMatrix<double>& L, std::vector<int> pinned,
-                           const Vertices& targets)
+                           const Vertices& targets, const VertexOrder& order)
     : pinned_(std::move(pinned)) {
-  build(L, nullptr, targets);
+  build(L, nullptr, targets, order);
 }
 
-GlobalSolver::GlobalSolver(Eigen::SparseMatrix<double>&& L, std::vector<int> pinned, const Vertices& targets)
+GlobalSolver::GlobalSolver(Eigen::SparseMatrix<double>&& L, std::vector<int> pinned, const Vertices& targets,
+                           const VertexOrder& order)
     : pinned_(std::move(pinned)) {
-  build(L, &L, targets);
+  build(L, &L, targets, order);
 }
 
 void GlobalSolver::build(const Eigen::SparseMatrix<double>& L, Eigen::SparseMatrix<double>* consumed,
-                         const Vertices& targets) {
+                         const Vertices& targets, const VertexOrder& order) {
+  check(order.empty() || order.size() == static_cast<size_t>(L.rows()), "a vertex order of the wrong size");
   const int n = static_cast<int>(L.rows());
   std::vector<int> reduced(n, 0);  // vertex -> reduced index, or -1 for pinned
   for (int v : pinned_) {
@@ -142,7 +200,7 @@ void GlobalSolver::build(const Eigen::SparseMatrix<double>& L, Eigen::SparseMatr
   }
   L_fp_.finalize();
   if (consumed) *consumed = Eigen::SparseMatrix<double>();  // L is in L_ff and L_fp now
-  permutation_ = fill_reducing_ordering(L_ff);
+  permutation_ = order.empty() ? fill_reducing_ordering(L_ff) : restricted_ordering(order);
   Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P;
   P.indices() = permutation_;
   // Its lower triangle only: the factorisation reads no other.

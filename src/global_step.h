@@ -2,6 +2,7 @@
 // with pinned vertices held at their targets (Dirichlet conditions).
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include <Eigen/SparseCore>
@@ -20,13 +21,25 @@ namespace cubist {
 std::vector<int> pinned_vertices(int vertex_count, const Faces& F, const FaceWeights& C,
                                  const std::vector<int>& user_pins = {});
 
+// An elimination order for the vertices of a Laplacian's graph, by METIS's nested dissection:
+// entry k is the k-th vertex eliminated. Pins do not change it, so it can be made before they
+// are known, on a thread of its own beside the rest of the set-up (at 643k vertices it takes
+// some 3.5 s); a GlobalSolver given it eliminates its free vertices in this sequence. The task
+// holds its own copy of the graph and does not read L.
+using VertexOrder = std::vector<int>;
+std::function<VertexOrder()> vertex_order_task(const Eigen::SparseMatrix<double>& L);
+
 // The reduced Laplacian L_ff factored once. Changing targets needs no new factorisation.
 class GlobalSolver {
 public:
   // Throws InternalError if the reduced system is not positive definite.
-  GlobalSolver(const Eigen::SparseMatrix<double>& L, std::vector<int> pinned, const Vertices& targets);
+  // `order`: from vertex_order_task() on L; empty, the solver orders L_ff itself (AMD or METIS
+  // by its size).
+  GlobalSolver(const Eigen::SparseMatrix<double>& L, std::vector<int> pinned, const Vertices& targets,
+               const VertexOrder& order = {});
   // The same, freeing L once its blocks are taken, before the factorisation's peak.
-  GlobalSolver(Eigen::SparseMatrix<double>&& L, std::vector<int> pinned, const Vertices& targets);
+  GlobalSolver(Eigen::SparseMatrix<double>&& L, std::vector<int> pinned, const Vertices& targets,
+               const VertexOrder& order = {});
 
   // U_f = L_ff^-1 (b_f - L_fp U_p); pinned rows of U are set to their targets. Returns how far
   // the step moved U (max |U_new - U_old| over all coordinates) and how far U now is from `rest`
@@ -44,16 +57,17 @@ public:
   // calling thread. The result is the same bit for bit.
   void set_threads(int threads) { threads_ = threads; }
 
-private:
   // Below this many free vertices AMD orders the factor; above, METIS (nested dissection), whose
   // fill grows more slowly: on rockerArm subdivided to 643k vertices it leaves 26M nonzeros in L
   // instead of 39M and factors in 6.9 s instead of 13.3 s, while on 10k vertices AMD factors
   // faster for the same fill.
   static constexpr int nested_dissection_threshold = 50000;
 
+private:
   void build(const Eigen::SparseMatrix<double>& L, Eigen::SparseMatrix<double>* consumed,
-             const Vertices& targets);
+             const Vertices& targets, const VertexOrder& order);
   static Eigen::VectorXi fill_reducing_ordering(const Eigen::SparseMatrix<double>& L_ff);
+  Eigen::VectorXi restricted_ordering(const VertexOrder& order) const;
 
   int threads_ = 2;
   bool parallel_ = true;

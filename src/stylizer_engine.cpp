@@ -13,6 +13,7 @@
 #include "cubist/error.h"
 #include "free_memory.h"
 #include "intrinsic_delaunay.h"
+#include "option_checks.h"
 #include "solver_energy.h"
 #include "timer.h"
 #include "vertex_geometry.h"
@@ -20,16 +21,6 @@
 namespace cubist {
 
 namespace {
-void require_finite_nonnegative(double value, const char* name) {
-  if (!std::isfinite(value) || value < 0.0)
-    throw InputError(std::string(name) + " must be a finite number >= 0, got " + std::to_string(value));
-}
-
-// A proper rotation to 1e-9: what the cube's axes, global or per vertex, must be.
-bool is_rotation(const Eigen::Matrix3d& A) {
-  return A.allFinite() && (A.transpose() * A).isIdentity(1e-9) && std::abs(A.determinant() - 1.0) < 1e-9;
-}
-
 void validate_mesh(const Vertices& V, const Faces& F) {
   if (F.rows() == 0) throw InputError("the mesh has no faces");
   if (!V.allFinite()) throw InputError("the mesh has non-finite vertex coordinates");
@@ -37,46 +28,6 @@ void validate_mesh(const Vertices& V, const Faces& F) {
     throw InputError("a face index is out of range");
 }
 }  // namespace
-
-const char* to_string(StopReason reason) {
-  switch (reason) {
-    case StopReason::running:
-      return "running";
-    case StopReason::reldV:
-      return "reldV";
-    case StopReason::energy:
-      return "energy";
-    case StopReason::time_budget:
-      return "time_budget";
-    case StopReason::max_iterations:
-      return "max_iterations";
-  }
-  return "?";
-}
-
-void StylizeOptions::validate() const {
-  require_finite_nonnegative(lambda, "lambda");
-  // Far past any style (1 is strong): the ARAP term would vanish below the cubic term's rounding
-  // and the iteration would not settle.
-  if (lambda > 1e4) throw InputError("lambda must be at most 10000, got " + std::to_string(lambda));
-  require_finite_nonnegative(tolerance, "tolerance");
-  require_finite_nonnegative(energy_tolerance, "energy tolerance");
-  require_finite_nonnegative(time_budget_s, "time budget");
-  if (max_iterations < 0) throw InputError("max iterations must be >= 0");
-  if (!(admm.rho0 > 0.0) || !std::isfinite(admm.rho0)) throw InputError("rho0 must be > 0");
-  require_finite_nonnegative(admm.eps_abs, "eps_abs");
-  require_finite_nonnegative(admm.eps_rel, "eps_rel");
-  if (!(admm.mu > 1.0) || !(admm.tau > 1.0)) throw InputError("mu and tau must be > 1");
-  if (admm.max_iterations < 1) throw InputError("ADMM iterations must be >= 1");
-  if (anderson_history < 0 || anderson_history > 32)
-    throw InputError("the Anderson history must be 0 (off) .. 32");
-  if (!is_rotation(style.axes)) throw InputError("the cube's axes must be a rotation");
-  for (int k = 0; k < 3; ++k) require_finite_nonnegative(style.weights(k), "axis weight");
-  if (threads < 0) throw InputError("the thread count must be >= 0 (0: all cores)");
-  if (up_axis < 0 || up_axis > 2) throw InputError("the up axis must be 0 (x), 1 (y) or 2 (z)");
-  if (style.polyhedron && style.weights != Eigen::Vector3d::Ones())
-    throw InputError("axis weights apply to the cube style; a style's faces carry their own distances");
-}
 
 StylizerEngine::StylizerEngine(const Vertices& V, const Faces& F, const StylizeOptions& options,
                                const BackendFactory& backend)
@@ -108,6 +59,10 @@ StylizerEngine::StylizerEngine(const Vertices& V, const Faces& F, const StylizeO
   if (weights.scheme == WeightScheme::intrinsic) Fw_ = std::move(weights.F);
   const Faces& Fw = weight_faces();
   L_ = cotangent_laplacian(static_cast<int>(V_.rows()), Fw, C_);
+  // The ordering needs neither the pins nor the rest of the set-up, so it runs beside them on
+  // the core the set-up leaves idle; the factorisation, which needs the pins, comes later.
+  if (V_.rows() > GlobalSolver::nested_dissection_threshold)
+    vertex_order_ = std::async(std::launch::async, vertex_order_task(L_)).share();
   // The edge sets and the right-hand side on the weights' triangles; normals and areas, which
   // belong to the surface, on the mesh's own.
   data_.edges = spokes_and_rims(V_, Fw, L_);
@@ -157,12 +112,14 @@ void StylizerEngine::start_solver_build() {
   // some 50 MB); a rebuild, when the pins change, makes it again from the weights.
   auto L = std::make_shared<Eigen::SparseMatrix<double>>();
   L->swap(L_);  // Eigen 3.4's SparseMatrix copies on a move
-  solver_build_ = std::async(std::launch::async, [this, targets = pin_targets(pinned_), L]() mutable {
+  solver_build_ = std::async(std::launch::async, [this, targets = pin_targets(pinned_), L,
+                                                  order = vertex_order_]() mutable {
     if (options_.threads > 0) omp_set_num_threads(options_.threads);  // a new thread has its own
     const auto start = Clock::now();
     if (L->rows() == 0 && V_.rows() > 0)
       *L = cotangent_laplacian(static_cast<int>(V_.rows()), weight_faces(), C_);
-    auto solver = std::make_unique<GlobalSolver>(std::move(*L), pinned_, targets);
+    auto solver = std::make_unique<GlobalSolver>(std::move(*L), pinned_, targets,
+                                                 order.valid() ? order.get() : VertexOrder());
     return_free_memory();  // the factorisation's temporaries, while a coarse level still runs
     solver_build_s_ = seconds_since(start);
     return solver;

@@ -110,6 +110,7 @@ private:
   // vertices takes longer than all the coarse levels together).
   std::vector<int> pinned_;  // the user's pins, then the default ones (pinned_vertices)
   std::unique_ptr<GlobalSolver> solver_;
+  std::shared_future<VertexOrder> vertex_order_;  // above nested_dissection_threshold vertices
   std::future<std::unique_ptr<GlobalSolver>> solver_build_;
   double solver_build_s_ = 0.0;
   GlobalSolver& solver();

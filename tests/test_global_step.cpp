@@ -9,6 +9,7 @@
 #include <Eigen/SparseCholesky>
 
 #include "cotmatrix.h"
+#include "cubist/error.h"
 #include "cubist/sample_meshes.h"
 #include "global_step.h"
 #include "solver_fixtures.h"
@@ -57,7 +58,8 @@ Vertices eigen_solution(const Eigen::SparseMatrix<double>& L, const std::vector<
   return U;
 }
 
-void check_against_eigen(const TriangleMesh& m) {
+// Returns the factor's nonzeros.
+std::int64_t check_against_eigen(const TriangleMesh& m, bool order_before_pins = false) {
   const FaceWeights C = cotangent_weights(m.V, m.F).cwiseMax(0.0);
   const int n = static_cast<int>(m.V.rows());
   const Eigen::SparseMatrix<double> L = cotangent_laplacian(n, m.F, C);
@@ -70,7 +72,7 @@ void check_against_eigen(const TriangleMesh& m) {
   for (Eigen::Index i = 0; i < b.rows(); ++i)
     for (int c = 0; c < 3; ++c) b(i, c) += 1e-2 * gauss(rng) * std::abs(L.coeff(i, i));
   const Vertices expected = eigen_solution(L, pinned, targets, b);
-  GlobalSolver solver(L, pinned, targets);
+  GlobalSolver solver(L, pinned, targets, order_before_pins ? vertex_order_task(L)() : VertexOrder());
   Vertices U = m.V;
   solver.solve(b, U, m.V);
   const double scale = expected.cwiseAbs().maxCoeff();
@@ -87,6 +89,7 @@ void check_against_eigen(const TriangleMesh& m) {
   CHECK(factor.row_indices() < factor.nonzeros());
   MESSAGE(n << " vertices: " << factor.supernodes() << " supernodes over " << factor.size() << " columns, "
             << factor.nonzeros() << " values, " << factor.row_indices() << " row indices");
+  return factor.nonzeros();
 }
 
 }  // namespace
@@ -97,6 +100,20 @@ TEST_CASE("the global solve agrees with Eigen's on a small mesh (AMD ordering, o
 
 TEST_CASE("the global solve agrees with Eigen's on a large mesh (METIS ordering, two halves)") {
   check_against_eigen(bumpy_sphere(100));
+}
+
+TEST_CASE("an elimination order made before the pins are known: the same solution, the same fill") {
+  // The stylizer orders the whole mesh's graph while the rest of its set-up runs, and the
+  // solver keeps the free vertices in that sequence.
+  const TriangleMesh m = bumpy_sphere(100);
+  const std::int64_t own = check_against_eigen(m), given = check_against_eigen(m, true);
+  CHECK(std::abs(double(given - own)) <= 0.02 * double(own));
+  // A wrong order is an internal error, not a wrong factor.
+  const FaceWeights C = cotangent_weights(m.V, m.F).cwiseMax(0.0);
+  const Eigen::SparseMatrix<double> L = cotangent_laplacian(static_cast<int>(m.V.rows()), m.F, C);
+  VertexOrder repeated(static_cast<size_t>(m.V.rows()), 1);
+  CHECK_THROWS_AS(GlobalSolver(L, {0}, m.V.topRows(1), repeated), InternalError);
+  CHECK_THROWS_AS(GlobalSolver(L, {0}, m.V.topRows(1), VertexOrder{0, 1, 2}), InternalError);
 }
 
 TEST_CASE("solvers built side by side on threads of their own give the same bits as one built alone") {

@@ -1,0 +1,50 @@
+// StylizeOptions' checks and the names of the stop reasons (cubist/options.h).
+#include <string>
+
+#include "cubist/error.h"
+#include "cubist/options.h"
+#include "option_checks.h"
+
+namespace cubist {
+
+const char* to_string(StopReason reason) {
+  switch (reason) {
+    case StopReason::running:
+      return "running";
+    case StopReason::reldV:
+      return "reldV";
+    case StopReason::energy:
+      return "energy";
+    case StopReason::time_budget:
+      return "time_budget";
+    case StopReason::max_iterations:
+      return "max_iterations";
+  }
+  return "?";
+}
+
+void StylizeOptions::validate() const {
+  require_finite_nonnegative(lambda, "lambda");
+  // Far past any style (1 is strong): the ARAP term would vanish below the cubic term's rounding
+  // and the iteration would not settle.
+  if (lambda > 1e4) throw InputError("lambda must be at most 10000, got " + std::to_string(lambda));
+  require_finite_nonnegative(tolerance, "tolerance");
+  require_finite_nonnegative(energy_tolerance, "energy tolerance");
+  require_finite_nonnegative(time_budget_s, "time budget");
+  if (max_iterations < 0) throw InputError("max iterations must be >= 0");
+  if (!(admm.rho0 > 0.0) || !std::isfinite(admm.rho0)) throw InputError("rho0 must be > 0");
+  require_finite_nonnegative(admm.eps_abs, "eps_abs");
+  require_finite_nonnegative(admm.eps_rel, "eps_rel");
+  if (!(admm.mu > 1.0) || !(admm.tau > 1.0)) throw InputError("mu and tau must be > 1");
+  if (admm.max_iterations < 1) throw InputError("ADMM iterations must be >= 1");
+  if (anderson_history < 0 || anderson_history > 32)
+    throw InputError("the Anderson history must be 0 (off) .. 32");
+  if (!is_rotation(style.axes)) throw InputError("the cube's axes must be a rotation");
+  for (int k = 0; k < 3; ++k) require_finite_nonnegative(style.weights(k), "axis weight");
+  if (threads < 0) throw InputError("the thread count must be >= 0 (0: all cores)");
+  if (up_axis < 0 || up_axis > 2) throw InputError("the up axis must be 0 (x), 1 (y) or 2 (z)");
+  if (style.polyhedron && style.weights != Eigen::Vector3d::Ones())
+    throw InputError("axis weights apply to the cube style; a style's faces carry their own distances");
+}
+
+}  // namespace cubist
