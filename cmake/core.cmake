@@ -36,6 +36,7 @@ add_library(cubist_core
   src/error.cpp
   src/global_step.cpp
   src/supernodal_factor.cpp
+  src/supernodal_factorise.cpp
   src/gltf_read.cpp
   src/gltf_accessors.cpp
   src/gltf_write.cpp

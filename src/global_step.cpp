@@ -8,7 +8,6 @@
 #include <numeric>
 
 #include <Eigen/OrderingMethods>
-#include <Eigen/SparseCholesky>
 
 #include "cubist/error.h"
 #include "free_memory.h"
@@ -16,13 +15,6 @@
 namespace cubist {
 
 namespace {
-
-// Eigen's LDL^T, whose factor can be taken over instead of copied.
-class Factorisation
-    : public Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::NaturalOrdering<int>> {
-public:
-  void release_factor(Eigen::SparseMatrix<double>& into) { into.swap(m_matrix); }
-};
 
 int find_root(std::vector<int>& parent, int x) {
   while (parent[x] != x) x = parent[x] = parent[parent[x]];
@@ -203,24 +195,12 @@ void GlobalSolver::build(const Eigen::SparseMatrix<double>& L, Eigen::SparseMatr
   permutation_ = order.empty() ? fill_reducing_ordering(L_ff) : restricted_ordering(order);
   Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P;
   P.indices() = permutation_;
-  // Its lower triangle only: the factorisation reads no other.
+  // Its upper triangle only: the factorisation reads no other.
   Eigen::SparseMatrix<double> ordered(nf, nf);
-  ordered.selfadjointView<Eigen::Lower>() = L_ff.selfadjointView<Eigen::Lower>().twistedBy(P);
+  ordered.selfadjointView<Eigen::Upper>() = L_ff.selfadjointView<Eigen::Lower>().twistedBy(P);
   L_ff = Eigen::SparseMatrix<double>();  // not held through the factorisation, its peak
-  {
-    // Eigen's simplicial factorisation, its factor then handed over and stored by supernodes.
-    Factorisation ldlt;
-    ldlt.compute(ordered);
-    ordered = Eigen::SparseMatrix<double>();
-    if (ldlt.info() != Eigen::Success || (nf > 0 && !(ldlt.vectorD().minCoeff() > 0.0)))
-      throw InternalError(
-          "the reduced Laplacian is not positive definite; is every connected "
-          "component pinned?");
-    const Eigen::VectorXd D = ldlt.vectorD();
-    Eigen::SparseMatrix<double> L_factor;
-    ldlt.release_factor(L_factor);
-    factor_ = SupernodalFactor(L_factor, D);
-  }
+  ordered.makeCompressed();
+  factor_ = SupernodalFactor(ordered);
   y_.resize(nf, 3);
   // Two threads pay for waking the second above some 20k unknowns; the halves are the same
   // either way, so the result does not change.

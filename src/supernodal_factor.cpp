@@ -3,61 +3,8 @@
 #include <algorithm>
 
 #include "cubist/error.h"
-#include "free_memory.h"
 
 namespace cubist {
-
-SupernodalFactor::SupernodalFactor(Eigen::SparseMatrix<double>& L, const Eigen::VectorXd& D) {
-  Eigen::SparseMatrix<double>& factor = storage_.matrix;
-  factor.swap(L);
-  const int n = static_cast<int>(factor.cols());
-  check(factor.isCompressed() && D.size() == n, "the factor and its diagonal must match");
-  const int* start = factor.outerIndexPtr();
-  const int* row = factor.innerIndexPtr();
-  double* value = factor.valuePtr();
-  auto count = [&](int j) { return start[j + 1] - start[j]; };
-  // Column j joins j-1's supernode when j-1's rows are j followed by exactly j's rows; rows are
-  // ancestors in the elimination tree, so the first row below the diagonal is the parent.
-  std::vector<int> node_of(n);
-  for (int j = 0; j < n; ++j) {
-    const bool nested = j > 0 && count(j - 1) == count(j) + 1 && row[start[j - 1]] == j;
-    if (!nested) nodes_.push_back({j, 0, 0, 0, 0, 0});
-    ++nodes_.back().columns;
-    node_of[j] = static_cast<int>(nodes_.size()) - 1;
-  }
-  std::size_t row_count = 0, widest_block = 0;
-  for (const Supernode& node : nodes_) {
-    const int k = node.first_column;
-    row_count += static_cast<std::size_t>(count(k + node.columns - 1));
-    widest_block = std::max(widest_block, static_cast<std::size_t>(start[k + node.columns] - start[k]));
-  }
-  check(row_count < static_cast<std::size_t>(INT32_MAX), "the factor has too many rows to index");
-  rows_.reserve(row_count);
-  // A supernode's values fill its columns' range of the CSC arrays exactly (w(w-1)/2 in the
-  // block, w per row below it), so each is rearranged within its own range.
-  std::vector<double> scratch(widest_block);
-  std::vector<int> parent(nodes_.size(), -1);
-  for (std::size_t s = 0; s < nodes_.size(); ++s) {
-    Supernode& node = nodes_[s];
-    const int k = node.first_column, width = node.columns, last = k + width - 1;
-    node.block = start[k];
-    node.row_begin = static_cast<int>(rows_.size());
-    rows_.insert(rows_.end(), row + start[last], row + start[last + 1]);
-    node.row_end = static_cast<int>(rows_.size());
-    double* out = scratch.data();
-    for (int t = 0; t + 1 < width; ++t) out = std::copy_n(value + start[k + t], width - 1 - t, out);
-    for (int i = 0; i < count(last); ++i)
-      for (int t = 0; t < width; ++t) *out++ = value[start[k + t] + (width - 1 - t) + i];
-    std::copy(scratch.data(), out, value + start[k]);
-    if (node.row_end > node.row_begin) parent[s] = node_of[rows_[node.row_begin]];
-    widest_ = std::max(widest_, width);
-  }
-  // The CSC row indices (a third of the factor) are never read again; Eigen keeps them with the
-  // values, so their pages are given back instead of the array.
-  release_pages(factor.innerIndexPtr(), static_cast<std::size_t>(factor.nonZeros()) * sizeof(int));
-  inverse_D_ = D.cwiseInverse();
-  split(parent);
-}
 
 // Supernodes in three sets: two unions of elimination subtrees of about equal work and the
 // ancestors of both (near the root: the top separators of the nested dissection). A node's rows

@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include <Eigen/SparseCore>
 
 namespace cubist {
@@ -16,12 +18,10 @@ namespace cubist {
 class SupernodalFactor {
 public:
   SupernodalFactor() = default;
-  // `L`: the strictly lower part of the unit lower-triangular factor, compressed columns with
-  // sorted rows (as Eigen's SimplicialLDLT keeps it); `D` its diagonal, all positive. L's values
-  // are rearranged in place, so that the factor is never held twice (at 643k vertices it is
-  // 26M values); its row indices, never read again, stay allocated but give their pages back.
-  // L is left empty.
-  SupernodalFactor(Eigen::SparseMatrix<double>& L, const Eigen::VectorXd& D);
+  // Factors A = L D L^T in A's own order (supernodal_factorise.cpp). `A`: symmetric positive
+  // definite, compressed columns of which the upper triangle with the diagonal is read. Throws
+  // InternalError where a pivot is not positive.
+  explicit SupernodalFactor(const Eigen::SparseMatrix<double>& A);
 
   // y <- (L D L^T)^-1 y for the n by 3 row-major right-hand sides in y. With two threads the
   // factor's two halves (elimination subtrees of about equal work) run side by side; the result
@@ -29,7 +29,7 @@ public:
   void solve(double* y, int threads) const;
 
   int size() const { return static_cast<int>(inverse_D_.size()); }
-  std::int64_t nonzeros() const { return storage_.matrix.nonZeros(); }
+  std::int64_t nonzeros() const { return static_cast<std::int64_t>(values_.size()); }
   int supernodes() const { return static_cast<int>(nodes_.size()); }
   std::int64_t row_indices() const { return static_cast<std::int64_t>(rows_.size()); }
 
@@ -49,19 +49,8 @@ private:
 
   std::vector<Supernode> nodes_;
   std::vector<int> rows_;
-  const double* values() const { return storage_.matrix.valuePtr(); }
-
-  // Eigen 3.4's SparseMatrix copies where it could move; this one swaps, and cannot be copied.
-  struct Storage {
-    Eigen::SparseMatrix<double> matrix;
-    Storage() = default;
-    Storage(Storage&& other) noexcept { matrix.swap(other.matrix); }
-    Storage& operator=(Storage&& other) noexcept {
-      matrix.swap(other.matrix);
-      return *this;
-    }
-  };
-  Storage storage_;  // L as given, its values rearranged by supernodes
+  std::vector<double> values_;  // L's, supernode by supernode
+  const double* values() const { return values_.data(); }
   Eigen::VectorXd inverse_D_;
   std::vector<int> part_nodes_[2], separator_nodes_;
   std::vector<int> separator_slot_;  // column -> its index among the separator's columns, or -1
