@@ -1,5 +1,7 @@
 #include "obj_io.h"
 
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <limits>
 #include <utility>
@@ -34,6 +36,24 @@ Vertices recomputed_normals(const MeshFile& mesh, const Vertices& U) {
     if (length > 0.0) N.row(i) /= length;
   }
   return N;
+}
+
+// "f v v v" or "f v//n v//n v//n" (1-based), as the polygon's corners have normals or not.
+void face_text(std::string& out, const MeshFile& mesh, int polygon) {
+  out += 'f';
+  char digits[16];
+  auto append_index = [&](int zero_based) {
+    const auto end = std::to_chars(digits, digits + sizeof digits, zero_based + 1).ptr;
+    out.append(digits, end);
+  };
+  for (int k = mesh.polygon_offsets[polygon]; k < mesh.polygon_offsets[polygon + 1]; ++k) {
+    out += ' ';
+    append_index(mesh.polygon_corners[k]);
+    if (!mesh.corner_normal.empty() && mesh.corner_normal[k] >= 0) {
+      out += "//";
+      append_index(mesh.corner_normal[k]);
+    }
+  }
 }
 
 std::vector<bool> named_normals(const MeshFile& mesh) {
@@ -188,6 +208,7 @@ MeshFile read_obj(const std::string& path) {
   bool all_coloured = true;
   std::vector<int> polygon_line;  // for error messages found after the whole file is read
   long texcoord_count = 0;
+  std::string face_scratch;
   mesh.polygon_offsets.push_back(0);
   mesh.line_kind.assign(lines.size(), MeshFile::Line::other);
   mesh.lines.reserve(lines.size(), 0);
@@ -196,7 +217,8 @@ MeshFile read_obj(const std::string& path) {
     std::string_view text = lines[l];
     if (const size_t hash = text.find('#'); hash != std::string_view::npos) text = text.substr(0, hash);
     const auto tokens = tokens_of(text);
-    mesh.lines.push_back(!tokens.empty() && tokens[0] == "v" ? std::string_view() : lines[l]);
+    const bool face = !tokens.empty() && tokens[0] == "f";  // its text comes once it is read
+    if (!face) mesh.lines.push_back(!tokens.empty() && tokens[0] == "v" ? std::string_view() : lines[l]);
     if (tokens.empty()) continue;
     if (text.back() == '\\') reader.fail(line, "line continuation ('\\') is not supported");
     const std::string_view keyword = tokens[0];
@@ -228,6 +250,19 @@ MeshFile read_obj(const std::string& path) {
                 corner_texcoord);
       mesh.polygon_offsets.push_back(static_cast<int>(mesh.polygon_corners.size()));
       polygon_line.push_back(line);
+      // A face that face_text() writes again to the byte is not kept as text: in a large mesh
+      // the `f` lines are most of what is kept (at 643k vertices 39 MB).
+      const int polygon = mesh.polygon_count() - 1;
+      const auto corners = static_cast<std::ptrdiff_t>(tokens.size()) - 1;
+      bool regenerated =
+          std::all_of(corner_texcoord.end() - corners, corner_texcoord.end(), [](long t) { return t < 0; });
+      if (regenerated) {
+        face_scratch.clear();
+        face_text(face_scratch, mesh, polygon);
+        regenerated = face_scratch == lines[l];
+      }
+      mesh.lines.push_back(regenerated ? std::string_view() : lines[l]);
+      mesh.line_kind[l] = MeshFile::Line::face;
     }
     // Everything else (groups, materials, lines, smoothing groups...) is kept as text.
   }
@@ -257,9 +292,15 @@ void write_obj(const MeshFile& mesh, const Vertices& U, const ContentSink& sink)
   const std::vector<bool> named = named_normals(mesh);
   PieceBuffer pieces(sink);
   std::string& out = pieces.text;
-  int vertex = 0, normal = 0;
+  int vertex = 0, normal = 0, polygon = 0;
   for (size_t l = 0; l < mesh.lines.size(); ++l) {
-    if (mesh.line_kind[l] == MeshFile::Line::vertex) {
+    if (mesh.line_kind[l] == MeshFile::Line::face) {
+      if (mesh.lines[l].empty())
+        face_text(out, mesh, polygon);
+      else
+        out += mesh.lines[l];
+      ++polygon;
+    } else if (mesh.line_kind[l] == MeshFile::Line::vertex) {
       append_xyz(out, "v", U.row(vertex));
       out += mesh.vertex_tail[vertex++];
     } else if (mesh.line_kind[l] == MeshFile::Line::normal && named[normal++]) {

@@ -112,18 +112,18 @@ void StylizerEngine::start_solver_build() {
   // some 50 MB); a rebuild, when the pins change, makes it again from the weights.
   auto L = std::make_shared<Eigen::SparseMatrix<double>>();
   L->swap(L_);  // Eigen 3.4's SparseMatrix copies on a move
-  solver_build_ = std::async(std::launch::async, [this, targets = pin_targets(pinned_), L,
-                                                  order = vertex_order_]() mutable {
-    if (options_.threads > 0) omp_set_num_threads(options_.threads);  // a new thread has its own
-    const auto start = Clock::now();
-    if (L->rows() == 0 && V_.rows() > 0)
-      *L = cotangent_laplacian(static_cast<int>(V_.rows()), weight_faces(), C_);
-    auto solver = std::make_unique<GlobalSolver>(std::move(*L), pinned_, targets,
-                                                 order.valid() ? order.get() : VertexOrder());
-    return_free_memory();  // the factorisation's temporaries, while a coarse level still runs
-    solver_build_s_ = seconds_since(start);
-    return solver;
-  });
+  solver_build_ = std::async(
+      std::launch::async, [this, targets = pin_targets(pinned_), L, order = vertex_order_]() mutable {
+        if (options_.threads > 0) omp_set_num_threads(options_.threads);  // a new thread has its own
+        const auto start = Clock::now();
+        if (L->rows() == 0 && V_.rows() > 0)
+          *L = cotangent_laplacian(static_cast<int>(V_.rows()), weight_faces(), C_);
+        auto solver = std::make_unique<GlobalSolver>(std::move(*L), pinned_, targets,
+                                                     order.valid() ? order.get() : VertexOrder());
+        return_free_memory();  // the factorisation's temporaries, while a coarse level still runs
+        solver_build_s_ = seconds_since(start);
+        return solver;
+      });
 }
 
 GlobalSolver& StylizerEngine::solver() {

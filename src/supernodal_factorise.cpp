@@ -97,7 +97,8 @@ SupernodalFactor::SupernodalFactor(const Eigen::SparseMatrix<double>& A) {
       const int done = filled[i];
       const int inside = std::min(done, in_block);
       for (int p = 0; p < inside; ++p) y[i + 1 + p] -= block_column[p] * yi;
-      for (int b = 0; b < done - in_block; ++b) y[rows[b]] -= below[static_cast<std::ptrdiff_t>(b) * width] * yi;
+      for (int b = 0; b < done - in_block; ++b)
+        y[rows[b]] -= below[static_cast<std::ptrdiff_t>(b) * width] * yi;
       const double l_ki = yi / D[i];
       d -= l_ki * yi;
       if (done < in_block) {
@@ -109,7 +110,8 @@ SupernodalFactor::SupernodalFactor(const Eigen::SparseMatrix<double>& A) {
       ++filled[i];
     }
     if (!(d > 0.0))
-      throw InternalError("the reduced Laplacian is not positive definite; is every connected component pinned?");
+      throw InternalError(
+          "the reduced Laplacian is not positive definite; is every connected component pinned?");
     D[k] = d;
   }
   for (int j = 0; j < n; ++j) check(filled[j] == tree.count[j], "the factor's columns were not all filled");

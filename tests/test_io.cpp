@@ -93,20 +93,26 @@ TEST_CASE("OBJ written back keeps every line but positions and stale normals") {
 TEST_CASE("OBJ normals that start part way through the faces, and none at all") {
   TempDir dir;
   // The first face names no normal; the normal comes after it.
-  write_text(dir.file("late.obj"),
-             "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nvn 1 2 3\nf 1//1 4//1 2//1\nf 2 4 3\n");
+  write_text(
+      dir.file("late.obj"),
+      "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nvn 1 2 3\nf 1//1 4//1 2//1\nf 2  4 3 # two blanks\n");
   const MeshFile late = read_mesh(dir.file("late.obj"));
   CHECK(late.corner_normal == std::vector<int>{-1, -1, -1, 0, 0, 0, -1, -1, -1});
   CHECK(late.line_kind.size() == late.lines.size());
   CHECK(late.line_kind[5] == MeshFile::Line::normal);
   CHECK(late.lines[5].empty());  // named by a corner: written again from the positions
+  // Faces that are written again to the byte keep no text; the one with two blanks does.
+  CHECK(late.line_kind[4] == MeshFile::Line::face);
+  CHECK(late.lines[4].empty());
+  CHECK(late.lines[6].empty());
+  CHECK(late.lines[7] == "f 2  4 3 # two blanks");
   Vertices U = late.V;
   U(3, 2) = 2.0;
   write_mesh(dir.file("late_out.obj"), late, U);
   const std::string out = read_text(dir.file("late_out.obj"));
   // Face 2, (0,0,0) (0,0,2) (1,0,0), lies in y = 0 and faces +y.
   CHECK(out.find("vn 0 1 0\n") != std::string::npos);
-  CHECK(out.find("f 1 2 3\nvn 0 1 0\nf 1//1 4//1 2//1\nf 2 4 3\n") != std::string::npos);
+  CHECK(out.find("f 1 2 3\nvn 0 1 0\nf 1//1 4//1 2//1\nf 2  4 3 # two blanks\n") != std::string::npos);
   CHECK(out.find("v 0 0 2\n") != std::string::npos);
 
   write_text(dir.file("plain.obj"), "v 0 0 0 1\nv 1 0 0\nv 0 1 0 0.5\nf 1 2 3\n");

@@ -58,8 +58,11 @@ struct MeshFile {
 
   // OBJ only: the file's lines, and for each line what it holds. The text of a `v` line is not
   // kept, nor that of a `vn` line some corner names: both are written again from the positions
-  // (and vertex_tail). The k-th `v` line holds vertex k, the k-th `vn` line normal k.
-  enum class Line : std::uint8_t { other, vertex, normal };
+  // (and vertex_tail). Nor is that of an `f` line written exactly as `f 1 2 3` or
+  // `f 1//1 2//2 3//3` (absolute indices, one blank apart): a `face` line with empty text is
+  // written again from its polygon's corners. The k-th `v` line holds vertex k, the k-th `vn`
+  // line normal k, the k-th `f` line polygon k.
+  enum class Line : std::uint8_t { other, vertex, normal, face };
   TextLines lines;
   std::vector<Line> line_kind;  // per line of `lines`
   TextLines vertex_tail;        // per vertex, what follows x y z on its `v` line (w, or r g b)
