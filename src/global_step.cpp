@@ -101,8 +101,8 @@ std::function<VertexOrder()> vertex_order_task(const Eigen::SparseMatrix<double>
       graph.reset();
       order = nested_dissection(g);
     }
-    // METIS's workspace (some hundreds of MB at 643k vertices) was taken from this thread's own
-    // heap, which no other thread's allocations reuse: given back before the factorisation.
+    // METIS's workspace came from this thread's own heap, which the factorisation's thread does
+    // not reuse: given back to the system now rather than at the next trim.
     return_free_memory();
     return order;
   };
