@@ -7,6 +7,9 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
+#include <memory>
+#include <new>
 
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -41,5 +44,35 @@ inline void release_pages(void* begin, std::size_t bytes) {
   (void)bytes;
 #endif
 }
+
+// Memory for a large array that lives long and is read whole, often (the factor of the global
+// step: 206 MB at 643k vertices, streamed twice per solve). Asked for in 2 MiB pages where the
+// kernel gives them on request (transparent huge pages in `madvise` mode, Debian's default):
+// 512 times fewer page faults when it is first written (zero-filling it in 4 KiB pages took
+// 0.6 s at 643k vertices) and fewer TLB misses each time it is streamed. Not initialised.
+class LargeBuffer {
+public:
+  LargeBuffer() = default;
+  explicit LargeBuffer(std::size_t bytes) : bytes_(bytes) {
+    if (bytes == 0) return;
+    constexpr std::size_t huge_page = std::size_t{2} << 20;
+    const std::size_t alignment = bytes >= huge_page ? huge_page : 64;
+    const std::size_t rounded = (bytes + alignment - 1) / alignment * alignment;
+    block_.reset(std::aligned_alloc(alignment, rounded));
+    if (!block_) throw std::bad_alloc();
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    if (alignment == huge_page) madvise(block_.get(), rounded, MADV_HUGEPAGE);  // a hint only
+#endif
+  }
+  void* data() const { return block_.get(); }
+  std::size_t bytes() const { return bytes_; }
+
+private:
+  struct Free {
+    void operator()(void* p) const { std::free(p); }
+  };
+  std::unique_ptr<void, Free> block_;
+  std::size_t bytes_ = 0;
+};
 
 }  // namespace cubist

@@ -74,17 +74,20 @@ void SupernodalFactor::split(const std::vector<int>& parent) {
     for (int t = 0; t < nodes_[s].columns; ++t)
       separator_slot_[nodes_[s].first_column + t] = separator_columns_++;
   }
-  // Along a node's rows (its ancestors, in increasing order) its own part comes first.
+  for (int part = 0; part < 2; ++part) {
+    separator_updates_[part].assign(3 * static_cast<std::size_t>(separator_columns_), 0.0);
+    sums_[part].assign(3 * static_cast<std::size_t>(widest_), 0.0);
+  }
+}
+
+// Along a node's rows (its ancestors, in increasing order) its own part comes first.
+void SupernodalFactor::mark_separator_rows() {
   for (Supernode& node : nodes_) {
     node.separator_row = node.row_begin;
     while (node.separator_row < node.row_end && separator_slot_[rows_[node.separator_row]] < 0)
       ++node.separator_row;
     for (int i = node.separator_row; i < node.row_end; ++i)
       check(separator_slot_[rows_[i]] >= 0, "a separator node's ancestors are separator nodes");
-  }
-  for (int part = 0; part < 2; ++part) {
-    separator_updates_[part].assign(3 * static_cast<std::size_t>(separator_columns_), 0.0);
-    sums_[part].assign(3 * static_cast<std::size_t>(widest_), 0.0);
   }
 }
 

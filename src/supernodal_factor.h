@@ -13,6 +13,8 @@
 
 #include <Eigen/SparseCore>
 
+#include "free_memory.h"
+
 namespace cubist {
 
 class SupernodalFactor {
@@ -20,7 +22,9 @@ public:
   SupernodalFactor() = default;
   // Factors A = L D L^T in A's own order (supernodal_factorise.cpp). `A`: symmetric positive
   // definite, compressed columns of which the upper triangle with the diagonal is read. Throws
-  // InternalError where a pivot is not positive.
+  // InternalError where a pivot is not positive. The two halves that the solve runs side by
+  // side are factored side by side too (on OpenMP's threads, where it has two); the factor is
+  // the same bit for bit on one.
   explicit SupernodalFactor(const Eigen::SparseMatrix<double>& A);
 
   // y <- (L D L^T)^-1 y for the n by 3 row-major right-hand sides in y. With two threads the
@@ -29,7 +33,7 @@ public:
   void solve(double* y, int threads) const;
 
   int size() const { return static_cast<int>(inverse_D_.size()); }
-  std::int64_t nonzeros() const { return static_cast<std::int64_t>(values_.size()); }
+  std::int64_t nonzeros() const { return value_count_; }
   int supernodes() const { return static_cast<int>(nodes_.size()); }
   std::int64_t row_indices() const { return static_cast<std::int64_t>(rows_.size()); }
 
@@ -43,14 +47,21 @@ private:
                              // column, then one row of `columns` values per row below
   };
 
+  // The factorisation's shared state (supernodal_factorise.cpp), and row k's elimination with
+  // it: false where the pivot is not positive.
+  struct Elimination;
+  bool eliminate_row(int k, Elimination& work, int* pattern);
   void split(const std::vector<int>& parent);
+  void mark_separator_rows();
   void forward(const Supernode& node, double* y, double* separator_updates) const;
   void backward(const Supernode& node, double* y, double* sums) const;
 
   std::vector<Supernode> nodes_;
   std::vector<int> rows_;
-  std::vector<double> values_;  // L's, supernode by supernode
-  const double* values() const { return values_.data(); }
+  LargeBuffer values_memory_;  // L's values, supernode by supernode
+  std::int64_t value_count_ = 0;
+  double* values() { return static_cast<double*>(values_memory_.data()); }
+  const double* values() const { return static_cast<const double*>(values_memory_.data()); }
   Eigen::VectorXd inverse_D_;
   std::vector<int> part_nodes_[2], separator_nodes_;
   std::vector<int> separator_slot_;  // column -> its index among the separator's columns, or -1

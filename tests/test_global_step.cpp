@@ -4,6 +4,8 @@
 #include <random>
 #include <thread>
 
+#include <omp.h>
+
 #include <doctest/doctest.h>
 
 #include <Eigen/SparseCholesky>
@@ -114,6 +116,27 @@ TEST_CASE("an elimination order made before the pins are known: the same solutio
   VertexOrder repeated(static_cast<size_t>(m.V.rows()), 1);
   CHECK_THROWS_AS(GlobalSolver(L, {0}, m.V.topRows(1), repeated), InternalError);
   CHECK_THROWS_AS(GlobalSolver(L, {0}, m.V.topRows(1), VertexOrder{0, 1, 2}), InternalError);
+}
+
+TEST_CASE("the factorisation's halves side by side make the factor one thread makes, bit for bit") {
+  const TriangleMesh m = bumpy_sphere(100);  // 60k vertices: above the size where two threads run
+  const FaceWeights C = cotangent_weights(m.V, m.F).cwiseMax(0.0);
+  const int n = static_cast<int>(m.V.rows());
+  const Eigen::SparseMatrix<double> L = cotangent_laplacian(n, m.F, C);
+  const std::vector<int> pinned = {0, n / 2};
+  const Vertices targets = m.V(pinned, Eigen::all);
+  const Vertices b = L * m.V + Vertices::Constant(n, 3, 1e-3);
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  GlobalSolver one(L, pinned, targets);
+  omp_set_num_threads(2);
+  GlobalSolver two(L, pinned, targets);
+  omp_set_num_threads(threads);
+  Vertices U_one = m.V, U_two = m.V;
+  one.solve(b, U_one, m.V);
+  two.solve(b, U_two, m.V);
+  const bool same_bits = U_one == U_two;
+  CHECK(same_bits);
 }
 
 TEST_CASE("solvers built side by side on threads of their own give the same bits as one built alone") {
