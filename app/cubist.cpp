@@ -251,14 +251,25 @@ int run_command(const CLI::App& app, Commands& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // OpenMP threads that wait by spinning stall whenever one of them is preempted: with one busy
-  // process per core beside it, a bunny run took 0.76-5.2 s against 0.3 s idle (0.45-0.75 s
-  // waiting passively, idle unchanged). libgomp reads the policy before main, so it is set here
-  // and the program started again, unless the user chose a policy.
+  // Two settings that are read before main, so they are set here and the program started
+  // again, unless the user chose them:
+  // - OpenMP threads that wait by spinning stall whenever one of them is preempted: with one
+  //   busy process per core beside it, a bunny run took 0.76-5.2 s against 0.3 s idle
+  //   (0.45-0.75 s waiting passively, idle unchanged).
+  // - glibc's malloc asks for transparent huge pages for its large blocks (glibc 2.35 on; older
+  //   ones ignore the tunable): a mesh's arrays are first written in 2 MiB pages instead of
+  //   4 KiB ones. At 643k vertices reading the OBJ took 1.3-1.7 s instead of 3.8-4.7 s and the
+  //   set-up 6.1-6.5 s instead of 8.7-8.9 s, for 15 MB more resident at the peak.
+  bool restart = false;
   if (!std::getenv("OMP_WAIT_POLICY") && !std::getenv("GOMP_SPINCOUNT")) {
     setenv("OMP_WAIT_POLICY", "passive", 1);
-    execv("/proc/self/exe", argv);  // returns only on failure: then run as we are
+    restart = true;
   }
+  if (!std::getenv("GLIBC_TUNABLES")) {
+    setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", 1);
+    restart = true;
+  }
+  if (restart) execv("/proc/self/exe", argv);  // returns only on failure: then run as we are
   CLI::App app{"cubist: cubic stylization of triangle meshes (Liu & Jacobson 2019)", "cubist"};
   app.set_version_flag("--version", std::string("cubist ") + CUBIST_VERSION);
   app.require_subcommand(1);
