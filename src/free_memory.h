@@ -6,7 +6,6 @@
 #pragma once
 
 #include <cstddef>
-#include <cstdint>
 #include <cstdlib>
 #include <memory>
 #include <new>
@@ -16,7 +15,6 @@
 #endif
 #if defined(__linux__)
 #include <sys/mman.h>
-#include <unistd.h>
 #endif
 
 namespace cubist {
@@ -29,22 +27,6 @@ inline void return_free_memory() {
 #endif
 }
 
-// Gives the pages that lie wholly inside [begin, begin + bytes) back to the system while the
-// block stays allocated: for an array that is never read again but cannot be freed apart from
-// the object that owns it. The block's own bookkeeping (before `begin`) and its neighbours are
-// untouched; what the released pages held reads as zeros from then on.
-inline void release_pages(void* begin, std::size_t bytes) {
-#if defined(__linux__)
-  const auto page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
-  const auto first = (reinterpret_cast<std::uintptr_t>(begin) + page - 1) / page * page;
-  const auto end = (reinterpret_cast<std::uintptr_t>(begin) + bytes) / page * page;
-  if (end > first) madvise(reinterpret_cast<void*>(first), end - first, MADV_DONTNEED);
-#else
-  (void)begin;
-  (void)bytes;
-#endif
-}
-
 // Memory for a large array that lives long and is read whole, often (the factor of the global
 // step: 206 MB at 643k vertices, streamed twice per solve). Asked for in 2 MiB pages where the
 // kernel gives them on request (transparent huge pages in `madvise` mode, Debian's default):
@@ -53,7 +35,7 @@ inline void release_pages(void* begin, std::size_t bytes) {
 class LargeBuffer {
 public:
   LargeBuffer() = default;
-  explicit LargeBuffer(std::size_t bytes) : bytes_(bytes) {
+  explicit LargeBuffer(std::size_t bytes) {
     if (bytes == 0) return;
     constexpr std::size_t huge_page = std::size_t{2} << 20;
     const std::size_t alignment = bytes >= huge_page ? huge_page : 64;
@@ -65,14 +47,12 @@ public:
 #endif
   }
   void* data() const { return block_.get(); }
-  std::size_t bytes() const { return bytes_; }
 
 private:
   struct Free {
     void operator()(void* p) const { std::free(p); }
   };
   std::unique_ptr<void, Free> block_;
-  std::size_t bytes_ = 0;
 };
 
 }  // namespace cubist
