@@ -60,6 +60,7 @@ add_library(cubist_core
   src/stylizer_levels.cpp
   src/subdivide.cpp
   src/vertex_geometry.cpp
+  src/vertex_renumbering.cpp
   src/weld.cpp
 )
 add_library(cubist::cubist ALIAS cubist_core)

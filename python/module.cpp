@@ -247,8 +247,7 @@ PYBIND11_MODULE(_cubist, m) {
           "The energy of the current positions, rotations refitted tightly.")
       .def_property_readonly("positions", &Stylizer::positions,
                              "#V x 3 current positions, input frame, placed.")
-      .def_property_readonly("normalised_positions", &Stylizer::normalised_positions,
-                             py::return_value_policy::reference_internal)
+      .def_property_readonly("normalised_positions", &Stylizer::normalised_positions)
       .def_property_readonly("history", &history_list, "One dict per iteration.")
       .def_property_readonly("iterations", &Stylizer::iterations)
       .def_property_readonly("converged", &Stylizer::converged)

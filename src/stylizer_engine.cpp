@@ -229,12 +229,7 @@ void StylizerEngine::run() {
 }
 
 void StylizerEngine::set_vertex_axes(const std::vector<Eigen::Matrix3d>& axes) {
-  if (!axes.empty() && axes.size() != static_cast<size_t>(V_.rows()))
-    throw InputError("per-vertex orientations: " + std::to_string(axes.size()) + " for " +
-                     std::to_string(V_.rows()) + " vertices");
-  for (size_t i = 0; i < axes.size(); ++i)
-    if (!is_rotation(axes[i]))
-      throw InputError("the orientation of vertex " + std::to_string(i) + " is not a rotation");
+  check_vertex_axes(axes, static_cast<int>(V_.rows()));
   data_.vertex_axes = axes;
   backend_->vertex_axes_changed();
   if (coarse_) {
@@ -252,14 +247,7 @@ void StylizerEngine::set_pins(const std::vector<int>& vertices, const Vertices& 
   if (targets.rows() != static_cast<Eigen::Index>(vertices.size()))
     throw InputError("one target per pinned vertex");
   check_pin_targets(targets);
-  std::vector<bool> seen(n, false);
-  for (int v : vertices) {
-    if (v < 0 || v >= n)
-      throw InputError("pinned vertex " + std::to_string(v) + " out of range (the mesh has " +
-                       std::to_string(n) + " vertices, numbered from 0)");
-    if (seen[v]) throw InputError("vertex " + std::to_string(v) + " is pinned twice");
-    seen[v] = true;
-  }
+  check_pin_indices(vertices, n);
   user_pins_ = vertices;
   user_targets_ = targets;
   if (solver_build_.valid()) solver_build_.wait();  // it reads pinned_

@@ -6,7 +6,7 @@ find_package(doctest REQUIRED)
 add_library(cubist_test_main OBJECT test_main.cpp)
 target_link_libraries(cubist_test_main PUBLIC doctest::doctest)
 
-foreach(suite svd geometry local_step global_step stylizer acceleration weights weld style io ply attributes stl gltf cli cli_controls reference)
+foreach(suite svd geometry local_step global_step stylizer vertex_order acceleration weights weld style io ply attributes stl gltf cli cli_controls reference)
   add_executable(test_${suite} test_${suite}.cpp)
   target_link_libraries(test_${suite} PRIVATE cubist_internal cubist_test_main nlohmann_json::nlohmann_json
                         cubist_warnings)

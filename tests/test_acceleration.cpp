@@ -10,6 +10,7 @@
 #include "local_step.h"
 #include "polyhedral_style.h"
 #include "vertex_geometry.h"
+#include "vertex_renumbering.h"
 
 using namespace cubist;
 
@@ -74,13 +75,16 @@ TEST_CASE("plain options are DESIGN's iteration: local step, right-hand side, so
   options.max_iterations = 12;
   Stylizer s(m.V, m.F, options);
   s.run();
-  // The same iteration written out from its parts.
-  const Vertices V = s.normalised_rest();
-  const FaceWeights C = cotangent_weights(V, m.F);
-  const Eigen::SparseMatrix<double> L = cotangent_laplacian(static_cast<int>(V.rows()), m.F, C);
-  const LocalStepData data = local_step_data(V, m.F, L, options.lambda);
-  const RhsGather gather = rhs_gather(V, m.F, C);
-  std::vector<int> pins = pinned_vertices(static_cast<int>(V.rows()), m.F, C);
+  // The same iteration written out from its parts, on the vertices in the solver's order.
+  const VertexRenumbering order = spatial_order(m.V);
+  REQUIRE_FALSE(order.identity());
+  const Vertices V = order.to_internal(s.normalised_rest());
+  const Faces F = order.faces_to_internal(m.F);
+  const FaceWeights C = cotangent_weights(V, F);
+  const Eigen::SparseMatrix<double> L = cotangent_laplacian(static_cast<int>(V.rows()), F, C);
+  const LocalStepData data = local_step_data(V, F, L, options.lambda);
+  const RhsGather gather = rhs_gather(V, F, C);
+  std::vector<int> pins = pinned_vertices(static_cast<int>(V.rows()), F, C);
   Vertices targets(static_cast<Eigen::Index>(pins.size()), 3);
   for (size_t k = 0; k < pins.size(); ++k) targets.row(static_cast<Eigen::Index>(k)) = V.row(pins[k]);
   GlobalSolver solver(L, pins, targets);
@@ -92,7 +96,7 @@ TEST_CASE("plain options are DESIGN's iteration: local step, right-hand side, so
     arap_rhs(gather, buffers.rotations, b);
     solver.solve(b, U, V);
   }
-  CHECK(s.normalised_positions() == U);  // bit for bit
+  CHECK(s.normalised_positions() == order.to_input(U));  // bit for bit
   for (const IterationRecord& r : s.history()) {
     CHECK_FALSE(r.accelerated);
     CHECK_FALSE(r.rejected);

@@ -13,7 +13,8 @@
 
 namespace cubist {
 
-class StylizerEngine;  // stylizer_engine.h, internal
+class StylizerEngine;     // stylizer_engine.h, internal
+class VertexRenumbering;  // vertex_renumbering.h, internal
 
 // Owns the precomputation (geometry, the factorised Laplacian) and the ADMM warm-start state, so
 // a caller can run it one iteration at a time and change lambda between iterations. Every call
@@ -69,13 +70,13 @@ public:
   // targets.
   Vertices positions() const;
   // Current positions and the rest mesh in the normalised frame (DESIGN.md), and that frame.
-  const Vertices& normalised_positions() const;
-  const Vertices& normalised_rest() const;
+  Vertices normalised_positions() const;
+  Vertices normalised_rest() const;
   const Frame& frame() const;
-  const Faces& faces() const;
+  Faces faces() const;
   const WeightsInUse& weights() const;
   // The user's pins, then the default one of each component without a pin.
-  const std::vector<int>& pinned() const;
+  std::vector<int> pinned() const;
   // The anchor in effect: options.anchor, with automatic resolved.
   StylizeOptions::Anchor anchor() const;
   // One rotation per vertex, as the last local step fitted them.
@@ -87,6 +88,9 @@ public:
   EnergyTerms energy() const;
 
 private:
+  // The engine keeps the vertices in an order of its own (vertex_renumbering.h); everything
+  // here speaks the caller's.
+  std::unique_ptr<VertexRenumbering> order_;
   std::unique_ptr<StylizerEngine> engine_;
   int threads_ = 0;
 };
