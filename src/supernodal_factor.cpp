@@ -210,12 +210,35 @@ void SupernodalFactor::solve(double* y, int threads) const {
   for (int s : separator_nodes_) forward(nodes_[s], y, nullptr);
   // Backward: the separator first (its rows are all separator rows), then both parts, which only
   // read the separator's results.
-  for (auto s = separator_nodes_.rbegin(); s != separator_nodes_.rend(); ++s)
-    backward(nodes_[*s], y, sums_[0].data());
+  backward_nodes(separator_nodes_, y, sums_[0].data());
 #pragma omp parallel for schedule(static, 1) num_threads(2) if (parallel)
-  for (int part = 0; part < 2; ++part)
-    for (auto s = part_nodes_[part].rbegin(); s != part_nodes_[part].rend(); ++s)
-      backward(nodes_[*s], y, sums_[part].data());
+  for (int part = 0; part < 2; ++part) backward_nodes(part_nodes_[part], y, sums_[part].data());
+}
+
+// From the last supernode to the first: against the direction in which the hardware's
+// prefetchers follow a stream, and the nodes are small (some 70 values and 13 row indices on
+// average at 643k vertices), so each one's data is asked for by hand three nodes ahead. At 643k
+// vertices (`cubist bench --solve-study`, alternately) the whole solve took 50.9-61.8 ms
+// without, 44.2-51.5 ms with, 90-94 ms against 76-78 ms on one thread (one, two and four nodes
+// ahead measured a little slower).
+void SupernodalFactor::backward_nodes(const std::vector<int>& nodes, double* y, double* sums) const {
+  constexpr std::size_t ahead = 3;
+  for (std::size_t k = nodes.size(); k-- > 0;) {
+    if (k >= ahead) prefetch(nodes[k - ahead]);
+    backward(nodes_[nodes[k]], y, sums);
+  }
+}
+
+void SupernodalFactor::prefetch(int s) const {
+  constexpr std::ptrdiff_t line = 64, most = 4096;  // bytes
+  const Supernode& node = nodes_[s];
+  const std::int64_t end = s + 1 < static_cast<int>(nodes_.size()) ? nodes_[s + 1].block : value_count_;
+  const char* first = reinterpret_cast<const char*>(values() + node.block);
+  const char* last = reinterpret_cast<const char*>(values() + end);
+  for (const char* p = first; p < last && p < first + most; p += line) __builtin_prefetch(p);
+  const int* rows = rows_.data() + node.row_begin;
+  for (int i = 0; i < node.row_end - node.row_begin; i += line / static_cast<int>(sizeof(int)))
+    __builtin_prefetch(rows + i);
 }
 
 }  // namespace cubist

@@ -55,6 +55,8 @@ private:
   void mark_separator_rows();
   void forward(const Supernode& node, double* y, double* separator_updates) const;
   void backward(const Supernode& node, double* y, double* sums) const;
+  void backward_nodes(const std::vector<int>& nodes, double* y, double* sums) const;
+  void prefetch(int supernode) const;
 
   std::vector<Supernode> nodes_;
   std::vector<int> rows_;
