@@ -1,6 +1,7 @@
 #include "vertex_renumbering.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <utility>
 
@@ -46,6 +47,7 @@ VertexRenumbering spatial_order(const Vertices& V) {
   if (n < 2 || !V.allFinite()) return {};
   const Eigen::RowVector3d low = V.colwise().minCoeff();
   const double extent = (V.colwise().maxCoeff() - low).maxCoeff();
+  if (!std::isfinite(extent)) return {};  // coordinates near the largest double's
   // One scale for all three axes keeps the cells cubes, so a flat mesh is not cut into slivers.
   const double cells = static_cast<double>((1 << 21) - 1);
   const double scale = extent > 0.0 ? cells / extent : 0.0;

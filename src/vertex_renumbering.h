@@ -58,8 +58,9 @@ private:
 };
 
 // Vertices sorted by their cell along a Morton curve over the bounding box (2^21 cells an axis),
-// ties in input order. The identity for meshes of under two vertices or with non-finite
-// coordinates (which the solver refuses with its own message).
+// ties in input order. The identity for meshes of under two vertices, with non-finite
+// coordinates (which the solver refuses with its own message) or a bounding box too large for a
+// double.
 VertexRenumbering spatial_order(const Vertices& V);
 
 }  // namespace cubist

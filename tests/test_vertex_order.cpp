@@ -86,6 +86,13 @@ TEST_CASE("the spatial order is a permutation that puts a subdivided mesh's neig
   Vertices not_finite = m.V;
   not_finite(3, 1) = std::nan("");
   CHECK(spatial_order(not_finite).identity());
+  Vertices huge = m.V;
+  for (Eigen::Index i = 0; i < huge.rows(); ++i) huge(i, 0) = huge(i, 0) > 0 ? 1.5e308 : -1.5e308;
+  REQUIRE(huge.allFinite());  // but the bounding box's extent is not
+  CHECK(spatial_order(huge).identity());
+  Vertices flat = m.V;
+  flat.col(2).setZero();
+  CHECK_FALSE(spatial_order(flat).identity());
   CHECK_THROWS_AS(VertexRenumbering({0, 0, 1}), InternalError);
 }
 
