@@ -2,8 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
-#include <unordered_map>
+#include <vector>
 
 #include "cubist/error.h"
 
@@ -30,14 +31,54 @@ int component_count(int vertex_count, const Faces& F) {
   return count;
 }
 
-struct CellHash {
-  size_t operator()(const Eigen::Array3i& c) const {
-    return (static_cast<size_t>(c(0)) * 73856093u) ^ (static_cast<size_t>(c(1)) * 19349663u) ^
-           (static_cast<size_t>(c(2)) * 83492791u);
+// The welded vertices by grid cell: an open-addressed table from a cell to the last welded vertex
+// put in it, and per welded vertex the one put there before it. (A std::unordered_map holding a
+// vector per cell took some 0.7 s for the 27 lookups a vertex at 643k vertices.)
+class CellLists {
+public:
+  explicit CellLists(Eigen::Index vertices) {
+    std::size_t capacity = 16;
+    int bits = 4;
+    for (; capacity < static_cast<std::size_t>(vertices) + static_cast<std::size_t>(vertices) / 2; ++bits)
+      capacity *= 2;
+    slots_.resize(capacity);
+    mask_ = capacity - 1;
+    shift_ = 64 - bits;
+    earlier_.reserve(static_cast<std::size_t>(vertices));
   }
-};
-struct CellEqual {
-  bool operator()(const Eigen::Array3i& a, const Eigen::Array3i& b) const { return (a == b).all(); }
+  // The last welded vertex put in `cell`, or -1; earlier() walks back from it.
+  int last(const Eigen::Array3i& cell) const {
+    const Slot& slot = slots_[find(cell)];
+    return slot.last;
+  }
+  int earlier(int welded) const { return earlier_[welded]; }
+  // Welded vertices are added in their order, 0, 1, 2, ...
+  void add(const Eigen::Array3i& cell, int welded) {
+    Slot& slot = slots_[find(cell)];
+    earlier_.push_back(slot.last);
+    slot.cell = cell;
+    slot.last = welded;
+  }
+
+private:
+  struct Slot {
+    Eigen::Array3i cell = Eigen::Array3i::Zero();
+    int last = -1;  // -1: the slot is free
+  };
+  // The slot that holds `cell`, or the free one where it would go.
+  std::size_t find(const Eigen::Array3i& cell) const {
+    const std::uint64_t mixed =
+        (static_cast<std::uint64_t>(static_cast<std::uint32_t>(cell(0))) * 73856093u) ^
+        (static_cast<std::uint64_t>(static_cast<std::uint32_t>(cell(1))) * 19349663u) ^
+        (static_cast<std::uint64_t>(static_cast<std::uint32_t>(cell(2))) * 83492791u);
+    std::size_t i = static_cast<std::size_t>((mixed * 0x9e3779b97f4a7c15ULL) >> shift_);  // Fibonacci hashing
+    while (slots_[i].last >= 0 && !(slots_[i].cell == cell).all()) i = (i + 1) & mask_;
+    return i;
+  }
+  std::vector<Slot> slots_;
+  std::size_t mask_ = 0;
+  int shift_ = 0;
+  std::vector<int> earlier_;
 };
 
 // The welded vertex of each input vertex: the first earlier welded vertex within `tolerance`
@@ -73,22 +114,19 @@ std::vector<int> weld_map(const Vertices& V, double tolerance, std::vector<int>&
     return of_input;
   }
   const Eigen::RowVector3d lowest = V.colwise().minCoeff();
-  std::unordered_map<Eigen::Array3i, std::vector<int>, CellHash, CellEqual> cells;
+  CellLists cells(n);
   for (Eigen::Index v = 0; v < n; ++v) {
     const Eigen::Array3i cell = ((V.row(v) - lowest) / tolerance).array().floor().cast<int>().transpose();
     int found = -1;
     for (int dx = -1; dx <= 1 && found < 0; ++dx)
       for (int dy = -1; dy <= 1 && found < 0; ++dy)
-        for (int dz = -1; dz <= 1 && found < 0; ++dz) {
-          const auto it = cells.find(cell + Eigen::Array3i(dx, dy, dz));
-          if (it == cells.end()) continue;
-          for (const int w : it->second)
+        for (int dz = -1; dz <= 1 && found < 0; ++dz)
+          for (int w = cells.last(cell + Eigen::Array3i(dx, dy, dz)); w >= 0; w = cells.earlier(w))
             if ((V.row(first_copy[w]) - V.row(v)).norm() <= tolerance && (found < 0 || w < found)) found = w;
-        }
     if (found < 0) {
       found = static_cast<int>(first_copy.size());
       first_copy.push_back(static_cast<int>(v));
-      cells[cell].push_back(found);
+      cells.add(cell, found);
     }
     of_input[v] = found;
   }
