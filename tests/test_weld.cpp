@@ -2,6 +2,8 @@
 // every copy gets its vertex's solved position.
 #include <doctest/doctest.h>
 
+#include <random>
+
 #include "cubist/error.h"
 #include "cubist/sample_meshes.h"
 #include "cubist/stylizer.h"
@@ -116,4 +118,40 @@ TEST_CASE("weld: a sphere split along a seam stylizes as the whole one, and its 
     if (copy[v] >= 0) gap = std::max(gap, (torn.U.row(v) - torn.U.row(copy[v])).norm());
   MESSAGE("unwelded seam opens by " << gap / diagonal(sphere.V) << " of the diagonal");
   CHECK(gap > 1e-3 * diagonal(sphere.V));
+}
+
+TEST_CASE(
+    "weld: in a dense cloud every vertex joins a first copy within the tolerance, and no first copy lies "
+    "within it of an earlier one") {
+  // Points in clusters a little wider than the tolerance: cells hold several welded vertices,
+  // many points have more than one candidate, and the table's probes collide.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> centre(-1.0, 1.0), offset(-0.004, 0.004);
+  const int clusters = 400, per_cluster = 8;
+  Vertices V(clusters * per_cluster, 3);
+  for (int c = 0; c < clusters; ++c) {
+    const Eigen::RowVector3d at(centre(rng), centre(rng), centre(rng));
+    for (int k = 0; k < per_cluster; ++k)
+      V.row(c * per_cluster + k) = at + Eigen::RowVector3d(offset(rng), offset(rng), offset(rng));
+  }
+  const Faces F = Faces::Zero(0, 3);
+  const double tolerance = 0.005;
+  const Weld w = weld_vertices(V, F, tolerance);
+  REQUIRE(w.of_input.size() == static_cast<size_t>(V.rows()));
+  CHECK(w.merged > 0);
+  CHECK(w.merged == V.rows() - static_cast<Eigen::Index>(w.first_copy.size()));
+  for (size_t k = 0; k < w.first_copy.size(); ++k) {
+    CHECK(w.of_input[w.first_copy[k]] == static_cast<int>(k));
+    if (k > 0) CHECK(w.first_copy[k - 1] < w.first_copy[k]);
+  }
+  int far = 0, close_pairs = 0;
+  for (Eigen::Index v = 0; v < V.rows(); ++v) {
+    const int joined = w.first_copy[w.of_input[v]];
+    far += joined > v || (V.row(joined) - V.row(v)).norm() > tolerance;
+  }
+  for (size_t a = 0; a < w.first_copy.size(); ++a)
+    for (size_t b = 0; b < a; ++b)
+      close_pairs += (V.row(w.first_copy[a]) - V.row(w.first_copy[b])).norm() <= tolerance;
+  CHECK(far == 0);
+  CHECK(close_pairs == 0);
 }
