@@ -230,15 +230,14 @@ void SupernodalFactor::backward_nodes(const std::vector<int>& nodes, double* y, 
 }
 
 void SupernodalFactor::prefetch(int s) const {
-  constexpr std::ptrdiff_t line = 64, most = 4096;  // bytes
+  constexpr std::int64_t values_a_line = 64 / sizeof(double), most = 512;  // values: 4 KiB
+  constexpr int rows_a_line = 64 / sizeof(int);
   const Supernode& node = nodes_[s];
-  const std::int64_t end = s + 1 < static_cast<int>(nodes_.size()) ? nodes_[s + 1].block : value_count_;
-  const char* first = reinterpret_cast<const char*>(values() + node.block);
-  const char* last = reinterpret_cast<const char*>(values() + end);
-  for (const char* p = first; p < last && p < first + most; p += line) __builtin_prefetch(p);
+  const std::int64_t next = s + 1 < static_cast<int>(nodes_.size()) ? nodes_[s + 1].block : value_count_;
+  const std::int64_t end = std::min(next, node.block + most);
+  for (std::int64_t i = node.block; i < end; i += values_a_line) __builtin_prefetch(values() + i);
   const int* rows = rows_.data() + node.row_begin;
-  for (int i = 0; i < node.row_end - node.row_begin; i += line / static_cast<int>(sizeof(int)))
-    __builtin_prefetch(rows + i);
+  for (int i = 0; i < node.row_end - node.row_begin; i += rows_a_line) __builtin_prefetch(rows + i);
 }
 
 }  // namespace cubist
