@@ -3,6 +3,7 @@
 #include <string>
 #include <utility>
 
+#include "cubist/error.h"
 #include "global_step.h"
 
 namespace cubist {
@@ -38,6 +39,9 @@ public:
   }
   void set_warm_start(std::vector<AdmmState> state) override {
     if (allocated_) {
+      if (state.size() != buffers_.admm.size())
+        throw InternalError("a warm start of " + std::to_string(state.size()) + " states for " +
+                            std::to_string(buffers_.admm.size()) + " vertices");
       buffers_.admm = std::move(state);
       return;
     }

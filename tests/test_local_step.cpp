@@ -6,7 +6,9 @@
 
 #include "cubist/energy.h"
 #include "cubist/sample_meshes.h"
+#include "cubist/error.h"
 #include "local_step.h"
+#include "step_backend.h"
 #include "solver_fixtures.h"
 #include "vertex_geometry.h"
 
@@ -60,10 +62,10 @@ TEST_CASE("the batched local step computes exactly what the one-vertex kernel co
       for (Eigen::Index i = 0; i < m.V.rows(); ++i) {
         CHECK(narrow.rotations[i] == batched.rotations[i]);
         CHECK(narrow.admm[i].basis == batched.admm[i].basis);
-                AdmmOutcome outcome;
-        const Eigen::Matrix3d R = fit_rotation_admm(
-            gather_covariance(data.edges, static_cast<int>(i), U), data.normals.row(i).transpose(),
-            data.style_weight(i), single[i], p, outcome, data.style);
+        AdmmOutcome outcome;
+        const Eigen::Matrix3d R = fit_rotation_admm(gather_covariance(data.edges, static_cast<int>(i), U),
+                                                    data.normals.row(i).transpose(), data.style_weight(i),
+                                                    single[i], p, outcome, data.style);
         CHECK(R == batched.rotations[i]);
         CHECK(single[i].z == batched.admm[i].z);
         CHECK(single[i].rho == batched.admm[i].rho);
@@ -83,4 +85,22 @@ TEST_CASE("ADMM rotations are no worse than the pure-ARAP rotation on the local 
   none.max_iterations = 1;
   const EnergyEvaluation loose = evaluate_energy(m.V, m.F, U, 0.5, none);
   CHECK(tight.energy() <= loose.energy() + 1e-12);
+}
+
+TEST_CASE("the CPU backend refuses a warm start of another size, before and after its first step") {
+  const TriangleMesh m = blob(1);
+  const FaceWeights C = cotangent_weights(m.V, m.F);
+  const LocalStepData data =
+      local_step_data(m.V, m.F, cotangent_laplacian(static_cast<int>(m.V.rows()), m.F, C), 0.2);
+  const RhsGather rhs = rhs_gather(m.V, m.F, C);
+  const AdmmParameters p;
+  auto backend = make_cpu_backend(StepInput{data, rhs, p});
+  const std::vector<AdmmState> short_by_one(m.V.rows() - 1, initial_admm_state(Eigen::Vector3d::UnitZ(), p));
+  CHECK_THROWS_AS(backend->set_warm_start(short_by_one), InternalError);  // before: the buffers' reset checks
+  Vertices b(m.V.rows(), 3);
+  backend->run(m.V, b);
+  CHECK_THROWS_AS(backend->set_warm_start(short_by_one), InternalError);
+  const std::vector<AdmmState> state = backend->warm_start();
+  backend->set_warm_start(state);  // the right size is taken
+  CHECK(backend->warm_start().size() == static_cast<size_t>(m.V.rows()));
 }
