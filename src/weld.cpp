@@ -33,7 +33,7 @@ int component_count(int vertex_count, const Faces& F) {
 
 // The welded vertices by grid cell: an open-addressed table from a cell to the last welded vertex
 // put in it, and per welded vertex the one put there before it. (A std::unordered_map holding a
-// vector per cell took some 0.7 s for the 27 lookups a vertex at 643k vertices.)
+// vector per cell took 2.2 s of CPU for the 27 lookups a vertex at 643k vertices; this, 0.7 s.)
 class CellLists {
 public:
   explicit CellLists(Eigen::Index vertices) {
