@@ -229,7 +229,6 @@ void StylizerEngine::run() {
 }
 
 void StylizerEngine::set_vertex_axes(const std::vector<Eigen::Matrix3d>& axes) {
-  check_vertex_axes(axes, static_cast<int>(V_.rows()));
   data_.vertex_axes = axes;
   backend_->vertex_axes_changed();
   if (coarse_) {
@@ -247,7 +246,6 @@ void StylizerEngine::set_pins(const std::vector<int>& vertices, const Vertices& 
   if (targets.rows() != static_cast<Eigen::Index>(vertices.size()))
     throw InputError("one target per pinned vertex");
   check_pin_targets(targets);
-  check_pin_indices(vertices, n);
   user_pins_ = vertices;
   user_targets_ = targets;
   if (solver_build_.valid()) solver_build_.wait();  // it reads pinned_

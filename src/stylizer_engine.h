@@ -55,6 +55,8 @@ public:
 
   void set_lambda(double lambda);
   void set_lambda(const Eigen::VectorXd& per_vertex_lambda);
+  // The axes (count, rotations) and the pins' indices come checked: the Stylizer checks them in
+  // its caller's numbering before it renames them, and the coarse levels get theirs from these.
   void set_vertex_axes(const std::vector<Eigen::Matrix3d>& axes);
   void set_pins(const std::vector<int>& vertices, const Vertices& targets);
   void set_pin_targets(const Vertices& targets);
