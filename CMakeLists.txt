@@ -30,6 +30,15 @@ if(CUBIST_SANITIZE OR CUBIST_FUZZ)
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif()
+if(CUBIST_SANITIZE)
+  # Programs that open modules (the Vulkan drivers) link this so that the modules stay loaded
+  # until LeakSanitizer has looked (cmake/sanitizer/keep_modules_loaded.c says why). The source
+  # is compiled into each such program, never into an archive, and the link exports its dlclose.
+  add_library(cubist_keep_modules_loaded INTERFACE)
+  target_sources(cubist_keep_modules_loaded INTERFACE
+                 $<$<STREQUAL:$<TARGET_PROPERTY:TYPE>,EXECUTABLE>:${CMAKE_CURRENT_SOURCE_DIR}/cmake/sanitizer/keep_modules_loaded.c>)
+  target_link_options(cubist_keep_modules_loaded INTERFACE -Wl,--export-dynamic-symbol=dlclose)
+endif()
 if(CUBIST_CLI AND NOT CUBIST_VULKAN)
   message(STATUS "cubist: the command without the Vulkan path (CUBIST_VULKAN=OFF)")
 endif()

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include "cubist/error.h"
 
@@ -15,10 +16,35 @@
 
 namespace cubist::cli {
 
-BackendChoice choose_backend(const BackendRequest& request) {
+namespace {
+
+// Whether the kernel shows a device a GPU driver could use: a DRM render node (Mesa's and AMD's
+// drivers, Intel's, NVIDIA's open module), NVIDIA's own device files, or WSL's paravirtualised GPU.
+// Without one, every Vulkan device is a CPU implementation, which `auto` would not take anyway.
+bool gpu_device_node_present() {
+#ifdef __linux__
+  std::error_code error;
+  for (const auto& entry : std::filesystem::directory_iterator("/dev/dri", error))
+    if (entry.path().filename().string().rfind("renderD", 0) == 0) return true;
+  return std::filesystem::exists("/dev/nvidiactl", error) || std::filesystem::exists("/dev/dxg", error);
+#else
+  return true;  // no cheap test elsewhere: ask Vulkan
+#endif
+}
+
+}  // namespace
+
+BackendChoice choose_backend(const BackendRequest& request, long long vertices) {
   BackendChoice choice;
   if (request.backend == "cpu") return choice;
 #ifdef CUBIST_HAVE_VULKAN
+  if (request.backend == "auto" && request.device < 0) {
+    if (vertices < kAutoGpuMinVertices) return choice;  // as --help says: no note, nothing odd
+    if (!gpu_device_node_present()) {
+      choice.note = "no GPU device (no /dev/dri/renderD*, /dev/nvidiactl or /dev/dxg); using the CPU";
+      return choice;
+    }
+  }
   try {
     auto context = std::make_shared<vk::Context>(vk::ContextOptions{request.device, request.validation});
     if (request.backend == "auto" && !context->info().real_gpu && request.device < 0) {

@@ -24,10 +24,19 @@ struct BackendChoice {
   std::shared_ptr<void> keep_alive;  // the Vulkan context, while a Stylizer may use it
 };
 
+// The smallest mesh `auto` looks for a GPU for. Below it the local step takes a few
+// milliseconds an iteration on the CPU: less than starting Vulkan costs (loading the drivers and
+// their compiler, creating the device and the pipelines; `cubist devices`, which does the first
+// part, takes 0.20-0.25 s on the 2-core machine) plus the transfers. The float path has not been
+// timed on a real GPU yet; until it has, this stays on the side of the CPU.
+inline constexpr int kAutoGpuMinVertices = 100000;
+
 // `vulkan` without a usable device throws InputError naming what is missing; `auto` takes a
-// real GPU when there is one and the CPU otherwise (lavapipe emulates a GPU on the same cores,
-// so it serves tests, not speed).
-BackendChoice choose_backend(const BackendRequest& request);
+// real GPU when there is one and the mesh has `vertices` >= kAutoGpuMinVertices, the CPU
+// otherwise (lavapipe emulates a GPU on the same cores, so it serves tests, not speed). `auto`
+// starts no Vulkan at all unless the mesh is that large and the kernel shows a GPU device node,
+// so small runs pay nothing for the probe.
+BackendChoice choose_backend(const BackendRequest& request, long long vertices);
 
 // `cubist devices`: the Vulkan devices with type, driver and limits.
 int run_devices();

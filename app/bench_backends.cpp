@@ -74,7 +74,7 @@ void compare_backends(const std::string& name, const TriangleMesh& m, int iterat
 
 void run_backend_section(BenchRun& bench) {
   const BenchArgs& args = bench.args;
-  const BackendChoice vulkan = choose_backend(args.backend);
+  const BackendChoice vulkan = choose_backend(args.backend, kAutoGpuMinVertices);  // the meshes of every size
   std::printf(
       "\nper iteration, medians of %d iterations at lambda 0.2; vulkan on %s; local "
       "includes the right-hand side and, for vulkan, the transfers\n",

@@ -155,11 +155,10 @@ int run_stylize(const StylizeArgs& args) {
   report.faces = static_cast<int>(mesh.F.rows());
   report.polygons = mesh.polygon_count();
 
-  const BackendChoice backend = choose_backend(args.backend);
-  report.backend = backend.name;
-
   start = Clock::now();
   Weld weld = weld_input(args, mesh);
+  const BackendChoice backend = choose_backend(args.backend, weld.V.rows());
+  report.backend = backend.name;
   report.weld = {weld.merged, weld.collapsed_faces, weld.components,
                  args.no_weld ? -1.0 : args.weld_tolerance};
   Stylizer stylizer = [&] {

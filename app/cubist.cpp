@@ -39,7 +39,10 @@ void add_view_options(CLI::App* command, cubist::cli::ViewArgs& look) {
 void add_backend_options(CLI::App* command, cubist::cli::BackendRequest& request) {
   command
       ->add_option("--backend", request.backend,
-                   "Where the local step runs: auto (a GPU if there is one), cpu or vulkan")
+                   "Where the local step runs: cpu, vulkan, or auto: a real GPU for meshes of " +
+                       std::to_string(cubist::cli::kAutoGpuMinVertices) +
+                       " vertices or more where the kernel shows one (/dev/dri/renderD*, /dev/nvidiactl, "
+                       "/dev/dxg), else the CPU without starting Vulkan (lavapipe only when asked for)")
       ->check(CLI::IsMember({"auto", "cpu", "vulkan"}))
       ->capture_default_str();
   command->add_option("--device", request.device, "Vulkan device index (see cubist devices)")

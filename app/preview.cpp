@@ -284,7 +284,7 @@ int run_preview(const PreviewArgs& args) {
       throw InputError(std::string("--keys: unknown key '") + c + "' (use space n r w f c s h q + - < > .)");
   apply_threads(args.stylize.threads);
   const MeshFile mesh = read_mesh(args.stylize.input, {.gltf_mesh = args.stylize.gltf_mesh});
-  const BackendChoice backend = choose_backend(args.stylize.backend);
+  const BackendChoice backend = choose_backend(args.stylize.backend, mesh.V.rows());
 
   KeyHandler keys{view, mesh, save_path, args.stylize.quiet};
   const std::unique_ptr<vk::PreviewWindow> window = open_window(args, view, keys);

@@ -49,6 +49,11 @@ set_source_files_properties(${VOLK_SOURCE} PROPERTIES LANGUAGE C)
 target_link_libraries(cubist_vulkan PRIVATE cubist_warnings)
 target_compile_options(cubist_vulkan PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wno-missing-field-initializers>)
 
+# Sanitizer builds: the drivers stay loaded until exit, so that LeakSanitizer sees what they keep.
+if(TARGET cubist_keep_modules_loaded)
+  target_link_libraries(cubist_vulkan INTERFACE cubist_keep_modules_loaded)
+endif()
+
 # Drawing (host/render/): the offscreen mesh renderer, on a compute context of its own.
 add_library(cubist_render STATIC host/render/vulkan_render.cpp)
 target_include_directories(cubist_render PUBLIC host/render)

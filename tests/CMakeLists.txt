@@ -49,15 +49,6 @@ add_dependencies(test_attributes cubist)
 target_link_libraries(test_gltf PRIVATE TinyGLTF::TinyGLTF)
 add_dependencies(test_reference cubist)
 set_tests_properties(reference PROPERTIES TIMEOUT 1800)
-if(CUBIST_SANITIZE)
-  # The Vulkan loader and Mesa's drivers leave per-thread buffers of the dynamic loader behind
-  # (2 x 56 bytes from dlerror, reported without a frame of ours): leak checks stay on elsewhere.
-  foreach(suite vulkan vulkan_admm vulkan_render preview)
-    if(TEST ${suite})
-      set_tests_properties(${suite} PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
-    endif()
-  endforeach()
-endif()
 # cubist as another project uses it: installed and found with find_package, and as a
 # subproject. (Not in sanitizer builds: the consumer is built without the sanitizers' runtime.)
 if(CUBIST_INSTALL AND NOT CUBIST_SANITIZE AND NOT CUBIST_FUZZ)
@@ -77,4 +68,19 @@ if(CUBIST_PYTHON)
            ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python PROPERTIES ENVIRONMENT
                        "PYTHONPATH=${PROJECT_BINARY_DIR}/python;CUBIST_EXE=$<TARGET_FILE:cubist>")
+endif()
+if(TARGET cubist_keep_modules_loaded)
+  # The sanitizer build's leak checks against a module that keeps process-lifetime data, as the
+  # Vulkan drivers do: clean with the programs' dlclose, reported without it.
+  add_library(module_with_process_data MODULE sanitizer/module_with_process_data.c)
+  foreach(variant kept plain)
+    add_executable(unload_module_${variant} sanitizer/unload_module.c)
+    target_link_libraries(unload_module_${variant} PRIVATE ${CMAKE_DL_LIBS})
+    add_test(NAME leak_check_${variant}_module
+             COMMAND unload_module_${variant} $<TARGET_FILE:module_with_process_data>)
+  endforeach()
+  target_link_libraries(unload_module_kept PRIVATE cubist_keep_modules_loaded)
+  set_tests_properties(leak_check_kept_module PROPERTIES FAIL_REGULAR_EXPRESSION "LeakSanitizer")
+  set_tests_properties(leak_check_plain_module PROPERTIES
+                       PASS_REGULAR_EXPRESSION "LeakSanitizer: detected memory leaks.*128 byte")
 endif()

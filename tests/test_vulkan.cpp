@@ -244,7 +244,24 @@ TEST_CASE("the command line: --backend vulkan without a driver fails clearly, au
   const auto [fallback, note] = run(no_driver + command + " --backend auto");
   CAPTURE(note);
   CHECK(fallback == 0);
-  CHECK(note.find("using the CPU") != std::string::npos);
+  CHECK(std::filesystem::exists(out));
+}
+
+TEST_CASE("the command line: auto starts no Vulkan for a small mesh, vulkan does") {
+  cubist::testing::TempDir dir;
+  const std::string sample = dir.file("s.obj"), out = dir.file("o.obj");
+  REQUIRE(cubist::testing::run_cubist("generate sphere --detail 2 -o '" + sample + "'").exit_code == 0);
+  // The loader's own log shows whether a process started Vulkan at all.
+  const std::string command = std::string("VK_LOADER_DEBUG=all '") + CUBIST_EXE + "' stylize '" + sample +
+                              "' -o '" + out + "' -q";
+  const std::string with_vulkan = cubist::testing::run_command(command + " --backend vulkan").output;
+  if (with_vulkan.find("Vulkan Loader") == std::string::npos) {
+    MESSAGE("SKIPPED: this Vulkan loader prints nothing under VK_LOADER_DEBUG=all");
+    return;
+  }
+  const std::string with_auto = cubist::testing::run_command(command + " --backend auto").output;
+  CAPTURE(with_auto);
+  CHECK(with_auto.empty());
 }
 
 TEST_CASE("the GPU follows a turned, weighted cube and pins as the CPU does") {
