@@ -5,7 +5,6 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include <Eigen/Geometry>
@@ -22,11 +21,11 @@ namespace {
 // cut, with `where` = "path:line: " for messages.
 template <class Line>
 void for_each_data_line(const std::string& path, Line line) {
-  check_regular_file(path);
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open for reading");
-  std::string text;
-  for (int number = 1; std::getline(in, text); ++number) {
+  const std::string file = read_whole_file(path);
+  int number = 0;
+  for (const std::string_view view : line_views(file)) {
+    ++number;
+    std::string text(view);
     if (const size_t hash = text.find('#'); hash != std::string::npos) text.resize(hash);
     std::istringstream fields(text);
     std::vector<std::string> tokens;
@@ -208,8 +207,9 @@ Eigen::VectorXd read_vertex_values(const std::string& path, int vertex_count) {
 
 std::shared_ptr<const PolyhedralStyle> style_polyhedron(const std::string& style) {
   if (is_named_style(style)) return named_style(style);
-  if (!std::ifstream(style))
-    throw UsageError("--style " + style + ": neither cube, octahedron, dodecahedron nor a readable file");
+  std::error_code error;  // asked of the name, never by opening it (a FIFO would block the open)
+  if (!std::filesystem::exists(style, error))
+    throw UsageError("--style " + style + ": neither cube, octahedron, dodecahedron nor a file");
   std::vector<Eigen::Vector3d> directions;
   std::vector<double> distances;
   std::vector<std::string> labels;

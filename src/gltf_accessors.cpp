@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "cubist/error.h"
 
@@ -28,10 +29,18 @@ GltfReader::Elements GltfReader::elements(int index, int type, const std::string
   if (component <= 0 || components <= 0) fail(name + " has an unknown component type");
   const size_t element = static_cast<size_t>(component) * static_cast<size_t>(components);
   const size_t stride = view.byteStride > 0 ? view.byteStride : element;
-  if (a.count <= 0) fail(name + " is empty");
-  const size_t end = a.byteOffset + (a.count - 1) * stride + element;  // of its last element
-  if (view.byteOffset > buffer_size || view.byteLength > buffer_size - view.byteOffset ||
-      a.byteOffset > view.byteLength || end > view.byteLength || stride < element)
+  if (a.count == 0) fail(name + " is empty");
+  // Counts beyond int are refused before anything is sized by them; every offset below is
+  // computed with overflow checked (a count of 1e18 times a stride wraps round in size_t).
+  if (a.count > static_cast<size_t>(std::numeric_limits<int>::max()))
+    fail(name + " has " + std::to_string(a.count) + " elements, more than cubist reads (2^31 - 1)");
+  if (stride < element) fail(name + "'s stride " + std::to_string(stride) + " is smaller than its elements");
+  size_t span = 0, end = 0;  // end: one past its last element, from the view's start
+  const bool overflows = __builtin_mul_overflow(a.count - 1, stride, &span) ||
+                         __builtin_add_overflow(span, element, &span) ||
+                         __builtin_add_overflow(span, a.byteOffset, &end);
+  if (overflows || view.byteOffset > buffer_size || view.byteLength > buffer_size - view.byteOffset ||
+      a.byteOffset > view.byteLength || end > view.byteLength)
     fail(name + " reaches past the end of its buffer (" + std::to_string(buffer_size) + " bytes)");
   const unsigned char* base = model_.buffers[view.buffer].data.data() + view.byteOffset + a.byteOffset;
   return {base,

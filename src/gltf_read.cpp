@@ -1,6 +1,8 @@
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
+#include <limits>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -13,6 +15,7 @@
 #include "cubist/mesh_io.h"
 #include "gltf_accessors.h"
 #include "gltf_io.h"
+#include "gltf_prepass.h"
 #include "text_reader.h"
 
 namespace cubist {
@@ -27,24 +30,33 @@ bool keep_encoded_image(tinygltf::Image* image, const int, std::string*, std::st
   return true;
 }
 
-// The files a glTF names (buffers, images) read as cubist reads every file: only regular files
-// (a URI naming a folder had tinygltf allocate the folder's nonsense size), and no shell-style
-// expansion of a hostile URI.
-bool file_exists(const std::string& path, void*) {
-  std::error_code error;
-  return std::filesystem::is_regular_file(path, error);
+// The files a glTF names are opened only when cubist's checks (gltf_prepass.h) listed them: a
+// buffer whose URI stays inside the glTF's folder, still inside once symbolic links are followed,
+// no larger than its byteLength, read as cubist reads every file (a regular file, never a FIFO).
+// Images are never read (they are written back by reference), and the working folder, which
+// tinygltf also searches, is never looked in.
+struct BufferReads {
+  const GltfBufferFiles& allowed;
+  std::string refusal;  // the first read refused, as cubist words it (tinygltf's words wrap it)
+};
+bool file_exists(const std::string& path, void* reads) {
+  return static_cast<const BufferReads*>(reads)->allowed.max_bytes.count(path) > 0;
 }
 std::string path_as_given(const std::string& path, void*) { return path; }
-bool read_named_file(std::vector<unsigned char>* out, std::string* error, const std::string& path, void*) {
+bool read_named_file(std::vector<unsigned char>* out, std::string* error, const std::string& path, void* reads) {
+  auto& context = *static_cast<BufferReads*>(reads);
+  const auto allowed = context.allowed.max_bytes.find(path);
   try {
-    const std::string bytes = read_whole_file(path);
-    if (bytes.empty()) {  // tinygltf would read its byte 0
-      if (error) *error += "the file is empty\n";
-      return false;
-    }
+    if (allowed == context.allowed.max_bytes.end()) throw InputError(path + ": not a buffer of this file");
+    check_regular_file(path);
+    if (!resolves_inside(path, context.allowed.folder))
+      throw InputError(path + ": leads outside the glTF's folder (through a symbolic link)");
+    const std::string bytes = read_whole_file(path, allowed->second);
+    if (bytes.empty()) throw InputError(path + ": the file is empty");  // tinygltf would read its byte 0
     out->assign(bytes.begin(), bytes.end());
     return true;
   } catch (const InputError& e) {
+    if (context.refusal.empty()) context.refusal = e.what();
     if (error) *error += std::string(e.what()) + "\n";
     return false;
   }
@@ -58,8 +70,13 @@ Eigen::Matrix4d local_transform(const tinygltf::Node& node) {
   Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
   if (node.matrix.size() == 16) {
     for (int k = 0; k < 16; ++k) M(k % 4, k / 4) = node.matrix[k];  // column-major
+    // glTF node transforms are affine: a projective last row means nothing to a mesh, and
+    // writing back could not undo it.
+    if (M.row(3) != Eigen::RowVector4d(0, 0, 0, 1))
+      throw InputError("has a matrix that is not affine (its last row is not 0 0 0 1)");
     return M;
   }
+  if (!node.matrix.empty()) throw InputError("has a matrix of " + std::to_string(node.matrix.size()) + " numbers, not 16");
   Eigen::Affine3d T = Eigen::Affine3d::Identity();
   if (node.translation.size() == 3)
     T.translate(Eigen::Vector3d(node.translation[0], node.translation[1], node.translation[2]));
@@ -99,7 +116,13 @@ std::vector<Eigen::Matrix4d> mesh_transforms(const tinygltf::Model& model, const
     if (visited[index]) continue;  // a node in two scenes, or a cycle in a broken file
     visited[index] = true;
     const tinygltf::Node& node = model.nodes[index];
-    const Eigen::Matrix4d M = parent * local_transform(node);
+    const Eigen::Matrix4d M = [&]() -> Eigen::Matrix4d {
+      try {
+        return parent * local_transform(node);
+      } catch (const InputError& e) {
+        reader.fail("node " + std::to_string(index) + " " + e.what());
+      }
+    }();
     if (!M.allFinite()) reader.fail("node " + std::to_string(index) + " has a transform that is not finite");
     // Writing back undoes the transform: one that flattens space (or nearly) cannot be undone.
     if (node.mesh >= 0 && transform_condition(M) > 1e8)
@@ -136,29 +159,41 @@ void read_colours_and_texcoords(const GltfReader& reader, const tinygltf::Primit
   }
 }
 
-void refuse_compression(const tinygltf::Model& model, const GltfReader& reader) {
-  for (const std::string& extension : model.extensionsRequired)
-    if (extension == "KHR_draco_mesh_compression" || extension == "EXT_meshopt_compression" ||
-        extension == "KHR_mesh_quantization")
-      reader.fail("needs " + extension + ", which cubist does not read (decompress the file first)");
-}
-
 }  // namespace
 
 namespace {
 
 tinygltf::Model load_model(const std::string& path, bool binary) {
+  const std::string bytes = read_whole_file(path);
+  if (bytes.size() > std::numeric_limits<std::uint32_t>::max())  // the most tinygltf takes
+    throw InputError(path + ": is larger than 4 GiB, the most a glTF's JSON or GLB may be");
+  std::error_code error;
+  const std::filesystem::path folder = std::filesystem::absolute(path, error).parent_path();
+  if (error) throw InputError(path + ": cannot find its folder: " + error.message());
+  GlbContainer glb;
+  if (binary) {
+    glb = check_glb_container(bytes, path);
+  } else {
+    glb.json = bytes;
+  }
+  const GltfBufferFiles buffer_files = check_gltf_json(glb.json, path, folder);
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keep_encoded_image, nullptr);
-  loader.SetFsCallbacks({file_exists, path_as_given, read_named_file, never_write, nullptr});
+  BufferReads reads{buffer_files, {}};
+  loader.SetFsCallbacks({file_exists, path_as_given, read_named_file, never_write, &reads});
   loader.SetStoreOriginalJSONForExtrasAndExtensions(false);
-  std::string error, warning;
-  const bool ok = binary ? loader.LoadBinaryFromFile(&model, &error, &warning, path)
-                         : loader.LoadASCIIFromFile(&model, &error, &warning, path);
+  std::string message, warning;
+  const bool ok =
+      binary ? loader.LoadBinaryFromMemory(&model, &message, &warning,
+                                           reinterpret_cast<const unsigned char*>(bytes.data()), glb.length,
+                                           folder.string())
+             : loader.LoadASCIIFromString(&model, &message, &warning, bytes.data(),
+                                          static_cast<unsigned int>(bytes.size()), folder.string());
+  if (!ok && !reads.refusal.empty()) throw InputError(path + ": a buffer: " + reads.refusal);
   if (!ok)
     throw InputError(path + ": " +
-                     (error.empty() ? "not a readable glTF" : error.substr(0, error.find('\n'))));
+                     (message.empty() ? "not a readable glTF" : message.substr(0, message.find('\n'))));
   return model;
 }
 
@@ -257,7 +292,6 @@ void read_gltf(const std::string& path, MeshFile& mesh, const std::string& only)
   data->model = load_model(path, mesh.format == MeshFormat::glb);
   const tinygltf::Model& model = data->model;
   GltfReader reader(path, data->model);
-  refuse_compression(model, reader);
   const std::vector<Eigen::Matrix4d> world = mesh_transforms(model, reader);
   require_mesh_named(model, only, reader);
   Gathered gathered;

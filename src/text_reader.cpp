@@ -1,9 +1,14 @@
 #include "text_reader.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <charconv>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
+#include <new>
 
 namespace cubist {
 
@@ -28,14 +33,44 @@ void check_regular_file(const std::string& path) {
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": not a regular file");
 }
 
-std::string read_whole_file(const std::string& path) {
-  check_regular_file(path);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open for reading");
-  std::ostringstream contents;
-  contents << in.rdbuf();
-  if (in.bad()) throw InputError(path + ": read error");
-  return contents.str();
+std::string read_whole_file(const std::string& path, std::uint64_t max_bytes) {
+  // Non-blocking, so that opening a FIFO returns at once instead of waiting for a writer; what
+  // the descriptor is, is then asked of the descriptor itself, so nothing can be swapped in
+  // between the check and the read.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) {
+    const int error = errno;
+    if (error == ENOENT) throw InputError(path + ": no such file");
+    throw InputError(path + ": cannot open for reading: " + std::strerror(error));
+  }
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat status {};
+  if (::fstat(fd, &status) != 0) throw InputError(path + ": cannot read: " + std::strerror(errno));
+  if (S_ISDIR(status.st_mode)) throw InputError(path + ": is a directory");
+  if (!S_ISREG(status.st_mode)) throw InputError(path + ": not a regular file (a device, a pipe or a socket)");
+  const auto size = static_cast<std::uint64_t>(status.st_size);
+  if (size > max_bytes)
+    throw InputError(path + ": is " + std::to_string(size) + " bytes, more than the " +
+                     std::to_string(max_bytes) + " it may hold here");
+  std::string bytes;
+  try {
+    bytes.resize(static_cast<size_t>(size));
+  } catch (const std::bad_alloc&) {
+    throw InputError(path + ": out of memory while reading its " + std::to_string(size) + " bytes");
+  }
+  size_t done = 0;
+  while (done < bytes.size()) {  // a file that shrinks meanwhile ends early; one that grows is cut
+    const ssize_t n = ::read(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw InputError(path + ": read error: " + std::strerror(errno));
+    if (n == 0) break;
+    done += static_cast<size_t>(n);
+  }
+  bytes.resize(done);
+  return bytes;
 }
 
 std::vector<std::string_view> line_views(const std::string& text) {

@@ -4,6 +4,8 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -21,7 +23,11 @@ std::vector<std::string_view> tokens_of(std::string_view line);
 // say, would be read until memory runs out).
 void check_regular_file(const std::string& path);
 
-std::string read_whole_file(const std::string& path);
+// The bytes of `path`, through one descriptor that is opened without blocking (a FIFO is refused,
+// never waited on) and asked whether it is a regular file of at most `max_bytes` before a byte is
+// read. Throws InputError naming the path: missing, a folder, a device or pipe, too large.
+std::string read_whole_file(const std::string& path,
+                            std::uint64_t max_bytes = std::numeric_limits<std::uint64_t>::max());
 
 // Lines ended by LF, CR LF or a lone CR (old Mac files), without a UTF-8 byte order mark; the
 // views point into `text`.
