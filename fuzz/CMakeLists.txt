@@ -16,3 +16,9 @@ target_link_options(fuzz_controls PRIVATE -fsanitize=fuzzer)
 add_executable(fuzz_seeds fuzz_seeds.cpp)
 target_link_libraries(fuzz_seeds PRIVATE cubist_internal)
 target_link_options(fuzz_seeds PRIVATE -fsanitize=fuzzer-no-link)
+
+# glTF built from the fuzzer's choices (well-formed JSON, edge values), so that mutations reach
+# the reader's checks rather than the JSON parser's.
+add_executable(fuzz_gltf_structure fuzz_gltf_structure.cpp)
+target_link_libraries(fuzz_gltf_structure PRIVATE cubist_internal nlohmann_json::nlohmann_json)
+target_link_options(fuzz_gltf_structure PRIVATE -fsanitize=fuzzer)

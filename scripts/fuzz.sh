@@ -10,7 +10,7 @@ seconds="${1:-60}"
 scripts/setup.sh
 cmake -S . -B build-fuzz -DCMAKE_C_COMPILER=clang-15 -DCMAKE_CXX_COMPILER=clang++-15 -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DCUBIST_FUZZ=ON -DCUBIST_VULKAN=OFF -DCUBIST_TESTS=OFF -DCUBIST_PYTHON=OFF >/dev/null
-harnesses=(obj off ply stl glb gltf controls)
+harnesses=(obj off ply stl glb gltf gltf_structure controls)
 cmake --build build-fuzz -j"$(nproc)" --target fuzz_seeds "${harnesses[@]/#/fuzz_}"
 build-fuzz/fuzz/fuzz_seeds build-fuzz/corpus
 mkdir -p build-fuzz/artifacts build-fuzz/logs
@@ -26,8 +26,10 @@ for h in "${harnesses[@]}"; do
 done
 
 run() {  # one harness for $seconds; its log under build-fuzz/logs
-  local h="$1"
-  if build-fuzz/fuzz/fuzz_"$h" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 \
+  local h="$1" options=()
+  case "$h" in glb | gltf) options=(-dict=fuzz/gltf.dict) ;; esac
+  mkdir -p build-fuzz/corpus/"$h"
+  if build-fuzz/fuzz/fuzz_"$h" "${options[@]}" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 \
        -artifact_prefix=build-fuzz/artifacts/"$h"- build-fuzz/corpus/"$h" >build-fuzz/logs/"$h".log 2>&1; then
     echo "fuzz: $h: $(grep -o 'Done [0-9]* runs in [0-9]* second(s)' build-fuzz/logs/"$h".log), nothing found"
   else

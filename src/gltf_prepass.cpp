@@ -142,7 +142,7 @@ constexpr std::array kCompressionExtensions = {"KHR_draco_mesh_compression", "EX
 // extensions, some hundred bytes each), and gathers the few facts checked above.
 class Prepass {
 public:
-  Prepass(const std::string& path, size_t json_bytes) : path_(path), extras_budget_(65536 + json_bytes / 64) {}
+  explicit Prepass(size_t json_bytes) : extras_budget_(65536 + json_bytes / 64) {}
 
   bool null() { return scalar(); }
   bool boolean(bool) { return scalar(); }
@@ -255,7 +255,6 @@ private:
     return frames_.size() >= 2 ? frames_[0].key + "[" + std::to_string(frames_[1].index - 1) + "]" : "the file";
   }
 
-  const std::string& path_;
   size_t extras_budget_;
   size_t extras_values_ = 0;
   std::vector<Frame> frames_;
@@ -267,7 +266,7 @@ private:
 
 GltfBufferFiles check_gltf_json(std::string_view json, const std::string& path,
                                 const std::filesystem::path& folder) {
-  Prepass prepass(path, json.size());
+  Prepass prepass(json.size());
   const bool parsed = nlohmann::json::sax_parse(json.begin(), json.end(), &prepass);
   if (!parsed) refuse(path, prepass.why().empty() ? "not valid JSON" : prepass.why());
   for (const std::string& extension : prepass.required()) {
@@ -281,6 +280,9 @@ GltfBufferFiles check_gltf_json(std::string_view json, const std::string& path,
   GltfBufferFiles files;
   files.folder = folder;
   for (size_t b = 0; b < prepass.buffers.size(); ++b) {
+    // The schema's minimum, which tinygltf assumes (an empty GLB buffer had it index byte 0).
+    if (prepass.buffers[b].byte_length == 0)
+      refuse(path, "buffer " + std::to_string(b) + " has no byteLength of 1 or more");
     const auto& uri = prepass.buffers[b].uri;
     if (!uri || is_data_uri(*uri)) continue;
     if (const std::string why = uri_refusal(*uri); !why.empty())

@@ -66,17 +66,19 @@ bool never_write(std::string* error, const std::string&, const std::vector<unsig
   return false;
 }
 
-Eigen::Matrix4d local_transform(const tinygltf::Node& node) {
+Eigen::Matrix4d local_transform(const tinygltf::Node& node, int index, const GltfReader& reader) {
+  const std::string name = "node " + std::to_string(index);
   Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
   if (node.matrix.size() == 16) {
     for (int k = 0; k < 16; ++k) M(k % 4, k / 4) = node.matrix[k];  // column-major
     // glTF node transforms are affine: a projective last row means nothing to a mesh, and
     // writing back could not undo it.
     if (M.row(3) != Eigen::RowVector4d(0, 0, 0, 1))
-      throw InputError("has a matrix that is not affine (its last row is not 0 0 0 1)");
+      reader.fail(name + " has a matrix that is not affine (its last row is not 0 0 0 1)");
     return M;
   }
-  if (!node.matrix.empty()) throw InputError("has a matrix of " + std::to_string(node.matrix.size()) + " numbers, not 16");
+  if (!node.matrix.empty())
+    reader.fail(name + " has a matrix of " + std::to_string(node.matrix.size()) + " numbers, not 16");
   Eigen::Affine3d T = Eigen::Affine3d::Identity();
   if (node.translation.size() == 3)
     T.translate(Eigen::Vector3d(node.translation[0], node.translation[1], node.translation[2]));
@@ -116,13 +118,7 @@ std::vector<Eigen::Matrix4d> mesh_transforms(const tinygltf::Model& model, const
     if (visited[index]) continue;  // a node in two scenes, or a cycle in a broken file
     visited[index] = true;
     const tinygltf::Node& node = model.nodes[index];
-    const Eigen::Matrix4d M = [&]() -> Eigen::Matrix4d {
-      try {
-        return parent * local_transform(node);
-      } catch (const InputError& e) {
-        reader.fail("node " + std::to_string(index) + " " + e.what());
-      }
-    }();
+    const Eigen::Matrix4d M = parent * local_transform(node, index, reader);
     if (!M.allFinite()) reader.fail("node " + std::to_string(index) + " has a transform that is not finite");
     // Writing back undoes the transform: one that flattens space (or nearly) cannot be undone.
     if (node.mesh >= 0 && transform_condition(M) > 1e8)
@@ -184,12 +180,18 @@ tinygltf::Model load_model(const std::string& path, bool binary) {
   loader.SetFsCallbacks({file_exists, path_as_given, read_named_file, never_write, &reads});
   loader.SetStoreOriginalJSONForExtrasAndExtensions(false);
   std::string message, warning;
-  const bool ok =
-      binary ? loader.LoadBinaryFromMemory(&model, &message, &warning,
-                                           reinterpret_cast<const unsigned char*>(bytes.data()), glb.length,
-                                           folder.string())
-             : loader.LoadASCIIFromString(&model, &message, &warning, bytes.data(),
-                                          static_cast<unsigned int>(bytes.size()), folder.string());
+  bool ok = false;
+  try {
+    ok = binary ? loader.LoadBinaryFromMemory(&model, &message, &warning,
+                                              reinterpret_cast<const unsigned char*>(bytes.data()), glb.length,
+                                              folder.string())
+                : loader.LoadASCIIFromString(&model, &message, &warning, bytes.data(),
+                                             static_cast<unsigned int>(bytes.size()), folder.string());
+  } catch (const std::bad_alloc&) {
+    throw InputError(path + ": out of memory while parsing it");
+  } catch (const std::exception& e) {  // tinygltf indexes with at() where its checks fall short
+    throw InputError(path + ": not a readable glTF (" + e.what() + ")");
+  }
   if (!ok && !reads.refusal.empty()) throw InputError(path + ": a buffer: " + reads.refusal);
   if (!ok)
     throw InputError(path + ": " +

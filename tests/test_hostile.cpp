@@ -1,0 +1,115 @@
+// Hostile files, as a user who downloaded a model gets them: each class of attack is refused
+// with the properties of tests/hostile_run.h, and none makes cubist read outside the file's
+// folder or wait on a pipe.
+#include <sys/stat.h>
+
+#include <filesystem>
+#include <string>
+
+#include <doctest/doctest.h>
+
+#include "hostile_run.h"
+#include "test_files.h"
+
+using namespace cubist::testing;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string stylize(const std::string& input, const std::string& output, const std::string& options = "") {
+  return std::string("'") + CUBIST_EXE + "' stylize '" + input + "' -o '" + output + "' " + options;
+}
+
+// A tetrahedron glTF with its buffer in `buffer_uri` (a file beside it unless the URI says
+// otherwise), the buffer's bytes written to `buffer_file` when that is not empty.
+void tetrahedron_gltf(const std::string& path, const std::string& buffer_uri, const std::string& buffer_file,
+                      long byte_length = 72) {
+  std::string bytes;
+  const float positions[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+  const unsigned short indices[12] = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3};
+  bytes.append(reinterpret_cast<const char*>(positions), sizeof positions);
+  bytes.append(reinterpret_cast<const char*>(indices), sizeof indices);
+  if (!buffer_file.empty()) write_text(buffer_file, bytes);
+  write_text(path, R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":)" + std::to_string(byte_length) +
+                       R"(,"uri":")" + buffer_uri + R"("}],
+ "bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":48},{"buffer":0,"byteOffset":48,"byteLength":24}],
+ "accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3"},
+              {"bufferView":1,"componentType":5123,"count":12,"type":"SCALAR"}],
+ "meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],
+ "nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0})");
+}
+
+}  // namespace
+
+TEST_CASE("every kept hostile glTF and GLB is refused: exit 1, one line naming it, bounded, nothing written") {
+  TempDir dir;
+  fs::create_directory(dir.file("out"));
+  int files = 0;
+  for (const char* format : {"gltf", "glb"})
+    for (const auto& entry : fs::directory_iterator(fs::path(CUBIST_REGRESSION_DIR) / format)) {
+      const std::string input = entry.path().string();
+      const BoundedRun run = run_bounded(stylize(input, dir.file("out/result.obj")));
+      if (run.exit_code == 0) {  // a kept input that once broke the reader may be valid now
+        CHECK(fs::exists(dir.file("out/result.obj")));
+        fs::remove(dir.file("out/result.obj"));
+        continue;
+      }
+      ++files;
+      check_refusal(run, input);
+      CHECK(fs::is_empty(dir.file("out")));
+    }
+  CHECK(files >= 20);
+}
+
+TEST_CASE("a glTF's buffer is read only from inside its folder") {
+  TempDir dir;
+  fs::create_directories(dir.file("model"));
+  write_text(dir.file("secret.bin"), std::string(72, 'x'));
+  const std::string out = dir.file("model/out.obj");
+  SUBCASE("through a symbolic link") {
+    fs::create_symlink("../secret.bin", dir.file("model/link.bin"));
+    tetrahedron_gltf(dir.file("model/m.gltf"), "link.bin", "");
+    check_refusal(run_bounded(stylize(dir.file("model/m.gltf"), out)), dir.file("model/m.gltf"));
+    fs::create_symlink("/etc/passwd", dir.file("model/passwd.bin"));
+    tetrahedron_gltf(dir.file("model/p.gltf"), "passwd.bin", "");
+    check_refusal(run_bounded(stylize(dir.file("model/p.gltf"), out)), dir.file("model/p.gltf"));
+  }
+  SUBCASE("never from the working folder") {
+    tetrahedron_gltf(dir.file("model/m.gltf"), "beside.bin", dir.file("beside.bin"));  // in dir, not model/
+    const BoundedRun run = run_bounded("cd '" + dir.file("") + "' && " + stylize(dir.file("model/m.gltf"), out));
+    check_refusal(run, dir.file("model/m.gltf"));
+  }
+  SUBCASE("a link inside the folder is followed") {
+    tetrahedron_gltf(dir.file("model/m.gltf"), "sub/../real.bin", dir.file("model/real.bin"));
+    fs::create_directories(dir.file("model/sub"));
+    const BoundedRun run = run_bounded(stylize(dir.file("model/m.gltf"), out, "-q"));
+    CAPTURE(run.output);
+    CHECK(run.exit_code == 0);
+    CHECK(fs::exists(out));
+  }
+  CHECK_FALSE(fs::exists(out + ".bin"));
+}
+
+TEST_CASE("a buffer file larger than its byteLength is refused before it is read") {
+  TempDir dir;
+  tetrahedron_gltf(dir.file("m.gltf"), "big.bin", dir.file("big.bin"), 72);
+  fs::resize_file(dir.file("big.bin"), std::uintmax_t{2} << 30);  // 2 GiB, sparse: nothing on disk
+  const BoundedRun run = run_bounded(stylize(dir.file("m.gltf"), dir.file("out.obj")));
+  check_refusal(run, dir.file("m.gltf"));
+  CHECK(run.max_rss_kib < 1024 * 1024);
+}
+
+TEST_CASE("a pipe named as a buffer or a control file is refused, never waited on") {
+  TempDir dir;
+  REQUIRE(mkfifo(dir.file("pipe.bin").c_str(), 0600) == 0);
+  tetrahedron_gltf(dir.file("m.gltf"), "pipe.bin", "");
+  check_refusal(run_bounded(stylize(dir.file("m.gltf"), dir.file("out.obj"))), dir.file("m.gltf"));
+  tetrahedron_gltf(dir.file("ok.gltf"), "ok.bin", dir.file("ok.bin"));
+  for (const char* option : {"--style", "--lambda-file", "--pin", "--orientation-file"}) {
+    CAPTURE(option);
+    const BoundedRun run =
+        run_bounded(stylize(dir.file("ok.gltf"), dir.file("out.obj"), std::string(option) + " '" + dir.file("pipe.bin") + "'"));
+    check_refusal(run, dir.file("pipe.bin"));
+    CHECK_FALSE(fs::exists(dir.file("out.obj")));
+  }
+}
