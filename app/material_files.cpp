@@ -1,9 +1,11 @@
 #include "material_files.h"
 
+#include <cstdint>
 #include <filesystem>
 #include <string_view>
 
 #include "atomic_file.h"
+#include "confined_path.h"
 #include "text_reader.h"
 
 namespace cubist::cli {
@@ -11,6 +13,9 @@ namespace cubist::cli {
 namespace {
 
 namespace fs = std::filesystem;
+
+// Real libraries are kilobytes; a larger "library" is not one to copy.
+constexpr std::uint64_t kMaxMaterialLibraryBytes = std::uint64_t{16} << 20;
 
 // The statements of an .mtl whose last word is a file (texture maps and their kin).
 bool names_a_file(std::string_view keyword) {
@@ -22,7 +27,7 @@ bool names_a_file(std::string_view keyword) {
 // relative to `to_folder`.
 std::string rebased_library(const fs::path& from, const fs::path& to_folder) {
   std::string out;
-  for (const std::string& line : split_lines(read_whole_file(from.string()))) {
+  for (const std::string& line : split_lines(read_whole_file(from.string(), kMaxMaterialLibraryBytes))) {
     const auto tokens = tokens_of(line);
     if (tokens.size() >= 2 && names_a_file(tokens[0])) {
       const fs::path texture(std::string(tokens.back()));
@@ -58,17 +63,26 @@ std::vector<std::string> carry_material_libraries(const MeshFile& source, const 
     const auto tokens = tokens_of(text);
     if (tokens.empty() || tokens[0] != "mtllib") continue;
     for (size_t k = 1; k < tokens.size(); ++k) {
-      const fs::path name(std::string(tokens[k]));
+      const std::string name(tokens[k]);
       const fs::path from = from_folder / name, to = to_folder / name;
-      if (name.is_absolute()) continue;  // still found where it is
-      if (!fs::is_regular_file(from, ec)) {
-        messages.push_back(output + " names material library " + name.string() + ", which " + source.path +
+      // Only a library inside the input's folder is read, and only into the output's folder or
+      // a folder already in it: a name is never a way to read or create files elsewhere.
+      if (const std::string why = outside_folder_reason(name); !why.empty()) {
+        if (fs::path(name).is_absolute()) continue;  // still found where it is
+        messages.push_back("not copied: material library '" + name + "' " + why);
+      } else if (!fs::is_regular_file(from, ec)) {
+        messages.push_back(output + " names material library " + name + ", which " + source.path +
                            "'s folder does not have");
-      } else if (fs::exists(to, ec)) {
-        messages.push_back(output + " uses the " + name.string() + " already in its folder");
+      } else if (!resolves_inside(from, from_folder)) {
+        messages.push_back("not copied: material library " + from.string() +
+                           " leads out of its folder (through a symbolic link)");
+      } else if (fs::exists(to, ec) || fs::is_symlink(to, ec)) {
+        messages.push_back(output + " uses the " + name + " already in its folder");
+      } else if (!fs::is_directory(to.parent_path().empty() ? "." : to.parent_path(), ec)) {
+        messages.push_back("not copied: material library " + name + " (" + to.parent_path().string() +
+                           " does not exist, and cubist creates no folders)");
       } else {
         try {
-          fs::create_directories(to.parent_path());
           write_file_atomically(to.string(), rebased_library(from, to.parent_path()));
           messages.push_back("copied " + from.string() + " to " + to.string() + " (texture paths rebased)");
         } catch (const std::exception& e) {

@@ -39,6 +39,7 @@ add_library(cubist_core
   src/supernodal_factorise.cpp
   src/gltf_read.cpp
   src/gltf_prepass.cpp
+  src/confined_path.cpp
   src/gltf_accessors.cpp
   src/gltf_write.cpp
   src/intrinsic_delaunay.cpp

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "confined_path.h"
 #include "cubist/error.h"
 
 namespace cubist {
@@ -94,34 +95,11 @@ std::string decoded_as_tinygltf_does(std::string_view uri) {
   return out;
 }
 
-constexpr const char* kLeavesFolder = "leaves the glTF's folder";
-
-// Why a URI that is not data may not be read, or empty when it is a relative path inside the
-// folder (by its text: symbolic links are followed when the file is opened).
+// Why a buffer or image URI that is not data may not be read.
 std::string uri_refusal(std::string_view uri) {
-  const size_t colon = uri.find(':');
-  if (colon != std::string_view::npos && colon > 0 &&
-      std::all_of(uri.begin(), uri.begin() + static_cast<std::ptrdiff_t>(colon), [](char c) {
-        return std::isalnum(static_cast<unsigned char>(c)) || c == '+' || c == '-' || c == '.';
-      }))
-    return "has a scheme (" + std::string(uri.substr(0, colon)) + ":); only relative paths and data URIs are read";
-  const std::string decoded = decoded_as_tinygltf_does(uri);
-  if (decoded.find('\0') != std::string::npos) return "holds a NUL byte";
-  if (decoded.empty()) return "is empty";
-  if (decoded.front() == '/' || decoded.front() == '\\') return "is an absolute path";
-  int depth = 0;  // folders below the glTF's own, walking the path's parts
-  for (size_t start = 0; start <= decoded.size();) {
-    size_t end = decoded.find_first_of("/\\", start);
-    if (end == std::string::npos) end = decoded.size();
-    const std::string_view part = std::string_view(decoded).substr(start, end - start);
-    if (part == "..") {
-      if (--depth < 0) return kLeavesFolder;
-    } else if (!part.empty() && part != ".") {
-      ++depth;
-    }
-    start = end + 1;
-  }
-  return {};
+  const std::string why = outside_folder_reason(decoded_as_tinygltf_does(uri));
+  if (why == kClimbsOutOfFolder) return "leaves the glTF's folder";
+  return why;
 }
 
 bool is_data_uri(std::string_view uri) { return uri.rfind("data:", 0) == 0; }
@@ -300,20 +278,11 @@ GltfBufferFiles check_gltf_json(std::string_view json, const std::string& path,
   for (size_t i = 0; i < prepass.image_uris().size(); ++i) {
     const std::string& uri = prepass.image_uris()[i];
     if (is_data_uri(uri)) continue;
-    if (const std::string why = uri_refusal(uri); !why.empty() && why != kLeavesFolder)
+    if (const std::string why = outside_folder_reason(decoded_as_tinygltf_does(uri));
+        !why.empty() && why != kClimbsOutOfFolder)
       refuse(path, "an image's URI '" + uri + "' " + why);
   }
   return files;
-}
-
-bool resolves_inside(const std::filesystem::path& file, const std::filesystem::path& folder) {
-  std::error_code error;
-  const std::filesystem::path real = std::filesystem::canonical(file, error);
-  if (error) return false;
-  const std::filesystem::path real_folder = std::filesystem::canonical(folder, error);
-  if (error) return false;
-  const auto [folder_end, file_at] = std::mismatch(real_folder.begin(), real_folder.end(), real.begin(), real.end());
-  return folder_end == real_folder.end() && file_at != real.end();
 }
 
 }  // namespace cubist

@@ -45,8 +45,4 @@ struct GltfBufferFiles {
 GltfBufferFiles check_gltf_json(std::string_view json, const std::string& path,
                                 const std::filesystem::path& folder);
 
-// Whether `file` (a path tinygltf asks for) still lies inside `folder` once every symbolic link
-// on the way is followed. False for a file that does not exist.
-bool resolves_inside(const std::filesystem::path& file, const std::filesystem::path& folder);
-
 }  // namespace cubist

@@ -16,6 +16,7 @@
 #include "gltf_accessors.h"
 #include "gltf_io.h"
 #include "gltf_prepass.h"
+#include "confined_path.h"
 #include "text_reader.h"
 
 namespace cubist {

@@ -113,3 +113,28 @@ TEST_CASE("a pipe named as a buffer or a control file is refused, never waited o
     CHECK_FALSE(fs::exists(dir.file("out.obj")));
   }
 }
+
+TEST_CASE("an OBJ's mtllib is copied only from its folder, only into the output's, and bounded") {
+  TempDir dir;
+  fs::create_directories(dir.file("model"));
+  fs::create_directories(dir.file("out"));
+  write_text(dir.file("secret.mtl"), "newmtl secret\n");
+  write_text(dir.file("model/big.mtl"), "newmtl big\n");
+  fs::resize_file(dir.file("model/big.mtl"), std::uintmax_t{300} << 20);
+  fs::create_symlink("../secret.mtl", dir.file("model/link.mtl"));
+  fs::create_directories(dir.file("model/sub"));
+  write_text(dir.file("model/sub/nested.mtl"), "newmtl nested\n");
+  write_text(dir.file("model/m.obj"),
+             "mtllib ../../../../../../etc/passwd ../secret.mtl %2e%2e/x.mtl link.mtl big.mtl sub/nested.mtl\n"
+             "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+  const BoundedRun run = run_bounded(stylize(dir.file("model/m.obj"), dir.file("out/m.obj")));
+  CAPTURE(run.output);
+  CHECK(run.exit_code == 0);
+  CHECK(run.max_rss_kib < kBaseRssKib + 64 * 1024);  // the 300 MB library is never read
+  std::vector<std::string> written;
+  for (const auto& entry : fs::recursive_directory_iterator(dir.file("out")))
+    written.push_back(fs::relative(entry.path(), dir.file("out")).string());
+  CHECK(written == std::vector<std::string>{"m.obj"});
+  CHECK_FALSE(fs::exists(dir.file("etc")));
+  CHECK(fs::file_size(dir.file("secret.mtl")) == 14);
+}
