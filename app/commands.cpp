@@ -16,6 +16,7 @@
 #include "cubist/error.h"
 #include "cubist/mesh_io.h"
 #include "cubist/sample_meshes.h"
+#include "cubist/style.h"
 #include "cubist/stylizer.h"
 #include "cubist/subdivide.h"
 #include "material_files.h"
@@ -54,28 +55,49 @@ void check_output_format(const std::string& path) {
   }
 }
 
-// Every output goes into an existing folder this process may write, no two outputs are the same
-// file, and none is the input: checked before the work, so that a run writes all or nothing.
-void check_outputs(const std::string& input,
+// Every output goes into an existing folder this process may write and is not itself a folder;
+// no two outputs are the same file (a .gltf's buffer files included), and none is an input (a
+// glTF's buffers and the control files included): checked before the work, so that a run writes
+// all or nothing and never over what it reads.
+void check_outputs(const std::vector<std::string>& inputs,
                    const std::vector<std::pair<std::string, std::string>>& outputs) {
-  std::vector<std::filesystem::path> seen;
+  std::vector<std::pair<std::filesystem::path, std::string>> seen;  // the file, what it is to this run
   std::error_code ec;
-  seen.push_back(std::filesystem::weakly_canonical(input, ec));
-  for (const auto& [option, path] : outputs) {
-    if (path.empty() || path == standard_output) continue;
-    const std::filesystem::path folder = std::filesystem::path(path).parent_path().empty()
-                                             ? std::filesystem::path(".")
-                                             : std::filesystem::path(path).parent_path();
-    if (!std::filesystem::is_directory(folder, ec))
-      throw InputError(option + " " + path + ": the folder " + folder.string() + " does not exist");
-    if (access(folder.c_str(), W_OK) != 0)
-      throw InputError(option + " " + path + ": the folder " + folder.string() + " is not writable");
-    const std::filesystem::path canonical = std::filesystem::weakly_canonical(path, ec);
-    if (std::find(seen.begin(), seen.end(), canonical) != seen.end())
-      throw InputError(option + " " + path + ": the same file as another input or output of this run");
-    seen.push_back(canonical);
+  for (const std::string& input : inputs)
+    if (!input.empty() && input != standard_output)
+      seen.emplace_back(std::filesystem::weakly_canonical(input, ec), "an input");
+  for (const auto& [option, output] : outputs) {
+    if (output.empty() || output == standard_output) continue;
+    for (const std::string& path : option == "-o" ? files_written(output) : std::vector<std::string>{output}) {
+      const std::string what = option + " " + output + (path == output ? "" : " (its buffer " + path + ")");
+      const std::filesystem::path folder = std::filesystem::path(path).parent_path().empty()
+                                               ? std::filesystem::path(".")
+                                               : std::filesystem::path(path).parent_path();
+      if (!std::filesystem::is_directory(folder, ec))
+        throw InputError(what + ": the folder " + folder.string() + " does not exist");
+      if (access(folder.c_str(), W_OK) != 0)
+        throw InputError(what + ": the folder " + folder.string() + " is not writable");
+      if (std::filesystem::is_directory(path, ec)) throw InputError(what + ": is a folder, not a file");
+      const std::filesystem::path canonical = std::filesystem::weakly_canonical(path, ec);
+      const auto same = std::find_if(seen.begin(), seen.end(), [&](const auto& s) { return s.first == canonical; });
+      if (same != seen.end())
+        throw InputError(what + ": the same file as " + same->second + " of this run");
+      seen.emplace_back(canonical, "another output");
+    }
   }
 }
+
+// The files `cubist stylize` reads besides the mesh.
+std::vector<std::string> control_files(const StylizeArgs& args) {
+  std::vector<std::string> files = {args.lambda_file, args.pin_file, args.orientation_file};
+  if (!is_named_style(args.style)) files.push_back(args.style);
+  return files;
+}
+
+std::vector<std::pair<std::string, std::string>> stylize_outputs(const StylizeArgs& args) {
+  return {{"-o", args.output}, {"--stats", args.stats}, {"--log", args.log}, {"--render", args.render}};
+}
+
 // One line naming what of `input` did not reach `output`.
 void warn_of_losses(const std::vector<std::string>& lost, const std::string& input,
                     const std::string& output) {
@@ -103,9 +125,9 @@ void check_stylize_outputs(const StylizeArgs& args) {
   check_output_format(args.output);
   if (args.stats == standard_output && args.log == standard_output)
     throw UsageError("--stats - and --log -: only one of them can go to stdout");
-  check_outputs(
-      args.input,
-      {{"-o", args.output}, {"--stats", args.stats}, {"--log", args.log}, {"--render", args.render}});
+  std::vector<std::string> inputs = control_files(args);
+  inputs.push_back(args.input);
+  check_outputs(inputs, stylize_outputs(args));
   if (!args.render.empty()) {
     require_png_path(args.render, "--render writes a .png file");
     check_view_args(args.render_look);
@@ -150,6 +172,9 @@ int run_stylize(const StylizeArgs& args) {
 
   auto start = Clock::now();
   const MeshFile mesh = read_mesh(args.input, {.gltf_mesh = args.gltf_mesh});
+  std::vector<std::string> inputs = control_files(args);
+  for (const std::string& file : files_read(mesh)) inputs.push_back(file);
+  check_outputs(inputs, stylize_outputs(args));  // now with the glTF's buffers
   report.seconds.read = seconds_since(start);
   report.vertices = static_cast<int>(mesh.V.rows());
   report.faces = static_cast<int>(mesh.F.rows());
@@ -269,7 +294,9 @@ int run_generate(const GenerateArgs& args) {
 
 int run_subdivide(const SubdivideArgs& args) {
   check_output_format(args.output);
+  check_outputs({args.input}, {{"-o", args.output}});
   const MeshFile mesh = read_mesh(args.input);
+  check_outputs(files_read(mesh), {{"-o", args.output}});
   TriangleMesh m{mesh.V, mesh.F};
   Eigen::MatrixXd colours = mesh.colours, texcoords = mesh.texcoords;
   for (int level = 0; level < args.levels; ++level) {

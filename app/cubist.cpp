@@ -1,13 +1,17 @@
 // The `cubist` command line: cubic stylization of triangle meshes.
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <new>
 #include <string>
+#include <string_view>
 
 #include <CLI/CLI.hpp>
 
+#include "atomic_file.h"
 #include "commands.h"
 #include "cubist/error.h"
 #include "solver_options.h"
@@ -251,6 +255,51 @@ int run_command(const CLI::App& app, Commands& args) {
   return run_help(app, args.help_topic);
 }
 
+// A message as the terminal should show it: control characters and bytes that are not UTF-8
+// (from a hostile file's names and tokens) as \xNN, so that what is quoted can neither garble
+// the terminal nor split the one line; a name in UTF-8 stays readable.
+std::string printable(std::string_view message) {
+  std::string out;
+  const auto escape = [&](unsigned char byte) {
+    char escaped[8];
+    std::snprintf(escaped, sizeof escaped, "\\x%02x", byte);
+    out += escaped;
+  };
+  for (size_t i = 0; i < message.size();) {
+    const auto byte = static_cast<unsigned char>(message[i]);
+    const size_t length = byte < 0x80 ? 1 : (byte >> 5) == 0x6 ? 2 : (byte >> 4) == 0xe ? 3 : (byte >> 3) == 0x1e ? 4 : 0;
+    bool valid = length > 0 && i + length <= message.size() && (byte >= 0x20 || length > 1) && byte != 0x7f;
+    for (size_t k = 1; valid && k < length; ++k) valid = (static_cast<unsigned char>(message[i + k]) >> 6) == 0x2;
+    if (!valid) {
+      escape(byte);
+      ++i;
+      continue;
+    }
+    out.append(message.substr(i, length));
+    i += length;
+  }
+  return out;
+}
+
+extern "C" void remove_pending_output_and_exit(int signal_number) {
+  cubist::remove_pending_output();
+  std::signal(signal_number, SIG_DFL);
+  std::raise(signal_number);
+}
+
+// The program's own signal handling (the library installs none): an interrupted write leaves no
+// temporary file, and a file size limit (ulimit -f) makes a write fail with "file too large"
+// instead of killing the process. A signal inherited as ignored (nohup's SIGHUP, a background
+// SIGINT) stays ignored.
+void install_signal_handlers() {
+  for (const int s : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) {
+    struct sigaction current {};
+    if (sigaction(s, nullptr, &current) == 0 && current.sa_handler == SIG_IGN) continue;
+    std::signal(s, remove_pending_output_and_exit);
+  }
+  std::signal(SIGXFSZ, SIG_IGN);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -273,6 +322,7 @@ int main(int argc, char** argv) {
     restart = true;
   }
   if (restart) execv("/proc/self/exe", argv);  // returns only on failure: then run as we are
+  install_signal_handlers();
   CLI::App app{"cubist: cubic stylization of triangle meshes (Liu & Jacobson 2019)", "cubist"};
   app.set_version_flag("--version", std::string("cubist ") + CUBIST_VERSION);
   app.require_subcommand(1);
@@ -309,14 +359,17 @@ int main(int argc, char** argv) {
   try {
     return run_command(app, args);
   } catch (const cubist::cli::UsageError& error) {
-    std::fprintf(stderr, "cubist: error: %s (see cubist %s --help)\n", error.what(),
+    std::fprintf(stderr, "cubist: error: %s (see cubist %s --help)\n", printable(error.what()).c_str(),
                  app.get_subcommands().front()->get_name().c_str());
     return 2;
   } catch (const cubist::InputError& error) {
-    std::fprintf(stderr, "cubist: error: %s\n", error.what());
+    std::fprintf(stderr, "cubist: error: %s\n", printable(error.what()).c_str());
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "cubist: error: out of memory\n");
     return 1;
   } catch (const std::exception& error) {
-    std::fprintf(stderr, "cubist: internal error: %s\n", error.what());
+    std::fprintf(stderr, "cubist: internal error: %s\n", printable(error.what()).c_str());
     return 3;
   }
 }

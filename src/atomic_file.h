@@ -7,10 +7,17 @@
 
 namespace cubist {
 
-// Writes `contents` to a temporary file in `path`'s folder and renames it over `path`, so that
-// `path` is either untouched or complete (an interrupt or a full disk leaves no half file).
-// Throws InputError naming the path when it cannot.
+// Writes `contents` to a file with no name in `path`'s folder (O_TMPFILE) and links it into place,
+// so that `path` is either untouched or complete and an interrupt, a SIGKILL or a full disk leaves
+// nothing behind. Where the file system has no O_TMPFILE, a hidden temporary file is renamed
+// over `path` instead. Throws InputError naming the path when it cannot ("file too large" when
+// the file size limit is reached and SIGXFSZ is ignored). Installs no signal handlers: a program
+// that wants the fallback's temporary file removed on a signal calls remove_pending_output from
+// its own handler.
 void write_file_atomically(const std::string& path, const std::string& contents);
+
+// Removes the temporary file of a write in progress, if one has a name now. Async-signal-safe.
+void remove_pending_output();
 
 // Receives a file's contents piece by piece.
 using ContentSink = std::function<void(std::string_view)>;

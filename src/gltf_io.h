@@ -32,6 +32,7 @@ struct GltfData {
   std::vector<GltfSpan> spans;
   std::vector<int> meshes;  // the meshes read: all, or those `--mesh` named
   bool tangents = false;    // a primitive of theirs has TANGENT, which writing drops
+  std::vector<std::string> buffer_files;  // the files its buffers were read from
 };
 
 // How much a node transform can stretch rounding errors when it is undone: the ratio of the
@@ -47,9 +48,14 @@ void read_gltf(const std::string& path, MeshFile& mesh, const std::string& only 
 // What a file of another format does not get of `data` (UVs, materials, node transforms, ...).
 void lost_from_gltf(const GltfData& data, std::vector<std::string>& lost);
 
-// Writes `source` with positions U as `path` (.gltf with its buffers beside it, or .glb), each
-// file whole or not at all: into the source's own glTF when it was one, else a new glTF of one
-// mesh. Image files a .gltf refers to are referred to from the new folder.
+// Writes `source` with positions U as `path` (.gltf with its one buffer beside it, or .glb), each
+// file whole or not at all, and a .gltf and its buffer as a pair (the buffer under whichever of
+// gltf_buffer_names the old file there does not use, the old one removed after): into the
+// source's own glTF when it was one, else a new glTF of one mesh. Image files a .gltf refers to
+// are referred to from the new folder.
 void write_gltf(const std::string& path, const MeshFile& source, const Vertices& U);
+
+// The files beside a .gltf that writing it may create: OUT.bin and OUT.1.bin.
+std::vector<std::string> gltf_buffer_names(const std::string& gltf_path);
 
 }  // namespace cubist

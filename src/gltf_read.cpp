@@ -39,6 +39,7 @@ bool keep_encoded_image(tinygltf::Image* image, const int, std::string*, std::st
 struct BufferReads {
   const GltfBufferFiles& allowed;
   std::string refusal;  // the first read refused, as cubist words it (tinygltf's words wrap it)
+  std::vector<std::string> read;
 };
 bool file_exists(const std::string& path, void* reads) {
   return static_cast<const BufferReads*>(reads)->allowed.max_bytes.count(path) > 0;
@@ -55,6 +56,7 @@ bool read_named_file(std::vector<unsigned char>* out, std::string* error, const 
     const std::string bytes = read_whole_file(path, allowed->second);
     if (bytes.empty()) throw InputError(path + ": the file is empty");  // tinygltf would read its byte 0
     out->assign(bytes.begin(), bytes.end());
+    context.read.push_back(path);
     return true;
   } catch (const InputError& e) {
     if (context.refusal.empty()) context.refusal = e.what();
@@ -160,7 +162,7 @@ void read_colours_and_texcoords(const GltfReader& reader, const tinygltf::Primit
 
 namespace {
 
-tinygltf::Model load_model(const std::string& path, bool binary) {
+tinygltf::Model load_model(const std::string& path, bool binary, std::vector<std::string>& buffer_files) {
   const std::string bytes = read_whole_file(path);
   if (bytes.size() > std::numeric_limits<std::uint32_t>::max())  // the most tinygltf takes
     throw InputError(path + ": is larger than 4 GiB, the most a glTF's JSON or GLB may be");
@@ -173,11 +175,11 @@ tinygltf::Model load_model(const std::string& path, bool binary) {
   } else {
     glb.json = bytes;
   }
-  const GltfBufferFiles buffer_files = check_gltf_json(glb.json, path, folder);
+  const GltfBufferFiles allowed_buffers = check_gltf_json(glb.json, path, folder);
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keep_encoded_image, nullptr);
-  BufferReads reads{buffer_files, {}};
+  BufferReads reads{allowed_buffers, {}, {}};
   loader.SetFsCallbacks({file_exists, path_as_given, read_named_file, never_write, &reads});
   loader.SetStoreOriginalJSONForExtrasAndExtensions(false);
   std::string message, warning;
@@ -197,6 +199,7 @@ tinygltf::Model load_model(const std::string& path, bool binary) {
   if (!ok)
     throw InputError(path + ": " +
                      (message.empty() ? "not a readable glTF" : message.substr(0, message.find('\n'))));
+  buffer_files = std::move(reads.read);
   return model;
 }
 
@@ -292,7 +295,7 @@ void fill_mesh(const Gathered& in, MeshFile& mesh) {
 
 void read_gltf(const std::string& path, MeshFile& mesh, const std::string& only) {
   auto data = std::make_shared<GltfData>();
-  data->model = load_model(path, mesh.format == MeshFormat::glb);
+  data->model = load_model(path, mesh.format == MeshFormat::glb, data->buffer_files);
   const tinygltf::Model& model = data->model;
   GltfReader reader(path, data->model);
   const std::vector<Eigen::Matrix4d> world = mesh_transforms(model, reader);

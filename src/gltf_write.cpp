@@ -1,4 +1,7 @@
+#include <algorithm>
 #include <bit>
+#include <cstdint>
+#include <limits>
 #include <cstring>
 #include <filesystem>
 #include <sstream>
@@ -11,6 +14,8 @@
 #include "cubist/error.h"
 #include "cubist/mesh_io.h"
 #include "gltf_io.h"
+#include "gltf_prepass.h"
+#include "text_reader.h"
 #include "vertex_geometry.h"
 
 namespace cubist {
@@ -235,6 +240,9 @@ std::string glb_bytes(const nlohmann::json& json, const std::vector<unsigned cha
   text.resize((text.size() + 3) / 4 * 4, ' ');
   std::string bin(binary.begin(), binary.end());
   bin.resize((bin.size() + 3) / 4 * 4, '\0');
+  const std::uint64_t length = 12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin.size());
+  if (length > std::numeric_limits<std::uint32_t>::max())
+    throw InputError("the model is " + std::to_string(length) + " bytes, more than a .glb holds (4 GiB); write a .gltf");
   std::string out;
   append_u32(out, 0x46546C67);  // "glTF"
   append_u32(out, 2);
@@ -250,7 +258,27 @@ std::string glb_bytes(const nlohmann::json& json, const std::vector<unsigned cha
   return out;
 }
 
+// The buffer files (full paths) that the glTF now at `path` uses, or none when there is no
+// readable glTF there.
+std::vector<std::string> buffers_used_by(const std::string& path) {
+  std::vector<std::string> used;
+  try {
+    const std::string text = read_whole_file(path, std::uint64_t{64} << 20);
+    for (const auto& [file, bytes] : check_gltf_json(text, path, fs::absolute(path).parent_path()).max_bytes)
+      used.push_back(file);
+  } catch (const InputError&) {
+    // nothing there, or nothing cubist wrote
+  }
+  return used;
+}
+
 }  // namespace
+
+std::vector<std::string> gltf_buffer_names(const std::string& gltf_path) {
+  const fs::path target(gltf_path);
+  const std::string stem = (target.parent_path() / target.stem()).string();
+  return {stem + ".bin", stem + ".1.bin"};
+}
 
 void write_gltf(const std::string& path, const MeshFile& source, const Vertices& U) {
   tinygltf::Model model;
@@ -270,17 +298,28 @@ void write_gltf(const std::string& path, const MeshFile& source, const Vertices&
     write_file_atomically(path, glb_bytes(json, buffers.empty() ? std::vector<unsigned char>{} : buffers[0]));
     return;
   }
-  // A .gltf with its buffers in files beside it, named after it.
+  // A .gltf with its one buffer in a file beside it. The pair is one output: the new buffer goes
+  // under the name the old .gltf does not use (OUT.bin or OUT.1.bin), the .gltf is put in place
+  // last and the old buffer removed after, so that an interruption anywhere leaves the old pair
+  // or the new one, each whole.
+  merge_buffers(model);
   nlohmann::json json = model_json(model, buffers);
-  const fs::path target(path);
-  for (size_t i = 0; i < buffers.size(); ++i) {
-    const std::string name =
-        target.stem().string() + (buffers.size() > 1 ? "_" + std::to_string(i) : "") + ".bin";
-    json["buffers"][i]["uri"] = name;
-    write_file_atomically((target.parent_path() / name).string(),
-                          std::string(buffers[i].begin(), buffers[i].end()));
+  const std::vector<std::string> names = gltf_buffer_names(path);
+  const fs::path folder = fs::absolute(path).parent_path();
+  const std::vector<std::string> old = buffers_used_by(path);
+  const auto used_before = [&](const std::string& name) {
+    return std::find(old.begin(), old.end(), (folder / fs::path(name).filename()).string()) != old.end();
+  };
+  const std::string& name = used_before(names[0]) ? names[1] : names[0];
+  if (!buffers.empty()) {
+    json["buffers"][0]["uri"] = fs::path(name).filename().string();
+    write_file_atomically(name, std::string(buffers[0].begin(), buffers[0].end()));
   }
   write_file_atomically(path, json.dump(2) + "\n");
+  for (const std::string& other : names) {
+    std::error_code ignored;
+    if (other != name && used_before(other)) fs::remove(other, ignored);
+  }
 }
 
 }  // namespace cubist

@@ -168,6 +168,21 @@ MeshFile read_mesh(const std::string& path, const ReadOptions& options) {
   return mesh;
 }
 
+std::vector<std::string> files_read(const MeshFile& source) {
+  std::vector<std::string> files = {source.path};
+  if (source.gltf) files.insert(files.end(), source.gltf->buffer_files.begin(), source.gltf->buffer_files.end());
+  return files;
+}
+
+std::vector<std::string> files_written(const std::string& path) {
+  std::vector<std::string> files = {path};
+  if (format_from_extension(path) == MeshFormat::gltf) {
+    const std::vector<std::string> buffers = gltf_buffer_names(path);
+    files.insert(files.end(), buffers.begin(), buffers.end());
+  }
+  return files;
+}
+
 void write_mesh(const std::string& path, const MeshFile& source, const Vertices& U) {
   if (U.rows() != source.V.rows()) throw InternalError("positions do not match the mesh");
   if (!U.allFinite()) throw InternalError("refusing to write non-finite positions");

@@ -138,3 +138,89 @@ TEST_CASE("an OBJ's mtllib is copied only from its folder, only into the output'
   CHECK_FALSE(fs::exists(dir.file("etc")));
   CHECK(fs::file_size(dir.file("secret.mtl")) == 14);
 }
+
+TEST_CASE("every output is checked against every input and every other output before the work") {
+  TempDir dir;
+  tetrahedron_gltf(dir.file("q.gltf"), "q.bin", dir.file("q.bin"));
+  tetrahedron_gltf(dir.file("in.gltf"), "b.bin", dir.file("b.bin"));
+  write_text(dir.file("in.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+  fs::create_directory(dir.file("folder"));
+  const std::string before = read_text(dir.file("b.bin"));
+  const std::vector<std::string> refused = {
+      stylize(dir.file("in.obj"), dir.file("out.gltf"), "--stats '" + dir.file("out.bin") + "'"),
+      stylize(dir.file("in.obj"), dir.file("out.gltf"), "--stats '" + dir.file("out.1.bin") + "'"),
+      stylize(dir.file("in.gltf"), dir.file("b.gltf")),  // its buffer would be the input's b.bin
+      stylize(dir.file("in.obj"), dir.file("out.obj"), "--stats '" + dir.file("folder") + "'"),
+      stylize(dir.file("in.obj"), dir.file("out.obj"), "--lambda-file '" + dir.file("out.obj") + "'"),
+      std::string("'") + CUBIST_EXE + "' subdivide '" + dir.file("in.obj") + "' -o '" + dir.file("in.obj") + "'"};
+  for (const std::string& command : refused) {
+    CAPTURE(command);
+    const BoundedRun run = run_bounded(command);
+    CAPTURE(run.output);
+    CHECK(run.exit_code == 1);
+    CHECK(run.output.find("the same file as") + run.output.find("is a folder") != 2 * std::string::npos);
+    CHECK_FALSE(fs::exists(dir.file("out.gltf")));
+    CHECK_FALSE(fs::exists(dir.file("out.obj")));
+    CHECK_FALSE(fs::exists(dir.file("b.gltf")));
+  }
+  CHECK(read_text(dir.file("b.bin")) == before);
+  CHECK(read_text(dir.file("in.obj")).size() == 64);
+}
+
+TEST_CASE("a .gltf and its buffer are one output: interrupted anywhere, the file there loads") {
+  TempDir dir;
+  REQUIRE(run_cubist("generate sphere --detail 6 -o '" + dir.file("s.obj") + "'").exit_code == 0);
+  const std::string out = dir.file("out.gltf");
+  const BoundedRun whole = run_bounded(stylize(dir.file("s.obj"), out, "-q --max-iters 2"));
+  REQUIRE(whole.exit_code == 0);
+  // Killed at 21 moments spread over a run's length (reading, solving, writing the buffer, the
+  // .gltf, removing the old buffer).
+  int killed = 0;
+  for (int k = 0; k <= 20; ++k) {
+    const int delay_ms = static_cast<int>(1000 * whole.seconds * k / 20);
+    std::string command("(exec ");  // built by appending: GCC 12 warns falsely (-Wrestrict) on "(" + string
+    command.append(stylize(dir.file("s.obj"), out, "-q --max-iters 2"))
+        .append(") & sleep ")
+        .append(std::to_string(delay_ms / 1000.0))
+        .append("; kill -KILL $! 2>/dev/null; wait $!");
+    const BoundedRun run = run_bounded(command);
+    killed += run.exit_code != 0;
+    CAPTURE(delay_ms);
+    cubist::MeshFile loaded;
+    CHECK_NOTHROW(loaded = cubist::read_mesh(out));
+    CHECK(loaded.V.rows() == 40962);
+    int temporary = 0, buffers = 0;
+    for (const auto& e : fs::directory_iterator(dir.file(""))) {
+      const std::string name = e.path().filename().string();
+      temporary += name.rfind(".cubist-", 0) == 0;
+      buffers += name == "out.bin" || name == "out.1.bin";
+    }
+    CHECK(temporary == 0);
+    CHECK(buffers >= 1);
+  }
+  MESSAGE("interrupted runs of 21: " << killed);
+  // Uninterrupted, writing again alternates the buffer's name and removes the old one.
+  REQUIRE(run_bounded(stylize(dir.file("s.obj"), out, "-q --max-iters 1")).exit_code == 0);
+  const bool first = fs::exists(dir.file("out.bin"));
+  REQUIRE(run_bounded(stylize(dir.file("s.obj"), out, "-q --max-iters 1")).exit_code == 0);
+  CHECK(fs::exists(dir.file("out.bin")) != first);
+  CHECK(fs::exists(dir.file("out.1.bin")) == first);
+  CHECK(read_text(out).find(first ? "out.1.bin" : "\"out.bin\"") != std::string::npos);
+}
+
+TEST_CASE("outputs: a name near the file system's limit, and the file size limit reported, not a crash") {
+  TempDir dir;
+  write_text(dir.file("in.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+  const std::string long_name = dir.file(std::string(246, 'n') + ".obj");  // 250 characters
+  const BoundedRun run = run_bounded(stylize(dir.file("in.obj"), long_name, "-q"));
+  CAPTURE(run.output);
+  CHECK(run.exit_code == 0);
+  CHECK(fs::exists(long_name));
+  REQUIRE(run_cubist("generate sphere --detail 5 -o '" + dir.file("s.obj") + "'").exit_code == 0);
+  const BoundedRun limited = run_bounded("ulimit -f 64; " + stylize(dir.file("s.obj"), dir.file("big.obj"), "-q"));
+  CAPTURE(limited.output);
+  CHECK(limited.exit_code == 1);
+  CHECK(limited.output.find("file size limit") != std::string::npos);
+  CHECK_FALSE(fs::exists(dir.file("big.obj")));
+  for (const auto& e : fs::directory_iterator(dir.file(""))) CHECK(e.path().filename().string().rfind(".cubist-", 0) != 0);
+}

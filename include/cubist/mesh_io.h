@@ -106,9 +106,15 @@ MeshFile read_mesh(const std::string& path, const ReadOptions& options);
 
 // Writes `source` with positions U to `path` in the format of its extension. An OBJ source
 // written as OBJ keeps every line but `v` and `vn`; vertex normals are recomputed from U as the
-// area-weighted normals of the polygons whose corners use them. Writes to a temporary file in the
-// same folder and renames it over `path`, so `path` is either untouched or complete.
+// area-weighted normals of the polygons whose corners use them. Every file is put in place whole
+// (src/atomic_file.h), so `path` is either untouched or complete.
 void write_mesh(const std::string& path, const MeshFile& source, const Vertices& U);
+
+// Every file `source` was read from: its path and, for a glTF, the buffer files it names.
+std::vector<std::string> files_read(const MeshFile& source);
+
+// Every file write_mesh(path, ...) may write: `path` and, for a .gltf, the buffer files beside it.
+std::vector<std::string> files_written(const std::string& path);
 
 // What of `source` a file of format `target` written by write_mesh does not hold (texture
 // coordinates, normals, materials, groups, vertex properties by name, other PLY elements, STL
