@@ -142,7 +142,7 @@ Weld weld_input(const StylizeArgs& args, const MeshFile& mesh) {
   if (!std::isfinite(args.weld_tolerance) || args.weld_tolerance < 0.0 || args.weld_tolerance > 0.1)
     throw UsageError("--weld-tolerance: a fraction of the bounding-box diagonal, 0 .. 0.1");
   // A box too large for doubles (refused later, with its own message) welds exact copies only.
-  Weld weld = weld_vertices(mesh.V, mesh.F, weld_tolerance(mesh.V, args.weld_tolerance), !args.no_weld);
+  Weld weld = weld_vertices(mesh.V, mesh.F, weld_tolerance(mesh.V, mesh.F, args.weld_tolerance), !args.no_weld);
   if (weld.F.rows() == 0 && mesh.F.rows() > 0)
     throw InputError(args.input +
                      ": every face collapses: the vertices of each coincide (within --weld-tolerance)");

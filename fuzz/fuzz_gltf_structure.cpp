@@ -70,14 +70,15 @@ json number(double value) {
   return value;
 }
 
-json nested(FuzzedDataProvider& in, int depth) {
-  json value = json::array();
-  json* at = &value;
-  for (int d = 1; d < depth; ++d) {
-    at->push_back(in.ConsumeBool() ? json::array() : json::object({{"k", json::array()}}));
-    at = at->back().is_array() ? &at->back() : &at->back()["k"];
+// Extras nested `depth` deep, as text (a JSON library would recurse as deep to write them).
+std::string nested(FuzzedDataProvider& in, int depth) {
+  std::string open, close;
+  for (int d = 0; d < depth; ++d) {
+    const bool object = in.ConsumeBool();
+    open += object ? "{\"k\":[" : "[";
+    close += object ? "]}" : "]";
   }
-  return value;
+  return open + std::string(close.rbegin(), close.rend());
 }
 
 // The buffer: a tetrahedron's float positions and its 16-bit indices, then bytes of the fuzzer's.
@@ -108,9 +109,10 @@ std::string data_uri(const std::vector<unsigned char>& bytes) {
 }
 
 struct Built {
-  std::string file;        // the bytes of the .gltf or .glb
+  std::string file;            // the bytes of the .gltf or .glb
   bool glb = false;
   bool reads_outside = false;  // a buffer's file lies outside the folder
+  const char* must_refuse = nullptr;  // why no reader may accept the file, when it is so by construction
 };
 
 Built build(FuzzedDataProvider& in) {
@@ -171,7 +173,9 @@ Built build(FuzzedDataProvider& in) {
   switch (in.ConsumeIntegralInRange(0, 3)) {
     case 1: {
       std::vector<double> m = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-      m[in.ConsumeIntegralInRange<size_t>(0, 15)] = interesting(in, 4);  // a projective row, say
+      const size_t k = in.ConsumeIntegralInRange<size_t>(0, 15);
+      m[k] = interesting(in, 4);  // a projective row, say
+      if ((k % 4 == 3 && m[k] != (k == 15 ? 1.0 : 0.0))) out.must_refuse = "a projective node matrix is refused";
       node["matrix"] = m;
       break;
     }
@@ -191,9 +195,17 @@ Built build(FuzzedDataProvider& in) {
   static constexpr std::array<const char*, 5> extensions = {
       "KHR_draco_mesh_compression", "EXT_mesh_gpu_instancing", "KHR_mesh_quantization",
       "KHR_materials_unlit", "EXT_meshopt_compression"};
-  if (in.ConsumeIntegralInRange(0, 5) == 5)
-    gltf["extensionsRequired"] = {extensions[in.ConsumeIntegralInRange<size_t>(0, extensions.size() - 1)]};
-  if (in.ConsumeIntegralInRange(0, 5) == 5) gltf["extras"] = nested(in, in.ConsumeIntegralInRange(1, 20000));
+  if (in.ConsumeIntegralInRange(0, 5) == 5) {
+    const std::string required = extensions[in.ConsumeIntegralInRange<size_t>(0, extensions.size() - 1)];
+    gltf["extensionsRequired"] = {required};
+    if (required != "KHR_materials_unlit") out.must_refuse = "a file requiring an extension cubist lacks is refused";
+  }
+  std::string deep_extras;
+  if (in.ConsumeIntegralInRange(0, 5) == 5) {
+    const int depth = in.ConsumeBool() ? in.ConsumeIntegralInRange(1, 100) : in.ConsumeIntegralInRange(1, 200000);
+    deep_extras = nested(in, depth);
+    gltf["extras"] = "@deep@";
+  }
   if (in.ConsumeIntegralInRange(0, 5) == 5)
     gltf["images"] = json::array({{{"uri", in.ConsumeBool() ? "../t.png" : "file:///etc/passwd"}}});
 
@@ -205,7 +217,13 @@ Built build(FuzzedDataProvider& in) {
   fs::remove(folder().in / "link.bin", ignored);
   fs::create_symlink("../outside.bin", folder().in / "link.bin", ignored);
 
+  for (const char* array : {"accessors", "bufferViews", "buffers"})
+    for (const json& item : gltf[array])
+      for (const char* key : {"byteOffset", "byteLength", "byteStride", "count"})
+        if (item.contains(key) && item[key].is_number() && item[key].get<double>() < 0)
+          out.must_refuse = "a negative offset, length, stride or count is refused";
   std::string text = gltf.dump();
+  if (const size_t at = text.find("\"@deep@\""); at != std::string::npos) text.replace(at, 8, deep_extras);
   if (!out.glb) {
     out.file = text;
     return out;
@@ -224,6 +242,9 @@ Built build(FuzzedDataProvider& in) {
     case 4: bin_length -= 2; break;
     default: break;
   }
+  if (version != 2) out.must_refuse = "a GLB of another version than 2 is refused";
+  if (length != 12 + 8 + text.size() + (with_bin ? 8 + bin.size() : 0) || (with_bin && bin_length != bin.size()))
+    out.must_refuse = "a GLB whose lengths do not match its bytes is refused";
   out.file = "glTF";
   u32(out.file, version);
   u32(out.file, length);
@@ -250,6 +271,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     fuzz::require(mesh.V.allFinite() && mesh.F.rows() > 0, "a mesh of finite positions and faces");
     fuzz::require(mesh.F.minCoeff() >= 0 && mesh.F.maxCoeff() < mesh.V.rows(), "triangles index vertices");
     fuzz::require(!built.reads_outside, "a buffer outside the file's folder is never read");
+    if (built.must_refuse) fuzz::broken_promise(built.must_refuse);
   });
   return 0;
 }

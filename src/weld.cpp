@@ -52,7 +52,8 @@ public:
     return slot.last;
   }
   int earlier(int welded) const { return earlier_[welded]; }
-  // Welded vertices are added in their order, 0, 1, 2, ...
+  // Welded vertices are added in their order, 0, 1, 2, ...: in a cell, or in none (add_outside).
+  void add_outside() { earlier_.push_back(-1); }
   void add(const Eigen::Array3i& cell, int welded) {
     Slot& slot = slots_[find(cell)];
     earlier_.push_back(slot.last);
@@ -83,7 +84,8 @@ private:
 
 // The welded vertex of each input vertex: the first earlier welded vertex within `tolerance`
 // (its first copy's position), found among the grid cells of side `tolerance` around it.
-std::vector<int> weld_map(const Vertices& V, double tolerance, std::vector<int>& first_copy) {
+std::vector<int> weld_map(const Vertices& V, double tolerance, const Eigen::RowVector3d& lowest,
+                          std::vector<int>& first_copy) {
   const Eigen::Index n = V.rows();
   std::vector<int> of_input(n);
   if (tolerance == 0.0) {
@@ -113,10 +115,16 @@ std::vector<int> weld_map(const Vertices& V, double tolerance, std::vector<int>&
     }
     return of_input;
   }
-  const Eigen::RowVector3d lowest = V.colwise().minCoeff();
   CellLists cells(n);
   for (Eigen::Index v = 0; v < n; ++v) {
-    const Eigen::Array3i cell = ((V.row(v) - lowest) / tolerance).array().floor().cast<int>().transpose();
+    const Eigen::Array3d scaled = ((V.row(v) - lowest) / tolerance).array().floor().transpose();
+    if (!(scaled.abs() < 1 << 30).all()) {  // far outside the used box (a stray vertex): alone
+      of_input[v] = static_cast<int>(first_copy.size());
+      first_copy.push_back(static_cast<int>(v));
+      cells.add_outside();
+      continue;
+    }
+    const Eigen::Array3i cell = scaled.cast<int>();
     int found = -1;
     for (int dx = -1; dx <= 1 && found < 0; ++dx)
       for (int dy = -1; dy <= 1 && found < 0; ++dy)
@@ -140,9 +148,19 @@ Weld weld_vertices(const Vertices& V, const Faces& F, double tolerance, bool wel
     throw InputError("the weld tolerance must be finite and >= 0");
   Weld w;
   if (weld) {
-    // Cells are counted in ints: a tolerance below 1e-9 of the extent is taken as exact.
-    const double extent = V.rows() > 0 ? (V.colwise().maxCoeff() - V.colwise().minCoeff()).maxCoeff() : 0.0;
-    w.of_input = weld_map(V, tolerance > 1e-9 * extent ? tolerance : 0.0, w.first_copy);
+    // The grid spans the vertices faces use: a stray vertex far away (at 3e5 beside a unit
+    // sphere, or at 1e300) neither widens the tolerance's scale nor the cells' range. Cells are
+    // counted in ints: a tolerance below 1e-9 of the extent is taken as exact.
+    const auto used = referenced_vertices(static_cast<int>(V.rows()), F);
+    Eigen::RowVector3d lowest = Eigen::RowVector3d::Constant(HUGE_VAL), highest = -lowest;
+    for (Eigen::Index i = 0; i < V.rows(); ++i)
+      if (used(i)) {
+        lowest = lowest.cwiseMin(V.row(i));
+        highest = highest.cwiseMax(V.row(i));
+      }
+    const double extent = (highest.array() >= lowest.array()).all() ? (highest - lowest).maxCoeff() : 0.0;
+    if (!(extent > 0.0)) lowest.setZero();
+    w.of_input = weld_map(V, tolerance > 1e-9 * extent ? tolerance : 0.0, lowest, w.first_copy);
   } else {
     w.of_input.resize(V.rows());
     std::iota(w.of_input.begin(), w.of_input.end(), 0);
@@ -183,9 +201,16 @@ Eigen::VectorXd Weld::mean_over_copies(const Eigen::VectorXd& per_input) const {
   return sum.cwiseQuotient(count);
 }
 
-double weld_tolerance(const Vertices& V, double fraction) {
-  if (V.rows() == 0) return 0.0;
-  const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).stableNorm();
+double weld_tolerance(const Vertices& V, const Faces& F, double fraction) {
+  const auto used = referenced_vertices(static_cast<int>(V.rows()), F);
+  Eigen::RowVector3d lo = Eigen::RowVector3d::Constant(HUGE_VAL), hi = -lo;
+  for (Eigen::Index i = 0; i < V.rows(); ++i)
+    if (used(i)) {
+      lo = lo.cwiseMin(V.row(i));
+      hi = hi.cwiseMax(V.row(i));
+    }
+  if (!(hi.array() >= lo.array()).all()) return 0.0;  // no vertex in use
+  const double diagonal = (hi - lo).stableNorm();
   return std::isfinite(diagonal) ? fraction * diagonal : 0.0;
 }
 

@@ -165,7 +165,7 @@ TEST_CASE(
   REQUIRE(out.V.rows() == in.V.rows());
   const double diagonal = (in.V.colwise().maxCoeff() - in.V.colwise().minCoeff()).norm();
   CHECK((out.V - in.V).rowwise().norm().maxCoeff() > 1e-2 * diagonal);  // it did stylize
-  const Weld weld = weld_vertices(in.V, in.F, weld_tolerance(in.V));
+  const Weld weld = weld_vertices(in.V, in.F, weld_tolerance(in.V, in.F));
   CHECK(weld.merged > 0);
   for (Eigen::Index i = 0; i < in.V.rows(); ++i)  // the seam stays closed
     CHECK((out.V.row(i) - out.V.row(weld.first_copy[weld.of_input[i]])).norm() <= 1e-9 * diagonal);

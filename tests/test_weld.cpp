@@ -32,7 +32,7 @@ double diagonal(const Vertices& V) { return (V.colwise().maxCoeff() - V.colwise(
 TEST_CASE("weld: a soup becomes the indexed mesh it came from, in the order of first copies") {
   const TriangleMesh sphere = icosphere(2);
   const TriangleMesh s = soup(sphere);
-  for (const double tolerance : {0.0, weld_tolerance(s.V)}) {
+  for (const double tolerance : {0.0, weld_tolerance(s.V, s.F)}) {
     CAPTURE(tolerance);
     const Weld w = weld_vertices(s.V, s.F, tolerance);
     CHECK(w.V.rows() == sphere.V.rows());
@@ -74,10 +74,32 @@ TEST_CASE("weld: within the tolerance only, collapsed faces left out, copies' va
   CHECK(mean(0) == 3.0);
   CHECK(mean(3) == 7.0);
   CHECK_THROWS_AS(weld_vertices(V, F, -1.0), InputError);
-  CHECK(weld_tolerance(V) == doctest::Approx(1e-6 * std::sqrt(2.0 + 1e-6)).epsilon(1e-12).scale(0.0));
-  Vertices huge(2, 3);
-  huge << -1e308, 0, 0, 1e308, 0, 0;
-  CHECK(weld_tolerance(huge) == 0.0);  // a box no double holds: exact copies only
+  CHECK(weld_tolerance(V, F) == doctest::Approx(1e-6 * std::sqrt(2.0 + 1e-6)).epsilon(1e-12).scale(0.0));
+  Vertices huge(3, 3);
+  huge << -1e308, 0, 0, 1e308, 0, 0, 0, 1, 0;
+  CHECK(weld_tolerance(huge, Faces{{0, 1, 2}}) == 0.0);  // a box no double holds: exact copies only
+}
+
+TEST_CASE("weld: a vertex no face uses neither sets the tolerance nor takes part") {
+  // A unit sphere beside a stray vertex far away: the tolerance is the sphere's, nothing of it
+  // collapses, and the stray vertex (at 3e5, or at 1e300 where a grid cell would overflow) stays
+  // one of its own.
+  const TriangleMesh sphere = icosphere(3);
+  for (const double far : {3e5, 1e300}) {
+    CAPTURE(far);
+    Vertices V(sphere.V.rows() + 1, 3);
+    V.topRows(sphere.V.rows()) = sphere.V;
+    V.row(sphere.V.rows()) << far, 0, 0;
+    const double tolerance = weld_tolerance(V, sphere.F);
+    CHECK(tolerance == weld_tolerance(sphere.V, sphere.F));
+    const Weld w = weld_vertices(V, sphere.F, tolerance);
+    CHECK(w.collapsed_faces == 0);
+    CHECK(w.merged == 0);
+    CHECK(w.F.rows() == sphere.F.rows());
+    CHECK(w.V.rows() == V.rows());
+    CHECK(w.V.row(w.of_input.back()) == V.row(V.rows() - 1));
+    CHECK(w.scatter(w.V) == V);
+  }
 }
 
 TEST_CASE("weld: a sphere split along a seam stylizes as the whole one, and its copies stay together") {
@@ -102,7 +124,7 @@ TEST_CASE("weld: a sphere split along a seam stylizes as the whole one, and its 
   }
   const int copies = static_cast<int>(split.V.rows() - sphere.V.rows());
   REQUIRE(copies > 10);
-  const Weld w = weld_vertices(split.V, split.F, weld_tolerance(split.V));
+  const Weld w = weld_vertices(split.V, split.F, weld_tolerance(split.V, split.F));
   CHECK(w.merged == copies);
   CHECK(w.V == sphere.V);  // the first copies come first, in the sphere's own order
   CHECK(w.F == sphere.F);

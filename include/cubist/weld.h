@@ -29,14 +29,16 @@ struct Weld {
 // Welds the vertices of (V, F) that lie within `tolerance` of an earlier vertex that starts a
 // welded vertex (exactly equal positions for 0), in the input's order, so the same file always
 // welds the same way. `tolerance` is absolute, in V's units; see default_weld_tolerance. With
-// weld = false nothing is merged (every field is still filled, as the identity).
+// weld = false nothing is merged (every field is still filled, as the identity). Vertices no face
+// uses are never merged: each is a welded vertex of its own, numbered after the others.
 Weld weld_vertices(const Vertices& V, const Faces& F, double tolerance, bool weld = true);
 
-// `fraction` of V's bounding-box diagonal, as an absolute tolerance for weld_vertices; 0 (exact
-// copies only) for a box too large for doubles. The default fraction, a millionth, is well above
+// `fraction` of the bounding-box diagonal of the vertices F uses (a stray vertex no face uses
+// does not count), as an absolute tolerance for weld_vertices; 0 (exact copies only) for a box
+// too large for doubles. The default fraction, a millionth, is well above
 // the rounding of positions written in single precision or with six decimals, far below any edge
 // of a mesh worth stylizing.
 inline constexpr double kDefaultWeldFraction = 1e-6;
-double weld_tolerance(const Vertices& V, double fraction = kDefaultWeldFraction);
+double weld_tolerance(const Vertices& V, const Faces& F, double fraction = kDefaultWeldFraction);
 
 }  // namespace cubist
