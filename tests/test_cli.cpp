@@ -94,7 +94,7 @@ TEST_CASE("bad input: a clear one-line error, a non-zero exit and no output") {
                 out);
   check_refused("stylize '" + good + "' -o '" + out + "' --stats '" + dir.file("missing/s.json") + "'",
                 "does not exist", out);
-  check_refused("stylize '" + good + "' -o '" + good + "'", "the same file as another input",
+  check_refused("stylize '" + good + "' -o '" + good + "'", "the same file as an input",
                 dir.file("never"));
   check_refused("stylize '" + good + "' -o '" + out + "' --threads 100000", "at most", out);
   write_text(dir.file("far_pin.txt"), "0 1e300 0 0\n");

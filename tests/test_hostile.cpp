@@ -158,7 +158,8 @@ TEST_CASE("every output is checked against every input and every other output be
     const BoundedRun run = run_bounded(command);
     CAPTURE(run.output);
     CHECK(run.exit_code == 1);
-    CHECK(run.output.find("the same file as") + run.output.find("is a folder") != 2 * std::string::npos);
+    CHECK((run.output.find("the same file as") != std::string::npos ||
+           run.output.find("is a folder") != std::string::npos));
     CHECK_FALSE(fs::exists(dir.file("out.gltf")));
     CHECK_FALSE(fs::exists(dir.file("out.obj")));
     CHECK_FALSE(fs::exists(dir.file("b.gltf")));
