@@ -1,6 +1,9 @@
 #include "cotmatrix.h"
 
+#include <algorithm>
 #include <numeric>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 namespace cubist {
@@ -57,11 +60,19 @@ Eigen::SparseMatrix<double> cotangent_laplacian(int vertex_count, const Faces& F
 #pragma omp parallel for schedule(dynamic, 1024)
   for (int v = 0; v < n; ++v) {
     const int first = start[v], last = start[v + 1];
-    for (int i = first + 1; i < last; ++i)  // insertion sort: stable, and columns are short
-      for (int j = i; j > first && rows[j - 1] > rows[j]; --j) {
-        std::swap(rows[j - 1], rows[j]);
-        std::swap(values[j - 1], values[j]);
-      }
+    if (last - first <= 64) {
+      for (int i = first + 1; i < last; ++i)  // insertion sort: stable, and most columns are short
+        for (int j = i; j > first && rows[j - 1] > rows[j]; --j) {
+          std::swap(rows[j - 1], rows[j]);
+          std::swap(values[j - 1], values[j]);
+        }
+    } else {  // a vertex of high valence (a fan's centre, an edge of 100k faces): n log n
+      std::vector<std::pair<int, double>> column(static_cast<size_t>(last - first));
+      for (int i = first; i < last; ++i) column[static_cast<size_t>(i - first)] = {rows[i], values[i]};
+      std::stable_sort(column.begin(), column.end(),
+                       [](const auto& x, const auto& y) { return x.first < y.first; });
+      for (int i = first; i < last; ++i) std::tie(rows[i], values[i]) = column[static_cast<size_t>(i - first)];
+    }
     int out = first;
     for (int i = first; i < last;) {
       int j = i + 1;

@@ -22,11 +22,26 @@ int hierarchy_levels_for(int vertices, int requested) {
   }
   return levels;
 }
+
+// The most faces at one vertex for which the mesh is simplified into coarse levels. The
+// simplifier's work per collapse grows with the valence at it: a fan of 200k triangles around
+// one vertex (a disk's centre, a 1M-corner polygon, an edge shared by 100k faces) took it 7 s to
+// 3 minutes. Such meshes are solved on their own level only.
+constexpr int kMaxCoarseningValence = 1024;
+
+int max_valence(int vertex_count, const Faces& F) {
+  std::vector<int> faces_at(static_cast<size_t>(vertex_count), 0);
+  int most = 0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) most = std::max(most, ++faces_at[static_cast<size_t>(F(f, k))]);
+  return most;
+}
+
 }  // namespace
 
 void StylizerEngine::build_coarse_levels(const BackendFactory& backend) {
   const int levels = hierarchy_levels_for(static_cast<int>(V_.rows()), options_.hierarchy_levels);
-  if (levels == 0) return;
+  if (levels == 0 || max_valence(static_cast<int>(V_.rows()), F_) > kMaxCoarseningValence) return;
   const auto start = Clock::now();
   coarse_link_ = coarsen(V_, F_, static_cast<int>(V_.rows()) / 8);
   StylizeOptions coarse_options = options_;

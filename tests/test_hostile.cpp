@@ -3,6 +3,7 @@
 // folder or wait on a pipe.
 #include <sys/stat.h>
 
+#include <cmath>
 #include <filesystem>
 #include <string>
 
@@ -224,4 +225,34 @@ TEST_CASE("outputs: a name near the file system's limit, and the file size limit
   CHECK(limited.output.find("file size limit") != std::string::npos);
   CHECK_FALSE(fs::exists(dir.file("big.obj")));
   for (const auto& e : fs::directory_iterator(dir.file(""))) CHECK(e.path().filename().string().rfind(".cubist-", 0) != 0);
+}
+
+TEST_CASE("high valence is not quadratic: a fan's centre, an edge of many faces, one huge polygon") {
+  // Each took the simplifier of the coarse levels minutes at 200k-1M (issue 24); the property is
+  // a bound far above the linear time, not a speed target.
+  TempDir dir;
+  const int n = 50000;
+  std::string fan = "v 0 0 0.1\n", edge = "v 0 0 0\nv 1 0 0\n", polygon, polygon_face = "f";
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * i / n;
+    const std::string xy = std::to_string(std::cos(a)) + " " + std::to_string(std::sin(a));
+    fan += "v " + xy + " 0\n";
+    edge += "v 0.5 " + xy + "\n";
+    polygon += "v " + xy + " 0\n";
+    polygon_face += " " + std::to_string(i + 1);
+  }
+  for (int i = 0; i < n; ++i) {
+    fan += "f 1 " + std::to_string(i + 2) + " " + std::to_string((i + 1) % n + 2) + "\n";
+    edge += "f 1 2 " + std::to_string(i + 3) + "\n";
+  }
+  write_text(dir.file("fan.obj"), fan);
+  write_text(dir.file("edge.obj"), edge);
+  write_text(dir.file("polygon.obj"), polygon + polygon_face + "\n");
+  for (const char* name : {"fan.obj", "edge.obj", "polygon.obj"}) {
+    CAPTURE(name);
+    const BoundedRun run = run_bounded(stylize(dir.file(name), dir.file("out.obj"), "-q --max-iters 3"));
+    CAPTURE(run.output);
+    CHECK(run.exit_code == 0);
+    CHECK(run.seconds < 4 * kSecondsAllowed);
+  }
 }
