@@ -233,17 +233,19 @@ TEST_CASE("high valence is not quadratic: a fan's centre, an edge of many faces,
   TempDir dir;
   const int n = 50000;
   std::string fan = "v 0 0 0.1\n", edge = "v 0 0 0\nv 1 0 0\n", polygon, polygon_face = "f";
+  // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on "literal" + string chains.
   for (int i = 0; i < n; ++i) {
     const double a = 2 * M_PI * i / n;
-    const std::string xy = std::to_string(std::cos(a)) + " " + std::to_string(std::sin(a));
-    fan += "v " + xy + " 0\n";
-    edge += "v 0.5 " + xy + "\n";
-    polygon += "v " + xy + " 0\n";
-    polygon_face += " " + std::to_string(i + 1);
+    std::string xy = std::to_string(std::cos(a));
+    xy.append(" ").append(std::to_string(std::sin(a)));
+    fan.append("v ").append(xy).append(" 0\n");
+    edge.append("v 0.5 ").append(xy).append("\n");
+    polygon.append("v ").append(xy).append(" 0\n");
+    polygon_face.append(" ").append(std::to_string(i + 1));
   }
   for (int i = 0; i < n; ++i) {
-    fan += "f 1 " + std::to_string(i + 2) + " " + std::to_string((i + 1) % n + 2) + "\n";
-    edge += "f 1 2 " + std::to_string(i + 3) + "\n";
+    fan.append("f 1 ").append(std::to_string(i + 2)).append(" ").append(std::to_string((i + 1) % n + 2)).append("\n");
+    edge.append("f 1 2 ").append(std::to_string(i + 3)).append("\n");
   }
   write_text(dir.file("fan.obj"), fan);
   write_text(dir.file("edge.obj"), edge);
