@@ -46,7 +46,8 @@ void read_ascii(const std::string& path, const std::string& bytes, MeshFile& mes
   const TextReader reader(path);
   const std::vector<std::string> lines = split_lines(bytes);
   std::vector<double> xyz;
-  int corners = 0;  // vertices of the facet being read
+  int corners = 0;     // vertices of the facet being read
+  int facet_line = 0;  // where the facet being read began, 0 outside one
   bool in_solid = false, ended = false;
   for (size_t l = 0; l < lines.size(); ++l) {
     const int line = static_cast<int>(l) + 1;
@@ -60,10 +61,17 @@ void read_ascii(const std::string& path, const std::string& bytes, MeshFile& mes
       if (tokens.size() > 1) stl.name = std::string(lines[l].substr(tokens[1].data() - lines[l].data()));
       continue;
     }
+    // Every vertex must belong to the facet it is in: a facet left open would shift each later
+    // triangle by its corners.
+    if (facet_line == 0 && keyword != "facet" && keyword != "endsolid")
+      reader.fail(line, std::string(1, '\'').append(keyword).append("' outside a facet"));  // GCC 12: -Wrestrict
     if (keyword == "facet") {
+      if (facet_line != 0)
+        reader.fail(line, "a new facet, but the facet of line " + std::to_string(facet_line) + " has no 'endfacet'");
       if (tokens.size() != 5 || tokens[1] != "normal") reader.fail(line, "expected 'facet normal nx ny nz'");
       for (int c = 2; c < 5; ++c) reader.number(tokens[c], line, "normal component");
       corners = 0;
+      facet_line = line;
     } else if (keyword == "outer") {
       if (tokens.size() != 2 || tokens[1] != "loop") reader.fail(line, "expected 'outer loop'");
     } else if (keyword == "vertex") {
@@ -78,8 +86,10 @@ void read_ascii(const std::string& path, const std::string& bytes, MeshFile& mes
         reader.fail(line, "a facet needs three vertices, this one has " + std::to_string(corners));
       add_triangle(mesh);
       corners = 0;
+      facet_line = 0;
     } else if (keyword == "endsolid") {
-      if (corners != 0) reader.fail(line, "'endsolid' inside a facet");
+      if (facet_line != 0)
+        reader.fail(line, "'endsolid', but the facet of line " + std::to_string(facet_line) + " has no 'endfacet'");
       ended = true;
     } else {
       reader.fail(line, "unexpected '" + std::string(keyword) + "'");

@@ -44,6 +44,12 @@ StylizerEngine::StylizerEngine(const Vertices& V, const Faces& F, const StylizeO
   for (Eigen::Index i = 0; i < V.rows(); ++i)
     if (!referenced_(i)) unreferenced_input_.emplace_back(static_cast<int>(i), V.row(i));
   V_ = frame_.to_normalised(V);
+  // Without one triangle of area there is no normal, no weight and no energy: nothing to solve
+  // (the run said "cubeness 0 -> 0" and wrote the mesh unchanged).
+  bool any_area = false;
+  for (Eigen::Index f = 0; f < F_.rows() && !any_area; ++f)
+    any_area = !is_degenerate_triangle(V_.row(F_(f, 0)), V_.row(F_(f, 1)), V_.row(F_(f, 2)));
+  if (!any_area) throw InputError("every face is degenerate (no triangle has an area): nothing to stylize");
   rest_centroid_ = area_weighted_centroid(V_, F_);
   rest_lowest_ = lowest_along_up(V_);
   U_ = V_;

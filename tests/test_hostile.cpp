@@ -258,3 +258,12 @@ TEST_CASE("high valence is not quadratic: a fan's centre, an edge of many faces,
     CHECK(run.seconds < 4 * kSecondsAllowed);
   }
 }
+
+TEST_CASE("an STL facet left open and a mesh of only degenerate faces are refused") {
+  TempDir dir;
+  for (const char* kept : {"stl/facet_without_endfacet.stl", "obj/only_degenerate_faces.obj"}) {
+    const std::string input = (fs::path(CUBIST_REGRESSION_DIR) / kept).string();
+    check_refusal(run_bounded(stylize(input, dir.file("out.obj"))), input);
+    CHECK_FALSE(fs::exists(dir.file("out.obj")));
+  }
+}

@@ -120,6 +120,13 @@ TEST_CASE("bad STL files: one line naming the file and the problem") {
             .find("bad.stl:4:") != std::string::npos);
   CHECK(reading_error(path, "solid x\nfacet normal 0 0\n")
             .find("bad.stl:2: expected 'facet normal nx ny nz'") != std::string::npos);
+  // A facet left open would shift every later triangle by its corners.
+  std::string unended = pair;
+  unended.erase(unended.find("endfacet\n"), 9);
+  CHECK(reading_error(path, unended).find("bad.stl:8: a new facet, but the facet of line 2 has no 'endfacet'") !=
+        std::string::npos);
+  CHECK(reading_error(path, "solid x\n  vertex 0 0 0\nendsolid\n").find("bad.stl:2: 'vertex' outside a facet") !=
+        std::string::npos);
 }
 
 TEST_CASE("cubist stylize on an STL: welded into one surface, written as STL in the file's layout") {
