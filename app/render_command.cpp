@@ -1,7 +1,9 @@
 #include "render_command.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <string_view>
 
 #include "cubist/error.h"
 #include "cubist/mesh_io.h"
@@ -50,16 +52,32 @@ std::string write_panels(const std::string& path, const std::vector<Panel>& pane
   return std::to_string(width) + "x" + std::to_string(options.height);
 }
 
+// The whole of `text` as a number, or false.
+bool whole_number(std::string_view text, long long& value) {
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  return !text.empty() && error == std::errc() && end == text.data() + text.size();
+}
+bool finite_number(std::string_view text, double& value) {
+  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  return !text.empty() && error == std::errc() && end == text.data() + text.size() && std::isfinite(value);
+}
+
 }  // namespace
 
 vk::RenderOptions render_options(const ViewArgs& look) {
   vk::RenderOptions options;
   options.up_axis = look.up_axis;
-  int used = 0;  // the whole text, so that '64x64junk' is refused
-  if (std::sscanf(look.size.c_str(), "%dx%d%n", &options.width, &options.height, &used) != 2 ||
-      used != static_cast<int>(look.size.size()) || options.width < 16 || options.height < 16 ||
-      options.width > 8192 || options.height > 8192)
+  // Each number read whole and range-checked before it is narrowed ('4294967360x64' wrapped to
+  // 64x64 through %d; '64x64junk' and '10,20junk' must be refused).
+  const std::string_view size = look.size;
+  const size_t x = size.find('x');
+  long long width = 0, height = 0;
+  if (x == std::string_view::npos || !whole_number(size.substr(0, x), width) ||
+      !whole_number(size.substr(x + 1), height) || width < 16 || height < 16 || width > 8192 || height > 8192)
     throw UsageError("--size: expected WxH between 16x16 and 8192x8192, got '" + look.size + "'");
+  options.width = static_cast<int>(width);
+  options.height = static_cast<int>(height);
   if (look.view == "front")
     options.azimuth_deg = -90, options.elevation_deg = 0;
   else if (look.view == "side")
@@ -68,8 +86,10 @@ vk::RenderOptions render_options(const ViewArgs& look) {
     options.azimuth_deg = -90, options.elevation_deg = 90;
   else if (look.view == "iso")
     options.azimuth_deg = -45, options.elevation_deg = 35.264;
-  else if (std::sscanf(look.view.c_str(), "%lf,%lf", &options.azimuth_deg, &options.elevation_deg) != 2 ||
-           !std::isfinite(options.azimuth_deg) || !std::isfinite(options.elevation_deg))
+  else if (const size_t comma = look.view.find(',');
+           comma == std::string::npos ||
+           !finite_number(std::string_view(look.view).substr(0, comma), options.azimuth_deg) ||
+           !finite_number(std::string_view(look.view).substr(comma + 1), options.elevation_deg))
     throw UsageError("--view: expected front, side, top, iso or AZIMUTH,ELEVATION in degrees, got '" +
                      look.view + "'");
   if (look.shading != "flat" && look.shading != "smooth")

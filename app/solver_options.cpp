@@ -43,7 +43,7 @@ const CLI::Validator whole_nonnegative = CLI::Validator(
         const long value = std::stol(text, &used);
         if (used == text.size() && value >= 0 && value <= 1'000'000'000) return {};
       } catch (const std::exception&) {}
-      return "must be a whole number >= 0, got '" + text + "'";
+      return "must be a whole number from 0 to 1000000000, got '" + text + "'";
     },
     "INTEGER>=0");
 

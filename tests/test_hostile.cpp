@@ -267,3 +267,22 @@ TEST_CASE("an STL facet left open and a mesh of only degenerate faces are refuse
     CHECK_FALSE(fs::exists(dir.file("out.obj")));
   }
 }
+
+TEST_CASE("numbers in options are read whole and range-checked before they are narrowed") {
+  TempDir dir;
+  write_text(dir.file("in.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+  const std::string render = std::string("'") + CUBIST_EXE + "' render '" + dir.file("in.obj") + "' -o '" +
+                             dir.file("out.png") + "' ";
+  for (const char* bad : {"--size 4294967360x64", "--size 64x64junk", "--size x64", "--view 10,20junk",
+                          "--view 10", "--view nan,0"}) {
+    CAPTURE(bad);
+    const BoundedRun run = run_bounded(render + bad);
+    CAPTURE(run.output);
+    CHECK(run.exit_code == 2);
+    CHECK_FALSE(fs::exists(dir.file("out.png")));
+  }
+  const BoundedRun frames = run_bounded(std::string("'") + CUBIST_EXE + "' preview '" + dir.file("in.obj") +
+                                        "' --frames 2147483647");
+  CHECK(frames.exit_code == 2);
+  CHECK(frames.output.find("from 0 to 1000000000") != std::string::npos);
+}
