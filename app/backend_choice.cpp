@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <new>
 
 #include "cubist/error.h"
 
@@ -62,6 +63,14 @@ BackendChoice choose_backend(const BackendRequest& request, long long vertices) 
   } catch (const vk::VulkanUnavailable& why) {
     if (request.backend == "vulkan") throw InputError(std::string("--backend vulkan: ") + why.what());
     choice.note = std::string("no Vulkan device (") + why.what() + "); using the CPU";
+    return choice;
+  } catch (const std::bad_alloc&) {
+    if (request.backend == "vulkan") throw InputError("--backend vulkan: out of memory while starting Vulkan");
+    choice.note = "out of memory while starting Vulkan; using the CPU";
+    return choice;
+  } catch (const std::exception& why) {  // a driver that fails to start (VK_ERROR_OUT_OF_HOST_MEMORY, ...)
+    if (request.backend == "vulkan") throw;
+    choice.note = std::string("Vulkan did not start (") + why.what() + "); using the CPU";
     return choice;
   }
 #else
