@@ -1,4 +1,5 @@
 // cubist's Python module: numpy arrays in and out, the GIL released while it computes.
+#include <chrono>
 #include <memory>
 #include <string>
 
@@ -9,6 +10,7 @@
 
 #include <cubist/cubist.h>
 
+#include "arrays.h"
 #include "options.h"
 
 namespace py = pybind11;
@@ -62,14 +64,31 @@ py::dict stats_of(const Stylizer& s, const EnergyTerms& energy) {
   return d;
 }
 
-std::unique_ptr<Stylizer> make_stylizer(const Vertices& V, const Faces& F, const py::object& lam,
+std::unique_ptr<Stylizer> make_stylizer(const py::object& V_in, const py::object& F_in, const py::object& lam,
                                         const py::kwargs& keywords) {
+  const Vertices V = python::vertices_from(V_in, "V");
+  const Faces F = python::faces_from(F_in, "F", V.rows());
   Controls controls;
-  const StylizeOptions options = python::options_from(lam, keywords, controls);
+  const StylizeOptions options = python::options_from(lam, keywords, controls, V.rows());
   py::gil_scoped_release release;
   auto stylizer = std::make_unique<Stylizer>(V, F, options);
   python::apply(*stylizer, V, controls);
   return stylizer;
+}
+
+// Steps until finished with the GIL released, taking it back between iterations often enough
+// for Ctrl-C (or any signal Python handles) to raise at once: KeyboardInterrupt promptly, the
+// solver's state intact.
+void run_interruptibly(Stylizer& s) {
+  py::gil_scoped_release release;
+  auto last_check = std::chrono::steady_clock::now();
+  while (!s.finished()) {
+    s.step();
+    if (std::chrono::steady_clock::now() - last_check < std::chrono::milliseconds(50)) continue;
+    last_check = std::chrono::steady_clock::now();
+    py::gil_scoped_acquire acquire;
+    if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+  }
 }
 
 const char* format_name(MeshFormat format) {
@@ -82,6 +101,10 @@ const char* format_name(MeshFormat format) {
       return "ply";
     case MeshFormat::stl:
       return "stl";
+    case MeshFormat::gltf:
+      return "gltf";
+    case MeshFormat::glb:
+      return "glb";
   }
   return "?";
 }
@@ -133,15 +156,21 @@ PYBIND11_MODULE(_cubist, m) {
 
   m.def(
       "read_mesh",
-      [](const std::string& path) {
+      [](const py::object& path_in) {
+        const std::string path = python::path_from(path_in, "path");
         py::gil_scoped_release release;
         return std::make_shared<MeshFile>(read_mesh(path));
       },
       py::arg("path"),
-      "Reads an OBJ, OFF, PLY or STL file; raises cubist.InputError naming the file and line.");
+      "Reads an OBJ, OFF, PLY, STL or glTF file; raises cubist.InputError naming the file and line.");
   m.def(
       "write_mesh",
-      [](const std::string& path, const MeshFile& source, const Vertices& U) {
+      [](const py::object& path_in, const MeshFile& source, const py::object& U_in) {
+        const std::string path = python::path_from(path_in, "path");
+        const Vertices U = python::vertices_from(U_in, "U");
+        if (U.rows() != source.V.rows())
+          throw InputError("U: " + std::to_string(U.rows()) + " rows for the mesh's " +
+                           std::to_string(source.V.rows()) + " vertices");
         py::gil_scoped_release release;
         write_mesh(path, source, U);
       },
@@ -149,7 +178,10 @@ PYBIND11_MODULE(_cubist, m) {
       "Writes `mesh` with positions U in the format of path's extension, whole or not at all.");
   m.def(
       "write_mesh",
-      [](const std::string& path, const Vertices& V, const Faces& F) {
+      [](const py::object& path_in, const py::object& V_in, const py::object& F_in) {
+        const std::string path = python::path_from(path_in, "path");
+        const Vertices V = python::vertices_from(V_in, "V");
+        const Faces F = python::faces_from(F_in, "F", V.rows());
         py::gil_scoped_release release;
         write_mesh(path, make_mesh_file(V, F), V);
       },
@@ -166,7 +198,12 @@ PYBIND11_MODULE(_cubist, m) {
 
   m.def(
       "evaluate_energy",
-      [](const Vertices& V, const Faces& F, const Vertices& U, double lam) {
+      [](const py::object& V_in, const py::object& F_in, const py::object& U_in, const py::object& lam_in) {
+        const Vertices V = python::vertices_from(V_in, "V"), U = python::vertices_from(U_in, "U");
+        const Faces F = python::faces_from(F_in, "F", V.rows());
+        const double lam = python::real_from(lam_in, "lam");
+        if (U.rows() != V.rows())
+          throw InputError("U: " + std::to_string(U.rows()) + " rows for the " + std::to_string(V.rows()) + " vertices");
         EnergyEvaluation e;
         {
           py::gil_scoped_release release;
@@ -190,13 +227,13 @@ PYBIND11_MODULE(_cubist, m) {
   static const std::string init_doc = std::string("Precomputes for rest mesh (V, F).") + kOptionsDoc;
   m.def(
       "stylize",
-      [](const Vertices& V, const Faces& F, const py::object& lam, const py::kwargs& keywords) {
+      [](const py::object& V, const py::object& F, const py::object& lam, const py::kwargs& keywords) {
         std::unique_ptr<Stylizer> s = make_stylizer(V, F, lam, keywords);
+        run_interruptibly(*s);
         Vertices U;
         EnergyTerms energy;
         {
           py::gil_scoped_release release;
-          s->run();
           U = s->positions();
           energy = s->energy();
         }
@@ -220,13 +257,28 @@ PYBIND11_MODULE(_cubist, m) {
             return record_dict(r);
           },
           "One local-global iteration; returns its record.")
-      .def("run", &Stylizer::run, py::call_guard<py::gil_scoped_release>(), "Steps until finished.")
-      .def("set_lambda", py::overload_cast<double>(&Stylizer::set_lambda), py::arg("lam"))
-      .def("set_lambda", py::overload_cast<const Eigen::VectorXd&>(&Stylizer::set_lambda), py::arg("lam"),
-           "Changes lambda (one value, or one per vertex) for the following iterations.")
-      .def("set_pins", &Stylizer::set_pins, py::arg("vertices"), py::arg("targets"),
-           "Pins vertices at targets (#pins x 3, the input's frame); refactors the Laplacian.")
-      .def("set_pin_targets", &Stylizer::set_pin_targets, py::arg("targets"))
+      .def("run", &run_interruptibly, "Steps until finished; Ctrl-C raises KeyboardInterrupt between iterations.")
+      .def(
+          "set_lambda",
+          [](Stylizer& s, const py::object& lam) {
+            if (py::isinstance<py::float_>(lam) || py::isinstance<py::int_>(lam))
+              s.set_lambda(python::real_from(lam, "lam"));
+            else
+              s.set_lambda(python::values_from(lam, "lam", s.positions().rows()));
+          },
+          py::arg("lam"), "Changes lambda (one value, or one per vertex) for the following iterations.")
+      .def(
+          "set_pins",
+          [](Stylizer& s, const py::object& vertices, const py::object& targets) {
+            s.set_pins(python::indices_from(vertices, "vertices", s.positions().rows()),
+                       python::vertices_from(targets, "targets"));
+          },
+          py::arg("vertices"), py::arg("targets"),
+          "Pins vertices at targets (#pins x 3, the input's frame); refactors the Laplacian.")
+      .def(
+          "set_pin_targets",
+          [](Stylizer& s, const py::object& targets) { s.set_pin_targets(python::vertices_from(targets, "targets")); },
+          py::arg("targets"))
       .def(
           "set_orientations",
           [](Stylizer& s, const py::object& axes) {

@@ -1,10 +1,14 @@
 #include "options.h"
 
+#include <limits>
+
 #include <string>
 
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
+
+#include "arrays.h"
 
 namespace py = pybind11;
 
@@ -60,62 +64,78 @@ py::array_t<double> array_of(const std::vector<Eigen::Matrix3d>& matrices) {
   return a;
 }
 
-StylizeOptions options_from(const py::object& lam, const py::kwargs& keywords, Controls& controls) {
+namespace {
+
+// One keyword of stylize() and Stylizer() into the options or controls.
+void read_keyword(const std::string& name, const py::handle& value, StylizeOptions& options, Controls& controls,
+                  Eigen::Index vertex_count) {
+  constexpr long long most_int = std::numeric_limits<int>::max();
+  if (name == "plain")
+    return;  // read first, by options_from
+  else if (name == "tolerance")
+    options.tolerance = real_from(value, "tolerance");
+  else if (name == "max_iterations")
+    options.max_iterations = whole_from(value, "max_iterations", 0, most_int);
+  else if (name == "energy_tolerance")
+    options.energy_tolerance = real_from(value, "energy_tolerance");
+  else if (name == "time_budget")
+    options.time_budget_s = real_from(value, "time_budget");
+  else if (name == "warm_start")
+    options.warm_start = py::cast<bool>(value);
+  else if (name == "anderson")
+    options.anderson_history = whole_from(value, "anderson", 0, 32);
+  else if (name == "levels")
+    options.hierarchy_levels = value.is_none() ? StylizeOptions::automatic_levels : whole_from(value, "levels", 0, 8);
+  else if (name == "threads")
+    options.threads = whole_from(value, "threads", 0, most_int);
+  else if (name == "weights")
+    options.weights = named<Weights>(value, "weights",
+                                     {{"auto", Weights::automatic},
+                                      {"cotan", Weights::cotan},
+                                      {"clamped", Weights::clamped},
+                                      {"intrinsic", Weights::intrinsic}});
+  else if (name == "anchor")
+    options.anchor = named<StylizeOptions::Anchor>(value, "anchor",
+                                                   {{"auto", StylizeOptions::Anchor::automatic},
+                                                    {"pin", StylizeOptions::Anchor::pin},
+                                                    {"centroid", StylizeOptions::Anchor::centroid},
+                                                    {"bottom", StylizeOptions::Anchor::bottom}});
+  else if (name == "up")
+    options.up_axis = named<int>(value, "up", {{"x", 0}, {"y", 1}, {"z", 2}});
+  else if (name == "style")
+    options.style.polyhedron = style_from(value);
+  else if (name == "axes")
+    options.style.axes = py::cast<Eigen::Matrix3d>(value);
+  else if (name == "axis_weights")
+    options.style.weights = py::cast<Eigen::Vector3d>(value);
+  else if (name == "pins")
+    controls.pins = indices_from(value, "pins", vertex_count);
+  else if (name == "pin_targets")
+    controls.pin_targets = vertices_from(value, "pin_targets");
+  else if (name == "orientations")
+    controls.vertex_axes = matrices_from(py::reinterpret_borrow<py::object>(value), "orientations");
+  else
+    throw py::type_error("cubist: unknown keyword argument '" + name + "'");
+}
+
+}  // namespace
+
+StylizeOptions options_from(const py::object& lam, const py::kwargs& keywords, Controls& controls,
+                            Eigen::Index vertex_count) {
   const bool plain = keywords.contains("plain") && py::cast<bool>(keywords["plain"]);
   StylizeOptions options = plain ? StylizeOptions::plain() : StylizeOptions{};
   if (py::isinstance<py::float_>(lam) || py::isinstance<py::int_>(lam)) {
-    options.lambda = py::cast<double>(lam);
+    options.lambda = real_from(lam, "lam");
   } else {
-    controls.per_vertex_lambda = py::cast<Eigen::VectorXd>(lam);
+    controls.per_vertex_lambda = values_from(lam, "lam", vertex_count);
   }
   for (const auto& [key, value] : keywords) {
     const auto name = py::cast<std::string>(key);
-    if (name == "plain")
-      continue;
-    else if (name == "tolerance")
-      options.tolerance = py::cast<double>(value);
-    else if (name == "max_iterations")
-      options.max_iterations = py::cast<int>(value);
-    else if (name == "energy_tolerance")
-      options.energy_tolerance = py::cast<double>(value);
-    else if (name == "time_budget")
-      options.time_budget_s = py::cast<double>(value);
-    else if (name == "warm_start")
-      options.warm_start = py::cast<bool>(value);
-    else if (name == "anderson")
-      options.anderson_history = py::cast<int>(value);
-    else if (name == "levels")
-      options.hierarchy_levels = value.is_none() ? StylizeOptions::automatic_levels : py::cast<int>(value);
-    else if (name == "threads")
-      options.threads = py::cast<int>(value);
-    else if (name == "weights")
-      options.weights = named<Weights>(value, "weights",
-                                       {{"auto", Weights::automatic},
-                                        {"cotan", Weights::cotan},
-                                        {"clamped", Weights::clamped},
-                                        {"intrinsic", Weights::intrinsic}});
-    else if (name == "anchor")
-      options.anchor = named<StylizeOptions::Anchor>(value, "anchor",
-                                                     {{"auto", StylizeOptions::Anchor::automatic},
-                                                      {"pin", StylizeOptions::Anchor::pin},
-                                                      {"centroid", StylizeOptions::Anchor::centroid},
-                                                      {"bottom", StylizeOptions::Anchor::bottom}});
-    else if (name == "up")
-      options.up_axis = named<int>(value, "up", {{"x", 0}, {"y", 1}, {"z", 2}});
-    else if (name == "style")
-      options.style.polyhedron = style_from(value);
-    else if (name == "axes")
-      options.style.axes = py::cast<Eigen::Matrix3d>(value);
-    else if (name == "axis_weights")
-      options.style.weights = py::cast<Eigen::Vector3d>(value);
-    else if (name == "pins")
-      controls.pins = py::cast<std::vector<int>>(value);
-    else if (name == "pin_targets")
-      controls.pin_targets = py::cast<Vertices>(value);
-    else if (name == "orientations")
-      controls.vertex_axes = matrices_from(py::reinterpret_borrow<py::object>(value), "orientations");
-    else
-      throw py::type_error("cubist: unknown keyword argument '" + name + "'");
+    try {
+      read_keyword(name, value, options, controls, vertex_count);
+    } catch (const py::cast_error&) {  // pybind11's words ("Unable to cast Python instance ...") say less
+      throw InputError(name + ": a value of the wrong type (" + py::str(py::type::of(value)).cast<std::string>() + ")");
+    }
   }
   options.validate();
   return options;

@@ -21,8 +21,9 @@ struct Controls {
 
 // `lam` (a number, or one value per vertex) and the keywords of stylize() and Stylizer(); raises
 // TypeError naming a keyword it does not know and ValueError (cubist.InputError) for a bad value.
+// `vertex_count` sizes a per-vertex `lam` and bounds the pins.
 StylizeOptions options_from(const pybind11::object& lam, const pybind11::kwargs& keywords,
-                            Controls& controls);
+                            Controls& controls, Eigen::Index vertex_count);
 
 // The controls on a new Stylizer.
 void apply(Stylizer& stylizer, const Vertices& V, const Controls& controls);

@@ -1,4 +1,7 @@
 // StylizeOptions' checks and the names of the stop reasons (cubist/options.h).
+#include <omp.h>
+
+#include <algorithm>
 #include <string>
 
 #include "cubist/error.h"
@@ -42,6 +45,13 @@ void StylizeOptions::validate() const {
   if (!is_rotation(style.axes)) throw InputError("the cube's axes must be a rotation");
   for (int k = 0; k < 3; ++k) require_finite_nonnegative(style.weights(k), "axis weight");
   if (threads < 0) throw InputError("the thread count must be >= 0 (0: all cores)");
+  // More threads than a few per core only wait on each other; far more exhaust the OpenMP
+  // runtime (threads=100000 crashed in libgomp).
+  if (const int most = 4 * std::max(1, omp_get_num_procs()); threads > most)
+    throw InputError("the thread count must be at most " + std::to_string(most) + " (four per core), got " +
+                     std::to_string(threads));
+  if (hierarchy_levels != automatic_levels && (hierarchy_levels < 0 || hierarchy_levels > 8))
+    throw InputError("the coarse levels must be automatic or 0 .. 8, got " + std::to_string(hierarchy_levels));
   if (up_axis < 0 || up_axis > 2) throw InputError("the up axis must be 0 (x), 1 (y) or 2 (z)");
   if (style.polyhedron && style.weights != Eigen::Vector3d::Ones())
     throw InputError("axis weights apply to the cube style; a style's faces carry their own distances");

@@ -5,7 +5,10 @@ Run by ctest (test `python`) with PYTHONPATH at the built package and CUBIST_EXE
 
 import json
 import os
+import pathlib
+import signal
 import subprocess
+import sys
 import threading
 import time
 
@@ -124,7 +127,7 @@ def test_bad_input_is_refused_clearly(tmp_path):
         cubist.Stylizer(V, F, weights="uniform")
     with pytest.raises(cubist.InputError):
         cubist.stylize(V, np.where(F == 0, len(V), F))  # an index out of range
-    with pytest.raises(cubist.InputError, match="out of range"):
+    with pytest.raises(cubist.InputError, match="not one of the"):
         cubist.stylize(V, F, pins=[len(V)])
     bad = tmp_path / "bad.obj"
     bad.write_text("v 0 0 0\nv 1 0 0\nf 1 2 7\n")
@@ -145,3 +148,78 @@ def test_the_gil_is_released_while_it_computes():
     worker.join()
     assert time.monotonic() - start > 0.05, "too quick to tell"
     assert ticks > 10
+
+
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda V, F, d: cubist.write_mesh(str(d / "x.obj"), V, np.array([[0, 1, 10**6]])), "F: face 0 names vertex"),
+        (lambda V, F, d: cubist.write_mesh(str(d / "x.stl"), V, np.array([[0, 1, 10**6]])), "F: face 0 names vertex"),
+        (lambda V, F, d: cubist.evaluate_energy(V, np.array([[0, 1, 10**6]]), V), "F: face 0 names vertex"),
+        (lambda V, F, d: cubist.stylize(V, F.astype(np.int64) + 2**32), "names vertex 4294967"),
+        (lambda V, F, d: cubist.stylize(V, F + 0.5), "not whole"),
+        (lambda V, F, d: cubist.stylize(V.astype(complex), F), "complex"),
+        (lambda V, F, d: cubist.stylize(V, F, threads=100000), "four per core"),
+        (lambda V, F, d: cubist.stylize(V, F, lam=np.zeros((3, 3))), "one value per vertex"),
+        (lambda V, F, d: cubist.stylize(V, F, lam="x"), "lam"),
+        (lambda V, F, d: cubist.stylize(V, F, max_iterations=2**31), "max_iterations"),
+        (lambda V, F, d: cubist.stylize(V, F, levels=-5), "levels"),
+        (lambda V, F, d: cubist.stylize(V, F, levels=100), "levels"),
+        (lambda V, F, d: cubist.stylize(V, F, pins=[0.5]), "not whole"),
+        (lambda V, F, d: cubist.stylize(V, F, axes="x"), "axes"),
+        (lambda V, F, d: cubist.Stylizer(V, F).set_pins([0, len(V)], V[:2]), "not one of the"),
+        (lambda V, F, d: cubist.write_mesh(str(d / "y.obj"), cubist.read_mesh(str(d / "m.obj")), V[:5]), "U: 5 rows"),
+    ],
+)
+def test_arguments_are_checked_as_the_command_checks_its_inputs(tmp_path, call, message):
+    V, F = cubist.sample_mesh("sphere", 2)
+    cubist.write_mesh(tmp_path / "m.obj", V, F)
+    with pytest.raises(cubist.InputError, match=message) as refused:
+        call(V, F, tmp_path)
+    assert len(str(refused.value)) < 200  # a short message, never a dump of the arrays
+    assert "Unable to cast" not in str(refused.value)
+    assert not (tmp_path / "x.obj").exists() and not (tmp_path / "x.stl").exists()
+
+
+def test_paths_and_formats(tmp_path):
+    V, F = cubist.sample_mesh("sphere", 1)
+    cubist.write_mesh(tmp_path / "s.glb", V, F)  # a pathlib.Path
+    mesh = cubist.read_mesh(pathlib.Path(tmp_path / "s.glb"))
+    assert mesh.format == "glb"
+    cubist.write_mesh(tmp_path / "s.gltf", mesh, mesh.V)
+    assert cubist.read_mesh(tmp_path / "s.gltf").format == "gltf"
+    with pytest.raises(cubist.InputError, match="path"):
+        cubist.read_mesh(42)
+
+
+def test_the_library_leaves_signals_to_python(tmp_path):
+    V, F = cubist.sample_mesh("sphere", 1)
+    cubist.write_mesh(str(tmp_path / "s.obj"), V, F)  # wrote through the atomic writer
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    with pytest.raises(KeyboardInterrupt):
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(1)
+
+
+def test_ctrl_c_stops_a_long_run_promptly():
+    script = (
+        "import cubist, sys\n"
+        "V, F = cubist.sample_mesh('sphere', 6)\n"
+        "s = cubist.Stylizer(V, F, tolerance=0, max_iterations=100000, levels=0)\n"
+        "print('running', flush=True)\n"
+        "try:\n"
+        "    s.run()\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted after', s.iterations, flush=True)\n"
+        "    sys.exit(7)\n"
+    )
+    process = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True,
+                               env={**os.environ})
+    assert process.stdout.readline().strip() == "running"
+    time.sleep(1.0)
+    sent = time.monotonic()
+    process.send_signal(signal.SIGINT)
+    out, _ = process.communicate(timeout=30)
+    assert process.returncode == 7, out
+    assert "interrupted after" in out
+    assert time.monotonic() - sent < 2.0  # between iterations, not at the end of the run
