@@ -18,19 +18,6 @@ double sum_ms(const Stylizer& stylizer, double IterationRecord::*field) {
   return total;
 }
 
-const char* anchor_name(StylizeOptions::Anchor anchor) {
-  switch (anchor) {
-    case StylizeOptions::Anchor::pin:
-      return "pin";
-    case StylizeOptions::Anchor::centroid:
-      return "centroid";
-    case StylizeOptions::Anchor::bottom:
-      return "bottom";
-    case StylizeOptions::Anchor::automatic:
-      break;
-  }
-  return "auto";
-}
 }  // namespace
 
 // JSON has no NaN: the first iteration's energy change is null.
@@ -46,6 +33,13 @@ std::string summary_text(const RunReport& r, const Stylizer& stylizer) {
                    r.weld.collapsed_faces > 0
                        ? format("; %d faces collapsed and left out", r.weld.collapsed_faces).c_str()
                        : "");
+  const StylizeOptions::Anchor anchor = stylizer.anchor();
+  if (r.weld.components > 1 && r.weld.components * 50 <= r.faces)
+    text += format("%d pieces, %s\n", r.weld.components,
+                   anchor == StylizeOptions::Anchor::centroid ? "each kept at its own centroid (--anchor)"
+                   : anchor == StylizeOptions::Anchor::bottom ? "each kept over its centroid on its own lowest point (--anchor)"
+                   : anchor == StylizeOptions::Anchor::whole  ? "placed as one (--anchor whole): they may drift apart"
+                                                              : "each held by its pins (--anchor pin)");
   // A soup: far more pieces than a modelled object has, even after welding.
   if (r.weld.components > 1 && r.weld.components * 50 > r.faces)
     text += format(
@@ -179,7 +173,7 @@ nlohmann::json stats_json(const RunReport& r, const Stylizer& stylizer) {
         {"threads", r.threads},
         {"anderson_history", r.options.anderson_history},
         {"hierarchy_levels", r.options.hierarchy_levels},
-        {"anchor", anchor_name(stylizer.anchor())},
+        {"anchor", to_string(stylizer.anchor())},
         {"up_axis", std::string(1, "xyz"[r.options.up_axis])},
         {"admm_per_vertex_area", r.options.admm_per_vertex_area},
         {"cube_axes",
@@ -219,6 +213,7 @@ nlohmann::json stats_json(const RunReport& r, const Stylizer& stylizer) {
         {"merged", r.weld.merged},
         {"collapsed_faces", r.weld.collapsed_faces},
         {"components", r.weld.components}}},
+      {"pieces", r.weld.components},
       {"seconds",
        {{"total", r.seconds.total()},
         {"read", r.seconds.read},

@@ -151,10 +151,19 @@ void add_solver_options(CLI::App* s, StylizeArgs& stylize) {
   s->add_flag("--no-weld", stylize.no_weld,
               "Solve every vertex of the file on its own, copies at one position too");
   s->add_option("--anchor", stylize.anchor,
-                "Where the result is placed: centroid (its area-weighted centroid where the input's was), "
-                "bottom (centroid over the input's, lowest point along --up on the input's lowest), pin "
-                "(where the pins hold it), or auto: pin when --pin is given, else centroid (--plain: pin)")
-      ->check(CLI::IsMember({"auto", "pin", "centroid", "bottom"}))
+                "Where the result is placed, each piece (connected part) on its own: centroid (each piece's "
+                "area-weighted centroid where it was, so parts stay together), bottom (each piece over its "
+                "centroid, its lowest point along --up where it was); a piece with a --pin stays where its "
+                "pins hold it under both. whole (the whole model's centroid, pieces may drift), pin (where "
+                "the pins hold every piece: one default pin per piece), or auto: centroid (--plain: pin)")
+      ->check([](const std::string& text) -> std::string {
+        try {
+          anchor_from_string(text);
+          return {};
+        } catch (const InputError& error) {
+          return error.what();
+        }
+      })
       ->capture_default_str();
   s->add_option("--up", stylize.up,
                 "The up axis for --anchor bottom, --render and the preview camera: x, y or z (default: z for "

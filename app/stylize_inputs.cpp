@@ -101,11 +101,11 @@ StylizeOptions stylize_options(const StylizeArgs& args) {
 }
 
 StylizeOptions::Anchor anchor_option(const std::string& text) {
-  if (text == "auto") return StylizeOptions::Anchor::automatic;
-  if (text == "pin") return StylizeOptions::Anchor::pin;
-  if (text == "centroid") return StylizeOptions::Anchor::centroid;
-  if (text == "bottom") return StylizeOptions::Anchor::bottom;
-  throw UsageError("--anchor: auto, pin, centroid or bottom, got '" + text + "'");
+  try {
+    return anchor_from_string(text);
+  } catch (const InputError& error) {
+    throw UsageError(std::string("--") + error.what());
+  }
 }
 
 int up_axis(const std::string& up, const std::string& input) {

@@ -113,7 +113,7 @@ constexpr const char* kOptionsDoc = R"(
 Keyword options (StylizeOptions): tolerance, max_iterations, energy_tolerance, time_budget
 (seconds), warm_start, anderson (history, 0: off), levels (coarse levels, None: automatic),
 threads (0: all cores), weights ('auto', 'cotan', 'clamped', 'intrinsic'), anchor ('auto',
-'pin', 'centroid', 'bottom'), up ('x', 'y', 'z'), style ('cube', 'octahedron', 'dodecahedron'
+'pin', 'centroid', 'bottom', 'whole'), up ('x', 'y', 'z'), style ('cube', 'octahedron', 'dodecahedron'
 or (directions, distances)), axes (3x3 rotation), axis_weights (3 values), plain (the
 authors' iteration exactly). Controls: lam as one value per vertex, pins (vertex indices),
 pin_targets (#pins x 3, default the rest positions), orientations (#V x 3 x 3 rotations).)";

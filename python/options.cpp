@@ -95,11 +95,7 @@ void read_keyword(const std::string& name, const py::handle& value, StylizeOptio
                                       {"clamped", Weights::clamped},
                                       {"intrinsic", Weights::intrinsic}});
   else if (name == "anchor")
-    options.anchor = named<StylizeOptions::Anchor>(value, "anchor",
-                                                   {{"auto", StylizeOptions::Anchor::automatic},
-                                                    {"pin", StylizeOptions::Anchor::pin},
-                                                    {"centroid", StylizeOptions::Anchor::centroid},
-                                                    {"bottom", StylizeOptions::Anchor::bottom}});
+    options.anchor = anchor_from_string(py::cast<std::string>(value));
   else if (name == "up")
     options.up_axis = named<int>(value, "up", {{"x", 0}, {"y", 1}, {"z", 2}});
   else if (name == "style")

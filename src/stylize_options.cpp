@@ -3,12 +3,35 @@
 
 #include <algorithm>
 #include <string>
+#include <utility>
 
 #include "cubist/error.h"
 #include "cubist/options.h"
 #include "option_checks.h"
 
 namespace cubist {
+
+namespace {
+constexpr std::pair<const char*, StylizeOptions::Anchor> kAnchorNames[] = {
+    {"auto", StylizeOptions::Anchor::automatic}, {"pin", StylizeOptions::Anchor::pin},
+    {"centroid", StylizeOptions::Anchor::centroid}, {"bottom", StylizeOptions::Anchor::bottom},
+    {"whole", StylizeOptions::Anchor::whole}};
+}  // namespace
+
+const char* to_string(StylizeOptions::Anchor anchor) {
+  for (const auto& [name, value] : kAnchorNames)
+    if (value == anchor) return name;
+  return "?";
+}
+
+StylizeOptions::Anchor anchor_from_string(const std::string& name) {
+  std::string choices;
+  for (const auto& [spelling, value] : kAnchorNames) {
+    if (name == spelling) return value;
+    choices += (choices.empty() ? "" : ", ") + std::string(spelling);
+  }
+  throw InputError("anchor: one of " + choices + ", got '" + name + "'");
+}
 
 const char* to_string(StopReason reason) {
   switch (reason) {

@@ -52,6 +52,9 @@ StylizerEngine::StylizerEngine(const Vertices& V, const Faces& F, const StylizeO
   if (!any_area) throw InputError("every face is degenerate (no triangle has an area): nothing to stylize");
   rest_centroid_ = area_weighted_centroid(V_, F_);
   rest_lowest_ = lowest_along_up(V_);
+  pieces_ = connected_pieces(static_cast<int>(V_.rows()), F_);
+  rest_piece_centroids_ = piece_centroids(V_, F_, pieces_);
+  rest_piece_lowest_ = lowest_per_piece(V_);
   U_ = V_;
   b_ = Vertices::Zero(V.rows(), 3);
 
@@ -295,7 +298,7 @@ Vertices StylizerEngine::pin_targets(const std::vector<int>& pinned) const {
 
 StylizeOptions::Anchor StylizerEngine::anchor() const {
   if (options_.anchor != StylizeOptions::Anchor::automatic) return options_.anchor;
-  return user_pins_.empty() ? StylizeOptions::Anchor::centroid : StylizeOptions::Anchor::pin;
+  return StylizeOptions::Anchor::centroid;
 }
 
 double StylizerEngine::lowest_along_up(const Vertices& U) const {
@@ -305,19 +308,33 @@ double StylizerEngine::lowest_along_up(const Vertices& U) const {
   return lowest;
 }
 
+Eigen::VectorXd StylizerEngine::lowest_per_piece(const Vertices& U) const {
+  Eigen::VectorXd lowest = Eigen::VectorXd::Constant(pieces_.count, std::numeric_limits<double>::infinity());
+  for (Eigen::Index i = 0; i < U.rows(); ++i)
+    if (const int p = pieces_.of_vertex[i]; p >= 0) lowest(p) = std::min(lowest(p), U(i, options_.up_axis));
+  return lowest;
+}
+
 Vertices StylizerEngine::positions() const {
   const StylizeOptions::Anchor a = anchor();
   Vertices U;
+  // Moved in the normalised frame, where sums cannot overflow whatever the input's size.
   if (a == StylizeOptions::Anchor::pin) {
     U = frame_.to_input(U_);
+  } else if (a == StylizeOptions::Anchor::whole) {
+    U = frame_.to_input(U_.rowwise() + (rest_centroid_ - area_weighted_centroid(U_, F_)));
   } else {
-    // Moved in the normalised frame, where sums cannot overflow whatever the input's size.
-    Eigen::RowVector3d shift = rest_centroid_ - area_weighted_centroid(U_, F_);
-    if (a == StylizeOptions::Anchor::bottom) shift(options_.up_axis) = rest_lowest_ - lowest_along_up(U_);
-    U = frame_.to_input(U_.rowwise() + shift);
+    Vertices shift = rest_piece_centroids_ - piece_centroids(U_, F_, pieces_);
+    if (a == StylizeOptions::Anchor::bottom) shift.col(options_.up_axis) = rest_piece_lowest_ - lowest_per_piece(U_);
+    for (const int pinned : user_pins_)  // a piece with a user pin stays where its pins hold it
+      if (const int p = pieces_.of_vertex[pinned]; p >= 0) shift.row(p).setZero();
+    Vertices moved = U_;
+    for (Eigen::Index i = 0; i < moved.rows(); ++i)
+      if (const int p = pieces_.of_vertex[i]; p >= 0) moved.row(i) += shift.row(p);
+    U = frame_.to_input(moved);
   }
   for (const auto& [i, position] : unreferenced_input_) U.row(i) = position;
-  if (a == StylizeOptions::Anchor::pin)
+  if (a != StylizeOptions::Anchor::whole)  // every piece with user pins is held by them
     for (size_t k = 0; k < user_pins_.size(); ++k) U.row(user_pins_[k]) = user_targets_.row(k);
   return U;
 }

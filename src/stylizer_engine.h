@@ -22,6 +22,7 @@
 #include "intrinsic_delaunay.h"
 #include "local_step.h"
 #include "step_backend.h"
+#include "vertex_geometry.h"
 
 namespace cubist {
 
@@ -93,6 +94,12 @@ private:
   std::vector<std::pair<int, Eigen::RowVector3d>> unreferenced_input_;
   Eigen::RowVector3d rest_centroid_;  // area-weighted, normalised frame
   double rest_lowest_ = 0.0;          // along options.up_axis, normalised frame
+  // The connected pieces, each placed on its own (StylizeOptions::Anchor), and their rest
+  // centroids and lowest points in the normalised frame.
+  Pieces pieces_;
+  Vertices rest_piece_centroids_;
+  Eigen::VectorXd rest_piece_lowest_;
+  Eigen::VectorXd lowest_per_piece(const Vertices& U) const;
   double lowest_along_up(const Vertices& U) const;
   Faces F_;
   Faces Fw_;  // the intrinsic triangles the weights are on; empty: F_

@@ -1,5 +1,7 @@
 #include "vertex_geometry.h"
 
+#include <numeric>
+
 namespace cubist {
 
 namespace {
@@ -53,6 +55,50 @@ Eigen::RowVector3d area_weighted_centroid(const Vertices& V, const Faces& F) {
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     sum += (total > 0.0 ? A(f) / total : 1.0 / static_cast<double>(F.rows())) *
            (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))) / 3.0;
+  return sum;
+}
+
+Pieces connected_pieces(int vertex_count, const Faces& F) {
+  std::vector<int> parent(static_cast<size_t>(vertex_count));
+  std::iota(parent.begin(), parent.end(), 0);
+  const auto root = [&](int v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  std::vector<bool> used(static_cast<size_t>(vertex_count), false);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      used[F(f, k)] = true;
+      parent[root(F(f, k))] = root(F(f, 0));
+    }
+  Pieces pieces;
+  pieces.of_vertex.assign(static_cast<size_t>(vertex_count), -1);
+  std::vector<int> number(static_cast<size_t>(vertex_count), -1);
+  for (int v = 0; v < vertex_count; ++v) {
+    if (!used[v]) continue;
+    int& piece = number[root(v)];
+    if (piece < 0) piece = pieces.count++;
+    pieces.of_vertex[v] = piece;
+  }
+  return pieces;
+}
+
+Vertices piece_centroids(const Vertices& V, const Faces& F, const Pieces& pieces) {
+  // One piece: area_weighted_centroid itself, so that such a mesh is placed bit for bit as
+  // before pieces were placed apart (its total is Eigen's reduction, not a running sum).
+  if (pieces.count == 1) return area_weighted_centroid(V, F);
+  const Eigen::VectorXd A = face_areas(V, F);
+  Eigen::VectorXd total = Eigen::VectorXd::Zero(pieces.count), faces = Eigen::VectorXd::Zero(pieces.count);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    total(pieces.of_vertex[F(f, 0)]) += A(f);
+    faces(pieces.of_vertex[F(f, 0)]) += 1.0;
+  }
+  Vertices sum = Vertices::Zero(pieces.count, 3);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const int p = pieces.of_vertex[F(f, 0)];
+    sum.row(p) += (total(p) > 0.0 ? A(f) / total(p) : 1.0 / faces(p)) *
+                  (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))) / 3.0;
+  }
   return sum;
 }
 

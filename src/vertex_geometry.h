@@ -1,6 +1,8 @@
 // Per-vertex quantities of the rest mesh that the cubic term needs.
 #pragma once
 
+#include <vector>
+
 #include <Eigen/Core>
 
 #include "cubist/mesh.h"
@@ -25,6 +27,18 @@ Eigen::VectorXd face_areas(const Vertices& V, const Faces& F);
 // The centroid of the surface (each face's centroid weighted by its area); the mean of the faces'
 // corners when the faces have no area.
 Eigen::RowVector3d area_weighted_centroid(const Vertices& V, const Faces& F);
+
+// The connected pieces of F (faces that share a vertex are in one piece): each vertex's piece,
+// -1 for a vertex no face uses, numbered in the order of their first vertices.
+struct Pieces {
+  std::vector<int> of_vertex;
+  int count = 0;
+};
+Pieces connected_pieces(int vertex_count, const Faces& F);
+
+// Each piece's area-weighted centroid (the mean of its faces' centroids where it has no area),
+// pieces.count x 3.
+Vertices piece_centroids(const Vertices& V, const Faces& F, const Pieces& pieces);
 
 // Faces of `deformed` that face away from where they faced on `rest` (normals at more than 90
 // degrees); degenerate faces, on either, do not count.

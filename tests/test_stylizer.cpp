@@ -277,13 +277,55 @@ TEST_CASE(
   CHECK(centroid.energy.total() == pin.energy.total());
   const Eigen::RowVector3d offset = centroid.U.row(0) - pin.U.row(0);
   CHECK(((centroid.U.rowwise() - offset) - pin.U).cwiseAbs().maxCoeff() < 1e-12 * diagonal);
-  // The user's pins: automatic means pin, and they end exactly at their targets.
+  // The user's pins: the piece they are on stays where they hold it (automatic is centroid,
+  // per piece), and they end exactly at their targets.
   Stylizer s(m.V, m.F, options);
   Vertices targets = m.V.row(5);
   targets(0, 0) += 0.1;
   s.set_pins({5}, targets);
-  CHECK(s.anchor() == StylizeOptions::Anchor::pin);
+  CHECK(s.anchor() == StylizeOptions::Anchor::centroid);
   s.run();
   CHECK(s.positions().row(5) == targets.row(0));
   CHECK(StylizeOptions::plain().anchor == StylizeOptions::Anchor::pin);
+}
+
+TEST_CASE("placement of pieces: each keeps its own centroid, a pinned one its pins, whole the model's") {
+  // A body and an eye touching it: placed apart, the eye stays in the head (issue 25: a duck's
+  // eyes popped out, a helmet's parts flew apart when each piece grew around a pin of its own).
+  const TriangleMesh body = icosphere(3), eye = icosphere(2);
+  Vertices V(body.V.rows() + eye.V.rows(), 3);
+  V.topRows(body.V.rows()) = body.V;
+  V.bottomRows(eye.V.rows()) = (0.2 * eye.V).rowwise() + Eigen::RowVector3d(0.0, 0.95, 0.3);
+  Faces F(body.F.rows() + eye.F.rows(), 3);
+  F.topRows(body.F.rows()) = body.F;
+  F.bottomRows(eye.F.rows()) = eye.F.array() + static_cast<int>(body.V.rows());
+  const Pieces pieces = connected_pieces(static_cast<int>(V.rows()), F);
+  REQUIRE(pieces.count == 2);
+  const Vertices rest = piece_centroids(V, F, pieces);
+  StylizeOptions options;
+  options.lambda = 0.5;
+  const auto moved = [&](const Vertices& U) { return (piece_centroids(U, F, pieces) - rest).rowwise().norm().eval(); };
+  const StylizeResult apart = stylize(V, F, options);
+  CHECK(moved(apart.U).maxCoeff() < 1e-9);
+  options.anchor = StylizeOptions::Anchor::pin;
+  const StylizeResult pinned = stylize(V, F, options);
+  MESSAGE("each piece at a pin of its own: the eye's centroid moved " << moved(pinned.U)(1));
+  CHECK(moved(pinned.U)(1) > 1e-3);
+  options.anchor = StylizeOptions::Anchor::whole;
+  const StylizeResult whole = stylize(V, F, options);
+  CHECK((area_weighted_centroid(whole.U, F) - area_weighted_centroid(V, F)).norm() < 1e-9);
+  // The same solve placed three ways: the energy bit for bit.
+  CHECK(apart.energy.total() == pinned.energy.total());
+  CHECK(apart.energy.total() == whole.energy.total());
+  // A user pin on the eye: the eye is held by it, the body keeps its centroid.
+  options.anchor = StylizeOptions::Anchor::automatic;
+  Stylizer s(V, F, options);
+  const int on_eye = static_cast<int>(body.V.rows()) + 7;
+  Vertices target = V.row(on_eye);
+  target(0, 2) += 0.05;
+  s.set_pins({on_eye}, target);
+  s.run();
+  const Vertices U = s.positions();
+  CHECK(U.row(on_eye) == target.row(0));
+  CHECK(moved(U)(0) < 1e-9);
 }

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <limits>
+#include <string>
 
 #include "cubist/style.h"
 
@@ -59,12 +60,16 @@ struct StylizeOptions {
   // none turned, intrinsic turned faces in 5. On the shared meshes as they are (0.01-4% of the
   // weights negative) clamped ends within 0.4% of cotan's energy and 0.003 of its cubeness.
   Weights weights = Weights::automatic;
-  // Where the result is placed (the energy does not change under translation): `centroid` keeps
-  // the surface's area-weighted centroid where the input's was; `bottom` keeps it over the
-  // input's and the lowest point along `up_axis` at the input's lowest; `pin` leaves the result
-  // where the pins hold it (the authors' placement). `automatic`: pin when the user pins
-  // vertices (they end exactly at their targets), else centroid. Vertices no face uses stay put.
-  enum class Anchor { automatic, pin, centroid, bottom };
+  // Where the result is placed. The energy does not change when a piece (a connected component
+  // of the faces) is translated, so each piece is placed on its own: `centroid` keeps each
+  // piece's area-weighted centroid where it was (a model made of parts stays together: a duck's
+  // eyes stay in its head); `bottom` keeps each piece over its centroid with its lowest point
+  // along `up_axis` where it was (a print stays on its plate); a piece holding a user pin stays
+  // where the pins hold it (they end exactly at their targets) under both. `whole` moves the
+  // model as one, keeping the whole surface's centroid (pieces may drift apart); `pin` leaves
+  // every piece where its pins hold it (one default pin per piece without a user pin: the
+  // authors' placement). `automatic`: centroid (--plain: pin). Vertices no face uses stay put.
+  enum class Anchor { automatic, pin, centroid, bottom, whole };
   Anchor anchor = Anchor::automatic;
   int up_axis = 1;  // y, as glTF, OBJ and most DCC exports have it; STL's printers use z (2)
   // ADMM's constants. The authors' rho0 and eps_abs are absolute in the normalised frame, where a
@@ -87,6 +92,11 @@ struct StylizeOptions {
   // levels, their absolute ADMM constants.
   static StylizeOptions plain();
 };
+
+// The anchors' names, as the command line, the reports and the Python module spell them.
+const char* to_string(StylizeOptions::Anchor anchor);
+// The anchor of a name (auto, pin, centroid, bottom, whole); InputError naming the choices.
+StylizeOptions::Anchor anchor_from_string(const std::string& name);
 
 enum class StopReason { running, reldV, energy, time_budget, max_iterations };
 const char* to_string(StopReason reason);

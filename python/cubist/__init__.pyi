@@ -49,7 +49,7 @@ def stylize(
     levels: int | None = ...,
     threads: int = ...,
     weights: Literal["auto", "cotan", "clamped", "intrinsic"] = ...,
-    anchor: Literal["auto", "pin", "centroid", "bottom"] = ...,
+    anchor: Literal["auto", "pin", "centroid", "bottom", "whole"] = ...,
     up: Literal["x", "y", "z"] = ...,
     style: Style = ...,
     axes: ArrayLike = ...,
