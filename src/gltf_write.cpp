@@ -115,7 +115,8 @@ tinygltf::Model new_model(const MeshFile& source, const Vertices& U) {
   tinygltf::Primitive primitive;
   primitive.mode = TINYGLTF_MODE_TRIANGLES;
   primitive.attributes["POSITION"] = add_float_accessor(model, U);
-  primitive.attributes["NORMAL"] = add_float_accessor(model, area_weighted_vertex_normals(U, source.F));
+  primitive.attributes["NORMAL"] =
+      add_float_accessor(model, area_weighted_vertex_normals(U, source.F, source.seam_copy_of));
   if (source.texcoords.rows() == U.rows())
     primitive.attributes["TEXCOORD_0"] = add_float_accessor(model, source.texcoords);
   if (source.colours.rows() == U.rows())

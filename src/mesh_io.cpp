@@ -1,6 +1,9 @@
 #include "cubist/mesh_io.h"
 
 #include <algorithm>
+#include <cstdint>
+#include <numeric>
+#include <unordered_map>
 #include <filesystem>
 
 #include "atomic_file.h"
@@ -25,6 +28,62 @@ Faces triangulate(const std::vector<int>& offsets, const std::vector<int>& corne
     for (int k = offsets[p] + 1; k + 1 < offsets[p + 1]; ++k, ++t)
       F.row(t) << corners[offsets[p]], corners[k], corners[k + 1];
   return F;
+}
+
+// `source` with a vertex per distinct (vertex, texture coordinate) corner, as exporters write a
+// per-vertex format: vertex v's first such corner keeps index v, further ones are appended;
+// `split_U` gets every copy its vertex's position (the seam stays closed) and normals are
+// recomputed across the copies. Corners without a texture coordinate get (0, 0).
+MeshFile split_at_texture_seams(const MeshFile& source, const Vertices& U, Vertices& split_U) {
+  MeshFile split = source;
+  const Eigen::Index n = source.V.rows();
+  std::vector<int> first_texcoord(static_cast<size_t>(n), -2);  // -2: no corner yet
+  std::vector<int> copy_of(static_cast<size_t>(n));
+  std::iota(copy_of.begin(), copy_of.end(), 0);
+  std::vector<int> extra_texcoord;
+  // Corners in order; a (vertex, texcoord) pair not seen before becomes a vertex. The lookup of
+  // the extra copies is a hash of the pair (a mesh has about as many as its seams' corners).
+  std::unordered_map<std::uint64_t, int> copies;
+  for (size_t k = 0; k < source.polygon_corners.size(); ++k) {
+    const int v = source.polygon_corners[k], t = source.corner_texcoord[k];
+    if (first_texcoord[v] == -2) first_texcoord[v] = t;
+    if (t == first_texcoord[v]) continue;
+    const std::uint64_t key = static_cast<std::uint64_t>(static_cast<std::uint32_t>(v)) << 32 |
+                              static_cast<std::uint32_t>(t);
+    const auto [at, added] = copies.emplace(key, static_cast<int>(copy_of.size()));
+    if (added) {
+      copy_of.push_back(v);
+      extra_texcoord.push_back(t);
+    }
+    split.polygon_corners[k] = at->second;
+  }
+  const auto count = static_cast<Eigen::Index>(copy_of.size());
+  split_U.resize(count, 3);
+  split.V.resize(count, 3);
+  split.texcoords.resize(count, 2);
+  const auto texcoord = [&](int t) {
+    return t >= 0 ? Eigen::RowVector2d(source.texcoord_table.row(t)) : Eigen::RowVector2d::Zero();
+  };
+  for (Eigen::Index i = 0; i < count; ++i) {
+    const int v = copy_of[static_cast<size_t>(i)];
+    split_U.row(i) = U.row(v);
+    split.V.row(i) = source.V.row(v);
+    split.texcoords.row(i) = i < n ? texcoord(first_texcoord[v]) : texcoord(extra_texcoord[static_cast<size_t>(i - n)]);
+  }
+  if (source.colours.rows() == n) {
+    split.colours.resize(count, 3);
+    for (Eigen::Index i = 0; i < count; ++i) split.colours.row(i) = source.colours.row(copy_of[static_cast<size_t>(i)]);
+  }
+  for (auto& [name, values] : split.vertex_attributes) {
+    Eigen::VectorXd copied(count);
+    for (Eigen::Index i = 0; i < count; ++i) copied(i) = values(copy_of[static_cast<size_t>(i)]);
+    values = std::move(copied);
+  }
+  split.F = triangulate(split.polygon_offsets, split.polygon_corners);
+  split.texcoords_at_seams = false;
+  split.corner_texcoord.clear();
+  split.seam_copy_of = std::move(copy_of);
+  return split;
 }
 
 // OFF, with the COFF/NOFF/CNOFF variants whose extra vertex values are ignored.
@@ -187,6 +246,15 @@ void write_mesh(const std::string& path, const MeshFile& source, const Vertices&
   if (U.rows() != source.V.rows()) throw InternalError("positions do not match the mesh");
   if (!U.allFinite()) throw InternalError("refusing to write non-finite positions");
   const MeshFormat format = format_from_extension(path);
+  // A per-vertex format from an OBJ with UV seams: a vertex per distinct (vertex, UV) corner.
+  const bool splits = !source.corner_texcoord.empty() && !source.gltf &&
+                      (format == MeshFormat::ply || format == MeshFormat::gltf || format == MeshFormat::glb);
+  if (splits) {
+    Vertices split_U;
+    const MeshFile split = split_at_texture_seams(source, U, split_U);
+    return format == MeshFormat::ply ? write_file_atomically(path, ply_bytes(split, split_U))
+                                     : write_gltf(path, split, split_U);
+  }
   if (format == MeshFormat::gltf || format == MeshFormat::glb) return write_gltf(path, source, U);
   if (format == MeshFormat::obj)
     return write_file_atomically(path, [&](const ContentSink& sink) { write_obj(source, U, sink); });
@@ -206,7 +274,8 @@ bool holds_attributes(MeshFormat format) {
 
 void lost_attributes(const MeshFile& source, MeshFormat target, std::vector<std::string>& lost) {
   const bool holds = holds_attributes(target);
-  if (source.texcoords_at_seams && holds)
+  const bool split_at_seams = !source.corner_texcoord.empty() && target != MeshFormat::obj;
+  if (source.texcoords_at_seams && holds && !split_at_seams)
     lost.push_back("texture coordinates (not one per vertex: UV seams)");
   else if ((source.texcoords.rows() > 0 || source.texcoords_at_seams) && !holds)
     lost.push_back("texture coordinates");

@@ -104,6 +104,9 @@ void per_vertex_texcoords(MeshFile& mesh, const std::vector<double>& uv,
   if (mesh.texcoords_at_seams || mesh.texcoords.hasNaN()) {
     mesh.texcoords_at_seams = true;
     mesh.texcoords.resize(0, 2);
+    mesh.texcoord_table = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>>(
+        uv.data(), static_cast<Eigen::Index>(uv.size() / 2), 2);
+    mesh.corner_texcoord.assign(corner_texcoord.begin(), corner_texcoord.end());
   }
 }
 

@@ -103,7 +103,7 @@ std::string plain_ply(const MeshFile& source, const Vertices& U) {
   std::vector<Eigen::MatrixXd> columns;
   if (source.normals) {
     header += "property double nx\nproperty double ny\nproperty double nz\n";
-    columns.emplace_back(area_weighted_vertex_normals(U, source.F));
+    columns.emplace_back(area_weighted_vertex_normals(U, source.F, source.seam_copy_of));
   }
   if (source.colours.rows() == U.rows()) {
     header += "property uchar red\nproperty uchar green\nproperty uchar blue\n";

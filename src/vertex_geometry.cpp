@@ -1,5 +1,6 @@
 #include "vertex_geometry.h"
 
+#include <algorithm>
 #include <numeric>
 
 namespace cubist {
@@ -36,6 +37,23 @@ Vertices area_weighted_vertex_normals(const Vertices& V, const Faces& F) {
   for (Eigen::Index i = 0; i < N.rows(); ++i) {
     const double length = N.row(i).norm();
     if (length > 0.0) N.row(i) /= length;
+  }
+  return N;
+}
+
+Vertices area_weighted_vertex_normals(const Vertices& V, const Faces& F, const std::vector<int>& copy_of) {
+  if (copy_of.empty()) return area_weighted_vertex_normals(V, F);
+  const int originals = copy_of.empty() ? 0 : *std::max_element(copy_of.begin(), copy_of.end()) + 1;
+  Vertices sum = Vertices::Zero(originals, 3);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::RowVector3d n = doubled_area_normal(V, F, f).transpose();
+    for (int k = 0; k < 3; ++k) sum.row(copy_of[F(f, k)]) += n;
+  }
+  Vertices N(V.rows(), 3);
+  for (Eigen::Index i = 0; i < V.rows(); ++i) {
+    const Eigen::RowVector3d n = sum.row(copy_of[i]);
+    const double length = n.norm();
+    N.row(i) = length > 0.0 ? Eigen::RowVector3d(n / length) : Eigen::RowVector3d::Zero();
   }
   return N;
 }

@@ -15,6 +15,10 @@ namespace cubist {
 // or that no face references, gets the zero vector: its cubic term then vanishes instead of
 // becoming NaN.
 Vertices area_weighted_vertex_normals(const Vertices& V, const Faces& F);
+// The same where vertex i is a copy of vertex copy_of[i] (a mesh split at its UV seams): every
+// copy gets the normal of all the faces at any copy, so the seam is shaded as it was unsplit.
+// An empty copy_of: the plain normals.
+Vertices area_weighted_vertex_normals(const Vertices& V, const Faces& F, const std::vector<int>& copy_of);
 
 // #V barycentric areas: one third of the areas of the faces incident to each vertex
 // (libigl's massmatrix with MASSMATRIX_TYPE_BARYCENTRIC, diagonal).

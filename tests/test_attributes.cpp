@@ -1,6 +1,8 @@
 // Colours, texture coordinates and normals carried between OBJ, PLY and glTF, and through
 // `cubist subdivide`; what a format cannot hold is named.
 #include <algorithm>
+#include <cmath>
+#include <sstream>
 
 #include <doctest/doctest.h>
 
@@ -107,8 +109,51 @@ TEST_CASE("an OBJ's texture coordinates go to other formats only where they are 
   const MeshFile seam = read_mesh(dir.file("seam.obj"));
   CHECK(seam.texcoords.rows() == 0);
   CHECK(seam.texcoords_at_seams);
-  CHECK(contains(lost_in_conversion(seam, MeshFormat::glb),
-                 "texture coordinates (not one per vertex: UV seams)"));
+  CHECK(lost_in_conversion(seam, MeshFormat::glb).empty());  // split at the seam, as exporters do
+}
+
+TEST_CASE("UV seams survive conversion: a vertex per distinct (vertex, UV) corner, the seam closed") {
+  // A cube whose every face has texture coordinates of its own (a seam along every edge), as a
+  // textured model's UV islands are; stylized and written as glTF and PLY.
+  TempDir dir;
+  std::ostringstream obj;
+  obj << "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n";
+  const int quads[6][4] = {{1, 4, 3, 2}, {5, 6, 7, 8}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 4, 8, 7}, {4, 1, 5, 8}};
+  for (int q = 0; q < 6; ++q)
+    for (int k = 0; k < 4; ++k) obj << "vt " << 0.1 * q + 0.05 * (k % 2) << " " << 0.05 * (k / 2) << "\n";
+  for (int q = 0; q < 6; ++q) {
+    obj << "f";
+    for (int k = 0; k < 4; ++k) obj << " " << quads[q][k] << "/" << 4 * q + k + 1;
+    obj << "\n";
+  }
+  write_text(dir.file("box.obj"), obj.str());
+  const MeshFile box = read_mesh(dir.file("box.obj"));
+  REQUIRE(box.texcoords_at_seams);
+  for (const char* name : {"box.glb", "box.ply"}) {
+    CAPTURE(name);
+    const cubist::testing::Run run = cubist::testing::run_cubist("stylize '" + dir.file("box.obj") + "' -o '" + dir.file(name) + "' -q");
+    CAPTURE(run.output);
+    REQUIRE(run.exit_code == 0);
+    CHECK(run.output.find("texture coordinates") == std::string::npos);  // nothing said lost
+    const MeshFile out = read_mesh(dir.file(name));
+    REQUIRE(out.texcoords.rows() == 24);  // 6 faces x 4 corners, each its own UV
+    REQUIRE(out.F.rows() == box.F.rows());
+    // Corner by corner: the OBJ's UV (as the target's precision holds it) and, for every copy
+    // of a vertex, one position: the seam stays closed.
+    std::vector<Eigen::RowVector3d> position_of(8, Eigen::RowVector3d::Constant(std::nan("")));
+    for (Eigen::Index t = 0; t < box.F.rows(); ++t)
+      for (int c = 0; c < 3; ++c) {
+        const int k = [&] {  // the corner of polygon t / 2 that the fan put here
+          const int p = static_cast<int>(t / 2), fan[2][3] = {{0, 1, 2}, {0, 2, 3}};
+          return box.polygon_offsets[p] + fan[t % 2][c];
+        }();
+        const Eigen::RowVector2d expected = box.texcoord_table.row(box.corner_texcoord[k]);
+        CHECK((out.texcoords.row(out.F(t, c)) - expected).cwiseAbs().maxCoeff() < 1e-7);
+        const int v = box.F(t, c);
+        if (std::isnan(position_of[v](0))) position_of[v] = out.V.row(out.F(t, c));
+        CHECK(out.V.row(out.F(t, c)) == position_of[v]);
+      }
+  }
 }
 
 TEST_CASE("cubist subdivide interpolates colours and texture coordinates") {

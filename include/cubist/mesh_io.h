@@ -78,6 +78,14 @@ struct MeshFile {
   Vertices colours;
   Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor> texcoords;
   bool texcoords_at_seams = false;  // there are texture coordinates, but not one per vertex
+  // An OBJ whose texture coordinates are not one per vertex (UV seams): its `vt` table and each
+  // polygon corner's entry in it (-1: none), so that a file of a per-vertex format gets a vertex
+  // per distinct (vertex, texture coordinate) corner, as every exporter writes them.
+  Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor> texcoord_table;
+  std::vector<int> corner_texcoord;
+  // A mesh split at its seams: per vertex, the vertex of the file it is a copy of (empty
+  // otherwise), so that normals are recomputed across the seams as over one surface.
+  std::vector<int> seam_copy_of;
   bool normals = false;
 
   // Per-vertex values by name: PLY vertex properties (x, red, quality, ...), and for an OBJ with
