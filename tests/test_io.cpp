@@ -238,8 +238,8 @@ TEST_CASE("converting between formats names what the target does not get") {
   const MeshFile obj = read_mesh(dir.file("box.obj"));
   CHECK(lost_in_conversion(obj, MeshFormat::obj).empty());
   const std::vector<std::string> to_ply = lost_in_conversion(obj, MeshFormat::ply);
-  for (const char* what : {"texture coordinates (not one per vertex: UV seams)", "materials", "groups"})
-    CHECK(std::find(to_ply.begin(), to_ply.end(), what) != to_ply.end());
+  for (const char* what : {"materials", "groups"}) CHECK(std::find(to_ply.begin(), to_ply.end(), what) != to_ply.end());
+  for (const std::string& what : to_ply) CHECK(what.find("texture coordinates") == std::string::npos);  // split at seams
   CHECK(std::find(to_ply.begin(), to_ply.end(), "normals") == to_ply.end());  // recomputed there
   const std::vector<std::string> to_off = lost_in_conversion(obj, MeshFormat::off);
   for (const char* what : {"texture coordinates", "normals"})
