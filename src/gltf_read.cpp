@@ -101,6 +101,59 @@ double transform_condition(const Eigen::Matrix4d& M) {
 
 namespace {
 
+// The world transform of every node: its ancestors' local transforms and its own, whether or
+// not a scene shows it (a skin's joints need not be in one). A cycle in a broken file is refused.
+std::vector<Eigen::Matrix4d> node_world_transforms(const tinygltf::Model& model, const GltfReader& reader) {
+  const int n = static_cast<int>(model.nodes.size());
+  std::vector<int> parent(static_cast<size_t>(n), -1);
+  for (int i = 0; i < n; ++i)
+    for (const int c : model.nodes[i].children) {
+      if (c < 0 || c >= n) reader.fail("node " + std::to_string(i) + " has a child that does not exist");
+      if (parent[c] >= 0 && parent[c] != i) reader.fail("node " + std::to_string(c) + " has two parents");
+      parent[c] = i;
+    }
+  std::vector<Eigen::Matrix4d> world(static_cast<size_t>(n));
+  std::vector<int> state(static_cast<size_t>(n), 0);  // 0 to do, 1 on the path being resolved, 2 done
+  for (int start = 0; start < n; ++start) {
+    std::vector<int> path;
+    for (int v = start; v >= 0 && state[v] != 2; v = parent[v]) {
+      if (state[v] == 1) reader.fail("the node hierarchy has a cycle through node " + std::to_string(v));
+      state[v] = 1;
+      path.push_back(v);
+    }
+    for (auto v = path.rbegin(); v != path.rend(); ++v) {
+      const Eigen::Matrix4d local = local_transform(model.nodes[*v], *v, reader);
+      world[*v] = parent[*v] >= 0 ? Eigen::Matrix4d(world[parent[*v]] * local) : local;
+      state[*v] = 2;
+    }
+  }
+  return world;
+}
+
+// Where a skin places its mesh: a skinned vertex is drawn at the sum over its joints of
+// weight x (joint's world transform x its inverse bind matrix) x position. In the bind pose those
+// products are one and the same transform for every joint; cubist stylizes the bind pose and
+// takes that transform from the skin's first joint (in another pose, the first joint's rigid
+// placement), so that the mesh sits among the others as the skeleton places it.
+Eigen::Matrix4d skin_placement(const tinygltf::Model& model, int skin_index, const GltfReader& reader) {
+  if (skin_index >= static_cast<int>(model.skins.size()))
+    reader.fail("a node uses skin " + std::to_string(skin_index) + ", which does not exist");
+  const tinygltf::Skin& skin = model.skins[skin_index];
+  const std::string what = "skin " + std::to_string(skin_index);
+  if (skin.joints.empty()) reader.fail(what + " has no joints");
+  const int joint = skin.joints[0];
+  if (joint < 0 || joint >= static_cast<int>(model.nodes.size()))
+    reader.fail(what + " names joint node " + std::to_string(joint) + ", which does not exist");
+  Eigen::Matrix4d inverse_bind = Eigen::Matrix4d::Identity();
+  if (skin.inverseBindMatrices >= 0) {
+    const auto e = reader.elements(skin.inverseBindMatrices, TINYGLTF_TYPE_MAT4, what + " inverseBindMatrices");
+    if (e.component_type != TINYGLTF_COMPONENT_TYPE_FLOAT || e.count < static_cast<int>(skin.joints.size()))
+      reader.fail(what + ": inverseBindMatrices must be float, one per joint");
+    for (int k = 0; k < 16; ++k) inverse_bind(k % 4, k / 4) = reader.component(e, 0, k);  // column-major
+  }
+  return node_world_transforms(model, reader)[static_cast<size_t>(joint)] * inverse_bind;
+}
+
 // The world transform of the first node that draws each mesh (identity for a mesh no node draws),
 // walking the default scene (or every scene) depth first.
 std::vector<Eigen::Matrix4d> mesh_transforms(const tinygltf::Model& model, const GltfReader& reader) {
@@ -129,7 +182,10 @@ std::vector<Eigen::Matrix4d> mesh_transforms(const tinygltf::Model& model, const
     if (node.mesh >= static_cast<int>(model.meshes.size()))
       reader.fail("node " + std::to_string(index) + " draws a mesh that does not exist");
     if (node.mesh >= 0 && !placed[node.mesh]) {
-      world[node.mesh] = M;
+      // A skinned mesh is placed by its skin's joints, never by its own node (glTF 2.0, 3.7.3).
+      world[node.mesh] = node.skin >= 0 ? skin_placement(model, node.skin, reader) : M;
+      if (transform_condition(world[node.mesh]) > 1e8 || !world[node.mesh].allFinite())
+        reader.fail("node " + std::to_string(index) + "'s skin places its mesh with a transform that flattens it");
       placed[node.mesh] = true;
     }
     for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.emplace_back(*c, M);

@@ -289,3 +289,118 @@ TEST_CASE("glTF: bad files are refused with one line naming the file, and nothin
   CHECK(cut.output.find("cut.glb") != std::string::npos);
   CHECK(!std::filesystem::exists(dir.file("never.glb")));
 }
+
+namespace {
+
+// A skinned sphere as exporters write one: positions in centimetres, an armature node that
+// scales them to metres and moves them, two joints whose inverse bind matrices undo their own
+// transforms below the armature, every vertex on the first joint, and the mesh's own node
+// carrying a scale of 0.0254 that glTF says to ignore for a skinned mesh.
+tinygltf::Model skinned_sphere(Eigen::Matrix4d& placement) {
+  const TriangleMesh sphere = icosphere(3);
+  tinygltf::Model model;
+  model.asset.version = "2.0";
+  model.buffers.emplace_back();
+  std::vector<float> positions;
+  std::vector<unsigned char> joints;
+  std::vector<float> weights;
+  for (Eigen::Index i = 0; i < sphere.V.rows(); ++i) {
+    for (int c = 0; c < 3; ++c) positions.push_back(static_cast<float>(100.0 * sphere.V(i, c)));
+    joints.insert(joints.end(), {0, 0, 0, 0});
+    weights.insert(weights.end(), {1.0f, 0.0f, 0.0f, 0.0f});
+  }
+  const std::vector<uint32_t> indices(sphere.F.data(), sphere.F.data() + sphere.F.size());
+  tinygltf::Primitive primitive;
+  primitive.mode = TINYGLTF_MODE_TRIANGLES;
+  primitive.attributes["POSITION"] =
+      add_accessor(model, positions, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, static_cast<int>(sphere.V.rows()));
+  model.accessors.back().minValues = {-100, -100, -100};
+  model.accessors.back().maxValues = {100, 100, 100};
+  primitive.attributes["JOINTS_0"] = add_accessor(model, joints, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                                                  TINYGLTF_TYPE_VEC4, static_cast<int>(sphere.V.rows()));
+  primitive.attributes["WEIGHTS_0"] = add_accessor(model, weights, TINYGLTF_COMPONENT_TYPE_FLOAT,
+                                                   TINYGLTF_TYPE_VEC4, static_cast<int>(sphere.V.rows()));
+  primitive.indices = add_accessor(model, indices, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR,
+                                   static_cast<int>(indices.size()));
+  tinygltf::Mesh mesh;
+  mesh.name = "fox";
+  mesh.primitives.push_back(primitive);
+  model.meshes.push_back(mesh);
+  // Nodes: 0 the armature (cm to m, moved), 1 and 2 the joints, 3 the skinned mesh.
+  tinygltf::Node armature, root, tip, body;
+  armature.scale = {0.01, 0.01, 0.01};
+  armature.translation = {2.0, 0.5, -1.0};
+  armature.children = {1};
+  root.translation = {0.0, 10.0, 0.0};
+  root.children = {2};
+  tip.translation = {0.0, 50.0, 0.0};
+  body.mesh = 0;
+  body.skin = 0;
+  body.scale = {0.0254, 0.0254, 0.0254};
+  model.nodes = {armature, root, tip, body};
+  // Inverse bind matrices: the inverse of each joint's transform below the armature (column-major).
+  std::vector<float> inverse_bind;
+  for (const double height : {10.0, 60.0}) {
+    Eigen::Matrix4f ibm = Eigen::Matrix4f::Identity();
+    ibm(1, 3) = static_cast<float>(-height);
+    inverse_bind.insert(inverse_bind.end(), ibm.data(), ibm.data() + 16);
+  }
+  tinygltf::Skin skin;
+  skin.joints = {1, 2};
+  skin.skeleton = 0;
+  skin.inverseBindMatrices =
+      add_accessor(model, inverse_bind, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_MAT4, 2);
+  model.skins.push_back(skin);
+  model.scenes.push_back(tinygltf::Scene{});
+  model.scenes[0].nodes = {0, 3};
+  model.defaultScene = 0;
+  placement = Eigen::Matrix4d::Identity();  // the armature's: joint 1 x its inverse bind matrix
+  placement.topLeftCorner<3, 3>() *= 0.01;
+  placement.col(3).head<3>() << 2.0, 0.5, -1.0;
+  return model;
+}
+
+}  // namespace
+
+TEST_CASE("glTF: a skinned mesh is placed by its joints, not its node, and written back with its skin") {
+  TempDir dir;
+  Eigen::Matrix4d placement;
+  const tinygltf::Model model = skinned_sphere(placement);
+  save(model, dir.file("fox.glb"), true);
+  const MeshFile fox = read_mesh(dir.file("fox.glb"));
+  const TriangleMesh sphere = icosphere(3);
+  // Where the skeleton draws it: 2 m across at the armature's place, not 0.0254 of that.
+  for (Eigen::Index i = 0; i < sphere.V.rows(); ++i) {
+    const Eigen::Vector3d expected = (placement * (100.0 * sphere.V.row(i).transpose()).homogeneous()).head<3>();
+    CHECK((fox.V.row(i).transpose() - expected).norm() < 1e-5);
+  }
+  const auto run = run_cubist("stylize '" + dir.file("fox.glb") + "' -o '" + dir.file("cubic.glb") + "' --lambda 0.5");
+  CAPTURE(run.output);
+  REQUIRE(run.exit_code == 0);
+  CHECK(run.output.find("collapsed") == std::string::npos);
+  CHECK(run.output.find("iteration limit") == std::string::npos);
+  const tinygltf::Model out = load(dir.file("cubic.glb"), true);
+  // Joints, weights and inverse bind matrices as they were, byte for byte; the skin and nodes too.
+  const auto bytes_of = [](const tinygltf::Model& m, int accessor) {
+    const tinygltf::Accessor& a = m.accessors[accessor];
+    const tinygltf::BufferView& v = m.bufferViews[a.bufferView];
+    const auto begin = m.buffers[v.buffer].data.begin() + static_cast<std::ptrdiff_t>(v.byteOffset + a.byteOffset);
+    return std::vector<unsigned char>(begin, begin + static_cast<std::ptrdiff_t>(v.byteLength - a.byteOffset));
+  };
+  const tinygltf::Primitive& before = model.meshes[0].primitives[0];
+  const tinygltf::Primitive& after = out.meshes[0].primitives[0];
+  for (const char* attribute : {"JOINTS_0", "WEIGHTS_0"})
+    CHECK(bytes_of(model, before.attributes.at(attribute)) == bytes_of(out, after.attributes.at(attribute)));
+  CHECK(bytes_of(model, model.skins[0].inverseBindMatrices) == bytes_of(out, out.skins[0].inverseBindMatrices));
+  CHECK(out.skins[0].joints == model.skins[0].joints);
+  CHECK(out.nodes[3].skin == 0);
+  CHECK(out.nodes[3].scale == model.nodes[3].scale);
+  // Positions back in the mesh's own frame (centimetres): the result read again sits where the
+  // stylized one was, in the skeleton's place.
+  const MeshFile cubic = read_mesh(dir.file("cubic.glb"));
+  const Eigen::RowVector3d rest_centre = fox.V.colwise().mean(), centre = cubic.V.colwise().mean();
+  CHECK((centre - rest_centre).norm() < 0.05);
+  const double extent = (cubic.V.colwise().maxCoeff() - cubic.V.colwise().minCoeff()).maxCoeff();
+  CHECK(extent > 1.5);
+  CHECK(extent < 2.5);
+}
