@@ -107,6 +107,13 @@ void warn_of_losses(const std::vector<std::string>& lost, const std::string& inp
   std::fprintf(stderr, "cubist: warning: %s: not carried over from %s: %s\n", output.c_str(), input.c_str(),
                names.c_str());
 }
+// --refine: auto refines a mesh coarse for the solve (subdivide.h), never under --plain.
+int refinement_levels(const StylizeArgs& args, const Weld& weld) {
+  if (args.refine == "off" || (args.refine == "auto" && args.plain)) return 0;
+  if (args.refine == "auto") return automatic_refinement_levels(weld.V, weld.F);
+  return args.refine[0] - '0';
+}
+
 }  // namespace
 
 int apply_threads(int threads) {
@@ -182,22 +189,34 @@ int run_stylize(const StylizeArgs& args) {
 
   start = Clock::now();
   Weld weld = weld_input(args, mesh);
-  const BackendChoice backend = choose_backend(args.backend, weld.V.rows());
+  const Eigen::Index welded_vertices = weld.V.rows();
+  Refinement refinement = refine(weld.V, weld.F, refinement_levels(args, weld));
+  report.refinement = {refinement.levels(), static_cast<int>(refinement.mesh.V.rows())};
+  const BackendChoice backend = choose_backend(args.backend, refinement.mesh.V.rows());
   report.backend = backend.name;
   report.weld = {weld.merged, weld.collapsed_faces, weld.components,
                  args.no_weld ? -1.0 : args.weld_tolerance};
   Stylizer stylizer = [&] {
     try {
-      return Stylizer(weld.V, weld.F, report.options, backend.factory);
+      return Stylizer(refinement.mesh.V, refinement.mesh.F, report.options, backend.factory);
     } catch (const InputError& error) {
       throw InputError(args.input + ": " + error.what());
     }
   }();
   const StylizeControls controls = read_controls(args, mesh, report.options);
-  apply_controls(welded_controls(controls, weld, args.input), stylizer);
-  // The Stylizer holds its own copy of the welded mesh; scatter() needs only the weld's map.
+  StylizeControls solved_controls = welded_controls(controls, weld, args.input);
+  if (refinement.levels() > 0) {  // new vertices take their edges' values; pins are original vertices
+    if (solved_controls.lambda) solved_controls.lambda = refined_values(refinement, *solved_controls.lambda);
+    if (!solved_controls.axes.empty()) solved_controls.axes = refined_copies(refinement, solved_controls.axes);
+  }
+  apply_controls(solved_controls, stylizer);
+  // The Stylizer holds its own copy of the mesh it solves; scatter() needs only the weld's map
+  // (and, for a refined solve, the energy is measured on the file's own surface after).
+  TriangleMesh solved_on_refinement;
+  if (refinement.levels() > 0) solved_on_refinement = {std::move(weld.V), std::move(weld.F)};
   weld.V = Vertices();
   weld.F = Faces();
+  refinement = Refinement();
   report.user_pins = static_cast<int>(controls.pins.size());
   report.seconds.setup = seconds_since(start);
 
@@ -212,11 +231,26 @@ int run_stylize(const StylizeArgs& args) {
   report.final_reldV = stylizer.iterations() > 0 ? stylizer.history().back().reldV : 0.0;
 
   start = Clock::now();
-  const Vertices U = weld.scatter(stylizer.positions());
+  const Vertices solved = stylizer.positions().topRows(welded_vertices);  // a refinement's originals come first
+  const Vertices U = weld.scatter(solved);
   write_result(args, mesh, U);
   report.seconds.write = seconds_since(start);
   // Measured after the output is safe, and outside the timings above.
   report.energy = stylizer.energy();
+  if (solved_on_refinement.F.rows() > 0) {
+    // The energy of the file's own surface, as `cubist energy` measures it, not the refinement's.
+    const TriangleMesh& m = solved_on_refinement;
+    const Frame frame = normalising_frame(m.V, m.F);
+    const Eigen::VectorXd lambda =
+        solved_controls.lambda ? Eigen::VectorXd(solved_controls.lambda->head(m.V.rows()))
+                               : Eigen::VectorXd::Constant(m.V.rows(), report.options.lambda);
+    std::vector<Eigen::Matrix3d> axes(solved_controls.axes.begin(),
+                                      solved_controls.axes.begin() + std::min<std::ptrdiff_t>(
+                                                                         solved_controls.axes.size(), m.V.rows()));
+    const EnergyEvaluation e = evaluate_energy(frame.to_normalised(m.V), m.F, frame.to_normalised(solved), lambda,
+                                               evaluation_admm(), report.options.style, axes, report.options.weights);
+    report.energy = {e.arap, e.style_term};
+  }
   // Against the polyhedron the run aimed at (turned under --orientation, the style's under --style).
   const PolyhedralStyle* style = report.options.style.polyhedron.get();
   report.rest_cubeness = cubeness(mesh.V, mesh.F, report.options.style.axes, style);

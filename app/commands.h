@@ -33,6 +33,7 @@ struct StylizeArgs {
   int max_iterations = 1000, threads = 0, anderson = StylizeOptions{}.anderson_history;
   std::string hierarchy = "auto";
   std::string weights;                           // empty: auto, or cotan with --plain
+  std::string refine = "auto";  // auto | off | midpoint steps 0 .. 5 (--plain: off)
   double weld_tolerance = kDefaultWeldFraction;  // of the bounding-box diagonal
   bool no_weld = false;
   std::string anchor = "auto";  // auto | pin | centroid | bottom

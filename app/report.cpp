@@ -33,6 +33,10 @@ std::string summary_text(const RunReport& r, const Stylizer& stylizer) {
                    r.weld.collapsed_faces > 0
                        ? format("; %d faces collapsed and left out", r.weld.collapsed_faces).c_str()
                        : "");
+  if (r.refinement.levels > 0)
+    text += format("solved on a refinement: %d midpoint steps, %d -> %d vertices (the mesh is coarse for the "
+                   "solve; --refine off to solve it as it is), the file's own vertices written back\n",
+                   r.refinement.levels, r.vertices - r.weld.merged, r.refinement.vertices);
   const StylizeOptions::Anchor anchor = stylizer.anchor();
   if (r.weld.components > 1 && r.weld.components * 50 <= r.faces)
     text += format("%d pieces, %s\n", r.weld.components,
@@ -214,6 +218,7 @@ nlohmann::json stats_json(const RunReport& r, const Stylizer& stylizer) {
         {"collapsed_faces", r.weld.collapsed_faces},
         {"components", r.weld.components}}},
       {"pieces", r.weld.components},
+      {"refinement", {{"levels", r.refinement.levels}, {"vertices", r.refinement.vertices}}},
       {"seconds",
        {{"total", r.seconds.total()},
         {"read", r.seconds.read},

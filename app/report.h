@@ -30,6 +30,9 @@ struct RunReport {
     int merged = 0, collapsed_faces = 0, components = 0;
     double tolerance = 0.0;  // of the diagonal; < 0: --no-weld
   } weld;
+  struct RefineSummary {
+    int levels = 0, vertices = 0;  // midpoint steps the solve ran on, and its vertex count
+  } refinement;
   RunTimes seconds;
   nlohmann::json controls = nlohmann::json::object();  // the artistic controls as given
 };

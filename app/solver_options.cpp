@@ -143,6 +143,17 @@ void add_solver_options(CLI::App* s, StylizeArgs& stylize) {
           },
           "auto|off|N"))
       ->capture_default_str();
+  s->add_option("--refine", stylize.refine,
+                "Solve a coarse mesh on a midpoint refinement and write the file's own vertices back: auto "
+                "(a mesh whose vertex normals say little of its faces: under 1000 vertices and 9.5 degrees off, or 19 "
+                "degrees at any size; up to about 8000 faces), off, or a number of steps 0 .. 5 (--plain: off)")
+      ->check(CLI::Validator(
+          [](const std::string& text) -> std::string {
+            if (text == "auto" || text == "off" || (text.size() == 1 && text[0] >= '0' && text[0] <= '5')) return {};
+            return "auto, off or a number of midpoint steps 0 .. 5, got '" + text + "'";
+          },
+          "auto|off|N"))
+      ->capture_default_str();
   s->add_option("--weld-tolerance", stylize.weld_tolerance,
                 "Vertices closer than this fraction of the bounding-box diagonal are one vertex for the "
                 "solve (seams, STL soups); every copy gets the solved position, the file keeps its layout")

@@ -288,3 +288,39 @@ TEST_CASE(
           .exit_code == 0);
   CHECK(nlohmann::json::parse(read_text(stats))["weights"]["scheme"] == "cotan");
 }
+
+TEST_CASE("--refine: a coarse mesh is solved on a refinement, a box stays a box, a fine one is untouched") {
+  TempDir dir;
+  // A 20 mm box of 12 triangles, as a CAD export writes one.
+  std::string box;
+  const char* corners[8] = {"0 0 0", "20 0 0", "20 20 0", "0 20 0", "0 0 20", "20 0 20", "20 20 20", "0 20 20"};
+  for (const char* c : corners) box.append("v ").append(c).append("\n");
+  box += "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+  write_text(dir.file("box.obj"), box);
+  const auto stats_of = [&](const std::string& input, const std::string& refine) {
+    const Run run = run_cubist("stylize '" + dir.file(input) + "' -o '" + dir.file("out_" + refine + "_" + input) +
+                               "' --refine " + refine + " --stats '" + dir.file("s.json") + "'");
+    CAPTURE(run.output);
+    REQUIRE(run.exit_code == 0);
+    return nlohmann::json::parse(read_text(dir.file("s.json")));
+  };
+  const nlohmann::json boxed = stats_of("box.obj", "auto");
+  CHECK(boxed["refinement"]["levels"].get<int>() > 0);
+  CHECK(std::abs(boxed["cubeness"]["result"].get<double>() - 1.0) < 1e-3);
+  CHECK(boxed["stop_reason"] == "reldV");
+  const cubist::MeshFile out = cubist::read_mesh(dir.file("out_auto_box.obj"));
+  CHECK(out.V.rows() == 8);  // the file's own layout
+  CHECK(out.polygon_count() == 6);
+  // A coarse sphere: more cubic on the refinement than as it is, converged by the stopping rule.
+  REQUIRE(run_cubist("generate sphere --detail 1 -o '" + dir.file("coarse.obj") + "'").exit_code == 0);
+  const nlohmann::json refined = stats_of("coarse.obj", "auto"), plain = stats_of("coarse.obj", "off");
+  CHECK(refined["cubeness"]["result"].get<double>() < plain["cubeness"]["result"].get<double>() - 0.1);
+  CHECK(refined["stop_reason"] == "reldV");
+  // A mesh fine enough is solved as it is: the same file bit for bit either way.
+  REQUIRE(run_cubist("generate sphere --detail 4 -o '" + dir.file("fine.obj") + "'").exit_code == 0);
+  CHECK(stats_of("fine.obj", "auto")["refinement"]["levels"] == 0);
+  stats_of("fine.obj", "off");
+  CHECK(read_text(dir.file("out_auto_fine.obj")) == read_text(dir.file("out_off_fine.obj")));
+  check_refused("stylize '" + dir.file("box.obj") + "' -o '" + dir.file("x.obj") + "' --refine 9", "--refine",
+                dir.file("x.obj"));
+}
