@@ -107,13 +107,6 @@ void warn_of_losses(const std::vector<std::string>& lost, const std::string& inp
   std::fprintf(stderr, "cubist: warning: %s: not carried over from %s: %s\n", output.c_str(), input.c_str(),
                names.c_str());
 }
-// --refine: auto refines a mesh coarse for the solve (subdivide.h), never under --plain.
-int refinement_levels(const StylizeArgs& args, const Weld& weld) {
-  if (args.refine == "off" || (args.refine == "auto" && args.plain)) return 0;
-  if (args.refine == "auto") return automatic_refinement_levels(weld.V, weld.F);
-  return args.refine[0] - '0';
-}
-
 }  // namespace
 
 int apply_threads(int threads) {
@@ -188,76 +181,42 @@ int run_stylize(const StylizeArgs& args) {
   report.polygons = mesh.polygon_count();
 
   start = Clock::now();
-  Weld weld = weld_input(args, mesh);
-  const Eigen::Index welded_vertices = weld.V.rows();
-  Refinement refinement = refine(weld.V, weld.F, refinement_levels(args, weld));
-  report.refinement = {refinement.levels(), static_cast<int>(refinement.mesh.V.rows())};
-  const BackendChoice backend = choose_backend(args.backend, refinement.mesh.V.rows());
+  PreparedMesh prepared = prepare_input(args, mesh);
+  const BackendChoice backend = choose_backend(args.backend, prepared.solved().V.rows());
   report.backend = backend.name;
-  report.weld = {weld.merged, weld.collapsed_faces, weld.components,
-                 args.no_weld ? -1.0 : args.weld_tolerance};
-  Stylizer stylizer = [&] {
-    try {
-      return Stylizer(refinement.mesh.V, refinement.mesh.F, report.options, backend.factory);
-    } catch (const InputError& error) {
-      throw InputError(args.input + ": " + error.what());
-    }
-  }();
   const StylizeControls controls = read_controls(args, mesh, report.options);
-  StylizeControls solved_controls = welded_controls(controls, weld, args.input);
-  if (refinement.levels() > 0) {  // new vertices take their edges' values; pins are original vertices
-    if (solved_controls.lambda) solved_controls.lambda = refined_values(refinement, *solved_controls.lambda);
-    if (!solved_controls.axes.empty()) solved_controls.axes = refined_copies(refinement, solved_controls.axes);
-  }
-  apply_controls(solved_controls, stylizer);
-  // The Stylizer holds its own copy of the mesh it solves; scatter() needs only the weld's map
-  // (and, for a refined solve, the energy is measured on the file's own surface after).
-  TriangleMesh solved_on_refinement;
-  if (refinement.levels() > 0) solved_on_refinement = {std::move(weld.V), std::move(weld.F)};
-  weld.V = Vertices();
-  weld.F = Faces();
-  refinement = Refinement();
+  MeshStylizer stylizer = input_stylizer(args, std::move(prepared), report.options, controls, backend.factory);
+  report.input_summary = stylizer.summary();
+  if (!args.gltf_mesh.empty() && mesh.format != MeshFormat::gltf && mesh.format != MeshFormat::glb)
+    report.input_summary.warnings.push_back("--mesh " + args.gltf_mesh + " is ignored: only a glTF file has meshes by name");
+  report.weld_fraction = args.no_weld ? -1.0 : args.weld_tolerance;
   report.user_pins = static_cast<int>(controls.pins.size());
   report.seconds.setup = seconds_since(start);
 
   start = Clock::now();
   Progress progress(!args.quiet && isatty(fileno(stdout)), report.options);
-  while (!stylizer.finished()) progress.show(stylizer.step(), stylizer.elapsed_s());
+  while (!stylizer.finished()) progress.show(stylizer.step(), stylizer.solver().elapsed_s());
   progress.clear();
   report.seconds.iterate = seconds_since(start);
-  report.converged = stylizer.converged();
-  report.stop_reason = to_string(stylizer.stop_reason());
-  report.iterations = stylizer.iterations();
-  report.final_reldV = stylizer.iterations() > 0 ? stylizer.history().back().reldV : 0.0;
+  const Stylizer& solver = stylizer.solver();
+  report.converged = solver.converged();
+  report.stop_reason = to_string(solver.stop_reason());
+  report.iterations = solver.iterations();
+  report.final_reldV = solver.iterations() > 0 ? solver.history().back().reldV : 0.0;
 
   start = Clock::now();
-  const Vertices solved = stylizer.positions().topRows(welded_vertices);  // a refinement's originals come first
-  const Vertices U = weld.scatter(solved);
+  const Vertices U = stylizer.positions();
   write_result(args, mesh, U);
   report.seconds.write = seconds_since(start);
-  // Measured after the output is safe, and outside the timings above.
+  // Measured after the output is safe, and outside the timings above: the file's own surface's.
   report.energy = stylizer.energy();
-  if (solved_on_refinement.F.rows() > 0) {
-    // The energy of the file's own surface, as `cubist energy` measures it, not the refinement's.
-    const TriangleMesh& m = solved_on_refinement;
-    const Frame frame = normalising_frame(m.V, m.F);
-    const Eigen::VectorXd lambda =
-        solved_controls.lambda ? Eigen::VectorXd(solved_controls.lambda->head(m.V.rows()))
-                               : Eigen::VectorXd::Constant(m.V.rows(), report.options.lambda);
-    std::vector<Eigen::Matrix3d> axes(solved_controls.axes.begin(),
-                                      solved_controls.axes.begin() + std::min<std::ptrdiff_t>(
-                                                                         solved_controls.axes.size(), m.V.rows()));
-    const EnergyEvaluation e = evaluate_energy(frame.to_normalised(m.V), m.F, frame.to_normalised(solved), lambda,
-                                               evaluation_admm(), report.options.style, axes, report.options.weights);
-    report.energy = {e.arap, e.style_term};
-  }
   // Against the polyhedron the run aimed at (turned under --orientation, the style's under --style).
   const PolyhedralStyle* style = report.options.style.polyhedron.get();
   report.rest_cubeness = cubeness(mesh.V, mesh.F, report.options.style.axes, style);
   report.result_cubeness = cubeness(U, mesh.F, report.options.style.axes, style);
   report.flipped_faces = flipped_faces(mesh.V, U, mesh.F);
-  if (!args.stats.empty()) write_report(args.stats, stats_json(report, stylizer).dump(1) + "\n");
-  if (!args.log.empty()) write_report(args.log, history_csv(stylizer));
+  if (!args.stats.empty()) write_report(args.stats, stats_json(report, solver).dump(1) + "\n");
+  if (!args.log.empty()) write_report(args.log, history_csv(solver));
   std::string rendered;
   if (!args.render.empty()) {
     ViewArgs look = args.render_look;
@@ -268,7 +227,7 @@ int run_stylize(const StylizeArgs& args) {
   if (!backend.note.empty() && !args.quiet) std::fprintf(stderr, "cubist: note: %s\n", backend.note.c_str());
   // With a report on stdout the summary goes to stderr, so that stdout holds the report alone.
   FILE* summary = args.stats == standard_output || args.log == standard_output ? stderr : stdout;
-  if (!args.quiet) std::fputs(summary_text(report, stylizer).c_str(), summary);
+  if (!args.quiet) std::fputs(summary_text(report, solver).c_str(), summary);
   if (!args.quiet && !rendered.empty()) std::fprintf(summary, "%s\n", rendered.c_str());
   if (const int errors = backend.validation_errors(); errors > 0)
     throw InternalError(std::to_string(errors) + " Vulkan validation errors (see above)");

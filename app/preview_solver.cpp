@@ -55,20 +55,21 @@ void PreviewSolver::publish(Vertices U, int iteration, double reldV) {
 
 namespace {
 
-// The solver thread's own state: the welded mesh, its controls as read once, and what the keys
-// changed of them.
+// The solver thread's own state: the input prepared once, its controls as read once, and what
+// the keys changed of them.
 class Session {
 public:
   Session(const PreviewArgs& args, const MeshFile& mesh, const StylizeOptions& options,
           const BackendChoice& backend)
-      : options_(options),
+      : args_(args.stylize),
+        options_(options),
         backend_(backend),
-        weld_(weld_input(args.stylize, mesh)),
-        controls_(welded_controls(read_controls(args.stylize, mesh, options), weld_, args.stylize.input)),
+        vertices_(mesh.V.rows()),
+        prepared_(prepare_input(args.stylize, mesh)),
+        controls_(read_controls(args.stylize, mesh, options)),
         stylizer_(fresh_stylizer()) {}
 
-  Stylizer& stylizer() { return *stylizer_; }
-  const Weld& weld() const { return weld_; }
+  MeshStylizer& stylizer() { return *stylizer_; }
   double lambda() const { return scale_ * options_.lambda; }
   double turn_deg() const { return turn_deg_; }
   bool paused = false;
@@ -103,10 +104,8 @@ public:
   }
 
 private:
-  std::unique_ptr<Stylizer> fresh_stylizer() const {
-    auto s = std::make_unique<Stylizer>(weld_.V, weld_.F, options_, backend_.factory);
-    apply_controls(controls_, *s);
-    return s;
+  std::unique_ptr<MeshStylizer> fresh_stylizer() const {
+    return std::make_unique<MeshStylizer>(input_stylizer(args_, prepared_, options_, controls_, backend_.factory));
   }
   void apply_lambda() {
     if (controls_.lambda)
@@ -118,17 +117,19 @@ private:
     const Eigen::Matrix3d turn =
         Eigen::AngleAxisd(turn_deg_ * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     std::vector<Eigen::Matrix3d> axes =
-        controls_.axes.empty() ? std::vector<Eigen::Matrix3d>(weld_.V.rows(), options_.style.axes)
+        controls_.axes.empty() ? std::vector<Eigen::Matrix3d>(vertices_, options_.style.axes)
                                : controls_.axes;
     for (Eigen::Matrix3d& A : axes) A = turn * A;
     stylizer_->set_vertex_axes(axes);
   }
 
+  const StylizeArgs& args_;
   const StylizeOptions& options_;
   const BackendChoice& backend_;
-  const Weld weld_;
+  const Eigen::Index vertices_;   // of the input
+  const PreparedMesh prepared_;   // copied into each fresh solver
   const StylizeControls controls_;  // files read once
-  std::unique_ptr<Stylizer> stylizer_;
+  std::unique_ptr<MeshStylizer> stylizer_;
   double scale_ = 1.0, turn_deg_ = 0.0;
 };
 
@@ -141,7 +142,7 @@ void PreviewSolver::run() {
       std::deque<PreviewCommand> todo;
       {
         std::unique_lock lock(mutex_);
-        const Stylizer& s = session.stylizer();
+        const Stylizer& s = session.stylizer().solver();
         status_.paused = session.paused;
         status_.finished = s.finished();
         wake_.wait(lock, [&] {
@@ -156,13 +157,13 @@ void PreviewSolver::run() {
         status_.lambda = session.lambda();
         status_.turn_deg = session.turn_deg();
       }
-      Stylizer& stylizer = session.stylizer();
-      if (!todo.empty() && stylizer.iterations() == 0)  // a restart shows at once
-        publish(session.weld().scatter(stylizer.positions()), 0, 0.0);
+      MeshStylizer& stylizer = session.stylizer();
+      if (!todo.empty() && stylizer.solver().iterations() == 0)  // a restart shows at once
+        publish(stylizer.positions(), 0, 0.0);
       if (stylizer.finished() || (session.paused && session.steps == 0)) continue;
       if (session.paused) --session.steps;
       const double reldV = stylizer.step().reldV;
-      publish(session.weld().scatter(stylizer.positions()), stylizer.iterations(), reldV);
+      publish(stylizer.positions(), stylizer.solver().iterations(), reldV);
     }
   } catch (const std::exception& error) {
     std::lock_guard lock(mutex_);

@@ -27,30 +27,17 @@ std::string summary_text(const RunReport& r, const Stylizer& stylizer) {
   std::string text;
   text += format("%s: %d vertices, %d faces, lambda %g, backend %s\n", r.input.c_str(), r.vertices, r.faces,
                  r.options.lambda, r.backend.c_str());
-  if (r.weld.merged > 0)
-    text += format("welded %d vertices that share a position into others (%d left)%s\n", r.weld.merged,
-                   r.vertices - r.weld.merged,
-                   r.weld.collapsed_faces > 0
-                       ? format("; %d faces collapsed and left out", r.weld.collapsed_faces).c_str()
-                       : "");
-  if (r.refinement.levels > 0)
+  const InputSummary& in = r.input_summary;
+  if (in.merged > 0)
+    text += format("welded %d vertices that share a position into others (%d left)%s\n", in.merged,
+                   r.vertices - in.merged,
+                   in.collapsed_faces > 0 ? format("; %d faces collapsed and left out", in.collapsed_faces).c_str()
+                                          : "");
+  if (in.refinement_levels > 0)
     text += format("solved on a refinement: %d midpoint steps, %d -> %d vertices (the mesh is coarse for the "
                    "solve; --refine off to solve it as it is), the file's own vertices written back\n",
-                   r.refinement.levels, r.vertices - r.weld.merged, r.refinement.vertices);
-  const StylizeOptions::Anchor anchor = stylizer.anchor();
-  if (r.weld.components > 1 && r.weld.components * 50 <= r.faces)
-    text += format("%d pieces, %s\n", r.weld.components,
-                   anchor == StylizeOptions::Anchor::centroid ? "each kept at its own centroid (--anchor)"
-                   : anchor == StylizeOptions::Anchor::bottom ? "each kept over its centroid on its own lowest point (--anchor)"
-                   : anchor == StylizeOptions::Anchor::whole  ? "placed as one (--anchor whole): they may drift apart"
-                                                              : "each held by its pins (--anchor pin)");
-  // A soup: far more pieces than a modelled object has, even after welding.
-  if (r.weld.components > 1 && r.weld.components * 50 > r.faces)
-    text += format(
-        "warning: %d separate pieces for %d faces: this looks like a triangle soup, each piece is "
-        "stylized on its own%s\n",
-        r.weld.components, r.faces,
-        r.weld.tolerance < 0.0 ? " (--no-weld is on)" : " (a larger --weld-tolerance may join them)");
+                   in.refinement_levels, r.vertices - in.merged, in.solved_vertices);
+  for (const std::string& warning : in.warnings) text += "warning: " + warning + "\n";
   if (r.stop_reason == "reldV")
     text += format("converged after %d iterations (reldV %.3g < %g)\n", r.iterations, r.final_reldV,
                    r.options.tolerance);
@@ -213,12 +200,14 @@ nlohmann::json stats_json(const RunReport& r, const Stylizer& stylizer) {
         {"intrinsic_flips", stylizer.weights().flips}}},
       {"flipped_faces", r.flipped_faces},
       {"weld",
-       {{"tolerance", r.weld.tolerance < 0.0 ? nlohmann::json() : nlohmann::json(r.weld.tolerance)},
-        {"merged", r.weld.merged},
-        {"collapsed_faces", r.weld.collapsed_faces},
-        {"components", r.weld.components}}},
-      {"pieces", r.weld.components},
-      {"refinement", {{"levels", r.refinement.levels}, {"vertices", r.refinement.vertices}}},
+       {{"tolerance", r.weld_fraction < 0.0 ? nlohmann::json() : nlohmann::json(r.weld_fraction)},
+        {"merged", r.input_summary.merged},
+        {"collapsed_faces", r.input_summary.collapsed_faces},
+        {"components", r.input_summary.pieces}}},
+      {"pieces", r.input_summary.pieces},
+      {"non_manifold_edges", r.input_summary.non_manifold_edges},
+      {"refinement", {{"levels", r.input_summary.refinement_levels}, {"vertices", r.input_summary.solved_vertices}}},
+      {"warnings", r.input_summary.warnings},
       {"seconds",
        {{"total", r.seconds.total()},
         {"read", r.seconds.read},

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cubist/mesh_stylizer.h"
 #include "cubist/stylizer.h"
 
 namespace cubist::cli {
@@ -26,13 +27,8 @@ struct RunReport {
   EnergyTerms energy;
   double rest_cubeness = 0.0, result_cubeness = 0.0;
   int flipped_faces = 0;  // of the result against the rest mesh
-  struct WeldSummary {
-    int merged = 0, collapsed_faces = 0, components = 0;
-    double tolerance = 0.0;  // of the diagonal; < 0: --no-weld
-  } weld;
-  struct RefineSummary {
-    int levels = 0, vertices = 0;  // midpoint steps the solve ran on, and its vertex count
-  } refinement;
+  InputSummary input_summary;  // the weld, pieces, refinement and warnings of the library's pipeline
+  double weld_fraction = 0.0;  // --weld-tolerance, of the diagonal; < 0: --no-weld
   RunTimes seconds;
   nlohmann::json controls = nlohmann::json::object();  // the artistic controls as given
 };

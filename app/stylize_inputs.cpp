@@ -138,43 +138,40 @@ int hierarchy_levels(const std::string& text) {
   return levels;
 }
 
-Weld weld_input(const StylizeArgs& args, const MeshFile& mesh) {
+InputOptions input_options(const StylizeArgs& args) {
   if (!std::isfinite(args.weld_tolerance) || args.weld_tolerance < 0.0 || args.weld_tolerance > 0.1)
     throw UsageError("--weld-tolerance: a fraction of the bounding-box diagonal, 0 .. 0.1");
-  // A box too large for doubles (refused later, with its own message) welds exact copies only.
-  Weld weld = weld_vertices(mesh.V, mesh.F, weld_tolerance(mesh.V, mesh.F, args.weld_tolerance), !args.no_weld);
-  if (weld.F.rows() == 0 && mesh.F.rows() > 0)
-    throw InputError(args.input +
-                     ": every face collapses: the vertices of each coincide (within --weld-tolerance)");
-  return weld;
+  InputOptions options;
+  options.weld = !args.no_weld;
+  options.weld_fraction = args.weld_tolerance;
+  if (args.refine == "off" || (args.refine == "auto" && args.plain))
+    options.refine = 0;
+  else if (args.refine != "auto")
+    options.refine = args.refine[0] - '0';  // one digit, as the option's check lets through
+  return options;
 }
 
-StylizeControls welded_controls(const StylizeControls& controls, const Weld& weld, const std::string& input) {
-  if (weld.merged == 0) return controls;
-  StylizeControls out;
-  if (controls.lambda) out.lambda = weld.mean_over_copies(*controls.lambda);
-  for (const int first : weld.first_copy)
-    if (!controls.axes.empty()) out.axes.push_back(controls.axes[first]);
-  std::vector<int> from;  // the input vertex behind each welded pin, for messages
-  std::vector<Eigen::RowVector3d> targets;
-  for (size_t k = 0; k < controls.pins.size(); ++k) {
-    const int v = controls.pins[k], w = weld.of_input[v];
-    const Eigen::RowVector3d target = controls.targets.row(static_cast<Eigen::Index>(k));
-    const auto same = std::find(out.pins.begin(), out.pins.end(), w);
-    if (same == out.pins.end()) {
-      out.pins.push_back(w);
-      from.push_back(v);
-      targets.push_back(target);
-    } else if (targets[same - out.pins.begin()] != target) {
-      throw InputError(input + ": pinned vertices " + std::to_string(from[same - out.pins.begin()]) +
-                       " and " + std::to_string(v) +
-                       " share a position and are welded into one, with different targets " +
-                       "(pin one of them, or pass --no-weld)");
-    }
+namespace {
+// Runs `make`, its InputError prefixed with the input's name.
+template <class Make>
+auto naming_input(const std::string& input, Make make) {
+  try {
+    return make();
+  } catch (const InputError& error) {
+    throw InputError(input + ": " + error.what());
   }
-  out.targets.resize(static_cast<Eigen::Index>(targets.size()), 3);
-  for (size_t k = 0; k < targets.size(); ++k) out.targets.row(static_cast<Eigen::Index>(k)) = targets[k];
-  return out;
+}
+}  // namespace
+
+PreparedMesh prepare_input(const StylizeArgs& args, const MeshFile& mesh) {
+  const InputOptions options = input_options(args);
+  return naming_input(args.input, [&] { return PreparedMesh(mesh.V, mesh.F, options); });
+}
+
+MeshStylizer input_stylizer(const StylizeArgs& args, PreparedMesh prepared, const StylizeOptions& options,
+                            const StylizeControls& controls, const BackendFactory& backend) {
+  return naming_input(args.input,
+                      [&] { return MeshStylizer(std::move(prepared), options, controls, backend); });
 }
 
 StylizeControls read_controls(const StylizeArgs& args, const MeshFile& mesh, const StylizeOptions& options) {
@@ -183,12 +180,6 @@ StylizeControls read_controls(const StylizeArgs& args, const MeshFile& mesh, con
   controls.axes = vertex_axes(args, mesh, options.style.axes);
   if (!args.pin_file.empty()) read_pins(args.pin_file, mesh.V, controls.pins, controls.targets);
   return controls;
-}
-
-void apply_controls(const StylizeControls& controls, Stylizer& stylizer) {
-  if (controls.lambda) stylizer.set_lambda(*controls.lambda);
-  if (!controls.axes.empty()) stylizer.set_vertex_axes(controls.axes);
-  if (!controls.pins.empty()) stylizer.set_pins(controls.pins, controls.targets);
 }
 
 Eigen::VectorXd read_vertex_values(const std::string& path, int vertex_count) {

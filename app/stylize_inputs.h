@@ -11,6 +11,7 @@
 
 #include "commands.h"
 #include "cubist/mesh_io.h"
+#include "cubist/mesh_stylizer.h"
 #include "cubist/stylizer.h"
 #include "polyhedral_style.h"
 
@@ -28,23 +29,18 @@ int up_axis(const std::string& up, const std::string& input);
 // --hierarchy: auto, off or N.
 int hierarchy_levels(const std::string& text);
 
-// What a fresh Stylizer gets from the command line beyond its options, read once: per-vertex
+// What the command line gives per input vertex beyond the options, read once: per-vertex
 // lambda, local orientations, pins.
-struct StylizeControls {
-  std::optional<Eigen::VectorXd> lambda;  // none: options.lambda everywhere
-  std::vector<Eigen::Matrix3d> axes;      // none: options.style.axes everywhere
-  std::vector<int> pins;
-  Vertices targets;
-};
+using StylizeControls = VertexControls;
 StylizeControls read_controls(const StylizeArgs& args, const MeshFile& mesh, const StylizeOptions& options);
 
-// The input's vertices welded as --weld-tolerance and --no-weld say.
-Weld weld_input(const StylizeArgs& args, const MeshFile& mesh);
-// Controls read per input vertex, for the welded vertices: lambda the mean of the copies', the
-// orientation the first copy's, pins moved to their welded vertex (two pins on one position
-// must agree; InputError otherwise).
-StylizeControls welded_controls(const StylizeControls& controls, const Weld& weld, const std::string& input);
-void apply_controls(const StylizeControls& controls, Stylizer& stylizer);
+// --weld-tolerance, --no-weld and --refine (auto: off under --plain) as the library's options.
+InputOptions input_options(const StylizeArgs& args);
+// The input prepared for the solve; the library's errors name the input file.
+PreparedMesh prepare_input(const StylizeArgs& args, const MeshFile& mesh);
+// A MeshStylizer on it, the library's errors naming the input file.
+MeshStylizer input_stylizer(const StylizeArgs& args, PreparedMesh prepared, const StylizeOptions& options,
+                            const StylizeControls& controls, const BackendFactory& backend);
 
 // One value per line, one line per vertex; blank lines and # comments are skipped.
 Eigen::VectorXd read_vertex_values(const std::string& path, int vertex_count);

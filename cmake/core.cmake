@@ -47,6 +47,7 @@ add_library(cubist_core
   src/local_step.cpp
   src/mesh.cpp
   src/mesh_io.cpp
+  src/mesh_stylizer.cpp
   src/obj_io.cpp
   src/text_reader.cpp
   src/ply_io.cpp

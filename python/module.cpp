@@ -51,7 +51,21 @@ py::dict energy_dict(const EnergyTerms& e) {
   return d;
 }
 
-py::dict stats_of(const Stylizer& s, const EnergyTerms& energy) {
+py::dict input_dict(const InputSummary& in) {
+  py::dict d;
+  d["vertices"] = in.vertices;
+  d["faces"] = in.faces;
+  d["merged"] = in.merged;
+  d["collapsed_faces"] = in.collapsed_faces;
+  d["pieces"] = in.pieces;
+  d["non_manifold_edges"] = in.non_manifold_edges;
+  d["refinement_levels"] = in.refinement_levels;
+  d["solved_vertices"] = in.solved_vertices;
+  return d;
+}
+
+py::dict stats_of(const MeshStylizer& m, const EnergyTerms& energy) {
+  const Stylizer& s = m.solver();
   py::dict d = energy_dict(energy);
   d["iterations"] = s.iterations();
   d["converged"] = s.converged();
@@ -61,25 +75,28 @@ py::dict stats_of(const Stylizer& s, const EnergyTerms& energy) {
   d["negative_weights"] = s.weights().negative;
   d["levels"] = static_cast<int>(s.levels().size());
   d["history"] = history_list(s);
+  d["input"] = input_dict(m.summary());
+  d["warnings"] = m.summary().warnings;
   return d;
 }
 
-std::unique_ptr<Stylizer> make_stylizer(const py::object& V_in, const py::object& F_in, const py::object& lam,
-                                        const py::kwargs& keywords) {
+// The library's whole pipeline, as `cubist stylize` runs it: welded and refined unless the
+// keywords say otherwise.
+std::unique_ptr<MeshStylizer> make_stylizer(const py::object& V_in, const py::object& F_in, const py::object& lam,
+                                            const py::kwargs& keywords) {
   const Vertices V = python::vertices_from(V_in, "V");
   const Faces F = python::faces_from(F_in, "F", V.rows());
   Controls controls;
   const StylizeOptions options = python::options_from(lam, keywords, controls, V.rows());
+  const VertexControls vertex_controls = python::vertex_controls(V, controls);
   py::gil_scoped_release release;
-  auto stylizer = std::make_unique<Stylizer>(V, F, options);
-  python::apply(*stylizer, V, controls);
-  return stylizer;
+  return std::make_unique<MeshStylizer>(V, F, options, vertex_controls, controls.input);
 }
 
 // Steps until finished with the GIL released, taking it back between iterations often enough
 // for Ctrl-C (or any signal Python handles) to raise at once: KeyboardInterrupt promptly, the
 // solver's state intact.
-void run_interruptibly(Stylizer& s) {
+void run_interruptibly(MeshStylizer& s) {
   py::gil_scoped_release release;
   auto last_check = std::chrono::steady_clock::now();
   while (!s.finished()) {
@@ -115,8 +132,12 @@ Keyword options (StylizeOptions): tolerance, max_iterations, energy_tolerance, t
 threads (0: all cores), weights ('auto', 'cotan', 'clamped', 'intrinsic'), anchor ('auto',
 'pin', 'centroid', 'bottom', 'whole'), up ('x', 'y', 'z'), style ('cube', 'octahedron', 'dodecahedron'
 or (directions, distances)), axes (3x3 rotation), axis_weights (3 values), plain (the
-authors' iteration exactly). Controls: lam as one value per vertex, pins (vertex indices),
-pin_targets (#pins x 3, default the rest positions), orientations (#V x 3 x 3 rotations).)";
+authors' iteration exactly). The input as `cubist stylize` prepares a file: weld (True:
+vertices that share a position are one for the solve, every copy given its solved position),
+weld_tolerance (of the bounding-box diagonal, 1e-6), refine ('auto': a mesh coarse for the
+solve runs on a midpoint refinement, 'off', or 0 .. 5 steps; plain: 'off'). Controls: lam as
+one value per vertex, pins (vertex indices), pin_targets (#pins x 3, default the rest
+positions), orientations (#V x 3 x 3 rotations), all per vertex of V.)";
 
 }  // namespace
 
@@ -188,6 +209,28 @@ PYBIND11_MODULE(_cubist, m) {
       py::arg("path"), py::arg("V"), py::arg("F"), "Writes vertices V and triangles F.");
 
   m.def(
+      "weld",
+      [](const py::object& V_in, const py::object& F_in, const py::object& tolerance_in) {
+        const Vertices V = python::vertices_from(V_in, "V");
+        const Faces F = python::faces_from(F_in, "F", V.rows());
+        const double fraction = python::real_from(tolerance_in, "tolerance");
+        InputOptions checked;
+        checked.weld_fraction = fraction;
+        checked.validate();
+        Weld w;
+        {
+          py::gil_scoped_release release;
+          w = weld_vertices(V, F, weld_tolerance(V, F, fraction));
+        }
+        Eigen::VectorXi of_input = Eigen::Map<const Eigen::VectorXi>(w.of_input.data(), std::ssize(w.of_input));
+        return py::make_tuple(std::move(w.V), std::move(w.F), std::move(of_input));
+      },
+      py::arg("V"), py::arg("F"), py::arg("tolerance") = kDefaultWeldFraction,
+      "Welds vertices closer than tolerance times the bounding-box diagonal: returns (W, G, index), the "
+      "welded vertices and faces (faces that collapse left out) and, per vertex of V, its welded vertex, so "
+      "that W[index] puts every copy back. stylize() does this itself unless weld=False.");
+
+  m.def(
       "sample_mesh",
       [](const std::string& name, int detail) {
         TriangleMesh mesh = sample_mesh(name, detail);
@@ -228,7 +271,7 @@ PYBIND11_MODULE(_cubist, m) {
   m.def(
       "stylize",
       [](const py::object& V, const py::object& F, const py::object& lam, const py::kwargs& keywords) {
-        std::unique_ptr<Stylizer> s = make_stylizer(V, F, lam, keywords);
+        std::unique_ptr<MeshStylizer> s = make_stylizer(V, F, lam, keywords);
         run_interruptibly(*s);
         Vertices U;
         EnergyTerms energy;
@@ -241,14 +284,14 @@ PYBIND11_MODULE(_cubist, m) {
       },
       py::arg("V"), py::arg("F"), py::arg("lam") = 0.2, stylize_doc.c_str());
 
-  py::class_<Stylizer>(
+  py::class_<MeshStylizer>(
       m, "Stylizer",
       "The solver, one iteration at a time: the precomputation and the warm start are kept between "
       "calls, and lambda, pins and orientations may change between them.")
       .def(py::init(&make_stylizer), py::arg("V"), py::arg("F"), py::arg("lam") = 0.2, init_doc.c_str())
       .def(
           "step",
-          [](Stylizer& s) {
+          [](MeshStylizer& s) {
             IterationRecord r;
             {
               py::gil_scoped_release release;
@@ -260,35 +303,35 @@ PYBIND11_MODULE(_cubist, m) {
       .def("run", &run_interruptibly, "Steps until finished; Ctrl-C raises KeyboardInterrupt between iterations.")
       .def(
           "set_lambda",
-          [](Stylizer& s, const py::object& lam) {
+          [](MeshStylizer& s, const py::object& lam) {
             if (py::isinstance<py::float_>(lam) || py::isinstance<py::int_>(lam))
               s.set_lambda(python::real_from(lam, "lam"));
             else
-              s.set_lambda(python::values_from(lam, "lam", s.positions().rows()));
+              s.set_lambda(python::values_from(lam, "lam", s.summary().vertices));
           },
           py::arg("lam"), "Changes lambda (one value, or one per vertex) for the following iterations.")
       .def(
           "set_pins",
-          [](Stylizer& s, const py::object& vertices, const py::object& targets) {
-            s.set_pins(python::indices_from(vertices, "vertices", s.positions().rows()),
+          [](MeshStylizer& s, const py::object& vertices, const py::object& targets) {
+            s.set_pins(python::indices_from(vertices, "vertices", s.summary().vertices),
                        python::vertices_from(targets, "targets"));
           },
           py::arg("vertices"), py::arg("targets"),
           "Pins vertices at targets (#pins x 3, the input's frame); refactors the Laplacian.")
       .def(
           "set_pin_targets",
-          [](Stylizer& s, const py::object& targets) { s.set_pin_targets(python::vertices_from(targets, "targets")); },
+          [](MeshStylizer& s, const py::object& targets) { s.set_pin_targets(python::vertices_from(targets, "targets")); },
           py::arg("targets"))
       .def(
           "set_orientations",
-          [](Stylizer& s, const py::object& axes) {
+          [](MeshStylizer& s, const py::object& axes) {
             s.set_vertex_axes(python::matrices_from(axes, "orientations"));
           },
           py::arg("axes"),
           "One rotation of the cube's axes per vertex (#V x 3 x 3); an empty array: global axes.")
       .def(
           "energy",
-          [](const Stylizer& s) {
+          [](const MeshStylizer& s) {
             EnergyTerms e;
             {
               py::gil_scoped_release release;
@@ -297,16 +340,24 @@ PYBIND11_MODULE(_cubist, m) {
             return energy_dict(e);
           },
           "The energy of the current positions, rotations refitted tightly.")
-      .def_property_readonly("positions", &Stylizer::positions,
-                             "#V x 3 current positions, input frame, placed.")
-      .def_property_readonly("normalised_positions", &Stylizer::normalised_positions)
-      .def_property_readonly("history", &history_list, "One dict per iteration.")
-      .def_property_readonly("iterations", &Stylizer::iterations)
-      .def_property_readonly("converged", &Stylizer::converged)
-      .def_property_readonly("finished", &Stylizer::finished)
-      .def_property_readonly("stop_reason", [](const Stylizer& s) { return to_string(s.stop_reason()); })
-      .def_property_readonly("pinned", &Stylizer::pinned)
+      .def_property_readonly("positions", &MeshStylizer::positions,
+                             "#V x 3 current positions, input frame, placed; every copy of a welded vertex at its "
+                             "solved position.")
+      .def_property_readonly("normalised_positions", &MeshStylizer::normalised_positions)
       .def_property_readonly(
-          "rotations", [](const Stylizer& s) { return python::array_of(s.rotations()); },
+          "history", [](const MeshStylizer& s) { return history_list(s.solver()); }, "One dict per iteration.")
+      .def_property_readonly("iterations", [](const MeshStylizer& s) { return s.solver().iterations(); })
+      .def_property_readonly("converged", [](const MeshStylizer& s) { return s.solver().converged(); })
+      .def_property_readonly("finished", &MeshStylizer::finished)
+      .def_property_readonly("stop_reason", [](const MeshStylizer& s) { return to_string(s.solver().stop_reason()); })
+      .def_property_readonly("pinned", &MeshStylizer::pinned, "The pinned input vertices (a welded pin's first copy).")
+      .def_property_readonly(
+          "input", [](const MeshStylizer& s) { return input_dict(s.summary()); },
+          "What the pipeline made of the input: merged vertices, pieces, refinement.")
+      .def_property_readonly(
+          "warnings", [](const MeshStylizer& s) { return s.summary().warnings; },
+          "What looks odd about the input, one line each.")
+      .def_property_readonly(
+          "rotations", [](const MeshStylizer& s) { return python::array_of(s.rotations()); },
           "#V x 3 x 3 rotations of the last local step.");
 }

@@ -108,6 +108,14 @@ void read_keyword(const std::string& name, const py::handle& value, StylizeOptio
     controls.pins = indices_from(value, "pins", vertex_count);
   else if (name == "pin_targets")
     controls.pin_targets = vertices_from(value, "pin_targets");
+  else if (name == "weld")
+    controls.input.weld = py::cast<bool>(value);
+  else if (name == "weld_tolerance")
+    controls.input.weld_fraction = real_from(value, "weld_tolerance");
+  else if (name == "refine")
+    controls.input.refine = py::isinstance<py::str>(value)
+                                ? named<int>(value, "refine", {{"auto", InputOptions::automatic_refinement}, {"off", 0}})
+                                : whole_from(value, "refine", 0, 5);
   else if (name == "orientations")
     controls.vertex_axes = matrices_from(py::reinterpret_borrow<py::object>(value), "orientations");
   else
@@ -120,6 +128,7 @@ StylizeOptions options_from(const py::object& lam, const py::kwargs& keywords, C
                             Eigen::Index vertex_count) {
   const bool plain = keywords.contains("plain") && py::cast<bool>(keywords["plain"]);
   StylizeOptions options = plain ? StylizeOptions::plain() : StylizeOptions{};
+  controls.input = plain ? InputOptions::plain() : InputOptions{};
   if (py::isinstance<py::float_>(lam) || py::isinstance<py::int_>(lam)) {
     options.lambda = real_from(lam, "lam");
   } else {
@@ -134,26 +143,28 @@ StylizeOptions options_from(const py::object& lam, const py::kwargs& keywords, C
     }
   }
   options.validate();
+  controls.input.validate();
   return options;
 }
 
-void apply(Stylizer& stylizer, const Vertices& V, const Controls& controls) {
-  if (controls.per_vertex_lambda) stylizer.set_lambda(*controls.per_vertex_lambda);
-  if (!controls.vertex_axes.empty()) stylizer.set_vertex_axes(controls.vertex_axes);
-  if (!controls.pins.empty() || controls.pin_targets) {
-    Vertices targets = controls.pin_targets.value_or(Vertices(0, 3));
-    if (!controls.pin_targets) {
-      targets.resize(static_cast<Eigen::Index>(controls.pins.size()), 3);
-      for (size_t k = 0; k < controls.pins.size(); ++k) {
-        const int i = controls.pins[k];
-        if (i < 0 || i >= V.rows())
-          throw InputError("pins: vertex " + std::to_string(i) + " is out of range (" +
-                           std::to_string(V.rows()) + " vertices)");
-        targets.row(static_cast<Eigen::Index>(k)) = V.row(i);
-      }
-    }
-    stylizer.set_pins(controls.pins, targets);
+VertexControls vertex_controls(const Vertices& V, const Controls& controls) {
+  VertexControls out;
+  out.lambda = controls.per_vertex_lambda;
+  out.axes = controls.vertex_axes;
+  out.pins = controls.pins;
+  if (controls.pin_targets) {
+    out.targets = *controls.pin_targets;
+    return out;
   }
+  out.targets.resize(static_cast<Eigen::Index>(controls.pins.size()), 3);
+  for (size_t k = 0; k < controls.pins.size(); ++k) {
+    const int i = controls.pins[k];
+    if (i < 0 || i >= V.rows())
+      throw InputError("pins: vertex " + std::to_string(i) + " is out of range (" + std::to_string(V.rows()) +
+                       " vertices)");
+    out.targets.row(static_cast<Eigen::Index>(k)) = V.row(i);
+  }
+  return out;
 }
 
 }  // namespace cubist::python

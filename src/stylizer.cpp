@@ -2,33 +2,14 @@
 // the installed headers, and every call that computes on the caller's thread count.
 #include "cubist/stylizer.h"
 
-#include <omp.h>
-
 #include "option_checks.h"
 #include "stylizer_engine.h"
+#include "thread_scope.h"
 #include "vertex_renumbering.h"
 
 namespace cubist {
 
 namespace {
-
-// OpenMP's thread count is state of the calling thread: set it for one call, then give the
-// caller's back.
-class ThreadScope {
-public:
-  explicit ThreadScope(int threads) : previous_(omp_get_max_threads()), active_(threads > 0) {
-    if (active_) omp_set_num_threads(threads);
-  }
-  ~ThreadScope() {
-    if (active_) omp_set_num_threads(previous_);
-  }
-  ThreadScope(const ThreadScope&) = delete;
-  ThreadScope& operator=(const ThreadScope&) = delete;
-
-private:
-  int previous_;
-  bool active_;
-};
 
 // A mesh the engine will refuse keeps its numbering, so that the engine's message is about it.
 VertexRenumbering solver_order(const Vertices& V, const Faces& F) {

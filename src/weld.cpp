@@ -193,7 +193,8 @@ Vertices Weld::scatter(const Vertices& welded) const {
 }
 
 Eigen::VectorXd Weld::mean_over_copies(const Eigen::VectorXd& per_input) const {
-  Eigen::VectorXd sum = Eigen::VectorXd::Zero(V.rows()), count = Eigen::VectorXd::Zero(V.rows());
+  const auto welded = static_cast<Eigen::Index>(first_copy.size());
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(welded), count = Eigen::VectorXd::Zero(welded);
   for (size_t i = 0; i < of_input.size(); ++i) {
     sum(of_input[i]) += per_input(static_cast<Eigen::Index>(i));
     count(of_input[i]) += 1.0;

@@ -1,6 +1,7 @@
 // The `cubist` program as a user meets it: exit codes, one-line errors, no partial outputs.
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 
 #include <Eigen/Geometry>
 
@@ -209,6 +210,49 @@ TEST_CASE("a triangle soup is welded into one surface: the summary says so, the 
   CHECK(unwelded.output.find("looks like a triangle soup") != std::string::npos);
   check_refused("stylize '" + soup + "' -o '" + dir.file("x.obj") + "' --weld-tolerance 0.5",
                 "--weld-tolerance", dir.file("x.obj"));
+}
+
+TEST_CASE("what looks odd about an input is said, one warning line each, and in --stats") {
+  TempDir dir;
+  const std::string sphere = dir.file("sphere.obj"), stats = dir.file("s.json");
+  REQUIRE(run_cubist("generate sphere --detail 3 -o '" + sphere + "'").exit_code == 0);
+  const cubist::MeshFile m = cubist::read_mesh(sphere);
+  // The sphere, a second one beside it, and a fin: a third face on one of the first's edges.
+  std::string text = read_text(sphere);
+  for (Eigen::Index v = 0; v < m.V.rows(); ++v) {
+    std::ostringstream line;
+    line << "v " << m.V(v, 0) + 3.0 << " " << m.V(v, 1) << " " << m.V(v, 2) << "\n";
+    text += line.str();
+  }
+  const auto n = static_cast<int>(m.V.rows());
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
+    std::ostringstream line;
+    line << "f " << m.F(f, 0) + n + 1 << " " << m.F(f, 1) + n + 1 << " " << m.F(f, 2) + n + 1 << "\n";
+    text += line.str();
+  }
+  std::ostringstream fin;
+  fin << "v 0 0 5\nf " << m.F(0, 0) + 1 << " " << m.F(0, 1) + 1 << " " << 2 * n + 1 << "\n";
+  text += fin.str();
+  write_text(dir.file("odd.obj"), text);
+  const Run run = run_cubist("stylize '" + dir.file("odd.obj") + "' -o '" + dir.file("out.obj") + "' --stats '" +
+                             stats + "' --mesh Body");
+  CAPTURE(run.output);
+  REQUIRE(run.exit_code == 0);
+  const nlohmann::json j = nlohmann::json::parse(read_text(stats));
+  CHECK(j["non_manifold_edges"] == 1);
+  CHECK(j["pieces"] == 2);
+  REQUIRE(j["warnings"].size() == 3);
+  for (const auto& warning : j["warnings"]) {
+    CAPTURE(warning);
+    CHECK(run.output.find("warning: " + warning.get<std::string>() + "\n") != std::string::npos);
+  }
+  CHECK(run.output.find("1 edges are shared by more than two faces") != std::string::npos);
+  CHECK(run.output.find("2 pieces (connected parts), each kept at its own centroid") != std::string::npos);
+  CHECK(run.output.find("--mesh Body is ignored") != std::string::npos);
+  // A clean mesh gets none.
+  REQUIRE(run_cubist("stylize '" + sphere + "' -o '" + dir.file("out.obj") + "' --stats '" + stats + "'").exit_code ==
+          0);
+  CHECK(nlohmann::json::parse(read_text(stats))["warnings"].empty());
 }
 
 TEST_CASE("a conversion that loses data says what, in one line") {

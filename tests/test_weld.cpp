@@ -5,6 +5,7 @@
 #include <random>
 
 #include "cubist/error.h"
+#include "cubist/mesh_stylizer.h"
 #include "cubist/sample_meshes.h"
 #include "cubist/stylizer.h"
 #include "cubist/weld.h"
@@ -176,4 +177,92 @@ TEST_CASE(
       close_pairs += (V.row(w.first_copy[a]) - V.row(w.first_copy[b])).norm() <= tolerance;
   CHECK(far == 0);
   CHECK(close_pairs == 0);
+}
+
+TEST_CASE("stylize_mesh: a soup is stylized as the surface it came from, every copy at its vertex") {
+  const TriangleMesh blob = sample_mesh("blob", 2);  // coarse: refined, the same way both times
+  const TriangleMesh s = soup(blob);
+  StylizeOptions options;
+  options.threads = 1;
+  const StylizeResult indexed = stylize_mesh(blob.V, blob.F, options);
+  const StylizeResult souped = stylize_mesh(s.V, s.F, options);
+  // The soup welds into the blob's vertex order: the same solve, bit for bit, then scattered.
+  for (Eigen::Index f = 0; f < blob.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) CHECK(souped.U.row(3 * f + k) == indexed.U.row(blob.F(f, k)));
+  CHECK(souped.history.size() == indexed.history.size());
+  // Summed in the order of the soup's first copies, not the blob's.
+  CHECK(souped.energy.total() == doctest::Approx(indexed.energy.total()).epsilon(1e-12));
+  // Unwelded, each triangle is a piece of its own: copies of one position end far apart.
+  const StylizeResult apart = stylize_mesh(s.V, s.F, options, {}, {.weld = false});
+  double widest = 0.0;
+  for (Eigen::Index f = 0; f < blob.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k)
+      widest = std::max(widest, (apart.U.row(3 * f + k) - indexed.U.row(blob.F(f, k))).norm());
+  CHECK(widest > 1e-3 * diagonal(blob.V));
+}
+
+TEST_CASE("MeshStylizer: controls per input vertex, summary and warnings of the input") {
+  const TriangleMesh blob = sample_mesh("blob", 3);  // fine enough to be solved as it is
+  const TriangleMesh s = soup(blob);
+  PreparedMesh prepared(s.V, s.F);
+  CHECK(prepared.summary().merged == s.V.rows() - blob.V.rows());
+  CHECK(prepared.summary().pieces == 1);
+  CHECK(prepared.summary().non_manifold_edges == 0);
+  CHECK(prepared.summary().refinement_levels == 0);
+  CHECK(prepared.summary().warnings.empty());
+  CHECK(prepared.solved().V.rows() == blob.V.rows());
+
+  // A per-vertex lambda and pins given per copy: copies of one vertex average and agree.
+  VertexControls controls;
+  controls.lambda = Eigen::VectorXd::Constant(s.V.rows(), 0.3);
+  controls.pins = {0, 3 * 5 + 1};
+  controls.targets = Vertices(2, 3);
+  controls.targets.row(0) = s.V.row(0);
+  controls.targets.row(1) = s.V.row(3 * 5 + 1) + Eigen::RowVector3d(0, 0.05, 0);
+  MeshStylizer m(std::move(prepared), {}, controls);
+  m.run();
+  const Vertices U = m.positions();
+  CHECK(U.rows() == s.V.rows());
+  CHECK((U.row(3 * 5 + 1) - controls.targets.row(1)).norm() < 1e-9);
+  CHECK(m.pinned().size() == 2);
+  // Two copies of one vertex pinned to different places cannot both hold.
+  int other = -1;
+  for (Eigen::Index v = 1; v < s.V.rows() && other < 0; ++v)
+    if (s.V.row(v) == s.V.row(0)) other = static_cast<int>(v);
+  REQUIRE(other > 0);
+  Vertices two(2, 3);
+  two.row(0) = s.V.row(0);
+  two.row(1) = s.V.row(0) + Eigen::RowVector3d(0.1, 0, 0);
+  CHECK_THROWS_AS(m.set_pins({0, other}, two), InputError);
+  CHECK_THROWS_AS(m.set_lambda(Eigen::VectorXd::Constant(blob.V.rows(), 0.3)), InputError);
+
+  // Two blobs sharing one edge's worth of faces: a non-manifold edge and two pieces are reported.
+  TriangleMesh pair{Vertices(2 * blob.V.rows(), 3), Faces(2 * blob.F.rows() + 1, 3)};
+  pair.V << blob.V, blob.V.rowwise() + Eigen::RowVector3d(3, 0, 0);
+  pair.F << blob.F, blob.F.array() + static_cast<int>(blob.V.rows()), Eigen::RowVector3i(blob.F(0, 0), blob.F(0, 1), blob.F(1, 2));
+  const PreparedMesh odd(pair.V, pair.F);
+  CHECK(odd.summary().non_manifold_edges >= 1);
+  CHECK(odd.summary().warnings.size() >= 1);
+  const MeshStylizer pieces(pair.V, pair.F.topRows(2 * blob.F.rows()));
+  CHECK(pieces.summary().pieces == 2);
+  REQUIRE(pieces.summary().warnings.size() == 1);
+  CHECK(pieces.summary().warnings[0].find("2 pieces") == 0);
+}
+
+TEST_CASE("MeshStylizer: a coarse box is solved on a refinement and stays a box") {
+  Vertices V(8, 3);
+  V << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1;
+  Faces F(12, 3);
+  F << 0, 3, 2, 0, 2, 1, 4, 5, 6, 4, 6, 7, 0, 1, 5, 0, 5, 4, 1, 2, 6, 1, 6, 5, 2, 3, 7, 2, 7, 6, 3, 0, 4, 3, 4, 7;
+  MeshStylizer refined(V, F);
+  CHECK(refined.summary().refinement_levels > 0);
+  CHECK(refined.summary().solved_vertices > 1000);
+  refined.run();
+  CHECK(refined.positions().rows() == 8);
+  // Solved as it is, it is less of a box than it was; the warning says why and what to do.
+  MeshStylizer as_is(V, F, {}, {}, {.refine = 0});
+  REQUIRE(as_is.summary().warnings.size() == 1);
+  CHECK(as_is.summary().warnings[0].find("coarse") != std::string::npos);
+  CHECK_THROWS_AS(PreparedMesh(V, F, {.refine = 6}), InputError);
+  CHECK_THROWS_AS(PreparedMesh(V, F, {.weld_fraction = 0.5}), InputError);
 }

@@ -1,12 +1,15 @@
 // cubist: cubic stylization of triangle meshes (Liu and Jacobson 2019). Everything a caller
 // needs: the solver and the one-call function with their options and controls, mesh I/O,
-// welding, the energy, sample meshes.
+// welding and the input pipeline that welds and refines, the energy, sample meshes.
 //
 //   cubist::MeshFile mesh = cubist::read_mesh("bunny.obj");
 //   cubist::StylizeOptions options;
 //   options.lambda = 0.2;
-//   cubist::StylizeResult result = cubist::stylize(mesh.V, mesh.F, options);
+//   cubist::StylizeResult result = cubist::stylize_mesh(mesh.V, mesh.F, options);
 //   cubist::write_mesh("bunny_cubic.obj", mesh, result.U);
+//
+// stylize_mesh (mesh_stylizer.h) runs what `cubist stylize` runs on a file: welded, refined
+// where coarse; stylize (stylizer.h) solves the triangles exactly as they are given.
 #pragma once
 
 #include "cubist/energy.h"
@@ -14,6 +17,7 @@
 #include "cubist/lambda_field.h"
 #include "cubist/mesh.h"
 #include "cubist/mesh_io.h"
+#include "cubist/mesh_stylizer.h"
 #include "cubist/options.h"
 #include "cubist/sample_meshes.h"
 #include "cubist/style.h"

@@ -5,6 +5,9 @@
     U, stats = cubist.stylize(mesh.V, mesh.F, lam=0.2)
     cubist.write_mesh("bunny_cubic.obj", mesh, U)
 
+stylize() runs what `cubist stylize` runs on a file: the vertices that share a position welded
+(an STL's soup, a glTF's seams), a coarse mesh refined for the solve, U one row per vertex of V.
+
 Arrays are numpy: V and U float64 #V x 3, F integer #F x 3 (0-based). Every call that computes
 releases the GIL.
 """
@@ -19,6 +22,7 @@ from ._cubist import (
     read_mesh,
     sample_mesh,
     stylize,
+    weld,
     write_mesh,
 )
 
@@ -32,5 +36,6 @@ __all__ = [
     "read_mesh",
     "sample_mesh",
     "stylize",
+    "weld",
     "write_mesh",
 ]

@@ -50,6 +50,79 @@ def test_same_bits_as_the_command(blob, tmp_path, cli_options, keywords):
     assert stats["converged"]
 
 
+@pytest.fixture(scope="module")
+def soup_stl(tmp_path_factory):
+    """The blob as STL stores it: every triangle with its own three vertices."""
+    path = tmp_path_factory.mktemp("meshes") / "blob.stl"
+    run_cli("generate", "blob", "--detail", 3, "-o", path)
+    return path
+
+
+@pytest.fixture(scope="module")
+def coarse_box(tmp_path_factory):
+    path = tmp_path_factory.mktemp("meshes") / "box.obj"
+    corners = "0 0 0|2 0 0|2 2 0|0 2 0|0 0 2|2 0 2|2 2 2|0 2 2".split("|")
+    faces = "1 4 3 2|5 6 7 8|1 2 6 5|2 3 7 6|3 4 8 7|4 1 5 8".split("|")
+    path.write_text("".join(f"v {c}\n" for c in corners) + "".join(f"f {f}\n" for f in faces))
+    return path
+
+
+@pytest.mark.parametrize("fixture", ["soup_stl", "coarse_box"])
+def test_files_as_read_give_the_command_result(request, tmp_path, fixture):
+    """read_mesh + stylize runs the command's pipeline: welded, refined where coarse."""
+    source = request.getfixturevalue(fixture)
+    out, stats_path = tmp_path / "out.obj", tmp_path / "stats.json"
+    run_cli("stylize", source, "-o", out, "--stats", stats_path, "--threads", 1)
+    mesh = cubist.read_mesh(source)
+    U, stats = cubist.stylize(mesh.V, mesh.F, threads=1)
+    command = json.load(open(stats_path))
+    assert np.array_equal(U, cubist.read_mesh(out).V)
+    assert stats["iterations"] == command["iterations"]
+    assert stats["input"]["merged"] == command["weld"]["merged"]
+    assert stats["input"]["refinement_levels"] == command["refinement"]["levels"]
+    assert stats["energy"] == command["energy"]["energy"]
+    assert stats["warnings"] == command["warnings"]
+
+
+def test_weld_on_by_default_and_off_on_request(soup_stl):
+    mesh = cubist.read_mesh(soup_stl)
+    W, G, index = cubist.weld(mesh.V, mesh.F)
+    assert len(W) < len(mesh.V) and len(G) == len(mesh.F) and index.shape == (len(mesh.V),)
+    assert np.array_equal(W[index], mesh.V)  # exact copies: every vertex is its welded one
+    assert np.array_equal(index[mesh.F], G)
+    U, stats = cubist.stylize(mesh.V, mesh.F, max_iterations=20)
+    assert stats["input"]["merged"] == len(mesh.V) - len(W)
+    assert np.abs(U - W_solved(U, index)).max() == 0.0  # copies of one vertex together
+    apart, loose = cubist.stylize(mesh.V, mesh.F, max_iterations=20, weld=False)
+    assert loose["input"]["merged"] == 0 and loose["input"]["pieces"] == len(mesh.F)
+    assert any("triangle soup" in w for w in loose["warnings"])
+    assert np.abs(apart - W_solved(apart, index)).max() > 1e-3  # the soup comes apart
+    with pytest.raises(cubist.InputError, match="weld"):
+        cubist.weld(mesh.V, mesh.F, tolerance=0.5)
+    with pytest.raises(cubist.InputError, match="refine"):
+        cubist.stylize(mesh.V, mesh.F, refine=9)
+
+
+def W_solved(U, index):
+    """Each vertex replaced by the first copy of its welded vertex."""
+    first = np.zeros(index.max() + 1, dtype=int)
+    first[index[::-1]] = np.arange(len(index))[::-1]
+    return U[first[index]]
+
+
+def test_a_coarse_box_is_refined_for_the_solve(coarse_box):
+    mesh = cubist.read_mesh(coarse_box)
+    U, stats = cubist.stylize(mesh.V, mesh.F)
+    assert stats["input"]["refinement_levels"] > 0 and len(U) == len(mesh.V)
+    as_is, plain_stats = cubist.stylize(mesh.V, mesh.F, refine="off")
+    assert plain_stats["input"]["refinement_levels"] == 0
+    assert any("coarse" in w for w in plain_stats["warnings"])
+    s = cubist.Stylizer(mesh.V, mesh.F, refine=2)
+    assert s.input["refinement_levels"] == 2 and s.input["solved_vertices"] > len(mesh.V)
+    s.run()
+    assert s.positions.shape == mesh.V.shape and s.rotations.shape == (len(mesh.V), 3, 3)
+
+
 def test_stylizer_steps_to_the_same_result():
     V, F = cubist.sample_mesh("blob", 2)
     U, stats = cubist.stylize(V, F, 0.4)
