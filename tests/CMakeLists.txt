@@ -69,6 +69,9 @@ if(CUBIST_PYTHON)
            ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python PROPERTIES ENVIRONMENT
                        "PYTHONPATH=${PROJECT_BINARY_DIR}/python;CUBIST_EXE=$<TARGET_FILE:cubist>")
+  # The Blender add-on from its zip, in Debian's blender (whose Python is the module's).
+  add_test(NAME blender COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blender/run.sh ${PROJECT_BINARY_DIR}/cubist_blender.zip)
+  set_tests_properties(blender PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 endif()
 if(TARGET cubist_keep_modules_loaded)
   # The sanitizer build's leak checks against a module that keeps process-lifetime data, as the
