@@ -16,10 +16,10 @@ option(CUBIST_PYTHON "Build the Python module (needs pybind11, numpy)" ${PROJECT
 option(CUBIST_INSTALL "Install the library, its headers and CMake package" ${PROJECT_IS_TOP_LEVEL})
 option(CUBIST_NATIVE "Tune for this machine's processor (-march=native)" OFF)
 option(CUBIST_WERROR "Treat warnings as errors" OFF)
-# Address and undefined-behaviour sanitizers on everything this build compiles (scripts/test.sh
+# Address and undefined-behaviour sanitizers on everything this build compiles (tools/test.sh
 # runs the suites in such a build too); float-cast-overflow is not in GCC's `undefined`.
 option(CUBIST_SANITIZE "Build with -fsanitize=address,undefined,float-cast-overflow" OFF)
-# libFuzzer harnesses of the readers (fuzz/, clang only; scripts/fuzz.sh builds and runs them):
+# libFuzzer harnesses of the readers (fuzz/, clang only; tools/fuzz.sh builds and runs them):
 # everything compiled with the fuzzer's coverage and the sanitizers.
 option(CUBIST_FUZZ "Build the libFuzzer harnesses in fuzz/ (needs clang)" OFF)
 if(CUBIST_FUZZ)

@@ -212,7 +212,7 @@ TEST_CASE(
 }
 
 TEST_CASE("inputs the fuzzers and the hostile-input audit found are read or refused, never crash") {
-  // tests/fuzz_regressions/<harness>/: every file that once crashed or fooled a reader (scripts/fuzz.sh
+  // tests/fuzz_regressions/<harness>/: every file that once crashed or fooled a reader (tools/fuzz.sh
   // replays them under the sanitizers too).
   int files = 0;
   for (const char* format : {"obj", "off", "ply", "stl"})

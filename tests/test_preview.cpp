@@ -19,7 +19,7 @@ namespace {
 // xvfb-run, or empty with a visible message (a failure under CI: there it must be installed).
 std::string xvfb_run() {
   if (run_command("command -v xvfb-run").exit_code == 0) return "xvfb-run -a -s '-screen 0 1024x768x24' ";
-  if (cubist::testing::in_ci()) FAIL("xvfb-run is missing (Debian: xvfb); scripts/setup.sh installs it");
+  if (cubist::testing::in_ci()) FAIL("xvfb-run is missing (Debian: xvfb); tools/setup.sh installs it");
   MESSAGE("SKIPPED: no xvfb-run (Debian: xvfb) to open the preview window under");
   return {};
 }

@@ -7,10 +7,10 @@ zip="$1"
 here="$(cd "$(dirname "$0")" && pwd)"
 if ! command -v blender >/dev/null; then
   if [ "${CI:-}" = true ]; then
-    echo "blender: not installed (scripts/setup.sh installs Debian's blender)"
+    echo "blender: not installed (tools/setup.sh installs Debian's blender)"
     exit 1
   fi
-  echo "SKIP: blender is not installed, so the add-on is not tested (scripts/setup.sh installs it)"
+  echo "SKIP: blender is not installed, so the add-on is not tested (tools/setup.sh installs it)"
   exit 77
 fi
 user="$(mktemp -d)"

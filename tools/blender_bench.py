@@ -1,6 +1,6 @@
 """The add-on's overhead against cubist.stylize on the same arrays, on Suzanne subdivided to
 about 126k vertices (printed, not asserted: the machines are shared). Run:
-    blender -b --factory-startup --python scripts/blender_bench.py -- build/cubist_blender.zip [LEVELS]
+    blender -b --factory-startup --python tools/blender_bench.py -- build/cubist_blender.zip [LEVELS]
 """
 
 import os

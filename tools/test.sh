@@ -4,9 +4,9 @@
 # (default 60) each. CUBIST_QUICK_TEST=1 stops after the first part.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# As scripts/build.sh builds it, with every warning an error (the project's own code, host/ and
+# As tools/build.sh builds it, with every warning an error (the project's own code, host/ and
 # the tests included; a user's build, with another compiler, only warns).
-scripts/setup.sh
+tools/setup.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DCUBIST_WERROR=ON >/dev/null
 cmake --build build -j"$(nproc)"
 ctest --test-dir build --output-on-failure -j"$(nproc)"
@@ -18,4 +18,4 @@ cmake --build build-asan -j"$(nproc)"
 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --test-dir build-asan --output-on-failure -j"$(nproc)"
 
 echo "test: fuzzing every reader"
-scripts/fuzz.sh "${CUBIST_FUZZ_SECONDS:-60}"
+tools/fuzz.sh "${CUBIST_FUZZ_SECONDS:-60}"

@@ -1,11 +1,11 @@
 #!/usr/bin/python3
 """Runs the convergence study of docs/convergence.md and makes its figures.
 
-  scripts/convergence_study.py [--cubist build/cubist] [--shared ../shared] [--out docs/figures]
+  tools/convergence_study.py [--cubist build/cubist] [--shared ../shared] [--out docs/figures]
 
 Every figure and table of docs/convergence.md comes from one run of this script: it calls
 `cubist stylize` with --stats for each experiment, keeps the records in OUT/study.json and draws
-the PNGs with scripts/plot_convergence.py. Uses Debian's /usr/bin/python3 with python3-matplotlib.
+the PNGs with tools/plot_convergence.py. Uses Debian's /usr/bin/python3 with python3-matplotlib.
 """
 import argparse
 import json

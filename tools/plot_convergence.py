@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Convergence plots from `cubist stylize --stats` files, as PNG.
 
-Uses Debian's python3-matplotlib (scripts/setup.sh installs it); run it with /usr/bin/python3,
+Uses Debian's python3-matplotlib (tools/setup.sh installs it); run it with /usr/bin/python3,
 which is what the first line names, since a python3 earlier on PATH may lack matplotlib.
 
   plot_convergence.py history RUN.json [RUN.json ...] -o OUT.png [--labels A,B,...] [--mark-rules]

@@ -1,6 +1,6 @@
 """docs/gallery/blender_suzanne.png: Suzanne (subdivided twice) before and after the add-on's
 Cubic Stylize, rendered by Blender's Workbench engine. Run on a display (xvfb-run -a):
-    xvfb-run -a blender -b --factory-startup --python scripts/blender_render.py -- build/cubist_blender.zip OUT.png
+    xvfb-run -a blender -b --factory-startup --python tools/blender_render.py -- build/cubist_blender.zip OUT.png
 """
 
 import math

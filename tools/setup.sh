@@ -17,10 +17,10 @@ packages=(
   mesa-vulkan-drivers vulkan-validationlayers     # lavapipe and the validation layer, for tests
   libglfw3-dev        # the cubist preview window (optional: without it the rest builds)
   xvfb xauth          # a virtual X display for the preview's tests (xvfb-run)
-  python3-matplotlib  # scripts/plot_convergence.py, with Debian's /usr/bin/python3
+  python3-matplotlib  # tools/plot_convergence.py, with Debian's /usr/bin/python3
   pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module and its tests
   blender             # the Blender add-on's tests (Debian's blender runs the system Python 3.11)
-  clang-15 libomp-15-dev  # scripts/fuzz.sh: libFuzzer harnesses with ASan and UBSan (clang-14 lacks <source_location>)
+  clang-15 libomp-15-dev  # tools/fuzz.sh: libFuzzer harnesses with ASan and UBSan (clang-14 lacks <source_location>)
 )
 
 missing=()
