@@ -294,14 +294,6 @@ std::optional<Eigen::VectorXd> vertex_lambdas(const StylizeArgs& args, const Mes
 
 namespace {
 constexpr double degree = 3.14159265358979323846 / 180.0;
-
-// R = Rz Ry Rx, angles in degrees.
-Eigen::Matrix3d euler_degrees(double rx, double ry, double rz) {
-  return (Eigen::AngleAxisd(rz * degree, Eigen::Vector3d::UnitZ()) *
-          Eigen::AngleAxisd(ry * degree, Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(rx * degree, Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
-}
 }  // namespace
 
 // The cube's axes from --orientation (Euler, degrees) or --orientation-axis.

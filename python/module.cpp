@@ -231,6 +231,12 @@ PYBIND11_MODULE(_cubist, m) {
       "that W[index] puts every copy back. stylize() does this itself unless weld=False.");
 
   m.def(
+      "euler_axes", [](double rx, double ry, double rz) { return euler_degrees(rx, ry, rz); }, py::arg("rx"),
+      py::arg("ry"), py::arg("rz"),
+      "The style's axes turned by Euler angles in degrees, R = Rz Ry Rx, exactly as `cubist stylize "
+      "--orientation RX RY RZ` turns them (pass as axes=).");
+
+  m.def(
       "sample_mesh",
       [](const std::string& name, int detail) {
         TriangleMesh mesh = sample_mesh(name, detail);

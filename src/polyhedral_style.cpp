@@ -6,6 +6,7 @@
 #include <utility>
 
 #include <Eigen/Dense>
+#include <Eigen/Geometry>
 
 #include "cubist/error.h"
 
@@ -153,6 +154,14 @@ PolyhedralStyle::PolyhedralStyle(std::string name, const std::vector<Eigen::Vect
 
 double PolyhedralStyle::support(const Eigen::Vector3d& y) const {
   return cubist::support(*this, from_eigen(y));
+}
+
+Eigen::Matrix3d euler_degrees(double rx, double ry, double rz) {
+  constexpr double degree = 3.14159265358979323846 / 180.0;
+  return (Eigen::AngleAxisd(rz * degree, Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(ry * degree, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(rx * degree, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
 }
 
 bool is_named_style(const std::string& name) {

@@ -66,8 +66,14 @@ endif()
 if(CUBIST_PYTHON)
   # The module in the build tree, against the command and on its own (python3-pytest).
   add_test(NAME python COMMAND ${CUBIST_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
-           ${CMAKE_CURRENT_SOURCE_DIR}/python)
-  set_tests_properties(python PROPERTIES ENVIRONMENT
+           --ignore=${CMAKE_CURRENT_SOURCE_DIR}/python/test_batch.py ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  # cubist.batch on Dask clusters of this machine (python3-distributed), and `pip install .`.
+  add_test(NAME batch COMMAND ${CUBIST_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+           ${CMAKE_CURRENT_SOURCE_DIR}/python/test_batch.py)
+  add_test(NAME pip_install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/python/pip_install.sh ${PROJECT_SOURCE_DIR}
+           ${CUBIST_PYTHON_EXECUTABLE})
+  set_tests_properties(batch pip_install PROPERTIES TIMEOUT 1200)
+  set_tests_properties(python batch PROPERTIES ENVIRONMENT
                        "PYTHONPATH=${PROJECT_BINARY_DIR}/python;CUBIST_EXE=$<TARGET_FILE:cubist>")
   # The Blender add-on from its zip, in Debian's blender (whose Python is the module's).
   add_test(NAME blender COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blender/run.sh ${PROJECT_BINARY_DIR}/cubist_blender.zip)

@@ -20,6 +20,8 @@ packages=(
   python3-matplotlib  # tools/plot_convergence.py, with Debian's /usr/bin/python3
   pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module and its tests
   blender             # the Blender add-on's tests (Debian's blender runs the system Python 3.11)
+  python3-distributed python3-tqdm  # cubist.batch (Dask) and its progress bar
+  python3-venv python3-setuptools python3-wheel  # `pip install .` of the Python package, tested in a venv
   clang-15 libomp-15-dev  # tools/fuzz.sh: libFuzzer harnesses with ASan and UBSan (clang-14 lacks <source_location>)
 )
 

@@ -85,4 +85,9 @@ struct StyleFrame {
   std::shared_ptr<const PolyhedralStyle> polyhedron;  // null: the cube, in closed form
 };
 
+// The style's axes turned by Euler angles in degrees, R = Rz Ry Rx (`cubist stylize
+// --orientation RX RY RZ`, Blender's XYZ Euler): the one definition the command line, Python and
+// the batch runner use, so that their results agree bit for bit.
+Eigen::Matrix3d euler_degrees(double rx, double ry, double rz);
+
 }  // namespace cubist
