@@ -12,10 +12,11 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -E make_directory ${stage}/cubist_blender/cubist
   COMMAND ${CMAKE_COMMAND} -E copy ${addon_paths} ${stage}/cubist_blender/
   COMMAND ${CMAKE_COMMAND} -E copy ${package}/__init__.py ${package}/__init__.pyi ${package}/py.typed
+          ${package}/style_file.py
           $<TARGET_FILE:cubist_python> ${stage}/cubist_blender/cubist/
   COMMAND ${CMAKE_COMMAND} -E rm -f ${zip}
   COMMAND ${CMAKE_COMMAND} -E chdir ${stage} ${CMAKE_COMMAND} -E tar cf ${zip} --format=zip cubist_blender
-  DEPENDS ${addon_paths} ${package}/__init__.py ${package}/__init__.pyi cubist_python
+  DEPENDS ${addon_paths} ${package}/__init__.py ${package}/__init__.pyi ${package}/style_file.py cubist_python
   COMMENT "Packing the Blender add-on into cubist_blender.zip"
   VERBATIM)
 add_custom_target(cubist_blender_zip ALL DEPENDS ${zip})

@@ -2,9 +2,11 @@
 
 try:
     from . import cubist  # noqa: F401  the zip's copy, built for this Blender's Python
+    from .cubist import style_file  # noqa: F401
 except ImportError as bundled:
     try:
         import cubist  # noqa: F401
+        from cubist import style_file  # noqa: F401
     except ImportError:
         raise ImportError(
             "cubist's Python module is neither in the add-on nor on sys.path: install the add-on from "

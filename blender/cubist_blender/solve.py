@@ -56,26 +56,11 @@ def group_weights(obj, name):
     return weights
 
 
-def style_file(path):
-    """A style file as `cubist stylize --style FILE` reads it: 'x y z [distance]' per line."""
-    directions, distances = [], []
-    try:
-        with open(path, encoding="utf-8") as lines:
-            for number, line in enumerate(lines, 1):
-                fields = line.split("#", 1)[0].split()
-                if not fields:
-                    continue
-                if len(fields) not in (3, 4):
-                    raise StylizeError(f"{path}:{number}: expected 'x y z' or 'x y z distance'")
-                try:
-                    values = [float(f) for f in fields]
-                except ValueError:
-                    raise StylizeError(f"{path}:{number}: not a number in '{line.strip()}'") from None
-                directions.append(values[:3])
-                distances.append(values[3] if len(values) == 4 else 1.0)
-    except OSError as error:
-        raise StylizeError(f"{path}: {error.strerror}") from None
-    return np.array(directions, dtype=np.float64).reshape(-1, 3), distances
+def bpy_path(path):
+    """A path as Blender's file fields give it ('//' relative to the .blend file), absolute."""
+    import bpy
+
+    return bpy.path.abspath(path)
 
 
 def exact(value):
@@ -130,7 +115,9 @@ def solve_inputs(obj, settings, depsgraph=None):
     if settings.style == "FILE":
         if not settings.style_file:
             raise StylizeError("style 'file' needs a style file")
-        keywords["style"] = style_file(settings.style_file)
+        from .module import style_file
+
+        keywords["style"] = style_file.read_style(bpy_path(settings.style_file))
     else:
         keywords["style"] = STYLE_NAMES[settings.style]
         if settings.style == "CUBE" and tuple(settings.axis_weights) != (1.0, 1.0, 1.0):

@@ -149,26 +149,12 @@ def read_variants(path):
 
 
 def _style(text):
-    """A named style, or a style file's (directions, distances) as `cubist stylize --style` reads it."""
-    import numpy as np
-
+    """A named style, or a style file's polyhedron."""
     if text in ("cube", "octahedron", "dodecahedron"):
         return text
-    directions, distances = [], []
-    try:
-        lines = Path(text).read_text(encoding="utf-8").splitlines()
-    except OSError as error:
-        raise BatchError(f"--style {text}: neither cube, octahedron, dodecahedron nor a readable file ({error.strerror})")
-    for number, line in enumerate(lines, 1):
-        fields = line.split("#", 1)[0].split()
-        if not fields:
-            continue
-        if len(fields) not in (3, 4):
-            raise BatchError(f"{text}:{number}: expected 'x y z' or 'x y z distance'")
-        values = [float(f) for f in fields]
-        directions.append(values[:3])
-        distances.append(values[3] if len(values) == 4 else 1.0)
-    return np.array(directions, dtype=np.float64), distances
+    from .style_file import read_style
+
+    return read_style(text)
 
 
 def keywords_of(options, input_path, threads):
