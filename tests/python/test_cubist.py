@@ -67,7 +67,21 @@ def coarse_box(tmp_path_factory):
     return path
 
 
-@pytest.mark.parametrize("fixture", ["soup_stl", "coarse_box"])
+@pytest.fixture(scope="module")
+def coarse_box_stl(coarse_box):
+    """The box as a CAD program exports it: a binary STL of 12 triangles, 36 corners."""
+    mesh = cubist.read_mesh(coarse_box)
+    path = coarse_box.with_suffix(".stl")
+    corners = mesh.V[mesh.F].astype(np.float32)
+    normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    records = np.zeros(len(mesh.F), dtype=[("n", "<f4", 3), ("v", "<f4", (3, 3)), ("attribute", "<u2")])
+    records["n"] = normals / np.linalg.norm(normals, axis=1, keepdims=True)
+    records["v"] = corners
+    path.write_bytes(b"coarse box".ljust(80) + np.uint32(len(mesh.F)).tobytes() + records.tobytes())
+    return path
+
+
+@pytest.mark.parametrize("fixture", ["soup_stl", "coarse_box", "coarse_box_stl"])
 def test_files_as_read_give_the_command_result(request, tmp_path, fixture):
     """read_mesh + stylize runs the command's pipeline: welded, refined where coarse."""
     source = request.getfixturevalue(fixture)
