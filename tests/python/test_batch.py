@@ -133,13 +133,18 @@ def big_meshes(tmp_path, count):
     return folder
 
 
-def test_a_worker_killed_mid_task_has_its_task_run_again(tmp_path, cluster):
-    address, client, _ = cluster
-    folder, out = big_meshes(tmp_path, 3), tmp_path / "out"
-    process = subprocess.Popen(
+def start_batch_on(address, folder, out):
+    """The batch command on the cluster at `address`, running while the test does its harm."""
+    return subprocess.Popen(
         [sys.executable, "-m", "cubist.batch", folder, "-o", out, "--scheduler", address, "--threads-per-task", "1"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
+
+
+def test_a_worker_killed_mid_task_has_its_task_run_again(tmp_path, cluster):
+    address, client, _ = cluster
+    folder, out = big_meshes(tmp_path, 3), tmp_path / "out"
+    process = start_batch_on(address, folder, out)
     victim = None
     deadline = time.time() + 120
     while victim is None and time.time() < deadline:
@@ -164,10 +169,7 @@ def test_a_worker_killed_mid_task_has_its_task_run_again(tmp_path, cluster):
 def test_a_lost_scheduler_ends_the_run_clearly_and_the_same_command_resumes(tmp_path, cluster):
     address, client, scheduler = cluster
     folder, out = big_meshes(tmp_path, 4), tmp_path / "out"
-    process = subprocess.Popen(
-        [sys.executable, "-m", "cubist.batch", folder, "-o", out, "--scheduler", address, "--threads-per-task", "1"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-    )
+    process = start_batch_on(address, folder, out)
     deadline = time.time() + 120
     records = out / "cubist-batch.jsonl"
     while time.time() < deadline and not (records.exists() and records.read_text().strip()):
