@@ -95,16 +95,16 @@ PreparedMesh::PreparedMesh(const Vertices& V, const Faces& F, const InputOptions
                                 "cubic result",
                                 s.normal_deviation_degrees));
 
-  Refinement refinement = refine(weld_.V, weld_.F, levels);
-  s.refinement_levels = refinement.levels();
-  s.solved_vertices = static_cast<int>(refinement.mesh.V.rows());
-  halved_ = std::move(refinement.halved);
+  refinement_ = refine(weld_.V, weld_.F, levels);
+  s.refinement_levels = refinement_.levels();
+  s.solved_vertices = static_cast<int>(refinement_.mesh.V.rows());
   if (s.refinement_levels > 0) {
     welded_ = {std::move(weld_.V), std::move(weld_.F)};
-    solved_ = std::move(refinement.mesh);
+    solved_ = std::move(refinement_.mesh);
   } else {
     solved_ = {std::move(weld_.V), std::move(weld_.F)};
   }
+  refinement_.mesh = TriangleMesh();  // only its edge lists are kept, for the controls
   weld_.V = Vertices();
   weld_.F = Faces();
 }
@@ -188,7 +188,7 @@ void MeshStylizer::set_lambda(const Eigen::VectorXd& per_input_vertex) {
   check_count(per_input_vertex.size(), std::ssize(prepared_.weld_.of_input), "per-vertex lambda");
   Eigen::VectorXd welded = prepared_.weld_.mean_over_copies(per_input_vertex);
   // A new vertex of the refinement takes the mean of the ends of the edge it halves.
-  if (!prepared_.halved_.empty()) welded = refined_values({{}, prepared_.halved_}, welded);
+  if (prepared_.refinement_.levels() > 0) welded = refined_values(prepared_.refinement_, welded);
   solver_.set_lambda(welded);
   welded_lambda_ = std::move(welded);
 }
@@ -203,7 +203,7 @@ void MeshStylizer::set_vertex_axes(const std::vector<Eigen::Matrix3d>& per_input
   std::vector<Eigen::Matrix3d> welded;
   welded.reserve(prepared_.weld_.first_copy.size());
   for (const int first : prepared_.weld_.first_copy) welded.push_back(per_input_vertex[static_cast<size_t>(first)]);
-  if (!prepared_.halved_.empty()) welded = refined_copies({{}, prepared_.halved_}, welded);
+  if (prepared_.refinement_.levels() > 0) welded = refined_copies(prepared_.refinement_, welded);
   solver_.set_vertex_axes(welded);
   welded_axes_ = std::move(welded);
 }

@@ -16,6 +16,7 @@
 #include "cubist/mesh.h"
 #include "cubist/options.h"
 #include "cubist/stylizer.h"
+#include "cubist/subdivide.h"
 #include "cubist/weld.h"
 
 namespace cubist {
@@ -71,7 +72,7 @@ private:
   friend class MeshStylizer;
   Weld weld_;                    // its maps; its mesh moved into solved_ or welded_
   TriangleMesh welded_;          // kept only when refined: the solved mesh is the welded one otherwise
-  std::vector<std::vector<std::array<int, 2>>> halved_;  // the refinement's new vertices, per level
+  Refinement refinement_;       // the edges its new vertices halve; its mesh moved into solved_
   TriangleMesh solved_;
   InputSummary summary_;
 };
