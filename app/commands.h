@@ -88,6 +88,10 @@ struct PreviewArgs {
   ViewArgs look;                     // size: the window's
   int frames = 0;                    // close after this many frames (0: when the user closes the window)
   std::string keys;                  // scripted keys, one per frame from the first (see preview.cpp)
+  std::string script;                // input events, one a line (preview_script.h)
+  // The solver options given, as `cubist stylize` arguments, for the command the E key saves:
+  // all but the controls it writes files for.
+  std::vector<std::string> stylize_options;
   std::string screenshot;            // the last frame as a PNG, on closing
   bool iteration_cap_given = false;  // --max-iters on the command line; else no cap
 };

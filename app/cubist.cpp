@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <exception>
 #include <new>
+#include <set>
 #include <string>
 #include <string_view>
 
@@ -192,6 +193,9 @@ CLI::App* add_preview(CLI::App& app, cubist::cli::PreviewArgs& preview) {
       "--keys", preview.keys,
       "Press keys, one per frame from the first, for scripted runs: space n r w f c s h q, + - (lambda), "
       "< > (turn), . (none)");
+  p->add_option("--script", preview.script,
+                "Input events from a file, one a line (move, down, up, drag, wheel, key, wait, screenshot, "
+                "save-controls, save; see cubist preview's H key), then close");
   p->add_option("--screenshot", preview.screenshot,
                 "On closing, copy one last frame out of the window into this PNG");
   add_quiet(p, preview.stylize.quiet);
@@ -238,6 +242,28 @@ struct Commands {
   std::string help_topic;
 };
 
+// The options given to `preview` that `stylize` takes too, as arguments, but for those the
+// saved controls replace (pins, lambda, orientations), the output and the look of --render.
+std::vector<std::string> stylize_arguments(const CLI::App& preview, const CLI::App& stylize) {
+  static const std::set<std::string> replaced = {
+      "--pin", "--lambda-file", "--lambda-colour", "--lambda-attribute", "--lambda-region", "--orientation",
+      "--orientation-axis", "--orientation-file", "--orientation-region", "--output", "--quiet", "--size",
+      "--view", "--shading", "--camera", "--edges", "--help"};
+  std::vector<std::string> arguments;
+  for (const CLI::Option* option : preview.get_options()) {
+    const std::string name = option->get_name();
+    if (option->count() == 0 || option->get_positional() || replaced.count(name) ||
+        !stylize.get_option_no_throw(name))
+      continue;
+    arguments.push_back(name);
+    if (option->get_items_expected_max() == 0) continue;  // a flag
+    std::string value;
+    for (const std::string& part : option->results()) value.append(value.empty() ? "" : ",").append(part);
+    arguments.push_back(value);
+  }
+  return arguments;
+}
+
 int run_command(const CLI::App& app, Commands& args) {
   using namespace cubist::cli;
   const std::string name = app.get_subcommands().front()->get_name();
@@ -249,7 +275,9 @@ int run_command(const CLI::App& app, Commands& args) {
   if (name == "devices") return run_devices();
   if (name == "render") return run_render(args.render);
   if (name == "preview") {
-    args.preview.iteration_cap_given = app.get_subcommand("preview")->get_option("--max-iters")->count() > 0;
+    const CLI::App* preview = app.get_subcommand("preview");
+    args.preview.iteration_cap_given = preview->get_option("--max-iters")->count() > 0;
+    args.preview.stylize_options = stylize_arguments(*preview, *app.get_subcommand("stylize"));
     return run_preview(args.preview);
   }
   return run_help(app, args.help_topic);

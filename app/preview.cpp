@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <climits>
+#include <optional>
 #include <cstdio>
 #include <thread>
 
@@ -23,6 +24,8 @@
 #include <GLFW/glfw3.h>
 
 #include "png_writer.h"
+#include "preview_input.h"
+#include "preview_script.h"
 #include "preview_solver.h"
 #include "render_command.h"
 #include "vulkan_error.h"
@@ -33,11 +36,6 @@ namespace cubist::cli {
 
 #ifdef CUBIST_HAVE_PREVIEW
 namespace {
-
-constexpr const char* kKeyHelp =
-    "cubist preview keys: space pause/run, N one iteration while paused, R restart from the input, "
-    "Up/Down lambda x1.25 or /1.25, Left/Right turn the cube 15 degrees about z, W edges, F flat/smooth, "
-    "C orthographic/perspective, S save the mesh, H this help, Q or Esc close; drag to orbit, scroll to zoom";
 
 // Keys of --keys, one per frame; '.' is a frame without a key.
 int scripted_key(char c) {
@@ -82,100 +80,39 @@ std::string default_save_path(const std::string& input) {
   return input.substr(0, dot) + "_preview" + input.substr(dot);
 }
 
-// The window's keys: the solver's controls go to it, the look changes `view`, S saves the shape
-// shown, Q and Esc close.
-// The window exists before the solver and the shown positions (opening it is what fails
-// usually), so those two are set once they exist, before the first frame polls for keys.
-struct KeyHandler {
-  vk::RenderOptions& view;
-  const MeshFile& mesh;
-  const std::string& save_path;
-  bool quiet;
-  PreviewSolver* solver = nullptr;
-  const Vertices* shown = nullptr;
-  bool closing = false;
-
-  void operator()(int key) {
-    switch (key) {
-      case GLFW_KEY_SPACE:
-        return solver->send(PreviewCommand::toggle_pause);
-      case GLFW_KEY_N:
-        return solver->send(PreviewCommand::step);
-      case GLFW_KEY_R:
-        return solver->send(PreviewCommand::reset);
-      case GLFW_KEY_UP:
-        return solver->send(PreviewCommand::lambda_up);
-      case GLFW_KEY_DOWN:
-        return solver->send(PreviewCommand::lambda_down);
-      case GLFW_KEY_LEFT:
-        return solver->send(PreviewCommand::turn_left);
-      case GLFW_KEY_RIGHT:
-        return solver->send(PreviewCommand::turn_right);
-      case GLFW_KEY_W:
-        view.edges = !view.edges;
-        break;
-      case GLFW_KEY_F:
-        view.shading = view.shading == vk::Shading::flat ? vk::Shading::smooth : vk::Shading::flat;
-        break;
-      case GLFW_KEY_C:
-        view.projection = view.projection == vk::Projection::orthographic ? vk::Projection::perspective
-                                                                          : vk::Projection::orthographic;
-        break;
-      case GLFW_KEY_S:
-        save();
-        break;
-      case GLFW_KEY_H:
-        std::puts(kKeyHelp);
-        break;
-      case GLFW_KEY_Q:
-      case GLFW_KEY_ESCAPE:
-        closing = true;
-        break;
-      default:
-        break;
-    }
-  }
-
-  // Called from inside GLFW's C event loop, which an exception must not cross.
-  void save() const {
-    try {
-      write_mesh(save_path, mesh, *shown);
-      if (!quiet) std::printf("saved %s\n", save_path.c_str());
-    } catch (const std::exception& error) {
-      std::fprintf(stderr, "cubist: error: %s (the preview goes on)\n", error.what());
-    }
-  }
-};
-
 using Clock = std::chrono::steady_clock;
 
 // What the window shows: the newest positions as triangle corners, framed on the input (so that
-// the shape's changes show against it). New positions become new corners at most every four
-// times what that took, so a mesh of millions of faces keeps the window turning smoothly with a
-// shape a little behind.
+// the shape's changes show against it), with the handles' markers and, in the brush mode, the
+// lambda overlay. New positions become new corners at most every four times what that took, so
+// a mesh of millions of faces keeps the window turning smoothly with a shape a little behind.
 class Shown {
 public:
-  Shown(vk::PreviewWindow& window, const MeshFile& mesh)
-      : window_(window), mesh_(mesh), U_(mesh.V), framing_(vk::bounds_of(mesh.V)) {
+  Shown(vk::PreviewWindow& window, const MeshFile& mesh, const PreviewInput& input)
+      : window_(window), mesh_(mesh), input_(input), U_(mesh.V), framing_(vk::bounds_of(mesh.V)) {
     upload();
   }
   const Vertices& positions() const { return U_; }  // the newest taken from the solver
   void take(PreviewSolver& solver) { unshown_ |= solver.take_latest(U_); }
   // True when it uploaded new corners.
   bool update() {
-    if (!unshown_ || Clock::now() - uploaded_ < 4 * upload_cost_) return false;
+    if (revision_ != input_.revision()) unshown_ = true;  // handles and overlay: at once
+    else if (!unshown_ || Clock::now() - uploaded_ < 4 * upload_cost_) return false;
     upload();
     return true;
   }
   void draw(const vk::RenderOptions& view, std::vector<uint8_t>* screenshot = nullptr) {
-    if (screenshot && unshown_) upload();
+    if (screenshot && (unshown_ || revision_ != input_.revision())) upload();
     window_.draw(framing_, view, screenshot);
   }
 
 private:
   void upload() {
     const Clock::time_point start = Clock::now();
-    window_.set_mesh(vk::mesh_corners(U_, mesh_.F));
+    revision_ = input_.revision();
+    std::vector<float> corners = vk::mesh_corners(U_, mesh_.F, input_.paint());
+    vk::append_markers(corners, input_.controls().targets, input_.marker_size());
+    window_.set_mesh(corners);
     uploaded_ = Clock::now();
     upload_cost_ = uploaded_ - start;
     unshown_ = false;
@@ -183,30 +120,94 @@ private:
 
   vk::PreviewWindow& window_;
   const MeshFile& mesh_;
+  const PreviewInput& input_;
   Vertices U_;
   Eigen::AlignedBox3d framing_;
   bool unshown_ = false;  // positions newer than the corners the window has
+  long revision_ = -1;    // of the input's handles and overlay in those corners
   Clock::time_point uploaded_;
   Clock::duration upload_cost_{};
 };
 
-void show_status(vk::PreviewWindow& window, const PreviewStatus& status, const std::string& input,
-                 std::string& title) {
+void show_status(vk::PreviewWindow& window, const PreviewStatus& status, const PreviewInput& input,
+                 const std::string& path, std::string& title) {
   const char* state = status.finished ? "converged" : status.paused ? "paused" : "running";
-  char text[256];
-  std::snprintf(
-      text, sizeof text,
-      "cubist preview: %s | lambda %.3g | turn %+.0f deg | iteration %d | reldV %.2e | %s | H: keys",
-      input.c_str(), status.lambda, status.turn_deg, status.iteration, status.reldV, state);
+  char text[512];
+  std::snprintf(text, sizeof text, "cubist preview: %s | %s | iteration %d | reldV %.2e | %s | H: keys",
+                path.c_str(), input.state().c_str(), status.iteration, status.reldV, state);
   if (title != text) window.set_title(title = text);
 }
 
-// Frames until the window closes (or --frames): a CPU implementation (lavapipe) draws on the
-// cores the solver needs, so 20 frames a second there, 60 on a GPU. A frame whose picture would
-// not change is not drawn at all (but one is, at least every half second, in case the window
-// was uncovered). Returns the frames run.
+void screenshot(Shown& shown, const vk::PreviewWindow& window, const vk::RenderOptions& view,
+                const std::string& path, bool quiet) {
+  std::vector<uint8_t> pixels;
+  shown.draw(view, &pixels);
+  if (pixels.empty()) throw InputError("screenshot: the window has no size to take a picture of");
+  write_png(path, window.width(), window.height(), pixels);
+  if (!quiet) std::printf("wrote %s\n", path.c_str());
+}
+
+// --script's events, one a frame; `wait` holds its frame until the solver has converged on the
+// controls sent last (or is paused).
+class ScriptPlayer {
+public:
+  ScriptPlayer(std::vector<ScriptEvent> events, std::string path) : events_(std::move(events)), path_(std::move(path)) {}
+  bool done() const { return next_ >= events_.size(); }
+
+  void play(PreviewInput& input, PreviewSolver& solver, Shown& shown, vk::PreviewWindow& window,
+            const vk::RenderOptions& view, bool quiet) {
+    if (done()) return;
+    const ScriptEvent& event = events_[next_];
+    const auto failed = [&](const char* what) {
+      throw InputError(path_ + ":" + std::to_string(event.line) + ": " + what + " failed (see above)");
+    };
+    switch (event.kind) {
+      case ScriptEvent::Kind::move:
+        input.move(event.x, event.y);
+        break;
+      case ScriptEvent::Kind::down:
+      case ScriptEvent::Kind::up:
+        input.button(event.code, event.kind == ScriptEvent::Kind::down, event.mods, x_, y_);
+        break;
+      case ScriptEvent::Kind::wheel:
+        input.scroll(event.notches, event.mods);
+        break;
+      case ScriptEvent::Kind::key:
+        input.key(event.code, event.mods);
+        break;
+      case ScriptEvent::Kind::wait: {
+        const PreviewStatus status = solver.status();
+        if (status.controls != input.controls_sent() || !(status.finished || status.paused)) return;
+        shown.take(solver);  // what it published last
+        break;
+      }
+      case ScriptEvent::Kind::screenshot:
+        screenshot(shown, window, view, event.path, quiet);
+        break;
+      case ScriptEvent::Kind::save_controls:
+        if (!input.save_controls(event.path)) failed("save-controls");
+        break;
+      case ScriptEvent::Kind::save:
+        if (!input.save_mesh(event.path)) failed("save");
+        break;
+    }
+    if (event.kind == ScriptEvent::Kind::move) x_ = event.x, y_ = event.y;
+    ++next_;
+  }
+
+private:
+  std::vector<ScriptEvent> events_;
+  std::string path_;
+  size_t next_ = 0;
+  double x_ = 0.0, y_ = 0.0;  // the scripted cursor
+};
+
+// Frames until the window closes (or --frames, or the script's end): a CPU implementation
+// (lavapipe) draws on the cores the solver needs, so 20 frames a second there, 60 on a GPU. A
+// frame whose picture would not change is not drawn at all (but one is, at least every half
+// second, in case the window was uncovered). Returns the frames run.
 int run_frames(const PreviewArgs& args, vk::PreviewWindow& window, PreviewSolver& solver, Shown& shown,
-               vk::RenderOptions& view, KeyHandler& keys) {
+               vk::RenderOptions& view, PreviewInput& input, ScriptPlayer* script) {
   const int rate = window.context().info().real_gpu ? 60 : 20;
   const auto frame_time = std::chrono::microseconds(1000000 / rate);
   vk::RenderOptions drawn = view;
@@ -214,13 +215,16 @@ int run_frames(const PreviewArgs& args, vk::PreviewWindow& window, PreviewSolver
   bool drawn_once = false;
   std::string title;
   int frames = 0;
-  while (!keys.closing && !window.should_close() && (args.frames == 0 || frames < args.frames)) {
+  while (!input.closing() && !window.should_close() && (args.frames == 0 || frames < args.frames) &&
+         !(script && script->done())) {
+    input.set_window_size(window.width(), window.height());
     window.poll();
     if (frames < static_cast<int>(args.keys.size()))
-      if (const int key = scripted_key(args.keys[frames]); key != GLFW_KEY_UNKNOWN) keys(key);
+      if (const int key = scripted_key(args.keys[frames]); key != GLFW_KEY_UNKNOWN) input.key(key, 0);
     shown.take(solver);
+    if (script) script->play(input, solver, shown, window, view, args.stylize.quiet);
     const PreviewStatus status = solver.status();
-    show_status(window, status, args.stylize.input, title);
+    show_status(window, status, input, args.stylize.input, title);
     if (!status.error.empty()) throw InputError("cubist preview: the solver stopped: " + status.error);
     const bool reshaped = shown.update();
     if (reshaped || !(drawn == view) || !drawn_once ||
@@ -238,24 +242,28 @@ int run_frames(const PreviewArgs& args, vk::PreviewWindow& window, PreviewSolver
   return frames;
 }
 
-std::unique_ptr<vk::PreviewWindow> open_window(const PreviewArgs& args, vk::RenderOptions& view,
-                                               KeyHandler& keys) {
-  vk::WindowInput input;
-  input.key = [&keys](int key, int) { keys(key); };
-  input.drag = [&view](double dx, double dy) {
-    view.azimuth_deg -= 0.4 * dx;
-    view.elevation_deg = std::clamp(view.elevation_deg + 0.4 * dy, -89.0, 89.0);
+std::unique_ptr<vk::PreviewWindow> open_window(const PreviewArgs& args, const vk::RenderOptions& view,
+                                               PreviewInput& input) {
+  vk::WindowInput events;
+  events.key = [&input](int key, int mods) { input.key(key, mods); };
+  events.button = [&input](int button, bool pressed, int mods, double x, double y) {
+    input.button(button, pressed, mods, x, y);
   };
-  input.scroll = [&view](double notches) {
-    view.zoom = std::clamp(view.zoom * std::pow(1.1, notches), 0.1, 20.0);
-  };
+  events.move = [&input](double x, double y) { input.move(x, y); };
+  events.scroll = [&input](double notches, int mods) { input.scroll(notches, mods); };
   try {
     return std::make_unique<vk::PreviewWindow>(
         view.width, view.height, "cubist preview",
-        vk::ContextOptions{args.stylize.backend.device, args.stylize.backend.validation}, input);
+        vk::ContextOptions{args.stylize.backend.device, args.stylize.backend.validation}, events);
   } catch (const vk::VulkanUnavailable& why) {
     throw InputError(std::string("cubist preview: ") + why.what());
   }
+}
+
+std::string stem_of(const std::string& path) {
+  const size_t dot = path.find_last_of('.'), slash = path.find_last_of('/');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return path;
+  return path.substr(0, dot);
 }
 
 }  // namespace
@@ -282,30 +290,28 @@ int run_preview(const PreviewArgs& args) {
   for (char c : args.keys)
     if (scripted_key(c) == -2)
       throw InputError(std::string("--keys: unknown key '") + c + "' (use space n r w f c s h q + - < > .)");
+  std::optional<ScriptPlayer> script;
+  if (!args.script.empty()) script.emplace(read_script(args.script), args.script);
   apply_threads(args.stylize.threads);
   const MeshFile mesh = read_mesh(args.stylize.input, {.gltf_mesh = args.stylize.gltf_mesh});
   const BackendChoice backend = choose_backend(args.stylize.backend, mesh.V.rows());
+  const VertexControls given = read_controls(args.stylize, mesh, options);
+  const PreviewControls start = initial_controls(given, mesh.V.rows(), options.lambda);
 
-  KeyHandler keys{view, mesh, save_path, args.stylize.quiet};
-  const std::unique_ptr<vk::PreviewWindow> window = open_window(args, view, keys);
+  PreviewInputSettings settings{save_path,        stem_of(save_path) + "_controls", args.stylize.quiet,
+                                args.stylize_options, given.axes, options.style.axes, options.lambda};
+  PreviewInput input(view, mesh, vk::bounds_of(mesh.V), std::move(settings), start);
+  const std::unique_ptr<vk::PreviewWindow> window = open_window(args, view, input);
   if (!args.stylize.quiet) {
     if (!backend.note.empty()) std::fprintf(stderr, "cubist: note: %s\n", backend.note.c_str());
-    std::printf("%s\n", kKeyHelp);
+    std::printf("%s\n", kPreviewHelp);
   }
-  Shown shown(*window, mesh);
-  PreviewSolver solver(args, mesh, options, backend);  // stopped and joined on every way out
-  keys.solver = &solver;
-  keys.shown = &shown.positions();
-  const int frames = run_frames(args, *window, solver, shown, view, keys);
+  PreviewSolver solver(args, mesh, options, backend, given, start);  // stopped and joined on every way out
+  Shown shown(*window, mesh, input);
+  input.attach(solver, shown.positions());
+  const int frames = run_frames(args, *window, solver, shown, view, input, script ? &*script : nullptr);
   const int iterations = solver.status().iteration;
-  if (!args.screenshot.empty()) {
-    // One more frame, copied out of the swapchain image on its way to the screen.
-    std::vector<uint8_t> pixels;
-    shown.draw(view, &pixels);
-    if (pixels.empty()) throw InputError("--screenshot: the window has no size to take a picture of");
-    write_png(args.screenshot, window->width(), window->height(), pixels);
-    if (!args.stylize.quiet) std::printf("wrote %s\n", args.screenshot.c_str());
-  }
+  if (!args.screenshot.empty()) screenshot(shown, *window, view, args.screenshot, args.stylize.quiet);
   if (!args.stylize.quiet) std::printf("closed after %d frames and %d iterations\n", frames, iterations);
   if (const int errors = window->context().validation_errors() + backend.validation_errors(); errors > 0)
     throw InternalError(std::to_string(errors) + " Vulkan validation errors (see above)");

@@ -1,20 +1,18 @@
 #include "preview_solver.h"
 
 #include <memory>
-#include <numbers>
-
-#include <Eigen/Geometry>
+#include <optional>
 
 #include "stylize_inputs.h"
 
 namespace cubist::cli {
 
 PreviewSolver::PreviewSolver(const PreviewArgs& args, const MeshFile& mesh, const StylizeOptions& options,
-                             const BackendChoice& backend)
-    : args_(args), mesh_(mesh), options_(options), backend_(backend) {
+                             const BackendChoice& backend, const VertexControls& given,
+                             const PreviewControls& controls)
+    : args_(args), mesh_(mesh), options_(options), backend_(backend), given_(given), controls_(controls) {
   thread_ = std::thread([this] { run(); });
 }
-
 PreviewSolver::~PreviewSolver() {
   {
     std::lock_guard lock(mutex_);
@@ -30,6 +28,17 @@ void PreviewSolver::send(PreviewCommand command) {
     commands_.push_back(command);
   }
   wake_.notify_one();
+}
+
+long PreviewSolver::set_controls(const PreviewControls& controls) {
+  long number = 0;
+  {
+    std::lock_guard lock(mutex_);
+    controls_ = controls;
+    number = ++controls_sent_;
+  }
+  wake_.notify_one();
+  return number;
 }
 
 bool PreviewSolver::take_latest(Vertices& U) {
@@ -55,23 +64,20 @@ void PreviewSolver::publish(Vertices U, int iteration, double reldV) {
 
 namespace {
 
-// The solver thread's own state: the input prepared once, its controls as read once, and what
-// the keys changed of them.
+// The solver thread's own state: the input prepared once, and the controls it runs with.
 class Session {
 public:
   Session(const PreviewArgs& args, const MeshFile& mesh, const StylizeOptions& options,
-          const BackendChoice& backend)
+          const BackendChoice& backend, const VertexControls& given, const PreviewControls& controls)
       : args_(args.stylize),
         options_(options),
         backend_(backend),
-        vertices_(mesh.V.rows()),
+        given_(given),
         prepared_(prepare_input(args.stylize, mesh)),
-        controls_(read_controls(args.stylize, mesh, options)),
+        controls_(controls),
         stylizer_(fresh_stylizer()) {}
 
   MeshStylizer& stylizer() { return *stylizer_; }
-  double lambda() const { return scale_ * options_.lambda; }
-  double turn_deg() const { return turn_deg_; }
   bool paused = false;
   int steps = 0;  // single steps asked for while paused
 
@@ -85,79 +91,69 @@ public:
         break;
       case PreviewCommand::reset:
         stylizer_ = fresh_stylizer();
-        if (scale_ != 1.0) apply_lambda();
-        if (turn_deg_ != 0.0) apply_turn();
-        break;
-      case PreviewCommand::lambda_up:
-        scale_ *= 1.25, apply_lambda();
-        break;
-      case PreviewCommand::lambda_down:
-        scale_ /= 1.25, apply_lambda();
-        break;
-      case PreviewCommand::turn_left:
-        turn_deg_ -= 15.0, apply_turn();
-        break;
-      case PreviewCommand::turn_right:
-        turn_deg_ += 15.0, apply_turn();
         break;
     }
   }
 
+  // Only what changed, so that moving a handle moves the pins' targets without refactoring.
+  void apply(const PreviewControls& controls) {
+    if (controls.handles != controls_.handles)
+      stylizer_->set_pins(controls.handles, controls.targets);
+    else if (!(controls.targets == controls_.targets))
+      stylizer_->set_pin_targets(controls.targets);
+    if (!(controls.lambda == controls_.lambda)) stylizer_->set_lambda(controls.lambda);
+    if (!(controls.turn == controls_.turn))
+      stylizer_->set_vertex_axes(controls.vertex_controls(given_.axes, options_.style.axes).axes);
+    controls_ = controls;
+  }
+
 private:
   std::unique_ptr<MeshStylizer> fresh_stylizer() const {
-    return std::make_unique<MeshStylizer>(input_stylizer(args_, prepared_, options_, controls_, backend_.factory));
-  }
-  void apply_lambda() {
-    if (controls_.lambda)
-      stylizer_->set_lambda(Eigen::VectorXd(scale_ * *controls_.lambda));
-    else
-      stylizer_->set_lambda(scale_ * options_.lambda);
-  }
-  void apply_turn() {
-    const Eigen::Matrix3d turn =
-        Eigen::AngleAxisd(turn_deg_ * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    std::vector<Eigen::Matrix3d> axes =
-        controls_.axes.empty() ? std::vector<Eigen::Matrix3d>(vertices_, options_.style.axes)
-                               : controls_.axes;
-    for (Eigen::Matrix3d& A : axes) A = turn * A;
-    stylizer_->set_vertex_axes(axes);
+    return std::make_unique<MeshStylizer>(input_stylizer(args_, prepared_, options_,
+                                                         controls_.vertex_controls(given_.axes, options_.style.axes),
+                                                         backend_.factory));
   }
 
   const StylizeArgs& args_;
   const StylizeOptions& options_;
   const BackendChoice& backend_;
-  const Eigen::Index vertices_;   // of the input
-  const PreparedMesh prepared_;   // copied into each fresh solver
-  const StylizeControls controls_;  // files read once
+  const VertexControls& given_;
+  const PreparedMesh prepared_;  // copied into each fresh solver
+  PreviewControls controls_;     // what the solver runs with
   std::unique_ptr<MeshStylizer> stylizer_;
-  double scale_ = 1.0, turn_deg_ = 0.0;
 };
 
 }  // namespace
 
 void PreviewSolver::run() {
   try {
-    Session session(args_, mesh_, options_, backend_);
+    Session session(args_, mesh_, options_, backend_, given_, controls_);
+    long controls_taken = 0;
     for (;;) {
       std::deque<PreviewCommand> todo;
+      std::optional<PreviewControls> controls;
       {
         std::unique_lock lock(mutex_);
         const Stylizer& s = session.stylizer().solver();
         status_.paused = session.paused;
         status_.finished = s.finished();
         wake_.wait(lock, [&] {
-          return quit_ || !commands_.empty() || (!s.finished() && (!session.paused || session.steps > 0));
+          return quit_ || !commands_.empty() || controls_sent_ != controls_taken ||
+                 (!s.finished() && (!session.paused || session.steps > 0));
         });
         if (quit_) return;
         todo.swap(commands_);
+        if (controls_sent_ != controls_taken) controls = controls_, controls_taken = controls_sent_;
       }
+      if (controls) session.apply(*controls);
       for (PreviewCommand c : todo) session.apply(c);
-      {
-        std::lock_guard lock(mutex_);
-        status_.lambda = session.lambda();
-        status_.turn_deg = session.turn_deg();
-      }
       MeshStylizer& stylizer = session.stylizer();
+      {
+        // With the stopping state of the new controls, so that "converged" never speaks of old ones.
+        std::lock_guard lock(mutex_);
+        status_.controls = controls_taken;
+        status_.finished = stylizer.finished();
+      }
       if (!todo.empty() && stylizer.solver().iterations() == 0)  // a restart shows at once
         publish(stylizer.positions(), 0, 0.0);
       if (stylizer.finished() || (session.paused && session.steps == 0)) continue;

@@ -12,31 +12,37 @@
 
 #include "backend_choice.h"
 #include "commands.h"
+#include "preview_controls.h"
 #include "cubist/mesh_io.h"
 #include "cubist/stylizer.h"
 
 namespace cubist::cli {
 
-enum class PreviewCommand { toggle_pause, step, reset, lambda_up, lambda_down, turn_left, turn_right };
+enum class PreviewCommand { toggle_pause, step, reset };
 
 // What the window shows of the solver in its title.
 struct PreviewStatus {
   int iteration = 0;
-  double reldV = 0.0, lambda = 0.0, turn_deg = 0.0;
+  double reldV = 0.0;
   bool paused = false, finished = false;
+  long controls = 0;  // the number of the last set_controls the solver runs with
   std::string error;  // what stopped the solver, if anything did
 };
 
 class PreviewSolver {
 public:
   // Starts the thread; everything passed in must outlive the PreviewSolver.
+  // `given`: the controls of the command line, whose orientations the turn applies to.
   PreviewSolver(const PreviewArgs& args, const MeshFile& mesh, const StylizeOptions& options,
-                const BackendChoice& backend);
+                const BackendChoice& backend, const VertexControls& given, const PreviewControls& controls);
   ~PreviewSolver();  // stops the thread after its current iteration and joins it
   PreviewSolver(const PreviewSolver&) = delete;
   PreviewSolver& operator=(const PreviewSolver&) = delete;
 
   void send(PreviewCommand command);
+  // The controls for the following iterations, warm-started from the current shape; returns
+  // their number, which status().controls reaches once the solver runs with them.
+  long set_controls(const PreviewControls& controls);
   // Swaps the newest positions (in the input's vertex order) into U when there are any since
   // the last call: no copy under the lock.
   bool take_latest(Vertices& U);
@@ -50,9 +56,12 @@ private:
   const MeshFile& mesh_;
   const StylizeOptions& options_;
   const BackendChoice& backend_;
+  const VertexControls& given_;
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<PreviewCommand> commands_;
+  PreviewControls controls_;  // the newest set, taken by the solver when controls_sent_ moves
+  long controls_sent_ = 0;
   bool quit_ = false;
   Vertices latest_;
   bool fresh_ = false;

@@ -20,6 +20,11 @@ add_executable(cubist
   app/render_command.cpp
   app/preview.cpp
   app/preview_solver.cpp
+  app/preview_controls.cpp
+  # The window's input, only where there is a window (GLFW's key and button codes).
+  $<$<TARGET_EXISTS:cubist_preview>:app/preview_input.cpp>
+  app/preview_picking.cpp
+  $<$<TARGET_EXISTS:cubist_preview>:app/preview_script.cpp>
 )
 target_link_libraries(cubist PRIVATE cubist_internal CLI11::CLI11 nlohmann_json::nlohmann_json PNG::PNG
                       cubist_warnings $<$<BOOL:${CUBIST_VULKAN}>:cubist_render>

@@ -5,10 +5,12 @@
 // normal per triangle without an attribute, so faces show as facets, which is what a cubified
 // shape is about. Smooth shading takes the interpolated vertex normal. Both sides are lit, so
 // open meshes read too. Edges: dark where a barycentric coordinate nears 0, about a pixel wide
-// at any distance (fwidth).
+// at any distance (fwidth). Paint (the preview's overlays): below 0 none, 0 .. 1 a ramp from
+// blue (round) to orange (cubic) for the painted lambda, above 1 a marker's red.
 layout(location = 0) in vec3 world;
 layout(location = 1) in vec3 vertex_normal;
 layout(location = 2) in vec3 corner;
+layout(location = 3) in float paint;
 layout(location = 0) out vec4 colour;
 layout(push_constant) uniform Push {
   MeshPush mesh;
@@ -20,6 +22,10 @@ void main() {
                                                                         : normalize(flat_normal);
   float diffuse = abs(dot(n, normalize(push.mesh.light.xyz)));
   vec3 base = vec3(0.80, 0.78, 0.72);
+  if (paint > 1.5)
+    base = vec3(0.85, 0.10, 0.10);
+  else if (paint >= 0.0)
+    base = mix(vec3(0.25, 0.45, 0.85), vec3(0.95, 0.55, 0.15), paint);
   vec3 shaded = base * (0.25 + 0.75 * diffuse);
   if (push.mesh.flags.y == 1u) {
     vec3 width = fwidth(corner);

@@ -29,7 +29,15 @@ Eigen::AlignedBox3d bounds_of(const Vertices& V) {
   return Eigen::AlignedBox3d(V.colwise().minCoeff().transpose(), V.colwise().maxCoeff().transpose());
 }
 
-MeshPush mesh_push(const Eigen::AlignedBox3d& framing, const RenderOptions& o) {
+namespace {
+// The camera's parts: the mesh's up axis turned onto z, then the view and the projection.
+struct Camera {
+  Eigen::Matrix3d to_z_up;
+  Eigen::Vector3d dir, up, right;  // toward the camera, and the view's axes (z up)
+  Eigen::Matrix4d view_projection;  // of the mesh's own frame
+};
+
+Camera camera(const Eigen::AlignedBox3d& framing, const RenderOptions& o) {
   // The camera is set up with z up; `to_z_up` turns the meshes' own up axis onto z first (a
   // proper rotation: y up takes the front, +z, to -y, where the default azimuth looks from).
   Eigen::Matrix3d to_z_up = Eigen::Matrix3d::Identity();
@@ -75,7 +83,17 @@ MeshPush mesh_push(const Eigen::AlignedBox3d& framing, const RenderOptions& o) {
   }
   Eigen::Matrix4d turn = Eigen::Matrix4d::Identity();
   turn.topLeftCorner<3, 3>() = to_z_up;
-  const Eigen::Matrix4f vp = (projection * view * turn).cast<float>();
+  return {to_z_up, dir, up, right, projection * view * turn};
+}
+}  // namespace
+
+Eigen::Matrix4d view_projection(const Eigen::AlignedBox3d& framing, const RenderOptions& options) {
+  return camera(framing, options).view_projection;
+}
+
+MeshPush mesh_push(const Eigen::AlignedBox3d& framing, const RenderOptions& o) {
+  const auto [to_z_up, dir, up, right, view_projection] = camera(framing, o);
+  const Eigen::Matrix4f vp = view_projection.cast<float>();
   MeshPush push{};
   std::memcpy(push.view_projection.m, vp.data(), sizeof push.view_projection.m);  // column-major
   const Eigen::Vector3d light = to_z_up.transpose() * (dir + 0.5 * up + 0.3 * right).normalized();  // world
@@ -86,18 +104,36 @@ MeshPush mesh_push(const Eigen::AlignedBox3d& framing, const RenderOptions& o) {
   return push;
 }
 
-std::vector<float> mesh_corners(const Vertices& V, const Faces& F) {
+std::vector<float> mesh_corners(const Vertices& V, const Faces& F, const Eigen::VectorXf& paint) {
   const Vertices N = area_weighted_vertex_normals(V, F);
   std::vector<float> corners(kFloatsPerCorner * 3 * static_cast<size_t>(F.rows()));
   float* out = corners.data();
+  const bool painted = paint.size() == V.rows();
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     for (int k = 0; k < 3; ++k) {
       const int v = F(f, k);
       for (int c = 0; c < 3; ++c) *out++ = static_cast<float>(V(v, c));
       for (int c = 0; c < 3; ++c) *out++ = static_cast<float>(N(v, c));
       for (int c = 0; c < 3; ++c) *out++ = c == k ? 1.0f : 0.0f;
+      *out++ = painted ? std::clamp(paint(v), 0.0f, 1.0f) : kUnpainted;
     }
   return corners;
+}
+
+void append_markers(std::vector<float>& corners, const Vertices& centres, double size) {
+  // An octahedron each: six tips, eight faces, drawn flat (no vertex normal).
+  static constexpr int tips[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  static constexpr int faces[8][3] = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4},
+                                      {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+  corners.reserve(corners.size() + kFloatsPerCorner * 24 * static_cast<size_t>(centres.rows()));
+  for (Eigen::Index m = 0; m < centres.rows(); ++m)
+    for (const auto& face : faces)
+      for (int k = 0; k < 3; ++k) {
+        for (int c = 0; c < 3; ++c) corners.push_back(static_cast<float>(centres(m, c) + size * tips[face[k]][c]));
+        for (int c = 0; c < 3; ++c) corners.push_back(0.0f);
+        for (int c = 0; c < 3; ++c) corners.push_back(c == k ? 1.0f : 0.0f);
+        corners.push_back(kMarkerPaint);
+      }
 }
 
 AttachmentImage::AttachmentImage(const Context& c, VkExtent2D extent, VkFormat format,
@@ -217,14 +253,15 @@ void MeshPipeline::create_pipeline() {
   stages[1].pName = "main";
   const VkVertexInputBindingDescription binding{0, kFloatsPerCorner * sizeof(float),
                                                 VK_VERTEX_INPUT_RATE_VERTEX};
-  const VkVertexInputAttributeDescription attributes[3] = {
+  const VkVertexInputAttributeDescription attributes[4] = {
       {0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0},
       {1, 0, VK_FORMAT_R32G32B32_SFLOAT, 3 * sizeof(float)},
-      {2, 0, VK_FORMAT_R32G32B32_SFLOAT, 6 * sizeof(float)}};
+      {2, 0, VK_FORMAT_R32G32B32_SFLOAT, 6 * sizeof(float)},
+      {3, 0, VK_FORMAT_R32_SFLOAT, 9 * sizeof(float)}};
   VkPipelineVertexInputStateCreateInfo input{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
   input.vertexBindingDescriptionCount = 1;
   input.pVertexBindingDescriptions = &binding;
-  input.vertexAttributeDescriptionCount = 3;
+  input.vertexAttributeDescriptionCount = 4;
   input.pVertexAttributeDescriptions = attributes;
   VkPipelineInputAssemblyStateCreateInfo assembly{
       VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};

@@ -40,10 +40,19 @@ Eigen::AlignedBox3d bounds_of(const Vertices& V);
 // Vulkan's clip space (y down, depth 0..1).
 MeshPush mesh_push(const Eigen::AlignedBox3d& framing, const RenderOptions& options);
 
-// What the pipeline draws: per triangle corner, position, area-weighted vertex normal and
-// barycentric coordinate.
-inline constexpr uint32_t kFloatsPerCorner = 9;
-std::vector<float> mesh_corners(const Vertices& V, const Faces& F);
+// The camera of mesh_push in double precision, from the mesh's own frame to clip space, for
+// turning a pixel back into a ray (the preview's picking).
+Eigen::Matrix4d view_projection(const Eigen::AlignedBox3d& framing, const RenderOptions& options);
+
+// What the pipeline draws: per triangle corner, position, area-weighted vertex normal,
+// barycentric coordinate and paint: a value 0 .. 1 drawn as a colour ramp (the preview's
+// lambda overlay), kUnpainted for the plain surface or kMarkerPaint for a marker.
+inline constexpr uint32_t kFloatsPerCorner = 10;
+inline constexpr float kUnpainted = -1.0f, kMarkerPaint = 2.0f;
+// `paint`: one value per vertex of V, or empty for none.
+std::vector<float> mesh_corners(const Vertices& V, const Faces& F, const Eigen::VectorXf& paint = {});
+// A small octahedron of `size` (half its width) at each row of `centres`, drawn in the marker colour.
+void append_markers(std::vector<float>& corners, const Vertices& centres, double size);
 
 // A colour and depth render pass cleared to white, and the mesh pipeline in it.
 class MeshPipeline {

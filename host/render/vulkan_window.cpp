@@ -74,6 +74,17 @@ PreviewWindow::~PreviewWindow() {
   if (context_) vkDeviceWaitIdle(context_->device());
 }
 
+// The cursor in framebuffer pixels (GLFW reports screen coordinates, which differ on HiDPI).
+void PreviewWindow::cursor(double& x, double& y) const {
+  int window_w = 0, window_h = 0;
+  glfwGetWindowSize(window_.get(), &window_w, &window_h);
+  glfwGetCursorPos(window_.get(), &x, &y);
+  if (window_w > 0 && window_h > 0 && extent_.width > 0) {
+    x *= static_cast<double>(extent_.width) / window_w;
+    y *= static_cast<double>(extent_.height) / window_h;
+  }
+}
+
 void PreviewWindow::listen() {
   GLFWwindow* window = window_.get();
   glfwSetWindowUserPointer(window, this);
@@ -81,20 +92,28 @@ void PreviewWindow::listen() {
     if ((action == GLFW_PRESS || action == GLFW_REPEAT) && owner(w).input_.key)
       owner(w).input_.key(key, mods);
   });
-  glfwSetMouseButtonCallback(window, [](GLFWwindow* w, int button, int action, int) {
-    if (button != GLFW_MOUSE_BUTTON_LEFT) return;
-    PreviewWindow& self = owner(w);
-    self.dragging_ = action == GLFW_PRESS;
-    glfwGetCursorPos(w, &self.last_x_, &self.last_y_);
+  glfwSetMouseButtonCallback(window, [](GLFWwindow* w, int button, int action, int mods) {
+    const PreviewWindow& self = owner(w);
+    if (!self.input_.button) return;
+    double x = 0, y = 0;
+    self.cursor(x, y);
+    self.input_.button(button, action == GLFW_PRESS, mods, x, y);
   });
-  glfwSetCursorPosCallback(window, [](GLFWwindow* w, double x, double y) {
-    PreviewWindow& self = owner(w);
-    if (self.dragging_ && self.input_.drag) self.input_.drag(x - self.last_x_, y - self.last_y_);
-    self.last_x_ = x;
-    self.last_y_ = y;
+  glfwSetCursorPosCallback(window, [](GLFWwindow* w, double, double) {
+    const PreviewWindow& self = owner(w);
+    if (!self.input_.move) return;
+    double x = 0, y = 0;
+    self.cursor(x, y);
+    self.input_.move(x, y);
   });
   glfwSetScrollCallback(window, [](GLFWwindow* w, double, double notches) {
-    if (owner(w).input_.scroll) owner(w).input_.scroll(notches);
+    if (!owner(w).input_.scroll) return;
+    int mods = 0;
+    if (glfwGetKey(w, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS || glfwGetKey(w, GLFW_KEY_RIGHT_SHIFT) == GLFW_PRESS)
+      mods |= GLFW_MOD_SHIFT;
+    if (glfwGetKey(w, GLFW_KEY_LEFT_CONTROL) == GLFW_PRESS || glfwGetKey(w, GLFW_KEY_RIGHT_CONTROL) == GLFW_PRESS)
+      mods |= GLFW_MOD_CONTROL;
+    owner(w).input_.scroll(notches, mods);
   });
 }
 

@@ -16,11 +16,13 @@ struct GLFWwindow;
 
 namespace cubist::vk {
 
-// Input as the preview reads it: keys by GLFW key code, drags in pixels, scroll in notches.
+// Input as the preview reads it, as GLFW gives it: keys and buttons by GLFW code with GLFW_MOD_*
+// bits, the cursor in framebuffer pixels from the top left, the wheel in notches.
 struct WindowInput {
   std::function<void(int key, int mods)> key;
-  std::function<void(double dx, double dy)> drag;  // with the left button held
-  std::function<void(double notches)> scroll;
+  std::function<void(int button, bool pressed, int mods, double x, double y)> button;
+  std::function<void(double x, double y)> move;
+  std::function<void(double notches, int mods)> scroll;
 };
 
 class PreviewWindow {
@@ -53,6 +55,7 @@ public:
 
 private:
   void listen();  // the input callbacks
+  void cursor(double& x, double& y) const;
   VkSurfaceFormatKHR surface_format() const;
   void create_swapchain();
   void destroy_swapchain();
@@ -73,8 +76,6 @@ private:
   GlfwSession glfw_;
   std::unique_ptr<GLFWwindow, WindowDeleter> window_;
   WindowInput input_;
-  double last_x_ = 0.0, last_y_ = 0.0;
-  bool dragging_ = false;
   std::unique_ptr<Context> context_;
   Surface surface_;
   VkSurfaceFormatKHR format_{};
