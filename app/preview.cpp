@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <climits>
 #include <optional>
 #include <cstdio>
 #include <thread>
@@ -278,8 +277,9 @@ int run_preview(const PreviewArgs& args) {
 #else
   StylizeOptions options = stylize_options(args.stylize);
   // The preview runs until reldV says done, and on again after every change: no iteration cap
-  // unless one was asked for.
-  if (!args.iteration_cap_given) options.max_iterations = INT_MAX;
+  // unless one was asked for (but the most --max-iters takes, so the saved command can say it).
+  constexpr int kNoCap = 1'000'000'000;
+  if (!args.iteration_cap_given) options.max_iterations = kNoCap;
   ViewArgs look = args.look;
   look.up_axis = options.up_axis;
   vk::RenderOptions view = render_options(look);
@@ -300,6 +300,9 @@ int run_preview(const PreviewArgs& args) {
 
   PreviewInputSettings settings{save_path,        stem_of(save_path) + "_controls", args.stylize.quiet,
                                 args.stylize_options, given.axes, options.style.axes, options.lambda};
+  // The saved command solves as the preview does after R, to the same bits: with its iteration cap.
+  if (!args.iteration_cap_given)
+    settings.command_options.insert(settings.command_options.end(), {"--max-iters", std::to_string(kNoCap)});
   PreviewInput input(view, mesh, vk::bounds_of(mesh.V), std::move(settings), start);
   const std::unique_ptr<vk::PreviewWindow> window = open_window(args, view, input);
   if (!args.stylize.quiet) {

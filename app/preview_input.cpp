@@ -71,7 +71,9 @@ double PreviewInput::max_lambda() const { return std::max(1.0, 4.0 * settings_.l
 
 Eigen::VectorXf PreviewInput::paint() const {
   if (!brush_) return {};
-  return (controls_.lambda / max_lambda()).cast<float>();
+  // The options' lambda in the middle of the ramp (the plain colour), its double at the cubic end.
+  const double top = settings_.lambda > 0.0 ? 2.0 * settings_.lambda : 1.0;
+  return (controls_.lambda / top).cast<float>();
 }
 
 std::string PreviewInput::state() const {

@@ -49,7 +49,7 @@ public:
   const PreviewControls& controls() const { return controls_; }
   // Per vertex, the lambda overlay's colour ramp (0 .. 1); empty outside the brush mode.
   Eigen::VectorXf paint() const;
-  double marker_size() const { return 0.012 * diagonal_; }
+  double marker_size() const { return 0.025 * diagonal_; }
   std::string state() const;  // for the title: mode, lambda under the cursor, radius, handles
 
   // Both print what they wrote, or the error; false on an error (the preview goes on).
