@@ -89,6 +89,7 @@ struct PreviewArgs {
   int frames = 0;                    // close after this many frames (0: when the user closes the window)
   std::string keys;                  // scripted keys, one per frame from the first (see preview.cpp)
   std::string script;                // input events, one a line (preview_script.h)
+  std::string timing;                // where the control changes' and frames' times go (preview_timeline.h)
   // The solver options given, as `cubist stylize` arguments, for the command the E key saves:
   // all but the controls it writes files for.
   std::vector<std::string> stylize_options;

@@ -196,6 +196,9 @@ CLI::App* add_preview(CLI::App& app, cubist::cli::PreviewArgs& preview) {
   p->add_option("--script", preview.script,
                 "Input events from a file, one a line (move, down, up, drag, wheel, key, wait, screenshot, "
                 "save-controls, save; see cubist preview's H key), then close");
+  p->add_option("--timing", preview.timing,
+                "On closing, write when each control change was sent, solved and shown and each frame drawn "
+                "(JSON lines, for tools/preview_bench.py)");
   p->add_option("--screenshot", preview.screenshot,
                 "On closing, copy one last frame out of the window into this PNG");
   add_quiet(p, preview.stylize.quiet);

@@ -25,6 +25,7 @@
 #include "png_writer.h"
 #include "preview_input.h"
 #include "preview_script.h"
+#include "preview_shown.h"
 #include "preview_solver.h"
 #include "render_command.h"
 #include "vulkan_error.h"
@@ -80,53 +81,6 @@ std::string default_save_path(const std::string& input) {
 }
 
 using Clock = std::chrono::steady_clock;
-
-// What the window shows: the newest positions as triangle corners, framed on the input (so that
-// the shape's changes show against it), with the handles' markers and, in the brush mode, the
-// lambda overlay. New positions become new corners at most every four times what that took, so
-// a mesh of millions of faces keeps the window turning smoothly with a shape a little behind.
-class Shown {
-public:
-  Shown(vk::PreviewWindow& window, const MeshFile& mesh, const PreviewInput& input)
-      : window_(window), mesh_(mesh), input_(input), U_(mesh.V), framing_(vk::bounds_of(mesh.V)) {
-    upload();
-  }
-  const Vertices& positions() const { return U_; }  // the newest taken from the solver
-  void take(PreviewSolver& solver) { unshown_ |= solver.take_latest(U_); }
-  // True when it uploaded new corners.
-  bool update() {
-    if (revision_ != input_.revision()) unshown_ = true;  // handles and overlay: at once
-    else if (!unshown_ || Clock::now() - uploaded_ < 4 * upload_cost_) return false;
-    upload();
-    return true;
-  }
-  void draw(const vk::RenderOptions& view, std::vector<uint8_t>* screenshot = nullptr) {
-    if (screenshot && (unshown_ || revision_ != input_.revision())) upload();
-    window_.draw(framing_, view, screenshot);
-  }
-
-private:
-  void upload() {
-    const Clock::time_point start = Clock::now();
-    revision_ = input_.revision();
-    std::vector<float> corners = vk::mesh_corners(U_, mesh_.F, input_.paint());
-    vk::append_markers(corners, input_.controls().targets, input_.marker_size());
-    window_.set_mesh(corners);
-    uploaded_ = Clock::now();
-    upload_cost_ = uploaded_ - start;
-    unshown_ = false;
-  }
-
-  vk::PreviewWindow& window_;
-  const MeshFile& mesh_;
-  const PreviewInput& input_;
-  Vertices U_;
-  Eigen::AlignedBox3d framing_;
-  bool unshown_ = false;  // positions newer than the corners the window has
-  long revision_ = -1;    // of the input's handles and overlay in those corners
-  Clock::time_point uploaded_;
-  Clock::duration upload_cost_{};
-};
 
 void show_status(vk::PreviewWindow& window, const PreviewStatus& status, const PreviewInput& input,
                  const std::string& path, std::string& title) {
@@ -225,7 +179,9 @@ int run_frames(const PreviewArgs& args, vk::PreviewWindow& window, PreviewSolver
     const PreviewStatus status = solver.status();
     show_status(window, status, input, args.stylize.input, title);
     if (!status.error.empty()) throw InputError("cubist preview: the solver stopped: " + status.error);
-    const bool reshaped = shown.update();
+    // Anything moving: the drawn shape may be the display level's (preview_shown.h).
+    const bool moving = input.dragging() || !(drawn == view) || (!status.finished && !status.paused);
+    const bool reshaped = shown.update(moving);
     if (reshaped || !(drawn == view) || !drawn_once ||
         Clock::now() - last_draw > std::chrono::milliseconds(500)) {
       shown.draw(view);
@@ -309,13 +265,17 @@ int run_preview(const PreviewArgs& args) {
     if (!backend.note.empty()) std::fprintf(stderr, "cubist: note: %s\n", backend.note.c_str());
     std::printf("%s\n", kPreviewHelp);
   }
-  PreviewSolver solver(args, mesh, options, backend, given, start);  // stopped and joined on every way out
-  Shown shown(*window, mesh, input);
+  std::optional<PreviewTimeline> timeline;
+  if (!args.timing.empty()) timeline.emplace();
+  PreviewTimeline* const timing = timeline ? &*timeline : nullptr;
+  PreviewSolver solver(args, mesh, options, backend, given, start, timing);  // stopped and joined on every way out
+  Shown shown(*window, mesh, input, timing);
   input.attach(solver, shown.positions());
   const int frames = run_frames(args, *window, solver, shown, view, input, script ? &*script : nullptr);
   const int iterations = solver.status().iteration;
   if (!args.screenshot.empty()) screenshot(shown, *window, view, args.screenshot, args.stylize.quiet);
   if (!args.stylize.quiet) std::printf("closed after %d frames and %d iterations\n", frames, iterations);
+  if (timeline) timeline->write(args.timing);
   if (const int errors = window->context().validation_errors() + backend.validation_errors(); errors > 0)
     throw InternalError(std::to_string(errors) + " Vulkan validation errors (see above)");
   return 0;

@@ -43,6 +43,7 @@ public:
   void scroll(double notches, int mods);
 
   bool closing() const { return closing_; }
+  bool dragging() const { return drag_ != Drag::none; }
   // Changes whenever what is drawn besides the shape changes (handles, overlay).
   long revision() const { return revision_; }
   long controls_sent() const { return sent_; }

@@ -9,8 +9,14 @@ namespace cubist::cli {
 
 PreviewSolver::PreviewSolver(const PreviewArgs& args, const MeshFile& mesh, const StylizeOptions& options,
                              const BackendChoice& backend, const VertexControls& given,
-                             const PreviewControls& controls)
-    : args_(args), mesh_(mesh), options_(options), backend_(backend), given_(given), controls_(controls) {
+                             const PreviewControls& controls, PreviewTimeline* timeline)
+    : args_(args),
+      mesh_(mesh),
+      options_(options),
+      backend_(backend),
+      given_(given),
+      timeline_(timeline),
+      controls_(controls) {
   thread_ = std::thread([this] { run(); });
 }
 PreviewSolver::~PreviewSolver() {
@@ -37,13 +43,15 @@ long PreviewSolver::set_controls(const PreviewControls& controls) {
     controls_ = controls;
     number = ++controls_sent_;
   }
+  if (timeline_) timeline_->record("sent", number);
   wake_.notify_one();
   return number;
 }
 
-bool PreviewSolver::take_latest(Vertices& U) {
+bool PreviewSolver::take_latest(Vertices& U, long* controls) {
   std::lock_guard lock(mutex_);
   if (!fresh_) return false;
+  if (controls) *controls = latest_controls_;
   std::swap(U, latest_);  // the solver overwrites the slot next
   fresh_ = false;
   return true;
@@ -54,8 +62,10 @@ PreviewStatus PreviewSolver::status() const {
   return status_;
 }
 
-void PreviewSolver::publish(Vertices U, int iteration, double reldV) {
+void PreviewSolver::publish(Vertices U, int iteration, double reldV, long controls) {
+  if (timeline_) timeline_->record("solved", controls, iteration);
   std::lock_guard lock(mutex_);
+  latest_controls_ = controls;
   latest_ = std::move(U);
   fresh_ = true;
   status_.iteration = iteration;
@@ -155,11 +165,12 @@ void PreviewSolver::run() {
         status_.finished = stylizer.finished();
       }
       if (!todo.empty() && stylizer.solver().iterations() == 0)  // a restart shows at once
-        publish(stylizer.positions(), 0, 0.0);
+        publish(stylizer.positions(), 0, 0.0, controls_taken);
       if (stylizer.finished() || (session.paused && session.steps == 0)) continue;
       if (session.paused) --session.steps;
       const double reldV = stylizer.step().reldV;
-      publish(stylizer.positions(), stylizer.solver().iterations(), reldV);
+      publish(stylizer.positions(), stylizer.solver().iterations(), reldV, controls_taken);
+      if (timeline_ && stylizer.finished()) timeline_->record("converged", controls_taken, stylizer.solver().iterations());
     }
   } catch (const std::exception& error) {
     std::lock_guard lock(mutex_);

@@ -13,6 +13,7 @@
 #include "backend_choice.h"
 #include "commands.h"
 #include "preview_controls.h"
+#include "preview_timeline.h"
 #include "cubist/mesh_io.h"
 #include "cubist/stylizer.h"
 
@@ -34,7 +35,8 @@ public:
   // Starts the thread; everything passed in must outlive the PreviewSolver.
   // `given`: the controls of the command line, whose orientations the turn applies to.
   PreviewSolver(const PreviewArgs& args, const MeshFile& mesh, const StylizeOptions& options,
-                const BackendChoice& backend, const VertexControls& given, const PreviewControls& controls);
+                const BackendChoice& backend, const VertexControls& given, const PreviewControls& controls,
+                PreviewTimeline* timeline = nullptr);
   ~PreviewSolver();  // stops the thread after its current iteration and joins it
   PreviewSolver(const PreviewSolver&) = delete;
   PreviewSolver& operator=(const PreviewSolver&) = delete;
@@ -44,19 +46,20 @@ public:
   // their number, which status().controls reaches once the solver runs with them.
   long set_controls(const PreviewControls& controls);
   // Swaps the newest positions (in the input's vertex order) into U when there are any since
-  // the last call: no copy under the lock.
-  bool take_latest(Vertices& U);
+  // the last call: no copy under the lock. `controls`: the number of the controls they were solved with.
+  bool take_latest(Vertices& U, long* controls = nullptr);
   PreviewStatus status() const;
 
 private:
   void run();
-  void publish(Vertices U, int iteration, double reldV);
+  void publish(Vertices U, int iteration, double reldV, long controls);
 
   const PreviewArgs& args_;
   const MeshFile& mesh_;
   const StylizeOptions& options_;
   const BackendChoice& backend_;
   const VertexControls& given_;
+  PreviewTimeline* timeline_;
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<PreviewCommand> commands_;
@@ -64,6 +67,7 @@ private:
   long controls_sent_ = 0;
   bool quit_ = false;
   Vertices latest_;
+  long latest_controls_ = 0;
   bool fresh_ = false;
   PreviewStatus status_;
   std::thread thread_;  // last: started once everything above is

@@ -21,10 +21,12 @@ add_executable(cubist
   app/preview.cpp
   app/preview_solver.cpp
   app/preview_controls.cpp
+  app/preview_timeline.cpp
   # The window's input, only where there is a window (GLFW's key and button codes).
   $<$<TARGET_EXISTS:cubist_preview>:app/preview_input.cpp>
   app/preview_picking.cpp
   $<$<TARGET_EXISTS:cubist_preview>:app/preview_script.cpp>
+  $<$<TARGET_EXISTS:cubist_preview>:app/preview_shown.cpp>
 )
 target_link_libraries(cubist PRIVATE cubist_internal CLI11::CLI11 nlohmann_json::nlohmann_json PNG::PNG
                       cubist_warnings $<$<BOOL:${CUBIST_VULKAN}>:cubist_render>
