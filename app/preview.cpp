@@ -108,9 +108,10 @@ public:
   bool done() const { return next_ >= events_.size(); }
 
   void play(PreviewInput& input, PreviewSolver& solver, Shown& shown, vk::PreviewWindow& window,
-            const vk::RenderOptions& view, bool quiet) {
+            const vk::RenderOptions& view, bool quiet, PreviewTimeline* timeline) {
     if (done()) return;
     const ScriptEvent& event = events_[next_];
+    if (timeline) timeline->record("script", input.controls_sent(), event.line);
     const auto failed = [&](const char* what) {
       throw InputError(path_ + ":" + std::to_string(event.line) + ": " + what + " failed (see above)");
     };
@@ -160,7 +161,7 @@ private:
 // frame whose picture would not change is not drawn at all (but one is, at least every half
 // second, in case the window was uncovered). Returns the frames run.
 int run_frames(const PreviewArgs& args, vk::PreviewWindow& window, PreviewSolver& solver, Shown& shown,
-               vk::RenderOptions& view, PreviewInput& input, ScriptPlayer* script) {
+               vk::RenderOptions& view, PreviewInput& input, ScriptPlayer* script, PreviewTimeline* timeline) {
   const int rate = window.context().info().real_gpu ? 60 : 20;
   const auto frame_time = std::chrono::microseconds(1000000 / rate);
   vk::RenderOptions drawn = view;
@@ -170,12 +171,13 @@ int run_frames(const PreviewArgs& args, vk::PreviewWindow& window, PreviewSolver
   int frames = 0;
   while (!input.closing() && !window.should_close() && (args.frames == 0 || frames < args.frames) &&
          !(script && script->done())) {
+    if (timeline) timeline->record("frame", input.controls_sent());
     input.set_window_size(window.width(), window.height());
     window.poll();
     if (frames < static_cast<int>(args.keys.size()))
       if (const int key = scripted_key(args.keys[frames]); key != GLFW_KEY_UNKNOWN) input.key(key, 0);
     shown.take(solver);
-    if (script) script->play(input, solver, shown, window, view, args.stylize.quiet);
+    if (script) script->play(input, solver, shown, window, view, args.stylize.quiet, timeline);
     const PreviewStatus status = solver.status();
     show_status(window, status, input, args.stylize.input, title);
     if (!status.error.empty()) throw InputError("cubist preview: the solver stopped: " + status.error);
@@ -271,7 +273,7 @@ int run_preview(const PreviewArgs& args) {
   PreviewSolver solver(args, mesh, options, backend, given, start, timing);  // stopped and joined on every way out
   Shown shown(*window, mesh, input, timing);
   input.attach(solver, shown.positions());
-  const int frames = run_frames(args, *window, solver, shown, view, input, script ? &*script : nullptr);
+  const int frames = run_frames(args, *window, solver, shown, view, input, script ? &*script : nullptr, timing);
   const int iterations = solver.status().iteration;
   if (!args.screenshot.empty()) screenshot(shown, *window, view, args.screenshot, args.stylize.quiet);
   if (!args.stylize.quiet) std::printf("closed after %d frames and %d iterations\n", frames, iterations);

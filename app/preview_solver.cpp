@@ -1,5 +1,8 @@
 #include "preview_solver.h"
 
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <memory>
 #include <optional>
 
@@ -136,6 +139,10 @@ private:
 }  // namespace
 
 void PreviewSolver::run() {
+  // Below the window in the scheduler's eyes (Linux's nice is per thread, and the solver's
+  // OpenMP team, made by this thread, inherits it): where the cores are short, as with a CPU
+  // rasteriser drawing on them, the window keeps its frames and the solver takes what is left.
+  setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), 10);
   try {
     Session session(args_, mesh_, options_, backend_, given_, controls_);
     long controls_taken = 0;

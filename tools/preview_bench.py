@@ -6,10 +6,13 @@ For each mesh (bunny subdivided twice: 98,722 vertices; rockerArm three times: 6
 `cubist preview --script` run in an 800x600 window: converge, place two handles (one held, one
 dragged), drag the second for 60 frames, orbit for 40 frames while the solver is still on it,
 wait until converged. From the run's --timing record it prints:
-- updates/s: shapes shown during the drag (new positions uploaded to the window);
+- updates/s: new shapes shown during the drag (positions solved with newer controls than the
+  last shown, uploaded to the window);
 - latency: from a cursor event to the first frame showing a solve that used it (median, 90%);
 - converged: seconds from the release to the solver stopping on the last controls;
-- frames/s: frames drawn during the drag and the orbit, and how many drew the display level.
+- frames/s: the window's frames (each a round of its loop, drawn when the picture changes) from
+  the drag to convergence, the longest gap between two, and the frames drawn during the orbit
+  (every one changes the view) and how many of those drew the display level.
 """
 
 import argparse
@@ -48,15 +51,27 @@ def percentile(values, q):
     return ordered[min(len(ordered) - 1, int(q * len(ordered)))]
 
 
+DRAG_LINE, ORBIT_FIRST, ORBIT_LAST = 7, 9, 51  # lines of script_for's script
+
+
 def analyse(timeline):
     events = [json.loads(line) for line in timeline.read_text().splitlines()]
-    sent = [e for e in events if e["event"] == "sent"]
+    script = [e for e in events if e["event"] == "script"]
+    drag_events = [e for e in script if e["iteration"] == DRAG_LINE]
+    start = drag_events[0]["t"]
+    orbit = [e for e in script if ORBIT_FIRST <= e["iteration"] <= ORBIT_LAST]
+    orbit_start, orbit_end = orbit[0]["t"], orbit[-1]["t"]
+    first_drag_controls = drag_events[0]["controls"]
+    drag = [e for e in events if e["event"] == "sent" and e["controls"] > first_drag_controls]
+    release = drag[-1]["t"]
     shown = [e for e in events if e["event"].startswith("shown")]
-    drawn = [e for e in events if e["event"].startswith("drawn")]
-    # The drag: the sends after the two placements (1, 2) up to the last one.
-    drag = [e for e in sent if e["controls"] > 2]
-    start, release = drag[0]["t"], drag[-1]["t"]
-    updates = [e for e in shown if start <= e["t"] <= release + 1e-9 and e["controls"] > 2]
+    # A new shape: shown with positions of newer controls than the last shown (an upload for the
+    # markers alone shows the same positions again).
+    updates, last = [], first_drag_controls
+    for e in shown:
+        if start <= e["t"] <= release + 1e-9 and e["controls"] > last:
+            updates.append(e)
+            last = e["controls"]
     latencies = []
     for e in drag:
         first = next((s for s in shown if s["t"] >= e["t"] and s["controls"] >= e["controls"]), None)
@@ -64,18 +79,20 @@ def analyse(timeline):
             latencies.append(first["t"] - e["t"])
     converged = next((e for e in events if e["event"] == "converged" and e["controls"] == drag[-1]["controls"]), None)
     end = converged["t"] if converged else events[-1]["t"]
-    frames = [e for e in drawn if start <= e["t"] <= end]
-    gaps = [b["t"] - a["t"] for a, b in zip(frames, frames[1:])]
+    frames = [e["t"] for e in events if e["event"] == "frame" and start <= e["t"] <= end]
+    gaps = [b - a for a, b in zip(frames, frames[1:])]
+    orbit_drawn = [e for e in events if e["event"].startswith("drawn") and orbit_start <= e["t"] <= orbit_end]
     return {
         "drag_s": release - start,
         "updates_per_s": len(updates) / max(release - start, 1e-9),
-        "latency_median_ms": 1e3 * statistics.median(latencies) if latencies else None,
-        "latency_p90_ms": 1e3 * percentile(latencies, 0.9) if latencies else None,
-        "converged_after_release_s": converged["t"] - release if converged else None,
+        "latency_median_ms": 1e3 * statistics.median(latencies),
+        "latency_p90_ms": 1e3 * percentile(latencies, 0.9),
+        "converged_after_release_s": converged["t"] - release if converged else float("nan"),
         "frames_per_s": len(frames) / max(end - start, 1e-9),
-        "longest_frame_gap_ms": 1e3 * max(gaps) if gaps else None,
-        "coarse_frames": sum(1 for e in frames if e["event"] == "drawn coarse"),
-        "frames": len(frames),
+        "longest_frame_gap_ms": 1e3 * max(gaps),
+        "orbit_frames_per_s": len(orbit_drawn) / max(orbit_end - orbit_start, 1e-9),
+        "orbit_coarse_frames": sum(1 for e in orbit_drawn if e["event"] == "drawn coarse"),
+        "orbit_frames": len(orbit_drawn),
     }
 
 
@@ -114,12 +131,13 @@ def main():
         rows.append(row)
         print(json.dumps(row))
     print()
-    print("| mesh | updates/s in the drag | latency median / 90% | converged after release | frames/s (display level) | longest frame gap |")
+    print("| mesh | updates/s in the drag | latency median / 90% | converged after release | frames/s, longest gap "
+          "| orbit: frames drawn/s (display level) |")
     print("|---|---|---|---|---|---|")
     for r in rows:
         print(f"| {r['mesh']} | {r['updates_per_s']:.1f} | {r['latency_median_ms']:.0f} / {r['latency_p90_ms']:.0f} ms | "
-              f"{r['converged_after_release_s']:.2f} s | {r['frames_per_s']:.1f} ({r['coarse_frames']} of {r['frames']}) | "
-              f"{r['longest_frame_gap_ms']:.0f} ms |")
+              f"{r['converged_after_release_s']:.2f} s | {r['frames_per_s']:.1f}, {r['longest_frame_gap_ms']:.0f} ms | "
+              f"{r['orbit_frames_per_s']:.1f} ({r['orbit_coarse_frames']} of {r['orbit_frames']}) |")
 
 
 if __name__ == "__main__":
