@@ -111,7 +111,6 @@ public:
             const vk::RenderOptions& view, bool quiet, PreviewTimeline* timeline) {
     if (done()) return;
     const ScriptEvent& event = events_[next_];
-    if (timeline) timeline->record("script", input.controls_sent(), event.line);
     const auto failed = [&](const char* what) {
       throw InputError(path_ + ":" + std::to_string(event.line) + ": " + what + " failed (see above)");
     };
@@ -146,6 +145,7 @@ public:
         break;
     }
     if (event.kind == ScriptEvent::Kind::move) x_ = event.x, y_ = event.y;
+    if (timeline) timeline->record("script", input.controls_sent(), event.line);  // done
     ++next_;
   }
 

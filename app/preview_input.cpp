@@ -218,9 +218,10 @@ void PreviewInput::key(int key, int mods) {
 void PreviewInput::button(int button, bool pressed, int mods, double x, double y) {
   move(x, y);
   if (!pressed) {
-    if (drag_ == Drag::handle || drag_ == Drag::brush) {
+    if (drag_ == Drag::handle || drag_ == Drag::brush || drag_ == Drag::turn) {
       // One undo step per drag or stroke: the state before it.
       if (!(before_drag_ == controls_)) history_.record(before_drag_);
+      solver_->send(PreviewCommand::interaction_end);
     }
     drag_ = Drag::none;
     return;
@@ -248,6 +249,8 @@ void PreviewInput::button(int button, bool pressed, int mods, double x, double y
     } else {
       grab(cursor_x_, cursor_y_);
     }
+    if (drag_ == Drag::handle || drag_ == Drag::brush || drag_ == Drag::turn)
+      solver_->send(PreviewCommand::interaction_start);
   }
 }
 

@@ -105,6 +105,10 @@ public:
       case PreviewCommand::reset:
         stylizer_ = fresh_stylizer();
         break;
+      case PreviewCommand::interaction_start:
+      case PreviewCommand::interaction_end:
+        stylizer_->set_interactive(command == PreviewCommand::interaction_start);
+        break;
     }
   }
 
@@ -146,6 +150,7 @@ void PreviewSolver::run() {
   try {
     Session session(args_, mesh_, options_, backend_, given_, controls_);
     long controls_taken = 0;
+    bool proxy_prepared = false;
     for (;;) {
       std::deque<PreviewCommand> todo;
       std::optional<PreviewControls> controls;
@@ -154,6 +159,13 @@ void PreviewSolver::run() {
         const Stylizer& s = session.stylizer().solver();
         status_.paused = session.paused;
         status_.finished = s.finished();
+        // Idle at last: the interaction's proxy of a large mesh, before the first drag needs it.
+        if (s.finished() && !proxy_prepared && commands_.empty() && controls_sent_ == controls_taken) {
+          lock.unlock();
+          session.stylizer().prepare_interactive();
+          proxy_prepared = true;
+          continue;
+        }
         wake_.wait(lock, [&] {
           return quit_ || !commands_.empty() || controls_sent_ != controls_taken ||
                  (!s.finished() && (!session.paused || session.steps > 0));
@@ -162,8 +174,10 @@ void PreviewSolver::run() {
         todo.swap(commands_);
         if (controls_sent_ != controls_taken) controls = controls_, controls_taken = controls_sent_;
       }
-      if (controls) session.apply(*controls);
+      // Commands first: a drag's start makes the proxy before the drag's first controls reach
+      // it, its end leaves it before the last ones reach the mesh itself.
       for (PreviewCommand c : todo) session.apply(c);
+      if (controls) session.apply(*controls);
       MeshStylizer& stylizer = session.stylizer();
       {
         // With the stopping state of the new controls, so that "converged" never speaks of old ones.

@@ -19,7 +19,8 @@
 
 namespace cubist::cli {
 
-enum class PreviewCommand { toggle_pause, step, reset };
+// interaction_start/end: a drag or a stroke begins, ends (MeshStylizer::set_interactive).
+enum class PreviewCommand { toggle_pause, step, reset, interaction_start, interaction_end };
 
 // What the window shows of the solver in its title.
 struct PreviewStatus {

@@ -15,7 +15,7 @@ public:
   // sent: controls n left the window; solved: an iteration on controls n was published; shown
   // (or "shown coarse"): positions of controls n became the window's; frame: the window's loop
   // went round; drawn (or "drawn coarse"): it drew; converged: the solver stopped on controls
-  // n; script: the script's event of line `iteration` ran.
+  // n; script: the script's event of line `iteration` was done.
   void record(const char* event, long controls, int iteration = 0);
   // Throws InputError when the file cannot be written.
   void write(const std::string& path) const;

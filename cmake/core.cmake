@@ -61,6 +61,7 @@ add_library(cubist_core
   src/stylizer.cpp
   src/stylizer_engine.cpp
   src/stylizer_levels.cpp
+  src/stylizer_interaction.cpp
   src/subdivide.cpp
   src/vertex_geometry.cpp
   src/vertex_renumbering.cpp

@@ -73,6 +73,8 @@ void StylizeOptions::validate() const {
   if (const int most = 4 * std::max(1, omp_get_num_procs()); threads > most)
     throw InputError("the thread count must be at most " + std::to_string(most) + " (four per core), got " +
                      std::to_string(threads));
+  if (interactive_proxy_vertices < 0)
+    throw InputError("interactive_proxy_vertices must be >= 0, got " + std::to_string(interactive_proxy_vertices));
   if (hierarchy_levels != automatic_levels && (hierarchy_levels < 0 || hierarchy_levels > 8))
     throw InputError("the coarse levels must be automatic or 0 .. 8, got " + std::to_string(hierarchy_levels));
   if (up_axis < 0 || up_axis > 2) throw InputError("the up axis must be 0 (x), 1 (y) or 2 (z)");

@@ -50,6 +50,14 @@ const std::vector<IterationRecord>& Stylizer::history() const { return engine_->
 std::vector<LevelSummary> Stylizer::levels() const { return engine_->levels(); }
 
 void Stylizer::set_lambda(double lambda) { engine_->set_lambda(lambda); }
+void Stylizer::set_interactive(bool on) {
+  ThreadScope scope(threads_);
+  engine_->set_interactive(on);
+}
+void Stylizer::prepare_interactive() {
+  ThreadScope scope(threads_);
+  engine_->prepare_interactive();
+}
 void Stylizer::set_lambda(const Eigen::VectorXd& per_vertex_lambda) {
   const bool one_per_vertex = per_vertex_lambda.size() == engine_->normalised_rest().rows();
   engine_->set_lambda(one_per_vertex ? order_->to_internal(per_vertex_lambda) : per_vertex_lambda);

@@ -35,7 +35,7 @@ StylizerEngine::StylizerEngine(const Vertices& V, const Faces& F, const StylizeO
 
 StylizerEngine::StylizerEngine(const Vertices& V, const Faces& F, const StylizeOptions& options,
                                const BackendFactory& backend, int depth)
-    : options_(options), F_(F), depth_(depth) {
+    : options_(options), F_(F), depth_(depth), backend_factory_(backend) {
   const auto setup_start = Clock::now();
   options_.validate();
   validate_mesh(V, F);
@@ -98,6 +98,7 @@ void StylizerEngine::set_lambda(double lambda) {
   data_.style_weight = lambda * areas_;
   if (backend_) backend_->style_weight_changed();
   if (coarse_) coarse_->set_lambda(lambda);
+  if (proxy_) proxy_->set_lambda(lambda);
   restart_acceleration();
   stop_ = StopReason::running;
 }
@@ -111,6 +112,7 @@ void StylizerEngine::set_lambda(const Eigen::VectorXd& per_vertex_lambda) {
   data_.style_weight = per_vertex_lambda.cwiseProduct(areas_);
   backend_->style_weight_changed();
   if (coarse_) coarse_->set_lambda(restrict_values(coarse_link_, per_vertex_lambda, areas_));
+  if (proxy_) proxy_->set_lambda(restrict_values(proxy_link_, per_vertex_lambda, areas_));
   restart_acceleration();
   stop_ = StopReason::running;
 }
@@ -146,6 +148,7 @@ GlobalSolver& StylizerEngine::solver() {
 }
 
 const IterationRecord& StylizerEngine::step() {
+  if (interactive_ || (proxy_ && !proxy_->finished() && fine_factorisation_pending())) return interactive_step();
   if (coarse_) {
     start_solver_build();
     history_.push_back(coarse_->step());
@@ -246,6 +249,7 @@ void StylizerEngine::set_vertex_axes(const std::vector<Eigen::Matrix3d>& axes) {
       if (!axes.empty()) coarse.push_back(axes[v]);
     coarse_->set_vertex_axes(coarse);
   }
+  if (proxy_) proxy_vertex_axes();
   restart_acceleration();
   stop_ = StopReason::running;
 }
@@ -262,6 +266,9 @@ void StylizerEngine::set_pins(const std::vector<int>& vertices, const Vertices& 
   solver_.reset();
   pinned_ = pinned_vertices(n, weight_faces(), C_, user_pins_);
   if (coarse_) pin_coarse_level();
+  if (proxy_) pin_level(*proxy_, proxy_link_, false);
+  // Where there is a proxy, the factorisation is rebuilt beside it while it shows the shape.
+  if (proxy_) start_solver_build();
   restart_acceleration();
   stop_ = StopReason::running;
 }
@@ -274,6 +281,7 @@ void StylizerEngine::set_pin_targets(const Vertices& targets) {
   user_targets_ = targets;
   if (solver_) solver_->set_targets(pin_targets(pinned_));  // else solver() does, once built
   if (coarse_) pin_coarse_level();
+  if (proxy_) pin_level(*proxy_, proxy_link_, true);
   restart_acceleration();
   stop_ = StopReason::running;
 }

@@ -42,6 +42,7 @@ public:
 
   bool converged() const { return stop_ == StopReason::reldV || stop_ == StopReason::energy; }
   bool finished() const {
+    if (interactive_) return proxy_->finished();
     return !coarse_ && (stop_ != StopReason::running || level_iterations_ >= options_.max_iterations);
   }
   StopReason stop_reason() const {
@@ -61,6 +62,9 @@ public:
   void set_vertex_axes(const std::vector<Eigen::Matrix3d>& axes);
   void set_pins(const std::vector<int>& vertices, const Vertices& targets);
   void set_pin_targets(const Vertices& targets);
+  void set_interactive(bool on);
+  void prepare_interactive();  // the proxy made now, not at the first set_interactive(true)
+  bool interactive() const { return interactive_; }
 
   Vertices positions() const;
   const Vertices& normalised_positions() const { return U_; }
@@ -81,7 +85,14 @@ private:
   void build_coarse_levels(const BackendFactory& backend);
   // The coarse level has stopped: its rotations, carried to this mesh, start this level.
   void take_coarse_solution();
-  void pin_coarse_level();
+  void pin_coarse_level() { pin_level(*coarse_, coarse_link_, false); }
+  void pin_level(StylizerEngine& level, const CoarseLevel& link, bool targets_only) const;
+  // While interactive (stylizer_interaction.cpp): a step of the proxy, shown on this mesh.
+  const IterationRecord& interactive_step();
+  void proxy_vertex_axes();
+  // Released while the mesh's own factorisation (new pins) is still being built: the proxy goes
+  // on showing the shape until it is there.
+  bool fine_factorisation_pending() const;
   void check_pin_targets(const Vertices& targets) const;
   Vertices pin_targets(const std::vector<int>& pinned) const;
   // The problem changed (lambda, axes, pins): past steps no longer predict the next.
@@ -134,6 +145,11 @@ private:
   int level_iterations_ = 0;                // of this level only
   double previous_energy_ = std::nan("");   // of this level's last iteration
   std::unique_ptr<StylizerEngine> coarse_;  // the next coarser level while it runs
+  // The coarse proxy of interaction, kept from one drag to the next, and what makes backends.
+  std::unique_ptr<StylizerEngine> proxy_;
+  CoarseLevel proxy_link_;
+  bool interactive_ = false;
+  BackendFactory backend_factory_;
   CoarseLevel coarse_link_;
   std::vector<LevelSummary> finished_levels_;  // coarser levels that have stopped
   double setup_s_ = 0.0, level_seconds_ = 0.0;

@@ -51,24 +51,6 @@ void StylizerEngine::build_coarse_levels(const BackendFactory& backend) {
   setup_s_ += seconds_since(start) - coarse_->setup_s_;
 }
 
-// The user's pins on the coarse level: each at the coarse vertex nearest the pinned one, its
-// target moved by the pin's displacement (coarse vertex c is fine vertex fine_vertex[c], at the
-// same rest position in this level's normalised frame, the coarse level's input frame). Pins
-// that share a coarse vertex keep the first.
-void StylizerEngine::pin_coarse_level() {
-  std::vector<int> vertices;
-  Vertices targets(static_cast<Eigen::Index>(user_pins_.size()), 3);
-  for (size_t k = 0; k < user_pins_.size(); ++k) {
-    const int v = user_pins_[k], c = coarse_link_.seed[v];
-    if (c < 0 || std::find(vertices.begin(), vertices.end(), c) != vertices.end()) continue;
-    const Eigen::RowVector3d target = frame_.to_normalised(user_targets_.row(k)).row(0);
-    targets.row(static_cast<Eigen::Index>(vertices.size())) =
-        V_.row(coarse_link_.fine_vertex[c]) + (target - V_.row(v));
-    vertices.push_back(c);
-  }
-  coarse_->set_pins(vertices, targets.topRows(static_cast<Eigen::Index>(vertices.size())));
-}
-
 // The coarse level is freed as soon as what the fine one needs of it is taken (its rotations
 // carried over, its ADMM state), before the fine level's own buffers are made: at 643k vertices
 // the two would otherwise be resident together.

@@ -196,6 +196,66 @@ TEST_CASE("pins: targets are met exactly, other components keep their default pi
   CHECK_THROWS_AS(s.set_pin_targets(Vertices::Zero(3, 3)), InputError);
 }
 
+TEST_CASE("interaction: a coarse proxy follows a dragged pin, the mesh's own iterations finish from its shape") {
+  const TriangleMesh m = blob(5);  // 10242 vertices
+  StylizeOptions options;
+  options.interactive_proxy_vertices = 5000;
+  options.hierarchy_levels = 0;
+  const double diagonal = (m.V.colwise().maxCoeff() - m.V.colwise().minCoeff()).norm();
+  int far = 0;
+  (m.V.rowwise() - m.V.row(0)).rowwise().squaredNorm().maxCoeff(&far);
+  Vertices targets(2, 3);
+  targets << m.V.row(0), m.V.row(far);
+  Stylizer s(m.V, m.F, options);
+  s.set_pins({0, far}, targets);
+  s.run();
+  const Vertices before = s.positions();
+
+  s.set_interactive(true);
+  const Eigen::RowVector3d offset(0.15 * diagonal, 0, 0);
+  targets.row(0) += offset;
+  s.set_pin_targets(targets);
+  CHECK_FALSE(s.finished());
+  CHECK(s.step().level == 1);  // the proxy's iteration
+  Vertices shown = s.positions();
+  CHECK((shown.row(0) - targets.row(0)).norm() < 1e-12 * diagonal);
+  CHECK(shown.allFinite());
+  // Carried by the proxy: the vertices around the dragged pin moved with it, the far pin's did not.
+  int followed = 0, near = 0;
+  for (Eigen::Index v = 0; v < m.V.rows(); ++v)
+    if ((m.V.row(v) - m.V.row(0)).norm() < 0.05 * diagonal) {
+      ++near;
+      followed += (shown.row(v) - before.row(v)).dot(offset) > 0.5 * offset.squaredNorm();
+    }
+  CHECK(near > 5);
+  CHECK(followed == near);
+  CHECK((shown.row(far) - targets.row(1)).norm() < 1e-12 * diagonal);
+  int proxy_steps = 1;
+  while (!s.finished() && proxy_steps < 2000) s.step(), ++proxy_steps;
+  CHECK(s.finished());  // the proxy converged on the held targets
+
+  // Released: the mesh's own iterations go on from the proxy's shape and converge to what a cold
+  // solve with the same pins reaches.
+  s.set_interactive(false);
+  CHECK_FALSE(s.finished());
+  CHECK(s.step().level == 0);
+  s.run();
+  CHECK(s.converged());
+  CHECK((s.positions().row(0) - targets.row(0)).norm() < 1e-12 * diagonal);
+  Stylizer cold(m.V, m.F, options);
+  cold.set_pins({0, far}, targets);
+  cold.run();
+  const double warm_energy = s.history().back().energy, cold_energy = cold.history().back().energy;
+  MESSAGE("energy after the drag " << warm_energy << ", cold " << cold_energy << " (proxy steps " << proxy_steps << ")");
+  CHECK(std::abs(warm_energy - cold_energy) < 0.01 * cold_energy);
+
+  // Below the size: the mesh iterates as it is.
+  options.interactive_proxy_vertices = 20000;
+  Stylizer small(m.V, m.F, options);
+  small.set_interactive(true);
+  CHECK(small.step().level == 0);
+}
+
 TEST_CASE("local orientations: the same axes at every vertex are the global orientation") {
   const TriangleMesh m = blob(2);
   StylizeOptions turned;

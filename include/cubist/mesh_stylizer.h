@@ -109,6 +109,9 @@ public:
   void set_pins(const std::vector<int>& input_vertices, const Vertices& targets);
   // New targets for the pins of the last set_pins, in its order.
   void set_pin_targets(const Vertices& targets);
+  // As Stylizer's: a coarse proxy while a user drags or paints (large meshes only).
+  void set_interactive(bool on) { solver_.set_interactive(on); }
+  void prepare_interactive() { solver_.prepare_interactive(); }
 
   // Per input vertex, as Stylizer's: the rotations of the last local step, the positions in
   // the normalised frame; the input vertices that are pinned (each welded pin's first copy).

@@ -52,6 +52,9 @@ struct StylizeOptions {
   // its start. 0: none; automatic_levels: as many as pay for themselves at the mesh's size.
   static constexpr int automatic_levels = -1;
   int hierarchy_levels = automatic_levels;
+  // Stylizer::set_interactive solves meshes of at least this many vertices on a coarse proxy
+  // while a user drags (smaller ones iterate fast enough as they are).
+  int interactive_proxy_vertices = 200'000;
   StyleFrame style;  // the style: its polyhedron, orientation and (cube) axis weights
   // Edge weights (intrinsic_delaunay.h): cotangent weights where none is negative, else clamped.
   // `cubist bench --weights-study` (docs/benchmarks.md): on meshes simplified to a tenth or

@@ -65,6 +65,19 @@ public:
   void set_pins(const std::vector<int>& vertices, const Vertices& targets);
   void set_pin_targets(const Vertices& targets);
 
+  // Interaction (a user dragging pins or painting lambda, after Manson and Schaefer 2011): on a
+  // mesh of options.interactive_proxy_vertices or more (200,000), step() then iterates a coarse
+  // proxy (a sixteenth of the vertices, 2,000 .. 40,000), which refactors and iterates in
+  // milliseconds, and positions() shows it carried to every vertex (each moved rigidly with the
+  // coarse vertex of its cell; pinned vertices at their targets); a new set of pins refactors
+  // the mesh itself beside it. Off again, the mesh's own iterations go on from that shape (once
+  // its factorisation for new pins is there: until then step() still iterates the proxy).
+  // finished() speaks of the proxy while on. Smaller meshes, or a solve whose coarse levels
+  // still run, iterate as they are. prepare_interactive() makes the proxy now (643k vertices:
+  // some 2 s), where the first set_interactive(true) would.
+  void set_interactive(bool on);
+  void prepare_interactive();
+
   // Current positions in the input's frame, placed as options.anchor says; vertices no face uses
   // are copied through bit for bit, and under the pin anchor pinned vertices sit exactly at their
   // targets.
