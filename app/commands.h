@@ -90,9 +90,9 @@ struct PreviewArgs {
   std::string keys;                  // scripted keys, one per frame from the first (see preview.cpp)
   std::string script;                // input events, one a line (preview_script.h)
   std::string timing;                // where the control changes' and frames' times go (preview_timeline.h)
-  // The solver options given, as `cubist stylize` arguments, for the command the E key saves:
-  // all but the controls it writes files for.
-  std::vector<std::string> stylize_options;
+  // The options given, as `cubist stylize` arguments, for the command the E key saves: the
+  // solver's but the controls it writes files for, and the orientation's.
+  std::vector<std::string> stylize_options, orientation_options;
   std::string screenshot;            // the last frame as a PNG, on closing
   bool iteration_cap_given = false;  // --max-iters on the command line; else no cap
 };

@@ -245,24 +245,38 @@ struct Commands {
   std::string help_topic;
 };
 
-// The options given to `preview` that `stylize` takes too, as arguments, but for those the
-// saved controls replace (pins, lambda, orientations), the output and the look of --render.
-std::vector<std::string> stylize_arguments(const CLI::App& preview, const CLI::App& stylize) {
-  static const std::set<std::string> replaced = {
-      "--pin", "--lambda-file", "--lambda-colour", "--lambda-attribute", "--lambda-region", "--orientation",
-      "--orientation-axis", "--orientation-file", "--orientation-region", "--output", "--quiet", "--size",
-      "--view", "--shading", "--camera", "--edges", "--help"};
+// The options given to `preview` that `stylize` takes too, as arguments: with `orientation`,
+// only those of the orientation, else all but them, those the saved controls replace (pins,
+// lambda), the output and the look of --render.
+std::vector<std::string> stylize_arguments(const CLI::App& preview, const CLI::App& stylize, bool orientation) {
+  static const std::set<std::string> replaced = {"--pin",    "--lambda-file", "--lambda-colour", "--lambda-attribute",
+                                                 "--lambda-region", "--output", "--quiet", "--size", "--view",
+                                                 "--shading", "--camera", "--edges", "--help"};
+  static const std::set<std::string> orienting = {"--orientation", "--orientation-axis", "--orientation-file",
+                                                  "--orientation-region"};
   std::vector<std::string> arguments;
   for (const CLI::Option* option : preview.get_options()) {
     const std::string name = option->get_name();
     if (option->count() == 0 || option->get_positional() || replaced.count(name) ||
-        !stylize.get_option_no_throw(name))
+        orienting.count(name) != (orientation ? 1 : 0) || !stylize.get_option_no_throw(name))
       continue;
-    arguments.push_back(name);
-    if (option->get_items_expected_max() == 0) continue;  // a flag
-    std::string value;
-    for (const std::string& part : option->results()) value.append(value.empty() ? "" : ",").append(part);
-    arguments.push_back(value);
+    if (option->get_items_expected_max() == 0) {  // a flag
+      arguments.push_back(name);
+      continue;
+    }
+    // A list option (--orientation X,Y,Z) as one argument; a repeatable one (the regions) once
+    // per value.
+    const char delimiter = option->get_delimiter();
+    std::string joined;
+    for (const std::string& part : option->results()) {
+      if (delimiter != '\0') {
+        joined.append(joined.empty() ? "" : std::string(1, delimiter)).append(part);
+      } else {
+        arguments.push_back(name);
+        arguments.push_back(part);
+      }
+    }
+    if (delimiter != '\0') arguments.push_back(name), arguments.push_back(joined);
   }
   return arguments;
 }
@@ -280,7 +294,8 @@ int run_command(const CLI::App& app, Commands& args) {
   if (name == "preview") {
     const CLI::App* preview = app.get_subcommand("preview");
     args.preview.iteration_cap_given = preview->get_option("--max-iters")->count() > 0;
-    args.preview.stylize_options = stylize_arguments(*preview, *app.get_subcommand("stylize"));
+    args.preview.stylize_options = stylize_arguments(*preview, *app.get_subcommand("stylize"), false);
+    args.preview.orientation_options = stylize_arguments(*preview, *app.get_subcommand("stylize"), true);
     return run_preview(args.preview);
   }
   return run_help(app, args.help_topic);

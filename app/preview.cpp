@@ -256,11 +256,17 @@ int run_preview(const PreviewArgs& args) {
   const VertexControls given = read_controls(args.stylize, mesh, options);
   const PreviewControls start = initial_controls(given, mesh.V.rows(), options.lambda);
 
-  PreviewInputSettings settings{save_path,        stem_of(save_path) + "_controls", args.stylize.quiet,
-                                args.stylize_options, given.axes, options.style.axes, options.lambda};
+  PreviewInputSettings settings{save_path,
+                                stem_of(save_path) + "_controls",
+                                args.stylize.quiet,
+                                {args.stylize_options, args.orientation_options},
+                                given.axes,
+                                options.style.axes,
+                                options.lambda};
   // The saved command solves as the preview does after R, to the same bits: with its iteration cap.
   if (!args.iteration_cap_given)
-    settings.command_options.insert(settings.command_options.end(), {"--max-iters", std::to_string(kNoCap)});
+    settings.command_options.solver.insert(settings.command_options.solver.end(),
+                                           {"--max-iters", std::to_string(kNoCap)});
   PreviewInput input(view, mesh, vk::bounds_of(mesh.V), std::move(settings), start);
   const std::unique_ptr<vk::PreviewWindow> window = open_window(args, view, input);
   if (!args.stylize.quiet) {

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include "atomic_file.h"
+#include "cubist/style.h"
 
 namespace cubist::cli {
 
@@ -40,9 +41,15 @@ VertexControls PreviewControls::vertex_controls(const std::vector<Eigen::Matrix3
   controls.lambda = lambda;
   controls.pins = handles;
   controls.targets = targets;
-  if (!base.empty() || !turn.isIdentity(0.0)) {
+  if (turn.isIdentity(0.0)) {
+    controls.axes = base;  // as the command line gave them
+  } else {
+    // Through the Euler angles that save_controls writes, so that its command reads the same bits.
     controls.axes = base.empty() ? std::vector<Eigen::Matrix3d>(lambda.size(), global) : base;
-    for (Eigen::Matrix3d& A : controls.axes) A = turn * A;
+    for (Eigen::Matrix3d& A : controls.axes) {
+      const Eigen::Vector3d angles = euler_angles_degrees(turn * A);
+      A = euler_degrees(angles(0), angles(1), angles(2));
+    }
   }
   return controls;
 }
@@ -99,7 +106,7 @@ std::string shell_quoted(const std::string& word) {
 }
 
 std::string save_controls(const std::string& prefix, const PreviewControls& controls, const std::string& input,
-                          const std::vector<std::string>& options, const std::vector<Eigen::Matrix3d>& base,
+                          const CommandOptions& options, const std::vector<Eigen::Matrix3d>& base,
                           const Eigen::Matrix3d& global) {
   std::string pins;
   for (size_t k = 0; k < controls.handles.size(); ++k) {
@@ -114,10 +121,12 @@ std::string save_controls(const std::string& prefix, const PreviewControls& cont
 
   std::string command = "cubist stylize " + shell_quoted(input);
   command.append(" -o ").append(shell_quoted(prefix + "_result" + extension_of(input)));
-  for (const std::string& option : options) command.append(" ").append(shell_quoted(option));
+  for (const std::string& option : options.solver) command.append(" ").append(shell_quoted(option));
   if (!controls.handles.empty()) command.append(" --pin ").append(shell_quoted(prefix + ".pins"));
   command.append(" --lambda-file ").append(shell_quoted(prefix + ".lambda"));
-  if (!base.empty()) {
+  if (controls.turn.isIdentity(0.0)) {
+    for (const std::string& option : options.orientation) command.append(" ").append(shell_quoted(option));
+  } else if (!base.empty()) {
     std::string orientation;
     for (const Eigen::Matrix3d& A : base) {
       const Eigen::Vector3d angles = euler_angles_degrees(controls.turn * A);
@@ -126,7 +135,7 @@ std::string save_controls(const std::string& prefix, const PreviewControls& cont
     }
     write_file_atomically(prefix + ".orientation", orientation);
     command.append(" --orientation-file ").append(shell_quoted(prefix + ".orientation"));
-  } else if (!(controls.turn * global).isIdentity(0.0)) {
+  } else {
     const Eigen::Vector3d angles = euler_angles_degrees(controls.turn * global);
     command.append(" --orientation ").append(exact(angles(0))).append(",");
     command.append(exact(angles(1))).append(",").append(exact(angles(2)));

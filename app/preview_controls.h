@@ -24,7 +24,8 @@ struct PreviewControls {
   // The turn's angle in degrees (about whichever axis), for the window's title.
   double turn_degrees() const;
   // As the library takes them, over `base`: the orientations the command line gave per vertex
-  // (empty: every vertex has `global`, the style's axes).
+  // (empty: every vertex has `global`, the style's axes). Turned axes go through the Euler
+  // angles save_controls writes, as its command will read them.
   VertexControls vertex_controls(const std::vector<Eigen::Matrix3d>& base, const Eigen::Matrix3d& global) const;
 };
 
@@ -44,13 +45,19 @@ private:
   std::vector<PreviewControls> undo_, redo_;
 };
 
+// The options the preview was given, as `cubist stylize` arguments: the solver's, and the
+// orientation's, which a turn replaces.
+struct CommandOptions {
+  std::vector<std::string> solver, orientation;
+};
+
 // The controls as files `cubist stylize` reads: PREFIX.pins ("index x y z" per handle),
-// PREFIX.lambda (one value per vertex), PREFIX.orientation (per vertex, only when the command line
-// gave per-vertex orientations) and PREFIX.cmd, the command line that solves the input with them
-// into PREFIX_result.EXT. `options`: the solver options the preview was given, as arguments.
-// Returns the command line. Throws InputError when a file cannot be written.
+// PREFIX.lambda (one value per vertex), PREFIX.orientation (per vertex, only for a turn of
+// per-vertex orientations) and PREFIX.cmd, the command line that solves the input with them
+// into PREFIX_result.EXT; a turn of the global orientation goes in as --orientation. Returns the
+// command line. Throws InputError when a file cannot be written.
 std::string save_controls(const std::string& prefix, const PreviewControls& controls, const std::string& input,
-                          const std::vector<std::string>& options, const std::vector<Eigen::Matrix3d>& base,
+                          const CommandOptions& options, const std::vector<Eigen::Matrix3d>& base,
                           const Eigen::Matrix3d& global);
 
 // Euler angles in degrees (RX, RY, RZ, with R = Rz Ry Rx) of a rotation: euler_degrees' inverse.

@@ -21,7 +21,7 @@ namespace cubist::cli {
 struct PreviewInputSettings {
   std::string save_path, controls_prefix;
   bool quiet = false;
-  std::vector<std::string> command_options;  // the solver options given, as `cubist stylize` arguments
+  CommandOptions command_options;  // the options given, as `cubist stylize` arguments
   std::vector<Eigen::Matrix3d> base_axes;     // the command line's per-vertex orientations, if any
   Eigen::Matrix3d global_axes = Eigen::Matrix3d::Identity();  // the style's axes
   double lambda = 0.2;                        // the options' lambda: the brush's scale

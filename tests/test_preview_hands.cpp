@@ -203,6 +203,36 @@ TEST_CASE("preview hands: the brush paints half a sphere round, undo and redo gi
   CHECK(read_text(dir.file("clicked.pins")) == read_text(dir.file("redone.pins")));
 }
 
+TEST_CASE("preview hands: turns about any axis are saved with the controls and reproduce bit for bit") {
+  const std::string xvfb = xvfb_run();
+  if (xvfb.empty()) return;
+  TempDir dir;
+  const std::string mesh = dir.file("blob.obj");
+  REQUIRE(run_cubist("generate blob --detail 2 -o '" + mesh + "'").exit_code == 0);
+  // On top of a global orientation, and of per-vertex ones (a region): keys about x and y, a
+  // trackball drag; R solves from the input with them, which the saved command must equal.
+  for (const std::string orientation : {"--orientation 10,0,0", "--orientation-region sphere:0,0,0,0.6,0,0,30"}) {
+    CAPTURE(orientation);
+    const std::string prefix = dir.file("turned");
+    preview(xvfb, dir, mesh,
+            "key x\nkey y shift\ndrag 60 60 90 75 5 ctrl\nwait\nkey r\nwait\nsave " + dir.file("cold.obj") +
+                "\nsave-controls " + prefix + "\nkey z ctrl\nsave-controls " + prefix + "_undone\n",
+            orientation);
+    const std::string command = read_text(prefix + ".cmd");
+    CHECK(command.find(orientation.find("region") != std::string::npos ? "--orientation-file" : "--orientation ") !=
+          std::string::npos);
+    REQUIRE(run_saved_command(prefix + ".cmd") == 0);
+    CHECK(cubist::read_mesh(prefix + "_result.obj").V == cubist::read_mesh(dir.file("cold.obj")).V);
+    // Undone, the trackball's turn is gone; the keys' stay.
+    CHECK(read_text(prefix + "_undone.cmd") != command);
+    CHECK(read_text(prefix + "_undone.lambda") == read_text(prefix + ".lambda"));
+  }
+  // No turn: the command line's own orientation goes through as given.
+  const std::string plain = dir.file("plain");
+  preview(xvfb, dir, mesh, "save-controls " + plain + "\n", "--orientation 10,0,0");
+  CHECK(read_text(plain + ".cmd").find("--orientation 10,0,0") != std::string::npos);
+}
+
 TEST_CASE("preview hands: a click on the background places nothing; a bad script line is named") {
   TempDir dir;
   const std::string mesh = dir.file("blob.obj");
