@@ -67,20 +67,13 @@ void ControlHistory::record(const PreviewControls& before) {
   redo_.clear();
 }
 
-std::optional<PreviewControls> ControlHistory::undo(const PreviewControls& current) {
-  if (undo_.empty()) return std::nullopt;
-  PreviewControls before = std::move(undo_.back());
-  undo_.pop_back();
-  redo_.push_back(current);
-  return before;
-}
-
-std::optional<PreviewControls> ControlHistory::redo(const PreviewControls& current) {
-  if (redo_.empty()) return std::nullopt;
-  PreviewControls after = std::move(redo_.back());
-  redo_.pop_back();
-  undo_.push_back(current);
-  return after;
+std::optional<PreviewControls> ControlHistory::step(std::vector<PreviewControls>& from, std::vector<PreviewControls>& to,
+                                                    const PreviewControls& current) {
+  if (from.empty()) return std::nullopt;
+  PreviewControls next = std::move(from.back());
+  from.pop_back();
+  to.push_back(current);
+  return next;
 }
 
 Eigen::Vector3d euler_angles_degrees(const Eigen::Matrix3d& R) {

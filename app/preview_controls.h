@@ -38,10 +38,12 @@ public:
   void record(const PreviewControls& before);  // a new change: the redo list is dropped
   // The state to go back (or forward) to from `current`, which the other list keeps; none when
   // there is nothing to undo (redo).
-  std::optional<PreviewControls> undo(const PreviewControls& current);
-  std::optional<PreviewControls> redo(const PreviewControls& current);
+  std::optional<PreviewControls> undo(const PreviewControls& current) { return step(undo_, redo_, current); }
+  std::optional<PreviewControls> redo(const PreviewControls& current) { return step(redo_, undo_, current); }
 
 private:
+  static std::optional<PreviewControls> step(std::vector<PreviewControls>& from, std::vector<PreviewControls>& to,
+                                             const PreviewControls& current);
   std::vector<PreviewControls> undo_, redo_;
 };
 

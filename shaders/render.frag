@@ -6,7 +6,7 @@
 // shape is about. Smooth shading takes the interpolated vertex normal. Both sides are lit, so
 // open meshes read too. Edges: dark where a barycentric coordinate nears 0, about a pixel wide
 // at any distance (fwidth). Paint (the preview's overlays): below 0 none, 0 .. 1 a ramp from
-// blue (round) to orange (cubic) for the painted lambda, above 1 a marker's red.
+// blue (round) through the plain colour (0.5) to orange (cubic) for the painted lambda, above 1 a marker's red.
 layout(location = 0) in vec3 world;
 layout(location = 1) in vec3 vertex_normal;
 layout(location = 2) in vec3 corner;
@@ -25,7 +25,8 @@ void main() {
   if (paint > 1.5)
     base = vec3(0.85, 0.10, 0.10);
   else if (paint >= 0.0)
-    base = mix(vec3(0.25, 0.45, 0.85), vec3(0.95, 0.55, 0.15), paint);
+    base = paint < 0.5 ? mix(vec3(0.20, 0.40, 0.90), base, 2.0 * paint)
+                       : mix(base, vec3(0.95, 0.50, 0.10), 2.0 * paint - 1.0);
   vec3 shaded = base * (0.25 + 0.75 * diffuse);
   if (push.mesh.flags.y == 1u) {
     vec3 width = fwidth(corner);
