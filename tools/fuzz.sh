@@ -7,7 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-60}"
-tools/setup.sh
+tools/setup.sh test
 cmake -S . -B build-fuzz -DCMAKE_C_COMPILER=clang-15 -DCMAKE_CXX_COMPILER=clang++-15 -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DCUBIST_FUZZ=ON -DCUBIST_VULKAN=OFF -DCUBIST_TESTS=OFF -DCUBIST_PYTHON=OFF >/dev/null
 harnesses=(obj off ply stl glb gltf gltf_structure controls)

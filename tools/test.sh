@@ -4,11 +4,9 @@
 # (default 60) each. CUBIST_QUICK_TEST=1 stops after the first part.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# As tools/build.sh builds it, with every warning an error (the project's own code, host/ and
-# the tests included; a user's build, with another compiler, only warns).
-tools/setup.sh
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DCUBIST_WERROR=ON >/dev/null
-cmake --build build -j"$(nproc)"
+# build/ as tools/build.sh configures it for the sample, so nothing built there is built again.
+tools/setup.sh test
+tools/build.sh
 ctest --test-dir build --output-on-failure -j"$(nproc)"
 [ "${CUBIST_QUICK_TEST:-0}" = 1 ] && exit 0
 
