@@ -10,6 +10,8 @@
 
 #include <doctest/doctest.h>
 
+#include "skip.h"
+
 #include "cubist/error.h"
 #include "cubist/mesh_io.h"
 
@@ -95,7 +97,7 @@ inline std::filesystem::path shared_dir() {
   const std::filesystem::path dir = override_dir ? override_dir : CUBIST_SHARED_DIR;
   if (!std::filesystem::exists(dir / "meshes") || !std::filesystem::exists(dir / "reference")) {
     if (in_ci()) FAIL("CI=true needs the shared meshes at " << dir.string() << " (or CUBIST_SHARED_DIR)");
-    MESSAGE("SKIPPED: no shared meshes at " << dir.string() << " (set CUBIST_SHARED_DIR to the folder)");
+    CUBIST_SKIP("no shared meshes at " << dir.string() << " (set CUBIST_SHARED_DIR to the folder)");
     return {};
   }
   return dir;

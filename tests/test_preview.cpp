@@ -8,21 +8,15 @@
 
 #include "cubist/mesh_io.h"
 #include "test_files.h"
+#include "xvfb.h"
 
 using cubist::testing::read_text;
 using cubist::testing::run_command;
 using cubist::testing::run_cubist;
 using cubist::testing::TempDir;
+using cubist::testing::xvfb_run;
 
 namespace {
-
-// xvfb-run, or empty with a visible message (a failure under CI: there it must be installed).
-std::string xvfb_run() {
-  if (run_command("command -v xvfb-run").exit_code == 0) return "xvfb-run -a -s '-screen 0 1024x768x24' ";
-  if (cubist::testing::in_ci()) FAIL("xvfb-run is missing (Debian: xvfb); tools/setup.sh installs it");
-  MESSAGE("SKIPPED: no xvfb-run (Debian: xvfb) to open the preview window under");
-  return {};
-}
 
 // The fraction of a PNG's pixels that are not the white background, and whether any of them
 // touches the border; a fraction below 0 when the file does not decode.

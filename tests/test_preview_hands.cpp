@@ -14,22 +14,17 @@
 #include "test_files.h"
 #include "vertex_geometry.h"
 #include "vulkan_render.h"
+#include "xvfb.h"
 
 using cubist::testing::read_text;
 using cubist::testing::run_command;
 using cubist::testing::run_cubist;
 using cubist::testing::TempDir;
+using cubist::testing::xvfb_run;
 
 namespace {
 
 constexpr int kWidth = 320, kHeight = 240;
-
-std::string xvfb_run() {
-  if (run_command("command -v xvfb-run").exit_code == 0) return "xvfb-run -a -s '-screen 0 1024x768x24' ";
-  if (cubist::testing::in_ci()) FAIL("xvfb-run is missing (Debian: xvfb); tools/setup.sh installs it");
-  MESSAGE("SKIPPED: no xvfb-run (Debian: xvfb) to open the preview window under");
-  return {};
-}
 
 // The preview of `mesh` (iso view, 320 x 240, the CPU solver) running `script`; its output.
 cubist::testing::Run preview(const std::string& xvfb, const TempDir& dir, const std::string& mesh,

@@ -8,6 +8,8 @@
 #include <Eigen/Geometry>
 #include <doctest/doctest.h>
 
+#include "skip.h"
+
 #include "cotmatrix.h"
 #include "cubist/energy.h"
 #include "cubist/mesh_io.h"
@@ -256,7 +258,7 @@ TEST_CASE("the command line: auto starts no Vulkan for a small mesh, vulkan does
                               "' -o '" + out + "' -q";
   const std::string with_vulkan = cubist::testing::run_command(command + " --backend vulkan").output;
   if (with_vulkan.find("Vulkan Loader") == std::string::npos) {
-    MESSAGE("SKIPPED: this Vulkan loader prints nothing under VK_LOADER_DEBUG=all");
+    CUBIST_SKIP("this Vulkan loader prints nothing under VK_LOADER_DEBUG=all");
     return;
   }
   const std::string with_auto = cubist::testing::run_command(command + " --backend auto").output;

@@ -6,6 +6,8 @@
 
 #include <doctest/doctest.h>
 
+#include "skip.h"
+
 #include "test_files.h"
 #include "vulkan_context.h"
 #include "vulkan_error.h"
@@ -17,7 +19,7 @@ inline std::shared_ptr<vk::Context> device(bool validation = false) {
     return std::make_shared<vk::Context>(vk::ContextOptions{-1, validation});
   } catch (const vk::VulkanUnavailable& why) {
     if (in_ci()) FAIL("CI needs a Vulkan device (mesa-vulkan-drivers): " << why.what());
-    MESSAGE("SKIPPED: no Vulkan device: " << why.what());
+    CUBIST_SKIP("no Vulkan device: " << why.what());
     return nullptr;
   }
 }
