@@ -9,7 +9,7 @@ find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.6 CONFIG REQUIRED)  # Debian: pybind11-dev
 
 pybind11_add_module(cubist_python MODULE module.cpp options.cpp arrays.cpp)
-target_link_libraries(cubist_python PRIVATE cubist::cubist cubist_build_flags)
+target_link_libraries(cubist_python PRIVATE cubist::cubist cubist_build_flags cubist_warnings)
 set(package_dir ${PROJECT_BINARY_DIR}/python/cubist)
 set_target_properties(cubist_python PROPERTIES OUTPUT_NAME _cubist LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 set(package_files __init__.py __init__.pyi py.typed batch.py style_file.py)

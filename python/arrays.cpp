@@ -28,8 +28,9 @@ char kind_of(const py::array& array) { return array.dtype().kind(); }
 
 std::string shape_text(const py::array& array) {
   std::string text = "(";
-  for (py::ssize_t d = 0; d < array.ndim(); ++d) text += (d ? ", " : "") + std::to_string(array.shape(d));
-  return text + (array.ndim() == 1 ? ",)" : ")");
+  // Appended piece by piece: GCC 12's LTO warns falsely (-Wstringop-overflow) on a + chain here.
+  for (py::ssize_t d = 0; d < array.ndim(); ++d) text.append(d ? ", " : "").append(std::to_string(array.shape(d)));
+  return text.append(array.ndim() == 1 ? ",)" : ")");
 }
 
 void require_n_by_3(const py::array& array, const char* what) {

@@ -16,6 +16,7 @@
 #include "global_step.h"
 #include "solver_fixtures.h"
 #include "spokes_and_rims.h"
+#include "supernodal_factor.h"
 
 using namespace cubist;
 using cubist::testing::global_energy;
@@ -237,4 +238,53 @@ TEST_CASE("the global step minimises the energy for fixed rotations, pins held")
   solver.set_targets(targets);
   solver.solve(b, U, s.m.V);
   CHECK(U.row(9) == targets.row(1));
+}
+
+namespace {
+Eigen::SparseMatrix<double> sparse_of(int n, const std::vector<Eigen::Triplet<double>>& entries) {
+  Eigen::SparseMatrix<double> A(n, n);
+  A.setFromTriplets(entries.begin(), entries.end());
+  return A;
+}
+
+// The Laplacian of a path of n vertices, plus `shift` on the diagonal: singular at shift 0.
+Eigen::SparseMatrix<double> path_laplacian(int n, double shift) {
+  std::vector<Eigen::Triplet<double>> entries;
+  for (int i = 0; i < n; ++i) {
+    const double degree = (i > 0) + (i + 1 < n);
+    entries.emplace_back(i, i, degree + shift);
+    if (i + 1 < n) entries.emplace_back(i, i + 1, -1.0), entries.emplace_back(i + 1, i, -1.0);
+  }
+  return sparse_of(n, entries);
+}
+}  // namespace
+
+TEST_CASE("the supernodal factor on its own: a positive definite matrix solved, an indefinite and a singular one refused") {
+  // Positive definite: three right-hand sides at once against a dense solve.
+  const int n = 40;
+  const Eigen::SparseMatrix<double> A = path_laplacian(n, 0.1);
+  const SupernodalFactor factor(A);
+  CHECK(factor.size() == n);
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> y(n, 3);
+  for (int i = 0; i < n; ++i) y.row(i) << std::sin(i), std::cos(0.3 * i), 1.0;
+  const Eigen::MatrixXd b = y;
+  factor.solve(y.data(), 1);
+  const Eigen::MatrixXd dense = Eigen::MatrixXd(A).ldlt().solve(b);
+  CHECK((y - dense).cwiseAbs().maxCoeff() < 1e-12 * dense.cwiseAbs().maxCoeff());
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> two = b;
+  factor.solve(two.data(), 2);
+  CHECK(two == y);  // bit for bit on two threads
+
+  // Indefinite: a negative pivot, at the first row or after elimination.
+  CHECK_THROWS_AS(SupernodalFactor(sparse_of(2, {{0, 0, -1.0}, {1, 1, 1.0}})), InternalError);
+  CHECK_THROWS_AS(SupernodalFactor(sparse_of(2, {{0, 0, 1.0}, {0, 1, 2.0}, {1, 0, 2.0}, {1, 1, 1.0}})),
+                  InternalError);
+  // Singular: an unpinned Laplacian, whose last pivot is exactly 0 (integer entries eliminate exactly).
+  try {
+    SupernodalFactor singular(path_laplacian(6, 0.0));
+    FAIL("a singular matrix was factored");
+  } catch (const InternalError& error) {
+    CHECK(std::string(error.what()).find("not positive definite") != std::string::npos);
+  }
+  CHECK_THROWS_AS(SupernodalFactor(sparse_of(3, {{0, 0, 1.0}, {1, 1, 0.0}, {2, 2, 1.0}})), InternalError);
 }
