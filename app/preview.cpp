@@ -130,7 +130,11 @@ public:
         break;
       case ScriptEvent::Kind::wait: {
         const PreviewStatus status = solver.status();
-        if (status.controls != input.controls_sent() || !(status.finished || status.paused)) return;
+        // Settled on everything sent: the controls, and commands such as R (before the solver has
+        // taken R, its status still speaks of the shape before).
+        if (status.controls != input.controls_sent() || status.commands != solver.commands_sent() ||
+            !(status.finished || status.paused))
+          return;
         shown.take(solver);  // what it published last
         break;
       }

@@ -35,8 +35,14 @@ void PreviewSolver::send(PreviewCommand command) {
   {
     std::lock_guard lock(mutex_);
     commands_.push_back(command);
+    ++commands_sent_;
   }
   wake_.notify_one();
+}
+
+long PreviewSolver::commands_sent() const {
+  std::lock_guard lock(mutex_);
+  return commands_sent_;
 }
 
 long PreviewSolver::set_controls(const PreviewControls& controls) {
@@ -149,7 +155,7 @@ void PreviewSolver::run() {
   setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), 10);
   try {
     Session session(args_, mesh_, options_, backend_, given_, controls_);
-    long controls_taken = 0;
+    long controls_taken = 0, commands_taken = 0;
     bool proxy_prepared = false;
     for (;;) {
       std::deque<PreviewCommand> todo;
@@ -172,6 +178,7 @@ void PreviewSolver::run() {
         });
         if (quit_) return;
         todo.swap(commands_);
+        commands_taken += static_cast<long>(todo.size());
         if (controls_sent_ != controls_taken) controls = controls_, controls_taken = controls_sent_;
       }
       // Commands first: a drag's start makes the proxy before the drag's first controls reach
@@ -183,6 +190,7 @@ void PreviewSolver::run() {
         // With the stopping state of the new controls, so that "converged" never speaks of old ones.
         std::lock_guard lock(mutex_);
         status_.controls = controls_taken;
+        status_.commands = commands_taken;
         status_.finished = stylizer.finished();
       }
       if (!todo.empty() && stylizer.solver().iterations() == 0)  // a restart shows at once

@@ -28,6 +28,7 @@ struct PreviewStatus {
   double reldV = 0.0;
   bool paused = false, finished = false;
   long controls = 0;  // the number of the last set_controls the solver runs with
+  long commands = 0;  // how many commands it has applied
   std::string error;  // what stopped the solver, if anything did
 };
 
@@ -43,6 +44,7 @@ public:
   PreviewSolver& operator=(const PreviewSolver&) = delete;
 
   void send(PreviewCommand command);
+  long commands_sent() const;  // so far: status().commands reaches it once all are applied
   // The controls for the following iterations, warm-started from the current shape; returns
   // their number, which status().controls reaches once the solver runs with them.
   long set_controls(const PreviewControls& controls);
@@ -64,6 +66,7 @@ private:
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<PreviewCommand> commands_;
+  long commands_sent_ = 0;
   PreviewControls controls_;  // the newest set, taken by the solver when controls_sent_ moves
   long controls_sent_ = 0;
   bool quit_ = false;

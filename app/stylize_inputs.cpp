@@ -1,4 +1,5 @@
-// What `cubist stylize` reads besides the mesh: per-vertex lambda, pins, the cube's orientation.
+// What `cubist stylize` reads besides the mesh, from its arguments: per-vertex lambda, pins, the
+// cube's orientation (the files themselves are read by the library, cubist/control_files.h).
 #include "stylize_inputs.h"
 
 #include <algorithm>
@@ -9,39 +10,13 @@
 
 #include <Eigen/Geometry>
 
+#include "cubist/control_files.h"
 #include "cubist/error.h"
 #include "cubist/lambda_field.h"
-#include "text_reader.h"
 
 namespace cubist::cli {
 
 namespace {
-
-// Calls `line(tokens, where)` for each line of `path` that holds anything once its # comment is
-// cut, with `where` = "path:line: " for messages.
-template <class Line>
-void for_each_data_line(const std::string& path, Line line) {
-  const std::string file = read_whole_file(path);
-  int number = 0;
-  for (const std::string_view view : line_views(file)) {
-    ++number;
-    std::string text(view);
-    if (const size_t hash = text.find('#'); hash != std::string::npos) text.resize(hash);
-    std::istringstream fields(text);
-    std::vector<std::string> tokens;
-    for (std::string t; fields >> t;) tokens.push_back(t);
-    if (!tokens.empty()) line(tokens, path + ":" + std::to_string(number) + ": ");
-  }
-}
-
-// A finite number, or an InputError at `where` naming `what` was expected.
-double finite_number(const std::string& token, const std::string& where, const char* what) {
-  double value = 0.0;
-  const auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), value);
-  if (error != std::errc() || end != token.data() + token.size() || !std::isfinite(value))
-    throw InputError(where + "cannot read " + what + " from '" + token + "'");
-  return value;
-}
 
 // The library's region reader, its errors naming the option.
 LambdaRegion lambda_region_argument(const std::string& text) {
@@ -178,22 +153,12 @@ StylizeControls read_controls(const StylizeArgs& args, const MeshFile& mesh, con
   StylizeControls controls;
   controls.lambda = vertex_lambdas(args, mesh);
   controls.axes = vertex_axes(args, mesh, options.style.axes);
-  if (!args.pin_file.empty()) read_pins(args.pin_file, mesh.V, controls.pins, controls.targets);
+  if (!args.pin_file.empty()) {
+    PinList pins = read_pins(args.pin_file, mesh.V);
+    controls.pins = std::move(pins.vertices);
+    controls.targets = std::move(pins.targets);
+  }
   return controls;
-}
-
-Eigen::VectorXd read_vertex_values(const std::string& path, int vertex_count) {
-  std::vector<double> values;
-  for_each_data_line(path, [&](const std::vector<std::string>& tokens, const std::string& where) {
-    if (tokens.size() != 1) throw InputError(where + "expected one lambda per line");
-    const double value = finite_number(tokens[0], where, "a lambda");
-    if (value < 0.0) throw InputError(where + "lambda must be finite and >= 0, got " + tokens[0]);
-    values.push_back(value);
-  });
-  if (static_cast<int>(values.size()) != vertex_count)
-    throw InputError(path + ": " + std::to_string(values.size()) + " values for " +
-                     std::to_string(vertex_count) + " vertices");
-  return Eigen::Map<const Eigen::VectorXd>(values.data(), vertex_count);
 }
 
 std::shared_ptr<const PolyhedralStyle> style_polyhedron(const std::string& style) {
@@ -201,49 +166,7 @@ std::shared_ptr<const PolyhedralStyle> style_polyhedron(const std::string& style
   std::error_code error;  // asked of the name, never by opening it (a FIFO would block the open)
   if (!std::filesystem::exists(style, error))
     throw UsageError("--style " + style + ": neither cube, octahedron, dodecahedron nor a file");
-  std::vector<Eigen::Vector3d> directions;
-  std::vector<double> distances;
-  std::vector<std::string> labels;
-  for_each_data_line(style, [&](const std::vector<std::string>& tokens, const std::string& where) {
-    if (tokens.size() != 3 && tokens.size() != 4)
-      throw InputError(where + "expected 'x y z' or 'x y z distance', got " + std::to_string(tokens.size()) +
-                       " fields");
-    Eigen::Vector3d d;
-    for (int c = 0; c < 3; ++c) d(c) = finite_number(tokens[c], where, "a direction component");
-    directions.push_back(d);
-    distances.push_back(tokens.size() == 4 ? finite_number(tokens[3], where, "a face distance") : 1.0);
-    labels.push_back(where.substr(0, where.size() - 2));  // "path:line"
-  });
-  try {
-    return std::make_shared<PolyhedralStyle>(style, directions, distances, labels);
-  } catch (const InputError& e) {
-    throw InputError(style + ": " + e.what());
-  }
-}
-
-void read_pins(const std::string& path, const Vertices& V, std::vector<int>& vertices, Vertices& targets) {
-  std::vector<Eigen::RowVector3d> positions;
-  for_each_data_line(path, [&](const std::vector<std::string>& tokens, const std::string& where) {
-    if (tokens.size() != 1 && tokens.size() != 4)
-      throw InputError(where + "expected 'index' or 'index x y z', got " + std::to_string(tokens.size()) +
-                       " fields");
-    long index = -1;
-    const auto [end, error] = std::from_chars(tokens[0].data(), tokens[0].data() + tokens[0].size(), index);
-    if (error != std::errc() || end != tokens[0].data() + tokens[0].size())
-      throw InputError(where + "cannot read a vertex index from '" + tokens[0] + "'");
-    if (index < 0 || index >= V.rows())
-      throw InputError(where + "vertex " + tokens[0] + " out of range (the mesh has " +
-                       std::to_string(V.rows()) + " vertices, numbered from 0)");
-    Eigen::RowVector3d p = V.row(index);
-    for (size_t c = 1; c < tokens.size(); ++c)
-      p(c - 1) = finite_number(tokens[c], where, "a finite coordinate");
-    if (std::find(vertices.begin(), vertices.end(), static_cast<int>(index)) != vertices.end())
-      throw InputError(where + "vertex " + tokens[0] + " is pinned twice");
-    vertices.push_back(static_cast<int>(index));
-    positions.push_back(p);
-  });
-  targets.resize(static_cast<Eigen::Index>(positions.size()), 3);
-  for (size_t k = 0; k < positions.size(); ++k) targets.row(static_cast<Eigen::Index>(k)) = positions[k];
+  return read_style_file(style);
 }
 
 // Per-vertex lambda, where any of its options is given. Precedence: --lambda everywhere, then
@@ -317,21 +240,7 @@ std::vector<Eigen::Matrix3d> vertex_axes(const StylizeArgs& args, const MeshFile
   if (args.orientation_file.empty() && args.orientation_regions.empty()) return {};
   const int n = static_cast<int>(mesh.V.rows());
   std::vector<Eigen::Matrix3d> axes(n, global);
-  if (!args.orientation_file.empty()) {
-    int count = 0;
-    for_each_data_line(
-        args.orientation_file, [&](const std::vector<std::string>& tokens, const std::string& where) {
-          if (tokens.size() != 3) throw InputError(where + "expected 'RX RY RZ' in degrees");
-          double angle[3];
-          for (int c = 0; c < 3; ++c) angle[c] = finite_number(tokens[c], where, "a finite angle");
-          if (count >= n)
-            throw InputError(where + "more lines than the mesh's " + std::to_string(n) + " vertices");
-          axes[count++] = euler_degrees(angle[0], angle[1], angle[2]);
-        });
-    if (count != n)
-      throw InputError(args.orientation_file + ": " + std::to_string(count) + " orientations for " +
-                       std::to_string(n) + " vertices");
-  }
+  if (!args.orientation_file.empty()) axes = read_orientations(args.orientation_file, n);
   for (const std::string& text : args.orientation_regions) {
     std::vector<double> angles;
     const Region region = orientation_region_argument(text, angles);

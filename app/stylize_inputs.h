@@ -1,5 +1,5 @@
-// What `cubist stylize` reads besides the mesh. Every reader throws InputError naming the file
-// and line of a problem.
+// What `cubist stylize` reads besides the mesh, from its arguments; the control files themselves
+// are read by the library (cubist/control_files.h), whose errors name the file and line.
 #pragma once
 
 #include <memory>
@@ -41,12 +41,6 @@ PreparedMesh prepare_input(const StylizeArgs& args, const MeshFile& mesh);
 // A MeshStylizer on it, the library's errors naming the input file.
 MeshStylizer input_stylizer(const StylizeArgs& args, PreparedMesh prepared, const StylizeOptions& options,
                             const StylizeControls& controls, const BackendFactory& backend);
-
-// One value per line, one line per vertex; blank lines and # comments are skipped.
-Eigen::VectorXd read_vertex_values(const std::string& path, int vertex_count);
-
-// Lines "index" (held at rest) or "index x y z" (moved there), indices from 0.
-void read_pins(const std::string& path, const Vertices& V, std::vector<int>& vertices, Vertices& targets);
 
 // The per-vertex lambda of --lambda-colour, --lambda-file and --lambda-region over --lambda, or
 // nothing when none of them is given.

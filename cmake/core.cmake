@@ -62,6 +62,7 @@ add_library(cubist_core
   src/stylizer_engine.cpp
   src/stylizer_levels.cpp
   src/stylizer_interaction.cpp
+  src/control_files.cpp
   src/subdivide.cpp
   src/vertex_geometry.cpp
   src/vertex_renumbering.cpp

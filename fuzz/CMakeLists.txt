@@ -1,5 +1,5 @@
-# One harness per reader: OBJ, OFF, PLY, STL, glTF (binary and JSON), and the control files of `cubist stylize` (per-vertex
-# lambda, pins, orientations, style polyhedra). Each checks what its reader promises.
+# One harness per reader: OBJ, OFF, PLY, STL, glTF (binary and JSON), and the library's control files
+# (cubist/control_files.h: per-vertex lambda, pins, orientations, style polyhedra). Each checks what its reader promises.
 foreach(format obj off ply stl glb gltf)
   add_executable(fuzz_${format} fuzz_mesh.cpp)
   target_compile_definitions(fuzz_${format} PRIVATE CUBIST_FUZZ_EXTENSION=".${format}")
@@ -7,8 +7,7 @@ foreach(format obj off ply stl glb gltf)
   target_link_options(fuzz_${format} PRIVATE -fsanitize=fuzzer)
 endforeach()
 
-add_executable(fuzz_controls fuzz_controls.cpp ${PROJECT_SOURCE_DIR}/app/stylize_inputs.cpp)
-target_include_directories(fuzz_controls PRIVATE ${PROJECT_SOURCE_DIR}/app)
+add_executable(fuzz_controls fuzz_controls.cpp)
 target_link_libraries(fuzz_controls PRIVATE cubist_internal cubist_warnings)
 target_link_options(fuzz_controls PRIVATE -fsanitize=fuzzer)
 

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "fuzz_common.h"
-#include "stylize_inputs.h"
+#include "cubist/control_files.h"
 
 using namespace cubist;
 
@@ -30,14 +30,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const MeshFile mesh = tetrahedron();
   const std::string path = fuzz::input_file(data, size, ".txt");
   fuzz::expect_read_or_input_error([&] {
-    const Eigen::VectorXd lambda = cli::read_vertex_values(path, 4);
+    const Eigen::VectorXd lambda = read_vertex_values(path, 4);
     fuzz::require(lambda.size() == 4 && lambda.allFinite() && lambda.minCoeff() >= 0.0,
                   "one lambda >= 0 per vertex");
   });
   fuzz::expect_read_or_input_error([&] {
-    std::vector<int> vertices;
-    Vertices targets;
-    cli::read_pins(path, mesh.V, vertices, targets);
+    const PinList pins = read_pins(path, mesh.V);
+    const std::vector<int>& vertices = pins.vertices;
+    const Vertices& targets = pins.targets;
     fuzz::require(targets.rows() == static_cast<Eigen::Index>(vertices.size()) && targets.allFinite(),
                   "a finite target per pin");
     for (size_t k = 0; k < vertices.size(); ++k) {
@@ -46,14 +46,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
   });
   fuzz::expect_read_or_input_error([&] {
-    cli::StylizeArgs args;
-    args.orientation_file = path;
-    const std::vector<Eigen::Matrix3d> axes = cli::vertex_axes(args, mesh, Eigen::Matrix3d::Identity());
+    const std::vector<Eigen::Matrix3d> axes = read_orientations(path, 4);
     fuzz::require(axes.size() == 4, "one orientation per vertex");
     for (const Eigen::Matrix3d& R : axes) fuzz::require(is_rotation(R), "orientations are rotations");
   });
   fuzz::expect_read_or_input_error([&] {
-    const auto style = cli::style_polyhedron(path);
+    const auto style = read_style_file(path);
     fuzz::require(style != nullptr && style->faces().size() >= 4, "a bounded polyhedron");
     for (const StylePlane& face : style->faces())
       fuzz::require(

@@ -123,15 +123,19 @@ TEST_CASE("preview hands: a handle dragged lands on the cursor, and the saved co
   CHECK(out[1].vertex == pins[1].vertex);
   CHECK(std::abs(pixel_of(rest.V, out[1].target)(0) - (kWidth - 1)) < 1e-6);
   CHECK(std::abs(pixel_of(rest.V, out[1].target)(1) - 45) < 1e-6);
-  CHECK(read_pins(prefix + "_back.pins").size() == 2);  // the marker at the border took the grab
+  // Back from the border: the marker there took the grab (the same vertex), under the cursor again.
+  const std::vector<Pin> back = read_pins(prefix + "_back.pins");
+  REQUIRE(back.size() == 2);
+  CHECK(back[1].vertex == pins[1].vertex);
+  CHECK((pixel_of(rest.V, back[1].target) - Eigen::Vector2d(210, 45)).norm() < 1e-6);
 
   // The saved command solves the input cold with the same controls: bit for bit what the preview
   // shows after R (a restart with them). The preview's own shape came warm through every drag on
   // the way: another minimum of the same energy, as near as the stopping rule and the path allow.
-  REQUIRE(read_text(prefix + "_back.pins") == read_text(prefix + ".pins"));
+  REQUIRE(run_saved_command(prefix + "_back.cmd") == 0);
+  CHECK(cubist::read_mesh(prefix + "_back_result.obj").V == cubist::read_mesh(cold).V);
   REQUIRE(run_saved_command(prefix + ".cmd") == 0);
   const cubist::MeshFile again = cubist::read_mesh(prefix + "_result.obj");
-  CHECK(again.V == cubist::read_mesh(cold).V);
   const double apart = (again.V - result.V).rowwise().norm().maxCoeff();
   MESSAGE("the saved command's result is " << apart / diag << " of the diagonal from the warm preview's");
   for (const Pin& pin : pins) CHECK((again.V.row(pin.vertex).transpose() - pin.target).norm() < 1e-6 * diag);
