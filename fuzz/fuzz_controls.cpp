@@ -11,12 +11,10 @@ using namespace cubist;
 
 namespace {
 
-MeshFile tetrahedron() {
+Vertices tetrahedron() {
   Vertices V(4, 3);
   V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
-  Faces F(4, 3);
-  F << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
-  return make_mesh_file(V, F);
+  return V;
 }
 
 bool is_rotation(const Eigen::Matrix3d& R) {
@@ -27,7 +25,7 @@ bool is_rotation(const Eigen::Matrix3d& R) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static const MeshFile mesh = tetrahedron();
+  static const Vertices V = tetrahedron();
   const std::string path = fuzz::input_file(data, size, ".txt");
   fuzz::expect_read_or_input_error([&] {
     const Eigen::VectorXd lambda = read_vertex_values(path, 4);
@@ -35,7 +33,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                   "one lambda >= 0 per vertex");
   });
   fuzz::expect_read_or_input_error([&] {
-    const PinList pins = read_pins(path, mesh.V);
+    const PinList pins = read_pins(path, V);
     const std::vector<int>& vertices = pins.vertices;
     const Vertices& targets = pins.targets;
     fuzz::require(targets.rows() == static_cast<Eigen::Index>(vertices.size()) && targets.allFinite(),
