@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "cubist/iteration_fields.h"
+
 namespace cubist::cli {
 
 namespace {
@@ -82,37 +84,40 @@ std::string summary_text(const RunReport& r, const Stylizer& stylizer) {
 }
 
 nlohmann::json iteration_json(const IterationRecord& record) {
-  return {{"iteration", record.iteration},
-          {"level", record.level},
-          {"accelerated", record.accelerated},
-          {"rejected", record.rejected},
-          {"energy", record.energy},
-          {"arap", record.arap},
-          {"l1", record.style_term},
-          {"reldV", record.reldV},
-          {"energy_change", number_or_null(record.energy_change)},
-          {"admm_mean", record.admm_mean},
-          {"admm_max", record.admm_max},
-          {"admm_capped", record.admm_capped},
-          {"primal_mean", record.primal_mean},
-          {"primal_max", record.primal_max},
-          {"dual_mean", record.dual_mean},
-          {"dual_max", record.dual_max},
-          {"local_ms", record.local_ms},
-          {"transfer_ms", record.transfer_ms},
-          {"global_ms", record.global_ms}};
+  nlohmann::json json = nlohmann::json::object();
+  for (const IterationField& field : iteration_fields()) {
+    const double value = field.value(record);
+    switch (field.kind) {
+      case IterationField::Kind::integer:
+        json[field.name] = static_cast<long long>(value);
+        break;
+      case IterationField::Kind::boolean:
+        json[field.name] = value != 0.0;
+        break;
+      case IterationField::Kind::real:
+        json[field.name] = number_or_null(value);
+        break;
+    }
+  }
+  return json;
 }
 
 std::string history_csv(const Stylizer& stylizer) {
-  std::string csv =
-      "iteration,energy,arap,l1,reldV,energy_change,admm_mean,admm_max,admm_capped,primal_mean,"
-      "primal_max,dual_mean,dual_max,local_ms,transfer_ms,global_ms\n";
+  std::string csv;
+  for (const IterationField& field : iteration_fields()) csv.append(csv.empty() ? "" : ",").append(field.name);
+  csv.append("\n");
   for (const IterationRecord& r : stylizer.history()) {
-    const std::string change = std::isfinite(r.energy_change) ? format("%.9g", r.energy_change) : "";
-    csv += format("%d,%.12g,%.12g,%.12g,%.9g,%s,%.6g,%d,%d,%.6g,%.6g,%.6g,%.6g,%.4f,%.4f,%.4f\n", r.iteration,
-                  r.energy, r.arap, r.style_term, r.reldV, change.c_str(), r.admm_mean, r.admm_max,
-                  r.admm_capped, r.primal_mean, r.primal_max, r.dual_mean, r.dual_max, r.local_ms,
-                  r.transfer_ms, r.global_ms);
+    bool first = true;
+    for (const IterationField& field : iteration_fields()) {
+      if (!first) csv.append(",");
+      first = false;
+      const double value = field.value(r);
+      if (field.kind != IterationField::Kind::real)
+        csv.append(format(field.csv_format, static_cast<int>(value)));
+      else if (std::isfinite(value))  // energy_change has none at the first iteration: empty
+        csv.append(format(field.csv_format, value));
+    }
+    csv.append("\n");
   }
   return csv;
 }

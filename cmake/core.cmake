@@ -63,6 +63,7 @@ add_library(cubist_core
   src/stylizer_levels.cpp
   src/stylizer_interaction.cpp
   src/control_files.cpp
+  src/iteration_fields.cpp
   src/subdivide.cpp
   src/vertex_geometry.cpp
   src/vertex_renumbering.cpp

@@ -1,5 +1,6 @@
 // cubist's Python module: numpy arrays in and out, the GIL released while it computes.
 #include <chrono>
+#include <cmath>
 #include <memory>
 #include <string>
 
@@ -19,21 +20,26 @@ using cubist::python::Controls;
 
 namespace {
 
+// As --stats writes them (cubist/iteration_fields.h); energy_change None at the first iteration.
 py::dict record_dict(const IterationRecord& r) {
   py::dict d;
-  d["iteration"] = r.iteration;
-  d["level"] = r.level;
-  d["energy"] = r.energy;
-  d["arap"] = r.arap;
-  d["l1"] = r.style_term;
-  d["reldV"] = r.reldV;
-  d["energy_change"] = r.energy_change;
-  d["admm_mean"] = r.admm_mean;
-  d["admm_max"] = r.admm_max;
-  d["local_ms"] = r.local_ms;
-  d["global_ms"] = r.global_ms;
-  d["accelerated"] = r.accelerated;
-  d["rejected"] = r.rejected;
+  for (const IterationField& field : iteration_fields()) {
+    const double value = field.value(r);
+    switch (field.kind) {
+      case IterationField::Kind::integer:
+        d[field.name] = static_cast<long long>(value);
+        break;
+      case IterationField::Kind::boolean:
+        d[field.name] = value != 0.0;
+        break;
+      case IterationField::Kind::real:
+        if (std::isfinite(value))
+          d[field.name] = value;
+        else
+          d[field.name] = py::none();
+        break;
+    }
+  }
   return d;
 }
 

@@ -39,8 +39,8 @@ TEST_CASE("stopping rules, the CSV log, per-vertex lambda and the warm start swi
   const nlohmann::json plain = stats_of("--log '" + dir.file("log.csv") + "'");
   CHECK(plain["stop_reason"] == "reldV");
   const std::string csv = read_text(dir.file("log.csv"));
-  CHECK(csv.rfind("iteration,energy,arap,l1,reldV,energy_change,admm_mean,admm_max,admm_capped,"
-                  "primal_mean,primal_max,dual_mean,dual_max,local_ms,transfer_ms,global_ms\n",
+  CHECK(csv.rfind("iteration,level,accelerated,rejected,energy,arap,l1,reldV,energy_change,admm_mean,admm_max,"
+                  "admm_capped,primal_mean,primal_max,dual_mean,dual_max,local_ms,transfer_ms,global_ms\n",
                   0) == 0);
   CHECK(line_count(csv) == plain["iterations"].get<int>() + 1);
   CHECK(plain["history"][0]["energy_change"].is_null());

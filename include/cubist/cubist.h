@@ -12,8 +12,10 @@
 // where coarse; stylize (stylizer.h) solves the triangles exactly as they are given.
 #pragma once
 
+#include "cubist/control_files.h"
 #include "cubist/energy.h"
 #include "cubist/error.h"
+#include "cubist/iteration_fields.h"
 #include "cubist/lambda_field.h"
 #include "cubist/mesh.h"
 #include "cubist/mesh_io.h"

@@ -46,8 +46,16 @@ def test_same_bits_as_the_command(blob, tmp_path, cli_options, keywords):
     mesh = cubist.read_mesh(str(blob))
     U, stats = cubist.stylize(mesh.V, mesh.F, threads=1, **keywords)
     assert np.array_equal(U, cubist.read_mesh(str(out)).V)
-    assert stats["iterations"] == json.load(open(stats_path))["iterations"]
+    command_stats = json.load(open(stats_path))
+    assert stats["iterations"] == command_stats["iterations"]
     assert stats["converged"]
+    # The iteration records name the same fields (one table, cubist/iteration_fields.h), none
+    # missing: ADMM's capped count and residuals, the transfer time, the level.
+    record, command_record = stats["history"][0], command_stats["history"][0]
+    assert set(record) == set(command_record)
+    assert {"admm_capped", "primal_mean", "dual_max", "transfer_ms", "level", "rejected"} <= set(record)
+    assert record["energy_change"] is None and command_record["energy_change"] is None
+    assert record["iteration"] == command_record["iteration"] == 1 and record["energy"] > 0
 
 
 @pytest.fixture(scope="module")
