@@ -6,7 +6,6 @@
 #include <cstdlib>
 #include <exception>
 #include <new>
-#include <set>
 #include <string>
 #include <string_view>
 
@@ -244,42 +243,6 @@ struct Commands {
   cubist::cli::PreviewArgs preview;
   std::string help_topic;
 };
-
-// The options given to `preview` that `stylize` takes too, as arguments: with `orientation`,
-// only those of the orientation, else all but them, those the saved controls replace (pins,
-// lambda), the output and the look of --render.
-std::vector<std::string> stylize_arguments(const CLI::App& preview, const CLI::App& stylize, bool orientation) {
-  static const std::set<std::string> replaced = {"--pin",    "--lambda-file", "--lambda-colour", "--lambda-attribute",
-                                                 "--lambda-region", "--output", "--quiet", "--size", "--view",
-                                                 "--shading", "--camera", "--edges", "--help"};
-  static const std::set<std::string> orienting = {"--orientation", "--orientation-axis", "--orientation-file",
-                                                  "--orientation-region"};
-  std::vector<std::string> arguments;
-  for (const CLI::Option* option : preview.get_options()) {
-    const std::string name = option->get_name();
-    if (option->count() == 0 || option->get_positional() || replaced.count(name) ||
-        orienting.count(name) != (orientation ? 1 : 0) || !stylize.get_option_no_throw(name))
-      continue;
-    if (option->get_items_expected_max() == 0) {  // a flag
-      arguments.push_back(name);
-      continue;
-    }
-    // A list option (--orientation X,Y,Z) as one argument; a repeatable one (the regions) once
-    // per value.
-    const char delimiter = option->get_delimiter();
-    std::string joined;
-    for (const std::string& part : option->results()) {
-      if (delimiter != '\0') {
-        joined.append(joined.empty() ? "" : std::string(1, delimiter)).append(part);
-      } else {
-        arguments.push_back(name);
-        arguments.push_back(part);
-      }
-    }
-    if (delimiter != '\0') arguments.push_back(name), arguments.push_back(joined);
-  }
-  return arguments;
-}
 
 int run_command(const CLI::App& app, Commands& args) {
   using namespace cubist::cli;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <exception>
+#include <set>
 #include <string>
 
 #include "cubist/error.h"
@@ -192,6 +193,42 @@ void add_solver_options(CLI::App* s, StylizeArgs& stylize) {
       ->excludes("--hierarchy");
   s->add_flag("--no-warm-start", stylize.no_warm_start,
               "Restart ADMM from z = n, u = 0, rho0 every iteration (for studies)");
+}
+
+// The options given to `preview` that `stylize` takes too, as arguments: with `orientation`,
+// only those of the orientation, else all but them, those the saved controls replace (pins,
+// lambda), the output and the look of --render.
+std::vector<std::string> stylize_arguments(const CLI::App& preview, const CLI::App& stylize, bool orientation) {
+  static const std::set<std::string> replaced = {"--pin",    "--lambda-file", "--lambda-colour", "--lambda-attribute",
+                                                 "--lambda-region", "--output", "--quiet", "--size", "--view",
+                                                 "--shading", "--camera", "--edges", "--help"};
+  static const std::set<std::string> orienting = {"--orientation", "--orientation-axis", "--orientation-file",
+                                                  "--orientation-region"};
+  std::vector<std::string> arguments;
+  for (const CLI::Option* option : preview.get_options()) {
+    const std::string name = option->get_name();
+    if (option->count() == 0 || option->get_positional() || replaced.count(name) ||
+        orienting.count(name) != (orientation ? 1 : 0) || !stylize.get_option_no_throw(name))
+      continue;
+    if (option->get_items_expected_max() == 0) {  // a flag
+      arguments.push_back(name);
+      continue;
+    }
+    // A list option (--orientation X,Y,Z) as one argument; a repeatable one (the regions) once
+    // per value.
+    const char delimiter = option->get_delimiter();
+    std::string joined;
+    for (const std::string& part : option->results()) {
+      if (delimiter != '\0') {
+        joined.append(joined.empty() ? "" : std::string(1, delimiter)).append(part);
+      } else {
+        arguments.push_back(name);
+        arguments.push_back(part);
+      }
+    }
+    if (delimiter != '\0') arguments.push_back(name), arguments.push_back(joined);
+  }
+  return arguments;
 }
 
 }  // namespace cubist::cli

@@ -1,6 +1,9 @@
 // The command line's shared option rules and the solver options of stylize and preview.
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include <CLI/CLI.hpp>
 
 #include "commands.h"
@@ -11,5 +14,9 @@ extern const CLI::Validator finite_nonnegative, finite_above_one, whole_nonnegat
 
 // The options that set up the solver, shared by stylize and preview.
 void add_solver_options(CLI::App* s, StylizeArgs& stylize);
+
+// The options given to `preview` that `stylize` takes too, as `cubist stylize` arguments (for
+// the command the preview's E key saves): with `orientation`, only the orientation's.
+std::vector<std::string> stylize_arguments(const CLI::App& preview, const CLI::App& stylize, bool orientation);
 
 }  // namespace cubist::cli
