@@ -15,7 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "atomic_file.h"
+#include "io/atomic_file.h"
 #include "bench_sections.h"
 #include "cubist/energy.h"
 #include "cubist/error.h"
@@ -23,8 +23,8 @@
 #include "cubist/sample_meshes.h"
 #include "cubist/stylizer.h"
 #include "cubist/subdivide.h"
-#include "timer.h"
-#include "vertex_geometry.h"
+#include "util/timer.h"
+#include "geometry/vertex_geometry.h"
 #include "solve_study.h"
 #include "weights_study.h"
 

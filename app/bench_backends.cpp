@@ -6,7 +6,7 @@
 #include "bench_sections.h"
 #include "cubist/mesh_io.h"
 #include "cubist/stylizer.h"
-#include "timer.h"
+#include "util/timer.h"
 
 namespace cubist::cli {
 

@@ -14,7 +14,7 @@
 #include "cubist/error.h"
 #include "cubist/mesh_io.h"
 #include "cubist/sample_meshes.h"
-#include "timer.h"
+#include "util/timer.h"
 
 namespace cubist::cli {
 

@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "atomic_file.h"
+#include "io/atomic_file.h"
 #include "cubist/energy.h"
 #include "cubist/error.h"
 #include "cubist/mesh_io.h"
@@ -20,14 +20,14 @@
 #include "cubist/stylizer.h"
 #include "cubist/subdivide.h"
 #include "material_files.h"
-#include "ply_io.h"
+#include "io/ply_io.h"
 #include "png_writer.h"
 #include "progress.h"
 #include "render_command.h"
 #include "report.h"
 #include "stylize_inputs.h"
-#include "timer.h"
-#include "vertex_geometry.h"
+#include "util/timer.h"
+#include "geometry/vertex_geometry.h"
 
 namespace cubist::cli {
 

@@ -11,7 +11,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "atomic_file.h"
+#include "io/atomic_file.h"
 #include "commands.h"
 #include "cubist/error.h"
 #include "solver_options.h"

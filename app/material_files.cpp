@@ -4,9 +4,9 @@
 #include <filesystem>
 #include <string_view>
 
-#include "atomic_file.h"
-#include "confined_path.h"
-#include "text_reader.h"
+#include "io/atomic_file.h"
+#include "io/confined_path.h"
+#include "io/text_reader.h"
 
 namespace cubist::cli {
 

@@ -2,7 +2,7 @@
 
 #include <png.h>
 
-#include "atomic_file.h"
+#include "io/atomic_file.h"
 #include "cubist/error.h"
 #include "cubist/mesh_io.h"
 #include "usage_error.h"

@@ -6,7 +6,7 @@
 
 #include <Eigen/Geometry>
 
-#include "atomic_file.h"
+#include "io/atomic_file.h"
 #include "cubist/style.h"
 
 namespace cubist::cli {

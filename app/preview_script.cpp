@@ -7,7 +7,7 @@
 #include <GLFW/glfw3.h>
 
 #include "cubist/error.h"
-#include "text_reader.h"
+#include "io/text_reader.h"
 
 namespace cubist::cli {
 

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "coarsen.h"
+#include "geometry/coarsen.h"
 #include "vulkan_render.h"
 
 namespace cubist::cli {

@@ -2,7 +2,7 @@
 
 #include <cstdio>
 
-#include "atomic_file.h"
+#include "io/atomic_file.h"
 
 namespace cubist::cli {
 

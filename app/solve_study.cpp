@@ -4,11 +4,11 @@
 #include <cstdio>
 #include <random>
 
-#include "cotmatrix.h"
+#include "geometry/cotmatrix.h"
 #include "cubist/subdivide.h"
-#include "global_step.h"
-#include "timer.h"
-#include "vertex_renumbering.h"
+#include "solver/global_step.h"
+#include "util/timer.h"
+#include "geometry/vertex_renumbering.h"
 
 namespace cubist::cli {
 

@@ -13,7 +13,7 @@
 #include "cubist/mesh_io.h"
 #include "cubist/mesh_stylizer.h"
 #include "cubist/stylizer.h"
-#include "polyhedral_style.h"
+#include "geometry/polyhedral_style.h"
 
 namespace cubist::cli {
 

@@ -3,13 +3,13 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "coarsen.h"
+#include "geometry/coarsen.h"
 #include "cubist/energy.h"
 #include "cubist/mesh_io.h"
 #include "cubist/sample_meshes.h"
 #include "cubist/stylizer.h"
-#include "timer.h"
-#include "vertex_geometry.h"
+#include "util/timer.h"
+#include "geometry/vertex_geometry.h"
 
 namespace cubist::cli {
 

@@ -5,7 +5,7 @@
 
 #include "cubist/mesh_io.h"
 #include "fuzz_common.h"
-#include "gltf_io.h"
+#include "io/gltf_io.h"
 
 using namespace cubist;
 

@@ -1,10 +1,10 @@
-// The per-vertex ADMM of src/admm.h in GLSL, float precision, step for step. Self-contained: it
+// The per-vertex ADMM of src/solver/admm.h in GLSL, float precision, step for step. Self-contained: it
 // reads nothing of its includer but style_element(), declared here and defined by the includer,
 // which owns the style buffer (layout.h's LocalStepPush gives its order).
 
 vec4 style_element(uint index);
 
-// src/admm.h's AdmmParameters, with eps_abs and rho_max already times the vertex's factor.
+// src/solver/admm.h's AdmmParameters, with eps_abs and rho_max already times the vertex's factor.
 struct AdmmConstants {
   uint max_iterations;
   float eps_abs, eps_rel, mu, tau, rho_max;
@@ -16,14 +16,14 @@ struct StyleCounts {
   uint faces, sides, edges, vertices;
 };
 
-// src/admm.h's StyleFrameOf: A the axes (columns), W per-axis weights (cube only).
+// src/solver/admm.h's StyleFrameOf: A the axes (columns), W per-axis weights (cube only).
 struct StyleFrame {
   mat3 A;
   vec3 W;
   StyleCounts counts;
 };
 
-// What a vertex keeps between outer iterations (src/admm.h's AdmmVariables).
+// What a vertex keeps between outer iterations (src/solver/admm.h's AdmmVariables).
 struct AdmmVariables {
   vec3 z, u;
   float rho;
@@ -40,7 +40,7 @@ struct AdmmResult {
 // Soft thresholding with a threshold per component, k w.
 vec3 shrink(vec3 x, float k, vec3 w) { return sign(x) * max(abs(x) - k * w, 0.0); }
 
-// The nearest point to x of t P, P the style polyhedron (src/polyhedral_style.h, step for step).
+// The nearest point to x of t P, P the style polyhedron (src/geometry/polyhedral_style.h, step for step).
 vec3 project_onto_scaled(vec3 x, float t, StyleCounts counts) {
   bool inside = true;
   float best = uintBitsToFloat(0x7f800000u);  // +infinity
@@ -95,7 +95,7 @@ float style_norm(vec3 y, StyleFrame frame) {
 }
 
 // Runs ADMM from `v` and returns the last rotation iterate, also when the iteration cap is hit;
-// z = A^T R n lives in the style's frame (src/admm.h).
+// z = A^T R n lives in the style's frame (src/solver/admm.h).
 AdmmResult fit_rotation_admm(mat3 S_pre, vec3 n, float style_weight, inout AdmmVariables v,
                              AdmmConstants p, StyleFrame frame) {
   // Each Jacobi rotation of the warm start rounds it off orthogonality by about 1e-7 in float;

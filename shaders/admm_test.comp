@@ -1,6 +1,6 @@
 #version 450
 // Test kernel: the GLSL ADMM (admm.glsl) on a batch of single-vertex problems, for
-// tests/test_vulkan_admm.cpp to hold against src/admm.h. Per case, input: rows of S_pre, n with
+// tests/test_vulkan_admm.cpp to hold against src/solver/admm.h. Per case, input: rows of S_pre, n with
 // the style weight, the warm start (layout.h's AdmmState, w of u the vertex's factor) and rows of
 // the axes; output: rows of R, the state after, and (iterations, converged, r, s).
 #extension GL_GOOGLE_include_directive : require

@@ -63,7 +63,7 @@ struct RotationTerm {
 
 struct AdmmState {
   vec4 z_rho;   // xyz z, w rho
-  vec4 u;       // xyz u, w the vertex's factor on eps_abs and rho_max (src/local_step.h admm_scale)
+  vec4 u;       // xyz u, w the vertex's factor on eps_abs and rho_max (src/solver/local_step.h admm_scale)
   vec4 basis0;  // rows of the last SVD's V, the warm start of the next
   vec4 basis1;
   vec4 basis2;
@@ -82,7 +82,7 @@ struct Partial {
 // as two vec4 each (xyz start; xyz direction, w 1 / its squared length) and style_vertices
 // vertices (xyz). No faces: the cube, in closed form with axis_weights.
 struct LocalStepPush {
-  vec4 axis_weights;  // W of src/admm.h; the axes A_i come per vertex (kBindingAxes)
+  vec4 axis_weights;  // W of src/solver/admm.h; the axes A_i come per vertex (kBindingAxes)
   uint vertex_count;
   uint max_iterations;
   float eps_abs;

@@ -52,7 +52,7 @@ void main() {
     float scale = s.u.w;  // per vertex: eps_abs and the bound on rho scale with it
     AdmmResult fit = fit_rotation_admm(S_pre, n, style_weight, v, admm_constants(push, scale), frame);
     mat3 R = fit.R;
-    // ARAP_i term by term, as src/local_step.h arap_vertex_energy (the expansion would cancel).
+    // ARAP_i term by term, as src/solver/local_step.h arap_vertex_energy (the expansion would cancel).
     float arap = 0.0;
     for (uint t = first; t < last; ++t) {
       EdgeTerm term = edge_terms[t];

@@ -1,6 +1,6 @@
 #version 450
 // The spokes-and-rims right-hand side, one vertex per invocation: b_v = sum over x of R_x h_vx
-// (src/spokes_and_rims.h). A gather, so no atomics.
+// (src/geometry/spokes_and_rims.h). A gather, so no atomics.
 #extension GL_GOOGLE_include_directive : require
 #include "layout.h"
 

@@ -1,4 +1,4 @@
-// The 3x3 SVD of src/svd3.h in GLSL, float precision: the same step functions in the same order
+// The 3x3 SVD of src/util/svd3.h in GLSL, float precision: the same step functions in the same order
 // (jacobi_rotate, orthogonalise_columns, sort_pair, sort_singular_values, givens_zero, qr_givens,
 // svd, closest_rotation). GLSL matrices are column-major: M[c] is column c and M[c][r] the entry
 // in row r, column c, written M(r, c) in the C++ comments.

@@ -59,6 +59,9 @@ add_dependencies(test_attributes cubist)
 target_link_libraries(test_gltf PRIVATE TinyGLTF::TinyGLTF)
 add_dependencies(test_reference cubist)
 set_tests_properties(reference PROPERTIES TIMEOUT 1800)
+# src/'s folders keep their layers (solver/ and io/ over geometry/ over util/).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME layers COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check_layers.py ${PROJECT_SOURCE_DIR})
 # cubist as another project uses it: installed and found with find_package, and as a
 # subproject. (Not in sanitizer builds: the consumer is built without the sanitizers' runtime.)
 if(CUBIST_INSTALL AND NOT CUBIST_SANITIZE AND NOT CUBIST_FUZZ)

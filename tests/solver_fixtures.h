@@ -7,7 +7,7 @@
 
 #include <Eigen/Geometry>
 
-#include "cotmatrix.h"
+#include "geometry/cotmatrix.h"
 #include "cubist/sample_meshes.h"
 
 namespace cubist::testing {

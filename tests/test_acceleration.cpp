@@ -2,15 +2,15 @@
 // iteration, in fewer iterations, with every control carried through the levels.
 #include <doctest/doctest.h>
 
-#include "anderson.h"
+#include "solver/anderson.h"
 #include "cubist/energy.h"
 #include "cubist/sample_meshes.h"
 #include "cubist/stylizer.h"
-#include "global_step.h"
-#include "local_step.h"
-#include "polyhedral_style.h"
-#include "vertex_geometry.h"
-#include "vertex_renumbering.h"
+#include "solver/global_step.h"
+#include "solver/local_step.h"
+#include "geometry/polyhedral_style.h"
+#include "geometry/vertex_geometry.h"
+#include "geometry/vertex_renumbering.h"
 
 using namespace cubist;
 

@@ -5,14 +5,14 @@
 #include <Eigen/Eigenvalues>
 #include <doctest/doctest.h>
 
-#include "admm.h"
-#include "cotmatrix.h"
+#include "solver/admm.h"
+#include "geometry/cotmatrix.h"
 #include "cubist/error.h"
 #include "cubist/lambda_field.h"
 #include "cubist/sample_meshes.h"
-#include "global_step.h"
-#include "spokes_and_rims.h"
-#include "vertex_geometry.h"
+#include "solver/global_step.h"
+#include "geometry/spokes_and_rims.h"
+#include "geometry/vertex_geometry.h"
 
 using namespace cubist;
 

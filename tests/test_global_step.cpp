@@ -10,13 +10,13 @@
 
 #include <Eigen/SparseCholesky>
 
-#include "cotmatrix.h"
+#include "geometry/cotmatrix.h"
 #include "cubist/error.h"
 #include "cubist/sample_meshes.h"
-#include "global_step.h"
+#include "solver/global_step.h"
 #include "solver_fixtures.h"
-#include "spokes_and_rims.h"
-#include "supernodal_factor.h"
+#include "geometry/spokes_and_rims.h"
+#include "solver/supernodal_factor.h"
 
 using namespace cubist;
 using cubist::testing::global_energy;

@@ -3,10 +3,10 @@
 
 #include <doctest/doctest.h>
 
-#include "atomic_file.h"
+#include "io/atomic_file.h"
 #include "cubist/error.h"
 #include "cubist/mesh_io.h"
-#include "ply_io.h"
+#include "io/ply_io.h"
 #include "test_files.h"
 
 using namespace cubist;

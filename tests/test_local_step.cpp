@@ -7,10 +7,10 @@
 #include "cubist/energy.h"
 #include "cubist/sample_meshes.h"
 #include "cubist/error.h"
-#include "local_step.h"
-#include "step_backend.h"
+#include "solver/local_step.h"
+#include "solver/step_backend.h"
 #include "solver_fixtures.h"
-#include "vertex_geometry.h"
+#include "geometry/vertex_geometry.h"
 
 using namespace cubist;
 using cubist::testing::random_rotations;

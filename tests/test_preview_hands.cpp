@@ -12,7 +12,7 @@
 
 #include "cubist/mesh_io.h"
 #include "test_files.h"
-#include "vertex_geometry.h"
+#include "geometry/vertex_geometry.h"
 #include "vulkan_render.h"
 #include "xvfb.h"
 

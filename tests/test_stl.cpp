@@ -6,7 +6,7 @@
 
 #include "cubist/sample_meshes.h"
 #include "cubist/weld.h"
-#include "stl_io.h"
+#include "io/stl_io.h"
 #include "test_files.h"
 
 using namespace cubist;

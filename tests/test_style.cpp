@@ -6,12 +6,12 @@
 #include <Eigen/Dense>
 #include <doctest/doctest.h>
 
-#include "admm.h"
+#include "solver/admm.h"
 #include "cubist/error.h"
 #include "cubist/sample_meshes.h"
 #include "cubist/stylizer.h"
-#include "polyhedral_style.h"
-#include "vertex_geometry.h"
+#include "geometry/polyhedral_style.h"
+#include "geometry/vertex_geometry.h"
 
 using namespace cubist;
 

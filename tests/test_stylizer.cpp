@@ -7,15 +7,15 @@
 
 #include <doctest/doctest.h>
 
-#include "cotmatrix.h"
+#include "geometry/cotmatrix.h"
 #include "cubist/energy.h"
 #include "cubist/error.h"
 #include "cubist/sample_meshes.h"
 #include "cubist/stylizer.h"
-#include "global_step.h"
-#include "local_step.h"
+#include "solver/global_step.h"
+#include "solver/local_step.h"
 #include "solver_fixtures.h"
-#include "vertex_geometry.h"
+#include "geometry/vertex_geometry.h"
 
 using namespace cubist;
 using cubist::testing::global_energy;

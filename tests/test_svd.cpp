@@ -5,7 +5,7 @@
 #include <Eigen/SVD>
 #include <doctest/doctest.h>
 
-#include "svd3.h"
+#include "util/svd3.h"
 
 using cubist::svd3::Decomposition;
 using Eigen::Matrix3d;

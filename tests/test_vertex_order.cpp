@@ -12,7 +12,7 @@
 #include "cubist/sample_meshes.h"
 #include "cubist/stylizer.h"
 #include "cubist/subdivide.h"
-#include "vertex_renumbering.h"
+#include "geometry/vertex_renumbering.h"
 
 using namespace cubist;
 

@@ -1,4 +1,4 @@
-// The GLSL ADMM (shaders/admm.glsl, through shaders/admm_test.comp) against src/admm.h on single
+// The GLSL ADMM (shaders/admm.glsl, through shaders/admm_test.comp) against src/solver/admm.h on single
 // vertices chosen to be hard: flat and degenerate neighbourhoods, normals on an axis and on a
 // diagonal, style weights from nothing to overwhelming, warm starts far from the start, tiny
 // per-area constants, rotated axes, weighted axes and both polyhedral styles. The CPU solves the
@@ -9,7 +9,7 @@
 #include <Eigen/Geometry>
 #include <doctest/doctest.h>
 
-#include "admm.h"
+#include "solver/admm.h"
 #include "admm_test.spv.h"
 #include "cubist/style.h"
 #include "gpu_layout.h"
@@ -217,19 +217,19 @@ void check_agreement(const vk::Context& context, const StyleFrame& style) {
 
 }  // namespace
 
-TEST_CASE("the GLSL ADMM agrees with src/admm.h on hard single vertices: the cube") {
+TEST_CASE("the GLSL ADMM agrees with src/solver/admm.h on hard single vertices: the cube") {
   const auto context = testing::device();
   if (!context) return;
   check_agreement(*context, StyleFrame{});
 }
 
-TEST_CASE("the GLSL ADMM agrees with src/admm.h: weighted axes") {
+TEST_CASE("the GLSL ADMM agrees with src/solver/admm.h: weighted axes") {
   const auto context = testing::device();
   if (!context) return;
   check_agreement(*context, StyleFrame{Eigen::Matrix3d::Identity(), Eigen::Vector3d(1.0, 2.0, 0.5), nullptr});
 }
 
-TEST_CASE("the GLSL ADMM agrees with src/admm.h: polyhedral styles") {
+TEST_CASE("the GLSL ADMM agrees with src/solver/admm.h: polyhedral styles") {
   const auto context = testing::device();
   if (!context) return;
   for (const char* name : {"octahedron", "dodecahedron"}) {

@@ -2,11 +2,11 @@
 // clamped weights keep the ARAP term a sum of non-negative terms where cotangent weights do not.
 #include <doctest/doctest.h>
 
-#include "coarsen.h"
+#include "geometry/coarsen.h"
 #include "cubist/sample_meshes.h"
 #include "cubist/stylizer.h"
-#include "intrinsic_delaunay.h"
-#include "vertex_geometry.h"
+#include "geometry/edge_weights.h"
+#include "geometry/vertex_geometry.h"
 
 using namespace cubist;
 

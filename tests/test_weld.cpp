@@ -9,7 +9,7 @@
 #include "cubist/sample_meshes.h"
 #include "cubist/stylizer.h"
 #include "cubist/weld.h"
-#include "vertex_geometry.h"
+#include "geometry/vertex_geometry.h"
 
 using namespace cubist;
 

@@ -6,10 +6,10 @@
 
 #include <Eigen/Core>
 
-#include "admm.h"
-#include "local_step.h"
+#include "solver/admm.h"
+#include "solver/local_step.h"
 #include "layout.h"
-#include "polyhedral_style.h"
+#include "geometry/polyhedral_style.h"
 
 namespace cubist::vk {
 

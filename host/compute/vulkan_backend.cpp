@@ -8,7 +8,7 @@
 #include "layout.h"
 #include "local_step.spv.h"
 #include "rhs.spv.h"
-#include "timer.h"
+#include "util/timer.h"
 #include "vulkan_error.h"
 
 namespace cubist::vk {

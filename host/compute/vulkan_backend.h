@@ -8,7 +8,7 @@
 
 #include "cubist/backend.h"
 #include "layout.h"
-#include "step_backend.h"
+#include "solver/step_backend.h"
 #include "vulkan_buffer.h"
 #include "vulkan_context.h"
 #include "vulkan_handle.h"

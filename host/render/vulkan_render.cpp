@@ -11,7 +11,7 @@
 
 #include "render_frag.spv.h"
 #include "render_vert.spv.h"
-#include "vertex_geometry.h"
+#include "geometry/vertex_geometry.h"
 #include "vulkan_buffer.h"
 #include "vulkan_error.h"
 #include "vulkan_kernel.h"

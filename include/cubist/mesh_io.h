@@ -115,7 +115,7 @@ MeshFile read_mesh(const std::string& path, const ReadOptions& options);
 // Writes `source` with positions U to `path` in the format of its extension. An OBJ source
 // written as OBJ keeps every line but `v` and `vn`; vertex normals are recomputed from U as the
 // area-weighted normals of the polygons whose corners use them. Every file is put in place whole
-// (src/atomic_file.h), so `path` is either untouched or complete.
+// (src/io/atomic_file.h), so `path` is either untouched or complete.
 void write_mesh(const std::string& path, const MeshFile& source, const Vertices& U);
 
 // Every file `source` was read from: its path and, for a glTF, the buffer files it names.

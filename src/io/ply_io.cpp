@@ -1,0 +1,335 @@
+#include "io/ply_io.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <sstream>
+
+#include "cubist/error.h"
+#include "cubist/mesh_io.h"
+#include "io/ply_types.h"
+#include "io/text_reader.h"
+
+namespace cubist {
+
+using ply::kTypes;
+using ply::type_index;
+
+namespace {
+
+double read_scalar(const char*& p, const char* end, int type, bool big_endian) {
+  if (end - p < kTypes[type].bytes) throw std::out_of_range("truncated");
+  char scratch[8];
+  const char* const start = p;
+  p = ply::host_order(p, kTypes[type].bytes, big_endian, scratch);
+  double v = 0.0;
+  switch (type) {
+    case 0: {
+      int8_t x;
+      std::memcpy(&x, p, 1);
+      v = x;
+      break;
+    }
+    case 1: {
+      uint8_t x;
+      std::memcpy(&x, p, 1);
+      v = x;
+      break;
+    }
+    case 2: {
+      int16_t x;
+      std::memcpy(&x, p, 2);
+      v = x;
+      break;
+    }
+    case 3: {
+      uint16_t x;
+      std::memcpy(&x, p, 2);
+      v = x;
+      break;
+    }
+    case 4: {
+      int32_t x;
+      std::memcpy(&x, p, 4);
+      v = x;
+      break;
+    }
+    case 5: {
+      uint32_t x;
+      std::memcpy(&x, p, 4);
+      v = x;
+      break;
+    }
+    case 6: {
+      float x;
+      std::memcpy(&x, p, 4);
+      v = x;
+      break;
+    }
+    case 7: {
+      std::memcpy(&v, p, 8);
+      break;
+    }
+  }
+  p = start + kTypes[type].bytes;
+  return v;
+}
+
+// A value as a message shows it: 7, 1.9, nan, -1e+30.
+std::string number_text(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.10g", v);
+  return buffer;
+}
+
+}  // namespace
+
+namespace {
+
+// The attributes every format gives in one form (mesh_io.h), from the usual property names.
+void neutral_attributes(MeshFile& mesh, const PlyData& data) {
+  const auto& a = mesh.vertex_attributes;
+  const Eigen::Index n = mesh.V.rows();
+  mesh.normals = data.nx >= 0 && data.ny >= 0 && data.nz >= 0;
+  for (const auto& [u, v] :
+       {std::pair{"s", "t"}, {"u", "v"}, {"texture_u", "texture_v"}, {"texture_s", "texture_t"}})
+    if (a.count(u) && a.count(v)) {
+      mesh.texcoords.resize(n, 2);
+      mesh.texcoords << a.at(u), a.at(v);
+      break;
+    }
+  if (!a.count("red") || !a.count("green") || !a.count("blue")) return;
+  // Integer colours span their type (0..255 for uchar), floating-point ones 0..1.
+  double highest = 1.0;
+  for (const PlyProperty& property : data.elements[data.vertex_element].properties)
+    if (property.name == "red" && ply::kTypes[property.type].integer)
+      highest = ply::kTypes[property.type].highest;
+  mesh.colours.resize(n, 3);
+  mesh.colours << a.at("red"), a.at("green"), a.at("blue");
+  mesh.colours /= highest;
+}
+
+// The header, lines up to end_header; returns where the body starts.
+size_t read_header(const std::string& bytes, const std::string& path, PlyData& data) {
+  size_t pos = 0;
+  int line_number = 0;
+  auto next_line = [&]() {
+    const size_t end = bytes.find('\n', pos);
+    if (end == std::string::npos) throw InputError(path + ": the header has no end_header line");
+    std::string line = bytes.substr(pos, end - pos);
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    pos = end + 1;
+    ++line_number;
+    return line;
+  };
+  auto fail = [&](const std::string& what) -> void {
+    throw InputError(path + ":" + std::to_string(line_number) + ": " + what);
+  };
+  if (next_line() != "ply") fail("not a PLY file (expected 'ply')");
+  for (std::string line = next_line(); line != "end_header"; line = next_line()) {
+    std::istringstream words(line);
+    std::string keyword;
+    words >> keyword;
+    if (keyword == "format") {
+      std::string format;
+      words >> format;
+      if (format == "binary_little_endian")
+        data.binary = true;
+      else if (format == "binary_big_endian")
+        data.binary = data.big_endian = true;
+      else if (format != "ascii")
+        fail("unknown PLY format '" + format + "'");
+    } else if (keyword == "element") {
+      PlyElement element;
+      std::string count_text, rest;
+      words >> element.name >> count_text >> rest;
+      unsigned long long count = 0;
+      const auto [end, error] =
+          std::from_chars(count_text.data(), count_text.data() + count_text.size(), count);
+      if (element.name.empty() || count_text.empty() || error != std::errc() ||
+          end != count_text.data() + count_text.size() || !rest.empty())
+        fail("expected 'element NAME COUNT' with a whole COUNT, got '" + line + "'");
+      element.count = static_cast<size_t>(count);
+      data.elements.push_back(element);
+    } else if (keyword == "property") {
+      if (data.elements.empty()) fail("a property before any element");
+      PlyProperty property;
+      std::string type;
+      words >> type;
+      if (type == "list") {
+        std::string count_type, item_type;
+        words >> count_type >> item_type >> property.name;
+        property.count_type = type_index(count_type);
+        property.type = type_index(item_type);
+        if (property.count_type < 0 || property.type < 0 || !kTypes[property.count_type].integer)
+          fail("bad list property '" + line + "'");
+      } else {
+        property.type = type_index(type);
+        words >> property.name;
+        if (property.type < 0) fail("unknown property type '" + type + "'");
+      }
+      data.elements.back().properties.push_back(property);
+    } else if (keyword != "comment" && keyword != "obj_info" && !keyword.empty()) {
+      fail("unexpected header line '" + line + "'");
+    }
+    data.header_lines.push_back(line);
+  }
+  return pos;
+}
+
+// Every element's records from `pos` on, each value checked against its type.
+void read_body(const std::string& bytes, size_t pos, const std::string& path, PlyData& data) {
+  const char* p = bytes.data() + pos;
+  const char* end = bytes.data() + bytes.size();
+  std::istringstream ascii(data.binary ? std::string() : bytes.substr(pos));
+  auto value_of = [&](int type, const std::string& element) -> double {
+    if (data.binary) {
+      try {
+        return read_scalar(p, end, type, data.big_endian);
+      } catch (const std::out_of_range&) {
+        throw InputError(path + ": the file ends inside the " + element + " data");
+      }
+    }
+    std::string token;
+    if (!(ascii >> token)) throw InputError(path + ": the file ends inside the " + element + " data");
+    double v = 0.0;
+    const auto [ptr, error] = std::from_chars(token.data(), token.data() + token.size(), v);
+    if (error != std::errc() || ptr != token.data() + token.size() || !std::isfinite(v))
+      throw InputError(path + ": cannot read a finite number from '" + token + "' in the " + element +
+                       " data");
+    if (v < kTypes[type].lowest || v > kTypes[type].highest || (kTypes[type].integer && v != std::floor(v)))
+      throw InputError(path + ": '" + token + "' in the " + element + " data is not a " + kTypes[type].name +
+                       " (the type the header gives it)");
+    return v;
+  };
+  // Counts are capped by what the rest of the file can hold before anything is allocated: a
+  // record takes at least its fixed-size properties' bytes (binary) or a character a value
+  // (ASCII), and at least one byte even when it has no properties.
+  const size_t body_bytes = bytes.size() - pos;
+  for (const PlyElement& element : data.elements) {
+    size_t least = 0;
+    for (const PlyProperty& property : element.properties)
+      least += data.binary ? kTypes[property.count_type >= 0 ? property.count_type : property.type].bytes : 1;
+    least = std::max<size_t>(least, 1);
+    if (element.count > body_bytes / least)
+      throw InputError(path + ": the header declares " + std::to_string(element.count) + " " + element.name +
+                       " records, but the " + std::to_string(body_bytes) + " bytes after it hold at most " +
+                       std::to_string(body_bytes / least));
+  }
+  for (PlyElement& element : data.elements) {
+    element.records.resize(element.count);
+    for (auto& record : element.records)
+      for (const PlyProperty& property : element.properties) {
+        if (property.count_type < 0) {
+          record.push_back(value_of(property.type, element.name));
+          continue;
+        }
+        const double count = value_of(property.count_type, element.name);
+        if (!(count >= 0 && count <= 1e6) || count != std::floor(count))
+          throw InputError(path + ": bad list length in the " + element.name + " data");
+        record.push_back(count);
+        for (int k = 0; k < static_cast<int>(count); ++k)
+          record.push_back(value_of(property.type, element.name));
+      }
+  }
+}
+
+// x, y, z (finite) and every vertex property by name; returns the vertex count.
+int read_vertices(const std::string& path, PlyData& data, MeshFile& mesh) {
+  const int n_elements = static_cast<int>(data.elements.size());
+  for (int e = 0; e < n_elements; ++e) {
+    if (data.elements[e].name == "vertex") data.vertex_element = e;
+  }
+  if (data.vertex_element < 0) throw InputError(path + ": no vertex element");
+  const PlyElement& vertices = data.elements[data.vertex_element];
+  for (int k = 0; k < static_cast<int>(vertices.properties.size()); ++k) {
+    const PlyProperty& property = vertices.properties[k];
+    if (property.count_type >= 0) throw InputError(path + ": list properties on vertices are not supported");
+    if (property.name == "x") data.x = k;
+    if (property.name == "y") data.y = k;
+    if (property.name == "z") data.z = k;
+    if (property.name == "nx") data.nx = k;
+    if (property.name == "ny") data.ny = k;
+    if (property.name == "nz") data.nz = k;
+  }
+  if (data.x < 0 || data.y < 0 || data.z < 0) throw InputError(path + ": vertices lack x, y or z");
+  const int n = static_cast<int>(vertices.count);
+  mesh.V.resize(n, 3);
+  for (int i = 0; i < n; ++i) {
+    mesh.V.row(i) << vertices.records[i][data.x], vertices.records[i][data.y], vertices.records[i][data.z];
+    // ASCII numbers are checked as they are read; binary floats can hold NaN and infinity.
+    if (!mesh.V.row(i).allFinite())
+      throw InputError(path + ": vertex " + std::to_string(i) + " has a non-finite coordinate");
+  }
+  for (int k = 0; k < static_cast<int>(vertices.properties.size()); ++k) {
+    Eigen::VectorXd values(n);
+    for (int i = 0; i < n; ++i) values(i) = vertices.records[i][k];
+    mesh.vertex_attributes[vertices.properties[k].name] = values;
+  }
+  neutral_attributes(mesh, data);
+  return n;
+}
+
+// The faces' vertex_indices lists as polygons of n vertices.
+void read_faces(const std::string& path, const PlyData& data, int n, MeshFile& mesh) {
+  int face_element = -1;
+  for (int e = 0; e < static_cast<int>(data.elements.size()); ++e)
+    if (data.elements[e].name == "face") face_element = e;
+  mesh.polygon_offsets.assign(1, 0);
+  if (face_element < 0 || data.elements[face_element].count == 0) throw InputError(path + ": no faces");
+  const PlyElement& faces = data.elements[face_element];
+  int list = -1;
+  for (int k = 0; k < static_cast<int>(faces.properties.size()); ++k)
+    if (faces.properties[k].count_type >= 0 &&
+        (faces.properties[k].name == "vertex_indices" || faces.properties[k].name == "vertex_index"))
+      list = k;
+  if (list < 0) throw InputError(path + ": faces have no vertex_indices list");
+  for (size_t f = 0; f < faces.count; ++f) {
+    const auto& record = faces.records[f];
+    size_t at = 0;  // the list's position in the record: after the properties before it
+    for (int k = 0; k < list; ++k)
+      at += faces.properties[k].count_type >= 0 ? 1 + static_cast<size_t>(record[at]) : 1;
+    const int corners = static_cast<int>(record[at]);
+    if (corners < 3)
+      throw InputError(path + ": face " + std::to_string(f) + " has " + std::to_string(corners) +
+                       " vertices, a face needs at least 3");
+    for (int c = 0; c < corners; ++c) {
+      const double v = record[at + 1 + c];
+      // Written so that NaN fails too: it compares false with everything.
+      if (!(v >= 0 && v < n))
+        throw InputError(path + ": face " + std::to_string(f) + " has vertex index " + number_text(v) +
+                         " out of range (" + std::to_string(n) + " vertices)");
+      if (v != std::floor(v))
+        throw InputError(path + ": face " + std::to_string(f) + " has vertex index " + number_text(v) +
+                         ", not a whole number");
+      mesh.polygon_corners.push_back(static_cast<int>(v));
+    }
+    mesh.polygon_offsets.push_back(static_cast<int>(mesh.polygon_corners.size()));
+  }
+}
+
+}  // namespace
+
+void read_ply(const std::string& path, MeshFile& mesh) {
+  const std::string bytes = read_whole_file(path);
+  auto data = std::make_shared<PlyData>();
+  const size_t body = read_header(bytes, path, *data);
+  read_body(bytes, body, path, *data);
+  const int n = read_vertices(path, *data, mesh);
+  read_faces(path, *data, n, mesh);
+  mesh.ply = data;
+}
+
+std::vector<std::string> ply_widened_properties(const PlyData& data) {
+  std::vector<std::string> names;
+  if (data.vertex_element < 0) return names;
+  const PlyElement& vertices = data.elements[data.vertex_element];
+  for (int k : {data.x, data.y, data.z, data.nx, data.ny, data.nz})
+    if (k >= 0 && kTypes[vertices.properties[k].type].integer) names.push_back(vertices.properties[k].name);
+  return names;
+}
+
+}  // namespace cubist

@@ -1,0 +1,207 @@
+// Writing PLY back in its own form: every element and property as read, positions and normals
+// replaced.
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <sstream>
+
+#include "cubist/error.h"
+#include "cubist/mesh_io.h"
+#include "io/ply_io.h"
+#include "io/ply_types.h"
+#include "geometry/vertex_geometry.h"
+
+namespace cubist {
+
+using ply::kTypes;
+using ply::type_index;
+
+namespace {
+
+void write_scalar(std::string& out, double v, int type, bool big_endian) {
+  char bytes[8];
+  if (type == 6 && std::abs(v) > kTypes[6].highest)
+    throw InputError("a position of " + std::to_string(v) + " does not fit the file's float coordinates");
+  switch (type) {
+    case 0: {
+      const auto x = static_cast<int8_t>(v);
+      std::memcpy(bytes, &x, 1);
+      break;
+    }
+    case 1: {
+      const auto x = static_cast<uint8_t>(v);
+      std::memcpy(bytes, &x, 1);
+      break;
+    }
+    case 2: {
+      const auto x = static_cast<int16_t>(v);
+      std::memcpy(bytes, &x, 2);
+      break;
+    }
+    case 3: {
+      const auto x = static_cast<uint16_t>(v);
+      std::memcpy(bytes, &x, 2);
+      break;
+    }
+    case 4: {
+      const auto x = static_cast<int32_t>(v);
+      std::memcpy(bytes, &x, 4);
+      break;
+    }
+    case 5: {
+      const auto x = static_cast<uint32_t>(v);
+      std::memcpy(bytes, &x, 4);
+      break;
+    }
+    case 6: {
+      const auto x = static_cast<float>(v);
+      std::memcpy(bytes, &x, 4);
+      break;
+    }
+    case 7:
+      std::memcpy(bytes, &v, 8);
+      break;
+  }
+  char scratch[8];
+  out.append(ply::host_order(bytes, kTypes[type].bytes, big_endian, scratch), kTypes[type].bytes);
+}
+
+void append_ascii(std::string& out, double v, int type) {
+  char buffer[32];
+  const auto result = kTypes[type].integer
+                          ? std::to_chars(buffer, buffer + sizeof buffer, static_cast<long long>(v))
+                          : std::to_chars(buffer, buffer + sizeof buffer, v);
+  out.append(buffer, result.ptr);
+}
+
+// Area-weighted vertex normals of the polygons at positions U.
+Vertices polygon_vertex_normals(const MeshFile& mesh, const Vertices& U) {
+  Vertices N = Vertices::Zero(U.rows(), 3);
+  for (int p = 0; p < mesh.polygon_count(); ++p) {
+    Eigen::RowVector3d area = Eigen::RowVector3d::Zero();
+    const int begin = mesh.polygon_offsets[p], end = mesh.polygon_offsets[p + 1];
+    for (int k = begin; k < end; ++k)
+      area += U.row(mesh.polygon_corners[k]).cross(U.row(mesh.polygon_corners[k + 1 < end ? k + 1 : begin]));
+    for (int k = begin; k < end; ++k) N.row(mesh.polygon_corners[k]) += area;
+  }
+  for (Eigen::Index i = 0; i < N.rows(); ++i)
+    if (N.row(i).norm() > 0.0) N.row(i).normalize();
+  return N;
+}
+
+}  // namespace
+
+namespace {
+
+// An ASCII PLY of what another format gave: positions, and the normals (recomputed), colours and
+// texture coordinates it had.
+std::string plain_ply(const MeshFile& source, const Vertices& U) {
+  std::string header = "format ascii 1.0\ncomment written by cubist\nelement vertex " +
+                       std::to_string(U.rows()) +
+                       "\nproperty double x\nproperty double y\nproperty double z\n";
+  std::vector<Eigen::MatrixXd> columns;
+  if (source.normals) {
+    header += "property double nx\nproperty double ny\nproperty double nz\n";
+    columns.emplace_back(area_weighted_vertex_normals(U, source.F, source.seam_copy_of));
+  }
+  if (source.colours.rows() == U.rows()) {
+    header += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+    columns.emplace_back((source.colours.array().max(0.0).min(1.0) * 255.0).round().matrix());
+  }
+  if (source.texcoords.rows() == U.rows()) {
+    header += "property double s\nproperty double t\n";
+    columns.emplace_back(source.texcoords);
+  }
+  Eigen::Index width = 0;
+  for (const Eigen::MatrixXd& c : columns) width += c.cols();
+  Eigen::MatrixXd more(U.rows(), width);
+  width = 0;
+  for (const Eigen::MatrixXd& c : columns) {
+    more.middleCols(width, c.cols()) = c;
+    width += c.cols();
+  }
+  return header + "element face " + std::to_string(source.polygon_count()) +
+         "\nproperty list uchar int vertex_indices\nend_header\n" + vertex_and_polygon_lines(source, U, more);
+}
+
+}  // namespace
+
+std::string ply_bytes(const MeshFile& source, const Vertices& U) {
+  std::string out = "ply\n";
+  if (!source.ply) return out + plain_ply(source, U);
+  const PlyData& data = *source.ply;
+  // Positions and normals of an integer type cannot hold the new values: those properties are
+  // written as double, their header lines changed to say so (ply_widened_properties).
+  std::vector<int> type_of_vertex_property;
+  const int double_type = type_index("double");
+  if (data.vertex_element >= 0)
+    for (const PlyProperty& property : data.elements[data.vertex_element].properties)
+      type_of_vertex_property.push_back(property.type);
+  std::vector<bool> widened(type_of_vertex_property.size(), false);
+  for (int index : {data.x, data.y, data.z, data.nx, data.ny, data.nz})
+    if (index >= 0 && kTypes[type_of_vertex_property[index]].integer) {
+      widened[index] = true;
+      type_of_vertex_property[index] = double_type;
+    }
+  int header_element = -1, header_property = 0;
+  for (const std::string& line : data.header_lines) {
+    std::istringstream words(line);
+    std::string keyword;
+    words >> keyword;
+    if (keyword == "element") ++header_element, header_property = 0;
+    if (keyword == "property" && header_element == data.vertex_element) {
+      const int index = header_property++;
+      if (index < static_cast<int>(widened.size()) && widened[index]) {
+        out += "property double " + data.elements[header_element].properties[index].name + '\n';
+        continue;
+      }
+    }
+    out += line + '\n';
+  }
+  out += "end_header\n";
+  const bool normals = data.nx >= 0 && data.ny >= 0 && data.nz >= 0;
+  const Vertices N = normals ? polygon_vertex_normals(source, U) : Vertices();
+  for (int e = 0; e < static_cast<int>(data.elements.size()); ++e) {
+    const PlyElement& element = data.elements[e];
+    for (size_t r = 0; r < element.count; ++r) {
+      std::vector<double> record = element.records[r];
+      if (e == data.vertex_element) {
+        const Eigen::Index i = static_cast<Eigen::Index>(r);
+        record[data.x] = U(i, 0);
+        record[data.y] = U(i, 1);
+        record[data.z] = U(i, 2);
+        if (normals) {
+          record[data.nx] = N(i, 0);
+          record[data.ny] = N(i, 1);
+          record[data.nz] = N(i, 2);
+        }
+      }
+      size_t at = 0;
+      bool first = true;
+      auto put = [&](double v, int type) {
+        if (data.binary) {
+          write_scalar(out, v, type, data.big_endian);
+        } else {
+          if (!first) out += ' ';
+          append_ascii(out, v, type);
+          first = false;
+        }
+      };
+      for (size_t p = 0; p < element.properties.size(); ++p) {
+        const PlyProperty& property = element.properties[p];
+        if (property.count_type < 0) {
+          put(record[at++], e == data.vertex_element ? type_of_vertex_property[p] : property.type);
+          continue;
+        }
+        const int count = static_cast<int>(record[at]);
+        put(record[at++], property.count_type);
+        for (int k = 0; k < count; ++k) put(record[at++], property.type);
+      }
+      if (!data.binary) out += '\n';
+    }
+  }
+  return out;
+}
+
+}  // namespace cubist

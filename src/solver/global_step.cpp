@@ -1,0 +1,236 @@
+#include "solver/global_step.h"
+
+#include <metis.h>
+
+#include <algorithm>
+#include <memory>
+#include <mutex>
+#include <numeric>
+
+#include <Eigen/OrderingMethods>
+
+#include "cubist/error.h"
+#include "util/free_memory.h"
+
+namespace cubist {
+
+namespace {
+
+int find_root(std::vector<int>& parent, int x) {
+  while (parent[x] != x) x = parent[x] = parent[parent[x]];
+  return x;
+}
+}  // namespace
+
+std::vector<int> pinned_vertices(int vertex_count, const Faces& F, const FaceWeights& C,
+                                 const std::vector<int>& user_pins) {
+  std::vector<int> parent(vertex_count);
+  std::iota(parent.begin(), parent.end(), 0);
+  std::vector<bool> touched(vertex_count, false);
+  auto live = [&](Eigen::Index f) { return C.row(f).cwiseAbs().maxCoeff() > 0.0; };
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    if (!live(f)) continue;
+    for (int k = 0; k < 3; ++k) touched[F(f, k)] = true;
+    const int r0 = find_root(parent, F(f, 0));
+    for (int k = 1; k < 3; ++k) parent[find_root(parent, F(f, k))] = r0;
+  }
+  std::vector<bool> component_pinned(vertex_count, false), is_pinned(vertex_count, false);
+  std::vector<int> pinned;
+  for (int v : user_pins) {
+    check(v >= 0 && v < vertex_count && !is_pinned[v], "pins must be distinct vertex indices");
+    is_pinned[v] = true;
+    component_pinned[find_root(parent, v)] = true;
+    pinned.push_back(v);
+  }
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    if (!live(f)) continue;
+    const int root = find_root(parent, F(f, 0));
+    if (component_pinned[root]) continue;
+    component_pinned[root] = true;
+    is_pinned[F(f, 0)] = true;
+    pinned.push_back(F(f, 0));
+  }
+  for (int v = 0; v < vertex_count; ++v)
+    if (!touched[v] && !is_pinned[v]) pinned.push_back(v);
+  return pinned;
+}
+
+namespace {
+// The graph of a symmetric matrix with both triangles stored, without its diagonal, as METIS
+// reads it (as Eigen's MetisOrdering builds it, without its O(nnz) symmetrisation pass).
+struct AdjacencyGraph {
+  std::vector<idx_t> start, neighbours;
+};
+
+AdjacencyGraph graph_of(const Eigen::SparseMatrix<double>& A) {
+  const int n = static_cast<int>(A.cols());
+  AdjacencyGraph g;
+  g.start.resize(n + 1);
+  g.neighbours.reserve(static_cast<size_t>(A.nonZeros()));
+  for (int j = 0; j < n; ++j) {
+    g.start[j] = static_cast<idx_t>(g.neighbours.size());
+    for (Eigen::SparseMatrix<double>::InnerIterator it(A, j); it; ++it)
+      if (it.row() != j) g.neighbours.push_back(static_cast<idx_t>(it.row()));
+  }
+  g.start[n] = static_cast<idx_t>(g.neighbours.size());
+  return g;
+}
+
+// Entry k: the k-th vertex eliminated.
+VertexOrder nested_dissection(AdjacencyGraph& g) {
+  idx_t count = static_cast<idx_t>(g.start.size()) - 1;
+  std::vector<idx_t> sequence(count), position(count);
+  // METIS draws from one random number generator for the whole process: two orderings at once
+  // (a coarse level's beside the fine level's, each on a thread of its own) interleave their
+  // draws, and the orderings, the factors' rounding and so the results changed from run to run.
+  // One at a time, each starts from METIS's fixed seed.
+  static std::mutex metis_mutex;
+  const std::lock_guard lock(metis_mutex);
+  if (count > 0 && METIS_NodeND(&count, g.start.data(), g.neighbours.data(), nullptr, nullptr,
+                                sequence.data(), position.data()) != METIS_OK)
+    throw InternalError("METIS could not order the Laplacian");
+  return VertexOrder(sequence.begin(), sequence.end());
+}
+}  // namespace
+
+std::function<VertexOrder()> vertex_order_task(const Eigen::SparseMatrix<double>& L) {
+  return [graph = std::make_shared<AdjacencyGraph>(graph_of(L))]() mutable {
+    VertexOrder order;
+    {
+      AdjacencyGraph g = std::move(*graph);  // freed when the ordering is done, not with the task
+      graph.reset();
+      order = nested_dissection(g);
+    }
+    // METIS's workspace came from this thread's own heap, which the factorisation's thread does
+    // not reuse: given back to the system now rather than at the next trim.
+    return_free_memory();
+    return order;
+  };
+}
+
+// reduced index -> row of the factor. Above nested_dissection_threshold METIS's nested
+// dissection on the graph of L_ff, below it AMD.
+Eigen::VectorXi GlobalSolver::fill_reducing_ordering(const Eigen::SparseMatrix<double>& L_ff) {
+  const int nf = static_cast<int>(L_ff.rows());
+  // The orderings give the inverse of the permutation to apply (as Eigen's own solvers use it).
+  if (nf <= nested_dissection_threshold) {
+    Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P_inverse;
+    Eigen::AMDOrdering<int>()(L_ff.selfadjointView<Eigen::Lower>(), P_inverse);
+    const Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P = P_inverse.inverse();
+    return P.indices();
+  }
+  AdjacencyGraph graph = graph_of(L_ff);
+  const VertexOrder sequence = nested_dissection(graph);
+  Eigen::VectorXi row(nf);
+  for (int k = 0; k < nf; ++k) row(sequence[k]) = k;
+  return row;
+}
+
+// The free vertices in the order's sequence, the pinned ones left out: a nested dissection
+// without a few of its vertices is one of the rest (each separator still separates), and with a
+// pin or two per component it leaves the fill an ordering of L_ff alone would.
+Eigen::VectorXi GlobalSolver::restricted_ordering(const VertexOrder& order) const {
+  const int n = static_cast<int>(order.size());
+  std::vector<int> reduced(n, -1);
+  for (int k = 0; k < static_cast<int>(free_.size()); ++k) reduced[free_[k]] = k;
+  Eigen::VectorXi row(static_cast<Eigen::Index>(free_.size()));
+  int next = 0;
+  for (int v : order) {
+    check(v >= 0 && v < n, "the vertex order names a vertex out of range");
+    if (reduced[v] < 0) continue;  // pinned, or named twice
+    row(reduced[v]) = next++;
+    reduced[v] = -1;
+  }
+  check(next == static_cast<int>(free_.size()), "the vertex order misses free vertices");
+  return row;
+}
+
+GlobalSolver::GlobalSolver(const Eigen::SparseMatrix<double>& L, std::vector<int> pinned,
+                           const Vertices& targets, const VertexOrder& order)
+    : pinned_(std::move(pinned)) {
+  build(L, nullptr, targets, order);
+}
+
+GlobalSolver::GlobalSolver(Eigen::SparseMatrix<double>&& L, std::vector<int> pinned, const Vertices& targets,
+                           const VertexOrder& order)
+    : pinned_(std::move(pinned)) {
+  build(L, &L, targets, order);
+}
+
+void GlobalSolver::build(const Eigen::SparseMatrix<double>& L, Eigen::SparseMatrix<double>* consumed,
+                         const Vertices& targets, const VertexOrder& order) {
+  check(order.empty() || order.size() == static_cast<size_t>(L.rows()), "a vertex order of the wrong size");
+  const int n = static_cast<int>(L.rows());
+  std::vector<int> reduced(n, 0);  // vertex -> reduced index, or -1 for pinned
+  for (int v : pinned_) {
+    check(v >= 0 && v < n, "pinned vertex out of range");
+    reduced[v] = -1;
+  }
+  for (int v = 0; v < n; ++v)
+    if (reduced[v] == 0) {
+      reduced[v] = static_cast<int>(free_.size());
+      free_.push_back(v);
+    }
+
+  // L_ff and L_fp straight from L's columns: reduced indices keep the vertex order, so every
+  // filtered column stays sorted, as setFromTriplets would have left it (and at a tenth the cost).
+  const int nf = static_cast<int>(free_.size());
+  Eigen::SparseMatrix<double> L_ff(nf, nf);
+  L_ff.reserve(L.nonZeros());
+  for (int k = 0; k < nf; ++k) {
+    L_ff.startVec(k);
+    for (Eigen::SparseMatrix<double>::InnerIterator it(L, free_[k]); it; ++it)
+      if (const int row = reduced[it.row()]; row >= 0) L_ff.insertBack(row, k) = it.value();
+  }
+  L_ff.finalize();
+  L_fp_.resize(nf, static_cast<int>(pinned_.size()));
+  for (size_t k = 0; k < pinned_.size(); ++k) {
+    L_fp_.startVec(static_cast<Eigen::Index>(k));
+    for (Eigen::SparseMatrix<double>::InnerIterator it(L, pinned_[k]); it; ++it)
+      if (const int row = reduced[it.row()]; row >= 0)
+        L_fp_.insertBack(row, static_cast<Eigen::Index>(k)) = it.value();
+  }
+  L_fp_.finalize();
+  if (consumed) *consumed = Eigen::SparseMatrix<double>();  // L is in L_ff and L_fp now
+  permutation_ = order.empty() ? fill_reducing_ordering(L_ff) : restricted_ordering(order);
+  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P;
+  P.indices() = permutation_;
+  // Its upper triangle only: the factorisation reads no other.
+  Eigen::SparseMatrix<double> ordered(nf, nf);
+  ordered.selfadjointView<Eigen::Upper>() = L_ff.selfadjointView<Eigen::Lower>().twistedBy(P);
+  L_ff = Eigen::SparseMatrix<double>();  // not held through the factorisation, its peak
+  ordered.makeCompressed();
+  factor_ = SupernodalFactor(ordered);
+  y_.resize(nf, 3);
+  // Two threads pay for waking the second above some 20k unknowns; the halves are the same
+  // either way, so the result does not change.
+  parallel_ = nf > 20000;
+  set_targets(targets);
+}
+
+void GlobalSolver::set_targets(const Vertices& targets) {
+  check(targets.rows() == static_cast<Eigen::Index>(pinned_.size()), "one target per pin");
+  targets_ = targets;
+  pinned_rhs_ = L_fp_ * targets_;
+}
+
+GlobalSolver::Movement GlobalSolver::solve(const Vertices& b, Vertices& U, const Vertices& rest) {
+  const int nf = static_cast<int>(free_.size());
+  // x = P^T L^-T D^-1 L^-1 P (b_f - L_fp U_p): one pass over the factor serves all three
+  // coordinates (Eigen's solve() would make a pass per coordinate and allocate temporaries).
+  const Eigen::VectorXi& P = permutation_;
+  for (int k = 0; k < nf; ++k) y_.row(P(k)) = b.row(free_[k]) - pinned_rhs_.row(k);
+  factor_.solve(y_.data(), parallel_ ? threads_ : 1);
+  // One pass writes U and measures the step, so no copy of the old U is needed.
+  Movement m;
+  auto place = [&](int v, const Eigen::RowVector3d& position) {
+    m.change = std::max(m.change, (position - U.row(v)).cwiseAbs().maxCoeff());
+    m.displacement = std::max(m.displacement, (position - rest.row(v)).cwiseAbs().maxCoeff());
+    U.row(v) = position;
+  };
+  for (int k = 0; k < nf; ++k) place(free_[k], y_.row(P(k)));
+  for (size_t k = 0; k < pinned_.size(); ++k) place(pinned_[k], targets_.row(k));
+  return m;
+}
+
+}  // namespace cubist

@@ -1,0 +1,241 @@
+#include "solver/local_step.h"
+
+#include <algorithm>
+#include <string>
+#include <utility>
+
+#include "cubist/error.h"
+#include "geometry/vertex_geometry.h"
+
+namespace cubist {
+
+LocalStepData local_step_data(const Vertices& V, const Faces& F, const Eigen::SparseMatrix<double>& L,
+                              double lambda) {
+  LocalStepData data;
+  data.edges = spokes_and_rims(V, F, L);
+  data.normals = area_weighted_vertex_normals(V, F);
+  data.style_weight = lambda * barycentric_areas(V, F);
+  return data;
+}
+
+double style_energy(const LocalStepData& data, int i, const Eigen::Matrix3d& R) {
+  const Eigen::Vector3d y = data.axes(i).transpose() * (R * data.normals.row(i).transpose());
+  if (data.style.polyhedron) return data.style_weight(i) * data.style.polyhedron->support(y);
+  return data.style_weight(i) * data.style.weights.dot(y.cwiseAbs());
+}
+
+std::vector<AdmmState> initial_admm_states(const LocalStepData& data, const AdmmParameters& p) {
+  std::vector<AdmmState> states(data.normals.rows());
+  // z = A^T n: the split variable lives in the cube's frame.
+  for (int i = 0; i < static_cast<int>(states.size()); ++i)
+    states[i] = initial_admm_state(data.axes(i).transpose() * data.normals.row(i).transpose(), p,
+                                   data.admm_scale_of(i));
+  return states;
+}
+
+void LocalStepBuffers::reset(const LocalStepData& data, const AdmmParameters& p) {
+  reset(data, initial_admm_states(data, p));
+}
+
+void LocalStepBuffers::reset(const LocalStepData& data, std::vector<AdmmState> warm_start) {
+  const Eigen::Index n = data.normals.rows();
+  if (static_cast<Eigen::Index>(warm_start.size()) != n)
+    throw InternalError("a warm start of " + std::to_string(warm_start.size()) + " states for " +
+                        std::to_string(n) + " vertices");
+  rotations.assign(n, Eigen::Matrix3d::Identity());
+  admm = std::move(warm_start);
+  arap = style_term = primal = dual = Eigen::VectorXd::Zero(n);
+  iterations = Eigen::VectorXi::Zero(n);
+  capped = Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(n, false);
+}
+
+Eigen::Matrix3d gather_covariance(const SpokesAndRims& edges, int i, const Vertices& U) {
+  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  const double* u = U.data();
+  const double* v = edges.rest.data();
+  for (int t = edges.offsets[i]; t < edges.offsets[i + 1]; ++t) {
+    const EdgeTerm& term = edges.terms[t];
+    const double *ua = u + 3 * term.a, *ub = u + 3 * term.b;
+    const double *va = v + 3 * term.a, *vb = v + 3 * term.b;
+    const double e[3] = {ub[0] - ua[0], ub[1] - ua[1], ub[2] - ua[2]};
+    const double wd[3] = {term.weight * (vb[0] - va[0]), term.weight * (vb[1] - va[1]),
+                          term.weight * (vb[2] - va[2])};
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) S(r, c) += wd[r] * e[c];
+  }
+  return S;
+}
+
+double arap_vertex_energy(const SpokesAndRims& edges, int i, const Vertices& U, const Eigen::Matrix3d& R) {
+  const double* u = U.data();
+  const double* v = edges.rest.data();
+  double sum = 0.0;
+  for (int t = edges.offsets[i]; t < edges.offsets[i + 1]; ++t) {
+    const EdgeTerm& term = edges.terms[t];
+    const double *ua = u + 3 * term.a, *ub = u + 3 * term.b;
+    const double *va = v + 3 * term.a, *vb = v + 3 * term.b;
+    const double d[3] = {vb[0] - va[0], vb[1] - va[1], vb[2] - va[2]};
+    double squared = 0.0;
+    for (int r = 0; r < 3; ++r) {
+      const double residual = R(r, 0) * d[0] + R(r, 1) * d[1] + R(r, 2) * d[2] - (ub[r] - ua[r]);
+      squared += residual * residual;
+    }
+    sum += term.weight * squared;
+  }
+  return 0.5 * sum;
+}
+
+namespace {
+
+constexpr int chunk_size = 64;  // vertices per task; a multiple of every lane width
+
+struct Chunk {
+  const LocalStepData& data;
+  const AdmmParameters& p;
+  LocalStepBuffers& buffers;
+  int first, last;
+  const Eigen::Matrix3d* covariance;  // S_pre of vertices first .. last - 1
+};
+
+// ADMM for the chunk's vertices, `width` at a time, one per lane of L. A lane whose vertex stops
+// (converged or at the iteration cap) stores its results and takes the chunk's next vertex, so
+// a few slow vertices do not hold idle lanes: where most vertices stop after one iteration and a
+// few run tens, that is most of the work. A lane's arithmetic depends on its own vertex only, so
+// every vertex's result is the same bit for bit as the one-vertex kernel's, in whatever lane and
+// order it runs. A lane with no vertex left solves S = 0, n = 0 and is never committed.
+template <class L>
+[[gnu::always_inline]] inline void fit_chunk(const Chunk& chunk) {
+  constexpr int width = width_of<L>;
+  LocalStepBuffers& out = chunk.buffers;
+  const LocalStepData& data = chunk.data;
+  Mat3<L> S_pre{};
+  Vec3<L> normal{};
+  L style_weight{}, eps_abs{}, rho_max{};
+  AdmmVariables<L> state{};
+  StyleFrameOf<L> style = broadcast_axes<L>(data.style);
+  const L zero = constant<L>(0.0);
+  AdmmResult<L> result{identity3<L>(), zero, zero, zero, zero < zero};
+  int vertex[width];
+  int next = chunk.first;
+  auto load = [&](int k) {
+    const int i = next < chunk.last ? next++ : -1;
+    vertex[k] = i;
+    const AdmmState st = i >= 0 ? out.admm[i] : AdmmState{{0, 0, 0}, {0, 0, 0}, 1.0};
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        S_pre.e[r][c][k] = i >= 0 ? chunk.covariance[i - chunk.first](r, c) : 0.0;
+        state.basis.e[r][c][k] = st.basis(r, c);
+        result.R.e[r][c][k] = r == c ? 1.0 : 0.0;
+      }
+      normal.e[r][k] = i >= 0 ? data.normals(i, r) : 0.0;
+      state.z.e[r][k] = st.z(r);
+      state.u.e[r][k] = st.u(r);
+    }
+    state.rho[k] = st.rho;
+    style_weight[k] = i >= 0 ? data.style_weight(i) : 0.0;
+    eps_abs[k] = chunk.p.eps_abs * (i >= 0 ? data.admm_scale_of(i) : 1.0);
+    rho_max[k] = chunk.p.rho_growth * chunk.p.rho0 * (i >= 0 ? data.admm_scale_of(i) : 1.0);
+    result.iterations[k] = result.primal[k] = result.dual[k] = 0.0;
+    if (i >= 0 && !data.vertex_axes.empty())  // each lane its own vertex's axes
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) style.axes.e[r][c][k] = data.vertex_axes[i](r, c);
+  };
+  auto store = [&](int k, bool converged) {
+    const int i = vertex[k];
+    AdmmState& st = out.admm[i];
+    Eigen::Matrix3d& R = out.rotations[i];
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        R(r, c) = result.R.e[r][c][k];
+        st.basis(r, c) = state.basis.e[r][c][k];
+      }
+      st.z(r) = state.z.e[r][k];
+      st.u(r) = state.u.e[r][k];
+    }
+    st.rho = state.rho[k];
+    out.iterations(i) = static_cast<int>(result.iterations[k]);
+    out.capped(i) = !converged;
+    out.primal(i) = result.primal[k];
+    out.dual(i) = result.dual[k];
+  };
+  for (int k = 0; k < width; ++k) load(k);
+  const double cap = chunk.p.max_iterations;
+  for (;;) {
+    MaskOf<L> active = zero < zero;
+    bool any_vertex = false;
+    for (int k = 0; k < width; ++k) {
+      active[k] = vertex[k] >= 0 ? -1 : 0;
+      any_vertex |= vertex[k] >= 0;
+    }
+    if (!any_vertex) break;
+    const MaskOf<L> stop =
+        admm_iteration(S_pre, normal, style_weight, state, result, active, chunk.p, eps_abs, rho_max, style);
+    for (int k = 0; k < width; ++k)
+      if (vertex[k] >= 0 && (stop[k] != 0 || result.iterations[k] >= cap)) {
+        store(k, stop[k] != 0);
+        load(k);
+      }
+  }
+}
+
+// The same kernel compiled twice: for SSE2, which every x86-64 has, and for AVX2, whose 16
+// 256-bit registers hold four vertices' matrices. Only what is inlined here gets AVX2, so the
+// rest of the program runs anywhere; nothing here calls out, which would cost AVX-SSE switches.
+void fit_chunk_sse2(const Chunk& chunk) { fit_chunk<Lanes2>(chunk); }
+__attribute__((target("avx2"))) void fit_chunk_avx2(const Chunk& chunk) { fit_chunk<Lanes4>(chunk); }
+
+bool use_avx2(LaneWidth lanes) {
+  if (lanes == LaneWidth::two) return false;
+  static const bool available = __builtin_cpu_supports("avx2");
+  return available;
+}
+
+}  // namespace
+
+LocalStepSums local_step(const LocalStepData& data, const Vertices& U, const AdmmParameters& p,
+                         LocalStepBuffers& buffers, LaneWidth lanes) {
+  const int n = static_cast<int>(data.normals.rows());
+  const bool wide = use_avx2(lanes);
+  // Fixed chunks: each lane computes exactly what the one-vertex kernel would, so neither the
+  // lane width nor the thread count changes a bit of the result.
+  const int chunks = (n + chunk_size - 1) / chunk_size;
+#pragma omp parallel for schedule(dynamic, 2)
+  for (int c = 0; c < chunks; ++c) {
+    const int first = c * chunk_size, last = std::min(n, first + chunk_size);
+    Eigen::Matrix3d covariance[chunk_size];
+    for (int i = first; i < last; ++i) covariance[i - first] = gather_covariance(data.edges, i, U);
+    const Chunk chunk{data, p, buffers, first, last, covariance};
+    if (wide)
+      fit_chunk_avx2(chunk);
+    else
+      fit_chunk_sse2(chunk);
+    for (int i = first; i < last; ++i) {
+      const Eigen::Matrix3d& R = buffers.rotations[i];
+      buffers.arap(i) = arap_vertex_energy(data.edges, i, U, R);
+      buffers.style_term(i) = style_energy(data, i, R);
+    }
+  }
+  return summarise(buffers);
+}
+
+LocalStepSums summarise(const LocalStepBuffers& buffers) {
+  LocalStepSums s;
+  const Eigen::Index n = buffers.arap.size();
+  long total = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    s.arap += buffers.arap(i);
+    s.style_term += buffers.style_term(i);
+    total += buffers.iterations(i);
+    s.admm_max = std::max(s.admm_max, buffers.iterations(i));
+    s.admm_capped += buffers.capped(i) ? 1 : 0;
+  }
+  if (n == 0) return s;
+  s.admm_mean = static_cast<double>(total) / static_cast<double>(n);
+  s.primal_mean = buffers.primal.mean();
+  s.primal_max = buffers.primal.maxCoeff();
+  s.dual_mean = buffers.dual.mean();
+  s.dual_max = buffers.dual.maxCoeff();
+  return s;
+}
+
+}  // namespace cubist

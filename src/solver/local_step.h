@@ -1,0 +1,75 @@
+// The local step: one rotation per vertex by ADMM, all vertices independent.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "solver/admm.h"
+#include "cubist/mesh.h"
+#include "geometry/spokes_and_rims.h"
+
+namespace cubist {
+
+// What the rest mesh fixes for the local step.
+struct LocalStepData {
+  SpokesAndRims edges;
+  Vertices normals;              // #V unit rest normals n_i (zero where undefined)
+  Eigen::VectorXd style_weight;  // #V lambda_i a_i
+  StyleFrame style;              // the style: polyhedron, axes, (cube) per-axis weights
+  // Local orientations: per-vertex cube axes that replace style.axes (empty: none).
+  std::vector<Eigen::Matrix3d> vertex_axes;
+  // Per vertex, the factor on ADMM's rho0 and eps_abs (empty: 1 everywhere, the authors' absolute
+  // constants). The Stylizer sets the vertex's area here, so that each vertex's ADMM solves its
+  // problem, whose terms all scale with that area, to the same relative accuracy.
+  Eigen::VectorXd admm_scale;
+  const Eigen::Matrix3d& axes(int i) const { return vertex_axes.empty() ? style.axes : vertex_axes[i]; }
+  double admm_scale_of(int i) const { return admm_scale.size() == 0 ? 1.0 : admm_scale(i); }
+};
+
+// lambda_i a_i |W (A^T R n)|_1 for one vertex, or lambda_i a_i h_P(A^T R n) for a polyhedral style.
+double style_energy(const LocalStepData& data, int i, const Eigen::Matrix3d& R);
+
+// The local step's data for rest mesh (V, F) with cotangent Laplacian L and one cubeness for
+// all vertices.
+LocalStepData local_step_data(const Vertices& V, const Faces& F, const Eigen::SparseMatrix<double>& L,
+                              double lambda);
+
+// Every vertex's deterministic ADMM start (z = A^T n, u = 0, rho0 times its scale).
+std::vector<AdmmState> initial_admm_states(const LocalStepData& data, const AdmmParameters& p);
+
+// Per-vertex results of one local step. Allocated once; a step overwrites them.
+struct LocalStepBuffers {
+  std::vector<Eigen::Matrix3d> rotations;        // R_i
+  std::vector<AdmmState> admm;                   // warm-start state z, u, rho
+  Eigen::VectorXd arap, style_term;              // per-vertex energy terms at the current U and R
+  Eigen::VectorXi iterations;                    // ADMM iterations
+  Eigen::Array<bool, Eigen::Dynamic, 1> capped;  // hit the iteration cap
+  Eigen::VectorXd primal, dual;                  // last ADMM residuals
+
+  void reset(const LocalStepData& data, const AdmmParameters& p);  // deterministic start
+  // The same buffers with `admm` as the warm start (one state per vertex), without making the
+  // deterministic one first.
+  void reset(const LocalStepData& data, std::vector<AdmmState> warm_start);
+};
+
+// S_pre_i = sum over E_i of w d e^T at positions U.
+Eigen::Matrix3d gather_covariance(const SpokesAndRims& edges, int i, const Vertices& U);
+
+// ARAP_i = 1/2 sum over E_i of w |R d - e|^2, term by term: the expansion
+// 1/2 sum w |d|^2 + 1/2 sum w |e|^2 - tr(R S_pre) would cancel digits where the vertex is nearly
+// rigid. The one formula of the CPU local step, the energy evaluator and the GPU kernel.
+double arap_vertex_energy(const SpokesAndRims& edges, int i, const Vertices& U, const Eigen::Matrix3d& R);
+
+// How many vertices the kernel fits side by side: four where the processor has AVX2, else two.
+// The results are the same bit for bit; `two` is there to test that.
+enum class LaneWidth { automatic, two };
+
+// Fits every rotation at positions U, warm-started from and updating `buffers.admm`.
+LocalStepSums local_step(const LocalStepData& data, const Vertices& U, const AdmmParameters& p,
+                         LocalStepBuffers& buffers, LaneWidth lanes = LaneWidth::automatic);
+
+// The sums of the last step, in vertex order so that they do not depend on the thread count.
+LocalStepSums summarise(const LocalStepBuffers& buffers);
+
+}  // namespace cubist
