@@ -1,5 +1,5 @@
 // Where the per-vertex half of each iteration runs. The CPU runs it unless a caller passes a
-// factory; the Vulkan one (host/vulkan_backend.h, the cubist_vulkan library) is the other.
+// factory; the Vulkan one (host/compute/vulkan_backend.h, the cubist_vulkan library) is the other.
 #pragma once
 
 #include <functional>
@@ -7,7 +7,7 @@
 
 namespace cubist {
 
-class StepBackend;  // step_backend.h, internal: what a backend implements
+class StepBackend;  // src/solver/step_backend.h, internal: what a backend implements
 struct StepInput;   // the rest mesh's precomputed data a backend works from
 
 // Makes the backend of a mesh's per-vertex step. An empty factory means the CPU's.
