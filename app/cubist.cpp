@@ -55,12 +55,14 @@ void add_backend_options(CLI::App* command, cubist::cli::BackendRequest& request
                     "Enable the Vulkan validation layer; fail on any error it reports");
 }
 
-const char* const mesh_formats = "(.obj, .off, .ply, .stl, .gltf or .glb)";
+// The registry names the extensions (cubist/mesh_io.h); called, not a global, since the
+// registry is another file's static data.
+std::string mesh_formats() { return cubist::file_format_list(); }
 
 CLI::App* add_stylize(CLI::App& app, cubist::cli::StylizeArgs& stylize) {
   auto* s = app.add_subcommand(
       "stylize", "Cubify a mesh (OBJ, OFF, PLY, STL or glTF in; the format of OUT's extension out)");
-  s->add_option("input", stylize.input, std::string("Input mesh ") + mesh_formats)->required();
+  s->add_option("input", stylize.input, "Input mesh " + mesh_formats())->required();
   s->add_option("-o,--output", stylize.output, "Output mesh; format from its extension")->required();
   add_solver_options(s, stylize);
   s->add_option("--stats", stylize.stats,
@@ -101,7 +103,7 @@ CLI::App* add_generate(CLI::App& app, cubist::cli::GenerateArgs& generate) {
   g->add_option("shape", generate.shape, "blob, sphere, torus, bumpy (bumps at seven scales) or grid")
       ->capture_default_str();
   g->add_option("-o,--output", generate.output,
-                std::string("Output mesh ") + mesh_formats + ", format from its extension")
+                "Output mesh " + mesh_formats() + ", format from its extension")
       ->required();
   g->add_option("--detail", generate.detail, "Subdivision level (blob and sphere: 10*4^N+2 vertices)")
       ->check(CLI::Range(0, 8))
@@ -114,7 +116,7 @@ CLI::App* add_generate(CLI::App& app, cubist::cli::GenerateArgs& generate) {
 
 CLI::App* add_subdivide(CLI::App& app, cubist::cli::SubdivideArgs& subdivide) {
   auto* d = app.add_subcommand("subdivide", "Midpoint-subdivide a triangle mesh (4x the faces per level)");
-  d->add_option("input", subdivide.input, std::string("Input mesh ") + mesh_formats)->required();
+  d->add_option("input", subdivide.input, "Input mesh " + mesh_formats())->required();
   d->add_option("-o,--output", subdivide.output, "Output mesh, format from its extension")->required();
   d->add_option("--levels", subdivide.levels, "Subdivision steps")
       ->check(CLI::Range(1, 6))
@@ -166,7 +168,7 @@ CLI::App* add_bench(CLI::App& app, cubist::cli::BenchArgs& bench) {
 CLI::App* add_render(CLI::App& app, cubist::cli::RenderArgs& render) {
   auto* r = app.add_subcommand("render",
                                "Draw meshes offscreen with Vulkan into a PNG, side by side with one camera");
-  r->add_option("mesh", render.inputs, std::string("Meshes ") + mesh_formats)->required();
+  r->add_option("mesh", render.inputs, "Meshes " + mesh_formats())->required();
   r->add_option("-o,--output", render.output, "PNG to write")->required();
   r->add_option("--up", render.up, "The meshes' up axis: x, y or z (default: z for STL, y otherwise)")
       ->check(CLI::IsMember({"x", "y", "z"}));
@@ -179,7 +181,7 @@ CLI::App* add_render(CLI::App& app, cubist::cli::RenderArgs& render) {
 
 CLI::App* add_preview(CLI::App& app, cubist::cli::PreviewArgs& preview) {
   auto* p = app.add_subcommand("preview", "Watch a mesh cubify in a window and steer it (GLFW, Vulkan)");
-  p->add_option("input", preview.stylize.input, std::string("Input mesh ") + mesh_formats)->required();
+  p->add_option("input", preview.stylize.input, "Input mesh " + mesh_formats())->required();
   p->add_option("-o,--output", preview.stylize.output,
                 "Where the S key saves the current mesh (default: INPUT_preview.EXT)");
   add_solver_options(p, preview.stylize);

@@ -27,6 +27,10 @@ target_compile_definitions(cubist_build_flags INTERFACE EIGEN_NO_DEBUG)
 
 configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/include/cubist/version.h @ONLY)
 
+# The file formats of the registry (src/io/mesh_formats.cpp), for what CMake builds per format (a
+# fuzzer each); test_io checks that the two lists agree.
+set(CUBIST_MESH_FILE_FORMATS obj off ply stl gltf glb)
+
 add_library(cubist_core
   src/solver/anderson.cpp
   src/io/atomic_file.cpp
@@ -42,11 +46,14 @@ add_library(cubist_core
   src/io/confined_path.cpp
   src/io/gltf_accessors.cpp
   src/io/gltf_write.cpp
+  src/io/gltf_format.cpp
   src/geometry/edge_weights.cpp
   src/geometry/lambda_field.cpp
   src/solver/local_step.cpp
   src/geometry/mesh.cpp
+  src/io/mesh_formats.cpp
   src/io/mesh_io.cpp
+  src/io/off_io.cpp
   src/solver/mesh_stylizer.cpp
   src/io/obj_io.cpp
   src/io/text_reader.cpp

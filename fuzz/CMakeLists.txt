@@ -1,6 +1,6 @@
 # One harness per reader: OBJ, OFF, PLY, STL, glTF (binary and JSON), and the library's control files
 # (cubist/control_files.h: per-vertex lambda, pins, orientations, style polyhedra). Each checks what its reader promises.
-foreach(format obj off ply stl glb gltf)
+foreach(format ${CUBIST_MESH_FILE_FORMATS})
   add_executable(fuzz_${format} fuzz_mesh.cpp)
   target_compile_definitions(fuzz_${format} PRIVATE CUBIST_FUZZ_EXTENSION=".${format}")
   target_link_libraries(fuzz_${format} PRIVATE cubist_internal cubist_warnings)

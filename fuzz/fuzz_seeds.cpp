@@ -45,14 +45,18 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::filesystem::path dir = argv[1];
-  for (const char* harness : {"obj", "off", "ply", "stl", "glb", "gltf", "controls"})
-    std::filesystem::create_directories(dir / harness);
+  for (const MeshFormat format : file_formats()) std::filesystem::create_directories(dir / format_info(format).name);
+  std::filesystem::create_directories(dir / "controls");
   const TriangleMesh meshes[] = {icosphere(0), torus(6, 4), grid(2)};
   int k = 0;
   for (const TriangleMesh& m : meshes) {
     const MeshFile file = make_mesh_file(m.V, m.F);
-    for (const char* format : {"obj", "off", "ply", "stl", "glb"})
-      write_mesh((dir / format / ("sample" + std::to_string(k) + "." + format)).string(), file, m.V);
+    // Not .gltf: its buffer would land beside it in the corpus as an input of its own.
+    for (const MeshFormat format : file_formats())
+      if (format != MeshFormat::gltf) {
+        const std::string name = format_info(format).name;
+        write_mesh((dir / name / ("sample" + std::to_string(k) + "." + name)).string(), file, m.V);
+      }
     write_text(dir / "ply" / ("binary" + std::to_string(k) + ".ply"), binary_ply(m, false));
     write_text(dir / "ply" / ("big_endian" + std::to_string(k) + ".ply"), binary_ply(m, true));
     ++k;

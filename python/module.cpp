@@ -114,24 +114,6 @@ void run_interruptibly(MeshStylizer& s) {
   }
 }
 
-const char* format_name(MeshFormat format) {
-  switch (format) {
-    case MeshFormat::obj:
-      return "obj";
-    case MeshFormat::off:
-      return "off";
-    case MeshFormat::ply:
-      return "ply";
-    case MeshFormat::stl:
-      return "stl";
-    case MeshFormat::gltf:
-      return "gltf";
-    case MeshFormat::glb:
-      return "glb";
-  }
-  return "?";
-}
-
 constexpr const char* kOptionsDoc = R"(
 Keyword options (StylizeOptions): tolerance, max_iterations, energy_tolerance, time_budget
 (seconds), warm_start, anderson (history, 0: off), levels (coarse levels, None: automatic),
@@ -174,7 +156,7 @@ PYBIND11_MODULE(_cubist, m) {
           py::return_value_policy::reference_internal,
           "#F x 3 triangles (int32, the polygons fan-triangulated; read-only view)")
       .def_readonly("path", &MeshFile::path)
-      .def_property_readonly("format", [](const MeshFile& f) { return format_name(f.format); })
+      .def_property_readonly("format", [](const MeshFile& f) { return format_info(f.format).name; })
       .def_property_readonly("polygon_count", &MeshFile::polygon_count)
       .def("__repr__", [](const MeshFile& f) {
         return "<cubist.Mesh '" + f.path + "': " + std::to_string(f.V.rows()) + " vertices, " +

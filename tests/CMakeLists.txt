@@ -17,6 +17,8 @@ foreach(suite svd geometry local_step global_step stylizer vertex_order accelera
   add_test(NAME ${suite} COMMAND test_${suite})
   set_tests_properties(${suite} PROPERTIES SKIP_RETURN_CODE 77)  # tests/skip.h
 endforeach()
+list(JOIN CUBIST_MESH_FILE_FORMATS " " cmake_formats)
+target_compile_definitions(test_io PRIVATE CUBIST_MESH_FILE_FORMATS="${cmake_formats}")
 # A suite on the Vulkan device (lavapipe in CI), linked with `library` and any further targets.
 function(cubist_vulkan_suite suite library)
   add_executable(test_${suite} test_${suite}.cpp)

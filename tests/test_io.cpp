@@ -6,6 +6,7 @@
 #include "io/atomic_file.h"
 #include "cubist/error.h"
 #include "cubist/mesh_io.h"
+#include "io/obj_io.h"
 #include "io/ply_io.h"
 #include "test_files.h"
 
@@ -62,7 +63,8 @@ TEST_CASE("OBJ: polygons, texture coordinates, relative indices, vertex colours"
   CHECK(mesh.F.row(1) == Eigen::RowVector3i(0, 2, 1));
   CHECK(mesh.F.row(2) == Eigen::RowVector3i(0, 1, 4));  // -5, -4, -1 of 5 vertices
   CHECK(mesh.V.row(2) == Eigen::RowVector3d(1, 1, 0));
-  CHECK(mesh.normal_count == 2);
+  REQUIRE(mesh.obj);
+  CHECK(mesh.obj->normal_count == 2);
 }
 
 TEST_CASE("OBJ written back keeps every line but positions and stale normals") {
@@ -97,15 +99,17 @@ TEST_CASE("OBJ normals that start part way through the faces, and none at all") 
       dir.file("late.obj"),
       "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nvn 1 2 3\nf 1//1 4//1 2//1\nf 2  4 3 # two blanks\n");
   const MeshFile late = read_mesh(dir.file("late.obj"));
-  CHECK(late.corner_normal == std::vector<int>{-1, -1, -1, 0, 0, 0, -1, -1, -1});
-  CHECK(late.line_kind.size() == late.lines.size());
-  CHECK(late.line_kind[5] == MeshFile::Line::normal);
-  CHECK(late.lines[5].empty());  // named by a corner: written again from the positions
+  REQUIRE(late.obj);
+  const ObjData& kept = *late.obj;
+  CHECK(kept.corner_normal == std::vector<int>{-1, -1, -1, 0, 0, 0, -1, -1, -1});
+  CHECK(kept.line_kind.size() == kept.lines.size());
+  CHECK(kept.line_kind[5] == ObjData::Line::normal);
+  CHECK(kept.lines[5].empty());  // named by a corner: written again from the positions
   // Faces that are written again to the byte keep no text; the one with two blanks does.
-  CHECK(late.line_kind[4] == MeshFile::Line::face);
-  CHECK(late.lines[4].empty());
-  CHECK(late.lines[6].empty());
-  CHECK(late.lines[7] == "f 2  4 3 # two blanks");
+  CHECK(kept.line_kind[4] == ObjData::Line::face);
+  CHECK(kept.lines[4].empty());
+  CHECK(kept.lines[6].empty());
+  CHECK(kept.lines[7] == "f 2  4 3 # two blanks");
   Vertices U = late.V;
   U(3, 2) = 2.0;
   write_mesh(dir.file("late_out.obj"), late, U);
@@ -117,11 +121,12 @@ TEST_CASE("OBJ normals that start part way through the faces, and none at all") 
 
   write_text(dir.file("plain.obj"), "v 0 0 0 1\nv 1 0 0\nv 0 1 0 0.5\nf 1 2 3\n");
   const MeshFile plain = read_mesh(dir.file("plain.obj"));
-  CHECK(plain.corner_normal.empty());
-  CHECK(plain.vertex_tail.size() == 3);
-  CHECK(plain.vertex_tail[0] == " 1");
-  CHECK(plain.vertex_tail[1].empty());
-  CHECK(plain.vertex_tail[2] == " 0.5");
+  REQUIRE(plain.obj);
+  CHECK(plain.obj->corner_normal.empty());
+  CHECK(plain.obj->vertex_tail.size() == 3);
+  CHECK(plain.obj->vertex_tail[0] == " 1");
+  CHECK(plain.obj->vertex_tail[1].empty());
+  CHECK(plain.obj->vertex_tail[2] == " 0.5");
   write_mesh(dir.file("plain_out.obj"), plain, plain.V);
   CHECK(read_text(dir.file("plain_out.obj")) == "v 0 0 0 1\nv 1 0 0\nv 0 1 0 0.5\nf 1 2 3\n");
 }
@@ -254,4 +259,64 @@ TEST_CASE("converting between formats names what the target does not get") {
   CHECK(lost_in_conversion(ply, MeshFormat::ply).empty());
   CHECK(lost_in_conversion(ply, MeshFormat::obj) ==
         std::vector<std::string>{"vertex properties red", "elements note"});
+}
+
+TEST_CASE("the format registry: every format once, in MeshFormat's order, with the extensions CMake builds for") {
+  std::string names;
+  for (const MeshFormat format : file_formats()) {
+    const MeshFormatInfo& info = format_info(format);
+    CHECK(info.format == format);
+    REQUIRE(!info.extensions.empty());
+    for (const std::string& ext : info.extensions) {
+      CHECK(format_from_extension("dir/mesh" + ext) == format);
+      std::string upper = ext;
+      for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+      CHECK(format_from_extension("MESH" + upper) == format);
+      CHECK(file_format_list().find(ext) != std::string::npos);
+    }
+    names.append(names.empty() ? "" : " ").append(info.name);
+  }
+  CHECK(names == CUBIST_MESH_FILE_FORMATS);  // fuzz/ builds a reader's fuzzer per entry
+  CHECK(file_format_list() == "(.obj, .off, .ply, .stl, .gltf or .glb)");
+  CHECK(format_info(MeshFormat::generated).extensions.empty());
+  CHECK(format_info(MeshFormat::glb).family == MeshFormat::gltf);
+  TempDir dir;
+  CHECK(reading_error(dir.file("model.fbx"), "x").find("model.fbx: unknown mesh format '.fbx' (cubist reads and writes " +
+                                        file_format_list() + ")") != std::string::npos);
+}
+
+TEST_CASE("a generated mesh is of no file's format, and every file format writes and reads it back") {
+  TempDir dir;
+  Vertices V(4, 3);
+  V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
+  Faces F(4, 3);
+  F << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
+  const MeshFile generated = make_mesh_file(V, F);
+  CHECK(generated.format == MeshFormat::generated);
+  CHECK(MeshFile{}.format == MeshFormat::generated);
+  for (const MeshFormat format : file_formats()) {
+    const std::string path = dir.file(std::string("tet.") + format_info(format).name);
+    CAPTURE(path);
+    CHECK(lost_in_conversion(generated, format).empty());
+    write_mesh(path, generated, V);
+    const MeshFile back = read_mesh(path);
+    CHECK(back.format == format);
+    CHECK(lost_in_conversion(back, format).empty());
+    // STL keeps three vertices a triangle; the others the vertices as they were.
+    CHECK(back.V.rows() == (format == MeshFormat::stl ? 12 : 4));
+    CHECK(back.F.rows() == 4);
+    CHECK((back.V.colwise().maxCoeff() - V.colwise().maxCoeff()).norm() < 1e-7);
+  }
+}
+
+TEST_CASE("formats that hold triangles only say the polygons are split") {
+  TempDir dir;
+  write_text(dir.file("box.obj"), textured_quad_obj);
+  const MeshFile obj = read_mesh(dir.file("box.obj"));
+  for (const MeshFormat format : file_formats()) {
+    CAPTURE(format_info(format).name);
+    const std::vector<std::string> lost = lost_in_conversion(obj, format);
+    const bool split = std::find(lost.begin(), lost.end(), "polygons (split into triangles)") != lost.end();
+    CHECK(split == !format_info(format).holds_polygons);
+  }
 }

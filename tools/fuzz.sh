@@ -10,7 +10,8 @@ seconds="${1:-60}"
 tools/setup.sh test
 cmake -S . -B build-fuzz -DCMAKE_C_COMPILER=clang-15 -DCMAKE_CXX_COMPILER=clang++-15 -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DCUBIST_FUZZ=ON -DCUBIST_VULKAN=OFF -DCUBIST_TESTS=OFF -DCUBIST_PYTHON=OFF >/dev/null
-harnesses=(obj off ply stl glb gltf gltf_structure controls)
+# Every harness fuzz/CMakeLists.txt makes (a reader per mesh format of the registry, and more).
+mapfile -t harnesses < <(cmake --build build-fuzz --target help | sed -n 's/^\.\.\. fuzz_\([a-z_]*\)$/\1/p' | grep -vx seeds)
 cmake --build build-fuzz -j"$(nproc)" --target fuzz_seeds "${harnesses[@]/#/fuzz_}"
 build-fuzz/fuzz/fuzz_seeds build-fuzz/corpus
 mkdir -p build-fuzz/artifacts build-fuzz/logs

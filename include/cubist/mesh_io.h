@@ -3,7 +3,6 @@
 // positions, and the normals that depend on them.
 #pragma once
 
-#include <cstdint>
 #include <map>
 #include <memory>
 #include <string>
@@ -14,61 +13,43 @@
 
 namespace cubist {
 
+struct ObjData;   // obj_io.h: an OBJ's lines, kept for writing it back line for line
 struct PlyData;   // ply_io.h: a PLY's elements and properties as read
 struct StlData;   // stl_io.h: an STL's encoding, header and attribute words
 struct GltfData;  // gltf_io.h: the whole glTF model, and where its position accessors are
 
-enum class MeshFormat { obj, off, ply, stl, gltf, glb };
+// Every format of the registry (src/io/mesh_formats.cpp). `generated`: a mesh a generator or a
+// caller made, read from no file and so with nothing of a file's own to keep.
+enum class MeshFormat { obj, off, ply, stl, gltf, glb, generated };
+
+// What a format is and what a file of it holds.
+struct MeshFormatInfo {
+  MeshFormat format;
+  const char* name;                     // "obj", "glb", ...: as Python's MeshFile.format says it
+  std::vector<std::string> extensions;  // with the dot, lower case; empty for `generated`
+  const char* description;              // for help texts: "Wavefront OBJ"
+  MeshFormat family;                    // formats of one data model (glTF's two encodings) share one
+  bool holds_attributes;                // per-vertex colours, texture coordinates and normals
+  bool texcoords_per_vertex;            // one texture coordinate a vertex: an OBJ's UV seams are split
+  bool holds_polygons;                  // polygons of more than three corners
+};
+
+const MeshFormatInfo& format_info(MeshFormat format);
+// The formats read and written as files, in the registry's order (`generated` is not one).
+std::vector<MeshFormat> file_formats();
+// The file formats' extensions for a help text: "(.obj, .off, .ply, .stl, .gltf or .glb)".
+std::string file_format_list();
 
 // The format named by a path's extension (case-insensitive); throws InputError for others.
 MeshFormat format_from_extension(const std::string& path);
 
-// The lines of a text file in one buffer: a file of millions of lines held as as many strings
-// took twice the file's size again.
-class TextLines {
-public:
-  void push_back(std::string_view line) {
-    text_.append(line);
-    ends_.push_back(text_.size());
-  }
-  std::size_t size() const { return ends_.size(); }
-  std::size_t characters() const { return text_.size(); }
-  bool empty() const { return ends_.empty(); }
-  std::string_view operator[](std::size_t i) const {
-    const std::size_t begin = i == 0 ? 0 : ends_[i - 1];
-    return std::string_view(text_).substr(begin, ends_[i] - begin);
-  }
-  void reserve(std::size_t lines, std::size_t characters) {
-    ends_.reserve(lines);
-    text_.reserve(characters);
-  }
-
-private:
-  std::string text_;
-  std::vector<std::size_t> ends_;
-};
-
 struct MeshFile {
   std::string path;
-  MeshFormat format = MeshFormat::obj;
+  MeshFormat format = MeshFormat::generated;
   Vertices V;                        // positions as read
   std::vector<int> polygon_offsets;  // polygon p has corners [offsets[p], offsets[p+1])
   std::vector<int> polygon_corners;  // 0-based vertex index of each corner
   Faces F;                           // fan triangulation of the polygons, for the solver
-
-  // OBJ only: the file's lines, and for each line what it holds. The text of a `v` line is not
-  // kept, nor that of a `vn` line some corner names: both are written again from the positions
-  // (and vertex_tail). Nor is that of an `f` line written exactly as `f 1 2 3` or
-  // `f 1//1 2//2 3//3` (absolute indices, one blank apart): a `face` line with empty text is
-  // written again from its polygon's corners. The k-th `v` line holds vertex k, the k-th `vn`
-  // line normal k, the k-th `f` line polygon k.
-  enum class Line : std::uint8_t { other, vertex, normal, face };
-  TextLines lines;
-  std::vector<Line> line_kind;  // per line of `lines`
-  TextLines vertex_tail;        // per vertex, what follows x y z on its `v` line (w, or r g b)
-  // Per polygon corner, the 0-based normal index or -1; empty where no corner names a normal
-  // (most large meshes have none: at a million vertices it would hold 24 MB of -1).
-  std::vector<int> corner_normal;
 
   // What every format reader gives in one form, so that a file of another format gets it too:
   // per-vertex colours in [0, 1] (OBJ `v x y z r g b`, PLY red/green/blue, glTF COLOR_0) and
@@ -91,10 +72,10 @@ struct MeshFile {
   // Per-vertex values by name: PLY vertex properties (x, red, quality, ...), and for an OBJ with
   // vertex colours "red", "green", "blue".
   std::map<std::string, Eigen::VectorXd> vertex_attributes;
+  std::shared_ptr<const ObjData> obj;    // OBJ only: every line, kept for writing back
   std::shared_ptr<const PlyData> ply;    // PLY only: every element, kept for writing back
   std::shared_ptr<const StlData> stl;    // STL only: binary or ASCII, header, attribute words
   std::shared_ptr<const GltfData> gltf;  // glTF only: the model, kept for writing back
-  int normal_count = 0;
 
   int polygon_count() const { return static_cast<int>(polygon_offsets.size()) - 1; }
 };

@@ -4,15 +4,9 @@
 #include <cstdint>
 #include <numeric>
 #include <unordered_map>
-#include <filesystem>
 
-#include "io/atomic_file.h"
 #include "cubist/error.h"
-#include "io/gltf_io.h"
-#include "io/obj_io.h"
-#include "io/ply_io.h"
-#include "io/stl_io.h"
-#include "io/text_reader.h"
+#include "io/mesh_formats.h"
 
 namespace cubist {
 
@@ -86,196 +80,63 @@ MeshFile split_at_texture_seams(const MeshFile& source, const Vertices& U, Verti
   return split;
 }
 
-// OFF, with the COFF/NOFF/CNOFF variants whose extra vertex values are ignored.
-MeshFile read_off(const std::string& path) {
-  const TextReader reader(path);
-  MeshFile mesh;
-  mesh.path = path;
-  mesh.format = MeshFormat::off;
-  const std::vector<std::string> lines = split_lines(read_whole_file(path));
-  // The data lines, without comments and blank lines, with their line numbers.
-  std::vector<std::pair<int, std::vector<std::string_view>>> rows;
-  for (size_t l = 0; l < lines.size(); ++l) {
-    std::string_view text = lines[l];
-    if (const size_t hash = text.find('#'); hash != std::string_view::npos) text = text.substr(0, hash);
-    auto tokens = tokens_of(text);
-    if (!tokens.empty()) rows.emplace_back(static_cast<int>(l) + 1, std::move(tokens));
-  }
-  if (rows.empty()) reader.fail("empty file");
-  size_t r = 0;
-  auto header = rows[0].second;
-  const std::string_view magic = header[0];
-  if (magic != "OFF" && magic != "COFF" && magic != "NOFF" && magic != "CNOFF")
-    reader.fail(rows[0].first, "not an OFF file (expected 'OFF', 'COFF', 'NOFF' or 'CNOFF', got '" +
-                                   std::string(magic) + "')");
-  std::vector<std::string_view> counts(header.begin() + 1, header.end());
-  int counts_line = rows[0].first;
-  if (counts.empty()) {
-    if (rows.size() < 2) reader.fail("missing vertex and face counts");
-    counts = rows[1].second;
-    counts_line = rows[1].first;
-    r = 2;
-  } else {
-    r = 1;
-  }
-  if (counts.size() < 2) reader.fail(counts_line, "expected vertex and face counts");
-  const long n = reader.integer(counts[0], counts_line, "vertex count");
-  const long m = reader.integer(counts[1], counts_line, "face count");
-  if (n < 0 || m < 0) reader.fail(counts_line, "negative count");
-  // Each compared alone first: n + m could wrap.
-  const size_t available = rows.size() - r;
-  if (static_cast<size_t>(n) > available || static_cast<size_t>(m) > available - static_cast<size_t>(n))
-    reader.fail("the header promises " + std::to_string(n) + " vertices and " + std::to_string(m) +
-                " faces, the file ends before that");
-  mesh.V.resize(n, 3);
-  for (long i = 0; i < n; ++i, ++r) {
-    const auto& [line, tokens] = rows[r];
-    if (tokens.size() < 3) reader.fail(line, "a vertex needs three coordinates");
-    for (int c = 0; c < 3; ++c) mesh.V(i, c) = reader.number(tokens[c], line, "coordinate");
-  }
-  mesh.polygon_offsets.push_back(0);
-  for (long f = 0; f < m; ++f, ++r) {
-    const auto& [line, tokens] = rows[r];
-    const long k = reader.integer(tokens[0], line, "corner count");
-    if (k < 3) reader.fail(line, "a face needs at least 3 vertices, this one has " + std::to_string(k));
-    if (static_cast<long>(tokens.size()) < k + 1) reader.fail(line, "face has fewer indices than its count");
-    for (long c = 1; c <= k; ++c) {
-      const long v = reader.integer(tokens[c], line, "vertex index");
-      if (v < 0 || v >= n)
-        reader.fail(line, "vertex index " + std::to_string(v) + " out of range (the file has " +
-                              std::to_string(n) + " vertices)");
-      mesh.polygon_corners.push_back(static_cast<int>(v));
-    }
-    mesh.polygon_offsets.push_back(static_cast<int>(mesh.polygon_corners.size()));
-  }
-  if (m == 0) reader.fail("no faces");
-  return mesh;
-}
-
-std::string off_text(const MeshFile& mesh, const Vertices& U) {
-  return "OFF\n" + std::to_string(U.rows()) + ' ' + std::to_string(mesh.polygon_count()) + " 0\n" +
-         vertex_and_polygon_lines(mesh, U);
-}
-
 }  // namespace
-
-std::string vertex_and_polygon_lines(const MeshFile& mesh, const Vertices& U, const Eigen::MatrixXd& more) {
-  std::string out;
-  for (Eigen::Index i = 0; i < U.rows(); ++i) {
-    for (int c = 0; c < 3; ++c) {
-      if (c > 0) out += ' ';
-      append_number(out, U(i, c));
-    }
-    for (Eigen::Index c = 0; c < more.cols(); ++c) {
-      out += ' ';
-      append_number(out, more(i, c));
-    }
-    out += '\n';
-  }
-  for (int p = 0; p < mesh.polygon_count(); ++p) {
-    out += std::to_string(mesh.polygon_offsets[p + 1] - mesh.polygon_offsets[p]);
-    for (int k = mesh.polygon_offsets[p]; k < mesh.polygon_offsets[p + 1]; ++k)
-      out += ' ' + std::to_string(mesh.polygon_corners[k]);
-    out += '\n';
-  }
-  return out;
-}
-
-MeshFormat format_from_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  if (ext == ".obj") return MeshFormat::obj;
-  if (ext == ".off") return MeshFormat::off;
-  if (ext == ".ply") return MeshFormat::ply;
-  if (ext == ".stl") return MeshFormat::stl;
-  if (ext == ".gltf") return MeshFormat::gltf;
-  if (ext == ".glb") return MeshFormat::glb;
-  throw InputError(path + ": unknown mesh format '" + ext +
-                   "' (cubist reads and writes .obj, .off, .ply, .stl, .gltf and .glb)");
-}
 
 MeshFile read_mesh(const std::string& path) { return read_mesh(path, ReadOptions{}); }
 
 MeshFile read_mesh(const std::string& path, const ReadOptions& options) {
+  const MeshFormatCodec& codec = codec_for_path(path);
   MeshFile mesh;
-  switch (format_from_extension(path)) {
-    case MeshFormat::obj:
-      mesh = read_obj(path);
-      break;
-    case MeshFormat::off:
-      mesh = read_off(path);
-      break;
-    case MeshFormat::ply:
-      mesh.path = path;
-      mesh.format = MeshFormat::ply;
-      read_ply(path, mesh);
-      break;
-    case MeshFormat::stl:
-      mesh.path = path;
-      mesh.format = MeshFormat::stl;
-      read_stl(path, mesh);
-      break;
-    case MeshFormat::gltf:
-    case MeshFormat::glb:
-      mesh.path = path;
-      mesh.format = format_from_extension(path);
-      check_regular_file(path);
-      read_gltf(path, mesh, options.gltf_mesh);
-      break;
-  }
+  mesh.path = path;
+  mesh.format = codec.info.format;
+  codec.read(path, options, mesh);
   mesh.F = triangulate(mesh.polygon_offsets, mesh.polygon_corners);
   return mesh;
 }
 
 std::vector<std::string> files_read(const MeshFile& source) {
   std::vector<std::string> files = {source.path};
-  if (source.gltf) files.insert(files.end(), source.gltf->buffer_files.begin(), source.gltf->buffer_files.end());
+  if (const auto more = codec_of(source.format).more_files_read) {
+    const std::vector<std::string> beside = more(source);
+    files.insert(files.end(), beside.begin(), beside.end());
+  }
   return files;
 }
 
 std::vector<std::string> files_written(const std::string& path) {
   std::vector<std::string> files = {path};
-  if (format_from_extension(path) == MeshFormat::gltf) {
-    const std::vector<std::string> buffers = gltf_buffer_names(path);
-    files.insert(files.end(), buffers.begin(), buffers.end());
+  if (const auto more = codec_for_path(path).more_files_written) {
+    const std::vector<std::string> beside = more(path);
+    files.insert(files.end(), beside.begin(), beside.end());
   }
   return files;
 }
 
+namespace {
+
+// An OBJ with UV seams written in a format of one texture coordinate a vertex is split at them.
+bool splits_at_seams(const MeshFile& source, const MeshFormatInfo& target) {
+  return !source.corner_texcoord.empty() && target.holds_attributes && target.texcoords_per_vertex;
+}
+
+}  // namespace
+
 void write_mesh(const std::string& path, const MeshFile& source, const Vertices& U) {
   if (U.rows() != source.V.rows()) throw InternalError("positions do not match the mesh");
   if (!U.allFinite()) throw InternalError("refusing to write non-finite positions");
-  const MeshFormat format = format_from_extension(path);
-  // A per-vertex format from an OBJ with UV seams: a vertex per distinct (vertex, UV) corner.
-  const bool splits = !source.corner_texcoord.empty() && !source.gltf &&
-                      (format == MeshFormat::ply || format == MeshFormat::gltf || format == MeshFormat::glb);
-  if (splits) {
-    Vertices split_U;
-    const MeshFile split = split_at_texture_seams(source, U, split_U);
-    return format == MeshFormat::ply ? write_file_atomically(path, ply_bytes(split, split_U))
-                                     : write_gltf(path, split, split_U);
-  }
-  if (format == MeshFormat::gltf || format == MeshFormat::glb) return write_gltf(path, source, U);
-  if (format == MeshFormat::obj)
-    return write_file_atomically(path, [&](const ContentSink& sink) { write_obj(source, U, sink); });
-  write_file_atomically(path, format == MeshFormat::off   ? off_text(source, U)
-                              : format == MeshFormat::stl ? stl_bytes(source, U)
-                                                          : ply_bytes(source, U));
+  const MeshFormatCodec& codec = codec_for_path(path);
+  if (!splits_at_seams(source, codec.info)) return codec.write(path, source, U);
+  Vertices split_U;
+  const MeshFile split = split_at_texture_seams(source, U, split_U);
+  codec.write(path, split, split_U);
 }
 
 namespace {
 
-bool is_gltf(MeshFormat format) { return format == MeshFormat::gltf || format == MeshFormat::glb; }
-
-// OBJ, PLY and glTF hold per-vertex colours, texture coordinates and normals; OFF and STL none.
-bool holds_attributes(MeshFormat format) {
-  return format == MeshFormat::obj || format == MeshFormat::ply || is_gltf(format);
-}
-
-void lost_attributes(const MeshFile& source, MeshFormat target, std::vector<std::string>& lost) {
-  const bool holds = holds_attributes(target);
-  const bool split_at_seams = !source.corner_texcoord.empty() && target != MeshFormat::obj;
-  if (source.texcoords_at_seams && holds && !split_at_seams)
+// What the attributes every format reads alike become in `target`.
+void lost_attributes(const MeshFile& source, const MeshFormatInfo& target, std::vector<std::string>& lost) {
+  const bool holds = target.holds_attributes;
+  if (source.texcoords_at_seams && holds && !splits_at_seams(source, target))
     lost.push_back("texture coordinates (not one per vertex: UV seams)");
   else if ((source.texcoords.rows() > 0 || source.texcoords_at_seams) && !holds)
     lost.push_back("texture coordinates");
@@ -283,67 +144,23 @@ void lost_attributes(const MeshFile& source, MeshFormat target, std::vector<std:
   if (source.colours.rows() > 0 && !holds) lost.push_back("vertex colours");
 }
 
-void lost_from_obj(const MeshFile& source, std::vector<std::string>& lost) {
-  bool materials = false, groups = false, lines = false;
-  for (std::size_t l = 0; l < source.lines.size(); ++l) {
-    const auto tokens = tokens_of(source.lines[l]);
-    if (tokens.empty()) continue;
-    materials |= tokens[0] == "mtllib" || tokens[0] == "usemtl";
-    groups |= tokens[0] == "g" || tokens[0] == "o";
-    lines |= tokens[0] == "l";
-  }
-  if (materials) lost.push_back("materials");
-  if (groups) lost.push_back("groups");
-  if (lines) lost.push_back("line elements");
-}
-
-void lost_from_ply(const MeshFile& source, MeshFormat target, std::vector<std::string>& lost) {
-  const PlyData& data = *source.ply;
-  // The properties that became the neutral attributes go where the target holds those.
-  const bool holds = holds_attributes(target);
-  auto carried = [&](const std::string& name) {
-    if (name == "x" || name == "y" || name == "z") return true;
-    if (name == "nx" || name == "ny" || name == "nz") return holds && source.normals;
-    if (name == "red" || name == "green" || name == "blue") return holds && source.colours.rows() > 0;
-    for (const char* uv : {"s", "t", "u", "v", "texture_u", "texture_v", "texture_s", "texture_t"})
-      if (name == uv) return holds && source.texcoords.rows() > 0;
-    return false;
-  };
-  std::string properties;
-  for (const PlyProperty& property : data.elements[data.vertex_element].properties)
-    if (!carried(property.name)) properties += (properties.empty() ? "" : ", ") + property.name;
-  if (!properties.empty()) lost.push_back("vertex properties " + properties);
-  std::string elements;
-  for (const PlyElement& element : data.elements)
-    if (element.name != "vertex" && element.name != "face")
-      elements += (elements.empty() ? "" : ", ") + element.name;
-  for (const PlyElement& element : data.elements)
-    if (element.name == "face" && element.properties.size() > 1) lost.push_back("face properties");
-  if (!elements.empty()) lost.push_back("elements " + elements);
-}
-
 }  // namespace
 
 std::vector<std::string> lost_in_conversion(const MeshFile& source, MeshFormat target, bool rewritten) {
+  const MeshFormatCodec& from = codec_of(source.format);
+  const MeshFormatInfo& to = format_info(target);
+  const bool same_family = !rewritten && from.info.family == to.family;
   std::vector<std::string> lost;
-  if (source.gltf && source.gltf->tangents && is_gltf(target))
-    lost.push_back("tangents (stale once stylized: recompute them)");
-  if (!rewritten && (target == source.format || (is_gltf(target) && is_gltf(source.format)))) return lost;
-  lost_attributes(source, target, lost);
-  if (source.gltf) lost_from_gltf(*source.gltf, lost);
-  if (source.format == MeshFormat::obj) lost_from_obj(source, lost);
-  if (source.ply && source.ply->vertex_element >= 0) lost_from_ply(source, target, lost);
-  if (source.stl && std::any_of(source.stl->attributes.begin(), source.stl->attributes.end(),
-                                [](uint16_t word) { return word != 0; }))
-    lost.push_back("STL attribute words (colours, in some tools)");
-  if (target == MeshFormat::stl && source.F.rows() > source.polygon_count())
+  if (!same_family) lost_attributes(source, to, lost);
+  if (from.lost) from.lost(source, to, same_family, lost);
+  if (!same_family && !to.holds_polygons && source.F.rows() > source.polygon_count())
     lost.push_back("polygons (split into triangles)");
   return lost;
 }
 
 MeshFile make_mesh_file(const Vertices& V, const Faces& F) {
   MeshFile mesh;
-  mesh.format = MeshFormat::off;  // no OBJ lines to keep
+  mesh.format = MeshFormat::generated;
   mesh.V = V;
   mesh.F = F;
   mesh.polygon_offsets.push_back(0);

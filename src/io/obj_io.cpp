@@ -4,8 +4,11 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <utility>
 
+#include "io/atomic_file.h"
+#include "io/mesh_formats.h"
 #include "io/text_reader.h"
 #include "geometry/vertex_geometry.h"
 
@@ -18,9 +21,9 @@ long resolve_index(long index, long count) { return index < 0 ? count + index : 
 
 // Area-weighted normals of the polygons (Newell's method) summed into the normals their corners
 // name; a normal no corner names is written as it was read.
-Vertices recomputed_normals(const MeshFile& mesh, const Vertices& U) {
-  Vertices N = Vertices::Zero(mesh.normal_count, 3);
-  if (mesh.corner_normal.empty()) return N;
+Vertices recomputed_normals(const MeshFile& mesh, const ObjData& obj, const Vertices& U) {
+  Vertices N = Vertices::Zero(obj.normal_count, 3);
+  if (obj.corner_normal.empty()) return N;
   for (int p = 0; p < mesh.polygon_count(); ++p) {
     Eigen::RowVector3d area_normal = Eigen::RowVector3d::Zero();
     const int begin = mesh.polygon_offsets[p], end = mesh.polygon_offsets[p + 1];
@@ -29,7 +32,7 @@ Vertices recomputed_normals(const MeshFile& mesh, const Vertices& U) {
       area_normal += U.row(mesh.polygon_corners[k]).cross(U.row(mesh.polygon_corners[next]));
     }
     for (int k = begin; k < end; ++k)
-      if (mesh.corner_normal[k] >= 0) N.row(mesh.corner_normal[k]) += area_normal;
+      if (obj.corner_normal[k] >= 0) N.row(obj.corner_normal[k]) += area_normal;
   }
   for (Eigen::Index i = 0; i < N.rows(); ++i) {
     const double length = N.row(i).norm();
@@ -39,7 +42,7 @@ Vertices recomputed_normals(const MeshFile& mesh, const Vertices& U) {
 }
 
 // "f v v v" or "f v//n v//n v//n" (1-based), as the polygon's corners have normals or not.
-void face_text(std::string& out, const MeshFile& mesh, int polygon) {
+void face_text(std::string& out, const MeshFile& mesh, const ObjData& obj, int polygon) {
   out += 'f';
   char digits[16];
   auto append_index = [&](int zero_based) {
@@ -49,32 +52,31 @@ void face_text(std::string& out, const MeshFile& mesh, int polygon) {
   for (int k = mesh.polygon_offsets[polygon]; k < mesh.polygon_offsets[polygon + 1]; ++k) {
     out += ' ';
     append_index(mesh.polygon_corners[k]);
-    if (!mesh.corner_normal.empty() && mesh.corner_normal[k] >= 0) {
+    if (!obj.corner_normal.empty() && obj.corner_normal[k] >= 0) {
       out += "//";
-      append_index(mesh.corner_normal[k]);
+      append_index(obj.corner_normal[k]);
     }
   }
 }
 
-std::vector<bool> named_normals(const MeshFile& mesh) {
-  std::vector<bool> named(mesh.normal_count, false);
-  for (int k : mesh.corner_normal)
+std::vector<bool> named_normals(const ObjData& obj) {
+  std::vector<bool> named(obj.normal_count, false);
+  for (int k : obj.corner_normal)
     if (k >= 0) named[k] = true;
   return named;
 }
 
 // The text of a `vn` line that a corner names is never written (its normal is recomputed), so
 // it is not kept either; at 643k vertices with one normal each that is 26 MB.
-void drop_named_normal_text(MeshFile& mesh) {
-  if (mesh.corner_normal.empty()) return;
-  const std::vector<bool> named = named_normals(mesh);
+void drop_named_normal_text(ObjData& obj) {
+  if (obj.corner_normal.empty()) return;
+  const std::vector<bool> named = named_normals(obj);
   TextLines kept;
-  kept.reserve(mesh.lines.size(), mesh.lines.characters());
+  kept.reserve(obj.lines.size(), obj.lines.characters());
   int normal = 0;
-  for (size_t l = 0; l < mesh.lines.size(); ++l)
-    kept.push_back(mesh.line_kind[l] == MeshFile::Line::normal && named[normal++] ? std::string_view()
-                                                                                  : mesh.lines[l]);
-  mesh.lines = std::move(kept);
+  for (size_t l = 0; l < obj.lines.size(); ++l)
+    kept.push_back(obj.line_kind[l] == ObjData::Line::normal && named[normal++] ? std::string_view() : obj.lines[l]);
+  obj.lines = std::move(kept);
 }
 
 // An OBJ's texture coordinates are per corner; other formats hold one per vertex, which they
@@ -159,7 +161,8 @@ void write_converted_obj(const MeshFile& mesh, const Vertices& U, const ContentS
 // The corners of one 'f' line (v, v/vt, v//vn or v/vt/vn), each index resolved and checked
 // against what the file has defined so far.
 void read_face(const TextReader& reader, const std::vector<std::string_view>& tokens, int line,
-               long vertex_count, long texcoord_count, MeshFile& mesh, std::vector<long>& corner_texcoord) {
+               long vertex_count, long texcoord_count, MeshFile& mesh, ObjData& obj,
+               std::vector<long>& corner_texcoord) {
   for (size_t c = 1; c < tokens.size(); ++c) {
     const std::string_view corner = tokens[c];
     const size_t slash = corner.find('/');
@@ -183,27 +186,24 @@ void read_face(const TextReader& reader, const std::vector<std::string_view>& to
       }
       if (slash2 != std::string_view::npos) {
         const std::string_view vn = rest.substr(slash2 + 1);
-        normal = resolve_index(reader.integer(vn, line, "normal index"), mesh.normal_count);
-        if (normal < 0 || normal >= mesh.normal_count)
+        normal = resolve_index(reader.integer(vn, line, "normal index"), obj.normal_count);
+        if (normal < 0 || normal >= obj.normal_count)
           reader.fail(line, "normal index " + std::string(vn) + " out of range (" +
-                                std::to_string(mesh.normal_count) + " so far)");
+                                std::to_string(obj.normal_count) + " so far)");
       }
     }
-    if (normal >= 0 || !mesh.corner_normal.empty()) {  // -1 for the corners before the first
-      mesh.corner_normal.resize(mesh.polygon_corners.size() - 1, -1);
-      mesh.corner_normal.push_back(static_cast<int>(normal));
+    if (normal >= 0 || !obj.corner_normal.empty()) {  // -1 for the corners before the first
+      obj.corner_normal.resize(mesh.polygon_corners.size() - 1, -1);
+      obj.corner_normal.push_back(static_cast<int>(normal));
     }
     corner_texcoord.push_back(texcoord);
   }
 }
 
-}  // namespace
-
-MeshFile read_obj(const std::string& path) {
+void read_obj(const std::string& path, const ReadOptions&, MeshFile& mesh) {
   const TextReader reader(path);
-  MeshFile mesh;
-  mesh.path = path;
-  mesh.format = MeshFormat::obj;
+  auto kept = std::make_shared<ObjData>();
+  ObjData& obj = *kept;
   const std::string file = read_whole_file(path);
   const std::vector<std::string_view> lines = line_views(file);
   std::vector<double> xyz, rgb, uv;
@@ -213,15 +213,15 @@ MeshFile read_obj(const std::string& path) {
   long texcoord_count = 0;
   std::string face_scratch;
   mesh.polygon_offsets.push_back(0);
-  mesh.line_kind.assign(lines.size(), MeshFile::Line::other);
-  mesh.lines.reserve(lines.size(), 0);
+  obj.line_kind.assign(lines.size(), ObjData::Line::other);
+  obj.lines.reserve(lines.size(), 0);
   for (size_t l = 0; l < lines.size(); ++l) {
     const int line = static_cast<int>(l) + 1;
     std::string_view text = lines[l];
     if (const size_t hash = text.find('#'); hash != std::string_view::npos) text = text.substr(0, hash);
     const auto tokens = tokens_of(text);
     const bool face = !tokens.empty() && tokens[0] == "f";  // its text comes once it is read
-    if (!face) mesh.lines.push_back(!tokens.empty() && tokens[0] == "v" ? std::string_view() : lines[l]);
+    if (!face) obj.lines.push_back(!tokens.empty() && tokens[0] == "v" ? std::string_view() : lines[l]);
     if (tokens.empty()) continue;
     if (text.back() == '\\') reader.fail(line, "line continuation ('\\') is not supported");
     const std::string_view keyword = tokens[0];
@@ -234,12 +234,12 @@ MeshFile read_obj(const std::string& path) {
       else
         all_coloured = false;
       const size_t tail = tokens[3].data() + tokens[3].size() - lines[l].data();
-      mesh.line_kind[l] = MeshFile::Line::vertex;
-      mesh.vertex_tail.push_back(lines[l].substr(tail));
+      obj.line_kind[l] = ObjData::Line::vertex;
+      obj.vertex_tail.push_back(lines[l].substr(tail));
     } else if (keyword == "vn") {
       if (tokens.size() < 4) reader.fail(line, "a normal needs three coordinates");
-      mesh.line_kind[l] = MeshFile::Line::normal;
-      ++mesh.normal_count;
+      obj.line_kind[l] = ObjData::Line::normal;
+      ++obj.normal_count;
     } else if (keyword == "vt") {
       if (tokens.size() < 2) reader.fail(line, "a texture coordinate needs a value");
       uv.push_back(reader.number(tokens[1], line, "texture coordinate"));
@@ -249,7 +249,7 @@ MeshFile read_obj(const std::string& path) {
       if (tokens.size() < 4)
         reader.fail(line,
                     "a face needs at least 3 vertices, this one has " + std::to_string(tokens.size() - 1));
-      read_face(reader, tokens, line, static_cast<long>(xyz.size() / 3), texcoord_count, mesh,
+      read_face(reader, tokens, line, static_cast<long>(xyz.size() / 3), texcoord_count, mesh, obj,
                 corner_texcoord);
       mesh.polygon_offsets.push_back(static_cast<int>(mesh.polygon_corners.size()));
       polygon_line.push_back(line);
@@ -261,11 +261,11 @@ MeshFile read_obj(const std::string& path) {
           std::all_of(corner_texcoord.end() - corners, corner_texcoord.end(), [](long t) { return t < 0; });
       if (regenerated) {
         face_scratch.clear();
-        face_text(face_scratch, mesh, polygon);
+        face_text(face_scratch, mesh, obj, polygon);
         regenerated = face_scratch == lines[l];
       }
-      mesh.lines.push_back(regenerated ? std::string_view() : lines[l]);
-      mesh.line_kind[l] = MeshFile::Line::face;
+      obj.lines.push_back(regenerated ? std::string_view() : lines[l]);
+      obj.line_kind[l] = ObjData::Line::face;
     }
     // Everything else (groups, materials, lines, smoothing groups...) is kept as text.
   }
@@ -277,8 +277,8 @@ MeshFile read_obj(const std::string& path) {
                     "vertex index out of range (the file has " + std::to_string(n) + " vertices)");
   if (mesh.polygon_count() == 0) reader.fail("no faces");
   mesh.V = Eigen::Map<const Vertices>(xyz.data(), n, 3);
-  mesh.normals = mesh.normal_count > 0;
-  drop_named_normal_text(mesh);
+  mesh.normals = obj.normal_count > 0;
+  drop_named_normal_text(obj);
   per_vertex_texcoords(mesh, uv, corner_texcoord);
   if (all_coloured && n > 0) {
     mesh.colours = Eigen::Map<const Vertices>(rgb.data(), n, 3);
@@ -286,35 +286,80 @@ MeshFile read_obj(const std::string& path) {
     mesh.vertex_attributes["green"] = mesh.colours.col(1);
     mesh.vertex_attributes["blue"] = mesh.colours.col(2);
   }
-  return mesh;
+  mesh.obj = std::move(kept);
 }
 
-void write_obj(const MeshFile& mesh, const Vertices& U, const ContentSink& sink) {
-  if (mesh.format != MeshFormat::obj) return write_converted_obj(mesh, U, sink);
-  const Vertices N = recomputed_normals(mesh, U);
-  const std::vector<bool> named = named_normals(mesh);
+// Line for line as it was read, positions and the normals corners name recomputed.
+void write_obj_lines(const MeshFile& mesh, const ObjData& obj, const Vertices& U, const ContentSink& sink) {
+  const Vertices N = recomputed_normals(mesh, obj, U);
+  const std::vector<bool> named = named_normals(obj);
   PieceBuffer pieces(sink);
   std::string& out = pieces.text;
   int vertex = 0, normal = 0, polygon = 0;
-  for (size_t l = 0; l < mesh.lines.size(); ++l) {
-    if (mesh.line_kind[l] == MeshFile::Line::face) {
-      if (mesh.lines[l].empty())
-        face_text(out, mesh, polygon);
+  for (size_t l = 0; l < obj.lines.size(); ++l) {
+    if (obj.line_kind[l] == ObjData::Line::face) {
+      if (obj.lines[l].empty())
+        face_text(out, mesh, obj, polygon);
       else
-        out += mesh.lines[l];
+        out += obj.lines[l];
       ++polygon;
-    } else if (mesh.line_kind[l] == MeshFile::Line::vertex) {
+    } else if (obj.line_kind[l] == ObjData::Line::vertex) {
       append_xyz(out, "v", U.row(vertex));
-      out += mesh.vertex_tail[vertex++];
-    } else if (mesh.line_kind[l] == MeshFile::Line::normal && named[normal++]) {
+      out += obj.vertex_tail[vertex++];
+    } else if (obj.line_kind[l] == ObjData::Line::normal && named[normal++]) {
       append_xyz(out, "vn", N.row(normal - 1));
     } else {
-      out += mesh.lines[l];
+      out += obj.lines[l];
     }
     out += '\n';
     pieces.pass_on();
   }
   pieces.finish();
 }
+
+// Written back line for line when read from OBJ, else from the vertices and polygons.
+void write_obj(const std::string& path, const MeshFile& source, const Vertices& U) {
+  write_file_atomically(path, [&](const ContentSink& sink) {
+    if (source.obj)
+      write_obj_lines(source, *source.obj, U, sink);
+    else
+      write_converted_obj(source, U, sink);
+  });
+}
+
+// The statements with no counterpart in other formats.
+void lost_from_obj(const MeshFile& source, const MeshFormatInfo&, bool same_family, std::vector<std::string>& lost) {
+  if (same_family || !source.obj) return;
+  bool materials = false, groups = false, lines = false;
+  for (std::size_t l = 0; l < source.obj->lines.size(); ++l) {
+    const auto tokens = tokens_of(source.obj->lines[l]);
+    if (tokens.empty()) continue;
+    materials |= tokens[0] == "mtllib" || tokens[0] == "usemtl";
+    groups |= tokens[0] == "g" || tokens[0] == "o";
+    lines |= tokens[0] == "l";
+  }
+  if (materials) lost.push_back("materials");
+  if (groups) lost.push_back("groups");
+  if (lines) lost.push_back("line elements");
+}
+
+}  // namespace
+
+std::vector<std::string> obj_material_libraries(const ObjData& data) {
+  std::vector<std::string> names;
+  for (std::size_t l = 0; l < data.lines.size(); ++l) {
+    const std::string_view line = data.lines[l];
+    const auto tokens = tokens_of(line.substr(0, line.find('#')));
+    if (tokens.empty() || tokens[0] != "mtllib") continue;
+    for (std::size_t k = 1; k < tokens.size(); ++k) names.emplace_back(tokens[k]);
+  }
+  return names;
+}
+
+extern const MeshFormatCodec obj_format{
+    .info = {MeshFormat::obj, "obj", {".obj"}, "Wavefront OBJ", MeshFormat::obj, true, false, true},
+    .read = read_obj,
+    .write = write_obj,
+    .lost = lost_from_obj};
 
 }  // namespace cubist

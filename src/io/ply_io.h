@@ -40,11 +40,6 @@ struct PlyData {
 // Throws InputError naming the file (and header line) for anything it cannot read.
 void read_ply(const std::string& path, MeshFile& mesh);
 
-// "x y z" (and the row of `more`) per vertex, then "k i0 i1 ..." per polygon (0-based): the body
-// of an OFF file and of a plain ASCII PLY.
-std::string vertex_and_polygon_lines(const MeshFile& mesh, const Vertices& U,
-                                     const Eigen::MatrixXd& more = {});
-
 // The PLY text (or bytes) of `source` with positions U: in the source's own PLY form when it
 // was read from PLY, else a plain ASCII PLY of vertices and faces.
 std::string ply_bytes(const MeshFile& source, const Vertices& U);

@@ -8,6 +8,9 @@
 
 #include "cubist/error.h"
 #include "cubist/mesh_io.h"
+#include "io/atomic_file.h"
+#include "io/mesh_formats.h"
+#include "io/off_io.h"
 #include "io/ply_io.h"
 #include "io/ply_types.h"
 #include "geometry/vertex_geometry.h"
@@ -203,5 +206,49 @@ std::string ply_bytes(const MeshFile& source, const Vertices& U) {
   }
   return out;
 }
+
+namespace {
+
+void read_ply_file(const std::string& path, const ReadOptions&, MeshFile& mesh) { read_ply(path, mesh); }
+
+void write_ply(const std::string& path, const MeshFile& source, const Vertices& U) {
+  write_file_atomically(path, ply_bytes(source, U));
+}
+
+// The properties and elements with no counterpart in the target.
+void lost_from_ply(const MeshFile& source, const MeshFormatInfo& target, bool same_family,
+                   std::vector<std::string>& lost) {
+  if (same_family || !source.ply || source.ply->vertex_element < 0) return;
+  const PlyData& data = *source.ply;
+  // The properties that became the neutral attributes go where the target holds those.
+  const bool holds = target.holds_attributes;
+  auto carried = [&](const std::string& name) {
+    if (name == "x" || name == "y" || name == "z") return true;
+    if (name == "nx" || name == "ny" || name == "nz") return holds && source.normals;
+    if (name == "red" || name == "green" || name == "blue") return holds && source.colours.rows() > 0;
+    for (const char* uv : {"s", "t", "u", "v", "texture_u", "texture_v", "texture_s", "texture_t"})
+      if (name == uv) return holds && source.texcoords.rows() > 0;
+    return false;
+  };
+  std::string properties;
+  for (const PlyProperty& property : data.elements[data.vertex_element].properties)
+    if (!carried(property.name)) properties += (properties.empty() ? "" : ", ") + property.name;
+  if (!properties.empty()) lost.push_back("vertex properties " + properties);
+  std::string elements;
+  for (const PlyElement& element : data.elements)
+    if (element.name != "vertex" && element.name != "face")
+      elements += (elements.empty() ? "" : ", ") + element.name;
+  for (const PlyElement& element : data.elements)
+    if (element.name == "face" && element.properties.size() > 1) lost.push_back("face properties");
+  if (!elements.empty()) lost.push_back("elements " + elements);
+}
+
+}  // namespace
+
+extern const MeshFormatCodec ply_format{
+    .info = {MeshFormat::ply, "ply", {".ply"}, "Stanford PLY", MeshFormat::ply, true, true, true},
+    .read = read_ply_file,
+    .write = write_ply,
+    .lost = lost_from_ply};
 
 }  // namespace cubist

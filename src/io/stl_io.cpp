@@ -1,9 +1,12 @@
 #include "io/stl_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
 #include "cubist/mesh_io.h"
+#include "io/atomic_file.h"
+#include "io/mesh_formats.h"
 #include "io/text_reader.h"
 
 namespace cubist {
@@ -175,5 +178,27 @@ std::string stl_bytes(const MeshFile& source, const Vertices& U) {
   }
   return out;
 }
+
+namespace {
+
+void read_stl_file(const std::string& path, const ReadOptions&, MeshFile& mesh) { read_stl(path, mesh); }
+
+void write_stl(const std::string& path, const MeshFile& source, const Vertices& U) {
+  write_file_atomically(path, stl_bytes(source, U));
+}
+
+void lost_from_stl(const MeshFile& source, const MeshFormatInfo&, bool same_family, std::vector<std::string>& lost) {
+  if (same_family || !source.stl) return;
+  if (std::any_of(source.stl->attributes.begin(), source.stl->attributes.end(), [](uint16_t word) { return word != 0; }))
+    lost.push_back("STL attribute words (colours, in some tools)");
+}
+
+}  // namespace
+
+extern const MeshFormatCodec stl_format{
+    .info = {MeshFormat::stl, "stl", {".stl"}, "STL (ASCII or binary)", MeshFormat::stl, false, false, false},
+    .read = read_stl_file,
+    .write = write_stl,
+    .lost = lost_from_stl};
 
 }  // namespace cubist
