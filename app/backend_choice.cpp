@@ -33,13 +33,17 @@ bool gpu_device_node_present() {
 #endif
 }
 
+constexpr Choice<Backend> kBackends[] = {{"auto", Backend::automatic}, {"cpu", Backend::cpu}, {"vulkan", Backend::vulkan}};
+
 }  // namespace
+
+std::span<const Choice<Backend>> backend_choices() { return kBackends; }
 
 BackendChoice choose_backend(const BackendRequest& request, long long vertices) {
   BackendChoice choice;
-  if (request.backend == "cpu") return choice;
+  if (request.backend == Backend::cpu) return choice;
 #ifdef CUBIST_HAVE_VULKAN
-  if (request.backend == "auto" && request.device < 0) {
+  if (request.backend == Backend::automatic && request.device < 0) {
     if (vertices < kAutoGpuMinVertices) return choice;  // as --help says: no note, nothing odd
     if (!gpu_device_node_present()) {
       choice.note = "no GPU device (no /dev/dri/renderD*, /dev/nvidiactl or /dev/dxg); using the CPU";
@@ -48,7 +52,7 @@ BackendChoice choose_backend(const BackendRequest& request, long long vertices) 
   }
   try {
     auto context = std::make_shared<vk::Context>(vk::ContextOptions{request.device, request.validation});
-    if (request.backend == "auto" && !context->info().real_gpu && request.device < 0) {
+    if (request.backend == Backend::automatic && !context->info().real_gpu && request.device < 0) {
       choice.note = "no GPU (only " + context->info().name + ", a " + context->info().type +
                     " implementation); using the CPU";
       return choice;
@@ -61,20 +65,20 @@ BackendChoice choose_backend(const BackendRequest& request, long long vertices) 
   } catch (const vk::NoSuchDevice& why) {
     throw UsageError(std::string("--device: ") + why.what());
   } catch (const vk::VulkanUnavailable& why) {
-    if (request.backend == "vulkan") throw InputError(std::string("--backend vulkan: ") + why.what());
+    if (request.backend == Backend::vulkan) throw InputError(std::string("--backend vulkan: ") + why.what());
     choice.note = std::string("no Vulkan device (") + why.what() + "); using the CPU";
     return choice;
   } catch (const std::bad_alloc&) {
-    if (request.backend == "vulkan") throw InputError("--backend vulkan: out of memory while starting Vulkan");
+    if (request.backend == Backend::vulkan) throw InputError("--backend vulkan: out of memory while starting Vulkan");
     choice.note = "out of memory while starting Vulkan; using the CPU";
     return choice;
   } catch (const std::exception& why) {  // a driver that fails to start (VK_ERROR_OUT_OF_HOST_MEMORY, ...)
-    if (request.backend == "vulkan") throw;
+    if (request.backend == Backend::vulkan) throw;
     choice.note = std::string("Vulkan did not start (") + why.what() + "); using the CPU";
     return choice;
   }
 #else
-  if (request.backend == "vulkan")
+  if (request.backend == Backend::vulkan)
     throw InputError("--backend vulkan: this cubist was built without Vulkan (CUBIST_VULKAN=OFF)");
   choice.note = "built without Vulkan; using the CPU";
   return choice;

@@ -2,15 +2,21 @@
 #pragma once
 
 #include <memory>
+#include <span>
 #include <string>
 
 #include "cubist/mesh.h"
+#include "cubist/options.h"
 #include "cubist/stylizer.h"
 
 namespace cubist::cli {
 
+enum class Backend { automatic, cpu, vulkan };
+// Their names, as --backend spells them.
+std::span<const Choice<Backend>> backend_choices();  // auto, cpu, vulkan
+
 struct BackendRequest {
-  std::string backend = "auto";  // auto | cpu | vulkan
+  Backend backend = Backend::automatic;
   int device = -1;               // Vulkan device index, -1: the best one
   bool validation = false;       // Vulkan validation layer on, errors counted
 };

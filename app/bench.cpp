@@ -240,7 +240,7 @@ int run_bench(const BenchArgs& args) {
     bench.rows.push_back(row_json(row));
   });
   if (!args.large_levels.empty() || args.bumpy_vertices > 0) run_large_section(bench);
-  if (args.backend.backend == "vulkan") run_backend_section(bench);
+  if (args.backend.backend == Backend::vulkan) run_backend_section(bench);
   if (!args.json.empty()) write_file_atomically(args.json, bench.rows.dump(1) + "\n");
   return 0;
 }

@@ -31,7 +31,7 @@ struct StylizeArgs {
   double lambda = 0.2, tolerance = 1e-3, energy_tolerance = 0.0, time_budget_s = 0.0;
   double rho0 = 0.0, mu = 10.0;  // rho0 0: the options' default
   int max_iterations = 1000, threads = 0, anderson = StylizeOptions{}.anderson_history;
-  std::string hierarchy = "auto";
+  std::string coarse_levels = "auto";
   std::string weights;                           // empty: auto, or cotan with --plain
   std::string refine = "auto";  // auto | off | midpoint steps 0 .. 5 (--plain: off)
   double weld_tolerance = kDefaultWeldFraction;  // of the bounding-box diagonal

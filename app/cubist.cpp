@@ -40,20 +40,6 @@ void add_view_options(CLI::App* command, cubist::cli::ViewArgs& look) {
   command->add_flag("--edges", look.edges, "Draw the triangles' edges");
 }
 
-void add_backend_options(CLI::App* command, cubist::cli::BackendRequest& request) {
-  command
-      ->add_option("--backend", request.backend,
-                   "Where the local step runs: cpu, vulkan, or auto: a real GPU for meshes of " +
-                       std::to_string(cubist::cli::kAutoGpuMinVertices) +
-                       " vertices or more where the kernel shows one (/dev/dri/renderD*, /dev/nvidiactl, "
-                       "/dev/dxg), else the CPU without starting Vulkan (lavapipe only when asked for)")
-      ->check(CLI::IsMember({"auto", "cpu", "vulkan"}))
-      ->capture_default_str();
-  command->add_option("--device", request.device, "Vulkan device index (see cubist devices)")
-      ->check(CLI::NonNegativeNumber);
-  command->add_flag("--validation", request.validation,
-                    "Enable the Vulkan validation layer; fail on any error it reports");
-}
 
 // The registry names the extensions (cubist/mesh_io.h); called, not a global, since the
 // registry is another file's static data.
@@ -72,7 +58,7 @@ CLI::App* add_stylize(CLI::App& app, cubist::cli::StylizeArgs& stylize) {
                 "Also draw the input and the result side by side into this PNG (Vulkan), as --size, --view, "
                 "--shading, --camera and --edges say");
   add_quiet(s, stylize.quiet);
-  add_backend_options(s, stylize.backend);
+  cubist::cli::add_backend_options(s, stylize.backend);
   add_view_options(s, stylize.render_look);
   return s;
 }
@@ -88,7 +74,7 @@ CLI::App* add_energy(CLI::App& app, cubist::cli::EnergyArgs& energy) {
   e->add_option("--weights", energy.weights,
                 "Edge weights, as stylize's --weights (default cotan: the paper's energy, as the authors "
                 "evaluate it; pass the run's own for the energy it minimised)")
-      ->check(CLI::IsMember({"cotan", "clamped", "intrinsic", "auto"}))
+      ->check(CLI::IsMember(cubist::choice_names(cubist::weights_choices())))
       ->capture_default_str();
   e->add_option("--frame", energy.frame,
                 "Frame of DEFORMED: input (as REST), normalized (as the authors write it), or auto")
@@ -161,7 +147,7 @@ CLI::App* add_bench(CLI::App& app, cubist::cli::BenchArgs& bench) {
               "started and stopped by the bench, and show loaded / idle");
   b->add_option("--threads", bench.threads, "Threads (0: all cores)")->check(whole_nonnegative);
   b->add_option("--json", bench.json, "Also write the table as JSON");
-  add_backend_options(b, bench.backend);
+  cubist::cli::add_backend_options(b, bench.backend);
   return b;
 }
 
@@ -171,7 +157,7 @@ CLI::App* add_render(CLI::App& app, cubist::cli::RenderArgs& render) {
   r->add_option("mesh", render.inputs, "Meshes " + mesh_formats())->required();
   r->add_option("-o,--output", render.output, "PNG to write")->required();
   r->add_option("--up", render.up, "The meshes' up axis: x, y or z (default: z for STL, y otherwise)")
-      ->check(CLI::IsMember({"x", "y", "z"}));
+      ->check(CLI::IsMember(cubist::choice_names(cubist::up_axis_choices())));
   add_view_options(r, render.look);
   r->add_option("--device", render.device, "Vulkan device index (see cubist devices)")
       ->check(CLI::NonNegativeNumber);
@@ -185,7 +171,7 @@ CLI::App* add_preview(CLI::App& app, cubist::cli::PreviewArgs& preview) {
   p->add_option("-o,--output", preview.stylize.output,
                 "Where the S key saves the current mesh (default: INPUT_preview.EXT)");
   add_solver_options(p, preview.stylize);
-  add_backend_options(p, preview.stylize.backend);
+  cubist::cli::add_backend_options(p, preview.stylize.backend);
   add_view_options(p, preview.look);
   p->add_option("--frames", preview.frames, "Close after this many frames (0: when the window is closed)")
       ->check(whole_nonnegative)

@@ -168,7 +168,7 @@ nlohmann::json stats_json(const RunReport& r, const Stylizer& stylizer) {
         {"warm_start", r.options.warm_start},
         {"threads", r.threads},
         {"anderson_history", r.options.anderson_history},
-        {"hierarchy_levels", r.options.hierarchy_levels},
+        {"coarse_levels", r.options.coarse_levels},
         {"anchor", to_string(stylizer.anchor())},
         {"up_axis", std::string(1, "xyz"[r.options.up_axis])},
         {"admm_per_vertex_area", r.options.admm_per_vertex_area},

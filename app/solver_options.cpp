@@ -48,6 +48,27 @@ const CLI::Validator whole_nonnegative = CLI::Validator(
     },
     "INTEGER>=0");
 
+void add_backend_options(CLI::App* command, BackendRequest& request) {
+  std::vector<std::string> names;
+  for (const auto& choice : backend_choices()) names.emplace_back(choice.name);
+  command
+      ->add_option_function<std::string>(
+          "--backend",
+          [&request](const std::string& name) {
+            request.backend = choice_named(backend_choices(), name, "--backend");
+          },
+          "Where the local step runs: cpu, vulkan, or auto: a real GPU for meshes of " +
+              std::to_string(kAutoGpuMinVertices) +
+              " vertices or more where the kernel shows one (/dev/dri/renderD*, /dev/nvidiactl, "
+              "/dev/dxg), else the CPU without starting Vulkan (lavapipe only when asked for)")
+      ->check(CLI::IsMember(names))
+      ->default_str(choice_name(backend_choices(), request.backend));
+  command->add_option("--device", request.device, "Vulkan device index (see cubist devices)")
+      ->check(CLI::NonNegativeNumber);
+  command->add_flag("--validation", request.validation,
+                    "Enable the Vulkan validation layer; fail on any error it reports");
+}
+
 void add_solver_options(CLI::App* s, StylizeArgs& stylize) {
   s->add_option("--mesh", stylize.gltf_mesh,
                 "glTF: stylize only the mesh of this name (default: every mesh of the file, as one)");
@@ -108,8 +129,8 @@ void add_solver_options(CLI::App* s, StylizeArgs& stylize) {
       ->allow_extra_args(false)
       ->take_all();
   s->add_option("--style", stylize.style,
-                "The polyhedron the normals turn toward: cube, octahedron, dodecahedron, or a file with "
-                "one line 'x y z [distance]' per pair of opposite face normals")
+                "The polyhedron the normals turn toward: " + style_name_list() +
+                    ", or a file with one line 'x y z [distance]' per pair of opposite face normals")
       ->capture_default_str();
   s->add_option("--axis-weights", stylize.axis_weights,
                 "Cubeness per cube axis WX,WY,WZ (multiplies lambda; default 1,1,1)")
@@ -130,13 +151,13 @@ void add_solver_options(CLI::App* s, StylizeArgs& stylize) {
                 "Anderson acceleration of the outer iteration: past steps combined (0: off)")
       ->check(CLI::Range(0, 32))
       ->capture_default_str();
-  s->add_option("--hierarchy", stylize.hierarchy,
+  s->add_option("--coarse-levels", stylize.coarse_levels,
                 "Coarse-to-fine: stylize simplified meshes first; auto (by the mesh's size), off, or a "
                 "number of coarse levels")
       ->check(CLI::Validator(
           [](const std::string& text) -> std::string {
             try {
-              cubist::cli::hierarchy_levels(text);
+              cubist::cli::coarse_levels_option(text);
             } catch (const cubist::InputError& e) {
               return e.what();
             }
@@ -144,13 +165,19 @@ void add_solver_options(CLI::App* s, StylizeArgs& stylize) {
           },
           "auto|off|N"))
       ->capture_default_str();
-  s->add_option("--refine", stylize.refine,
-                "Solve a coarse mesh on a midpoint refinement and write the file's own vertices back: auto "
-                "(a mesh whose vertex normals say little of its faces: under 1000 vertices and 9.5 degrees off, or 19 "
-                "degrees at any size; up to about 8000 faces), off, or a number of steps 0 .. 5 (--plain: off)")
+  // The old name, refused with the new one rather than with "not an option".
+  s->add_option_function<std::string>("--hierarchy", [](const std::string&) {
+     throw CLI::ValidationError("--hierarchy", "renamed --coarse-levels");
+   })->group("");
+  s->add_option(
+       "--refine", stylize.refine,
+       "Solve a coarse mesh on a midpoint refinement and write the file's own vertices back: auto "
+       "(a mesh whose vertex normals say little of its faces: under 1000 vertices and 9.5 degrees off, or 19 "
+       "degrees at any size; up to about 8000 faces), off, or a number of steps 0 .. 5 (--plain: off)")
       ->check(CLI::Validator(
           [](const std::string& text) -> std::string {
-            if (text == "auto" || text == "off" || (text.size() == 1 && text[0] >= '0' && text[0] <= '5')) return {};
+            if (text == "auto" || text == "off" || (text.size() == 1 && text[0] >= '0' && text[0] <= '5'))
+              return {};
             return "auto, off or a number of midpoint steps 0 .. 5, got '" + text + "'";
           },
           "auto|off|N"))
@@ -180,17 +207,17 @@ void add_solver_options(CLI::App* s, StylizeArgs& stylize) {
   s->add_option("--up", stylize.up,
                 "The up axis for --anchor bottom, --render and the preview camera: x, y or z (default: z for "
                 "STL, y otherwise)")
-      ->check(CLI::IsMember({"x", "y", "z"}));
+      ->check(CLI::IsMember(choice_names(up_axis_choices())));
   s->add_option(
        "--weights", stylize.weights,
        "Edge weights: cotan, clamped (no face's share below 0), intrinsic (intrinsic Delaunay "
        "cotangents), or auto (cotan where none is negative, else clamped); default auto, cotan with --plain")
-      ->check(CLI::IsMember({"cotan", "clamped", "intrinsic", "auto"}));
+      ->check(CLI::IsMember(choice_names(weights_choices())));
   s->add_flag("--plain", stylize.plain,
               "DESIGN.md's iteration exactly, as the authors run it: no Anderson acceleration, no coarse "
               "levels, their absolute ADMM constants")
       ->excludes("--anderson")
-      ->excludes("--hierarchy");
+      ->excludes("--coarse-levels");
   s->add_flag("--no-warm-start", stylize.no_warm_start,
               "Restart ADMM from z = n, u = 0, rho0 every iteration (for studies)");
 }
@@ -198,10 +225,12 @@ void add_solver_options(CLI::App* s, StylizeArgs& stylize) {
 // The options given to `preview` that `stylize` takes too, as arguments: with `orientation`,
 // only those of the orientation, else all but them, those the saved controls replace (pins,
 // lambda), the output and the look of --render.
-std::vector<std::string> stylize_arguments(const CLI::App& preview, const CLI::App& stylize, bool orientation) {
-  static const std::set<std::string> replaced = {"--pin",    "--lambda-file", "--lambda-colour", "--lambda-attribute",
-                                                 "--lambda-region", "--output", "--quiet", "--size", "--view",
-                                                 "--shading", "--camera", "--edges", "--help"};
+std::vector<std::string> stylize_arguments(const CLI::App& preview, const CLI::App& stylize,
+                                           bool orientation) {
+  static const std::set<std::string> replaced = {
+      "--pin",   "--lambda-file", "--lambda-colour", "--lambda-attribute", "--lambda-region", "--output",
+      "--quiet", "--size",        "--view",          "--shading",          "--camera",        "--edges",
+      "--help"};
   static const std::set<std::string> orienting = {"--orientation", "--orientation-axis", "--orientation-file",
                                                   "--orientation-region"};
   std::vector<std::string> arguments;

@@ -12,6 +12,9 @@ namespace cubist::cli {
 
 extern const CLI::Validator finite_nonnegative, finite_above_one, whole_nonnegative;
 
+// --backend, --device and --validation (backend_choice.h).
+void add_backend_options(CLI::App* command, BackendRequest& request);
+
 // The options that set up the solver, shared by stylize and preview.
 void add_solver_options(CLI::App* s, StylizeArgs& stylize);
 

@@ -56,7 +56,7 @@ StylizeOptions stylize_options(const StylizeArgs& args) {
   options.up_axis = up_axis(args.up, args.input);
   if (!args.plain) {
     options.anderson_history = args.anderson;
-    options.hierarchy_levels = hierarchy_levels(args.hierarchy);
+    options.coarse_levels = coarse_levels_option(args.coarse_levels);
   }
   if (args.rho0 > 0.0) {  // an absolute penalty, as the authors' constants are
     options.admm = AdmmParameters{};
@@ -89,21 +89,22 @@ int up_axis(const std::string& up, const std::string& input) {
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
     return ext == ".stl" ? 2 : 1;
   }
-  if (up == "x") return 0;
-  if (up == "y") return 1;
-  if (up == "z") return 2;
-  throw UsageError("--up: x, y or z, got '" + up + "'");
+  try {
+    return choice_named(up_axis_choices(), up, "--up");
+  } catch (const InputError& error) {
+    throw UsageError(error.what());
+  }
 }
 
 Weights weights_option(const std::string& text) {
-  if (text == "clamped") return Weights::clamped;
-  if (text == "intrinsic") return Weights::intrinsic;
-  if (text == "auto") return Weights::automatic;
-  if (text == "cotan") return Weights::cotan;
-  throw UsageError("--weights: cotan, clamped, intrinsic or auto, got '" + text + "'");
+  try {
+    return choice_named(weights_choices(), text, "--weights");
+  } catch (const InputError& error) {
+    throw UsageError(error.what());
+  }
 }
 
-int hierarchy_levels(const std::string& text) {
+int coarse_levels_option(const std::string& text) {
   if (text == "auto") return StylizeOptions::automatic_levels;
   if (text == "off") return 0;
   int levels = -1;
@@ -165,7 +166,7 @@ std::shared_ptr<const PolyhedralStyle> style_polyhedron(const std::string& style
   if (is_named_style(style)) return named_style(style);
   std::error_code error;  // asked of the name, never by opening it (a FIFO would block the open)
   if (!std::filesystem::exists(style, error))
-    throw UsageError("--style " + style + ": neither cube, octahedron, dodecahedron nor a file");
+    throw UsageError("--style " + style + ": neither a named style (" + style_name_list() + ") nor a file");
   return read_style_file(style);
 }
 

@@ -26,8 +26,8 @@ StylizeOptions::Anchor anchor_option(const std::string& text);
 // --up, or the input format's convention: z for STL (3D printing), y for the rest.
 int up_axis(const std::string& up, const std::string& input);
 
-// --hierarchy: auto, off or N.
-int hierarchy_levels(const std::string& text);
+// --coarse-levels: auto, off or N.
+int coarse_levels_option(const std::string& text);
 
 // What the command line gives per input vertex beyond the options, read once: per-vertex
 // lambda, local orientations, pins.

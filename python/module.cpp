@@ -114,24 +114,52 @@ void run_interruptibly(MeshStylizer& s) {
   }
 }
 
-constexpr const char* kOptionsDoc = R"(
+// "'a', 'b', 'c'" for the docstrings.
+std::string quoted(const std::vector<std::string>& names) {
+  std::string list;
+  for (const std::string& name : names) list.append(list.empty() ? "'" : ", '").append(name).append("'");
+  return list;
+}
+
+std::vector<std::string> style_name_strings() { return {style_names().begin(), style_names().end()}; }
+
+// The choices each keyword takes, from the library's tables: the docstrings and cubist.CHOICES
+// (which the stubs' Literal types are tested against) say the same.
+py::dict choices_dict() {
+  py::dict d;
+  d["weights"] = choice_names(weights_choices());
+  d["anchor"] = choice_names(anchor_choices());
+  d["up"] = choice_names(up_axis_choices());
+  d["style"] = style_name_strings();
+  std::vector<std::string> formats;
+  for (const MeshFormat format : file_formats()) formats.emplace_back(format_info(format).name);
+  formats.emplace_back(format_info(MeshFormat::generated).name);
+  d["format"] = formats;
+  return d;
+}
+
+std::string options_doc() {
+  return R"(
 Keyword options (StylizeOptions): tolerance, max_iterations, energy_tolerance, time_budget
-(seconds), warm_start, anderson (history, 0: off), levels (coarse levels, None: automatic),
-threads (0: all cores), weights ('auto', 'cotan', 'clamped', 'intrinsic'), anchor ('auto',
-'pin', 'centroid', 'bottom', 'whole'), up ('x', 'y', 'z'), style ('cube', 'octahedron', 'dodecahedron'
-or (directions, distances)), axes (3x3 rotation), axis_weights (3 values), plain (the
-authors' iteration exactly). The input as `cubist stylize` prepares a file: weld (True:
-vertices that share a position are one for the solve, every copy given its solved position),
-weld_tolerance (of the bounding-box diagonal, 1e-6), refine ('auto': a mesh coarse for the
-solve runs on a midpoint refinement, 'off', or 0 .. 5 steps; plain: 'off'). Controls: lam as
-one value per vertex, pins (vertex indices), pin_targets (#pins x 3, default the rest
-positions), orientations (#V x 3 x 3 rotations), all per vertex of V.)";
+(seconds), warm_start, anderson (history, 0: off), coarse_levels (None: automatic), threads
+(0: all cores), weights ()" + quoted(choice_names(weights_choices())) + "), anchor (" +
+         quoted(choice_names(anchor_choices())) + "), up (" + quoted(choice_names(up_axis_choices())) +
+         "), style (" + quoted(style_name_strings()) + R"( or (directions, distances)), axes (3x3
+rotation), axis_weights (3 values), plain (the authors' iteration exactly). The input as
+`cubist stylize` prepares a file: weld (True: vertices that share a position are one for the
+solve, every copy given its solved position), weld_tolerance (of the bounding-box diagonal,
+1e-6), refine ('auto': a mesh coarse for the solve runs on a midpoint refinement, 'off', or
+0 .. 5 steps; plain: 'off'). Controls: lam as one value per vertex, pins (vertex indices),
+pin_targets (#pins x 3, default the rest positions), orientations (#V x 3 x 3 rotations), all
+per vertex of V.)";
+}
 
 }  // namespace
 
 PYBIND11_MODULE(_cubist, m) {
   m.doc() = "Cubic stylization of triangle meshes (Liu and Jacobson 2019).";
   m.attr("__version__") = CUBIST_VERSION_STRING;
+  m.attr("CHOICES") = choices_dict();
   static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
   static py::exception<InternalError> internal_error(m, "InternalError", PyExc_RuntimeError);
   py::register_exception_translator([](std::exception_ptr p) {
@@ -260,8 +288,8 @@ PYBIND11_MODULE(_cubist, m) {
 
   static const std::string stylize_doc =
       std::string("Stylizes (V, F) to the end: returns (U, stats), U the #V x 3 new positions.") +
-      kOptionsDoc;
-  static const std::string init_doc = std::string("Precomputes for rest mesh (V, F).") + kOptionsDoc;
+      options_doc();
+  static const std::string init_doc = std::string("Precomputes for rest mesh (V, F).") + options_doc();
   m.def(
       "stylize",
       [](const py::object& V, const py::object& F, const py::object& lam, const py::kwargs& keywords) {

@@ -16,22 +16,17 @@ namespace cubist::python {
 
 namespace {
 
-template <class Enum>
-Enum named(const py::handle& value, const char* keyword,
-           std::initializer_list<std::pair<const char*, Enum>> names) {
-  const auto text = py::cast<std::string>(value);
-  std::string choices;
-  for (const auto& [name, e] : names) {
-    if (text == name) return e;
-    choices += choices.empty() ? name : std::string(", ") + name;
-  }
-  throw InputError(std::string(keyword) + ": one of " + choices + ", got '" + text + "'");
+template <class Value>
+Value named(const py::handle& value, const char* keyword, std::span<const Choice<Value>> choices) {
+  return choice_named(choices, py::cast<std::string>(value), keyword);
 }
+
+constexpr Choice<int> kRefineNames[] = {{"auto", InputOptions::automatic_refinement}, {"off", 0}};
 
 std::shared_ptr<const PolyhedralStyle> style_from(const py::handle& value) {
   if (py::isinstance<py::str>(value)) {
     const auto name = py::cast<std::string>(value);
-    return name == "cube" ? nullptr : named_style(name);
+    return named_style(name);
   }
   // (directions, distances): a polyhedron of one face pair per direction.
   const auto [directions, distances] =
@@ -84,20 +79,19 @@ void read_keyword(const std::string& name, const py::handle& value, StylizeOptio
     options.warm_start = py::cast<bool>(value);
   else if (name == "anderson")
     options.anderson_history = whole_from(value, "anderson", 0, 32);
+  else if (name == "coarse_levels")
+    options.coarse_levels =
+        value.is_none() ? StylizeOptions::automatic_levels : whole_from(value, "coarse_levels", 0, 8);
   else if (name == "levels")
-    options.hierarchy_levels = value.is_none() ? StylizeOptions::automatic_levels : whole_from(value, "levels", 0, 8);
+    throw py::type_error("cubist: keyword 'levels' is now 'coarse_levels' (one name with the library and --coarse-levels)");
   else if (name == "threads")
     options.threads = whole_from(value, "threads", 0, most_int);
   else if (name == "weights")
-    options.weights = named<Weights>(value, "weights",
-                                     {{"auto", Weights::automatic},
-                                      {"cotan", Weights::cotan},
-                                      {"clamped", Weights::clamped},
-                                      {"intrinsic", Weights::intrinsic}});
+    options.weights = named(value, "weights", weights_choices());
   else if (name == "anchor")
     options.anchor = anchor_from_string(py::cast<std::string>(value));
   else if (name == "up")
-    options.up_axis = named<int>(value, "up", {{"x", 0}, {"y", 1}, {"z", 2}});
+    options.up_axis = named(value, "up", up_axis_choices());
   else if (name == "style")
     options.style.polyhedron = style_from(value);
   else if (name == "axes")
@@ -114,7 +108,7 @@ void read_keyword(const std::string& name, const py::handle& value, StylizeOptio
     controls.input.weld_fraction = real_from(value, "weld_tolerance");
   else if (name == "refine")
     controls.input.refine = py::isinstance<py::str>(value)
-                                ? named<int>(value, "refine", {{"auto", InputOptions::automatic_refinement}, {"off", 0}})
+                                ? named(value, "refine", std::span<const Choice<int>>(kRefineNames))
                                 : whole_from(value, "refine", 0, 5);
   else if (name == "orientations")
     controls.vertex_axes = matrices_from(py::reinterpret_borrow<py::object>(value), "orientations");

@@ -43,7 +43,7 @@ void check_same_stylization(const Outcome& fast, const Outcome& reference) {
 
 StylizeOptions reference_options(StylizeOptions options) {
   options.anderson_history = 0;
-  options.hierarchy_levels = 0;
+  options.coarse_levels = 0;
   options.admm = AdmmParameters{};
   options.admm_per_vertex_area = false;
   options.tolerance = 1e-4;
@@ -108,7 +108,7 @@ TEST_CASE("plain options are DESIGN's iteration: local step, right-hand side, so
 TEST_CASE("Anderson: kept iterates lower the energy, and the run ends where the plain one does") {
   for (const TriangleMesh& m : {blob(3), bumpy_sphere(20)}) {
     StylizeOptions options;
-    options.hierarchy_levels = 0;
+    options.coarse_levels = 0;
     Stylizer s(m.V, m.F, options);
     s.run();
     CHECK(s.converged());
@@ -136,7 +136,7 @@ TEST_CASE("Anderson: kept iterates lower the energy, and the run ends where the 
 TEST_CASE("coarse to fine: the same stylization as the plain iteration to 1e-4") {
   const TriangleMesh m = bumpy_sphere(32);  // 6146 vertices, detail no coarse level holds
   StylizeOptions options;
-  options.hierarchy_levels = 1;
+  options.coarse_levels = 1;
   Stylizer s(m.V, m.F, options);
   s.run();
   const std::vector<LevelSummary> levels = s.levels();
@@ -186,8 +186,8 @@ TEST_CASE("coarse to fine: per-vertex lambda, orientations, pins, axis weights a
     // Against the same solve on the input mesh alone: a control the coarse level missed would
     // start the fine level from another shape, and show in the energy and the fit.
     StylizeOptions hierarchical = c.options, flat = c.options;
-    hierarchical.hierarchy_levels = 1;
-    flat.hierarchy_levels = 0;
+    hierarchical.coarse_levels = 1;
+    flat.coarse_levels = 0;
     Stylizer a(m.V, m.F, hierarchical), b(m.V, m.F, flat);
     c.controls(a);
     c.controls(b);
@@ -226,14 +226,14 @@ TEST_CASE("coarse to fine: per-vertex lambda, orientations, pins, axis weights a
 TEST_CASE("coarse levels: none below their smallest size, and a control changed mid-run reaches them") {
   const TriangleMesh small = blob(2);
   StylizeOptions options;
-  options.hierarchy_levels = 3;
+  options.coarse_levels = 3;
   Stylizer s(small.V, small.F, options);  // 642 vertices: no coarse level is worth it
   CHECK(s.levels().size() == 1);
   // Automatic: below about 16k vertices Anderson acceleration alone is faster.
   CHECK(Stylizer(small.V, small.F, StylizeOptions{}).levels().size() == 1);
   const TriangleMesh m = bumpy_sphere(32);
   StylizeOptions forced;
-  forced.hierarchy_levels = 1;
+  forced.coarse_levels = 1;
   Stylizer a(m.V, m.F, forced);
   CHECK(a.levels().size() == 2);  // 6146 vertices: one level of about 770
   a.step();

@@ -305,7 +305,8 @@ TEST_CASE("one set of conventions: exit 2 for a bad argument, 1 for a bad file; 
   for (const char* arguments :
        {"--mu 0.5", "--lambda-region bogus", "--lambda-region sphere:0,0,0,-1,0.5",
         "--orientation-region box:0,0,0,1,1,0,10,0,0", "--anchor nowhere", "--threads 100000",
-        "--weld-tolerance 0.5", "--hierarchy 99", "--style nothing"}) {
+        "--weld-tolerance 0.5", "--coarse-levels 99", "--style nothing", "--backend gpu", "--weights none",
+        "--up w", "--hierarchy 2"}) {
     CAPTURE(arguments);
     const Run run = run_cubist(stylize + arguments);
     CAPTURE(run.output);
@@ -314,6 +315,8 @@ TEST_CASE("one set of conventions: exit 2 for a bad argument, 1 for a bad file; 
     CHECK(run.output.find("cubist stylize --help") != std::string::npos);
     CHECK_FALSE(std::filesystem::exists(out));
   }
+  CHECK(run_cubist(stylize + "--hierarchy 2").output.find("renamed --coarse-levels") != std::string::npos);
+  CHECK(run_cubist(stylize + "--backend gpu").output.find("{auto,cpu,vulkan}") != std::string::npos);
   CHECK(run_cubist("stylize '" + good + "' -o '" + dir.file("x.jpg") + "'").exit_code == 2);
   CHECK(run_cubist(stylize + "--render '" + dir.file("x.jpg") + "'").exit_code == 2);
   CHECK(run_cubist("generate blob -o '" + dir.file("x.jpg") + "'").exit_code == 2);

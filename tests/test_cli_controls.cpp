@@ -242,7 +242,7 @@ TEST_CASE("--style: named polyhedra, a style file, and bad styles refused") {
         doctest::Approx(from_file["energy"]["energy"].get<double>()).epsilon(1e-6));
   const std::string refused = dir.file("x.obj");
   check_refused("stylize '" + sample + "' -o '" + refused + "' --style tetrahedron",
-                "--style tetrahedron: neither cube, octahedron, dodecahedron nor a file", refused);
+                "--style tetrahedron: neither a named style (cube, octahedron or dodecahedron) nor a file", refused);
   check_refused("stylize '" + sample + "' -o '" + refused + "' --style octahedron --axis-weights 1,2,1",
                 "--axis-weights applies to the cube style", refused);
   check_bad_control_file(dir, sample, "--style", "1 0 0\n0 1\n",

@@ -200,7 +200,7 @@ TEST_CASE("interaction: a coarse proxy follows a dragged pin, the mesh's own ite
   const TriangleMesh m = blob(5);  // 10242 vertices
   StylizeOptions options;
   options.interactive_proxy_vertices = 5000;
-  options.hierarchy_levels = 0;
+  options.coarse_levels = 0;
   const double diagonal = (m.V.colwise().maxCoeff() - m.V.colwise().minCoeff()).norm();
   int far = 0;
   (m.V.rowwise() - m.V.row(0)).rowwise().squaredNorm().maxCoeff(&far);

@@ -49,7 +49,7 @@ TEST_CASE(
     for (const Weights w : {Weights::cotan, Weights::clamped, Weights::intrinsic}) {
       StylizeOptions options;
       options.weights = w;
-      options.hierarchy_levels = 0;
+      options.coarse_levels = 0;
       Stylizer s(m.V, m.F, options);
       s.run();
       const EnergyTerms e = s.energy();

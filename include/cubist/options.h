@@ -1,9 +1,13 @@
 // The options of a stylization and what each iteration reports.
 #pragma once
 
+#include <cstddef>
 #include <limits>
+#include <span>
 #include <string>
+#include <vector>
 
+#include "cubist/error.h"
 #include "cubist/style.h"
 
 namespace cubist {
@@ -51,7 +55,7 @@ struct StylizeOptions {
   // above) are stylized first, the coarsest first, each one's rotations carried to the next as
   // its start. 0: none; automatic_levels: as many as pay for themselves at the mesh's size.
   static constexpr int automatic_levels = -1;
-  int hierarchy_levels = automatic_levels;
+  int coarse_levels = automatic_levels;
   // Stylizer::set_interactive solves meshes of at least this many vertices on a coarse proxy
   // while a user drags (smaller ones iterate fast enough as they are).
   int interactive_proxy_vertices = 200'000;
@@ -96,8 +100,53 @@ struct StylizeOptions {
   static StylizeOptions plain();
 };
 
-// The anchors' names, as the command line, the reports and the Python module spell them.
+// The names of the options' choices, one table each, as the command line (its options, checks
+// and reports), the Python module and its stubs spell them (tests/python holds the stubs to
+// these tables).
+template <class Value>
+struct Choice {
+  const char* name;
+  Value value;
+};
+std::span<const Choice<Weights>> weights_choices();                // auto, cotan, clamped, intrinsic
+std::span<const Choice<StylizeOptions::Anchor>> anchor_choices();  // auto, pin, centroid, bottom, whole
+std::span<const Choice<int>> up_axis_choices();                    // x, y, z: the axis's index
+
+template <class Value>
+std::vector<std::string> choice_names(std::span<const Choice<Value>> choices) {
+  std::vector<std::string> names;
+  for (const Choice<Value>& choice : choices) names.emplace_back(choice.name);
+  return names;
+}
+
+// "a, b or c": the names for a message.
+template <class Value>
+std::string choice_list(std::span<const Choice<Value>> choices) {
+  std::string list;
+  for (std::size_t i = 0; i < choices.size(); ++i)
+    list.append(i == 0 ? "" : i + 1 == choices.size() ? " or " : ", ").append(choices[i].name);
+  return list;
+}
+
+// The value of `name` among `choices`; InputError "WHAT: one of ..., got 'NAME'" otherwise.
+template <class Value>
+Value choice_named(std::span<const Choice<Value>> choices, const std::string& name, const std::string& what) {
+  for (const Choice<Value>& choice : choices)
+    if (name == choice.name) return choice.value;
+  std::string message = what;
+  message.append(": one of ").append(choice_list(choices)).append(", got '").append(name).append("'");
+  throw InputError(message);
+}
+
+template <class Value>
+const char* choice_name(std::span<const Choice<Value>> choices, Value value) {
+  for (const Choice<Value>& choice : choices)
+    if (choice.value == value) return choice.name;
+  return "?";
+}
+
 const char* to_string(StylizeOptions::Anchor anchor);
+const char* to_string(Weights weights);
 // The anchor of a name (auto, pin, centroid, bottom, whole); InputError naming the choices.
 StylizeOptions::Anchor anchor_from_string(const std::string& name);
 

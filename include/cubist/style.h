@@ -15,6 +15,7 @@
 #pragma once
 
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -69,7 +70,10 @@ private:
 // "octahedron" and "dodecahedron" (faces at distance 1); nullptr for "cube", which the solver
 // handles in closed form. Throws InputError for other names.
 std::shared_ptr<const PolyhedralStyle> named_style(const std::string& name);
-bool is_named_style(const std::string& name);  // cube, octahedron or dodecahedron
+bool is_named_style(const std::string& name);  // one of style_names()
+// The named styles, as the command line's --style and Python's `style` spell them.
+std::span<const char* const> style_names();  // cube, octahedron, dodecahedron
+std::string style_name_list();                // "cube, octahedron or dodecahedron"
 
 // The frame of the style the normals turn toward (the style term): for the cube, the paper's L1
 // term lambda a |W (A^T R n)|_1 with A's columns the cube's axes

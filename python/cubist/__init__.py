@@ -13,6 +13,7 @@ releases the GIL.
 """
 
 from ._cubist import (
+    CHOICES,
     InputError,
     InternalError,
     Mesh,
@@ -28,6 +29,7 @@ from ._cubist import (
 )
 
 __all__ = [
+    "CHOICES",
     "InputError",
     "InternalError",
     "Mesh",

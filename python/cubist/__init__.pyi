@@ -14,7 +14,15 @@ FloatArray = npt.NDArray[np.float64]
 IndexArray = npt.NDArray[np.int32]
 ArrayLike = npt.ArrayLike
 Lambda = float | ArrayLike
-Style = Literal["cube", "octahedron", "dodecahedron"] | tuple[ArrayLike, Sequence[float]]
+# The choices of the library's tables, as CHOICES gives them (tests/python holds the two equal).
+Weights = Literal["auto", "cotan", "clamped", "intrinsic"]
+Anchor = Literal["auto", "pin", "centroid", "bottom", "whole"]
+Up = Literal["x", "y", "z"]
+StyleName = Literal["cube", "octahedron", "dodecahedron"]
+Format = Literal["obj", "off", "ply", "stl", "gltf", "glb", "generated"]
+CHOICES: dict[str, list[str]]
+
+Style = StyleName | tuple[ArrayLike, Sequence[float]]
 
 class Mesh:
     @property
@@ -24,7 +32,7 @@ class Mesh:
     @property
     def path(self) -> str: ...
     @property
-    def format(self) -> Literal["obj", "off", "ply", "stl", "gltf", "glb", "generated"]: ...
+    def format(self) -> Format: ...
     @property
     def polygon_count(self) -> int: ...
 
@@ -48,11 +56,11 @@ def stylize(
     time_budget: float = ...,
     warm_start: bool = ...,
     anderson: int = ...,
-    levels: int | None = ...,
+    coarse_levels: int | None = ...,
     threads: int = ...,
-    weights: Literal["auto", "cotan", "clamped", "intrinsic"] = ...,
-    anchor: Literal["auto", "pin", "centroid", "bottom", "whole"] = ...,
-    up: Literal["x", "y", "z"] = ...,
+    weights: Weights = ...,
+    anchor: Anchor = ...,
+    up: Up = ...,
     style: Style = ...,
     axes: ArrayLike = ...,
     axis_weights: ArrayLike = ...,

@@ -78,7 +78,7 @@ OPTIONS = {
     "anchor": ("--anchor", str),
     "up": ("--up", str),
     "weights": ("--weights", str),
-    "hierarchy": ("--hierarchy", str),
+    "coarse_levels": ("--coarse-levels", str),
     "refine": ("--refine", str),
     "max_iters": ("--max-iters", int),
     "tolerance": ("--tolerance", float),
@@ -177,9 +177,9 @@ def keywords_of(options, input_path, threads):
         if name in options:
             kw[name] = options[name]
     kw["up"] = options.get("up", "z" if Path(input_path).suffix.lower() == ".stl" else "y")
-    if "hierarchy" in options:
-        h = options["hierarchy"]
-        kw["levels"] = None if h == "auto" else 0 if h == "off" else int(h)
+    if "coarse_levels" in options:
+        h = options["coarse_levels"]
+        kw["coarse_levels"] = None if h == "auto" else 0 if h == "off" else int(h)
     if "refine" in options:
         r = options["refine"]
         kw["refine"] = r if r in ("auto", "off") else int(r)

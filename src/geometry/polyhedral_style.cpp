@@ -164,8 +164,21 @@ Eigen::Matrix3d euler_degrees(double rx, double ry, double rz) {
       .toRotationMatrix();
 }
 
+namespace {
+constexpr const char* kStyleNames[] = {"cube", "octahedron", "dodecahedron"};
+}  // namespace
+
+std::span<const char* const> style_names() { return kStyleNames; }
+
+std::string style_name_list() {
+  std::string list;
+  for (std::size_t i = 0; i < std::size(kStyleNames); ++i)
+    list.append(i == 0 ? "" : i + 1 == std::size(kStyleNames) ? " or " : ", ").append(kStyleNames[i]);
+  return list;
+}
+
 bool is_named_style(const std::string& name) {
-  return name == "cube" || name == "octahedron" || name == "dodecahedron";
+  return std::find(std::begin(kStyleNames), std::end(kStyleNames), name) != std::end(kStyleNames);
 }
 
 std::shared_ptr<const PolyhedralStyle> named_style(const std::string& name) {

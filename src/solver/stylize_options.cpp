@@ -12,26 +12,27 @@
 namespace cubist {
 
 namespace {
-constexpr std::pair<const char*, StylizeOptions::Anchor> kAnchorNames[] = {
-    {"auto", StylizeOptions::Anchor::automatic}, {"pin", StylizeOptions::Anchor::pin},
-    {"centroid", StylizeOptions::Anchor::centroid}, {"bottom", StylizeOptions::Anchor::bottom},
-    {"whole", StylizeOptions::Anchor::whole}};
+using Anchor = StylizeOptions::Anchor;
+constexpr Choice<Anchor> kAnchors[] = {{"auto", Anchor::automatic},
+                                       {"pin", Anchor::pin},
+                                       {"centroid", Anchor::centroid},
+                                       {"bottom", Anchor::bottom},
+                                       {"whole", Anchor::whole}};
+constexpr Choice<Weights> kWeights[] = {{"auto", Weights::automatic},
+                                        {"cotan", Weights::cotan},
+                                        {"clamped", Weights::clamped},
+                                        {"intrinsic", Weights::intrinsic}};
+constexpr Choice<int> kUpAxes[] = {{"x", 0}, {"y", 1}, {"z", 2}};
 }  // namespace
 
-const char* to_string(StylizeOptions::Anchor anchor) {
-  for (const auto& [name, value] : kAnchorNames)
-    if (value == anchor) return name;
-  return "?";
-}
+std::span<const Choice<Weights>> weights_choices() { return kWeights; }
+std::span<const Choice<Anchor>> anchor_choices() { return kAnchors; }
+std::span<const Choice<int>> up_axis_choices() { return kUpAxes; }
 
-StylizeOptions::Anchor anchor_from_string(const std::string& name) {
-  std::string choices;
-  for (const auto& [spelling, value] : kAnchorNames) {
-    if (name == spelling) return value;
-    choices += (choices.empty() ? "" : ", ") + std::string(spelling);
-  }
-  throw InputError("anchor: one of " + choices + ", got '" + name + "'");
-}
+const char* to_string(Anchor anchor) { return choice_name(anchor_choices(), anchor); }
+const char* to_string(Weights weights) { return choice_name(weights_choices(), weights); }
+
+Anchor anchor_from_string(const std::string& name) { return choice_named(anchor_choices(), name, "anchor"); }
 
 const char* to_string(StopReason reason) {
   switch (reason) {
@@ -75,8 +76,8 @@ void StylizeOptions::validate() const {
                      std::to_string(threads));
   if (interactive_proxy_vertices < 0)
     throw InputError("interactive_proxy_vertices must be >= 0, got " + std::to_string(interactive_proxy_vertices));
-  if (hierarchy_levels != automatic_levels && (hierarchy_levels < 0 || hierarchy_levels > 8))
-    throw InputError("the coarse levels must be automatic or 0 .. 8, got " + std::to_string(hierarchy_levels));
+  if (coarse_levels != automatic_levels && (coarse_levels < 0 || coarse_levels > 8))
+    throw InputError("the coarse levels must be automatic or 0 .. 8, got " + std::to_string(coarse_levels));
   if (up_axis < 0 || up_axis > 2) throw InputError("the up axis must be 0 (x), 1 (y) or 2 (z)");
   if (style.polyhedron && style.weights != Eigen::Vector3d::Ones())
     throw InputError("axis weights apply to the cube style; a style's faces carry their own distances");

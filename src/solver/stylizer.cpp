@@ -101,7 +101,7 @@ EnergyTerms Stylizer::energy() const {
 StylizeOptions StylizeOptions::plain() {
   StylizeOptions options;
   options.anderson_history = 0;
-  options.hierarchy_levels = 0;
+  options.coarse_levels = 0;
   options.admm = AdmmParameters{};
   options.admm_per_vertex_area = false;
   options.weights = Weights::cotan;

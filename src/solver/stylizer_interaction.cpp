@@ -51,7 +51,7 @@ void StylizerEngine::prepare_interactive() {
   const int n = static_cast<int>(V_.rows());
   proxy_link_ = coarsen(V_, F_, std::clamp(n / 16, kProxyMinVertices, kProxyMaxVertices));
   StylizeOptions proxy_options = options_;
-  proxy_options.hierarchy_levels = 0;
+  proxy_options.coarse_levels = 0;
   proxy_options.anderson_history = 0;  // its problem changes at every event
   proxy_options.max_iterations = 1'000'000'000;
   proxy_ = std::unique_ptr<StylizerEngine>(

@@ -10,7 +10,7 @@
 namespace cubist {
 
 namespace {
-int hierarchy_levels_for(int vertices, int requested) {
+int coarse_levels_for(int vertices, int requested) {
   // Each level has about an eighth of the vertices of the one above, and none goes below
   // min_vertices, where a level's iterations cost little and a coarser one would not keep the
   // shape's features.
@@ -40,12 +40,12 @@ int max_valence(int vertex_count, const Faces& F) {
 }  // namespace
 
 void StylizerEngine::build_coarse_levels(const BackendFactory& backend) {
-  const int levels = hierarchy_levels_for(static_cast<int>(V_.rows()), options_.hierarchy_levels);
+  const int levels = coarse_levels_for(static_cast<int>(V_.rows()), options_.coarse_levels);
   if (levels == 0 || max_valence(static_cast<int>(V_.rows()), F_) > kMaxCoarseningValence) return;
   const auto start = Clock::now();
   coarse_link_ = coarsen(V_, F_, static_cast<int>(V_.rows()) / 8);
   StylizeOptions coarse_options = options_;
-  coarse_options.hierarchy_levels = levels - 1;
+  coarse_options.coarse_levels = levels - 1;
   coarse_ = std::unique_ptr<StylizerEngine>(
       new StylizerEngine(coarse_link_.mesh.V, coarse_link_.mesh.F, coarse_options, backend, depth_ + 1));
   setup_s_ += seconds_since(start) - coarse_->setup_s_;

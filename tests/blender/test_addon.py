@@ -225,7 +225,7 @@ def test_a_solve_on_its_thread_reports_progress_and_cancels():
     obj = fresh_suzanne(3)
     V, F = arrays(obj.data)
     solve.warm_start.keep(None, None, None)
-    job = solve.SolveJob(obj.name, V, F, 0.2, {"levels": 0, "anderson": 0})
+    job = solve.SolveJob(obj.name, V, F, 0.2, {"coarse_levels": 0, "anderson": 0})
     job.start()
     while job.iteration < 2 and job.is_alive():
         job.join(0.01)

@@ -213,7 +213,7 @@ def test_mesh_views_and_round_trip(tmp_path):
 
 
 def test_bad_input_is_refused_clearly(tmp_path):
-    V, F = cubist.sample_mesh("blob", 1)
+    V, F = cubist.sample_mesh("sphere", 1)
     with pytest.raises(TypeError, match="unknown keyword argument 'lamda'"):
         cubist.stylize(V, F, lamda=0.3)
     with pytest.raises(cubist.InputError, match="lambda"):
@@ -258,8 +258,8 @@ def test_the_gil_is_released_while_it_computes():
         (lambda V, F, d: cubist.stylize(V, F, lam=np.zeros((3, 3))), "one value per vertex"),
         (lambda V, F, d: cubist.stylize(V, F, lam="x"), "lam"),
         (lambda V, F, d: cubist.stylize(V, F, max_iterations=2**31), "max_iterations"),
-        (lambda V, F, d: cubist.stylize(V, F, levels=-5), "levels"),
-        (lambda V, F, d: cubist.stylize(V, F, levels=100), "levels"),
+        (lambda V, F, d: cubist.stylize(V, F, coarse_levels=-5), "coarse_levels"),
+        (lambda V, F, d: cubist.stylize(V, F, coarse_levels=100), "coarse_levels"),
         (lambda V, F, d: cubist.stylize(V, F, pins=[0.5]), "not whole"),
         (lambda V, F, d: cubist.stylize(V, F, axes="x"), "axes"),
         (lambda V, F, d: cubist.Stylizer(V, F).set_pins([0, len(V)], V[:2]), "not one of the"),
@@ -300,7 +300,7 @@ def test_ctrl_c_stops_a_long_run_promptly():
     script = (
         "import cubist, sys\n"
         "V, F = cubist.sample_mesh('sphere', 6)\n"
-        "s = cubist.Stylizer(V, F, tolerance=0, max_iterations=100000, levels=0)\n"
+        "s = cubist.Stylizer(V, F, tolerance=0, max_iterations=100000, coarse_levels=0)\n"
         "print('running', flush=True)\n"
         "try:\n"
         "    s.run()\n"
@@ -318,3 +318,48 @@ def test_ctrl_c_stops_a_long_run_promptly():
     assert process.returncode == 7, out
     assert "interrupted after" in out
     assert time.monotonic() - sent < 2.0  # between iterations, not at the end of the run
+
+
+def stub_literals():
+    """The Literal aliases of the type stubs, by name: {"Weights": [...], ...}."""
+    import ast
+
+    stub = pathlib.Path(__file__).resolve().parents[2] / "python" / "cubist" / "__init__.pyi"
+    literals = {}
+    for node in ast.parse(stub.read_text()).body:
+        if isinstance(node, ast.Assign) and isinstance(node.value, ast.Subscript):
+            if getattr(node.value.value, "id", None) == "Literal":
+                elements = node.value.slice.elts if isinstance(node.value.slice, ast.Tuple) else [node.value.slice]
+                literals[node.targets[0].id] = [e.value for e in elements]
+    return literals
+
+
+def test_stub_choices_are_the_library_tables():
+    literals = stub_literals()
+    stub_names = {"weights": "Weights", "anchor": "Anchor", "up": "Up", "style": "StyleName", "format": "Format"}
+    assert sorted(cubist.CHOICES) == sorted(stub_names)
+    for keyword, alias in stub_names.items():
+        assert literals[alias] == cubist.CHOICES[keyword], keyword
+    # Every choice is taken, and a name outside the table is refused naming the choices.
+    V, F = cubist.sample_mesh("sphere", 1)
+    for keyword in ("weights", "anchor", "up", "style"):
+        for name in cubist.CHOICES[keyword]:
+            cubist.Stylizer(V, F, **{keyword: name})
+        with pytest.raises(cubist.InputError, match=keyword):
+            cubist.Stylizer(V, F, **{keyword: "nothing"})
+
+
+def test_formats_from_the_registry(tmp_path):
+    V, F = cubist.sample_mesh("sphere", 1)
+    for name in cubist.CHOICES["format"]:
+        if name == "generated":  # no file's format: what a generator makes
+            continue
+        path = tmp_path / ("sphere." + name)
+        cubist.write_mesh(str(path), V, F)
+        assert cubist.read_mesh(str(path)).format == name
+
+
+def test_levels_is_now_coarse_levels():
+    V, F = cubist.sample_mesh("sphere", 1)
+    with pytest.raises(TypeError, match="coarse_levels"):
+        cubist.stylize(V, F, levels=0)
