@@ -33,10 +33,7 @@ enum class WeightScheme { cotan, clamped, intrinsic };
 const char* to_string(WeightScheme scheme);
 
 // What the solver and the evaluator use: `automatic` is exactly the cotangent weights, bit for
-// bit, where none is negative, else the clamped ones. Measured on a jittered blob (2562
-// vertices, 207 negative weights) and a blob simplified to a tenth: cotan ends with a negative
-// ARAP term (and 2 flipped faces on the first), clamped and intrinsic converge with ARAP >= 0;
-// clamped turned no face over, intrinsic one (the mesh edges it flips away leave the energy).
+// bit, where none is negative, else the clamped ones (docs/design.md says why).
 enum class Weights { automatic, cotan, clamped, intrinsic };
 
 // Stopping rules combine: the run stops at the first one met. reldV (the authors') and the
@@ -60,12 +57,8 @@ struct StylizeOptions {
   // while a user drags (smaller ones iterate fast enough as they are).
   int interactive_proxy_vertices = 200'000;
   StyleFrame style;  // the style: its polyhedron, orientation and (cube) axis weights
-  // Edge weights (intrinsic_delaunay.h): cotangent weights where none is negative, else clamped.
-  // `cubist bench --weights-study` (docs/benchmarks.md): on meshes simplified to a tenth or
-  // jittered, cotan hit the iteration cap in 12 of 16, every one with a negative ARAP term, up
-  // to 1978 faces turned over; clamped converged in 15 (the 16th capped under every scheme) with
-  // none turned, intrinsic turned faces in 5. On the shared meshes as they are (0.01-4% of the
-  // weights negative) clamped ends within 0.4% of cotan's energy and 0.003 of its cubeness.
+  // Edge weights (src/geometry/edge_weights.h): cotangent weights where none is negative, else
+  // clamped.
   Weights weights = Weights::automatic;
   // Where the result is placed. The energy does not change when a piece (a connected component
   // of the faces) is translated, so each piece is placed on its own: `centroid` keeps each
@@ -85,9 +78,7 @@ struct StylizeOptions {
   // outer iteration crawls (and stops early). With admm_per_vertex_area both are multiplied by
   // each vertex's area instead, the same accuracy at every resolution; the defaults equal rho0
   // 1.5e-4 and eps_abs 3e-6 at a vertex of area 3e-4 (typical of the authors' meshes), and the
-  // penalty stays within 10 times its start. (Measured on the shared meshes: 3.3 and 3.3e-2,
-  // the authors' constants at that area, stop Anderson's runs up to 0.4% above the plain
-  // iteration's energy; 0.33 and 6.7e-3 cost up to twice the time per iteration.)
+  // penalty stays within 10 times its start (docs/design.md has the alternatives measured).
   AdmmParameters admm = {.rho0 = 0.5, .eps_abs = 1e-2, .rho_growth = 10.0};
   bool admm_per_vertex_area = true;
   // Threads of every parallel part (OpenMP): 0 uses OpenMP's default (all cores, or

@@ -13,8 +13,8 @@
 
 namespace cubist {
 
-class StylizerEngine;     // stylizer_engine.h, internal
-class VertexRenumbering;  // vertex_renumbering.h, internal
+class StylizerEngine;     // src/solver/stylizer_engine.h, internal
+class VertexRenumbering;  // src/geometry/vertex_renumbering.h, internal
 
 // Owns the precomputation (geometry, the factorised Laplacian) and the ADMM warm-start state, so
 // a caller can run it one iteration at a time and change lambda between iterations. Every call
