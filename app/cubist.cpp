@@ -43,11 +43,11 @@ void add_view_options(CLI::App* command, cubist::cli::ViewArgs& look) {
 
 // The registry names the extensions (cubist/mesh_io.h); called, not a global, since the
 // registry is another file's static data.
-std::string mesh_formats() { return cubist::file_format_list(); }
+std::string mesh_formats() { return "(" + cubist::file_format_list() + ")"; }
 
 CLI::App* add_stylize(CLI::App& app, cubist::cli::StylizeArgs& stylize) {
   auto* s = app.add_subcommand(
-      "stylize", "Cubify a mesh (OBJ, OFF, PLY, STL or glTF in; the format of OUT's extension out)");
+      "stylize", "Cubify a mesh (in: " + cubist::file_format_list() + "; out: the format of OUT's extension)");
   s->add_option("input", stylize.input, "Input mesh " + mesh_formats())->required();
   s->add_option("-o,--output", stylize.output, "Output mesh; format from its extension")->required();
   add_solver_options(s, stylize);

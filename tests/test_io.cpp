@@ -277,7 +277,7 @@ TEST_CASE("the format registry: every format once, in MeshFormat's order, with t
     names.append(names.empty() ? "" : " ").append(info.name);
   }
   CHECK(names == CUBIST_MESH_FILE_FORMATS);  // fuzz/ builds a reader's fuzzer per entry
-  CHECK(file_format_list() == "(.obj, .off, .ply, .stl, .gltf or .glb)");
+  CHECK(file_format_list() == ".obj, .off, .ply, .stl, .gltf or .glb");
   CHECK(format_info(MeshFormat::generated).extensions.empty());
   CHECK(format_info(MeshFormat::glb).family == MeshFormat::gltf);
   TempDir dir;

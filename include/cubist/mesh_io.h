@@ -37,7 +37,7 @@ struct MeshFormatInfo {
 const MeshFormatInfo& format_info(MeshFormat format);
 // The formats read and written as files, in the registry's order (`generated` is not one).
 std::vector<MeshFormat> file_formats();
-// The file formats' extensions for a help text: "(.obj, .off, .ply, .stl, .gltf or .glb)".
+// The file formats' extensions for a help text: ".obj, .off, .ply, .stl, .gltf or .glb".
 std::string file_format_list();
 
 // The format named by a path's extension (case-insensitive); throws InputError for others.

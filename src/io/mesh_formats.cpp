@@ -59,12 +59,12 @@ std::string file_format_list() {
   std::vector<std::string> extensions;
   for (const MeshFormat format : file_formats())
     for (const std::string& ext : format_info(format).extensions) extensions.push_back(ext);
-  std::string list = "(";
+  std::string list;
   for (std::size_t i = 0; i < extensions.size(); ++i) {
     if (i > 0) list.append(i + 1 == extensions.size() ? " or " : ", ");
     list.append(extensions[i]);
   }
-  return list.append(")");
+  return list;
 }
 
 MeshFormat format_from_extension(const std::string& path) { return codec_for_path(path).info.format; }
