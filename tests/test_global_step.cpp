@@ -119,8 +119,8 @@ TEST_CASE("an elimination order made before the pins are known: the same solutio
   CHECK_THROWS_AS(GlobalSolver(L, {0}, m.V.topRows(1), VertexOrder{0, 1, 2}), InternalError);
 }
 
-TEST_CASE("the factorisation's halves side by side make the factor one thread makes, bit for bit") {
-  const TriangleMesh m = bumpy_sphere(100);  // 60k vertices: above the size where two threads run
+TEST_CASE("any thread count (1, 2, 3, 8 and 16, oversubscribed here) makes the same factor and solution, bit for bit") {
+  const TriangleMesh m = bumpy_sphere(120);  // 86k vertices: a split three parts deep
   const FaceWeights C = cotangent_weights(m.V, m.F).cwiseMax(0.0);
   const int n = static_cast<int>(m.V.rows());
   const Eigen::SparseMatrix<double> L = cotangent_laplacian(n, m.F, C);
@@ -128,16 +128,29 @@ TEST_CASE("the factorisation's halves side by side make the factor one thread ma
   const Vertices targets = m.V(pinned, Eigen::all);
   const Vertices b = L * m.V + Vertices::Constant(n, 3, 1e-3);
   const int threads = omp_get_max_threads();
-  omp_set_num_threads(1);
-  GlobalSolver one(L, pinned, targets);
-  omp_set_num_threads(2);
-  GlobalSolver two(L, pinned, targets);
+  Vertices expected;
+  for (const int t : {1, 2, 3, 8, 16}) {
+    CAPTURE(t);
+    omp_set_num_threads(t);  // the factorisation's threads
+    GlobalSolver solver(L, pinned, targets);
+    solver.set_threads(t);  // the solve's
+    Vertices U = m.V;
+    solver.solve(b, U, m.V);
+    if (t == 1) {
+      expected = U;
+      CHECK(solver.factor().split_depth() == 3);
+      CHECK(solver.factor().parts() >= 5);
+      MESSAGE(n << " vertices: " << solver.factor().parts() << " parts, " << solver.factor().split_depth() << " deep");
+      continue;
+    }
+    const bool same_bits = U == expected;
+    CHECK(same_bits);
+  }
   omp_set_num_threads(threads);
-  Vertices U_one = m.V, U_two = m.V;
-  one.solve(b, U_one, m.V);
-  two.solve(b, U_two, m.V);
-  const bool same_bits = U_one == U_two;
-  CHECK(same_bits);
+}
+
+TEST_CASE("the global solve agrees with Eigen's on a split three parts deep") {
+  check_against_eigen(bumpy_sphere(120));
 }
 
 TEST_CASE("solvers built side by side on threads of their own give the same bits as one built alone") {

@@ -48,6 +48,30 @@ TEST_CASE("results do not depend on the thread count") {
   CHECK(one.energy.total() == two.energy.total());
 }
 
+TEST_CASE("a whole solve on 1, 2, 3, 8 and 16 threads, coarse levels and a split solve included: the same bits") {
+  const TriangleMesh m = bumpy_sphere(90);  // 48.6k vertices: coarse levels, a factor in four parts
+  StylizeOptions options;
+  options.max_iterations = 12;
+  Vertices expected;
+  const int before = omp_get_max_threads();
+  for (const int threads : {1, 2, 3, 8, 16}) {
+    CAPTURE(threads);
+    // StylizeOptions takes up to four threads a core; 16 comes from OpenMP's own setting.
+    options.threads = threads <= 8 ? threads : 0;
+    omp_set_num_threads(threads);
+    Stylizer s(m.V, m.F, options);
+    s.run();
+    omp_set_num_threads(before);
+    CHECK(s.levels().size() > 1);
+    if (threads == 1) {
+      expected = s.positions();
+      continue;
+    }
+    const bool same_bits = s.positions() == expected;
+    CHECK(same_bits);
+  }
+}
+
 TEST_CASE("Stylizer: stepping equals running, lambda can change, lambda 0 keeps the shape") {
   const TriangleMesh m = blob(2);
   StylizeOptions options;

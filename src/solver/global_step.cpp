@@ -1,6 +1,7 @@
 #include "solver/global_step.h"
 
 #include <metis.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <memory>
@@ -202,9 +203,10 @@ void GlobalSolver::build(const Eigen::SparseMatrix<double>& L, Eigen::SparseMatr
   ordered.makeCompressed();
   factor_ = SupernodalFactor(ordered);
   y_.resize(nf, 3);
-  // Two threads pay for waking the second above some 20k unknowns; the halves are the same
-  // either way, so the result does not change.
+  // Threads pay for waking above some 20k unknowns; the solve's parts are the same either way,
+  // so the result does not change.
   parallel_ = nf > 20000;
+  threads_ = omp_get_max_threads();
   set_targets(targets);
 }
 
@@ -218,18 +220,26 @@ GlobalSolver::Movement GlobalSolver::solve(const Vertices& b, Vertices& U, const
   const int nf = static_cast<int>(free_.size());
   // x = P^T L^-T D^-1 L^-1 P (b_f - L_fp U_p): one pass over the factor serves all three
   // coordinates (Eigen's solve() would make a pass per coordinate and allocate temporaries).
+  // The passes before and after the solve run on every thread too (a maximum is the same in any
+  // order), so that nothing of an iteration stays serial as the cores grow.
   const Eigen::VectorXi& P = permutation_;
+  const int threads = parallel_ ? threads_ : 1;
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
   for (int k = 0; k < nf; ++k) y_.row(P(k)) = b.row(free_[k]) - pinned_rhs_.row(k);
-  factor_.solve(y_.data(), parallel_ ? threads_ : 1);
+  factor_.solve(y_.data(), threads);
   // One pass writes U and measures the step, so no copy of the old U is needed.
-  Movement m;
-  auto place = [&](int v, const Eigen::RowVector3d& position) {
-    m.change = std::max(m.change, (position - U.row(v)).cwiseAbs().maxCoeff());
-    m.displacement = std::max(m.displacement, (position - rest.row(v)).cwiseAbs().maxCoeff());
+  double change = 0.0, displacement = 0.0;
+  auto place = [&](int v, const Eigen::RowVector3d& position, double& most_change, double& most_displacement) {
+    most_change = std::max(most_change, (position - U.row(v)).cwiseAbs().maxCoeff());
+    most_displacement = std::max(most_displacement, (position - rest.row(v)).cwiseAbs().maxCoeff());
     U.row(v) = position;
   };
-  for (int k = 0; k < nf; ++k) place(free_[k], y_.row(P(k)));
-  for (size_t k = 0; k < pinned_.size(); ++k) place(pinned_[k], targets_.row(k));
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1) reduction(max : change, displacement)
+  for (int k = 0; k < nf; ++k) place(free_[k], y_.row(P(k)), change, displacement);
+  for (size_t k = 0; k < pinned_.size(); ++k) place(pinned_[k], targets_.row(k), change, displacement);
+  Movement m;
+  m.change = change;
+  m.displacement = displacement;
   return m;
 }
 

@@ -53,8 +53,8 @@ public:
   void set_targets(const Vertices& targets);
   const std::vector<int>& pinned() const { return pinned_; }
   const SupernodalFactor& factor() const { return factor_; }
-  // 2 (default): the two halves of the factor side by side; 1: one after the other on the
-  // calling thread. The result is the same bit for bit.
+  // The solve's threads (default: OpenMP's count where the solver was built): the factor's parts
+  // side by side; 1: one after the other on the calling thread. The same bits on any count.
   void set_threads(int threads) { threads_ = threads; }
 
   // Below this many free vertices AMD orders the factor; above, METIS (nested dissection), whose
@@ -69,7 +69,7 @@ private:
   static Eigen::VectorXi fill_reducing_ordering(const Eigen::SparseMatrix<double>& L_ff);
   Eigen::VectorXi restricted_ordering(const VertexOrder& order) const;
 
-  int threads_ = 2;
+  int threads_ = 1;  // the solve's: OpenMP's count where the solver was built
   bool parallel_ = true;
   std::vector<int> pinned_;
   std::vector<int> free_;  // reduced index -> vertex

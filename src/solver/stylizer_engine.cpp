@@ -142,7 +142,9 @@ GlobalSolver& StylizerEngine::solver() {
     start_solver_build();
     solver_ = solver_build_.get();
     solver_->set_targets(pin_targets(pinned_));  // targets may have moved meanwhile
-    if (backend_->shares_host_cores() || options_.threads == 1) solver_->set_threads(1);
+    // A backend on the host's cores (lavapipe) keeps them; else the solve takes what the caller's
+    // scope gives (options.threads, or all cores).
+    solver_->set_threads(backend_->shares_host_cores() ? 1 : omp_get_max_threads());
   }
   return *solver_;
 }

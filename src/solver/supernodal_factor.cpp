@@ -6,11 +6,73 @@
 
 namespace cubist {
 
-// Supernodes in three sets: two unions of elimination subtrees of about equal work and the
-// ancestors of both (near the root: the top separators of the nested dissection). A node's rows
-// are its ancestors, so the two parts touch their own rows and the separator's only: they run
-// side by side, each adding its updates of separator rows into a buffer of its own. The split
-// depends on the factor alone, never on the thread count.
+// The split: the elimination forest cut into parts that can run side by side. Open the largest
+// subtree of a forest (its supernode joins the separator) until the subtrees left can be dealt
+// into two halves of about equal work, then split each half the same way, down to `max_depth`.
+// A supernode's rows are its ancestors, so a part touches its own rows and those of the
+// separators above it only. The split depends on the factor alone, never on the thread count.
+int SupernodalFactor::split_forest(std::vector<int> forest, int depth, int max_depth, const std::vector<double>& work,
+                                   const std::vector<double>& subtree, const std::vector<int>& first_child,
+                                   const std::vector<int>& next_sibling) {
+  const int index = static_cast<int>(parts_.size());
+  parts_.emplace_back();
+  parts_[index].depth = depth;
+  auto nodes_under = [&](const std::vector<int>& roots) {
+    std::vector<int> nodes, stack(roots.begin(), roots.end());
+    while (!stack.empty()) {
+      const int s = stack.back();
+      stack.pop_back();
+      nodes.push_back(s);
+      for (int c = first_child[s]; c >= 0; c = next_sibling[c]) stack.push_back(c);
+    }
+    std::sort(nodes.begin(), nodes.end());
+    return nodes;
+  };
+  if (depth == max_depth || forest.empty()) {
+    parts_[index].nodes = nodes_under(forest);
+    return index;
+  }
+  double total = 0.0;
+  for (int r : forest) total += subtree[r];
+  std::vector<int> separator;
+  double separator_work = 0.0;
+  auto larger = [&](int a, int b) { return subtree[a] != subtree[b] ? subtree[a] > subtree[b] : a < b; };
+  for (;;) {
+    std::sort(forest.begin(), forest.end(), larger);
+    double half[2] = {0.0, 0.0};
+    for (int r : forest) half[half[1] < half[0] ? 1 : 0] += subtree[r];
+    if (forest.empty() || std::max(half[0], half[1]) <= 0.55 * (half[0] + half[1]) ||
+        separator_work > 0.1 * total)
+      break;
+    const int r = forest.front();
+    forest.erase(forest.begin());
+    separator.push_back(r);
+    separator_work += work[r];
+    for (int c = first_child[r]; c >= 0; c = next_sibling[c]) forest.push_back(c);
+  }
+  std::vector<int> halves[2];
+  double half[2] = {0.0, 0.0};
+  for (int r : forest) {
+    const int side = half[1] < half[0] ? 1 : 0;
+    half[side] += subtree[r];
+    halves[side].push_back(r);
+  }
+  std::sort(separator.begin(), separator.end());
+  int column = 0;
+  for (int s : separator)
+    for (int t = 0; t < nodes_[s].columns; ++t) {
+      separator_depth_[nodes_[s].first_column + t] = depth;
+      separator_index_[nodes_[s].first_column + t] = column++;
+    }
+  parts_[index].nodes = std::move(separator);
+  for (int side = 0; side < 2; ++side) {
+    const int child = split_forest(std::move(halves[side]), depth + 1, max_depth, work, subtree, first_child,
+                                   next_sibling);
+    parts_[index].children[side] = child;
+  }
+  return index;
+}
+
 void SupernodalFactor::split(const std::vector<int>& parent) {
   const int count = static_cast<int>(nodes_.size());
   std::vector<int> first_child(count, -1), next_sibling(count, -1);
@@ -26,69 +88,58 @@ void SupernodalFactor::split(const std::vector<int>& parent) {
   subtree = work;
   for (int s = 0; s < count; ++s)
     if (parent[s] >= 0) subtree[parent[s]] += subtree[s];  // children precede their parent
-  double total = 0.0;
-  std::vector<int> frontier;
+  std::vector<int> roots;
   for (int s = 0; s < count; ++s)
-    if (parent[s] < 0) {
-      frontier.push_back(s);
-      total += subtree[s];
-    }
-  // Open the largest subtree until the subtrees left can be dealt into two even halves.
-  std::vector<bool> separator(count, false);
-  double separator_work = 0.0;
-  auto larger = [&](int a, int b) { return subtree[a] != subtree[b] ? subtree[a] > subtree[b] : a < b; };
-  for (;;) {
-    std::sort(frontier.begin(), frontier.end(), larger);
-    double half[2] = {0.0, 0.0};
-    for (int r : frontier) half[half[1] < half[0] ? 1 : 0] += subtree[r];
-    if (frontier.empty() || std::max(half[0], half[1]) <= 0.55 * (half[0] + half[1]) ||
-        separator_work > 0.1 * total)
-      break;
-    const int r = frontier.front();
-    frontier.erase(frontier.begin());
-    separator[r] = true;
-    separator_work += work[r];
-    for (int c = first_child[r]; c >= 0; c = next_sibling[c]) frontier.push_back(c);
-  }
-  std::vector<int> owner(count, -1), stack;
-  double half[2] = {0.0, 0.0};
-  for (int r : frontier) {
-    const int part = half[1] < half[0] ? 1 : 0;
-    half[part] += subtree[r];
-    stack.push_back(r);
-    while (!stack.empty()) {
-      const int s = stack.back();
-      stack.pop_back();
-      owner[s] = part;
-      for (int c = first_child[s]; c >= 0; c = next_sibling[c]) stack.push_back(c);
+    if (parent[s] < 0) roots.push_back(s);
+  // Each level of the split doubles the parts and costs a pass over the buffers of separator
+  // updates: deeper splits where the leaves keep some 10k columns, at most 64 leaves.
+  const int n = static_cast<int>(inverse_D_.size());
+  int max_depth = 1;
+  while (max_depth < 6 && n / (2 << max_depth) >= 10000) ++max_depth;
+  separator_depth_.assign(n, -1);
+  separator_index_.assign(n, 0);
+  parts_.clear();
+  split_forest(std::move(roots), 0, max_depth, work, subtree, first_child, next_sibling);
+
+  // Parents come before their children in parts_: each child's buffer is its parent's layout
+  // with the parent's separator after it.
+  parts_at_depth_.assign(static_cast<std::size_t>(max_depth) + 1, {});
+  std::size_t updates = 0;
+  for (std::size_t p = 0; p < parts_.size(); ++p) {
+    Part& part = parts_[p];
+    parts_at_depth_[part.depth].push_back(static_cast<int>(p));
+    part.updates_begin = updates;
+    updates += 3 * static_cast<std::size_t>(part.columns_above);
+    if (part.leaf()) continue;
+    int separator_columns = 0;
+    for (int s : part.nodes) separator_columns += nodes_[s].columns;
+    for (int child : part.children) {
+      parts_[child].depth_offset = part.depth_offset;
+      parts_[child].depth_offset.push_back(part.columns_above);
+      parts_[child].columns_above = part.columns_above + separator_columns;
     }
   }
-  separator_slot_.assign(inverse_D_.size(), -1);
-  separator_columns_ = 0;
-  for (int s = 0; s < count; ++s) {
-    if (!separator[s]) {
-      part_nodes_[owner[s]].push_back(s);
-      continue;
-    }
-    separator_nodes_.push_back(s);
-    for (int t = 0; t < nodes_[s].columns; ++t)
-      separator_slot_[nodes_[s].first_column + t] = separator_columns_++;
-  }
-  for (int part = 0; part < 2; ++part) {
-    separator_updates_[part].assign(3 * static_cast<std::size_t>(separator_columns_), 0.0);
-    sums_[part].assign(3 * static_cast<std::size_t>(widest_), 0.0);
-  }
+  while (parts_at_depth_.size() > 1 && parts_at_depth_.back().empty()) parts_at_depth_.pop_back();
+  updates_.assign(updates, 0.0);
+  sums_.assign(parts_.size() * 3 * static_cast<std::size_t>(widest_), 0.0);
 }
 
-// Along a node's rows (its ancestors, in increasing order) its own part comes first.
+int SupernodalFactor::parts() const {
+  return static_cast<int>(std::count_if(parts_.begin(), parts_.end(), [](const Part& p) { return p.leaf(); }));
+}
+
+// Along a node's rows (its ancestors, in increasing order) its own part's come first, then
+// those of the separators above it, the nearest first.
 void SupernodalFactor::mark_separator_rows() {
-  for (Supernode& node : nodes_) {
-    node.separator_row = node.row_begin;
-    while (node.separator_row < node.row_end && separator_slot_[rows_[node.separator_row]] < 0)
-      ++node.separator_row;
-    for (int i = node.separator_row; i < node.row_end; ++i)
-      check(separator_slot_[rows_[i]] >= 0, "a separator node's ancestors are separator nodes");
-  }
+  for (const Part& part : parts_)
+    for (int s : part.nodes) {
+      Supernode& node = nodes_[s];
+      auto above = [&](int row) { return separator_depth_[row] >= 0 && separator_depth_[row] < part.depth; };
+      node.separator_row = node.row_begin;
+      while (node.separator_row < node.row_end && !above(rows_[node.separator_row])) ++node.separator_row;
+      for (int i = node.separator_row; i < node.row_end; ++i)
+        check(above(rows_[i]), "a part's ancestors are the separators above it");
+    }
 }
 
 namespace {
@@ -96,9 +147,15 @@ namespace {
 // The two kernels below for a block of `width` columns; Width > 0 fixes it at compile time (most
 // supernodes of a mesh Laplacian are one to four columns wide, and unrolled loops over them keep
 // the block's right-hand sides in registers), 0 takes it from the argument.
+// Where a row of a separator above goes in a part's buffer of updates.
+struct UpdateSlots {
+  const int *depth_of, *index_of, *depth_offset;
+  int operator()(int row) const { return depth_offset[depth_of[row]] + index_of[row]; }
+};
+
 template <int Width>
 void forward_block(int width_argument, const double* v, const int* rows, int row_count, int direct_count,
-                   const int* separator_slot, double* y, double* block_y, double* separator_updates) {
+                   UpdateSlots slot, double* y, double* block_y, double* separator_updates) {
   const int width = Width > 0 ? Width : width_argument;
   for (int t = 0; t + 1 < width; ++t) {
     const double yt[3] = {block_y[3 * t], block_y[3 * t + 1], block_y[3 * t + 2]};
@@ -113,7 +170,7 @@ void forward_block(int width_argument, const double* v, const int* rows, int row
       double* target = y + 3 * static_cast<std::ptrdiff_t>(rows[i]);
       for (int c = 0; c < 3; ++c) target[c] -= sum[c];
     } else {
-      double* target = separator_updates + 3 * separator_slot[rows[i]];
+      double* target = separator_updates + 3 * slot(rows[i]);
       for (int c = 0; c < 3; ++c) target[c] += sum[c];
     }
   }
@@ -145,27 +202,50 @@ void backward_block(int width_argument, const double* block, const double* inver
 }  // namespace
 
 // L y = b for one supernode: the unit lower-triangular diagonal block, then every row below it
-// updated once. A part's updates of separator rows go to `separator_updates` (as sums to
-// subtract); with none, every row is updated in place.
-void SupernodalFactor::forward(const Supernode& node, double* y, double* separator_updates) const {
+// updated once: its own part's in place, those of the separators above into the part's buffer
+// (as sums to subtract).
+void SupernodalFactor::forward(const Supernode& node, const Part* part, double* y) const {
   const double* v = values() + node.block;
   const int* rows = rows_.data() + node.row_begin;
   const int count = node.row_end - node.row_begin;
-  const int direct = (separator_updates ? node.separator_row : node.row_end) - node.row_begin;
+  const int direct = node.separator_row - node.row_begin;
   double* block_y = y + 3 * static_cast<std::ptrdiff_t>(node.first_column);
-  const int* slot = separator_slot_.data();
+  const UpdateSlots slot{separator_depth_.data(), separator_index_.data(), part->depth_offset.data()};
+  double* updates = updates_.data() + part->updates_begin;
   switch (node.columns) {
     case 1:
-      return forward_block<1>(1, v, rows, count, direct, slot, y, block_y, separator_updates);
+      return forward_block<1>(1, v, rows, count, direct, slot, y, block_y, updates);
     case 2:
-      return forward_block<2>(2, v, rows, count, direct, slot, y, block_y, separator_updates);
+      return forward_block<2>(2, v, rows, count, direct, slot, y, block_y, updates);
     case 3:
-      return forward_block<3>(3, v, rows, count, direct, slot, y, block_y, separator_updates);
+      return forward_block<3>(3, v, rows, count, direct, slot, y, block_y, updates);
     case 4:
-      return forward_block<4>(4, v, rows, count, direct, slot, y, block_y, separator_updates);
+      return forward_block<4>(4, v, rows, count, direct, slot, y, block_y, updates);
     default:
-      return forward_block<0>(node.columns, v, rows, count, direct, slot, y, block_y, separator_updates);
+      return forward_block<0>(node.columns, v, rows, count, direct, slot, y, block_y, updates);
   }
+}
+
+// A part's forward pass. A separator first takes its children's updates: their sums for its own
+// columns are subtracted, those for the separators above it become its own buffer's start; a
+// leaf starts from zeros. Always in the same order, whatever thread runs it.
+void SupernodalFactor::forward_part(const Part& part, double* y) const {
+  double* updates = updates_.data() + part.updates_begin;
+  const std::size_t above = 3 * static_cast<std::size_t>(part.columns_above);
+  if (part.leaf()) {
+    std::fill(updates, updates + above, 0.0);
+  } else {
+    const double* first = updates_.data() + parts_[part.children[0]].updates_begin;
+    const double* second = updates_.data() + parts_[part.children[1]].updates_begin;
+    for (int s : part.nodes)
+      for (int t = 0; t < nodes_[s].columns; ++t) {
+        const int column = nodes_[s].first_column + t;
+        const std::size_t at = above + 3 * static_cast<std::size_t>(separator_index_[column]);
+        for (int c = 0; c < 3; ++c) y[3 * column + c] -= first[at + c] + second[at + c];
+      }
+    for (std::size_t i = 0; i < above; ++i) updates[i] = first[i] + second[i];
+  }
+  for (int s : part.nodes) forward(nodes_[s], &part, y);
 }
 
 // D^-1 and L^T x = y for one supernode, whose rows below are solved already: their products
@@ -190,29 +270,24 @@ void SupernodalFactor::backward(const Supernode& node, double* y, double* sums) 
   }
 }
 
+// Forward from the deepest parts up, backward from the top separator down; the parts of one
+// depth side by side (each reads and writes its own rows, and the rows above it only through its
+// buffer).
 void SupernodalFactor::solve(double* y, int threads) const {
-  const bool parallel = threads > 1;
-#pragma omp parallel for schedule(static, 1) num_threads(2) if (parallel)
-  for (int part = 0; part < 2; ++part) {
-    double* updates = separator_updates_[part].data();
-    std::fill(separator_updates_[part].begin(), separator_updates_[part].end(), 0.0);
-    for (int s : part_nodes_[part]) forward(nodes_[s], y, updates);
+  const int depths = static_cast<int>(parts_at_depth_.size());
+  for (int d = depths - 1; d >= 0; --d) {
+    const std::vector<int>& level = parts_at_depth_[d];
+    const int count = static_cast<int>(level.size());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads > 1 && count > 1)
+    for (int k = 0; k < count; ++k) forward_part(parts_[level[k]], y);
   }
-  for (int s : separator_nodes_) {
-    const Supernode& node = nodes_[s];
-    for (int t = 0; t < node.columns; ++t) {
-      const int slot = separator_slot_[node.first_column + t];
-      for (int c = 0; c < 3; ++c)
-        y[3 * (node.first_column + t) + c] -=
-            separator_updates_[0][3 * slot + c] + separator_updates_[1][3 * slot + c];
-    }
+  for (int d = 0; d < depths; ++d) {
+    const std::vector<int>& level = parts_at_depth_[d];
+    const int count = static_cast<int>(level.size());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads > 1 && count > 1)
+    for (int k = 0; k < count; ++k)
+      backward_nodes(parts_[level[k]].nodes, y, sums_.data() + static_cast<std::size_t>(level[k]) * 3 * widest_);
   }
-  for (int s : separator_nodes_) forward(nodes_[s], y, nullptr);
-  // Backward: the separator first (its rows are all separator rows), then both parts, which only
-  // read the separator's results.
-  backward_nodes(separator_nodes_, y, sums_[0].data());
-#pragma omp parallel for schedule(static, 1) num_threads(2) if (parallel)
-  for (int part = 0; part < 2; ++part) backward_nodes(part_nodes_[part], y, sums_[part].data());
 }
 
 // From the last supernode to the first: against the direction in which the hardware's

@@ -38,9 +38,9 @@ Symbolic symbolic(const Eigen::SparseMatrix<double>& A) {
 }  // namespace
 
 // Row k's elimination reads and writes only the columns of k's descendants in the elimination
-// tree (and y, `visited` and `filled` at those columns): the rows of the solve's two halves,
-// which are unions of subtrees, touch disjoint parts of every array and can run side by side;
-// the separator's rows, ancestors of both, come after them.
+// tree (and y, `visited` and `filled` at those columns): the rows of the parts of one depth of
+// the split, unions of disjoint subtrees, touch disjoint parts of every array and can run side
+// by side; a separator's rows, ancestors of both its children's, come after them.
 struct SupernodalFactor::Elimination {
   const Eigen::SparseMatrix<double>& A;
   const Symbolic& tree;
@@ -146,19 +146,28 @@ SupernodalFactor::SupernodalFactor(const Eigen::SparseMatrix<double>& A) {
   inverse_D_.resize(n);
   split(parent);
 
-  int failed_row[3] = {-1, -1, -1};
-  auto eliminate_nodes = [&](const std::vector<int>& nodes, std::vector<int>& pattern, int& failed) {
-    for (int s : nodes)
-      for (int k = nodes_[s].first_column; k < nodes_[s].first_column + nodes_[s].columns; ++k)
-        if (!eliminate_row(k, work, pattern.data()) && failed < 0) failed = k;
-  };
-  // As the solve: two threads pay above some 20k columns (and where OpenMP may use two).
+  // The parts of the split, deepest first, those of one depth side by side (as the solve, above
+  // some 20k columns). Each row's elimination is the same whoever runs it: the factor does not
+  // depend on the thread count. A pattern buffer per thread (n each: the rows of a separator
+  // reach down to every column below it).
   const bool parallel = n > 20000 && omp_get_max_threads() > 1;
-  std::vector<int> patterns[2] = {std::vector<int>(n), std::vector<int>(n)};
-#pragma omp parallel for schedule(static, 1) num_threads(2) if (parallel)
-  for (int part = 0; part < 2; ++part) eliminate_nodes(part_nodes_[part], patterns[part], failed_row[part]);
-  eliminate_nodes(separator_nodes_, patterns[0], failed_row[2]);
-  if (*std::max_element(failed_row, failed_row + 3) >= 0)
+  const int threads = parallel ? std::min(omp_get_max_threads(), 16) : 1;
+  std::vector<std::vector<int>> patterns(static_cast<std::size_t>(threads));
+  std::vector<int> failed_row(parts_.size(), -1);
+  for (int d = static_cast<int>(parts_at_depth_.size()) - 1; d >= 0; --d) {
+    const std::vector<int>& level = parts_at_depth_[d];
+    const int count = static_cast<int>(level.size());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads > 1 && count > 1)
+    for (int k = 0; k < count; ++k) {
+      std::vector<int>& pattern = patterns[static_cast<std::size_t>(omp_get_thread_num())];
+      if (pattern.empty()) pattern.resize(static_cast<std::size_t>(n));
+      int& failed = failed_row[static_cast<std::size_t>(level[k])];
+      for (int s : parts_[level[k]].nodes)
+        for (int row = nodes_[s].first_column; row < nodes_[s].first_column + nodes_[s].columns; ++row)
+          if (!eliminate_row(row, work, pattern.data()) && failed < 0) failed = row;
+    }
+  }
+  if (*std::max_element(failed_row.begin(), failed_row.end()) >= 0)
     throw InternalError(
         "the reduced Laplacian is not positive definite; is every connected component pinned?");
   for (int j = 0; j < n; ++j)
