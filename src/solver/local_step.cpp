@@ -1,6 +1,7 @@
 #include "solver/local_step.h"
 
 #include <algorithm>
+#include <array>
 #include <string>
 #include <utility>
 
@@ -219,22 +220,53 @@ LocalStepSums local_step(const LocalStepData& data, const Vertices& U, const Adm
 }
 
 LocalStepSums summarise(const LocalStepBuffers& buffers) {
-  LocalStepSums s;
+  // In fixed blocks on every thread, the blocks' sums then added in block order: the same bits
+  // on any thread count, and no pass over the vertices left serial. At most 256 blocks, so the
+  // partial sums live on the stack.
+  struct Partial {
+    double arap = 0.0, style_term = 0.0, primal = 0.0, dual = 0.0, primal_max = 0.0, dual_max = 0.0;
+    long iterations = 0;
+    int most = 0, capped = 0;
+  };
+  constexpr Eigen::Index most_blocks = 256;
   const Eigen::Index n = buffers.arap.size();
+  const Eigen::Index block = std::max<Eigen::Index>(8192, (n + most_blocks - 1) / most_blocks);
+  const Eigen::Index blocks = (n + block - 1) / block;
+  std::array<Partial, most_blocks> partial{};
+#pragma omp parallel for schedule(static) if (blocks > 1)
+  for (Eigen::Index k = 0; k < blocks; ++k) {
+    Partial& p = partial[static_cast<std::size_t>(k)];
+    for (Eigen::Index i = k * block; i < std::min(n, (k + 1) * block); ++i) {
+      p.arap += buffers.arap(i);
+      p.style_term += buffers.style_term(i);
+      p.primal += buffers.primal(i);
+      p.dual += buffers.dual(i);
+      p.primal_max = std::max(p.primal_max, buffers.primal(i));
+      p.dual_max = std::max(p.dual_max, buffers.dual(i));
+      p.iterations += buffers.iterations(i);
+      p.most = std::max(p.most, buffers.iterations(i));
+      p.capped += buffers.capped(i) ? 1 : 0;
+    }
+  }
+  LocalStepSums s;
   long total = 0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    s.arap += buffers.arap(i);
-    s.style_term += buffers.style_term(i);
-    total += buffers.iterations(i);
-    s.admm_max = std::max(s.admm_max, buffers.iterations(i));
-    s.admm_capped += buffers.capped(i) ? 1 : 0;
+  double primal = 0.0, dual = 0.0;
+  for (Eigen::Index k = 0; k < blocks; ++k) {
+    const Partial& p = partial[static_cast<std::size_t>(k)];
+    s.arap += p.arap;
+    s.style_term += p.style_term;
+    primal += p.primal;
+    dual += p.dual;
+    s.primal_max = std::max(s.primal_max, p.primal_max);
+    s.dual_max = std::max(s.dual_max, p.dual_max);
+    total += p.iterations;
+    s.admm_max = std::max(s.admm_max, p.most);
+    s.admm_capped += p.capped;
   }
   if (n == 0) return s;
   s.admm_mean = static_cast<double>(total) / static_cast<double>(n);
-  s.primal_mean = buffers.primal.mean();
-  s.primal_max = buffers.primal.maxCoeff();
-  s.dual_mean = buffers.dual.mean();
-  s.dual_max = buffers.dual.maxCoeff();
+  s.primal_mean = primal / static_cast<double>(n);
+  s.dual_mean = dual / static_cast<double>(n);
   return s;
 }
 
