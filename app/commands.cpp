@@ -209,12 +209,16 @@ int run_stylize(const StylizeArgs& args) {
   write_result(args, mesh, U);
   report.seconds.write = seconds_since(start);
   // Measured after the output is safe, and outside the timings above: the file's own surface's.
-  report.energy = stylizer.energy();
-  // Against the polyhedron the run aimed at (turned under --orientation, the style's under --style).
-  const PolyhedralStyle* style = report.options.style.polyhedron.get();
-  report.rest_cubeness = cubeness(mesh.V, mesh.F, report.options.style.axes, style);
-  report.result_cubeness = cubeness(U, mesh.F, report.options.style.axes, style);
-  report.flipped_faces = flipped_faces(mesh.V, U, mesh.F);
+  // Only for someone to read: a quiet run without --stats skips the tight energy evaluation (on
+  // a 3k-vertex mesh a quarter of the whole process).
+  if (!args.quiet || !args.stats.empty()) {
+    report.energy = stylizer.energy();
+    // Against the polyhedron the run aimed at (turned under --orientation, the style's under --style).
+    const PolyhedralStyle* style = report.options.style.polyhedron.get();
+    report.rest_cubeness = cubeness(mesh.V, mesh.F, report.options.style.axes, style);
+    report.result_cubeness = cubeness(U, mesh.F, report.options.style.axes, style);
+    report.flipped_faces = flipped_faces(mesh.V, U, mesh.F);
+  }
   if (!args.stats.empty()) write_report(args.stats, stats_json(report, solver).dump(1) + "\n");
   if (!args.log.empty()) write_report(args.log, history_csv(solver));
   std::string rendered;
