@@ -1,6 +1,5 @@
 // The Stylizer: convergence, stepping, frames, options, pins, orientations and placement,
 // checked against direct assemblies of the energy.
-#include <omp.h>
 
 #include <numbers>
 #include <random>
@@ -32,44 +31,6 @@ TEST_CASE("stylize converges, lowers the energy and makes the blob cubic") {
   CHECK(result.history.back().energy < result.history.front().energy);
   CHECK(cubeness(result.U, m.F) < cubeness(m.V, m.F) - 0.05);
   CHECK(result.U.allFinite());
-}
-
-TEST_CASE("results do not depend on the thread count") {
-  const TriangleMesh m = blob(3);
-  StylizeOptions options;
-  options.max_iterations = 30;
-  const int before = omp_get_max_threads();
-  omp_set_num_threads(1);
-  const StylizeResult one = stylize(m.V, m.F, options);
-  omp_set_num_threads(2);
-  const StylizeResult two = stylize(m.V, m.F, options);
-  omp_set_num_threads(before);
-  CHECK(one.U == two.U);  // bit for bit
-  CHECK(one.energy.total() == two.energy.total());
-}
-
-TEST_CASE("a whole solve on 1, 2, 3, 8 and 16 threads, coarse levels and a split solve included: the same bits") {
-  const TriangleMesh m = bumpy_sphere(90);  // 48.6k vertices: coarse levels, a factor in four parts
-  StylizeOptions options;
-  options.max_iterations = 12;
-  Vertices expected;
-  const int before = omp_get_max_threads();
-  for (const int threads : {1, 2, 3, 8, 16}) {
-    CAPTURE(threads);
-    // StylizeOptions takes up to four threads a core; 16 comes from OpenMP's own setting.
-    options.threads = threads <= 8 ? threads : 0;
-    omp_set_num_threads(threads);
-    Stylizer s(m.V, m.F, options);
-    s.run();
-    omp_set_num_threads(before);
-    CHECK(s.levels().size() > 1);
-    if (threads == 1) {
-      expected = s.positions();
-      continue;
-    }
-    const bool same_bits = s.positions() == expected;
-    CHECK(same_bits);
-  }
 }
 
 TEST_CASE("Stylizer: stepping equals running, lambda can change, lambda 0 keeps the shape") {

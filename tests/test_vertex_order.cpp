@@ -1,5 +1,7 @@
 // The solver's own vertex order (vertex_renumbering.h): neighbours close together whatever the
 // file's numbering, and nothing of it visible through the Stylizer.
+#include <omp.h>
+
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -158,4 +160,43 @@ TEST_CASE("errors name the vertex as the caller numbers it") {
   std::vector<Eigen::Matrix3d> axes(m.V.rows(), Eigen::Matrix3d::Identity());
   axes[21] *= 2.0;
   CHECK(message_of([&] { s.set_vertex_axes(axes); }) == "the orientation of vertex 21 is not a rotation");
+}
+
+// The same bits on any thread count, as on any vertex order.
+TEST_CASE("results do not depend on the thread count") {
+  const TriangleMesh m = blob(3);
+  StylizeOptions options;
+  options.max_iterations = 30;
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const StylizeResult one = stylize(m.V, m.F, options);
+  omp_set_num_threads(2);
+  const StylizeResult two = stylize(m.V, m.F, options);
+  omp_set_num_threads(before);
+  CHECK(one.U == two.U);  // bit for bit
+  CHECK(one.energy.total() == two.energy.total());
+}
+
+TEST_CASE("a whole solve on 1, 2, 3, 8 and 16 threads, coarse levels and a split solve included: the same bits") {
+  const TriangleMesh m = bumpy_sphere(90);  // 48.6k vertices: coarse levels, a factor in four parts
+  StylizeOptions options;
+  options.max_iterations = 12;
+  Vertices expected;
+  const int before = omp_get_max_threads();
+  for (const int threads : {1, 2, 3, 8, 16}) {
+    CAPTURE(threads);
+    // StylizeOptions takes up to four threads a core; 16 comes from OpenMP's own setting.
+    options.threads = threads <= 8 ? threads : 0;
+    omp_set_num_threads(threads);
+    Stylizer s(m.V, m.F, options);
+    s.run();
+    omp_set_num_threads(before);
+    CHECK(s.levels().size() > 1);
+    if (threads == 1) {
+      expected = s.positions();
+      continue;
+    }
+    const bool same_bits = s.positions() == expected;
+    CHECK(same_bits);
+  }
 }
