@@ -91,8 +91,8 @@ PreparedMesh::PreparedMesh(const Vertices& V, const Faces& F, const InputOptions
                                 options.weld ? "a larger weld tolerance may join them" : "welding is off"));
   if (automatic > levels)
     s.warnings.push_back(format("the mesh is coarse for the solve (its vertex normals lie %.1f degrees from its "
-                                "faces on average) and is solved as it is: refine it (--refine auto) for a more "
-                                "cubic result",
+                                "faces on average) and is solved as it is: refine it for a more cubic result (option "
+                                "refine: --refine auto, or refine='auto' from Python)",
                                 s.normal_deviation_degrees));
 
   refinement_ = refine(weld_.V, weld_.F, levels);
@@ -126,10 +126,10 @@ MeshStylizer::MeshStylizer(PreparedMesh prepared, const StylizeOptions& options,
     const StylizeOptions::Anchor anchor = solver_.anchor();
     s.warnings.push_back(format(
         "%d pieces (connected parts), %s", s.pieces,
-        anchor == StylizeOptions::Anchor::centroid ? "each kept at its own centroid (--anchor)"
-        : anchor == StylizeOptions::Anchor::bottom ? "each kept over its centroid on its own lowest point (--anchor)"
-        : anchor == StylizeOptions::Anchor::whole  ? "placed as one (--anchor whole): they may drift apart"
-                                                   : "each held by its pins (--anchor pin)"));
+        anchor == StylizeOptions::Anchor::centroid ? "each kept at its own centroid (option anchor)"
+        : anchor == StylizeOptions::Anchor::bottom ? "each kept over its centroid on its own lowest point (option anchor)"
+        : anchor == StylizeOptions::Anchor::whole  ? "placed as one (anchor whole): they may drift apart"
+                                                   : "each held by its pins (anchor pin)"));
   }
 }
 
@@ -233,7 +233,7 @@ void MeshStylizer::set_pins(const std::vector<int>& input_vertices, const Vertic
     if (from[static_cast<size_t>(at)] == v) throw InputError(format("pins: vertex %d is pinned twice", v));
     if (welded_targets[static_cast<size_t>(at)] != target)
       throw InputError(format("pinned vertices %d and %d share a position and are welded into one, with different "
-                              "targets (pin one of them, or turn welding off: --no-weld)",
+                              "targets (pin one of them, or turn welding off: --no-weld, or weld=False from Python)",
                               from[static_cast<size_t>(at)], v));
     slot.push_back(static_cast<int>(at));
   }
