@@ -49,8 +49,6 @@ const CLI::Validator whole_nonnegative = CLI::Validator(
     "INTEGER>=0");
 
 void add_backend_options(CLI::App* command, BackendRequest& request) {
-  std::vector<std::string> names;
-  for (const auto& choice : backend_choices()) names.emplace_back(choice.name);
   command
       ->add_option_function<std::string>(
           "--backend",
@@ -61,7 +59,7 @@ void add_backend_options(CLI::App* command, BackendRequest& request) {
               std::to_string(kAutoGpuMinVertices) +
               " vertices or more where the kernel shows one (/dev/dri/renderD*, /dev/nvidiactl, "
               "/dev/dxg), else the CPU without starting Vulkan (lavapipe only when asked for)")
-      ->check(CLI::IsMember(names))
+      ->check(CLI::IsMember(choice_names(backend_choices())))
       ->default_str(choice_name(backend_choices(), request.backend));
   command->add_option("--device", request.device, "Vulkan device index (see cubist devices)")
       ->check(CLI::NonNegativeNumber);

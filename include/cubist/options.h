@@ -110,13 +110,12 @@ std::vector<std::string> choice_names(std::span<const Choice<Value>> choices) {
   return names;
 }
 
-// "a, b or c": the names for a message.
+// "a, b or c": names for a message or a help text.
+std::string or_list(const std::vector<std::string>& names);
+
 template <class Value>
 std::string choice_list(std::span<const Choice<Value>> choices) {
-  std::string list;
-  for (std::size_t i = 0; i < choices.size(); ++i)
-    list.append(i == 0 ? "" : i + 1 == choices.size() ? " or " : ", ").append(choices[i].name);
-  return list;
+  return or_list(choice_names(choices));
 }
 
 // The value of `name` among `choices`; InputError "WHAT: one of ..., got 'NAME'" otherwise.

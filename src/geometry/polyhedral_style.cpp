@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include "cubist/error.h"
+#include "cubist/options.h"
 
 namespace cubist {
 namespace {
@@ -170,12 +171,7 @@ constexpr const char* kStyleNames[] = {"cube", "octahedron", "dodecahedron"};
 
 std::span<const char* const> style_names() { return kStyleNames; }
 
-std::string style_name_list() {
-  std::string list;
-  for (std::size_t i = 0; i < std::size(kStyleNames); ++i)
-    list.append(i == 0 ? "" : i + 1 == std::size(kStyleNames) ? " or " : ", ").append(kStyleNames[i]);
-  return list;
-}
+std::string style_name_list() { return or_list({std::begin(kStyleNames), std::end(kStyleNames)}); }
 
 bool is_named_style(const std::string& name) {
   return std::find(std::begin(kStyleNames), std::end(kStyleNames), name) != std::end(kStyleNames);

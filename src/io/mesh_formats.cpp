@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "cubist/error.h"
+#include "cubist/options.h"
 
 namespace cubist {
 
@@ -59,12 +60,7 @@ std::string file_format_list() {
   std::vector<std::string> extensions;
   for (const MeshFormat format : file_formats())
     for (const std::string& ext : format_info(format).extensions) extensions.push_back(ext);
-  std::string list;
-  for (std::size_t i = 0; i < extensions.size(); ++i) {
-    if (i > 0) list.append(i + 1 == extensions.size() ? " or " : ", ");
-    list.append(extensions[i]);
-  }
-  return list;
+  return or_list(extensions);
 }
 
 MeshFormat format_from_extension(const std::string& path) { return codec_for_path(path).info.format; }

@@ -25,6 +25,13 @@ constexpr Choice<Weights> kWeights[] = {{"auto", Weights::automatic},
 constexpr Choice<int> kUpAxes[] = {{"x", 0}, {"y", 1}, {"z", 2}};
 }  // namespace
 
+std::string or_list(const std::vector<std::string>& names) {
+  std::string list;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    list.append(i == 0 ? "" : i + 1 == names.size() ? " or " : ", ").append(names[i]);
+  return list;
+}
+
 std::span<const Choice<Weights>> weights_choices() { return kWeights; }
 std::span<const Choice<Anchor>> anchor_choices() { return kAnchors; }
 std::span<const Choice<int>> up_axis_choices() { return kUpAxes; }
