@@ -74,6 +74,7 @@ private:
                    const std::vector<double>& subtree, const std::vector<int>& first_child,
                    const std::vector<int>& next_sibling);
   void forward_part(const Part& part, double* y) const;
+  void rows_below_by_row();
   void mark_separator_rows();
   void forward(const Supernode& node, const Part* part, double* y) const;
   void backward(const Supernode& node, double* y, double* sums) const;

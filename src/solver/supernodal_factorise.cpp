@@ -5,6 +5,7 @@
 // the row indices exist once per supernode from the start.
 #include <algorithm>
 #include <limits>
+#include <vector>
 
 #include <omp.h>
 
@@ -75,23 +76,24 @@ bool SupernodalFactor::eliminate_row(int k, Elimination& work, int* pattern) {
     const int s = work.node_of[i];
     const Supernode& node = nodes_[s];
     const int t = i - node.first_column, width = node.columns, in_block = width - 1 - t;
-    // Column t's values: its rows inside the diagonal block contiguously, then one value in each
-    // row below the block, `width` apart.
+    // Column t's values: its rows inside the diagonal block contiguously, then its rows below
+    // the block, contiguously too while the factorisation runs (column by column: a wide
+    // separator's rows `width` apart cost a cache miss each); rearranged row by row at the end.
+    const std::ptrdiff_t below_count = node.row_end - node.row_begin;
     double* block_column = values() + node.block + static_cast<std::ptrdiff_t>(t) * (width - 1) -
                            static_cast<std::ptrdiff_t>(t) * (t - 1) / 2;
-    double* below = values() + node.block + static_cast<std::ptrdiff_t>(width) * (width - 1) / 2 + t;
+    double* below = values() + node.block + static_cast<std::ptrdiff_t>(width) * (width - 1) / 2 + t * below_count;
     const int* rows = rows_.data() + node.row_begin;
     const int done = work.filled[i];
     const int inside = std::min(done, in_block);
     for (int p = 0; p < inside; ++p) y[i + 1 + p] -= block_column[p] * yi;
-    for (int b = 0; b < done - in_block; ++b)
-      y[rows[b]] -= below[static_cast<std::ptrdiff_t>(b) * width] * yi;
+    for (int b = 0; b < done - in_block; ++b) y[rows[b]] -= below[b] * yi;
     const double l_ki = yi / work.D[i];
     d -= l_ki * yi;
     if (done < in_block) {
       block_column[done] = l_ki;
     } else {
-      below[static_cast<std::ptrdiff_t>(done - in_block) * width] = l_ki;
+      below[done - in_block] = l_ki;
       if (t == width - 1) rows_[node.row_begin + work.row_fill[s]++] = k;  // the last column names them
     }
     ++work.filled[i];
@@ -177,7 +179,35 @@ SupernodalFactor::SupernodalFactor(const Eigen::SparseMatrix<double>& A) {
           "a supernode's rows were not all named");
 
   for (int j = 0; j < n; ++j) inverse_D_(j) = 1.0 / work.D[j];
+  rows_below_by_row();
   mark_separator_rows();
+}
+
+// The rows below each supernode's diagonal block, held column by column while the factorisation
+// wrote them, rearranged into the solves' layout: one row of `columns` values per row below. The
+// values are the same; only their places change.
+void SupernodalFactor::rows_below_by_row() {
+  std::size_t largest = 0;
+  for (const Supernode& node : nodes_)
+    if (node.columns > 1)
+      largest = std::max(largest, static_cast<std::size_t>(node.columns) * (node.row_end - node.row_begin));
+  if (largest == 0) return;
+  const int count = static_cast<int>(nodes_.size());
+#pragma omp parallel if (count > 20000)
+  {
+    std::vector<double> buffer(largest);
+#pragma omp for schedule(dynamic, 256)
+    for (int s = 0; s < count; ++s) {
+      const Supernode& node = nodes_[static_cast<std::size_t>(s)];
+      const Eigen::Index width = node.columns, below = node.row_end - node.row_begin;
+      if (width < 2 || below < 2) continue;
+      double* v = values() + node.block + width * (width - 1) / 2;
+      using ByColumn = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor>>;
+      using ByRow = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+      ByRow(buffer.data(), below, width) = ByColumn(v, below, width);
+      std::copy_n(buffer.data(), below * width, v);
+    }
+  }
 }
 
 }  // namespace cubist
