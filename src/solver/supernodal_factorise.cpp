@@ -82,7 +82,8 @@ bool SupernodalFactor::eliminate_row(int k, Elimination& work, int* pattern) {
     const std::ptrdiff_t below_count = node.row_end - node.row_begin;
     double* block_column = values() + node.block + static_cast<std::ptrdiff_t>(t) * (width - 1) -
                            static_cast<std::ptrdiff_t>(t) * (t - 1) / 2;
-    double* below = values() + node.block + static_cast<std::ptrdiff_t>(width) * (width - 1) / 2 + t * below_count;
+    double* below =
+        values() + node.block + static_cast<std::ptrdiff_t>(width) * (width - 1) / 2 + t * below_count;
     const int* rows = rows_.data() + node.row_begin;
     const int done = work.filled[i];
     const int inside = std::min(done, in_block);
