@@ -197,13 +197,16 @@ TEST_CASE("a triangle soup is welded into one surface: the summary says so, the 
   const cubist::Weld w = cubist::weld_vertices(cubist::read_mesh(soup).V, cubist::read_mesh(soup).F, 0.0);
   for (Eigen::Index v = 0; v < result.V.rows(); ++v)
     CHECK(result.V.row(v) == result.V.row(w.first_copy[w.of_input[v]]));
-  // As cubified as the indexed sphere the soup was made from (whose vertex order it welds into).
+  // As cubified as the indexed sphere the soup was made from (whose vertex order it welds into),
+  // within what the stopping rule leaves: the soup's positions are rounded to six decimals, so
+  // it is a slightly different problem, and each run stops at reldV 1e-3 (41 iterations each,
+  // cubeness 1.1342 against 1.1345).
   REQUIRE(run_cubist("stylize '" + sphere + "' -o '" + dir.file("indexed.obj") + "' --stats '" + stats + "'")
               .exit_code == 0);
   const nlohmann::json indexed = nlohmann::json::parse(read_text(stats));
   CHECK(j["cubeness"]["result"].get<double>() < j["cubeness"]["rest"].get<double>() - 0.02);
   CHECK(j["cubeness"]["result"].get<double>() ==
-        doctest::Approx(indexed["cubeness"]["result"].get<double>()).epsilon(1e-4));
+        doctest::Approx(indexed["cubeness"]["result"].get<double>()).epsilon(1e-3));
   // Without welding each triangle is a piece of its own: the warning says what it looks like.
   const Run unwelded = run_cubist("stylize '" + soup + "' -o '" + out + "' --no-weld --max-iters 2");
   REQUIRE(unwelded.exit_code == 0);

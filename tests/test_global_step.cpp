@@ -119,7 +119,9 @@ TEST_CASE("an elimination order made before the pins are known: the same solutio
   CHECK_THROWS_AS(GlobalSolver(L, {0}, m.V.topRows(1), VertexOrder{0, 1, 2}), InternalError);
 }
 
-TEST_CASE("any thread count (1, 2, 3, 8 and 16, oversubscribed here) makes the same factor and solution, bit for bit") {
+TEST_CASE(
+    "any thread count (1, 2, 3, 8 and 16, oversubscribed here) makes the same factor and solution, bit for "
+    "bit") {
   const TriangleMesh m = bumpy_sphere(120);  // 86k vertices: a split three parts deep
   const FaceWeights C = cotangent_weights(m.V, m.F).cwiseMax(0.0);
   const int n = static_cast<int>(m.V.rows());
@@ -140,7 +142,8 @@ TEST_CASE("any thread count (1, 2, 3, 8 and 16, oversubscribed here) makes the s
       expected = U;
       CHECK(solver.factor().split_depth() == 3);
       CHECK(solver.factor().parts() >= 5);
-      MESSAGE(n << " vertices: " << solver.factor().parts() << " parts, " << solver.factor().split_depth() << " deep");
+      MESSAGE(n << " vertices: " << solver.factor().parts() << " parts, " << solver.factor().split_depth()
+                << " deep");
       continue;
     }
     const bool same_bits = U == expected;
@@ -272,11 +275,13 @@ Eigen::SparseMatrix<double> path_laplacian(int n, double shift) {
 }
 }  // namespace
 
-TEST_CASE("the supernodal factor on its own: a positive definite matrix solved, an indefinite and a singular one refused") {
+TEST_CASE(
+    "the supernodal factor on its own: a positive definite matrix solved, an indefinite and a singular one "
+    "refused") {
   // Positive definite: three right-hand sides at once against a dense solve.
   const int n = 40;
   const Eigen::SparseMatrix<double> A = path_laplacian(n, 0.1);
-  const SupernodalFactor factor(A);
+  const SupernodalFactor factor{Eigen::SparseMatrix<double>(A)};
   CHECK(factor.size() == n);
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> y(n, 3);
   for (int i = 0; i < n; ++i) y.row(i) << std::sin(i), std::cos(0.3 * i), 1.0;
@@ -287,6 +292,27 @@ TEST_CASE("the supernodal factor on its own: a positive definite matrix solved, 
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> two = b;
   factor.solve(two.data(), 2);
   CHECK(two == y);  // bit for bit on two threads
+
+  // A dense block of 150 columns, one supernode: the panel is factored by the dense products
+  // (the path of a wide separator), and an indefinite one is refused there too.
+  {
+    const int m = 150;
+    Eigen::MatrixXd M(m, m);
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; j < m; ++j)
+        M(i, j) = std::sin(1.0 + i * 0.37 + j * 0.11) + std::cos(j * 0.53 - i * 0.29);
+    const Eigen::MatrixXd spd = M * M.transpose() + m * Eigen::MatrixXd::Identity(m, m);
+    const SupernodalFactor dense_factor{Eigen::SparseMatrix<double>(spd.sparseView())};
+    CHECK(dense_factor.supernodes() == 1);
+    Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> x(m, 3);
+    for (int i = 0; i < m; ++i) x.row(i) << 1.0, std::sin(i), i;
+    const Eigen::MatrixXd rhs = x;
+    dense_factor.solve(x.data(), 1);
+    const Eigen::MatrixXd expected = spd.ldlt().solve(rhs);
+    CHECK((x - expected).cwiseAbs().maxCoeff() < 1e-10 * expected.cwiseAbs().maxCoeff());
+    const Eigen::MatrixXd indefinite = spd - 2.0 * spd.norm() * Eigen::MatrixXd::Identity(m, m);
+    CHECK_THROWS_AS(SupernodalFactor(Eigen::SparseMatrix<double>(indefinite.sparseView())), InternalError);
+  }
 
   // Indefinite: a negative pivot, at the first row or after elimination.
   CHECK_THROWS_AS(SupernodalFactor(sparse_of(2, {{0, 0, -1.0}, {1, 1, 1.0}})), InternalError);

@@ -7,6 +7,7 @@
 #include <memory>
 #include <mutex>
 #include <numeric>
+#include <utility>
 
 #include <Eigen/OrderingMethods>
 
@@ -201,7 +202,7 @@ void GlobalSolver::build(const Eigen::SparseMatrix<double>& L, Eigen::SparseMatr
   ordered.selfadjointView<Eigen::Upper>() = L_ff.selfadjointView<Eigen::Lower>().twistedBy(P);
   L_ff = Eigen::SparseMatrix<double>();  // not held through the factorisation, its peak
   ordered.makeCompressed();
-  factor_ = SupernodalFactor(ordered);
+  factor_ = SupernodalFactor(std::move(ordered));  // freed as soon as it is read
   y_.resize(nf, 3);
   // Threads pay for waking above some 20k unknowns; the solve's parts are the same either way,
   // so the result does not change.

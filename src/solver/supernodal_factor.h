@@ -17,15 +17,17 @@
 
 namespace cubist {
 
+struct LowerColumns;  // the matrix being factored, by columns of its lower triangle
+
 class SupernodalFactor {
 public:
   SupernodalFactor() = default;
   // Factors A = L D L^T in A's own order (supernodal_factorise.cpp). `A`: symmetric positive
-  // definite, compressed columns of which the upper triangle with the diagonal is read. Throws
-  // InternalError where a pivot is not positive. The parts that the solve runs side by side are
-  // factored side by side too, on OpenMP's threads; the factor is the same bit for bit on any
-  // number of them.
-  explicit SupernodalFactor(const Eigen::SparseMatrix<double>& A);
+  // definite, compressed columns of which the upper triangle with the diagonal is read; it is
+  // consumed (left empty once read, before the factor's values fill). Throws InternalError
+  // where a pivot is not positive. The parts that the solve runs side by side are factored side
+  // by side too, on OpenMP's threads; the factor is the same bit for bit on any number of them.
+  explicit SupernodalFactor(Eigen::SparseMatrix<double>&& A);
 
   // y <- (L D L^T)^-1 y for the n by 3 row-major right-hand sides in y, on `threads` threads:
   // the parts of the split (unions of elimination subtrees of about equal work) run side by
@@ -57,24 +59,27 @@ private:
   // separators' columns from the top down, which its parent sums with its sibling's.
   struct Part {
     int depth = 0;
-    int children[2] = {-1, -1};      // none for a leaf
-    std::vector<int> nodes;          // supernodes in increasing order: the leaf's, or the separator
-    std::vector<int> depth_offset;   // per depth above: where that separator's columns start
-    int columns_above = 0;           // columns of every separator above
-    std::size_t updates_begin = 0;   // its 3 * columns_above values in updates_
+    int children[2] = {-1, -1};     // none for a leaf
+    std::vector<int> nodes;         // supernodes in increasing order: the leaf's, or the separator
+    std::vector<int> depth_offset;  // per depth above: where that separator's columns start
+    int columns_above = 0;          // columns of every separator above
+    std::size_t updates_begin = 0;  // its 3 * columns_above values in updates_
     bool leaf() const { return children[0] < 0; }
   };
 
-  // The factorisation's shared state (supernodal_factorise.cpp), and row k's elimination with
-  // it: false where the pivot is not positive.
-  struct Elimination;
-  bool eliminate_row(int k, Elimination& work, int* pattern);
+  // The factorisation (supernodal_factorise.cpp): every supernode's rows below it, and which
+  // supernodes update which; then one supernode's columns, false where a pivot is not positive.
+  struct PanelWork;
+  struct Updates;
+  void symbolic_rows(const LowerColumns& lower, const std::vector<int>& parent,
+                     const std::vector<int>& node_of, Updates& updates);
+  bool factor_supernode(int s, const LowerColumns& lower, const Updates& updates, std::vector<double>& D,
+                        PanelWork& work);
   void split(const std::vector<int>& parent);
   int split_forest(std::vector<int> forest, int depth, int max_depth, const std::vector<double>& work,
                    const std::vector<double>& subtree, const std::vector<int>& first_child,
                    const std::vector<int>& next_sibling);
   void forward_part(const Part& part, double* y) const;
-  void rows_below_by_row();
   void mark_separator_rows();
   void forward(const Supernode& node, const Part* part, double* y) const;
   void backward(const Supernode& node, double* y, double* sums) const;
