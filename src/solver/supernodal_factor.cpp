@@ -73,17 +73,26 @@ int SupernodalFactor::split_forest(std::vector<int> forest, int depth, int max_d
   return index;
 }
 
-void SupernodalFactor::split(const std::vector<int>& parent) {
-  const int count = static_cast<int>(nodes_.size());
-  std::vector<int> first_child(count, -1), next_sibling(count, -1);
-  std::vector<double> work(count), subtree(count);
-  for (int s = count - 1; s >= 0; --s) {
-    const Supernode& node = nodes_[s];
-    work[s] = node.columns * (1.0 + 0.5 * node.columns + (node.row_end - node.row_begin));
+void SupernodalFactor::children_of(const std::vector<int>& parent, std::vector<int>& first_child,
+                                   std::vector<int>& next_sibling) {
+  const int count = static_cast<int>(parent.size());
+  first_child.assign(count, -1);
+  next_sibling.assign(count, -1);
+  for (int s = count - 1; s >= 0; --s)  // each list in increasing order
     if (parent[s] >= 0) {
       next_sibling[s] = first_child[parent[s]];
       first_child[parent[s]] = s;
     }
+}
+
+void SupernodalFactor::split(const std::vector<int>& parent) {
+  const int count = static_cast<int>(nodes_.size());
+  std::vector<int> first_child, next_sibling;
+  children_of(parent, first_child, next_sibling);
+  std::vector<double> work(count), subtree(count);
+  for (int s = 0; s < count; ++s) {
+    const Supernode& node = nodes_[s];
+    work[s] = node.columns * (1.0 + 0.5 * node.columns + (node.row_end - node.row_begin));
   }
   subtree = work;
   for (int s = 0; s < count; ++s)

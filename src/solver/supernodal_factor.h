@@ -75,6 +75,9 @@ private:
                      const std::vector<int>& node_of, Updates& updates);
   bool factor_supernode(int s, const LowerColumns& lower, const Updates& updates, std::vector<double>& D,
                         PanelWork& work);
+  // The supernodes' children as lists, from their parents.
+  static void children_of(const std::vector<int>& parent, std::vector<int>& first_child,
+                          std::vector<int>& next_sibling);
   void split(const std::vector<int>& parent);
   int split_forest(std::vector<int> forest, int depth, int max_depth, const std::vector<double>& work,
                    const std::vector<double>& subtree, const std::vector<int>& first_child,

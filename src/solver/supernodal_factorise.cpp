@@ -130,12 +130,8 @@ struct SupernodalFactor::Updates {
 void SupernodalFactor::symbolic_rows(const LowerColumns& lower, const std::vector<int>& parent,
                                      const std::vector<int>& node_of, Updates& updates) {
   const int count = static_cast<int>(nodes_.size());
-  std::vector<int> first_child(count, -1), next_sibling(count, -1);
-  for (int s = count - 1; s >= 0; --s)
-    if (parent[s] >= 0) {
-      next_sibling[s] = first_child[parent[s]];
-      first_child[parent[s]] = s;
-    }
+  std::vector<int> first_child, next_sibling;
+  children_of(parent, first_child, next_sibling);
   // A supernode's rows below it: those of A's columns in it and those of its children, past its
   // last column.
   std::vector<int> mark(static_cast<std::size_t>(size()), -1);
@@ -287,8 +283,8 @@ SupernodalFactor::SupernodalFactor(Eigen::SparseMatrix<double>&& matrix) {
     const int above = tree.parent[nodes_[s].first_column + nodes_[s].columns - 1];
     if (above >= 0) parent[s] = node_of[above];
   }
-  Updates updates;
   {
+    Updates updates;  // freed with the panels, once every supernode is factored
     symbolic_rows(lower, parent, node_of, updates);
     split(parent);
 
