@@ -302,6 +302,11 @@ SupernodalFactor::SupernodalFactor(Eigen::SparseMatrix<double>&& matrix) {
       const int count = static_cast<int>(level.size());
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads > 1 && count > 1)
       for (int k = 0; k < count; ++k) {
+        // Eigen's products take their threads from this task's setting: a part alone at its
+        // depth may share its large products out; below the threshold, or beside other parts,
+        // they stay on this thread (on a small mesh a team started per product cost more than
+        // the whole factorisation).
+        omp_set_num_threads(count == 1 ? threads : 1);
         PanelWork& mine = work[static_cast<std::size_t>(omp_get_thread_num())];
         if (mine.position.empty()) mine.position.resize(static_cast<std::size_t>(n));
         for (int s : parts_[level[k]].nodes)
