@@ -63,7 +63,7 @@ TEST_CASE("the batched local step computes exactly what the one-vertex kernel co
         CHECK(narrow.rotations[i] == batched.rotations[i]);
         CHECK(narrow.admm[i].basis == batched.admm[i].basis);
         AdmmOutcome outcome;
-        const Eigen::Matrix3d R = fit_rotation_admm(gather_covariance(data.edges, static_cast<int>(i), U),
+        const Eigen::Matrix3d R = fit_rotation_admm(gather_covariance(data.edges, static_cast<int>(i), U).S,
                                                     data.normals.row(i).transpose(), data.style_weight(i),
                                                     single[i], p, outcome, data.style);
         CHECK(R == batched.rotations[i]);

@@ -152,7 +152,7 @@ TEST_CASE("one local step on the GPU agrees with the CPU: S_pre, rotations, righ
   double worst_rotation = 0.0, worst_objective = 0.0;
   for (Eigen::Index i = 0; i < V.rows(); ++i) {
     const int v = static_cast<int>(i);
-    const Eigen::Matrix3d S_cpu = gather_covariance(data.edges, v, U);
+    const Eigen::Matrix3d S_cpu = gather_covariance(data.edges, v, U).S;
     const double scale = S_cpu.cwiseAbs().maxCoeff();
     CHECK((S[i] - S_cpu).cwiseAbs().maxCoeff() <= 1e-5 * scale);
     const Eigen::Vector3d sigma = svd3::svd(S_cpu).sigma;

@@ -45,7 +45,8 @@ EnergyEvaluation evaluate_energy(const LocalStepData& data, const Vertices& V, c
   Eigen::VectorXd arap(n), style_term(n);
 #pragma omp parallel for schedule(dynamic, 256)
   for (int i = 0; i < n; ++i) {
-    const Eigen::Matrix3d S_pre = gather_covariance(edges, i, U);
+    const VertexCovariance covariance = gather_covariance(edges, i, U);
+    const Eigen::Matrix3d& S_pre = covariance.S;
     const Eigen::Vector3d normal = data.normals.row(i);
     const StyleFrame local{data.axes(i), style.weights, style.polyhedron};
     AdmmState state;
@@ -59,7 +60,7 @@ EnergyEvaluation evaluate_energy(const LocalStepData& data, const Vertices& V, c
     AdmmOutcome outcome;
     const Eigen::Matrix3d R =
         fit_rotation_admm(S_pre, normal, data.style_weight(i), state, admm, outcome, local);
-    arap(i) = arap_vertex_energy(edges, i, U, R);
+    arap(i) = arap_vertex_energy(covariance, R);
     style_term(i) = style_energy(data, i, R);
   }
   EnergyEvaluation result;

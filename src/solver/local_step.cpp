@@ -50,8 +50,9 @@ void LocalStepBuffers::reset(const LocalStepData& data, std::vector<AdmmState> w
   capped = Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(n, false);
 }
 
-Eigen::Matrix3d gather_covariance(const SpokesAndRims& edges, int i, const Vertices& U) {
+VertexCovariance gather_covariance(const SpokesAndRims& edges, int i, const Vertices& U) {
   Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  double squares = 0.0;
   const double* u = U.data();
   const double* v = edges.rest.data();
   for (int t = edges.offsets[i]; t < edges.offsets[i + 1]; ++t) {
@@ -59,31 +60,19 @@ Eigen::Matrix3d gather_covariance(const SpokesAndRims& edges, int i, const Verti
     const double *ua = u + 3 * term.a, *ub = u + 3 * term.b;
     const double *va = v + 3 * term.a, *vb = v + 3 * term.b;
     const double e[3] = {ub[0] - ua[0], ub[1] - ua[1], ub[2] - ua[2]};
-    const double wd[3] = {term.weight * (vb[0] - va[0]), term.weight * (vb[1] - va[1]),
-                          term.weight * (vb[2] - va[2])};
+    const double d[3] = {vb[0] - va[0], vb[1] - va[1], vb[2] - va[2]};
+    const double wd[3] = {term.weight * d[0], term.weight * d[1], term.weight * d[2]};
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) S(r, c) += wd[r] * e[c];
+    squares += term.weight * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] + e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
   }
-  return S;
+  return {S, 0.5 * squares};
 }
 
-double arap_vertex_energy(const SpokesAndRims& edges, int i, const Vertices& U, const Eigen::Matrix3d& R) {
-  const double* u = U.data();
-  const double* v = edges.rest.data();
-  double sum = 0.0;
-  for (int t = edges.offsets[i]; t < edges.offsets[i + 1]; ++t) {
-    const EdgeTerm& term = edges.terms[t];
-    const double *ua = u + 3 * term.a, *ub = u + 3 * term.b;
-    const double *va = v + 3 * term.a, *vb = v + 3 * term.b;
-    const double d[3] = {vb[0] - va[0], vb[1] - va[1], vb[2] - va[2]};
-    double squared = 0.0;
-    for (int r = 0; r < 3; ++r) {
-      const double residual = R(r, 0) * d[0] + R(r, 1) * d[1] + R(r, 2) * d[2] - (ub[r] - ua[r]);
-      squared += residual * residual;
-    }
-    sum += term.weight * squared;
-  }
-  return 0.5 * sum;
+double arap_vertex_energy(const VertexCovariance& covariance, const Eigen::Matrix3d& R) {
+  // tr(R S) = sum over terms of w e . (R d).
+  const double rotated = (R.array() * covariance.S.transpose().array()).sum();
+  return covariance.half_squares - rotated;
 }
 
 namespace {
@@ -95,7 +84,7 @@ struct Chunk {
   const AdmmParameters& p;
   LocalStepBuffers& buffers;
   int first, last;
-  const Eigen::Matrix3d* covariance;  // S_pre of vertices first .. last - 1
+  const VertexCovariance* covariance;  // of vertices first .. last - 1
 };
 
 // ADMM for the chunk's vertices, `width` at a time, one per lane of L. A lane whose vertex stops
@@ -124,7 +113,7 @@ template <class L>
     const AdmmState st = i >= 0 ? out.admm[i] : AdmmState{{0, 0, 0}, {0, 0, 0}, 1.0};
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 3; ++c) {
-        S_pre.e[r][c][k] = i >= 0 ? chunk.covariance[i - chunk.first](r, c) : 0.0;
+        S_pre.e[r][c][k] = i >= 0 ? chunk.covariance[i - chunk.first].S(r, c) : 0.0;
         state.basis.e[r][c][k] = st.basis(r, c);
         result.R.e[r][c][k] = r == c ? 1.0 : 0.0;
       }
@@ -203,7 +192,7 @@ LocalStepSums local_step(const LocalStepData& data, const Vertices& U, const Adm
 #pragma omp parallel for schedule(dynamic, 2)
   for (int c = 0; c < chunks; ++c) {
     const int first = c * chunk_size, last = std::min(n, first + chunk_size);
-    Eigen::Matrix3d covariance[chunk_size];
+    VertexCovariance covariance[chunk_size];
     for (int i = first; i < last; ++i) covariance[i - first] = gather_covariance(data.edges, i, U);
     const Chunk chunk{data, p, buffers, first, last, covariance};
     if (wide)
@@ -212,7 +201,7 @@ LocalStepSums local_step(const LocalStepData& data, const Vertices& U, const Adm
       fit_chunk_sse2(chunk);
     for (int i = first; i < last; ++i) {
       const Eigen::Matrix3d& R = buffers.rotations[i];
-      buffers.arap(i) = arap_vertex_energy(data.edges, i, U, R);
+      buffers.arap(i) = arap_vertex_energy(covariance[i - first], R);
       buffers.style_term(i) = style_energy(data, i, R);
     }
   }

@@ -53,13 +53,20 @@ struct LocalStepBuffers {
   void reset(const LocalStepData& data, std::vector<AdmmState> warm_start);
 };
 
-// S_pre_i = sum over E_i of w d e^T at positions U.
-Eigen::Matrix3d gather_covariance(const SpokesAndRims& edges, int i, const Vertices& U);
+// S_pre_i = sum over E_i of w d e^T at positions U, and with it the rest of what ARAP_i needs.
+struct VertexCovariance {
+  Eigen::Matrix3d S;
+  double half_squares;  // 1/2 sum over E_i of w (|d|^2 + |e|^2)
+};
+VertexCovariance gather_covariance(const SpokesAndRims& edges, int i, const Vertices& U);
 
-// ARAP_i = 1/2 sum over E_i of w |R d - e|^2, term by term: the expansion
-// 1/2 sum w |d|^2 + 1/2 sum w |e|^2 - tr(R S_pre) would cancel digits where the vertex is nearly
-// rigid. The one formula of the CPU local step, the energy evaluator and the GPU kernel.
-double arap_vertex_energy(const SpokesAndRims& edges, int i, const Vertices& U, const Eigen::Matrix3d& R);
+// ARAP_i = 1/2 sum over E_i of w |R d - e|^2 = half_squares - tr(R S_pre), so that the edges are
+// read once a step, not twice. The expansion loses the digits of the vertex's own scale,
+// sum w |d|^2, where the vertex is nearly rigid: some 1e-16 of it, in double (a total energy
+// off by 1e-16 of the mesh's; the float GPU kernel, which would lose 1e-7, sums term by term).
+// The one formula of the CPU local step and the energy evaluator. (With the paper's cotangent
+// weights, which can be negative, so can ARAP_i.)
+double arap_vertex_energy(const VertexCovariance& covariance, const Eigen::Matrix3d& R);
 
 // How many vertices the kernel fits side by side: four where the processor has AVX2, else two.
 // The results are the same bit for bit; `two` is there to test that.
