@@ -166,6 +166,10 @@ const IterationRecord& StylizerEngine::step() {
 
   const auto step_start = Clock::now();
   auto start = step_start;
+  // The factorisation (ordering included) needs only the pins, so the first one is built beside
+  // the first local step rather than after it: on a mesh of a few thousand vertices each takes
+  // a few milliseconds.
+  if (!solver_) start_solver_build();
   if (!options_.warm_start) backend_->reset_warm_start();
   LocalStepSums local = backend_->run(U_, b_);
   if (extrapolated_ && !(local.arap + local.style_term < accepted_energy_)) {
