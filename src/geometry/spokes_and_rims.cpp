@@ -1,6 +1,7 @@
 #include "geometry/spokes_and_rims.h"
 
 #include <algorithm>
+#include <cstddef>
 #include <utility>
 
 namespace cubist {
@@ -28,6 +29,34 @@ IncidentFaces incident_faces(int vertex_count, const Faces& F) {
     }
   return inc;
 }
+
+// Per-vertex term lists in one array, vertex v's at [offsets[v], offsets[v+1]): `fill(v, out)`
+// appends vertex v's terms to `out`. Blocks of vertices are filled side by side, each into a
+// list of its own, and joined in vertex order, so the result is the same on any thread count.
+template <class Term, class Fill>
+void fill_per_vertex(int vertex_count, std::vector<int>& offsets, std::vector<Term>& terms, Fill&& fill) {
+  constexpr int block = 512;
+  const int blocks = (vertex_count + block - 1) / block;
+  std::vector<std::vector<Term>> parts(static_cast<std::size_t>(blocks));
+  offsets.assign(static_cast<std::size_t>(vertex_count) + 1, 0);
+#pragma omp parallel for schedule(dynamic, 1) if (blocks > 1)
+  for (int b = 0; b < blocks; ++b) {
+    std::vector<Term>& part = parts[static_cast<std::size_t>(b)];
+    for (int v = b * block; v < std::min(vertex_count, (b + 1) * block); ++v) {
+      const std::size_t before = part.size();
+      fill(v, part);
+      offsets[static_cast<std::size_t>(v) + 1] = static_cast<int>(part.size() - before);
+    }
+  }
+  for (int v = 0; v < vertex_count; ++v) offsets[v + 1] += offsets[v];
+  terms.resize(static_cast<std::size_t>(offsets.back()));
+#pragma omp parallel for schedule(static) if (blocks > 1)
+  for (int b = 0; b < blocks; ++b) {
+    std::vector<Term>& part = parts[static_cast<std::size_t>(b)];
+    std::copy(part.begin(), part.end(), terms.begin() + offsets[static_cast<std::size_t>(b) * block]);
+    std::vector<Term>().swap(part);
+  }
+}
 }  // namespace
 
 SpokesAndRims spokes_and_rims(const Vertices& V, const Faces& F, const Eigen::SparseMatrix<double>& L) {
@@ -35,13 +64,8 @@ SpokesAndRims spokes_and_rims(const Vertices& V, const Faces& F, const Eigen::Sp
   const IncidentFaces inc = incident_faces(n, F);
   SpokesAndRims sr;
   sr.rest = V;
-  sr.offsets.assign(n + 1, 0);
-  // Reserved for the most terms there can be (three per incident face, before merging): grown by
-  // doubling instead, the array was copied whole at each step and held up to twice its size.
-  // Pages of the reserve that are never written are never resident.
-  sr.terms.reserve(static_cast<std::size_t>(inc.offsets.back()) * 3);
-  std::vector<std::pair<int, int>> edges;
-  for (int i = 0; i < n; ++i) {
+  fill_per_vertex(n, sr.offsets, sr.terms, [&](int i, std::vector<EdgeTerm>& out) {
+    thread_local std::vector<std::pair<int, int>> edges;
     edges.clear();
     for (int slot = inc.offsets[i]; slot < inc.offsets[i + 1]; ++slot) {
       const int f = inc.face[slot];
@@ -59,10 +83,9 @@ SpokesAndRims spokes_and_rims(const Vertices& V, const Faces& F, const Eigen::Sp
       const double w = a == b ? 0.0 : -L.coeff(a, b) * static_cast<double>(copies);
       e += copies;
       if (w == 0.0) continue;
-      sr.terms.push_back(EdgeTerm{a, b, w});
+      out.push_back(EdgeTerm{a, b, w});
     }
-    sr.offsets[i + 1] = static_cast<int>(sr.terms.size());
-  }
+  });
   return sr;
 }
 
@@ -70,11 +93,8 @@ RhsGather rhs_gather(const Vertices& V, const Faces& F, const FaceWeights& C) {
   const int n = static_cast<int>(V.rows());
   const IncidentFaces inc = incident_faces(n, F);
   RhsGather g;
-  g.offsets.assign(n + 1, 0);
-  // At most one term per corner of each incident face (see spokes_and_rims on reserving).
-  g.terms.reserve(static_cast<std::size_t>(inc.offsets.back()) * 3);
-  std::vector<std::pair<int, Eigen::Vector3d>> contributions;
-  for (int v = 0; v < n; ++v) {
+  fill_per_vertex(n, g.offsets, g.terms, [&](int v, std::vector<RotationTerm>& out) {
+    thread_local std::vector<std::pair<int, Eigen::Vector3d>> contributions;
     contributions.clear();
     for (int slot = inc.offsets[v]; slot < inc.offsets[v + 1]; ++slot) {
       const int f = inc.face[slot], k = inc.corner[slot];
@@ -91,10 +111,9 @@ RhsGather rhs_gather(const Vertices& V, const Faces& F, const FaceWeights& C) {
       Eigen::Vector3d h = Eigen::Vector3d::Zero();
       const int x = contributions[c].first;
       for (; c < contributions.size() && contributions[c].first == x; ++c) h += contributions[c].second;
-      g.terms.push_back(RotationTerm{x, {h.x(), h.y(), h.z()}});
+      out.push_back(RotationTerm{x, {h.x(), h.y(), h.z()}});
     }
-    g.offsets[v + 1] = static_cast<int>(g.terms.size());
-  }
+  });
   return g;
 }
 
