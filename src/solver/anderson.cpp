@@ -18,7 +18,6 @@ AndersonAcceleration::AndersonAcceleration(int history, Eigen::Index dimension) 
   check(history >= 1 && history <= max_history, "Anderson history must be 1 .. 32");
   dF_.resize(n_, m_);
   dG_.resize(n_, m_);
-  f_.resize(n_);
   f_previous_.resize(n_);
   g_previous_.resize(n_);
   gram_ = Eigen::MatrixXd::Zero(m_, m_);
@@ -94,7 +93,7 @@ void AndersonAcceleration::extrapolate(const double* g, double* x) {
       const double df = f - f_previous_(r);
       dF_(r, j) = df;
       dG_(r, j) = g[r] - g_previous_(r);
-      f_(r) = f;
+      f_previous_(r) = f;  // read above, no longer needed: the residual kept for the next call
       for (int i = 0; i < s; ++i) {
         const double column = i == j ? df : dF_(r, i);
         partial[i] += column * df;     // gram(i, j)
@@ -113,7 +112,6 @@ void AndersonAcceleration::extrapolate(const double* g, double* x) {
   }
   double gamma[max_history] = {};
   least_squares_coefficients(gram_, projection_, s, gamma);
-  f_previous_.swap(f_);
   // x = g - dG gamma over the columns in use.
 #pragma omp parallel for schedule(static) if (blocks > 16)
   for (Eigen::Index k = 0; k < blocks; ++k) {

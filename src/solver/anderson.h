@@ -37,7 +37,7 @@ private:
   int m_;
   Eigen::Index n_;
   Eigen::MatrixXd dF_, dG_;  // n by m: differences of successive residuals f = g - x and of g
-  Eigen::VectorXd f_, f_previous_, g_previous_;
+  Eigen::VectorXd f_previous_, g_previous_;  // f and g of the last call
   Eigen::MatrixXd gram_;  // m by m: dF^T dF
   Eigen::VectorXd projection_;
   // Per-block partial sums of the products (fixed blocks added in order: the same bits on any

@@ -157,7 +157,7 @@ const IterationRecord& StylizerEngine::step() {
     if (coarse_->finished()) take_coarse_solution();
     return history_.back();
   }
-  // Made with the level's first step, once its coarse levels are gone: it holds 2m + 3 copies of
+  // Made with the level's first step, once its coarse levels are gone: it holds 2m + 2 copies of
   // the positions.
   if (!anderson_ && options_.anderson_history > 0) anderson_.emplace(options_.anderson_history, U_.size());
   IterationRecord record;
@@ -223,8 +223,8 @@ const IterationRecord& StylizerEngine::step() {
     record.global_ms += ms;
     elapsed_s_ += ms / 1e3;
   }
-  // A level that stops lets Anderson's history go (2m + 3 copies of the positions: at 643k
-  // vertices 140 MB, resident while the result is written and measured). Should the caller step
+  // A level that stops lets Anderson's history go (2m + 2 copies of the positions: at 643k
+  // vertices 123 MB, resident while the result is written and measured). Should the caller step
   // on, the first step makes it again, empty, as after any change of lambda, axes or pins.
   if (stop_ != StopReason::running) {
     anderson_.reset();
