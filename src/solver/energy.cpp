@@ -41,28 +41,8 @@ EnergyEvaluation evaluate_energy(const LocalStepData& data, const Vertices& V, c
                                  const std::vector<AdmmState>& start) {
   const int n = static_cast<int>(V.rows());
   const StyleFrame& style = data.style;
-  const SpokesAndRims& edges = data.edges;
-  Eigen::VectorXd arap(n), style_term(n);
-#pragma omp parallel for schedule(dynamic, 256)
-  for (int i = 0; i < n; ++i) {
-    const VertexCovariance covariance = gather_covariance(edges, i, U);
-    const Eigen::Matrix3d& S_pre = covariance.S;
-    const Eigen::Vector3d normal = data.normals.row(i);
-    const StyleFrame local{data.axes(i), style.weights, style.polyhedron};
-    AdmmState state;
-    if (start.empty()) {
-      Eigen::Matrix3d basis = Eigen::Matrix3d::Identity();
-      const Eigen::Matrix3d R0 = svd3::closest_rotation(S_pre, basis);
-      state = {local.axes.transpose() * (R0 * normal), Eigen::Vector3d::Zero(), admm.rho0, basis};
-    } else {
-      state = start[i];
-    }
-    AdmmOutcome outcome;
-    const Eigen::Matrix3d R =
-        fit_rotation_admm(S_pre, normal, data.style_weight(i), state, admm, outcome, local);
-    arap(i) = arap_vertex_energy(covariance, R);
-    style_term(i) = style_energy(data, i, R);
-  }
+  Eigen::VectorXd arap, style_term;
+  evaluation_fit(data, U, admm, start, arap, style_term);
   EnergyEvaluation result;
   for (int i = 0; i < n; ++i) {  // in vertex order: the same sum on any thread count
     result.arap += arap(i);

@@ -7,6 +7,7 @@
 
 #include "cubist/error.h"
 #include "geometry/vertex_geometry.h"
+#include "util/svd3.h"
 
 namespace cubist {
 
@@ -82,9 +83,16 @@ constexpr int chunk_size = 64;  // vertices per task; a multiple of every lane w
 struct Chunk {
   const LocalStepData& data;
   const AdmmParameters& p;
-  LocalStepBuffers& buffers;
   int first, last;
-  const VertexCovariance* covariance;  // of vertices first .. last - 1
+  // Per vertex first .. last - 1, at [i - first]: S_pre, the ADMM start in and its last iterate
+  // out, and the results.
+  const VertexCovariance* covariance;
+  AdmmState* state;
+  Eigen::Matrix3d* rotation;
+  int* iterations;
+  bool* capped;
+  double *primal, *dual;
+  bool absolute;  // p's eps_abs and rho_max as they are, not scaled per vertex (the evaluator)
 };
 
 // ADMM for the chunk's vertices, `width` at a time, one per lane of L. A lane whose vertex stops
@@ -96,7 +104,6 @@ struct Chunk {
 template <class L>
 [[gnu::always_inline]] inline void fit_chunk(const Chunk& chunk) {
   constexpr int width = width_of<L>;
-  LocalStepBuffers& out = chunk.buffers;
   const LocalStepData& data = chunk.data;
   Mat3<L> S_pre{};
   Vec3<L> normal{};
@@ -110,7 +117,7 @@ template <class L>
   auto load = [&](int k) {
     const int i = next < chunk.last ? next++ : -1;
     vertex[k] = i;
-    const AdmmState st = i >= 0 ? out.admm[i] : AdmmState{{0, 0, 0}, {0, 0, 0}, 1.0};
+    const AdmmState st = i >= 0 ? chunk.state[i - chunk.first] : AdmmState{{0, 0, 0}, {0, 0, 0}, 1.0};
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 3; ++c) {
         S_pre.e[r][c][k] = i >= 0 ? chunk.covariance[i - chunk.first].S(r, c) : 0.0;
@@ -123,17 +130,18 @@ template <class L>
     }
     state.rho[k] = st.rho;
     style_weight[k] = i >= 0 ? data.style_weight(i) : 0.0;
-    eps_abs[k] = chunk.p.eps_abs * (i >= 0 ? data.admm_scale_of(i) : 1.0);
-    rho_max[k] = chunk.p.rho_growth * chunk.p.rho0 * (i >= 0 ? data.admm_scale_of(i) : 1.0);
+    const double scale = i >= 0 && !chunk.absolute ? data.admm_scale_of(i) : 1.0;
+    eps_abs[k] = chunk.p.eps_abs * scale;
+    rho_max[k] = chunk.p.rho_growth * chunk.p.rho0 * scale;
     result.iterations[k] = result.primal[k] = result.dual[k] = 0.0;
     if (i >= 0 && !data.vertex_axes.empty())  // each lane its own vertex's axes
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) style.axes.e[r][c][k] = data.vertex_axes[i](r, c);
   };
   auto store = [&](int k, bool converged) {
-    const int i = vertex[k];
-    AdmmState& st = out.admm[i];
-    Eigen::Matrix3d& R = out.rotations[i];
+    const int i = vertex[k] - chunk.first;
+    AdmmState& st = chunk.state[i];
+    Eigen::Matrix3d& R = chunk.rotation[i];
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 3; ++c) {
         R(r, c) = result.R.e[r][c][k];
@@ -143,10 +151,10 @@ template <class L>
       st.u(r) = state.u.e[r][k];
     }
     st.rho = state.rho[k];
-    out.iterations(i) = static_cast<int>(result.iterations[k]);
-    out.capped(i) = !converged;
-    out.primal(i) = result.primal[k];
-    out.dual(i) = result.dual[k];
+    chunk.iterations[i] = static_cast<int>(result.iterations[k]);
+    chunk.capped[i] = !converged;
+    chunk.primal[i] = result.primal[k];
+    chunk.dual[i] = result.dual[k];
   };
   for (int k = 0; k < width; ++k) load(k);
   const double cap = chunk.p.max_iterations;
@@ -194,7 +202,18 @@ LocalStepSums local_step(const LocalStepData& data, const Vertices& U, const Adm
     const int first = c * chunk_size, last = std::min(n, first + chunk_size);
     VertexCovariance covariance[chunk_size];
     for (int i = first; i < last; ++i) covariance[i - first] = gather_covariance(data.edges, i, U);
-    const Chunk chunk{data, p, buffers, first, last, covariance};
+    const Chunk chunk{data,
+                      p,
+                      first,
+                      last,
+                      covariance,
+                      buffers.admm.data() + first,
+                      buffers.rotations.data() + first,
+                      buffers.iterations.data() + first,
+                      buffers.capped.data() + first,
+                      buffers.primal.data() + first,
+                      buffers.dual.data() + first,
+                      false};
     if (wide)
       fit_chunk_avx2(chunk);
     else
@@ -206,6 +225,46 @@ LocalStepSums local_step(const LocalStepData& data, const Vertices& U, const Adm
     }
   }
   return summarise(buffers);
+}
+
+void evaluation_fit(const LocalStepData& data, const Vertices& U, const AdmmParameters& p,
+                    const std::vector<AdmmState>& start, Eigen::VectorXd& arap, Eigen::VectorXd& style_term) {
+  const int n = static_cast<int>(data.normals.rows());
+  arap.resize(n);
+  style_term.resize(n);
+  const bool wide = use_avx2(LaneWidth::automatic);
+  const int chunks = (n + chunk_size - 1) / chunk_size;
+#pragma omp parallel for schedule(dynamic, 2)
+  for (int c = 0; c < chunks; ++c) {
+    const int first = c * chunk_size, last = std::min(n, first + chunk_size);
+    VertexCovariance covariance[chunk_size];
+    AdmmState state[chunk_size];
+    Eigen::Matrix3d rotation[chunk_size];
+    int iterations[chunk_size];
+    bool capped[chunk_size];
+    double primal[chunk_size], dual[chunk_size];
+    for (int i = first; i < last; ++i) {
+      covariance[i - first] = gather_covariance(data.edges, i, U);
+      if (!start.empty()) {
+        state[i - first] = start[i];
+        continue;
+      }
+      // From the pure-ARAP rotation: z = A^T R0 n.
+      Eigen::Matrix3d basis = Eigen::Matrix3d::Identity();
+      const Eigen::Matrix3d R0 = svd3::closest_rotation(covariance[i - first].S, basis);
+      state[i - first] = {data.axes(i).transpose() * (R0 * data.normals.row(i).transpose()),
+                          Eigen::Vector3d::Zero(), p.rho0, basis};
+    }
+    const Chunk chunk{data, p, first, last, covariance, state, rotation, iterations, capped, primal, dual, true};
+    if (wide)
+      fit_chunk_avx2(chunk);
+    else
+      fit_chunk_sse2(chunk);
+    for (int i = first; i < last; ++i) {
+      arap(i) = arap_vertex_energy(covariance[i - first], rotation[i - first]);
+      style_term(i) = style_energy(data, i, rotation[i - first]);
+    }
+  }
 }
 
 LocalStepSums summarise(const LocalStepBuffers& buffers) {

@@ -76,6 +76,13 @@ enum class LaneWidth { automatic, two };
 LocalStepSums local_step(const LocalStepData& data, const Vertices& U, const AdmmParameters& p,
                          LocalStepBuffers& buffers, LaneWidth lanes = LaneWidth::automatic);
 
+// The energy evaluation's fit: every vertex's ADMM at positions U with p's constants as they are
+// (not scaled per vertex), from start[i] where given, else from the rotation closest to S_pre,
+// by the local step's kernel; each vertex's ARAP and style terms at its rotation. The same bits
+// as the one-vertex fit_rotation_admm would give.
+void evaluation_fit(const LocalStepData& data, const Vertices& U, const AdmmParameters& p,
+                    const std::vector<AdmmState>& start, Eigen::VectorXd& arap, Eigen::VectorXd& style_term);
+
 // The sums of the last step, in vertex order so that they do not depend on the thread count.
 LocalStepSums summarise(const LocalStepBuffers& buffers);
 
