@@ -8,6 +8,7 @@
 #include <queue>
 
 #include "cubist/error.h"
+#include "util/sorted_buckets.h"
 #include "util/svd3.h"
 
 namespace cubist {
@@ -20,23 +21,23 @@ struct Adjacency {
 };
 
 Adjacency vertex_adjacency(int vertex_count, const Faces& F) {
-  std::vector<std::pair<int, int>> edges;
-  edges.reserve(static_cast<size_t>(F.rows()) * 6);
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int a = F(f, k), b = F(f, (k + 1) % 3);
-      if (a == b) continue;
-      edges.emplace_back(a, b);
-      edges.emplace_back(b, a);
-    }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  const SortedBuckets<int> ends = sorted_buckets<int>(vertex_count, [&](auto add) {
+    for (Eigen::Index f = 0; f < F.rows(); ++f)
+      for (int k = 0; k < 3; ++k) {
+        const int a = F(f, k), b = F(f, (k + 1) % 3);
+        if (a == b) continue;
+        add(a, b);
+        add(b, a);
+      }
+  });
   Adjacency adjacency;
   adjacency.offsets.assign(vertex_count + 1, 0);
-  for (const auto& [a, b] : edges) ++adjacency.offsets[a + 1];
-  for (int v = 0; v < vertex_count; ++v) adjacency.offsets[v + 1] += adjacency.offsets[v];
-  adjacency.neighbours.resize(edges.size());
-  for (size_t e = 0; e < edges.size(); ++e) adjacency.neighbours[e] = edges[e].second;
+  adjacency.neighbours.reserve(ends.values.size() / 2);  // an inner edge comes from both faces
+  for (int v = 0; v < vertex_count; ++v) {
+    for (std::size_t e = ends.offsets[v]; e < ends.offsets[v + 1]; ++e)
+      if (e == ends.offsets[v] || ends.values[e] != ends.values[e - 1]) adjacency.neighbours.push_back(ends.values[e]);
+    adjacency.offsets[v + 1] = static_cast<int>(adjacency.neighbours.size());
+  }
   return adjacency;
 }
 

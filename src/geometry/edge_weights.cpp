@@ -6,6 +6,8 @@
 #include <tuple>
 #include <vector>
 
+#include "util/sorted_buckets.h"
+
 namespace cubist {
 
 namespace {
@@ -157,14 +159,20 @@ IntrinsicTriangulation intrinsic_delaunay(const Vertices& V, const Faces& F) {
 namespace {
 // Per face and corner, the undirected edge opposite it: sorted so that equal edges are adjacent.
 std::vector<std::tuple<int, int, int>> corner_edges(const Faces& F) {
+  const int vertex_count = F.rows() > 0 ? F.maxCoeff() + 1 : 0;
+  // (max, 3 f + k) under min: sorted by buckets, in the order of sorting the triples whole.
+  const SortedBuckets<std::pair<int, int>> by_low = sorted_buckets<std::pair<int, int>>(vertex_count, [&](auto add) {
+    for (Eigen::Index f = 0; f < F.rows(); ++f)
+      for (int k = 0; k < 3; ++k) {
+        const int a = F(f, (k + 1) % 3), b = F(f, (k + 2) % 3);
+        add(std::min(a, b), std::pair<int, int>(std::max(a, b), static_cast<int>(3 * f + k)));
+      }
+  });
   std::vector<std::tuple<int, int, int>> edges;  // (min, max, 3 f + k)
-  edges.reserve(static_cast<size_t>(F.rows()) * 3);
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int a = F(f, (k + 1) % 3), b = F(f, (k + 2) % 3);
-      edges.emplace_back(std::min(a, b), std::max(a, b), static_cast<int>(3 * f + k));
-    }
-  std::sort(edges.begin(), edges.end());
+  edges.reserve(by_low.values.size());
+  for (int v = 0; v < vertex_count; ++v)
+    for (std::size_t e = by_low.offsets[v]; e < by_low.offsets[v + 1]; ++e)
+      edges.emplace_back(v, by_low.values[e].first, by_low.values[e].second);
   return edges;
 }
 

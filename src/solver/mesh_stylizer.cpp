@@ -9,6 +9,7 @@
 #include "cubist/energy.h"
 #include "cubist/error.h"
 #include "cubist/subdivide.h"
+#include "util/sorted_buckets.h"
 #include "util/thread_scope.h"
 
 namespace cubist {
@@ -21,23 +22,25 @@ std::string format(const char* pattern, auto... values) {
   return buffer;
 }
 
-// Edges with more than two faces: the faces' edges as (low, high) pairs, sorted, counted in runs.
+// Edges with more than two faces: each face edge's high end under its low end, sorted, counted
+// in runs.
 int non_manifold_edges(const Faces& F) {
-  std::vector<std::pair<int, int>> edges;
-  edges.reserve(static_cast<size_t>(F.rows()) * 3);
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int a = F(f, k), b = F(f, (k + 1) % 3);
-      edges.emplace_back(std::min(a, b), std::max(a, b));
-    }
-  std::sort(edges.begin(), edges.end());
+  const int vertex_count = F.rows() > 0 ? F.maxCoeff() + 1 : 0;
+  const SortedBuckets<int> high = sorted_buckets<int>(vertex_count, [&](auto add) {
+    for (Eigen::Index f = 0; f < F.rows(); ++f)
+      for (int k = 0; k < 3; ++k) {
+        const int a = F(f, k), b = F(f, (k + 1) % 3);
+        add(std::min(a, b), std::max(a, b));
+      }
+  });
   int count = 0;
-  for (size_t i = 0; i < edges.size();) {
-    size_t j = i + 1;
-    while (j < edges.size() && edges[j] == edges[i]) ++j;
-    count += j - i > 2;
-    i = j;
-  }
+  for (int v = 0; v < vertex_count; ++v)
+    for (std::size_t i = high.offsets[v]; i < high.offsets[v + 1];) {
+      std::size_t j = i + 1;
+      while (j < high.offsets[v + 1] && high.values[j] == high.values[i]) ++j;
+      count += j - i > 2;
+      i = j;
+    }
   return count;
 }
 
