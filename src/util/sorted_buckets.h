@@ -7,6 +7,8 @@
 #include <cstddef>
 #include <vector>
 
+#include "cubist/error.h"
+
 namespace cubist {
 
 template <class Value>
@@ -22,7 +24,10 @@ template <class Value, class Pairs>
 SortedBuckets<Value> sorted_buckets(int key_count, Pairs&& pairs) {
   SortedBuckets<Value> out;
   out.offsets.assign(static_cast<std::size_t>(key_count) + 1, 0);
-  pairs([&](int key, const Value&) { ++out.offsets[static_cast<std::size_t>(key) + 1]; });
+  pairs([&](int key, const Value&) {
+    check(key >= 0 && key < key_count, "sorted_buckets: a key out of range");
+    ++out.offsets[static_cast<std::size_t>(key) + 1];
+  });
   for (int k = 0; k < key_count; ++k) out.offsets[k + 1] += out.offsets[k];
   out.values.resize(out.offsets.back());
   std::vector<std::size_t> next(out.offsets.begin(), out.offsets.end() - 1);
