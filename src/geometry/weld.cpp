@@ -1,6 +1,7 @@
 #include "cubist/weld.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstdint>
 #include <numeric>
@@ -83,7 +84,7 @@ private:
 };
 
 // The welded vertex of each input vertex: the first earlier welded vertex within `tolerance`
-// (its first copy's position), found among the grid cells of side `tolerance` around it.
+// (its first copy's position), found among the grid cells around it.
 std::vector<int> weld_map(const Vertices& V, double tolerance, const Eigen::RowVector3d& lowest,
                           std::vector<int>& first_copy) {
   const Eigen::Index n = V.rows();
@@ -115,9 +116,14 @@ std::vector<int> weld_map(const Vertices& V, double tolerance, const Eigen::RowV
     }
     return of_input;
   }
+  // Cells of twice the tolerance: the ball around a vertex reaches at most two cells along each
+  // axis, eight in all (with cells of the tolerance it reached 27, and the lookups were most of
+  // the weld's time). The bounds have a margin against rounding in the coordinates' own scale.
+  const double side = 2.0 * tolerance;
   CellLists cells(n);
   for (Eigen::Index v = 0; v < n; ++v) {
-    const Eigen::Array3d scaled = ((V.row(v) - lowest) / tolerance).array().floor().transpose();
+    const Eigen::Array3d at = (V.row(v) - lowest).transpose().array();
+    const Eigen::Array3d scaled = (at / side).floor();
     if (!(scaled.abs() < 1 << 30).all()) {  // far outside the used box (a stray vertex): alone
       of_input[v] = static_cast<int>(first_copy.size());
       first_copy.push_back(static_cast<int>(v));
@@ -125,12 +131,15 @@ std::vector<int> weld_map(const Vertices& V, double tolerance, const Eigen::RowV
       continue;
     }
     const Eigen::Array3i cell = scaled.cast<int>();
-    int found = -1;
-    for (int dx = -1; dx <= 1 && found < 0; ++dx)
-      for (int dy = -1; dy <= 1 && found < 0; ++dy)
-        for (int dz = -1; dz <= 1 && found < 0; ++dz)
-          for (int w = cells.last(cell + Eigen::Array3i(dx, dy, dz)); w >= 0; w = cells.earlier(w))
-            if ((V.row(first_copy[w]) - V.row(v)).norm() <= tolerance && (found < 0 || w < found)) found = w;
+    const Eigen::Array3d reach = tolerance * (1.0 + 1e-9) + 8.0 * DBL_EPSILON * (at.abs() + tolerance);
+    const Eigen::Array3i low = ((at - reach) / side).floor().cast<int>().max(cell - 1);
+    const Eigen::Array3i high = ((at + reach) / side).floor().cast<int>().min(cell + 1);
+    int found = -1;  // the earliest welded vertex within the tolerance
+    for (int x = low(0); x <= high(0); ++x)
+      for (int y = low(1); y <= high(1); ++y)
+        for (int z = low(2); z <= high(2); ++z)
+          for (int w = cells.last(Eigen::Array3i(x, y, z)); w >= 0; w = cells.earlier(w))
+            if ((found < 0 || w < found) && (V.row(first_copy[w]) - V.row(v)).norm() <= tolerance) found = w;
     if (found < 0) {
       found = static_cast<int>(first_copy.size());
       first_copy.push_back(static_cast<int>(v));
