@@ -119,6 +119,26 @@ TEST_CASE("an elimination order made before the pins are known: the same solutio
   CHECK_THROWS_AS(GlobalSolver(L, {0}, m.V.topRows(1), VertexOrder{0, 1, 2}), InternalError);
 }
 
+TEST_CASE("a solver given the Laplacian to consume frees its storage, not only its size") {
+  // Held through the factorisation, the Laplacian (84 MB at a million vertices) was part of the
+  // run's peak memory: an empty matrix assigned over it kept its capacity.
+  const TriangleMesh m = blob(3);
+  const FaceWeights C = cotangent_weights(m.V, m.F).cwiseMax(0.0);
+  Eigen::SparseMatrix<double> L = cotangent_laplacian(static_cast<int>(m.V.rows()), m.F, C);
+  const Eigen::SparseMatrix<double> kept = L;
+  REQUIRE(L.data().allocatedSize() > 0);
+  GlobalSolver consuming(std::move(L), {0}, m.V.topRows(1));
+  CHECK(L.nonZeros() == 0);
+  CHECK(L.data().allocatedSize() == 0);
+  // And it solves the same system as a solver that copies it.
+  GlobalSolver copying(kept, {0}, m.V.topRows(1));
+  const Vertices b = kept * m.V;
+  Vertices U1 = m.V, U2 = m.V;
+  consuming.solve(b, U1, m.V);
+  copying.solve(b, U2, m.V);
+  CHECK(U1 == U2);
+}
+
 TEST_CASE(
     "any thread count (1, 2, 3, 8 and 16, oversubscribed here) makes the same factor and solution, bit for "
     "bit") {

@@ -18,6 +18,11 @@ namespace cubist {
 
 namespace {
 
+// Frees a sparse matrix's storage now. Assigning an empty matrix does not: Eigen 3.4 copies it in
+// (it has no move assignment) and keeps the old capacity, so at a million vertices L and L_ff,
+// 84 MB each, stayed allocated through the factorisation, whose peak they were meant to leave.
+void release(Eigen::SparseMatrix<double>& matrix) { Eigen::SparseMatrix<double>().swap(matrix); }
+
 int find_root(std::vector<int>& parent, int x) {
   while (parent[x] != x) x = parent[x] = parent[parent[x]];
   return x;
@@ -193,14 +198,14 @@ void GlobalSolver::build(const Eigen::SparseMatrix<double>& L, Eigen::SparseMatr
         L_fp_.insertBack(row, static_cast<Eigen::Index>(k)) = it.value();
   }
   L_fp_.finalize();
-  if (consumed) *consumed = Eigen::SparseMatrix<double>();  // L is in L_ff and L_fp now
+  if (consumed) release(*consumed);  // L is in L_ff and L_fp now
   permutation_ = order.empty() ? fill_reducing_ordering(L_ff) : restricted_ordering(order);
   Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P;
   P.indices() = permutation_;
   // Its upper triangle only: the factorisation reads no other.
   Eigen::SparseMatrix<double> ordered(nf, nf);
   ordered.selfadjointView<Eigen::Upper>() = L_ff.selfadjointView<Eigen::Lower>().twistedBy(P);
-  L_ff = Eigen::SparseMatrix<double>();  // not held through the factorisation, its peak
+  release(L_ff);  // not held through the factorisation, its peak
   ordered.makeCompressed();
   factor_ = SupernodalFactor(std::move(ordered));  // freed as soon as it is read
   y_.resize(nf, 3);
