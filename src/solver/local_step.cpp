@@ -188,6 +188,21 @@ bool use_avx2(LaneWidth lanes) {
   return available;
 }
 
+// One chunk's rotations by the kernel of the lane width chosen, then each vertex's ARAP and
+// style terms at its rotation (arap[i], style_term[i] by vertex index): what the local step and
+// the energy evaluation do per chunk.
+void fit_chunk_and_terms(const Chunk& chunk, bool wide, double* arap, double* style_term) {
+  if (wide)
+    fit_chunk_avx2(chunk);
+  else
+    fit_chunk_sse2(chunk);
+  for (int i = chunk.first; i < chunk.last; ++i) {
+    const Eigen::Matrix3d& R = chunk.rotation[i - chunk.first];
+    arap[i] = arap_vertex_energy(chunk.covariance[i - chunk.first], R);
+    style_term[i] = style_energy(chunk.data, i, R);
+  }
+}
+
 }  // namespace
 
 LocalStepSums local_step(const LocalStepData& data, const Vertices& U, const AdmmParameters& p,
@@ -214,15 +229,7 @@ LocalStepSums local_step(const LocalStepData& data, const Vertices& U, const Adm
                       buffers.primal.data() + first,
                       buffers.dual.data() + first,
                       false};
-    if (wide)
-      fit_chunk_avx2(chunk);
-    else
-      fit_chunk_sse2(chunk);
-    for (int i = first; i < last; ++i) {
-      const Eigen::Matrix3d& R = buffers.rotations[i];
-      buffers.arap(i) = arap_vertex_energy(covariance[i - first], R);
-      buffers.style_term(i) = style_energy(data, i, R);
-    }
+    fit_chunk_and_terms(chunk, wide, buffers.arap.data(), buffers.style_term.data());
   }
   return summarise(buffers);
 }
@@ -256,14 +263,7 @@ void evaluation_fit(const LocalStepData& data, const Vertices& U, const AdmmPara
                           Eigen::Vector3d::Zero(), p.rho0, basis};
     }
     const Chunk chunk{data, p, first, last, covariance, state, rotation, iterations, capped, primal, dual, true};
-    if (wide)
-      fit_chunk_avx2(chunk);
-    else
-      fit_chunk_sse2(chunk);
-    for (int i = first; i < last; ++i) {
-      arap(i) = arap_vertex_energy(covariance[i - first], rotation[i - first]);
-      style_term(i) = style_energy(data, i, rotation[i - first]);
-    }
+    fit_chunk_and_terms(chunk, wide, arap.data(), style_term.data());
   }
 }
 
