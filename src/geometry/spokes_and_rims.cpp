@@ -59,11 +59,11 @@ void fill_per_vertex(int vertex_count, std::vector<int>& offsets, std::vector<Te
 }
 }  // namespace
 
-SpokesAndRims spokes_and_rims(const Vertices& V, const Faces& F, const Eigen::SparseMatrix<double>& L) {
+SpokesAndRims spokes_and_rims(Vertices V, const Faces& F, const Eigen::SparseMatrix<double>& L) {
   const int n = static_cast<int>(V.rows());
   const IncidentFaces inc = incident_faces(n, F);
   SpokesAndRims sr;
-  sr.rest = V;
+  sr.rest = std::move(V);
   fill_per_vertex(n, sr.offsets, sr.terms, [&](int i, std::vector<EdgeTerm>& out) {
     thread_local std::vector<std::pair<int, int>> edges;
     edges.clear();

@@ -30,8 +30,8 @@ struct SpokesAndRims {
   Vertices rest;  // the rest positions the terms' edges join
 };
 
-// L is the cotangent Laplacian of (V, F), which supplies w_ab = -L(a, b).
-SpokesAndRims spokes_and_rims(const Vertices& V, const Faces& F, const Eigen::SparseMatrix<double>& L);
+// L is the cotangent Laplacian of (V, F), which supplies w_ab = -L(a, b). V becomes `rest`.
+SpokesAndRims spokes_and_rims(Vertices V, const Faces& F, const Eigen::SparseMatrix<double>& L);
 
 // The spokes-and-rims right-hand side as a gather over vertex rotations. DESIGN.md writes it per
 // face: b_v = sum over faces f at v of Rbar_f g_vf, with Rbar_f the mean of the rotations of f's

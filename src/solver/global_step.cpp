@@ -198,6 +198,11 @@ void GlobalSolver::build(const Eigen::SparseMatrix<double>& L, Eigen::SparseMatr
         L_fp_.insertBack(row, static_cast<Eigen::Index>(k)) = it.value();
   }
   L_fp_.finalize();
+  std::vector<bool> next_to_pin(static_cast<size_t>(nf), false);
+  for (int k = 0; k < L_fp_.outerSize(); ++k)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(L_fp_, k); it; ++it) next_to_pin[it.row()] = true;
+  for (int k = 0; k < nf; ++k)
+    if (next_to_pin[k]) pinned_rhs_rows_.push_back(k);
   if (consumed) release(*consumed);  // L is in L_ff and L_fp now
   permutation_ = order.empty() ? fill_reducing_ordering(L_ff) : restricted_ordering(order);
   Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P;
@@ -219,7 +224,8 @@ void GlobalSolver::build(const Eigen::SparseMatrix<double>& L, Eigen::SparseMatr
 void GlobalSolver::set_targets(const Vertices& targets) {
   check(targets.rows() == static_cast<Eigen::Index>(pinned_.size()), "one target per pin");
   targets_ = targets;
-  pinned_rhs_ = L_fp_ * targets_;
+  const Vertices pull = L_fp_ * targets_;
+  pinned_rhs_ = pull(pinned_rhs_rows_, Eigen::all);
 }
 
 GlobalSolver::Movement GlobalSolver::solve(const Vertices& b, Vertices& U, const Vertices& rest) {
@@ -231,7 +237,9 @@ GlobalSolver::Movement GlobalSolver::solve(const Vertices& b, Vertices& U, const
   const Eigen::VectorXi& P = permutation_;
   const int threads = parallel_ ? threads_ : 1;
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
-  for (int k = 0; k < nf; ++k) y_.row(P(k)) = b.row(free_[k]) - pinned_rhs_.row(k);
+  for (int k = 0; k < nf; ++k) y_.row(P(k)) = b.row(free_[k]);
+  for (size_t r = 0; r < pinned_rhs_rows_.size(); ++r)
+    y_.row(P(pinned_rhs_rows_[r])) -= pinned_rhs_.row(static_cast<Eigen::Index>(r));
   factor_.solve(y_.data(), threads);
   // One pass writes U and measures the step, so no copy of the old U is needed.
   double change = 0.0, displacement = 0.0;

@@ -6,6 +6,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include <omp.h>
 
@@ -43,7 +44,7 @@ StylizerEngine::StylizerEngine(const Vertices& V, const Faces& F, const StylizeO
   referenced_ = referenced_vertices(static_cast<int>(V.rows()), F);
   for (Eigen::Index i = 0; i < V.rows(); ++i)
     if (!referenced_(i)) unreferenced_input_.emplace_back(static_cast<int>(i), V.row(i));
-  V_ = frame_.to_normalised(V);
+  data_.edges.rest = frame_.to_normalised(V);  // V_
   // Without one triangle of area there is no normal, no weight and no energy: nothing to solve
   // (the run said "cubeness 0 -> 0" and wrote the mesh unchanged).
   bool any_area = false;
@@ -74,7 +75,7 @@ StylizerEngine::StylizerEngine(const Vertices& V, const Faces& F, const StylizeO
     vertex_order_ = std::async(std::launch::async, vertex_order_task(L_)).share();
   // The edge sets and the right-hand side on the weights' triangles; normals and areas, which
   // belong to the surface, on the mesh's own.
-  data_.edges = spokes_and_rims(V_, Fw, L_);
+  data_.edges = spokes_and_rims(std::move(data_.edges.rest), Fw, L_);  // V_ moves in and back
   data_.normals = area_weighted_vertex_normals(V_, F_);
   areas_ = barycentric_areas(V_, F_);
   data_.style_weight = options_.lambda * areas_;

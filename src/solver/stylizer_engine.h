@@ -99,7 +99,7 @@ private:
   void restart_acceleration();
 
   StylizeOptions options_;
-  Vertices V_, U_, b_;
+  Vertices U_, b_;
   // The input positions of the vertices no face uses, written back as they came (not a copy of
   // every position: at a million vertices that is 24 MB).
   std::vector<std::pair<int, Eigen::RowVector3d>> unreferenced_input_;
@@ -124,6 +124,9 @@ private:
   Vertices user_targets_;  // input frame
   Eigen::VectorXd areas_;
   LocalStepData data_;
+  // The rest positions in the normalised frame, held once: by the local step's edge sets, which
+  // read them (a copy of its own was 24 MB at a million vertices).
+  const Vertices& V_ = data_.edges.rest;
   RhsGather rhs_;
   // The factorised Laplacian, built when first needed: where coarse levels run first, on a
   // thread of its own while they iterate (a factorisation is one thread's work, and at a million
