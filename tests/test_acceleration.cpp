@@ -61,8 +61,8 @@ TEST_CASE("Anderson acceleration solves a linear fixed point in a few steps") {
   Eigen::Vector3d x = Eigen::Vector3d::Zero();
   int steps = 0;
   for (; steps < 50 && (x - fixed).norm() > 1e-9; ++steps) {
-    const Eigen::Vector3d g = d.cwiseProduct(x) + c;
-    anderson.extrapolate(g.data(), x.data());
+    Eigen::Map<Eigen::Vector3d>(anderson.plain_target()) = d.cwiseProduct(x) + c;
+    anderson.extrapolate(x.data());
   }
   CHECK(steps < 10);
   anderson.reset();

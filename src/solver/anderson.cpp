@@ -65,9 +65,10 @@ void least_squares_coefficients(const Eigen::MatrixXd& gram, const Eigen::Vector
 
 }  // namespace
 
-void AndersonAcceleration::extrapolate(const double* g, double* x) {
+void AndersonAcceleration::extrapolate(double* x) {
   const Eigen::Index blocks = static_cast<Eigen::Index>((n_ + block - 1) / block);
   if (!started_) {  // nothing to combine yet: the plain step
+    const double* g = plain_target();
     started_ = true;
     for (Eigen::Index i = 0; i < n_; ++i) {
       f_previous_(i) = g[i] - x[i];
@@ -89,11 +90,13 @@ void AndersonAcceleration::extrapolate(const double* g, double* x) {
     double* partial = partial_.data() + k * 2 * max_history;
     for (int i = 0; i < 2 * s; ++i) partial[i] = 0.0;
     for (Eigen::Index r = first; r < last; ++r) {
-      const double f = g[r] - x[r];
+      const double g = dG_(r, j);  // G(x_k), written there by the caller (plain_target)
+      const double f = g - x[r];
       const double df = f - f_previous_(r);
       dF_(r, j) = df;
-      dG_(r, j) = g[r] - g_previous_(r);
-      f_previous_(r) = f;  // read above, no longer needed: the residual kept for the next call
+      dG_(r, j) = g - g_previous_(r);
+      g_previous_(r) = g;  // read above, no longer needed: g kept for the next call
+      f_previous_(r) = f;  // likewise the residual
       for (int i = 0; i < s; ++i) {
         const double column = i == j ? df : dF_(r, i);
         partial[i] += column * df;     // gram(i, j)
@@ -117,10 +120,9 @@ void AndersonAcceleration::extrapolate(const double* g, double* x) {
   for (Eigen::Index k = 0; k < blocks; ++k) {
     const Eigen::Index first = k * block, last = std::min(n_, first + block);
     for (Eigen::Index r = first; r < last; ++r) {
-      double next = g[r];
+      double next = g_previous_(r);  // g
       for (int i = 0; i < s; ++i) next -= gamma[i] * dG_(r, i);
       x[r] = next;
-      g_previous_(r) = g[r];
     }
   }
 }

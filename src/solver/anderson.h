@@ -16,9 +16,13 @@ public:
   // `history`: m >= 1 past differences kept; `dimension`: the length of x.
   AndersonAcceleration(int history, Eigen::Index dimension);
 
-  // Takes x_k (in `x`) and g = G(x_k); writes the next iterate into `x`. The first call after
-  // construction or reset() returns g itself. Allocates nothing.
-  void extrapolate(const double* g, double* x);
+  // Where the caller writes g = G(x_k) before extrapolate(): `dimension` values inside the
+  // history, in the column the next call replaces, so that neither G(x_k) nor x_k needs an array
+  // of its own (at a million vertices each is 24 MB).
+  double* plain_target() { return dG_.col(started_ ? (newest_ + 1) % m_ : 0).data(); }
+  // Takes x_k (in `x`) and g = G(x_k) (at plain_target()); writes the next iterate into `x`.
+  // The first call after construction or reset() returns g itself. Allocates nothing.
+  void extrapolate(double* x);
 
   // Forgets the history: the next call returns g. For when G changes (a new lambda, new pins) or
   // an accelerated iterate was rejected.

@@ -228,7 +228,8 @@ void GlobalSolver::set_targets(const Vertices& targets) {
   pinned_rhs_ = pull(pinned_rhs_rows_, Eigen::all);
 }
 
-GlobalSolver::Movement GlobalSolver::solve(const Vertices& b, Vertices& U, const Vertices& rest) {
+GlobalSolver::Movement GlobalSolver::solve(const Vertices& b, const Vertices& from, Eigen::Ref<Vertices> to,
+                                           const Vertices& rest) {
   const int nf = static_cast<int>(free_.size());
   // x = P^T L^-T D^-1 L^-1 P (b_f - L_fp U_p): one pass over the factor serves all three
   // coordinates (Eigen's solve() would make a pass per coordinate and allocate temporaries).
@@ -241,12 +242,12 @@ GlobalSolver::Movement GlobalSolver::solve(const Vertices& b, Vertices& U, const
   for (size_t r = 0; r < pinned_rhs_rows_.size(); ++r)
     y_.row(P(pinned_rhs_rows_[r])) -= pinned_rhs_.row(static_cast<Eigen::Index>(r));
   factor_.solve(y_.data(), threads);
-  // One pass writes U and measures the step, so no copy of the old U is needed.
+  // One pass writes the new positions and measures the step, so that they may overwrite the old.
   double change = 0.0, displacement = 0.0;
   auto place = [&](int v, const Eigen::RowVector3d& position, double& most_change, double& most_displacement) {
-    most_change = std::max(most_change, (position - U.row(v)).cwiseAbs().maxCoeff());
+    most_change = std::max(most_change, (position - from.row(v)).cwiseAbs().maxCoeff());
     most_displacement = std::max(most_displacement, (position - rest.row(v)).cwiseAbs().maxCoeff());
-    U.row(v) = position;
+    to.row(v) = position;
   };
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1) reduction(max : change, displacement)
   for (int k = 0; k < nf; ++k) place(free_[k], y_.row(P(k)), change, displacement);

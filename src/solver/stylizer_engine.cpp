@@ -194,8 +194,10 @@ const IterationRecord& StylizerEngine::step() {
   previous_energy_ = record.energy;
 
   start = Clock::now();
-  if (anderson_) anderson_x_ = U_;  // x_k: the solve writes G(x_k) over U_
-  const GlobalSolver::Movement moved = solver().solve(b_, U_, V_);
+  // With Anderson, G(x_k) goes into its history and x_k stays in U_ for it.
+  const GlobalSolver::Movement moved =
+      anderson_ ? solver().solve(b_, U_, Eigen::Map<Vertices>(anderson_->plain_target(), U_.rows(), 3), V_)
+                : solver().solve(b_, U_, V_);
   record.global_ms = milliseconds_since(start);
 
   // Nothing has moved from rest beyond rounding (lambda 0, say): the rest shape is the answer.
@@ -217,19 +219,19 @@ const IterationRecord& StylizerEngine::step() {
   // A run that stops ends on the plain step G(x_k); one that goes on takes the extrapolation.
   if (anderson_ && stop_ == StopReason::running) {
     start = Clock::now();
-    anderson_->extrapolate(U_.data(), anderson_x_.data());  // x_k in, x_k+1 out
-    U_.swap(anderson_x_);
+    anderson_->extrapolate(U_.data());  // x_k in, x_k+1 out
     extrapolated_ = anderson_->columns() > 0;
     const double ms = milliseconds_since(start);
     record.global_ms += ms;
     elapsed_s_ += ms / 1e3;
   }
   // A level that stops lets Anderson's history go (2m + 2 copies of the positions: at 643k
-  // vertices 123 MB, resident while the result is written and measured). Should the caller step
-  // on, the first step makes it again, empty, as after any change of lambda, axes or pins.
-  if (stop_ != StopReason::running) {
+  // vertices 123 MB, resident while the result is written and measured), once G(x_k) is taken
+  // from it. Should the caller step on, the first step makes it again, empty, as after any
+  // change of lambda, axes or pins.
+  if (stop_ != StopReason::running && anderson_) {
+    U_ = Eigen::Map<const Vertices>(anderson_->plain_target(), U_.rows(), 3);
     anderson_.reset();
-    anderson_x_ = Vertices();
   }
   level_seconds_ += (record.local_ms + record.global_ms) / 1e3;
   history_.push_back(record);

@@ -140,7 +140,6 @@ private:
   void start_solver_build();
   std::unique_ptr<StepBackend> backend_;
   std::optional<AndersonAcceleration> anderson_;
-  Vertices anderson_x_;           // x_k while the global step writes G(x_k) into U_
   bool extrapolated_ = false;     // U_ came from Anderson, not yet checked against the energy
   double accepted_energy_ = 0.0;  // the energy of the last iterate kept
   std::vector<IterationRecord> history_;
