@@ -57,7 +57,7 @@ void StylizerEngine::build_coarse_levels(const BackendFactory& backend) {
 void StylizerEngine::take_coarse_solution() {
   const auto start = Clock::now();
   std::vector<LevelSummary> coarse_levels = coarse_->levels();
-  std::vector<Eigen::Matrix3d> R = prolong_rotations(coarse_link_, F_, coarse_->rotations());
+  const std::vector<Eigen::Matrix3d> coarse_rotations = coarse_->rotations();
   const std::vector<AdmmState> coarse_state = coarse_->backend_->warm_start();
   std::vector<double> coarse_scale(coarse_state.size());
   for (size_t c = 0; c < coarse_scale.size(); ++c)
@@ -66,7 +66,10 @@ void StylizerEngine::take_coarse_solution() {
   coarse_.reset();
   // Now, not once the solve below has waited for the factorisation: that runs on a thread of its
   // own, whose allocations come from another heap and cannot reuse what the coarse level left.
+  // And before the rotations are carried over, whose smoothing needs two per-vertex arrays of
+  // matrices and the fine mesh's adjacency (228 MB at a million vertices).
   return_free_memory();
+  std::vector<Eigen::Matrix3d> R = prolong_rotations(coarse_link_, F_, coarse_rotations);
   arap_rhs(rhs_, R, b_);
   U_ = V_;
   solver().solve(b_, U_, V_);  // waits for the factorisation where it still runs
