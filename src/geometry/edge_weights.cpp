@@ -76,28 +76,32 @@ struct Triangulation {
 
 Triangulation triangulation(const Vertices& V, const Faces& F) {
   Triangulation T{F, std::vector<int>(3 * F.rows(), -1), std::vector<double>(3 * F.rows())};
-  std::vector<std::tuple<int, int, int>> halves;  // (from, to, half-edge)
   for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int h = static_cast<int>(3 * f + k), a = F(f, k), b = F(f, (k + 1) % 3);
-      T.length[h] = (V.row(b) - V.row(a)).norm();
-      halves.emplace_back(a, b, h);
-    }
-  std::sort(halves.begin(), halves.end());
-  auto count = [&](int a, int b) {
-    const auto range = std::equal_range(
-        halves.begin(), halves.end(), std::make_tuple(a, b, -1), [](const auto& x, const auto& y) {
-          return std::tie(std::get<0>(x), std::get<1>(x)) < std::tie(std::get<0>(y), std::get<1>(y));
-        });
+    for (int k = 0; k < 3; ++k)
+      T.length[3 * f + k] = (V.row(F(f, (k + 1) % 3)) - V.row(F(f, k))).norm();
+  // The half-edges by the vertex they leave, each as (where it goes, half-edge).
+  using Half = std::pair<int, int>;
+  const SortedBuckets<Half> leaving = sorted_buckets<Half>(static_cast<int>(V.rows()), [&](auto add) {
+    for (Eigen::Index f = 0; f < F.rows(); ++f)
+      for (int k = 0; k < 3; ++k) add(F(f, k), Half{F(f, (k + 1) % 3), static_cast<int>(3 * f + k)});
+  });
+  // The half-edges a -> b: how many, and the first.
+  auto halves = [&](int a, int b) {
+    const auto first = leaving.values.begin() + static_cast<std::ptrdiff_t>(leaving.offsets[a]);
+    const auto last = leaving.values.begin() + static_cast<std::ptrdiff_t>(leaving.offsets[a + 1]);
+    const auto range = std::equal_range(first, last, Half{b, -1},
+                                        [](const Half& x, const Half& y) { return x.first < y.first; });
     return std::make_pair(range.second - range.first, range.first);
   };
-  for (const auto& [a, b, h] : halves) {
-    if (a == b) continue;
-    const auto [same, unused] = count(a, b);
-    const auto [opposite, found] = count(b, a);
-    // An edge of exactly two faces, consistently oriented: the only kind that can be flipped.
-    if (same == 1 && opposite == 1) T.twin[h] = std::get<2>(*found);
-  }
+  for (int a = 0; a < static_cast<int>(V.rows()); ++a)
+    for (std::size_t e = leaving.offsets[a]; e < leaving.offsets[a + 1]; ++e) {
+      const auto [b, h] = leaving.values[e];
+      if (a == b) continue;
+      const auto [same, unused] = halves(a, b);
+      const auto [opposite, found] = halves(b, a);
+      // An edge of exactly two faces, consistently oriented: the only kind that can be flipped.
+      if (same == 1 && opposite == 1) T.twin[h] = found->second;
+    }
   return T;
 }
 
