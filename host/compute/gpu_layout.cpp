@@ -45,12 +45,10 @@ std::vector<gpu::EdgeTerm> edge_terms(const SpokesAndRims& edges) {
 }
 
 std::vector<gpu::RotationTerm> rotation_terms(const RhsGather& rhs) {
-  std::vector<gpu::RotationTerm> out(rhs.terms.size());
-  for (size_t t = 0; t < out.size(); ++t) {
-    const RotationTerm& r = rhs.terms[t];
-    out[t] = {to_vec4(Eigen::Vector3d(r.rest[0], r.rest[1], r.rest[2])), static_cast<uint32_t>(r.vertex), 0,
-              0, 0};
-  }
+  std::vector<gpu::RotationTerm> out(rhs.vertex.size());
+  for (size_t t = 0; t < out.size(); ++t)
+    out[t] = {to_vec4(Eigen::Map<const Eigen::Vector3d>(rhs.rest[t].data())), static_cast<uint32_t>(rhs.vertex[t]),
+              0, 0, 0};
   return out;
 }
 

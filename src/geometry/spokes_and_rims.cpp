@@ -30,11 +30,13 @@ IncidentFaces incident_faces(int vertex_count, const Faces& F) {
   return inc;
 }
 
-// Per-vertex term lists in one array, vertex v's at [offsets[v], offsets[v+1]): `fill(v, out)`
-// appends vertex v's terms to `out`. Blocks of vertices are filled side by side, each into a
-// list of its own, and joined in vertex order, so the result is the same on any thread count.
-template <class Term, class Fill>
-void fill_per_vertex(int vertex_count, std::vector<int>& offsets, std::vector<Term>& terms, Fill&& fill) {
+// Per-vertex term lists, vertex v's at [offsets[v], offsets[v+1]): `fill(v, out)` appends vertex
+// v's terms to `out`. Blocks of vertices are filled side by side, each into a list of its own,
+// and joined in vertex order, so the result is the same on any thread count: `resize(total)`
+// sizes the caller's arrays, then `place(first, part)` stores a block's terms from index `first`
+// (the blocks side by side).
+template <class Term, class Fill, class Resize, class Place>
+void fill_per_vertex(int vertex_count, std::vector<int>& offsets, Fill&& fill, Resize&& resize, Place&& place) {
   constexpr int block = 512;
   const int blocks = (vertex_count + block - 1) / block;
   std::vector<std::vector<Term>> parts(static_cast<std::size_t>(blocks));
@@ -49,11 +51,11 @@ void fill_per_vertex(int vertex_count, std::vector<int>& offsets, std::vector<Te
     }
   }
   for (int v = 0; v < vertex_count; ++v) offsets[v + 1] += offsets[v];
-  terms.resize(static_cast<std::size_t>(offsets.back()));
+  resize(static_cast<std::size_t>(offsets.back()));
 #pragma omp parallel for schedule(static) if (blocks > 1)
   for (int b = 0; b < blocks; ++b) {
     std::vector<Term>& part = parts[static_cast<std::size_t>(b)];
-    std::copy(part.begin(), part.end(), terms.begin() + offsets[static_cast<std::size_t>(b) * block]);
+    place(static_cast<std::size_t>(offsets[static_cast<std::size_t>(b) * block]), part);
     std::vector<Term>().swap(part);
   }
 }
@@ -64,7 +66,11 @@ SpokesAndRims spokes_and_rims(Vertices V, const Faces& F, const Eigen::SparseMat
   const IncidentFaces inc = incident_faces(n, F);
   SpokesAndRims sr;
   sr.rest = std::move(V);
-  fill_per_vertex(n, sr.offsets, sr.terms, [&](int i, std::vector<EdgeTerm>& out) {
+  auto resize = [&](std::size_t total) { sr.terms.resize(total); };
+  auto place = [&](std::size_t first, const std::vector<EdgeTerm>& part) {
+    std::copy(part.begin(), part.end(), sr.terms.begin() + static_cast<std::ptrdiff_t>(first));
+  };
+  fill_per_vertex<EdgeTerm>(n, sr.offsets, [&](int i, std::vector<EdgeTerm>& out) {
     thread_local std::vector<std::pair<int, int>> edges;
     edges.clear();
     for (int slot = inc.offsets[i]; slot < inc.offsets[i + 1]; ++slot) {
@@ -85,7 +91,7 @@ SpokesAndRims spokes_and_rims(Vertices V, const Faces& F, const Eigen::SparseMat
       if (w == 0.0) continue;
       out.push_back(EdgeTerm{a, b, w});
     }
-  });
+  }, resize, place);
   return sr;
 }
 
@@ -93,7 +99,18 @@ RhsGather rhs_gather(const Vertices& V, const Faces& F, const FaceWeights& C) {
   const int n = static_cast<int>(V.rows());
   const IncidentFaces inc = incident_faces(n, F);
   RhsGather g;
-  fill_per_vertex(n, g.offsets, g.terms, [&](int v, std::vector<RotationTerm>& out) {
+  using Term = std::pair<int, std::array<double, 3>>;  // x, h_vx
+  auto resize = [&](std::size_t total) {
+    g.vertex.resize(total);
+    g.rest.resize(total);
+  };
+  auto place = [&](std::size_t first, const std::vector<Term>& part) {
+    for (std::size_t t = 0; t < part.size(); ++t) {
+      g.vertex[first + t] = part[t].first;
+      g.rest[first + t] = part[t].second;
+    }
+  };
+  fill_per_vertex<Term>(n, g.offsets, [&](int v, std::vector<Term>& out) {
     thread_local std::vector<std::pair<int, Eigen::Vector3d>> contributions;
     contributions.clear();
     for (int slot = inc.offsets[v]; slot < inc.offsets[v + 1]; ++slot) {
@@ -111,9 +128,9 @@ RhsGather rhs_gather(const Vertices& V, const Faces& F, const FaceWeights& C) {
       Eigen::Vector3d h = Eigen::Vector3d::Zero();
       const int x = contributions[c].first;
       for (; c < contributions.size() && contributions[c].first == x; ++c) h += contributions[c].second;
-      out.push_back(RotationTerm{x, {h.x(), h.y(), h.z()}});
+      out.push_back(Term{x, {h.x(), h.y(), h.z()}});
     }
-  });
+  }, resize, place);
   return g;
 }
 
@@ -124,10 +141,8 @@ void arap_rhs(const RhsGather& gather, const std::vector<Eigen::Matrix3d>& R, Ve
 #pragma omp parallel for schedule(dynamic, 4096) if (n > 20000)
   for (int v = 0; v < n; ++v) {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    for (int t = gather.offsets[v]; t < gather.offsets[v + 1]; ++t) {
-      const RotationTerm& term = gather.terms[t];
-      sum += R[term.vertex] * Eigen::Map<const Eigen::Vector3d>(term.rest);
-    }
+    for (int t = gather.offsets[v]; t < gather.offsets[v + 1]; ++t)
+      sum += R[gather.vertex[t]] * Eigen::Map<const Eigen::Vector3d>(gather.rest[t].data());
     b.row(v) = sum.transpose();
   }
 }

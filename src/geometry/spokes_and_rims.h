@@ -1,6 +1,7 @@
 // Flat per-vertex edge lists for the local step and the right-hand side of the global step.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include <Eigen/SparseCore>
@@ -39,13 +40,13 @@ SpokesAndRims spokes_and_rims(Vertices V, const Faces& F, const Eigen::SparseMat
 // that starts at v (out), c = C(f, opposite corner). Expanding Rbar_f gives the same sum as
 // b_v = sum over x of R_x h_vx with h_vx = sum over the faces f holding both v and x of g_vf / 3:
 // about 7 terms per vertex (v and its neighbours), and no per-face rotations to form and store.
-struct RotationTerm {
-  int vertex;      // x
-  double rest[3];  // h_vx
-};
+// Vertex v's terms are [offsets[v] .. offsets[v+1]), term t being x = vertex[t] with h_vx =
+// rest[t]. Two arrays: one of {int, double[3]} is padded to 32 bytes, an eighth of it unused
+// (28 MB at a million vertices).
 struct RhsGather {
   std::vector<int> offsets;
-  std::vector<RotationTerm> terms;
+  std::vector<int> vertex;
+  std::vector<std::array<double, 3>> rest;
 };
 RhsGather rhs_gather(const Vertices& V, const Faces& F, const FaceWeights& C);
 
