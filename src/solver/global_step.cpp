@@ -239,8 +239,10 @@ GlobalSolver::Movement GlobalSolver::solve(const Vertices& b, const Vertices& fr
   const int threads = parallel_ ? threads_ : 1;
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
   for (int k = 0; k < nf; ++k) y_.row(P(k)) = b.row(free_[k]);
-  for (size_t r = 0; r < pinned_rhs_rows_.size(); ++r)
-    y_.row(P(pinned_rhs_rows_[r])) -= pinned_rhs_.row(static_cast<Eigen::Index>(r));
+  // As many rows as the pins have free neighbours: a pin file can name most of the mesh.
+  const int pulled = static_cast<int>(pinned_rhs_rows_.size());
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1 && pulled > 4096)
+  for (int r = 0; r < pulled; ++r) y_.row(P(pinned_rhs_rows_[r])) -= pinned_rhs_.row(r);
   factor_.solve(y_.data(), threads);
   // One pass writes the new positions and measures the step, so that they may overwrite the old.
   double change = 0.0, displacement = 0.0;
