@@ -18,11 +18,6 @@ namespace cubist {
 
 namespace {
 
-// Frees a sparse matrix's storage now. Assigning an empty matrix does not: Eigen 3.4 copies it in
-// (it has no move assignment) and keeps the old capacity, so at a million vertices L and L_ff,
-// 84 MB each, stayed allocated through the factorisation, whose peak they were meant to leave.
-void release(Eigen::SparseMatrix<double>& matrix) { Eigen::SparseMatrix<double>().swap(matrix); }
-
 int find_root(std::vector<int>& parent, int x) {
   while (parent[x] != x) x = parent[x] = parent[parent[x]];
   return x;
@@ -190,19 +185,25 @@ void GlobalSolver::build(const Eigen::SparseMatrix<double>& L, Eigen::SparseMatr
       if (const int row = reduced[it.row()]; row >= 0) L_ff.insertBack(row, k) = it.value();
   }
   L_ff.finalize();
-  L_fp_.resize(nf, static_cast<int>(pinned_.size()));
+  // L_fp on its rows that are not empty, those of the free vertices next to a pin: row s is the
+  // reduced vertex pinned_rhs_rows_[s], in increasing order, so each column stays sorted.
+  std::vector<int> slot(static_cast<size_t>(nf), -1);
+  for (int v : pinned_)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(L, v); it; ++it)
+      if (const int row = reduced[it.row()]; row >= 0) slot[row] = 0;
+  for (int k = 0; k < nf; ++k)
+    if (slot[k] == 0) {
+      slot[k] = static_cast<int>(pinned_rhs_rows_.size());
+      pinned_rhs_rows_.push_back(k);
+    }
+  L_fp_.resize(static_cast<Eigen::Index>(pinned_rhs_rows_.size()), static_cast<Eigen::Index>(pinned_.size()));
   for (size_t k = 0; k < pinned_.size(); ++k) {
     L_fp_.startVec(static_cast<Eigen::Index>(k));
     for (Eigen::SparseMatrix<double>::InnerIterator it(L, pinned_[k]); it; ++it)
       if (const int row = reduced[it.row()]; row >= 0)
-        L_fp_.insertBack(row, static_cast<Eigen::Index>(k)) = it.value();
+        L_fp_.insertBack(slot[row], static_cast<Eigen::Index>(k)) = it.value();
   }
   L_fp_.finalize();
-  std::vector<bool> next_to_pin(static_cast<size_t>(nf), false);
-  for (int k = 0; k < L_fp_.outerSize(); ++k)
-    for (Eigen::SparseMatrix<double>::InnerIterator it(L_fp_, k); it; ++it) next_to_pin[it.row()] = true;
-  for (int k = 0; k < nf; ++k)
-    if (next_to_pin[k]) pinned_rhs_rows_.push_back(k);
   if (consumed) release(*consumed);  // L is in L_ff and L_fp now
   permutation_ = order.empty() ? fill_reducing_ordering(L_ff) : restricted_ordering(order);
   Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P;
@@ -224,8 +225,7 @@ void GlobalSolver::build(const Eigen::SparseMatrix<double>& L, Eigen::SparseMatr
 void GlobalSolver::set_targets(const Vertices& targets) {
   check(targets.rows() == static_cast<Eigen::Index>(pinned_.size()), "one target per pin");
   targets_ = targets;
-  const Vertices pull = L_fp_ * targets_;
-  pinned_rhs_ = pull(pinned_rhs_rows_, Eigen::all);
+  pinned_rhs_ = L_fp_ * targets_;
 }
 
 GlobalSolver::Movement GlobalSolver::solve(const Vertices& b, const Vertices& from, Eigen::Ref<Vertices> to,

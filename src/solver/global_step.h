@@ -75,13 +75,12 @@ private:
   bool parallel_ = true;
   std::vector<int> pinned_;
   std::vector<int> free_;  // reduced index -> vertex
-  Eigen::SparseMatrix<double> L_fp_;
-  Vertices targets_;
-  // L_fp * targets where it is not zero: on the free vertices that share an edge with a pin
-  // (reduced indices, in order), one row each. Dense, #free by 3, it was 24 MB at a million
-  // vertices for the one pin of a closed mesh.
+  // L_fp and L_fp * targets on the free vertices that share an edge with a pin (reduced indices,
+  // in order), the rows where they are not zero: one row each. Dense, #free by 3, the product
+  // was 24 MB at a million vertices for the one pin of a closed mesh.
   std::vector<int> pinned_rhs_rows_;
-  Vertices pinned_rhs_;
+  Eigen::SparseMatrix<double> L_fp_;
+  Vertices targets_, pinned_rhs_;
   Eigen::VectorXi permutation_;    // reduced index -> row of the factor, as Eigen's P.indices()
   SupernodalFactor factor_;        // of P L_ff P^T
   Vertices y_;                     // permuted right-hand sides, then solutions

@@ -16,6 +16,7 @@
 
 #include "cubist/error.h"
 #include "solver/supernodal_factor.h"
+#include "util/free_memory.h"
 
 namespace cubist {
 
@@ -247,10 +248,7 @@ SupernodalFactor::SupernodalFactor(Eigen::SparseMatrix<double>&& matrix) {
   // A is read once more, by columns of its lower triangle, and freed: at a million vertices it
   // is 50 MB less while the factor's values fill.
   const LowerColumns lower = lower_columns(matrix);
-  {
-    Eigen::SparseMatrix<double> freed;
-    freed.swap(matrix);
-  }
+  release(matrix);
   std::vector<int> node_of(n);
 
   // Column j joins j-1's supernode when j-1's rows are j followed by exactly j's rows: j is its

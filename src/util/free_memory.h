@@ -10,6 +10,8 @@
 #include <memory>
 #include <new>
 
+#include <Eigen/SparseCore>
+
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
@@ -18,6 +20,14 @@
 #endif
 
 namespace cubist {
+
+// Frees a sparse matrix's storage now. Assigning an empty matrix does not: Eigen 3.4 copies it in
+// (it has no move assignment) and keeps the old capacity, so at a million vertices L and L_ff,
+// 84 MB each, stayed allocated through the factorisation, whose peak they were meant to leave.
+template <class Scalar>
+void release(Eigen::SparseMatrix<Scalar>& matrix) {
+  Eigen::SparseMatrix<Scalar>().swap(matrix);
+}
 
 // Returns the free memory of every heap to the system (pages inside a heap too, not only at its
 // end). Milliseconds at most; called once a set-up or a level is done, never per iteration.
