@@ -17,7 +17,15 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/cubistConfigVersion.cmake
 install(FILES ${PROJECT_BINARY_DIR}/cubistConfig.cmake ${PROJECT_BINARY_DIR}/cubistConfigVersion.cmake
         DESTINATION ${CUBIST_CMAKE_DIR})
 if(TARGET cubist)
-  # A shared libcubist is found from the installed command wherever the prefix is moved.
-  set_target_properties(cubist PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+  get_target_property(core_type cubist_core TYPE)
+  if(core_type STREQUAL "SHARED_LIBRARY")
+    # A shared libcubist is found from the command wherever the prefix is moved, and beside it
+    # in the build tree. One RUNPATH serves both: when the installed one differs, CMake pads the
+    # build tree's with ':' for the install to edit in place, and ends it with one, and the
+    # loader reads an empty entry as the working directory: run in a downloaded model's folder,
+    # the command would load a libpng16.so.16 lying there. (A static libcubist needs none.)
+    set_target_properties(cubist PROPERTIES BUILD_WITH_INSTALL_RPATH ON
+                          INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR};$ORIGIN")
+  endif()
   install(TARGETS cubist RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

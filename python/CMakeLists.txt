@@ -17,10 +17,22 @@ foreach(file ${package_files})
   configure_file(cubist/${file} ${package_dir}/${file} COPYONLY)
 endforeach()
 
+set(CUBIST_PYTHON_INSTALL_DIR
+    lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/site-packages
+    CACHE STRING "Where under the prefix the cubist Python package is installed")
+get_target_property(core_type cubist_core TYPE)
+if(core_type STREQUAL "SHARED_LIBRARY")
+  # A shared libcubist is found from the module in the build tree and under the prefix, with one
+  # RUNPATH for both, as the command's (cmake/install.cmake says why: else CMake ends it with an
+  # empty entry, the working directory).
+  include(GNUInstallDirs)
+  get_target_property(core_dir cubist_core BINARY_DIR)
+  file(RELATIVE_PATH to_build_tree ${package_dir} ${core_dir})
+  file(RELATIVE_PATH to_prefix_lib /prefix/${CUBIST_PYTHON_INSTALL_DIR}/cubist /prefix/${CMAKE_INSTALL_LIBDIR})
+  set_target_properties(cubist_python PROPERTIES BUILD_WITH_INSTALL_RPATH ON
+                        INSTALL_RPATH "$ORIGIN/${to_prefix_lib};$ORIGIN/${to_build_tree}")
+endif()
 if(CUBIST_INSTALL)
-  set(CUBIST_PYTHON_INSTALL_DIR
-      lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/site-packages
-      CACHE STRING "Where under the prefix the cubist Python package is installed")
   install(TARGETS cubist_python LIBRARY DESTINATION ${CUBIST_PYTHON_INSTALL_DIR}/cubist)
   list(TRANSFORM package_files PREPEND cubist/)
   install(FILES ${package_files} DESTINATION ${CUBIST_PYTHON_INSTALL_DIR}/cubist)

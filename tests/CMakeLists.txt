@@ -64,6 +64,12 @@ set_tests_properties(reference PROPERTIES TIMEOUT 1800)
 # src/'s folders keep their layers (solver/ and io/ over geometry/ over util/).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME layers COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check_layers.py ${PROJECT_SOURCE_DIR})
+# No program or module of the build loads a library from the folder it is run in (a model's).
+if(TARGET cubist_python)
+  set(runpath_modules $<TARGET_FILE:cubist_python>)
+endif()
+add_test(NAME runpath COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_runpath.py
+         ${runpath_modules} --run $<TARGET_FILE:cubist>)
 # cubist as another project uses it: installed and found with find_package, and as a
 # subproject. (Not in sanitizer builds: the consumer is built without the sanitizers' runtime.)
 if(CUBIST_INSTALL AND NOT CUBIST_SANITIZE AND NOT CUBIST_FUZZ)
