@@ -21,7 +21,10 @@ target_compile_options(cubist_warnings INTERFACE
 # How cubist's own code is compiled; never passed on to a consumer of the package.
 add_library(cubist_build_flags INTERFACE)
 # -fno-math-errno: sqrt becomes one instruction (and vectorises); nothing here reads errno.
-target_compile_options(cubist_build_flags INTERFACE -Wno-psabi -fno-math-errno
+# -ffp-contract=off: a * b + c stays two roundings where a kernel is compiled for a processor
+# with fused multiply-add (the AVX-512 one, -march=native), so that every kernel and machine
+# gives the same bits as the baseline x86-64 build.
+target_compile_options(cubist_build_flags INTERFACE -Wno-psabi -fno-math-errno -ffp-contract=off
                        $<$<BOOL:${CUBIST_NATIVE}>:-march=native>)
 target_compile_definitions(cubist_build_flags INTERFACE EIGEN_NO_DEBUG)
 

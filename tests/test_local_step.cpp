@@ -50,18 +50,23 @@ TEST_CASE("the batched local step computes exactly what the one-vertex kernel co
   for (const char* style : {"cube", "dodecahedron"}) {  // the closed-form z-step and the projection
     CAPTURE(style);
     data.style.polyhedron = named_style(style);
-    LocalStepBuffers batched, narrow;
+    // automatic: eight lanes where the processor has AVX-512F, four with AVX2.
+    LocalStepBuffers batched, narrow, four;
     batched.reset(data, p);
     narrow.reset(data, p);
+    four.reset(data, p);
     std::vector<AdmmState> single = batched.admm;
     Vertices U = m.V;
     U.col(2) *= 0.7;
     for (int round = 0; round < 3; ++round) {
       local_step(data, U, p, batched);
       local_step(data, U, p, narrow, LaneWidth::two);
+      local_step(data, U, p, four, LaneWidth::four);
       for (Eigen::Index i = 0; i < m.V.rows(); ++i) {
         CHECK(narrow.rotations[i] == batched.rotations[i]);
         CHECK(narrow.admm[i].basis == batched.admm[i].basis);
+        CHECK(four.rotations[i] == batched.rotations[i]);
+        CHECK(four.admm[i].basis == batched.admm[i].basis);
         AdmmOutcome outcome;
         const Eigen::Matrix3d R = fit_rotation_admm(gather_covariance(data.edges, static_cast<int>(i), U).S,
                                                     data.normals.row(i).transpose(), data.style_weight(i),

@@ -176,26 +176,28 @@ template <class L>
   }
 }
 
-// The same kernel compiled twice: for SSE2, which every x86-64 has, and for AVX2, whose 16
-// 256-bit registers hold four vertices' matrices. Only what is inlined here gets AVX2, so the
-// rest of the program runs anywhere; nothing here calls out, which would cost AVX-SSE switches.
+// The same kernel compiled three times: for SSE2, which every x86-64 has; for AVX2, whose 16
+// 256-bit registers hold four vertices' matrices; and for AVX-512, whose 32 512-bit ones hold
+// eight. Only what is inlined here gets the wider instructions, so the rest of the program runs
+// anywhere; nothing here calls out, which would cost AVX-SSE switches. With -ffp-contract=off
+// (cmake/core.cmake) none fuses a multiply and an add, so all three give the same bits.
 void fit_chunk_sse2(const Chunk& chunk) { fit_chunk<Lanes2>(chunk); }
 __attribute__((target("avx2"))) void fit_chunk_avx2(const Chunk& chunk) { fit_chunk<Lanes4>(chunk); }
+__attribute__((target("avx512f"))) void fit_chunk_avx512(const Chunk& chunk) { fit_chunk<Lanes8>(chunk); }
 
-bool use_avx2(LaneWidth lanes) {
-  if (lanes == LaneWidth::two) return false;
-  static const bool available = __builtin_cpu_supports("avx2");
-  return available;
+using ChunkKernel = void (*)(const Chunk&);
+ChunkKernel kernel_for(LaneWidth lanes) {
+  static const bool avx2 = __builtin_cpu_supports("avx2"), avx512 = __builtin_cpu_supports("avx512f");
+  if (lanes == LaneWidth::two || !avx2) return fit_chunk_sse2;
+  if (lanes == LaneWidth::four || !avx512) return fit_chunk_avx2;
+  return fit_chunk_avx512;
 }
 
 // One chunk's rotations by the kernel of the lane width chosen, then each vertex's ARAP and
 // style terms at its rotation (arap[i], style_term[i] by vertex index): what the local step and
 // the energy evaluation do per chunk.
-void fit_chunk_and_terms(const Chunk& chunk, bool wide, double* arap, double* style_term) {
-  if (wide)
-    fit_chunk_avx2(chunk);
-  else
-    fit_chunk_sse2(chunk);
+void fit_chunk_and_terms(const Chunk& chunk, ChunkKernel kernel, double* arap, double* style_term) {
+  kernel(chunk);
   for (int i = chunk.first; i < chunk.last; ++i) {
     const Eigen::Matrix3d& R = chunk.rotation[i - chunk.first];
     arap[i] = arap_vertex_energy(chunk.covariance[i - chunk.first], R);
@@ -208,7 +210,7 @@ void fit_chunk_and_terms(const Chunk& chunk, bool wide, double* arap, double* st
 LocalStepSums local_step(const LocalStepData& data, const Vertices& U, const AdmmParameters& p,
                          LocalStepBuffers& buffers, LaneWidth lanes) {
   const int n = static_cast<int>(data.normals.rows());
-  const bool wide = use_avx2(lanes);
+  const ChunkKernel kernel = kernel_for(lanes);
   // Fixed chunks: each lane computes exactly what the one-vertex kernel would, so neither the
   // lane width nor the thread count changes a bit of the result.
   const int chunks = (n + chunk_size - 1) / chunk_size;
@@ -229,7 +231,7 @@ LocalStepSums local_step(const LocalStepData& data, const Vertices& U, const Adm
                       buffers.primal.data() + first,
                       buffers.dual.data() + first,
                       false};
-    fit_chunk_and_terms(chunk, wide, buffers.arap.data(), buffers.style_term.data());
+    fit_chunk_and_terms(chunk, kernel, buffers.arap.data(), buffers.style_term.data());
   }
   return summarise(buffers);
 }
@@ -239,7 +241,7 @@ void evaluation_fit(const LocalStepData& data, const Vertices& U, const AdmmPara
   const int n = static_cast<int>(data.normals.rows());
   arap.resize(n);
   style_term.resize(n);
-  const bool wide = use_avx2(LaneWidth::automatic);
+  const ChunkKernel kernel = kernel_for(LaneWidth::automatic);
   const int chunks = (n + chunk_size - 1) / chunk_size;
 #pragma omp parallel for schedule(dynamic, 2)
   for (int c = 0; c < chunks; ++c) {
@@ -263,7 +265,7 @@ void evaluation_fit(const LocalStepData& data, const Vertices& U, const AdmmPara
                           Eigen::Vector3d::Zero(), p.rho0, basis};
     }
     const Chunk chunk{data, p, first, last, covariance, state, rotation, iterations, capped, primal, dual, true};
-    fit_chunk_and_terms(chunk, wide, arap.data(), style_term.data());
+    fit_chunk_and_terms(chunk, kernel, arap.data(), style_term.data());
   }
 }
 

@@ -68,9 +68,10 @@ VertexCovariance gather_covariance(const SpokesAndRims& edges, int i, const Vert
 // weights, which can be negative, so can ARAP_i.)
 double arap_vertex_energy(const VertexCovariance& covariance, const Eigen::Matrix3d& R);
 
-// How many vertices the kernel fits side by side: four where the processor has AVX2, else two.
-// The results are the same bit for bit; `two` is there to test that.
-enum class LaneWidth { automatic, two };
+// How many vertices the kernel fits side by side: eight where the processor has AVX-512F, four
+// where it has AVX2, else two. The results are the same bit for bit; `two` and `four` are there
+// to test that.
+enum class LaneWidth { automatic, two, four };
 
 // Fits every rotation at positions U, warm-started from and updating `buffers.admm`.
 LocalStepSums local_step(const LocalStepData& data, const Vertices& U, const AdmmParameters& p,
