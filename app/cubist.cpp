@@ -300,7 +300,7 @@ void install_signal_handlers() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Two settings that are read before main, so they are set here and the program started
+  // Settings that are read before main, so they are set here and the program started
   // again, unless the user chose them:
   // - OpenMP threads that wait by spinning stall whenever one of them is preempted: with one
   //   busy process per core beside it, a bunny run took 0.76-5.2 s against 0.3 s idle
@@ -309,13 +309,19 @@ int main(int argc, char** argv) {
   //   ones ignore the tunable): a mesh's arrays are first written in 2 MiB pages instead of
   //   4 KiB ones. At 643k vertices reading the OBJ took 1.3-1.7 s instead of 3.8-4.7 s and the
   //   set-up 6.1-6.5 s instead of 8.7-8.9 s, for 15 MB more resident at the peak.
+  // - one malloc arena for every thread: the factorisation and the ordering run on threads of
+  //   their own, and what each frees in its own arena no other thread can reuse, so it was given
+  //   back to the system and faulted in again elsewhere. Bumpy at a million vertices: 68k page
+  //   faults instead of 175k, 1.9 s of system time instead of 2.4-3.7, peak 1759-1771 MB instead
+  //   of 1885-1890; rockerArm x3 1084 MB instead of 1153. Outputs are the same. (Nothing
+  //   allocates in the hot loops, so the threads do not wait on the one arena's lock.)
   bool restart = false;
   if (!std::getenv("OMP_WAIT_POLICY") && !std::getenv("GOMP_SPINCOUNT")) {
     setenv("OMP_WAIT_POLICY", "passive", 1);
     restart = true;
   }
   if (!std::getenv("GLIBC_TUNABLES")) {
-    setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", 1);
+    setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1:glibc.malloc.arena_max=1", 1);
     restart = true;
   }
   if (restart) execv("/proc/self/exe", argv);  // returns only on failure: then run as we are
