@@ -63,6 +63,7 @@ StylizerEngine::StylizerEngine(const Vertices& V, const Faces& F, const StylizeO
   // the coarse energy unbounded below: coarse levels always use non-negative weights.
   const Weights requested =
       depth_ > 0 && options_.weights == Weights::cotan ? Weights::clamped : options_.weights;
+  weights_requested_ = requested;
   EdgeWeights weights = edge_weights(V_, F_, requested);
   weights_ = {weights.scheme, weights.negative, weights.flips};
   C_ = std::move(weights.C);
@@ -87,6 +88,7 @@ StylizerEngine::StylizerEngine(const Vertices& V, const Faces& F, const StylizeO
     data_.admm_scale = areas_.cwiseMax(1e-3 * mean_area);
   }
   set_pins({}, Vertices(0, 3));
+  C_.resize(0, 3);  // the first factorisation builds on L_
   backend_ = backend(StepInput{data_, rhs_, options_.admm});
   history_.reserve(std::min(options_.max_iterations, 10000));  // the cap may be huge
   setup_s_ = seconds_since(setup_start);
@@ -128,8 +130,10 @@ void StylizerEngine::start_solver_build() {
       std::launch::async, [this, targets = pin_targets(pinned_), L, order = vertex_order_]() mutable {
         if (options_.threads > 0) omp_set_num_threads(options_.threads);  // a new thread has its own
         const auto start = Clock::now();
-        if (L->rows() == 0 && V_.rows() > 0)
-          *L = cotangent_laplacian(static_cast<int>(V_.rows()), weight_faces(), C_);
+        if (L->rows() == 0 && V_.rows() > 0) {
+          FaceWeights made;
+          *L = cotangent_laplacian(static_cast<int>(V_.rows()), weight_faces(), face_weights(made));
+        }
         auto solver = std::make_unique<GlobalSolver>(std::move(*L), pinned_, targets,
                                                      order.valid() ? order.get() : VertexOrder());
         return_free_memory();  // the factorisation's temporaries, while a coarse level still runs
@@ -238,6 +242,12 @@ const IterationRecord& StylizerEngine::step() {
   return history_.back();
 }
 
+const FaceWeights& StylizerEngine::face_weights(FaceWeights& made) const {
+  if (C_.rows() > 0) return C_;
+  made = edge_weights(V_, F_, weights_requested_).C;
+  return made;
+}
+
 void StylizerEngine::restart_acceleration() {
   if (!anderson_) return;
   if (extrapolated_) U_ = Eigen::Map<const Vertices>(anderson_->last_plain(), U_.rows(), 3);
@@ -273,7 +283,8 @@ void StylizerEngine::set_pins(const std::vector<int>& vertices, const Vertices& 
   if (solver_build_.valid()) solver_build_.wait();  // it reads pinned_
   solver_build_ = {};
   solver_.reset();
-  pinned_ = pinned_vertices(n, weight_faces(), C_, user_pins_);
+  FaceWeights made;
+  pinned_ = pinned_vertices(n, weight_faces(), face_weights(made), user_pins_);
   if (coarse_) pin_coarse_level();
   if (proxy_) pin_level(*proxy_, proxy_link_, false);
   // Where there is a proxy, the factorisation is rebuilt beside it while it shows the shape.

@@ -119,7 +119,12 @@ private:
   Frame frame_;
   Eigen::Array<bool, Eigen::Dynamic, 1> referenced_;
   Eigen::SparseMatrix<double> L_;  // until the first solver build takes it
+  // The face weights, held through the set-up only: a change of pins makes them again from the
+  // rest mesh (the same bits), so that they are not resident through the iterations (48 MB at a
+  // million vertices). face_weights() gives C_ while it is held, else fills `made`.
   FaceWeights C_;
+  Weights weights_requested_ = Weights::automatic;
+  const FaceWeights& face_weights(FaceWeights& made) const;
   std::vector<int> user_pins_;
   Vertices user_targets_;  // input frame
   Eigen::VectorXd areas_;
