@@ -117,8 +117,8 @@ MeshStylizer::MeshStylizer(PreparedMesh prepared, const StylizeOptions& options,
     : prepared_(std::move(prepared)),
       options_(options),
       solver_(prepared_.solved_.V, prepared_.solved_.F, options, backend) {
-  // The solver holds its own copy: of the solved mesh only the welded surface stays, for energy().
-  if (prepared_.summary_.refinement_levels == 0) prepared_.welded_ = std::move(prepared_.solved_);
+  // The solver holds its own copy. Unrefined, the solved mesh is the welded one and energy() asks
+  // the solver; refined, welded_ keeps the file's surface for it.
   prepared_.solved_ = TriangleMesh();
   if (controls.lambda) set_lambda(*controls.lambda);
   if (!controls.axes.empty()) set_vertex_axes(controls.axes);
