@@ -171,7 +171,7 @@ int run_stylize(const StylizeArgs& args) {
                      {"pin_file", args.pin_file}};
 
   auto start = Clock::now();
-  const MeshFile mesh = read_mesh(args.input, {.gltf_mesh = args.gltf_mesh});
+  MeshFile mesh = read_mesh(args.input, {.gltf_mesh = args.gltf_mesh});
   std::vector<std::string> inputs = control_files(args);
   for (const std::string& file : files_read(mesh)) inputs.push_back(file);
   check_outputs(inputs, stylize_outputs(args));  // now with the glTF's buffers
@@ -192,6 +192,9 @@ int run_stylize(const StylizeArgs& args) {
   report.weld_fraction = args.no_weld ? -1.0 : args.weld_tolerance;
   report.user_pins = static_cast<int>(controls.pins.size());
   report.seconds.setup = seconds_since(start);
+  // The solver has the triangles now: the file's are made again for the writing and the final
+  // measures, rather than kept through the iterations.
+  mesh.F = Faces();
 
   start = Clock::now();
   Progress progress(!args.quiet && isatty(fileno(stdout)), report.options);
@@ -205,6 +208,7 @@ int run_stylize(const StylizeArgs& args) {
   report.final_reldV = solver.iterations() > 0 ? solver.history().back().reldV : 0.0;
 
   start = Clock::now();
+  mesh.F = fan_triangles(mesh);
   const Vertices U = stylizer.positions();
   write_result(args, mesh, U);
   report.seconds.write = seconds_since(start);

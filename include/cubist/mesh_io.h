@@ -92,6 +92,10 @@ struct ReadOptions {
   std::string gltf_mesh;
 };
 MeshFile read_mesh(const std::string& path, const ReadOptions& options);
+// The triangles read_mesh gives a file in F: each polygon fanned from its first corner. For
+// a caller that lets F go while it has the mesh elsewhere and wants it back (the command line
+// through the iterations: 24 MB at a million vertices).
+Faces fan_triangles(const MeshFile& mesh);
 
 // Writes `source` with positions U to `path` in the format of its extension. An OBJ source
 // written as OBJ keeps every line but `v` and `vn`; vertex normals are recomputed from U as the

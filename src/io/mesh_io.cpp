@@ -84,13 +84,15 @@ MeshFile split_at_texture_seams(const MeshFile& source, const Vertices& U, Verti
 
 MeshFile read_mesh(const std::string& path) { return read_mesh(path, ReadOptions{}); }
 
+Faces fan_triangles(const MeshFile& mesh) { return triangulate(mesh.polygon_offsets, mesh.polygon_corners); }
+
 MeshFile read_mesh(const std::string& path, const ReadOptions& options) {
   const MeshFormatCodec& codec = codec_for_path(path);
   MeshFile mesh;
   mesh.path = path;
   mesh.format = codec.info.format;
   codec.read(path, options, mesh);
-  mesh.F = triangulate(mesh.polygon_offsets, mesh.polygon_corners);
+  mesh.F = fan_triangles(mesh);
   return mesh;
 }
 
