@@ -1,5 +1,7 @@
 // OBJ and OFF reading, writing and round trips; bad files get errors naming file and line.
 #include <cstring>
+#include <string>
+#include <vector>
 
 #include <doctest/doctest.h>
 
@@ -129,6 +131,29 @@ TEST_CASE("OBJ normals that start part way through the faces, and none at all") 
   CHECK(plain.obj->vertex_tail[2] == " 0.5");
   write_mesh(dir.file("plain_out.obj"), plain, plain.V);
   CHECK(read_text(dir.file("plain_out.obj")) == "v 0 0 0 1\nv 1 0 0\nv 0 1 0 0.5\nf 1 2 3\n");
+}
+
+TEST_CASE("OBJ's kept lines: every line back whole, however far the text runs past each 2^low_bits") {
+  // The ends are kept in low_bits bits and the passes of each multiple beside them: with four
+  // bits the text passes 16 many times, by one line at a time and by one line over several.
+  for (const int low_bits : {4, 32}) {
+    CAPTURE(low_bits);
+    TextLines lines(low_bits);
+    std::vector<std::string> expected;
+    for (int i = 0; i < 200; ++i) {
+      const std::size_t length = i % 7 == 0 ? 0 : (i % 13 == 0 ? 40 + i : static_cast<std::size_t>(i % 11));
+      expected.push_back(std::string(length, static_cast<char>('a' + i % 26)));
+      lines.push_back(expected.back());
+    }
+    REQUIRE(lines.size() == expected.size());
+    std::size_t characters = 0;
+    for (std::size_t i = 0; i < expected.size(); ++i) {
+      CHECK(lines[i] == expected[i]);
+      characters += expected[i].size();
+    }
+    CHECK(lines.characters() == characters);
+    CHECK(characters > 100 * 16);  // many passes of 16
+  }
 }
 
 TEST_CASE("OFF in and out, and format conversion") {

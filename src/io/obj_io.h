@@ -12,19 +12,24 @@
 namespace cubist {
 
 // The lines of a text file in one buffer: a file of millions of lines held as as many strings
-// took twice the file's size again.
+// took twice the file's size again. Each line's end is kept in 32 bits (half of what a size_t
+// takes: at 2.5M vertices 40 MB less), with the lines where the ends pass each multiple of 2^32
+// noted beside them, so that a text of any length is held. `low_bits` below 32 is for the tests.
 class TextLines {
 public:
+  explicit TextLines(int low_bits = 32) : low_bits_(low_bits) {}
   void push_back(std::string_view line) {
     text_.append(line);
-    ends_.push_back(text_.size());
+    const std::size_t end = text_.size();
+    while ((end >> low_bits_) > passes_.size()) passes_.push_back(ends_.size());
+    ends_.push_back(static_cast<std::uint32_t>(end & ((std::size_t{1} << low_bits_) - 1)));
   }
   std::size_t size() const { return ends_.size(); }
   std::size_t characters() const { return text_.size(); }
   bool empty() const { return ends_.empty(); }
   std::string_view operator[](std::size_t i) const {
-    const std::size_t begin = i == 0 ? 0 : ends_[i - 1];
-    return std::string_view(text_).substr(begin, ends_[i] - begin);
+    const std::size_t begin = i == 0 ? 0 : end_of(i - 1);
+    return std::string_view(text_).substr(begin, end_of(i) - begin);
   }
   void reserve(std::size_t lines, std::size_t characters) {
     ends_.reserve(lines);
@@ -32,8 +37,16 @@ public:
   }
 
 private:
+  std::size_t end_of(std::size_t i) const {
+    // The high part of line i's end: how many multiples of 2^low_bits lie at or before it.
+    std::size_t high = 0;
+    while (high < passes_.size() && passes_[high] <= i) ++high;
+    return high << low_bits_ | ends_[i];
+  }
+  int low_bits_;
   std::string text_;
-  std::vector<std::size_t> ends_;
+  std::vector<std::uint32_t> ends_;
+  std::vector<std::size_t> passes_;  // [k]: the first line whose end is at least (k + 1) << low_bits
 };
 
 // The file's lines, and for each line what it holds. The text of a `v` line is not kept, nor
