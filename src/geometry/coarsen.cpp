@@ -107,20 +107,22 @@ CoarseLevel coarsen(const Vertices& V, const Faces& F, int target_vertices) {
   return level;
 }
 
-std::vector<Eigen::Matrix3d> prolong_rotations(const CoarseLevel& level, const Faces& fine_faces,
+std::vector<Eigen::Matrix3d> prolong_rotations(const CoarseLevel& level, NeighbourLists fine_neighbours,
                                                const std::vector<Eigen::Matrix3d>& coarse) {
   const int n = static_cast<int>(level.seed.size());
   check(coarse.size() == level.fine_vertex.size(), "one coarse rotation per coarse vertex");
+  check(fine_neighbours.offsets.size() == level.seed.size() + 1, "neighbour lists for every fine vertex");
   std::vector<Eigen::Matrix3d> R(n), next(n);
   for (int v = 0; v < n; ++v) R[v] = level.seed[v] >= 0 ? coarse[level.seed[v]] : Eigen::Matrix3d::Identity();
   if (level.smoothing_rounds > 0) {
-    const Adjacency adjacency = vertex_adjacency(n, fine_faces);
     for (int round = 0; round < level.smoothing_rounds; ++round) {
 #pragma omp parallel for schedule(static)
       for (int v = 0; v < n; ++v) {
         Eigen::Matrix3d sum = R[v];
-        for (int p = adjacency.offsets[v]; p < adjacency.offsets[v + 1]; ++p)
-          sum += R[adjacency.neighbours[p]];
+        for (int p = fine_neighbours.offsets[v]; p < fine_neighbours.offsets[v + 1]; ++p) {
+          const int w = fine_neighbours.vertex[p];
+          if (w != v) sum += R[w];
+        }
         next[v] = sum;
       }
       R.swap(next);

@@ -30,7 +30,16 @@ CoarseLevel coarsen(const Vertices& V, const Faces& F, int target_vertices);
 // then `level.smoothing_rounds` rounds average every vertex's matrix with its neighbours' and the
 // result is projected back onto the rotations (the chordal mean). Vertices without a seed get
 // the identity.
-std::vector<Eigen::Matrix3d> prolong_rotations(const CoarseLevel& level, const Faces& fine_faces,
+// The neighbours are given rather than found, because the caller already holds them (the
+// right-hand side's gather lists every vertex that shares a face with v): at a million vertices
+// finding them again took 84 MB at the moment of the run's peak, beside the factorisation.
+struct NeighbourLists {
+  // Vertex v's neighbours are vertex[offsets[v] .. offsets[v+1]), ascending; v itself may be
+  // among them and is skipped.
+  const std::vector<int>& offsets;
+  const std::vector<int>& vertex;
+};
+std::vector<Eigen::Matrix3d> prolong_rotations(const CoarseLevel& level, NeighbourLists fine_neighbours,
                                                const std::vector<Eigen::Matrix3d>& coarse);
 
 // A per-vertex quantity restricted to the coarse vertices: the area-weighted mean over the fine

@@ -67,9 +67,9 @@ void StylizerEngine::take_coarse_solution() {
   // Now, not once the solve below has waited for the factorisation: that runs on a thread of its
   // own, whose allocations come from another heap and cannot reuse what the coarse level left.
   // And before the rotations are carried over, whose smoothing needs two per-vertex arrays of
-  // matrices and the fine mesh's adjacency (228 MB at a million vertices).
+  // matrices (144 MB at a million vertices).
   return_free_memory();
-  std::vector<Eigen::Matrix3d> R = prolong_rotations(coarse_link_, F_, coarse_rotations);
+  std::vector<Eigen::Matrix3d> R = prolong_rotations(coarse_link_, {rhs_.offsets, rhs_.vertex}, coarse_rotations);
   arap_rhs(rhs_, R, b_);
   U_ = V_;
   solver().solve(b_, U_, V_);  // waits for the factorisation where it still runs
