@@ -66,8 +66,11 @@ if(CUBIST_PREVIEW)
   find_package(glfw3 3.3 QUIET)
 endif()
 if(CUBIST_PREVIEW AND glfw3_FOUND)
-  add_library(cubist_preview STATIC host/render/vulkan_window.cpp)
-  target_link_libraries(cubist_preview PUBLIC cubist_render glfw)
+  # Only GLFW's header is built against: the library is opened when a window is first asked
+  # for (host/render/glfw_library.h says why).
+  add_library(cubist_preview STATIC host/render/vulkan_window.cpp host/render/glfw_library.cpp)
+  target_include_directories(cubist_preview PUBLIC $<TARGET_PROPERTY:glfw,INTERFACE_INCLUDE_DIRECTORIES>)
+  target_link_libraries(cubist_preview PUBLIC cubist_render ${CMAKE_DL_LIBS})
   target_compile_definitions(cubist_preview PUBLIC CUBIST_HAVE_PREVIEW)
   target_link_libraries(cubist_preview PRIVATE cubist_warnings)
   target_compile_options(cubist_preview PRIVATE -Wno-missing-field-initializers)

@@ -3,9 +3,7 @@
 #include <algorithm>
 #include <cstring>
 
-#define GLFW_INCLUDE_NONE
-#include <GLFW/glfw3.h>  // after volk.h, so that it declares glfwCreateWindowSurface
-
+#include "glfw_library.h"
 #include "vulkan_error.h"
 
 namespace cubist::vk {
@@ -20,41 +18,43 @@ std::string& last_glfw_error() {
 void on_glfw_error(int, const char* description) { last_glfw_error() = description ? description : "?"; }
 
 PreviewWindow& owner(GLFWwindow* window) {
-  return *static_cast<PreviewWindow*>(glfwGetWindowUserPointer(window));
+  return *static_cast<PreviewWindow*>(glfw_library().GetWindowUserPointer(window));
 }
 
 }  // namespace
 
 PreviewWindow::GlfwSession::GlfwSession() {
-  glfwSetErrorCallback(on_glfw_error);
-  if (!glfwInit())
+  glfw_library().SetErrorCallback(on_glfw_error);
+  if (!glfw_library().Init())
     throw VulkanUnavailable("cannot open a window: " + last_glfw_error() +
                             " (no display? run it under xvfb-run, or draw PNGs with cubist render)");
 }
 
-PreviewWindow::GlfwSession::~GlfwSession() { glfwTerminate(); }
+PreviewWindow::GlfwSession::~GlfwSession() { glfw_library().Terminate(); }
 
-void PreviewWindow::WindowDeleter::operator()(GLFWwindow* window) const { glfwDestroyWindow(window); }
+void PreviewWindow::WindowDeleter::operator()(GLFWwindow* window) const {
+  glfw_library().DestroyWindow(window);
+}
 
 PreviewWindow::PreviewWindow(int width, int height, const std::string& title, const ContextOptions& device,
                              WindowInput input)
     : input_(std::move(input)) {
-  if (!glfwVulkanSupported()) throw VulkanUnavailable("GLFW finds no Vulkan loader for a window");
+  if (!glfw_library().VulkanSupported()) throw VulkanUnavailable("GLFW finds no Vulkan loader for a window");
   uint32_t count = 0;
-  const char** names = glfwGetRequiredInstanceExtensions(&count);
+  const char** names = glfw_library().GetRequiredInstanceExtensions(&count);
   if (!names) throw VulkanUnavailable("GLFW knows no Vulkan surface for this display: " + last_glfw_error());
   ContextOptions options = device;
   for (uint32_t k = 0; k < count; ++k) options.instance_extensions.push_back(names[k]);
   options.device_extensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
-  glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
-  window_.reset(glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr));
+  glfw_library().WindowHint(GLFW_CLIENT_API, GLFW_NO_API);
+  window_.reset(glfw_library().CreateWindow(width, height, title.c_str(), nullptr, nullptr));
   if (!window_) throw VulkanUnavailable("cannot open a window: " + last_glfw_error());
   listen();
 
   context_ = std::make_unique<Context>(options);
   const VkDevice d = context_->device();
   surface_ = make_owned<Surface>(context_->instance(), [&](VkSurfaceKHR* made) {
-    if (glfwCreateWindowSurface(context_->instance(), window_.get(), nullptr, made) != VK_SUCCESS)
+    if (glfw_library().CreateWindowSurface(context_->instance(), window_.get(), nullptr, made) != VK_SUCCESS)
       throw VulkanUnavailable("cannot make a Vulkan surface for the window: " + last_glfw_error());
   });
   format_ = surface_format();
@@ -77,8 +77,8 @@ PreviewWindow::~PreviewWindow() {
 // The cursor in framebuffer pixels (GLFW reports screen coordinates, which differ on HiDPI).
 void PreviewWindow::cursor(double& x, double& y) const {
   int window_w = 0, window_h = 0;
-  glfwGetWindowSize(window_.get(), &window_w, &window_h);
-  glfwGetCursorPos(window_.get(), &x, &y);
+  glfw_library().GetWindowSize(window_.get(), &window_w, &window_h);
+  glfw_library().GetCursorPos(window_.get(), &x, &y);
   if (window_w > 0 && window_h > 0 && extent_.width > 0) {
     x *= static_cast<double>(extent_.width) / window_w;
     y *= static_cast<double>(extent_.height) / window_h;
@@ -87,31 +87,33 @@ void PreviewWindow::cursor(double& x, double& y) const {
 
 void PreviewWindow::listen() {
   GLFWwindow* window = window_.get();
-  glfwSetWindowUserPointer(window, this);
-  glfwSetKeyCallback(window, [](GLFWwindow* w, int key, int, int action, int mods) {
+  glfw_library().SetWindowUserPointer(window, this);
+  glfw_library().SetKeyCallback(window, [](GLFWwindow* w, int key, int, int action, int mods) {
     if ((action == GLFW_PRESS || action == GLFW_REPEAT) && owner(w).input_.key)
       owner(w).input_.key(key, mods);
   });
-  glfwSetMouseButtonCallback(window, [](GLFWwindow* w, int button, int action, int mods) {
+  glfw_library().SetMouseButtonCallback(window, [](GLFWwindow* w, int button, int action, int mods) {
     const PreviewWindow& self = owner(w);
     if (!self.input_.button) return;
     double x = 0, y = 0;
     self.cursor(x, y);
     self.input_.button(button, action == GLFW_PRESS, mods, x, y);
   });
-  glfwSetCursorPosCallback(window, [](GLFWwindow* w, double, double) {
+  glfw_library().SetCursorPosCallback(window, [](GLFWwindow* w, double, double) {
     const PreviewWindow& self = owner(w);
     if (!self.input_.move) return;
     double x = 0, y = 0;
     self.cursor(x, y);
     self.input_.move(x, y);
   });
-  glfwSetScrollCallback(window, [](GLFWwindow* w, double, double notches) {
+  glfw_library().SetScrollCallback(window, [](GLFWwindow* w, double, double notches) {
     if (!owner(w).input_.scroll) return;
     int mods = 0;
-    if (glfwGetKey(w, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS || glfwGetKey(w, GLFW_KEY_RIGHT_SHIFT) == GLFW_PRESS)
+    if (glfw_library().GetKey(w, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS ||
+        glfw_library().GetKey(w, GLFW_KEY_RIGHT_SHIFT) == GLFW_PRESS)
       mods |= GLFW_MOD_SHIFT;
-    if (glfwGetKey(w, GLFW_KEY_LEFT_CONTROL) == GLFW_PRESS || glfwGetKey(w, GLFW_KEY_RIGHT_CONTROL) == GLFW_PRESS)
+    if (glfw_library().GetKey(w, GLFW_KEY_LEFT_CONTROL) == GLFW_PRESS ||
+        glfw_library().GetKey(w, GLFW_KEY_RIGHT_CONTROL) == GLFW_PRESS)
       mods |= GLFW_MOD_CONTROL;
     owner(w).input_.scroll(notches, mods);
   });
@@ -141,7 +143,7 @@ void PreviewWindow::create_swapchain() {
   VkSurfaceCapabilitiesKHR caps;
   VK_CHECK(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(context_->physical_device(), surface_.get(), &caps));
   int width = 0, height = 0;
-  glfwGetFramebufferSize(window_.get(), &width, &height);
+  glfw_library().GetFramebufferSize(window_.get(), &width, &height);
   extent_ = caps.currentExtent;
   if (extent_.width == UINT32_MAX) {  // the surface takes the swapchain's size
     extent_.width =
@@ -216,10 +218,12 @@ void PreviewWindow::destroy_swapchain() {
   swapchain_.reset();
 }
 
-bool PreviewWindow::should_close() const { return glfwWindowShouldClose(window_.get()); }
-void PreviewWindow::close() { glfwSetWindowShouldClose(window_.get(), GLFW_TRUE); }
-void PreviewWindow::poll() { glfwPollEvents(); }
-void PreviewWindow::set_title(const std::string& title) { glfwSetWindowTitle(window_.get(), title.c_str()); }
+bool PreviewWindow::should_close() const { return glfw_library().WindowShouldClose(window_.get()); }
+void PreviewWindow::close() { glfw_library().SetWindowShouldClose(window_.get(), GLFW_TRUE); }
+void PreviewWindow::poll() { glfw_library().PollEvents(); }
+void PreviewWindow::set_title(const std::string& title) {
+  glfw_library().SetWindowTitle(window_.get(), title.c_str());
+}
 
 namespace {
 
@@ -258,7 +262,7 @@ void PreviewWindow::draw(const Eigen::AlignedBox3d& framing, RenderOptions view,
                          std::vector<uint8_t>* screenshot) {
   const VkDevice d = context_->device();
   int width = 0, height = 0;
-  glfwGetFramebufferSize(window_.get(), &width, &height);
+  glfw_library().GetFramebufferSize(window_.get(), &width, &height);
   if (width == 0 || height == 0) return;
   if (!swapchain_ || static_cast<uint32_t>(width) != extent_.width ||
       static_cast<uint32_t>(height) != extent_.height) {
