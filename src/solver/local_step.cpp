@@ -7,6 +7,7 @@
 
 #include "cubist/error.h"
 #include "geometry/vertex_geometry.h"
+#include "util/lanes.h"
 #include "util/svd3.h"
 
 namespace cubist {
@@ -52,7 +53,10 @@ void LocalStepBuffers::reset(const LocalStepData& data, std::vector<AdmmState> w
 }
 
 VertexCovariance gather_covariance(const SpokesAndRims& edges, int i, const Vertices& U) {
-  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  // S by columns, rows (0, 1) in one pair of lanes and row 2 in another's first: a column's
+  // update is two SSE2 multiplies and adds instead of three scalar ones, and each element still
+  // sums w d_r e_c in term order (the same bits).
+  Lanes2 top[3] = {}, bottom[3] = {};
   double squares = 0.0;
   const double* u = U.data();
   const double* v = edges.rest.data();
@@ -61,12 +65,17 @@ VertexCovariance gather_covariance(const SpokesAndRims& edges, int i, const Vert
     const double *ua = u + 3 * term.a, *ub = u + 3 * term.b;
     const double *va = v + 3 * term.a, *vb = v + 3 * term.b;
     const double e[3] = {ub[0] - ua[0], ub[1] - ua[1], ub[2] - ua[2]};
-    const double d[3] = {vb[0] - va[0], vb[1] - va[1], vb[2] - va[2]};
-    const double wd[3] = {term.weight * d[0], term.weight * d[1], term.weight * d[2]};
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) S(r, c) += wd[r] * e[c];
-    squares += term.weight * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] + e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+    const Lanes2 d01 = Lanes2{vb[0], vb[1]} - Lanes2{va[0], va[1]};
+    const double d2 = vb[2] - va[2];
+    const Lanes2 wd01 = term.weight * d01, wd2 = Lanes2{term.weight * d2, 0.0};
+    for (int c = 0; c < 3; ++c) {
+      top[c] += wd01 * e[c];
+      bottom[c] += wd2 * e[c];
+    }
+    squares += term.weight * (d01[0] * d01[0] + d01[1] * d01[1] + d2 * d2 + e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
   }
+  Eigen::Matrix3d S;
+  for (int c = 0; c < 3; ++c) S.col(c) << top[c][0], top[c][1], bottom[c][0];
   return {S, 0.5 * squares};
 }
 
