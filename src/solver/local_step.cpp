@@ -72,7 +72,8 @@ VertexCovariance gather_covariance(const SpokesAndRims& edges, int i, const Vert
       top[c] += wd01 * e[c];
       bottom[c] += wd2 * e[c];
     }
-    squares += term.weight * (d01[0] * d01[0] + d01[1] * d01[1] + d2 * d2 + e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+    squares +=
+        term.weight * (d01[0] * d01[0] + d01[1] * d01[1] + d2 * d2 + e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
   }
   Eigen::Matrix3d S;
   for (int c = 0; c < 3; ++c) S.col(c) << top[c][0], top[c][1], bottom[c][0];
@@ -273,7 +274,8 @@ void evaluation_fit(const LocalStepData& data, const Vertices& U, const AdmmPara
       state[i - first] = {data.axes(i).transpose() * (R0 * data.normals.row(i).transpose()),
                           Eigen::Vector3d::Zero(), p.rho0, basis};
     }
-    const Chunk chunk{data, p, first, last, covariance, state, rotation, iterations, capped, primal, dual, true};
+    const Chunk chunk{data,     p,          first,  last,   covariance, state,
+                      rotation, iterations, capped, primal, dual,       true};
     fit_chunk_and_terms(chunk, kernel, arap.data(), style_term.data());
   }
 }
