@@ -212,6 +212,7 @@ void read_obj(const std::string& path, const ReadOptions&, MeshFile& mesh) {
   std::vector<int> polygon_line;  // for error messages found after the whole file is read
   long texcoord_count = 0;
   std::string face_scratch;
+  std::vector<std::string_view> tokens;
   mesh.polygon_offsets.push_back(0);
   obj.line_kind.assign(lines.size(), ObjData::Line::other);
   obj.lines.reserve(lines.size(), 0);
@@ -219,7 +220,7 @@ void read_obj(const std::string& path, const ReadOptions&, MeshFile& mesh) {
     const int line = static_cast<int>(l) + 1;
     std::string_view text = lines[l];
     if (const size_t hash = text.find('#'); hash != std::string_view::npos) text = text.substr(0, hash);
-    const auto tokens = tokens_of(text);
+    split_tokens(text, tokens);
     const bool face = !tokens.empty() && tokens[0] == "f";  // its text comes once it is read
     if (!face) obj.lines.push_back(!tokens.empty() && tokens[0] == "v" ? std::string_view() : lines[l]);
     if (tokens.empty()) continue;

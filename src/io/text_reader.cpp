@@ -14,6 +14,12 @@ namespace cubist {
 
 std::vector<std::string_view> tokens_of(std::string_view line) {
   std::vector<std::string_view> tokens;
+  split_tokens(line, tokens);
+  return tokens;
+}
+
+void split_tokens(std::string_view line, std::vector<std::string_view>& tokens) {
+  tokens.clear();
   size_t i = 0;
   while (i < line.size()) {
     while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
@@ -22,7 +28,6 @@ std::vector<std::string_view> tokens_of(std::string_view line) {
     if (j > i) tokens.push_back(line.substr(i, j - i));
     i = j;
   }
-  return tokens;
 }
 
 void check_regular_file(const std::string& path) {

@@ -18,6 +18,9 @@ namespace cubist {
 
 // Splits on blanks; a view into the line, so tails can be kept verbatim.
 std::vector<std::string_view> tokens_of(std::string_view line);
+// The same into `tokens` (cleared first), for a reader that splits every line of a file: one
+// vector for all of them instead of an allocation a line.
+void split_tokens(std::string_view line, std::vector<std::string_view>& tokens);
 
 // Throws InputError unless `path` names a regular file (a device or a pipe, a link to /dev/zero
 // say, would be read until memory runs out).
