@@ -32,7 +32,7 @@ CoarseLevel coarsen(const Vertices& V, const Faces& F, int target_vertices);
 // the identity.
 // The neighbours are given rather than found, because the caller already holds them (the
 // right-hand side's gather lists every vertex that shares a face with v): at a million vertices
-// finding them again took 84 MB at the moment of the run's peak, beside the factorisation.
+// finding them again took 84 MB at that moment, while the factorisation still runs beside it.
 struct NeighbourLists {
   // Vertex v's neighbours are vertex[offsets[v] .. offsets[v+1]), ascending; v itself may be
   // among them and is skipped.
