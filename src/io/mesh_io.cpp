@@ -73,7 +73,7 @@ MeshFile split_at_texture_seams(const MeshFile& source, const Vertices& U, Verti
     for (Eigen::Index i = 0; i < count; ++i) copied(i) = values(copy_of[static_cast<size_t>(i)]);
     values = std::move(copied);
   }
-  split.F = triangulate(split.polygon_offsets, split.polygon_corners);
+  split.F = fan_triangles(split);
   split.texcoords_at_seams = false;
   split.corner_texcoord.clear();
   split.seam_copy_of = std::move(copy_of);

@@ -332,8 +332,9 @@ void write_obj(const std::string& path, const MeshFile& source, const Vertices& 
 void lost_from_obj(const MeshFile& source, const MeshFormatInfo&, bool same_family, std::vector<std::string>& lost) {
   if (same_family || !source.obj) return;
   bool materials = false, groups = false, lines = false;
+  std::vector<std::string_view> tokens;
   for (std::size_t l = 0; l < source.obj->lines.size(); ++l) {
-    const auto tokens = tokens_of(source.obj->lines[l]);
+    split_tokens(source.obj->lines[l], tokens);
     if (tokens.empty()) continue;
     materials |= tokens[0] == "mtllib" || tokens[0] == "usemtl";
     groups |= tokens[0] == "g" || tokens[0] == "o";
@@ -348,9 +349,10 @@ void lost_from_obj(const MeshFile& source, const MeshFormatInfo&, bool same_fami
 
 std::vector<std::string> obj_material_libraries(const ObjData& data) {
   std::vector<std::string> names;
+  std::vector<std::string_view> tokens;
   for (std::size_t l = 0; l < data.lines.size(); ++l) {
     const std::string_view line = data.lines[l];
-    const auto tokens = tokens_of(line.substr(0, line.find('#')));
+    split_tokens(line.substr(0, line.find('#')), tokens);
     if (tokens.empty() || tokens[0] != "mtllib") continue;
     for (std::size_t k = 1; k < tokens.size(); ++k) names.emplace_back(tokens[k]);
   }

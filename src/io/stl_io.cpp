@@ -52,9 +52,10 @@ void read_ascii(const std::string& path, const std::string& bytes, MeshFile& mes
   int corners = 0;     // vertices of the facet being read
   int facet_line = 0;  // where the facet being read began, 0 outside one
   bool in_solid = false, ended = false;
+  std::vector<std::string_view> tokens;
   for (size_t l = 0; l < lines.size(); ++l) {
     const int line = static_cast<int>(l) + 1;
-    const auto tokens = tokens_of(lines[l]);
+    split_tokens(lines[l], tokens);
     if (tokens.empty()) continue;
     const std::string_view keyword = tokens[0];
     if (ended) reader.fail(line, "text after 'endsolid'");
