@@ -127,7 +127,7 @@ TEST_CASE("spokes and rims: merged terms give the same covariance as all 3 edges
     }
     Eigen::Matrix3d merged = Eigen::Matrix3d::Zero();
     for (int t = sr.offsets[i]; t < sr.offsets[i + 1]; ++t) {
-      const EdgeTerm& term = sr.terms[t];
+      const EdgeTerm term = sr.term(i, t);
       merged += term.weight * (sr.rest.row(term.b) - sr.rest.row(term.a)).transpose() *
                 (U.row(term.b) - U.row(term.a));
     }

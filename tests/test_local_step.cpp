@@ -1,5 +1,7 @@
 // The local step: its energy terms against a direct evaluation, the batched kernel against the
 // one-vertex one, ADMM against the pure-ARAP rotation.
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include <doctest/doctest.h>
@@ -10,6 +12,7 @@
 #include "solver/local_step.h"
 #include "solver/step_backend.h"
 #include "solver_fixtures.h"
+#include "geometry/cotmatrix.h"
 #include "geometry/vertex_geometry.h"
 
 using namespace cubist;
@@ -31,7 +34,7 @@ TEST_CASE("the local step's energy terms match a direct evaluation with its rota
     const Eigen::Matrix3d& R = buffers.rotations[i];
     CHECK(R.determinant() == doctest::Approx(1.0));
     for (int t = data.edges.offsets[i]; t < data.edges.offsets[i + 1]; ++t) {
-      const EdgeTerm& term = data.edges.terms[t];
+      const EdgeTerm term = data.edges.term(static_cast<int>(i), t);
       const Eigen::Vector3d d = m.V.row(term.b) - m.V.row(term.a), e = U.row(term.b) - U.row(term.a);
       arap += 0.5 * term.weight * (R * d - e).squaredNorm();
     }
@@ -40,6 +43,48 @@ TEST_CASE("the local step's energy terms match a direct evaluation with its rota
   CHECK(summary.arap == doctest::Approx(arap).epsilon(1e-9));
   CHECK(summary.style_term == doctest::Approx(style_term).epsilon(1e-12));
   CHECK(summary.admm_mean >= 1.0);
+}
+
+TEST_CASE("a hub of more neighbours than a byte counts gathers the same covariance as its faces' edges") {
+  // A double cone of 300 segments: each tip's ring has 301 places, past the byte that names a
+  // term's ends elsewhere, so its terms keep vertex indices.
+  constexpr int segments = 300;
+  Vertices V(segments + 2, 3);
+  Faces F(2 * segments, 3);
+  V.row(0) << 0.0, 0.0, 1.0;
+  V.row(1) << 0.0, 0.0, -1.0;
+  for (int k = 0; k < segments; ++k) {
+    const double angle = 2.0 * 3.141592653589793 * k / segments;
+    V.row(2 + k) << std::cos(angle), std::sin(angle), 0.05 * std::sin(7.0 * angle);
+    const int here = 2 + k, next = 2 + (k + 1) % segments;
+    F.row(2 * k) << 0, here, next;
+    F.row(2 * k + 1) << 1, next, here;
+  }
+  const FaceWeights C = cotangent_weights(V, F);
+  const Eigen::SparseMatrix<double> L = cotangent_laplacian(static_cast<int>(V.rows()), F, C);
+  const SpokesAndRims edges = spokes_and_rims(V, F, L);
+  REQUIRE(edges.is_wide(0));
+  REQUIRE(edges.is_wide(1));
+  REQUIRE(!edges.is_wide(2));
+  Vertices U = V;
+  U.col(0) *= 1.2;
+  U.col(2) += 0.3 * V.col(0).cwiseAbs2();
+  for (int i : {0, 1, 2, 150}) {
+    Eigen::Matrix3d direct = Eigen::Matrix3d::Zero();
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      if (F(f, 0) != i && F(f, 1) != i && F(f, 2) != i) continue;
+      for (int k = 0; k < 3; ++k) {
+        const int a = F(f, k), b = F(f, (k + 1) % 3);
+        direct += -L.coeff(a, b) * (V.row(b) - V.row(a)).transpose() * (U.row(b) - U.row(a));
+      }
+    }
+    const Eigen::Matrix3d gathered = gather_covariance(edges, i, U).S;
+    CHECK((gathered - direct).cwiseAbs().maxCoeff() < 1e-12 * std::max(1.0, direct.cwiseAbs().maxCoeff()));
+    for (int t = edges.offsets[i]; t < edges.offsets[i + 1]; ++t) {  // every end is a neighbour or i
+      const EdgeTerm term = edges.term(i, t);
+      CHECK(std::abs(L.coeff(term.a, term.b)) > 0.0);
+    }
+  }
 }
 
 TEST_CASE("the batched local step computes exactly what the one-vertex kernel computes") {

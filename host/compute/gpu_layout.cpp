@@ -35,19 +35,20 @@ AdmmState from_gpu(const gpu::AdmmState& s) {
 }
 
 std::vector<gpu::EdgeTerm> edge_terms(const SpokesAndRims& edges) {
-  std::vector<gpu::EdgeTerm> out(edges.terms.size());
-  for (size_t t = 0; t < edges.terms.size(); ++t) {
-    const EdgeTerm& e = edges.terms[t];
-    const Eigen::Vector3d d = (edges.rest.row(e.b) - edges.rest.row(e.a)).transpose();
-    out[t] = {to_vec4(d, e.weight), static_cast<uint32_t>(e.a), static_cast<uint32_t>(e.b), 0, 0};
-  }
+  std::vector<gpu::EdgeTerm> out(edges.weight.size());
+  for (int i = 0; i + 1 < static_cast<int>(edges.offsets.size()); ++i)
+    for (int t = edges.offsets[i]; t < edges.offsets[i + 1]; ++t) {
+      const EdgeTerm e = edges.term(i, t);
+      const Eigen::Vector3d d = (edges.rest.row(e.b) - edges.rest.row(e.a)).transpose();
+      out[t] = {to_vec4(d, e.weight), static_cast<uint32_t>(e.a), static_cast<uint32_t>(e.b), 0, 0};
+    }
   return out;
 }
 
 std::vector<gpu::RotationTerm> rotation_terms(const RhsGather& rhs) {
-  std::vector<gpu::RotationTerm> out(rhs.vertex.size());
+  std::vector<gpu::RotationTerm> out(rhs.rest.size());
   for (size_t t = 0; t < out.size(); ++t)
-    out[t] = {to_vec4(Eigen::Map<const Eigen::Vector3d>(rhs.rest[t].data())), static_cast<uint32_t>(rhs.vertex[t]),
+    out[t] = {to_vec4(Eigen::Map<const Eigen::Vector3d>(rhs.rest[t].data())), static_cast<uint32_t>(rhs.rings->vertex[t]),
               0, 0, 0};
   return out;
 }

@@ -68,7 +68,7 @@ void VulkanBackend::create_buffers(const RhsGather& rhs) {
   std::vector<uint32_t> offsets;
   offsets.reserve(2 * n_ + 2);
   for (int o : data_.edges.offsets) offsets.push_back(static_cast<uint32_t>(o));
-  for (int o : rhs.offsets) offsets.push_back(static_cast<uint32_t>(o));
+  for (int o : rhs.rings->offsets) offsets.push_back(static_cast<uint32_t>(o));
   // What every dispatch binds whole must fit one binding; the rest is split (plan_chunks).
   padded_n_ = groups_ * gpu::kWorkgroupSize;
   check_fits(c, "the positions", sizeof(gpu::vec4) * padded_n_);
@@ -216,7 +216,7 @@ void VulkanBackend::record() {
   VK_CHECK(vkEndCommandBuffer(commands_.get()));
 }
 
-LocalStepSums VulkanBackend::run(const Vertices& U, Vertices& b) {
+LocalStepSums VulkanBackend::run(const Vertices& U, Eigen::Ref<Vertices> b) {
   LocalStepSums sums;
   auto start = Clock::now();
   auto* up = static_cast<gpu::vec4*>(positions_upload_.mapped());

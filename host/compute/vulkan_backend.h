@@ -24,7 +24,7 @@ public:
   VulkanBackend(const StepInput& input, std::shared_ptr<Context> context);
   ~VulkanBackend() override;
 
-  LocalStepSums run(const Vertices& U, Vertices& b) override;
+  LocalStepSums run(const Vertices& U, Eigen::Ref<Vertices> b) override;
   void style_weight_changed() override;
   void reset_warm_start() override;
   void vertex_axes_changed() override;

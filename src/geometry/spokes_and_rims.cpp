@@ -4,6 +4,8 @@
 #include <cstddef>
 #include <utility>
 
+#include "cubist/error.h"
+
 namespace cubist {
 
 namespace {
@@ -34,7 +36,7 @@ IncidentFaces incident_faces(int vertex_count, const Faces& F) {
 // v's terms to `out`. Blocks of vertices are filled side by side, each into a list of its own,
 // and joined in vertex order, so the result is the same on any thread count: `resize(total)`
 // sizes the caller's arrays, then `place(first, part)` stores a block's terms from index `first`
-// (the blocks side by side).
+// (the blocks side by side; `place` is told the block too, whose vertices' terms `part` holds).
 template <class Term, class Fill, class Resize, class Place>
 void fill_per_vertex(int vertex_count, std::vector<int>& offsets, Fill&& fill, Resize&& resize, Place&& place) {
   constexpr int block = 512;
@@ -55,20 +57,84 @@ void fill_per_vertex(int vertex_count, std::vector<int>& offsets, Fill&& fill, R
 #pragma omp parallel for schedule(static) if (blocks > 1)
   for (int b = 0; b < blocks; ++b) {
     std::vector<Term>& part = parts[static_cast<std::size_t>(b)];
-    place(static_cast<std::size_t>(offsets[static_cast<std::size_t>(b) * block]), part);
+    place(b * block, std::min(vertex_count, (b + 1) * block), part);
     std::vector<Term>().swap(part);
   }
 }
 }  // namespace
 
-SpokesAndRims spokes_and_rims(Vertices V, const Faces& F, const Eigen::SparseMatrix<double>& L) {
+VertexRings vertex_rings(int vertex_count, const Faces& F) {
+  const IncidentFaces inc = incident_faces(vertex_count, F);
+  VertexRings rings;
+  auto resize = [&](std::size_t total) { rings.vertex.resize(total); };
+  auto place = [&](int first_vertex, int, const std::vector<int>& part) {
+    const std::size_t first = static_cast<std::size_t>(rings.offsets[static_cast<std::size_t>(first_vertex)]);
+    std::copy(part.begin(), part.end(), rings.vertex.begin() + static_cast<std::ptrdiff_t>(first));
+  };
+  fill_per_vertex<int>(vertex_count, rings.offsets, [&](int v, std::vector<int>& out) {
+    const std::size_t begin = out.size();
+    for (int slot = inc.offsets[v]; slot < inc.offsets[v + 1]; ++slot)
+      for (int corner = 0; corner < 3; ++corner) out.push_back(F(inc.face[slot], corner));
+    std::sort(out.begin() + static_cast<std::ptrdiff_t>(begin), out.end());
+    out.erase(std::unique(out.begin() + static_cast<std::ptrdiff_t>(begin), out.end()), out.end());
+  }, resize, place);
+  return rings;
+}
+
+std::size_t SpokesAndRims::wide_first(int i) const {
+  const auto at = std::lower_bound(wide.begin(), wide.end(), std::pair<int, std::size_t>(i, 0));
+  check(at != wide.end() && at->first == i, "a wide vertex's terms are listed");
+  return at->second;
+}
+
+EdgeTerm SpokesAndRims::term(int i, int t) const {
+  if (is_wide(i)) {
+    const std::array<int, 2>& e = wide_ends_of(i)[t - offsets[i]];
+    return {e[0], e[1], weight[t]};
+  }
+  const int* ring = rings->of(i);
+  return {ring[ends[t][0]], ring[ends[t][1]], weight[t]};
+}
+
+SpokesAndRims spokes_and_rims(Vertices V, const Faces& F, const Eigen::SparseMatrix<double>& L,
+                              std::shared_ptr<const VertexRings> rings) {
   const int n = static_cast<int>(V.rows());
   const IncidentFaces inc = incident_faces(n, F);
   SpokesAndRims sr;
+  sr.rings = rings ? std::move(rings) : std::make_shared<const VertexRings>(vertex_rings(n, F));
+  check(static_cast<int>(sr.rings->offsets.size()) == n + 1, "a ring for every vertex");
   sr.rest = std::move(V);
-  auto resize = [&](std::size_t total) { sr.terms.resize(total); };
-  auto place = [&](std::size_t first, const std::vector<EdgeTerm>& part) {
-    std::copy(part.begin(), part.end(), sr.terms.begin() + static_cast<std::ptrdiff_t>(first));
+  auto resize = [&](std::size_t total) {
+    sr.weight.resize(total);
+    sr.ends.resize(total);
+    std::size_t wide_terms = 0;
+    for (int i = 0; i < n; ++i)
+      if (sr.is_wide(i)) {
+        sr.wide.emplace_back(i, wide_terms);
+        wide_terms += static_cast<std::size_t>(sr.offsets[i + 1] - sr.offsets[i]);
+      }
+    sr.wide_ends.resize(wide_terms);
+  };
+  auto place = [&](int first_vertex, int last_vertex, const std::vector<EdgeTerm>& part) {
+    const int base = sr.offsets[static_cast<std::size_t>(first_vertex)];
+    for (int i = first_vertex; i < last_vertex; ++i) {
+      const int* ring = sr.rings->of(i);
+      const int ring_size = sr.rings->size(i);
+      auto place_in_ring = [&](int vertex) {
+        const int at = static_cast<int>(std::lower_bound(ring, ring + ring_size, vertex) - ring);
+        check(at < ring_size && ring[at] == vertex, "an edge set's ends are in the vertex's ring");
+        return at;
+      };
+      const bool wide = sr.is_wide(i);
+      std::array<int, 2>* wide_ends = wide ? sr.wide_ends.data() + sr.wide_first(i) : nullptr;
+      for (int t = sr.offsets[i]; t < sr.offsets[i + 1]; ++t) {
+        const EdgeTerm& term = part[static_cast<std::size_t>(t - base)];
+        sr.weight[t] = term.weight;
+        const int a = place_in_ring(term.a), b = place_in_ring(term.b);
+        sr.ends[t] = {static_cast<std::uint8_t>(wide ? 0 : a), static_cast<std::uint8_t>(wide ? 0 : b)};
+        if (wide) wide_ends[t - sr.offsets[i]] = {term.a, term.b};
+      }
+    }
   };
   fill_per_vertex<EdgeTerm>(n, sr.offsets, [&](int i, std::vector<EdgeTerm>& out) {
     thread_local std::vector<std::pair<int, int>> edges;
@@ -99,18 +165,20 @@ RhsGather rhs_gather(const Vertices& V, const Faces& F, const FaceWeights& C) {
   const int n = static_cast<int>(V.rows());
   const IncidentFaces inc = incident_faces(n, F);
   RhsGather g;
+  VertexRings rings;
   using Term = std::pair<int, std::array<double, 3>>;  // x, h_vx
   auto resize = [&](std::size_t total) {
-    g.vertex.resize(total);
+    rings.vertex.resize(total);
     g.rest.resize(total);
   };
-  auto place = [&](std::size_t first, const std::vector<Term>& part) {
+  auto place = [&](int first_vertex, int, const std::vector<Term>& part) {
+    const std::size_t first = static_cast<std::size_t>(rings.offsets[static_cast<std::size_t>(first_vertex)]);
     for (std::size_t t = 0; t < part.size(); ++t) {
-      g.vertex[first + t] = part[t].first;
+      rings.vertex[first + t] = part[t].first;
       g.rest[first + t] = part[t].second;
     }
   };
-  fill_per_vertex<Term>(n, g.offsets, [&](int v, std::vector<Term>& out) {
+  fill_per_vertex<Term>(n, rings.offsets, [&](int v, std::vector<Term>& out) {
     thread_local std::vector<std::pair<int, Eigen::Vector3d>> contributions;
     contributions.clear();
     for (int slot = inc.offsets[v]; slot < inc.offsets[v + 1]; ++slot) {
@@ -131,18 +199,20 @@ RhsGather rhs_gather(const Vertices& V, const Faces& F, const FaceWeights& C) {
       out.push_back(Term{x, {h.x(), h.y(), h.z()}});
     }
   }, resize, place);
+  g.rings = std::make_shared<const VertexRings>(std::move(rings));
   return g;
 }
 
-void arap_rhs(const RhsGather& gather, const std::vector<Eigen::Matrix3d>& R, Vertices& b) {
-  const int n = static_cast<int>(gather.offsets.size()) - 1;
+void arap_rhs(const RhsGather& gather, const std::vector<Eigen::Matrix3d>& R, Eigen::Ref<Vertices> b) {
+  const VertexRings& rings = *gather.rings;
+  const int n = static_cast<int>(rings.offsets.size()) - 1;
   // Dynamic chunks: a thread that lost its core to another process does not hold the others up.
   // Below some 20k vertices the work is less than waking a second thread.
 #pragma omp parallel for schedule(dynamic, 4096) if (n > 20000)
   for (int v = 0; v < n; ++v) {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    for (int t = gather.offsets[v]; t < gather.offsets[v + 1]; ++t)
-      sum += R[gather.vertex[t]] * Eigen::Map<const Eigen::Vector3d>(gather.rest[t].data());
+    for (int t = rings.offsets[v]; t < rings.offsets[v + 1]; ++t)
+      sum += R[rings.vertex[t]] * Eigen::Map<const Eigen::Vector3d>(gather.rest[t].data());
     b.row(v) = sum.transpose();
   }
 }

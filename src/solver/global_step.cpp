@@ -228,7 +228,7 @@ void GlobalSolver::set_targets(const Vertices& targets) {
   pinned_rhs_ = L_fp_ * targets_;
 }
 
-GlobalSolver::Movement GlobalSolver::solve(const Vertices& b, const Vertices& from, Eigen::Ref<Vertices> to,
+GlobalSolver::Movement GlobalSolver::solve(Eigen::Ref<const Vertices> b, const Vertices& from, Eigen::Ref<Vertices> to,
                                            const Vertices& rest) {
   const int nf = static_cast<int>(free_.size());
   // x = P^T L^-T D^-1 L^-1 P (b_f - L_fp U_p): one pass over the factor serves all three

@@ -47,9 +47,10 @@ public:
   struct Movement {
     double change = 0.0, displacement = 0.0;
   };
-  Movement solve(const Vertices& b, Vertices& U, const Vertices& rest) { return solve(b, U, U, rest); }
-  // The same from positions `from` (the step's x_k) into `to`, which may be `from` itself.
-  Movement solve(const Vertices& b, const Vertices& from, Eigen::Ref<Vertices> to, const Vertices& rest);
+  Movement solve(Eigen::Ref<const Vertices> b, Vertices& U, const Vertices& rest) { return solve(b, U, U, rest); }
+  // The same from positions `from` (the step's x_k) into `to`, which may be `from` itself, and
+  // may be `b` too: b is read whole before `to` is written.
+  Movement solve(Eigen::Ref<const Vertices> b, const Vertices& from, Eigen::Ref<Vertices> to, const Vertices& rest);
 
   // #pinned by 3 new positions of the pinned vertices, in the order given to the constructor.
   void set_targets(const Vertices& targets);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdint>
 #include <string>
 #include <utility>
 
@@ -52,32 +53,50 @@ void LocalStepBuffers::reset(const LocalStepData& data, std::vector<AdmmState> w
   capped = Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(n, false);
 }
 
-VertexCovariance gather_covariance(const SpokesAndRims& edges, int i, const Vertices& U) {
-  // S by columns, rows (0, 1) in one pair of lanes and row 2 in another's first: a column's
-  // update is two SSE2 multiplies and adds instead of three scalar ones, and each element still
-  // sums w d_r e_c in term order (the same bits).
+namespace {
+// S by columns, rows (0, 1) in one pair of lanes and row 2 in another's first: a column's update
+// is two SSE2 multiplies and adds instead of three scalar ones, and each element still sums
+// w d_r e_c in term order (the same bits). `ends(t)` gives term t's two vertices.
+template <class Ends>
+[[gnu::always_inline]] inline VertexCovariance gather_terms(const SpokesAndRims& edges, int first, int last,
+                                                            const Vertices& U, Ends&& ends) {
   Lanes2 top[3] = {}, bottom[3] = {};
   double squares = 0.0;
   const double* u = U.data();
   const double* v = edges.rest.data();
-  for (int t = edges.offsets[i]; t < edges.offsets[i + 1]; ++t) {
-    const EdgeTerm& term = edges.terms[t];
-    const double *ua = u + 3 * term.a, *ub = u + 3 * term.b;
-    const double *va = v + 3 * term.a, *vb = v + 3 * term.b;
+  for (int t = first; t < last; ++t) {
+    const auto [a, b] = ends(t);
+    const double weight = edges.weight[t];
+    const double *ua = u + 3 * a, *ub = u + 3 * b;
+    const double *va = v + 3 * a, *vb = v + 3 * b;
     const double e[3] = {ub[0] - ua[0], ub[1] - ua[1], ub[2] - ua[2]};
     const Lanes2 d01 = Lanes2{vb[0], vb[1]} - Lanes2{va[0], va[1]};
     const double d2 = vb[2] - va[2];
-    const Lanes2 wd01 = term.weight * d01, wd2 = Lanes2{term.weight * d2, 0.0};
+    const Lanes2 wd01 = weight * d01, wd2 = Lanes2{weight * d2, 0.0};
     for (int c = 0; c < 3; ++c) {
       top[c] += wd01 * e[c];
       bottom[c] += wd2 * e[c];
     }
-    squares +=
-        term.weight * (d01[0] * d01[0] + d01[1] * d01[1] + d2 * d2 + e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+    squares += weight * (d01[0] * d01[0] + d01[1] * d01[1] + d2 * d2 + e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
   }
   Eigen::Matrix3d S;
   for (int c = 0; c < 3; ++c) S.col(c) << top[c][0], top[c][1], bottom[c][0];
   return {S, 0.5 * squares};
+}
+}  // namespace
+
+VertexCovariance gather_covariance(const SpokesAndRims& edges, int i, const Vertices& U) {
+  const int first = edges.offsets[i], last = edges.offsets[i + 1];
+  if (edges.is_wide(i)) {
+    const std::array<int, 2>* ends = edges.wide_ends_of(i);
+    return gather_terms(edges, first, last, U, [ends, first](int t) {
+      return std::pair<int, int>(ends[t - first][0], ends[t - first][1]);
+    });
+  }
+  const int* ring = edges.rings->of(i);
+  const std::array<std::uint8_t, 2>* ends = edges.ends.data();
+  return gather_terms(edges, first, last, U,
+                      [ring, ends](int t) { return std::pair<int, int>(ring[ends[t][0]], ring[ends[t][1]]); });
 }
 
 double arap_vertex_energy(const VertexCovariance& covariance, const Eigen::Matrix3d& R) {

@@ -15,7 +15,7 @@ public:
   // level's backend is made while its coarse levels still run and hold their own.
   explicit CpuBackend(const StepInput& input) : data_(input.local), rhs_(input.rhs), admm_(input.admm) {}
 
-  LocalStepSums run(const Vertices& U, Vertices& b) override {
+  LocalStepSums run(const Vertices& U, Eigen::Ref<Vertices> b) override {
     allocate();
     const LocalStepSums sums = local_step(data_, U, admm_, buffers_);
     arap_rhs(rhs_, buffers_.rotations, b);

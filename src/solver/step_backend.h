@@ -30,7 +30,7 @@ public:
   virtual ~StepBackend() = default;
   // Fits every vertex's rotation at positions U (normalised frame), warm-started, and writes the
   // spokes-and-rims right-hand side b for those rotations.
-  virtual LocalStepSums run(const Vertices& U, Vertices& b) = 0;
+  virtual LocalStepSums run(const Vertices& U, Eigen::Ref<Vertices> b) = 0;
   // Back to the deterministic start z = n, u = 0, rho = rho0 (to study the warm start's worth).
   virtual void reset_warm_start() = 0;
   // input.local.vertex_axes changed: the split variable's frame changed, so the warm start

@@ -57,7 +57,6 @@ StylizerEngine::StylizerEngine(const Vertices& V, const Faces& F, const StylizeO
   rest_piece_centroids_ = piece_centroids(V_, F_, pieces_);
   rest_piece_lowest_ = lowest_per_piece(V_);
   U_ = V_;
-  b_ = Vertices::Zero(V.rows(), 3);
 
   // A simplified mesh is full of obtuse triangles, whose negative cotangent weights would leave
   // the coarse energy unbounded below: coarse levels always use non-negative weights.
@@ -76,12 +75,13 @@ StylizerEngine::StylizerEngine(const Vertices& V, const Faces& F, const StylizeO
     vertex_order_ = std::async(std::launch::async, vertex_order_task(L_)).share();
   // The edge sets and the right-hand side on the weights' triangles; normals and areas, which
   // belong to the surface, on the mesh's own.
-  data_.edges = spokes_and_rims(std::move(data_.edges.rest), Fw, L_);  // V_ moves in and back
+  // The right-hand side's rings serve the edge sets too.
+  rhs_ = rhs_gather(V_, Fw, C_);
+  data_.edges = spokes_and_rims(std::move(data_.edges.rest), Fw, L_, rhs_.rings);  // V_ moves in and back
   data_.normals = area_weighted_vertex_normals(V_, F_);
   areas_ = barycentric_areas(V_, F_);
   data_.style_weight = options_.lambda * areas_;
   data_.style = options_.style;
-  rhs_ = rhs_gather(V_, Fw, C_);
   if (options_.admm_per_vertex_area) {
     // A vertex of no area (degenerate faces) would get a tolerance it could never meet.
     const double mean_area = areas_.sum() / static_cast<double>(referenced_.count());
@@ -176,7 +176,11 @@ const IterationRecord& StylizerEngine::step() {
   // a few milliseconds.
   if (!solver_) start_solver_build();
   if (!options_.warm_start) backend_->reset_warm_start();
-  LocalStepSums local = backend_->run(U_, b_);
+  // With Anderson the right-hand side is written where G(x_k) goes, the history's free column,
+  // and solved there: no array of its own (24 MB at a million vertices).
+  if (!anderson_ && b_.rows() != U_.rows()) b_.resize(U_.rows(), 3);
+  Eigen::Map<Vertices> b(anderson_ ? anderson_->plain_target() : b_.data(), U_.rows(), 3);
+  LocalStepSums local = backend_->run(U_, b);
   if (extrapolated_ && !(local.arap + local.style_term < accepted_energy_)) {
     // Peng et al.'s safeguard: the accelerated iterate did not lower the energy, so the plain
     // step G(x_k) is taken instead, whose energy is no higher than x_k's. The history stays:
@@ -184,7 +188,7 @@ const IterationRecord& StylizerEngine::step() {
     // refusal would leave the tail of a run alternating refused and plain steps.
     U_ = Eigen::Map<const Vertices>(anderson_->last_plain(), U_.rows(), 3);
     const double first_transfer_ms = local.transfer_ms;
-    local = backend_->run(U_, b_);
+    local = backend_->run(U_, b);
     local.transfer_ms += first_transfer_ms;
     record.rejected = true;
   }
@@ -199,9 +203,7 @@ const IterationRecord& StylizerEngine::step() {
 
   start = Clock::now();
   // With Anderson, G(x_k) goes into its history and x_k stays in U_ for it.
-  const GlobalSolver::Movement moved =
-      anderson_ ? solver().solve(b_, U_, Eigen::Map<Vertices>(anderson_->plain_target(), U_.rows(), 3), V_)
-                : solver().solve(b_, U_, V_);
+  const GlobalSolver::Movement moved = anderson_ ? solver().solve(b, U_, b, V_) : solver().solve(b, U_, V_);
   record.global_ms = milliseconds_since(start);
 
   // Nothing has moved from rest beyond rounding (lambda 0, say): the rest shape is the answer.

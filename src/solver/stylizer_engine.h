@@ -99,7 +99,8 @@ private:
   void restart_acceleration();
 
   StylizeOptions options_;
-  Vertices U_, b_;
+  Vertices U_;
+  Vertices b_;  // the right-hand side without Anderson; with it, that is in Anderson's history
   // The input positions of the vertices no face uses, written back as they came (not a copy of
   // every position: at a million vertices that is 24 MB).
   std::vector<std::pair<int, Eigen::RowVector3d>> unreferenced_input_;

@@ -69,10 +69,13 @@ void StylizerEngine::take_coarse_solution() {
   // And before the rotations are carried over, whose smoothing needs two per-vertex arrays of
   // matrices (144 MB at a million vertices).
   return_free_memory();
-  std::vector<Eigen::Matrix3d> R = prolong_rotations(coarse_link_, {rhs_.offsets, rhs_.vertex}, coarse_rotations);
-  arap_rhs(rhs_, R, b_);
+  std::vector<Eigen::Matrix3d> R = prolong_rotations(coarse_link_, {rhs_.rings->offsets, rhs_.rings->vertex}, coarse_rotations);
   U_ = V_;
-  solver().solve(b_, U_, V_);  // waits for the factorisation where it still runs
+  {
+    Vertices b(V_.rows(), 3);
+    arap_rhs(rhs_, R, b);
+    solver().solve(b, U_, V_);  // waits for the factorisation where it still runs
+  }
   return_free_memory();        // the factorisation's, and what the first solve left
   // ADMM starts at the carried rotations, with the coarse vertex's penalty and scaled dual u: every
   // term of a vertex's problem scales with its area, rho among them, while u = y / rho does not.
