@@ -104,9 +104,11 @@ TEST_CASE("the batched local step computes exactly what the one-vertex kernel co
     Vertices U = m.V;
     U.col(2) *= 0.7;
     for (int round = 0; round < 3; ++round) {
-      local_step(data, U, p, batched);
-      local_step(data, U, p, narrow, LaneWidth::two);
+      const LocalStepSums sums = local_step(data, U, p, batched);
+      const LocalStepSums narrow_sums = local_step(data, U, p, narrow, LaneWidth::two);
       local_step(data, U, p, four, LaneWidth::four);
+      long iterations = 0;
+      int most = 0;
       for (Eigen::Index i = 0; i < m.V.rows(); ++i) {
         CHECK(narrow.rotations[i] == batched.rotations[i]);
         CHECK(narrow.admm[i].basis == batched.admm[i].basis);
@@ -119,8 +121,14 @@ TEST_CASE("the batched local step computes exactly what the one-vertex kernel co
         CHECK(R == batched.rotations[i]);
         CHECK(single[i].z == batched.admm[i].z);
         CHECK(single[i].rho == batched.admm[i].rho);
-        CHECK(outcome.iterations == batched.iterations(i));
+        iterations += outcome.iterations;
+        most = std::max(most, outcome.iterations);
       }
+      CHECK(sums.admm_mean == static_cast<double>(iterations) / static_cast<double>(m.V.rows()));
+      CHECK(sums.admm_max == most);
+      // The residuals' sums are in vertex order, whatever order the lanes finished in.
+      CHECK(narrow_sums.primal_mean == sums.primal_mean);
+      CHECK(narrow_sums.dual_mean == sums.dual_mean);
       U.col(0) *= 1.05;
     }
   }

@@ -48,9 +48,8 @@ void LocalStepBuffers::reset(const LocalStepData& data, std::vector<AdmmState> w
                         std::to_string(n) + " vertices");
   rotations.assign(n, Eigen::Matrix3d::Identity());
   admm = std::move(warm_start);
-  arap = style_term = primal = dual = Eigen::VectorXd::Zero(n);
-  iterations = Eigen::VectorXi::Zero(n);
-  capped = Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(n, false);
+  arap = style_term = Eigen::VectorXd::Zero(n);
+  admm_statistics.assign(static_cast<std::size_t>((n + local_step_block - 1) / local_step_block), {});
 }
 
 namespace {
@@ -107,7 +106,7 @@ double arap_vertex_energy(const VertexCovariance& covariance, const Eigen::Matri
 
 namespace {
 
-constexpr int chunk_size = 64;  // vertices per task; a multiple of every lane width
+constexpr int chunk_size = local_step_block;
 
 struct Chunk {
   const LocalStepData& data;
@@ -247,20 +246,24 @@ LocalStepSums local_step(const LocalStepData& data, const Vertices& U, const Adm
   for (int c = 0; c < chunks; ++c) {
     const int first = c * chunk_size, last = std::min(n, first + chunk_size);
     VertexCovariance covariance[chunk_size];
+    int iterations[chunk_size];
+    bool capped[chunk_size];
+    double primal[chunk_size], dual[chunk_size];
     for (int i = first; i < last; ++i) covariance[i - first] = gather_covariance(data.edges, i, U);
-    const Chunk chunk{data,
-                      p,
-                      first,
-                      last,
-                      covariance,
-                      buffers.admm.data() + first,
-                      buffers.rotations.data() + first,
-                      buffers.iterations.data() + first,
-                      buffers.capped.data() + first,
-                      buffers.primal.data() + first,
-                      buffers.dual.data() + first,
-                      false};
+    const Chunk chunk{data,    p,      first,  last, covariance, buffers.admm.data() + first, buffers.rotations.data() + first,
+                      iterations, capped, primal, dual, false};
     fit_chunk_and_terms(chunk, kernel, buffers.arap.data(), buffers.style_term.data());
+    AdmmStatistics& s = buffers.admm_statistics[static_cast<std::size_t>(c)];
+    s = {};
+    for (int k = 0; k < last - first; ++k) {  // in vertex order, whatever order the lanes finished in
+      s.iterations += iterations[k];
+      s.most = std::max(s.most, iterations[k]);
+      s.capped += capped[k] ? 1 : 0;
+      s.primal += primal[k];
+      s.dual += dual[k];
+      s.primal_max = std::max(s.primal_max, primal[k]);
+      s.dual_max = std::max(s.dual_max, dual[k]);
+    }
   }
   return summarise(buffers);
 }
@@ -300,13 +303,11 @@ void evaluation_fit(const LocalStepData& data, const Vertices& U, const AdmmPara
 }
 
 LocalStepSums summarise(const LocalStepBuffers& buffers) {
-  // In fixed blocks on every thread, the blocks' sums then added in block order: the same bits
-  // on any thread count, and no pass over the vertices left serial. At most 256 blocks, so the
-  // partial sums live on the stack.
+  // The energy's terms in fixed blocks on every thread, the blocks' sums then added in block
+  // order: the same bits on any thread count, and no pass over the vertices left serial. At most
+  // 256 blocks, so the partial sums live on the stack.
   struct Partial {
-    double arap = 0.0, style_term = 0.0, primal = 0.0, dual = 0.0, primal_max = 0.0, dual_max = 0.0;
-    long iterations = 0;
-    int most = 0, capped = 0;
+    double arap = 0.0, style_term = 0.0;
   };
   constexpr Eigen::Index most_blocks = 256;
   const Eigen::Index n = buffers.arap.size();
@@ -319,29 +320,24 @@ LocalStepSums summarise(const LocalStepBuffers& buffers) {
     for (Eigen::Index i = k * block; i < std::min(n, (k + 1) * block); ++i) {
       p.arap += buffers.arap(i);
       p.style_term += buffers.style_term(i);
-      p.primal += buffers.primal(i);
-      p.dual += buffers.dual(i);
-      p.primal_max = std::max(p.primal_max, buffers.primal(i));
-      p.dual_max = std::max(p.dual_max, buffers.dual(i));
-      p.iterations += buffers.iterations(i);
-      p.most = std::max(p.most, buffers.iterations(i));
-      p.capped += buffers.capped(i) ? 1 : 0;
     }
   }
   LocalStepSums s;
+  for (Eigen::Index k = 0; k < blocks; ++k) {
+    s.arap += partial[static_cast<std::size_t>(k)].arap;
+    s.style_term += partial[static_cast<std::size_t>(k)].style_term;
+  }
+  // ADMM's statistics, one entry per 64 vertices, in their order.
   long total = 0;
   double primal = 0.0, dual = 0.0;
-  for (Eigen::Index k = 0; k < blocks; ++k) {
-    const Partial& p = partial[static_cast<std::size_t>(k)];
-    s.arap += p.arap;
-    s.style_term += p.style_term;
-    primal += p.primal;
-    dual += p.dual;
-    s.primal_max = std::max(s.primal_max, p.primal_max);
-    s.dual_max = std::max(s.dual_max, p.dual_max);
-    total += p.iterations;
-    s.admm_max = std::max(s.admm_max, p.most);
-    s.admm_capped += p.capped;
+  for (const AdmmStatistics& a : buffers.admm_statistics) {
+    total += a.iterations;
+    s.admm_max = std::max(s.admm_max, a.most);
+    s.admm_capped += a.capped;
+    primal += a.primal;
+    dual += a.dual;
+    s.primal_max = std::max(s.primal_max, a.primal_max);
+    s.dual_max = std::max(s.dual_max, a.dual_max);
   }
   if (n == 0) return s;
   s.admm_mean = static_cast<double>(total) / static_cast<double>(n);

@@ -38,14 +38,21 @@ LocalStepData local_step_data(const Vertices& V, const Faces& F, const Eigen::Sp
 // Every vertex's deterministic ADMM start (z = A^T n, u = 0, rho0 times its scale).
 std::vector<AdmmState> initial_admm_states(const LocalStepData& data, const AdmmParameters& p);
 
+// What a block of vertices' ADMM did in one local step, summed in vertex order.
+struct AdmmStatistics {
+  long iterations = 0;
+  int most = 0, capped = 0;  // the most iterations; how many vertices hit the cap
+  double primal = 0.0, dual = 0.0, primal_max = 0.0, dual_max = 0.0;  // last residuals
+};
+
 // Per-vertex results of one local step. Allocated once; a step overwrites them.
 struct LocalStepBuffers {
-  std::vector<Eigen::Matrix3d> rotations;        // R_i
-  std::vector<AdmmState> admm;                   // warm-start state z, u, rho
-  Eigen::VectorXd arap, style_term;              // per-vertex energy terms at the current U and R
-  Eigen::VectorXi iterations;                    // ADMM iterations
-  Eigen::Array<bool, Eigen::Dynamic, 1> capped;  // hit the iteration cap
-  Eigen::VectorXd primal, dual;                  // last ADMM residuals
+  std::vector<Eigen::Matrix3d> rotations;  // R_i
+  std::vector<AdmmState> admm;             // warm-start state z, u, rho
+  Eigen::VectorXd arap, style_term;        // per-vertex energy terms at the current U and R
+  // Per block of local_step_block vertices, not per vertex: the step reports only their sums
+  // (per vertex they were 21 MB at a million vertices).
+  std::vector<AdmmStatistics> admm_statistics;
 
   void reset(const LocalStepData& data, const AdmmParameters& p);  // deterministic start
   // The same buffers with `admm` as the warm start (one state per vertex), without making the
@@ -72,6 +79,9 @@ double arap_vertex_energy(const VertexCovariance& covariance, const Eigen::Matri
 // where it has AVX2, else two. The results are the same bit for bit; `two` and `four` are there
 // to test that.
 enum class LaneWidth { automatic, two, four };
+
+// Vertices a task of the local step fits: a multiple of every lane width.
+constexpr int local_step_block = 64;
 
 // Fits every rotation at positions U, warm-started from and updating `buffers.admm`.
 LocalStepSums local_step(const LocalStepData& data, const Vertices& U, const AdmmParameters& p,
