@@ -300,8 +300,9 @@ void install_signal_handlers() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Settings that are read before main, so they are set here and the program started
-  // again, unless the user chose them:
+  // Settings that are read before main. The `cubist` command (app/launcher.c) sets them before
+  // it starts this program; started directly, it sets them here and starts itself again,
+  // unless the user chose them:
   // - OpenMP threads that wait by spinning stall whenever one of them is preempted: with one
   //   busy process per core beside it, a bunny run took 0.76-5.2 s against 0.3 s idle
   //   (0.45-0.75 s waiting passively, idle unchanged).

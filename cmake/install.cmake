@@ -19,13 +19,17 @@ install(FILES ${PROJECT_BINARY_DIR}/cubistConfig.cmake ${PROJECT_BINARY_DIR}/cub
 if(TARGET cubist)
   get_target_property(core_type cubist_core TYPE)
   if(core_type STREQUAL "SHARED_LIBRARY")
-    # A shared libcubist is found from the command wherever the prefix is moved, and beside it
-    # in the build tree. One RUNPATH serves both: when the installed one differs, CMake pads the
-    # build tree's with ':' for the install to edit in place, and ends it with one, and the
-    # loader reads an empty entry as the working directory: run in a downloaded model's folder,
-    # the command would load a libpng16.so.16 lying there. (A static libcubist needs none.)
-    set_target_properties(cubist PROPERTIES BUILD_WITH_INSTALL_RPATH ON
-                          INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR};$ORIGIN")
+    # A shared libcubist is found from the engine wherever the prefix is moved, and two folders
+    # up in the build tree (libexec/cubist/). One RUNPATH serves both: when the installed one
+    # differs, CMake pads the build tree's with ':' for the install to edit in place, and ends it
+    # with one, and the loader reads an empty entry as the working directory: run in a
+    # downloaded model's folder, the command would load a libpng16.so.16 lying there. (A static
+    # libcubist needs none.)
+    file(RELATIVE_PATH engine_to_lib ${CMAKE_INSTALL_PREFIX}/${CUBIST_ENGINE_LIBEXEC_DIR}
+         ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR})
+    set_target_properties(cubist_engine PROPERTIES BUILD_WITH_INSTALL_RPATH ON
+                          INSTALL_RPATH "$ORIGIN/${engine_to_lib};$ORIGIN/../..")
   endif()
   install(TARGETS cubist RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(TARGETS cubist_engine RUNTIME DESTINATION ${CUBIST_ENGINE_LIBEXEC_DIR})
 endif()

@@ -69,7 +69,7 @@ if(TARGET cubist_python)
   set(runpath_modules $<TARGET_FILE:cubist_python>)
 endif()
 add_test(NAME runpath COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_runpath.py
-         ${runpath_modules} --run $<TARGET_FILE:cubist>)
+         ${runpath_modules} --run $<TARGET_FILE:cubist> $<TARGET_FILE:cubist_engine>)
 # cubist as another project uses it: installed and found with find_package, and as a
 # subproject. (Not in sanitizer builds: the consumer is built without the sanitizers' runtime.)
 if(CUBIST_INSTALL AND NOT CUBIST_SANITIZE AND NOT CUBIST_FUZZ)
@@ -77,8 +77,11 @@ if(CUBIST_INSTALL AND NOT CUBIST_SANITIZE AND NOT CUBIST_FUZZ)
   if(CUBIST_PYTHON)
     set(installed_python -DPYTHON=${CUBIST_PYTHON_EXECUTABLE} -DPYTHON_DIR=${CUBIST_PYTHON_INSTALL_DIR})
   endif()
+  if(TARGET cubist)
+    set(installed_command -DINSTALLED_COMMAND=ON)
+  endif()
   add_test(NAME package COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR}
-           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/package ${installed_python} ${consumer_run})
+           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/package ${installed_python} ${installed_command} ${consumer_run})
   add_test(NAME subproject COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR}
            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/subproject -DSUBPROJECT=${PROJECT_SOURCE_DIR} ${consumer_run})
   set_tests_properties(package subproject PROPERTIES TIMEOUT 900)

@@ -2,7 +2,8 @@
 # and runs the consumer against it with find_package. -DBUILD=<cubist build> -DWORK=<scratch>
 # -DSOURCE=<this folder>; -DSUBPROJECT=<cubist source> builds it with add_subdirectory instead.
 # With -DPYTHON=<python3> -DPYTHON_DIR=<site-packages under the prefix> the installed Python
-# package is imported and run too.
+# package is imported and run too. With -DINSTALLED_COMMAND=ON the installed command stylizes
+# the consumer's mesh: its launcher finds the engine in the prefix's libexec folder.
 foreach(step IN ITEMS BUILD WORK SOURCE)
   if(NOT DEFINED ${step})
     message(FATAL_ERROR "run.cmake needs -D${step}=...")
@@ -29,6 +30,12 @@ run(${CMAKE_COMMAND} --build ${WORK}/build -j2)
 run(${WORK}/build/consumer ${WORK}/blob.obj)
 if(DEFINED SUBPROJECT AND NOT EXISTS ${WORK}/build/cubist/libcubist.so)
   message(FATAL_ERROR "the subproject built no shared libcubist")
+endif()
+if(INSTALLED_COMMAND AND NOT DEFINED SUBPROJECT)
+  run(${WORK}/prefix/bin/cubist stylize ${WORK}/blob.obj -o ${WORK}/blob_cubic.obj -q)
+  if(NOT EXISTS ${WORK}/blob_cubic.obj)
+    message(FATAL_ERROR "the installed command wrote no ${WORK}/blob_cubic.obj")
+  endif()
 endif()
 if(DEFINED PYTHON AND NOT DEFINED SUBPROJECT)
   set(site ${WORK}/prefix/${PYTHON_DIR})
