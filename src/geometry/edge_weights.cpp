@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <tuple>
 #include <vector>
 
 #include "util/sorted_buckets.h"
@@ -161,29 +162,35 @@ IntrinsicTriangulation intrinsic_delaunay(const Vertices& V, const Faces& F) {
 
 namespace {
 // Per face and corner, the undirected edge opposite it: sorted so that equal edges are adjacent.
-// Every edge's corners, bucketed by the edge's lower vertex and sorted within by (higher
-// vertex, 3 f + k): each run of one higher vertex in a bucket is one edge's corners, in order.
-SortedBuckets<std::pair<int, int>> corner_edges(const Faces& F) {
+std::vector<std::tuple<int, int, int>> corner_edges(const Faces& F) {
   const int vertex_count = F.rows() > 0 ? F.maxCoeff() + 1 : 0;
-  return sorted_buckets<std::pair<int, int>>(vertex_count, [&](auto add) {
+  // (max, 3 f + k) under min: sorted by buckets, in the order of sorting the triples whole.
+  const SortedBuckets<std::pair<int, int>> by_low = sorted_buckets<std::pair<int, int>>(vertex_count, [&](auto add) {
     for (Eigen::Index f = 0; f < F.rows(); ++f)
       for (int k = 0; k < 3; ++k) {
         const int a = F(f, (k + 1) % 3), b = F(f, (k + 2) % 3);
         add(std::min(a, b), std::pair<int, int>(std::max(a, b), static_cast<int>(3 * f + k)));
       }
   });
+  std::vector<std::tuple<int, int, int>> edges;  // (min, max, 3 f + k)
+  edges.reserve(by_low.values.size());
+  for (int v = 0; v < vertex_count; ++v)
+    for (std::size_t e = by_low.offsets[v]; e < by_low.offsets[v + 1]; ++e)
+      edges.emplace_back(v, by_low.values[e].first, by_low.values[e].second);
+  return edges;
 }
 
-// Calls `edge(first, last)` for each run of corners sharing an edge (positions in `edges.values`).
+// Calls `edge(first, last)` for each run of corners sharing an edge.
 template <class Edge>
-void for_each_edge(const SortedBuckets<std::pair<int, int>>& edges, Edge edge) {
-  for (std::size_t v = 0; v + 1 < edges.offsets.size(); ++v)
-    for (std::size_t e = edges.offsets[v]; e < edges.offsets[v + 1];) {
-      std::size_t end = e + 1;
-      while (end < edges.offsets[v + 1] && edges.values[end].first == edges.values[e].first) ++end;
-      edge(e, end);
-      e = end;
-    }
+void for_each_edge(const std::vector<std::tuple<int, int, int>>& edges, Edge edge) {
+  for (size_t e = 0; e < edges.size();) {
+    size_t end = e + 1;
+    while (end < edges.size() && std::get<0>(edges[end]) == std::get<0>(edges[e]) &&
+           std::get<1>(edges[end]) == std::get<1>(edges[e]))
+      ++end;
+    edge(e, end);
+    e = end;
+  }
 }
 
 double corner_weight(const FaceWeights& C, int corner) { return C(corner / 3, corner % 3); }
@@ -194,7 +201,7 @@ int negative_weights(const Faces& F, const FaceWeights& C) {
   int negative = 0;
   for_each_edge(edges, [&](size_t first, size_t last) {
     double w = 0.0;
-    for (size_t c = first; c < last; ++c) w += corner_weight(C, edges.values[c].second);
+    for (size_t c = first; c < last; ++c) w += corner_weight(C, std::get<2>(edges[c]));
     negative += w < 0.0;
   });
   return negative;

@@ -61,9 +61,10 @@ void fill_per_vertex(int vertex_count, std::vector<int>& offsets, Fill&& fill, R
     std::vector<Term>().swap(part);
   }
 }
+}  // namespace
 
-VertexRings rings_of(const IncidentFaces& inc, const Faces& F) {
-  const int vertex_count = static_cast<int>(inc.offsets.size()) - 1;
+VertexRings vertex_rings(int vertex_count, const Faces& F) {
+  const IncidentFaces inc = incident_faces(vertex_count, F);
   VertexRings rings;
   auto resize = [&](std::size_t total) { rings.vertex.resize(total); };
   auto place = [&](int first_vertex, int, const std::vector<int>& part) {
@@ -79,9 +80,6 @@ VertexRings rings_of(const IncidentFaces& inc, const Faces& F) {
   }, resize, place);
   return rings;
 }
-}  // namespace
-
-VertexRings vertex_rings(int vertex_count, const Faces& F) { return rings_of(incident_faces(vertex_count, F), F); }
 
 std::size_t SpokesAndRims::wide_first(int i) const {
   const auto at = std::lower_bound(wide.begin(), wide.end(), std::pair<int, std::size_t>(i, 0));
@@ -167,40 +165,41 @@ RhsGather rhs_gather(const Vertices& V, const Faces& F, const FaceWeights& C) {
   const int n = static_cast<int>(V.rows());
   const IncidentFaces inc = incident_faces(n, F);
   RhsGather g;
-  auto rings = std::make_shared<const VertexRings>(rings_of(inc, F));
-  // Each vertex's terms go straight to their places in its ring: gathered in lists of their own
-  // first (a pair of 32 bytes a term), they took more than the result, 220 MB at a million
-  // vertices, and on a small mesh their pages cost more than the arithmetic.
-  g.rest.resize(rings->vertex.size());
-  constexpr int block = 512;
-#pragma omp parallel for schedule(dynamic, 1) if (n > block)
-  for (int first = 0; first < n; first += block) {
-    std::vector<std::pair<int, Eigen::Vector3d>> contributions;
-    for (int v = first; v < std::min(n, first + block); ++v) {
-      contributions.clear();
-      for (int slot = inc.offsets[v]; slot < inc.offsets[v + 1]; ++slot) {
-        const int f = inc.face[slot], k = inc.corner[slot];
-        const int next = F(f, (k + 1) % 3), prev = F(f, (k + 2) % 3);
-        // Edge (prev -> v) ends at v and is opposite corner k+1; edge (v -> next) starts at v
-        // and is opposite corner k+2.
-        const Eigen::Vector3d d_in = V.row(v) - V.row(prev), d_out = V.row(next) - V.row(v);
-        const Eigen::Vector3d rest = C(f, (k + 1) % 3) * d_in - C(f, (k + 2) % 3) * d_out;
-        for (int corner = 0; corner < 3; ++corner) contributions.emplace_back(F(f, corner), rest / 3.0);
-      }
-      std::sort(contributions.begin(), contributions.end(),
-                [](const auto& a, const auto& b) { return a.first < b.first; });
-      int t = rings->offsets[v];
-      for (size_t c = 0; c < contributions.size(); ++t) {
-        Eigen::Vector3d h = Eigen::Vector3d::Zero();
-        const int x = contributions[c].first;
-        for (; c < contributions.size() && contributions[c].first == x; ++c) h += contributions[c].second;
-        check(t < rings->offsets[v + 1] && rings->vertex[t] == x, "the right-hand side's terms are the ring");
-        g.rest[static_cast<std::size_t>(t)] = {h.x(), h.y(), h.z()};
-      }
-      check(t == rings->offsets[v + 1], "every place of the ring has its term");
+  VertexRings rings;
+  using Term = std::pair<int, std::array<double, 3>>;  // x, h_vx
+  auto resize = [&](std::size_t total) {
+    rings.vertex.resize(total);
+    g.rest.resize(total);
+  };
+  auto place = [&](int first_vertex, int, const std::vector<Term>& part) {
+    const std::size_t first = static_cast<std::size_t>(rings.offsets[static_cast<std::size_t>(first_vertex)]);
+    for (std::size_t t = 0; t < part.size(); ++t) {
+      rings.vertex[first + t] = part[t].first;
+      g.rest[first + t] = part[t].second;
     }
-  }
-  g.rings = std::move(rings);
+  };
+  fill_per_vertex<Term>(n, rings.offsets, [&](int v, std::vector<Term>& out) {
+    thread_local std::vector<std::pair<int, Eigen::Vector3d>> contributions;
+    contributions.clear();
+    for (int slot = inc.offsets[v]; slot < inc.offsets[v + 1]; ++slot) {
+      const int f = inc.face[slot], k = inc.corner[slot];
+      const int next = F(f, (k + 1) % 3), prev = F(f, (k + 2) % 3);
+      // Edge (prev -> v) ends at v and is opposite corner k+1; edge (v -> next) starts at v and
+      // is opposite corner k+2.
+      const Eigen::Vector3d d_in = V.row(v) - V.row(prev), d_out = V.row(next) - V.row(v);
+      const Eigen::Vector3d rest = C(f, (k + 1) % 3) * d_in - C(f, (k + 2) % 3) * d_out;
+      for (int corner = 0; corner < 3; ++corner) contributions.emplace_back(F(f, corner), rest / 3.0);
+    }
+    std::sort(contributions.begin(), contributions.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (size_t c = 0; c < contributions.size();) {
+      Eigen::Vector3d h = Eigen::Vector3d::Zero();
+      const int x = contributions[c].first;
+      for (; c < contributions.size() && contributions[c].first == x; ++c) h += contributions[c].second;
+      out.push_back(Term{x, {h.x(), h.y(), h.z()}});
+    }
+  }, resize, place);
+  g.rings = std::make_shared<const VertexRings>(std::move(rings));
   return g;
 }
 

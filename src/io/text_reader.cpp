@@ -4,7 +4,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cstring>
@@ -80,10 +79,7 @@ std::string read_whole_file(const std::string& path, std::uint64_t max_bytes) {
 }
 
 std::vector<std::string_view> line_views(const std::string& text) {
-  // Sized once (a file of old Mac line ends, '\r' alone, outgrows it): grown by doubling, the
-  // list passed through twice its size in fresh pages, 96 MB at a million vertices.
   std::vector<std::string_view> lines;
-  lines.reserve(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1);
   size_t start = text.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0;
   while (start < text.size()) {
     size_t end = text.find_first_of("\r\n", start);
