@@ -79,13 +79,13 @@ StylizerEngine::StylizerEngine(const Vertices& V, const Faces& F, const StylizeO
   rhs_ = rhs_gather(V_, Fw, C_);
   data_.edges = spokes_and_rims(std::move(data_.edges.rest), Fw, L_, rhs_.rings);  // V_ moves in and back
   data_.normals = area_weighted_vertex_normals(V_, F_);
-  areas_ = barycentric_areas(V_, F_);
-  data_.style_weight = options_.lambda * areas_;
+  const Eigen::VectorXd areas = this->areas();
+  data_.style_weight = options_.lambda * areas;
   data_.style = options_.style;
   if (options_.admm_per_vertex_area) {
     // A vertex of no area (degenerate faces) would get a tolerance it could never meet.
-    const double mean_area = areas_.sum() / static_cast<double>(referenced_.count());
-    data_.admm_scale = areas_.cwiseMax(1e-3 * mean_area);
+    const double mean_area = areas.sum() / static_cast<double>(referenced_.count());
+    data_.admm_scale = areas.cwiseMax(1e-3 * mean_area);
   }
   set_pins({}, Vertices(0, 3));
   C_.resize(0, 3);  // the first factorisation builds on L_
@@ -98,7 +98,7 @@ StylizerEngine::StylizerEngine(const Vertices& V, const Faces& F, const StylizeO
 void StylizerEngine::set_lambda(double lambda) {
   require_finite_nonnegative(lambda, "lambda");
   options_.lambda = lambda;
-  data_.style_weight = lambda * areas_;
+  data_.style_weight = lambda * areas();
   if (backend_) backend_->style_weight_changed();
   if (coarse_) coarse_->set_lambda(lambda);
   if (proxy_) proxy_->set_lambda(lambda);
@@ -112,10 +112,11 @@ void StylizerEngine::set_lambda(const Eigen::VectorXd& per_vertex_lambda) {
                      std::to_string(V_.rows()) + " vertices");
   for (Eigen::Index i = 0; i < per_vertex_lambda.size(); ++i)
     require_finite_nonnegative(per_vertex_lambda(i), "lambda");
-  data_.style_weight = per_vertex_lambda.cwiseProduct(areas_);
+  const Eigen::VectorXd areas = this->areas();
+  data_.style_weight = per_vertex_lambda.cwiseProduct(areas);
   backend_->style_weight_changed();
-  if (coarse_) coarse_->set_lambda(restrict_values(coarse_link_, per_vertex_lambda, areas_));
-  if (proxy_) proxy_->set_lambda(restrict_values(proxy_link_, per_vertex_lambda, areas_));
+  if (coarse_) coarse_->set_lambda(restrict_values(coarse_link_, per_vertex_lambda, areas));
+  if (proxy_) proxy_->set_lambda(restrict_values(proxy_link_, per_vertex_lambda, areas));
   restart_acceleration();
   stop_ = StopReason::running;
 }

@@ -128,7 +128,9 @@ private:
   const FaceWeights& face_weights(FaceWeights& made) const;
   std::vector<int> user_pins_;
   Vertices user_targets_;  // input frame
-  Eigen::VectorXd areas_;
+  // The vertices' barycentric areas, made again where a change of lambda needs them rather than
+  // kept (8 MB at a million vertices): the same bits each time.
+  Eigen::VectorXd areas() const { return barycentric_areas(V_, F_); }
   LocalStepData data_;
   // The rest positions in the normalised frame, held once: by the local step's edge sets, which
   // read them (a copy of its own was 24 MB at a million vertices).

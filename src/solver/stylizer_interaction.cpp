@@ -31,10 +31,11 @@ void StylizerEngine::set_interactive(bool on) {
   prepare_interactive();
   // The fine level's controls and shape onto the proxy (its input frame is this level's
   // normalised frame).
+  const Eigen::VectorXd areas = this->areas();
   Eigen::VectorXd lambda = Eigen::VectorXd::Zero(V_.rows());
   for (Eigen::Index v = 0; v < V_.rows(); ++v)
-    if (areas_(v) > 0.0) lambda(v) = data_.style_weight(v) / areas_(v);
-  proxy_->set_lambda(restrict_values(proxy_link_, lambda, areas_));
+    if (areas(v) > 0.0) lambda(v) = data_.style_weight(v) / areas(v);
+  proxy_->set_lambda(restrict_values(proxy_link_, lambda, areas));
   proxy_vertex_axes();
   pin_level(*proxy_, proxy_link_, false);
   Vertices shape(static_cast<Eigen::Index>(proxy_link_.fine_vertex.size()), 3);
