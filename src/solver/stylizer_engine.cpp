@@ -73,9 +73,9 @@ StylizerEngine::StylizerEngine(const Vertices& V, const Faces& F, const StylizeO
   // the core the set-up leaves idle; the factorisation, which needs the pins, comes later.
   if (V_.rows() > GlobalSolver::nested_dissection_threshold)
     vertex_order_ = std::async(std::launch::async, vertex_order_task(L_)).share();
-  // The edge sets and the right-hand side on the weights' triangles; normals and areas, which
-  // belong to the surface, on the mesh's own.
-  // The right-hand side's rings serve the edge sets too.
+  // The edge sets and the right-hand side on the weights' triangles (the right-hand side's
+  // rings serve the edge sets too); normals and areas, which belong to the surface, on the
+  // mesh's own.
   rhs_ = rhs_gather(V_, Fw, C_);
   data_.edges = spokes_and_rims(std::move(data_.edges.rest), Fw, L_, rhs_.rings);  // V_ moves in and back
   data_.normals = area_weighted_vertex_normals(V_, F_);
