@@ -302,12 +302,26 @@ void evaluation_fit(const LocalStepData& data, const Vertices& U, const AdmmPara
   }
 }
 
+namespace {
+void add(AdmmStatistics& sum, const AdmmStatistics& a) {
+  sum.iterations += a.iterations;
+  sum.most = std::max(sum.most, a.most);
+  sum.capped += a.capped;
+  sum.primal += a.primal;
+  sum.dual += a.dual;
+  sum.primal_max = std::max(sum.primal_max, a.primal_max);
+  sum.dual_max = std::max(sum.dual_max, a.dual_max);
+}
+}  // namespace
+
 LocalStepSums summarise(const LocalStepBuffers& buffers) {
-  // The energy's terms in fixed blocks on every thread, the blocks' sums then added in block
-  // order: the same bits on any thread count, and no pass over the vertices left serial. At most
-  // 256 blocks, so the partial sums live on the stack.
+  // In fixed blocks on every thread, the blocks' sums then added in block order: the same bits
+  // on any thread count, and no pass over the vertices left serial. At most 256 blocks, so the
+  // partial sums live on the stack. A block takes the energy's terms of its vertices and the
+  // ADMM statistics of the 64-vertex tasks that start in it.
   struct Partial {
     double arap = 0.0, style_term = 0.0;
+    AdmmStatistics admm;
   };
   constexpr Eigen::Index most_blocks = 256;
   const Eigen::Index n = buffers.arap.size();
@@ -317,32 +331,30 @@ LocalStepSums summarise(const LocalStepBuffers& buffers) {
 #pragma omp parallel for schedule(static) if (blocks > 1)
   for (Eigen::Index k = 0; k < blocks; ++k) {
     Partial& p = partial[static_cast<std::size_t>(k)];
-    for (Eigen::Index i = k * block; i < std::min(n, (k + 1) * block); ++i) {
+    const Eigen::Index first = k * block, last = std::min(n, (k + 1) * block);
+    for (Eigen::Index i = first; i < last; ++i) {
       p.arap += buffers.arap(i);
       p.style_term += buffers.style_term(i);
     }
+    for (Eigen::Index c = (first + local_step_block - 1) / local_step_block; c * local_step_block < last; ++c)
+      add(p.admm, buffers.admm_statistics[static_cast<std::size_t>(c)]);
   }
   LocalStepSums s;
+  AdmmStatistics admm;
   for (Eigen::Index k = 0; k < blocks; ++k) {
-    s.arap += partial[static_cast<std::size_t>(k)].arap;
-    s.style_term += partial[static_cast<std::size_t>(k)].style_term;
-  }
-  // ADMM's statistics, one entry per 64 vertices, in their order.
-  long total = 0;
-  double primal = 0.0, dual = 0.0;
-  for (const AdmmStatistics& a : buffers.admm_statistics) {
-    total += a.iterations;
-    s.admm_max = std::max(s.admm_max, a.most);
-    s.admm_capped += a.capped;
-    primal += a.primal;
-    dual += a.dual;
-    s.primal_max = std::max(s.primal_max, a.primal_max);
-    s.dual_max = std::max(s.dual_max, a.dual_max);
+    const Partial& p = partial[static_cast<std::size_t>(k)];
+    s.arap += p.arap;
+    s.style_term += p.style_term;
+    add(admm, p.admm);
   }
   if (n == 0) return s;
-  s.admm_mean = static_cast<double>(total) / static_cast<double>(n);
-  s.primal_mean = primal / static_cast<double>(n);
-  s.dual_mean = dual / static_cast<double>(n);
+  s.admm_max = admm.most;
+  s.admm_capped = admm.capped;
+  s.primal_max = admm.primal_max;
+  s.dual_max = admm.dual_max;
+  s.admm_mean = static_cast<double>(admm.iterations) / static_cast<double>(n);
+  s.primal_mean = admm.primal / static_cast<double>(n);
+  s.dual_mean = admm.dual / static_cast<double>(n);
   return s;
 }
 
