@@ -15,6 +15,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/auxv.h>
 #include <unistd.h>
 
 #ifndef CUBIST_ENGINE_INSTALLED
@@ -30,18 +31,32 @@ static int join(char* path, size_t size, const char* folder, const char* relativ
   return written > 0 && (size_t)written < size;
 }
 
+/* This program's own file, resolved, into `self` (PATH_MAX bytes): /proc/self/exe, or where
+ * /proc is not mounted (a bare container) the path execve was given, which the kernel keeps
+ * (AT_EXECFN), resolved against the working directory the program started in. */
+static int own_file(char* self) {
+  const ssize_t length = readlink("/proc/self/exe", self, PATH_MAX - 1);
+  if (length > 0) {
+    self[length] = '\0';
+    return 1;
+  }
+  const char* executed = (const char*)getauxval(AT_EXECFN);
+  return executed && realpath(executed, self) != NULL;
+}
+
 int main(int argc, char** argv) {
-  (void)argc;
   if (!getenv("OMP_WAIT_POLICY") && !getenv("GOMP_SPINCOUNT")) setenv("OMP_WAIT_POLICY", "passive", 1);
   if (!getenv("GLIBC_TUNABLES")) setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1:glibc.malloc.arena_max=1", 1);
+  /* Started with no arguments at all (not even its name, as execve allows): the engine gets one. */
+  char name[] = "cubist";
+  char* no_arguments[] = {name, NULL};
+  if (argc < 1) argv = no_arguments;
 
   char self[PATH_MAX];
-  const ssize_t length = readlink("/proc/self/exe", self, sizeof self - 1);
-  if (length <= 0) {
+  if (!own_file(self)) {
     fprintf(stderr, "cubist: error: cannot find where this program lies (/proc/self/exe: %s)\n", strerror(errno));
     return 127;
   }
-  self[length] = '\0';
   char* slash = strrchr(self, '/');
   if (slash) *slash = '\0';
 
