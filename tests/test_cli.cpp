@@ -18,6 +18,7 @@ using cubist::testing::check_refused;
 using cubist::testing::line_count;
 using cubist::testing::read_text;
 using cubist::testing::Run;
+using cubist::testing::run_command;
 using cubist::testing::run_cubist;
 using cubist::testing::TempDir;
 using cubist::testing::write_text;
@@ -35,6 +36,33 @@ TEST_CASE("help and version exit 0") {
   CHECK(run_cubist("stylize --help").output.find("--lambda") != std::string::npos);
   CHECK(run_cubist("stylize --help").output.find("--style") != std::string::npos);
   CHECK(run_cubist("preview --help").output.find("--keys") != std::string::npos);
+}
+
+TEST_CASE("the command is a launcher: it starts the engine beside it, and says so when it is missing") {
+  // The engine lies in libexec/cubist/ beside the command, in the build tree as installed.
+  const std::filesystem::path launcher = CUBIST_EXE;
+  const std::filesystem::path engine = launcher.parent_path() / "libexec" / "cubist" / "cubist-engine";
+  REQUIRE(std::filesystem::exists(engine));
+  // Started directly, the engine sets its environment itself and runs as the command does.
+  CHECK(run_command("'" + engine.string() + "' --version").output.find("cubist 0.") == 0);
+  // A copy of the launcher alone: a clear error naming the missing file, exit 127. Engines planted
+  // where the working directory or PATH would lead are not started.
+  const TempDir dir;
+  const std::filesystem::path alone = std::filesystem::path(dir.file("x")) / "y" / "cubist";
+  std::filesystem::create_directories(alone.parent_path());
+  std::filesystem::copy_file(launcher, alone);
+  const std::filesystem::path working = std::filesystem::path(dir.file("w")) / "v";
+  for (const std::filesystem::path& folder : {working / "libexec" / "cubist", working.parent_path() / "libexec" / "cubist"}) {
+    std::filesystem::create_directories(folder);
+    write_text((folder / "cubist-engine").string(), "#!/bin/sh\necho planted\n");
+    std::filesystem::permissions(folder / "cubist-engine", std::filesystem::perms::owner_all);
+  }
+  const Run missing = run_command("cd '" + working.string() + "' && PATH='" + (working / "libexec" / "cubist").string() +
+                                  "':$PATH '" + alone.string() + "' --version");
+  CAPTURE(missing.output);
+  CHECK(missing.exit_code == 127);
+  CHECK(line_count(missing.output) == 1);
+  CHECK(missing.output.find("x/y/../libexec/cubist/cubist-engine is missing") != std::string::npos);
 }
 
 TEST_CASE("generate, stylize with stats, and energy on cubist's own sample") {
