@@ -46,8 +46,7 @@ target_compile_definitions(cubist_engine PRIVATE CUBIST_VERSION="${PROJECT_VERSI
 # Where the launcher looks for the engine, relative to its own folder: first as installed (the
 # install's bin and libexec folders as configured), then as in the build tree.
 set(CUBIST_ENGINE_LIBEXEC_DIR ${CMAKE_INSTALL_LIBEXECDIR}/cubist)
-file(RELATIVE_PATH engine_installed ${CMAKE_INSTALL_FULL_BINDIR}
-     ${CMAKE_INSTALL_PREFIX}/${CUBIST_ENGINE_LIBEXEC_DIR}/cubist-engine)
+file(RELATIVE_PATH engine_installed ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBEXECDIR}/cubist/cubist-engine)
 add_executable(cubist app/launcher.c)
 target_compile_definitions(cubist PRIVATE CUBIST_ENGINE_INSTALLED="${engine_installed}"
                            CUBIST_ENGINE_BUILT="libexec/cubist/cubist-engine")

@@ -25,8 +25,7 @@ if(TARGET cubist)
     # with one, and the loader reads an empty entry as the working directory: run in a
     # downloaded model's folder, the command would load a libpng16.so.16 lying there. (A static
     # libcubist needs none.)
-    file(RELATIVE_PATH engine_to_lib ${CMAKE_INSTALL_PREFIX}/${CUBIST_ENGINE_LIBEXEC_DIR}
-         ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR})
+    file(RELATIVE_PATH engine_to_lib ${CMAKE_INSTALL_FULL_LIBEXECDIR}/cubist ${CMAKE_INSTALL_FULL_LIBDIR})
     set_target_properties(cubist_engine PROPERTIES BUILD_WITH_INSTALL_RPATH ON
                           INSTALL_RPATH "$ORIGIN/${engine_to_lib};$ORIGIN/../..")
   endif()

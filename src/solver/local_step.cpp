@@ -108,6 +108,16 @@ namespace {
 
 constexpr int chunk_size = local_step_block;
 
+void add(AdmmStatistics& sum, const AdmmStatistics& a) {
+  sum.iterations += a.iterations;
+  sum.most = std::max(sum.most, a.most);
+  sum.capped += a.capped;
+  sum.primal += a.primal;
+  sum.dual += a.dual;
+  sum.primal_max = std::max(sum.primal_max, a.primal_max);
+  sum.dual_max = std::max(sum.dual_max, a.dual_max);
+}
+
 struct Chunk {
   const LocalStepData& data;
   const AdmmParameters& p;
@@ -250,20 +260,13 @@ LocalStepSums local_step(const LocalStepData& data, const Vertices& U, const Adm
     bool capped[chunk_size];
     double primal[chunk_size], dual[chunk_size];
     for (int i = first; i < last; ++i) covariance[i - first] = gather_covariance(data.edges, i, U);
-    const Chunk chunk{data,    p,      first,  last, covariance, buffers.admm.data() + first, buffers.rotations.data() + first,
-                      iterations, capped, primal, dual, false};
+    const Chunk chunk{data,   p,      first,  last,  covariance, buffers.admm.data() + first,
+                      buffers.rotations.data() + first, iterations, capped, primal, dual, false};
     fit_chunk_and_terms(chunk, kernel, buffers.arap.data(), buffers.style_term.data());
     AdmmStatistics& s = buffers.admm_statistics[static_cast<std::size_t>(c)];
     s = {};
-    for (int k = 0; k < last - first; ++k) {  // in vertex order, whatever order the lanes finished in
-      s.iterations += iterations[k];
-      s.most = std::max(s.most, iterations[k]);
-      s.capped += capped[k] ? 1 : 0;
-      s.primal += primal[k];
-      s.dual += dual[k];
-      s.primal_max = std::max(s.primal_max, primal[k]);
-      s.dual_max = std::max(s.dual_max, dual[k]);
-    }
+    for (int k = 0; k < last - first; ++k)  // in vertex order, whatever order the lanes finished in
+      add(s, {iterations[k], iterations[k], capped[k] ? 1 : 0, primal[k], dual[k], primal[k], dual[k]});
   }
   return summarise(buffers);
 }
@@ -301,18 +304,6 @@ void evaluation_fit(const LocalStepData& data, const Vertices& U, const AdmmPara
     fit_chunk_and_terms(chunk, kernel, arap.data(), style_term.data());
   }
 }
-
-namespace {
-void add(AdmmStatistics& sum, const AdmmStatistics& a) {
-  sum.iterations += a.iterations;
-  sum.most = std::max(sum.most, a.most);
-  sum.capped += a.capped;
-  sum.primal += a.primal;
-  sum.dual += a.dual;
-  sum.primal_max = std::max(sum.primal_max, a.primal_max);
-  sum.dual_max = std::max(sum.dual_max, a.dual_max);
-}
-}  // namespace
 
 LocalStepSums summarise(const LocalStepBuffers& buffers) {
   // In fixed blocks on every thread, the blocks' sums then added in block order: the same bits
