@@ -15,6 +15,7 @@
 #include "commands.h"
 #include "cubist/error.h"
 #include "solver_options.h"
+#include "start_environment.h"
 #include "stylize_inputs.h"
 
 namespace {
@@ -316,16 +317,7 @@ int main(int argc, char** argv) {
   //   faults instead of 175k, 1.9 s of system time instead of 2.4-3.7, peak 1759-1771 MB instead
   //   of 1885-1890; rockerArm x3 1084 MB instead of 1153. Outputs are the same. (Nothing
   //   allocates in the hot loops, so the threads do not wait on the one arena's lock.)
-  bool restart = false;
-  if (!std::getenv("OMP_WAIT_POLICY") && !std::getenv("GOMP_SPINCOUNT")) {
-    setenv("OMP_WAIT_POLICY", "passive", 1);
-    restart = true;
-  }
-  if (!std::getenv("GLIBC_TUNABLES")) {
-    setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1:glibc.malloc.arena_max=1", 1);
-    restart = true;
-  }
-  if (restart) execv("/proc/self/exe", argv);  // returns only on failure: then run as we are
+  if (set_start_environment()) execv("/proc/self/exe", argv);  // returns only on failure: then run as we are
   install_signal_handlers();
   CLI::App app{"cubist: cubic stylization of triangle meshes (Liu & Jacobson 2019)", "cubist"};
   app.set_version_flag("--version", std::string("cubist ") + CUBIST_VERSION);

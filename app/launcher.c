@@ -18,6 +18,8 @@
 #include <sys/auxv.h>
 #include <unistd.h>
 
+#include "start_environment.h"
+
 #ifndef CUBIST_ENGINE_INSTALLED
 #error "CUBIST_ENGINE_INSTALLED: the engine's path relative to the installed command's folder"
 #endif
@@ -45,8 +47,7 @@ static int own_file(char* self) {
 }
 
 int main(int argc, char** argv) {
-  if (!getenv("OMP_WAIT_POLICY") && !getenv("GOMP_SPINCOUNT")) setenv("OMP_WAIT_POLICY", "passive", 1);
-  if (!getenv("GLIBC_TUNABLES")) setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1:glibc.malloc.arena_max=1", 1);
+  set_start_environment();
   /* Started with no arguments at all (not even its name, as execve allows): the engine gets one. */
   char name[] = "cubist";
   char* no_arguments[] = {name, NULL};
