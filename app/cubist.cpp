@@ -317,6 +317,12 @@ int main(int argc, char** argv) {
   //   faults instead of 175k, 1.9 s of system time instead of 2.4-3.7, peak 1759-1771 MB instead
   //   of 1885-1890; rockerArm x3 1084 MB instead of 1153. Outputs are the same. (Nothing
   //   allocates in the hot loops, so the threads do not wait on the one arena's lock.)
+  // - the heap grows 16 MiB at a time and keeps blocks under 32 MiB (mmap_threshold), so that a
+  //   small mesh's arrays, and the vectors that double while a file is read, land in memory the
+  //   heap already has, in huge pages, instead of each being mapped fresh and faulted in one
+  //   4 KiB page at a time (glibc starts at 128 KiB and raises its threshold only as blocks are
+  //   freed). Spot with --max-iters 0: 19-21 ms instead of 26-27, 250-650 page faults instead
+  //   of 930-1490; a million vertices unchanged (18.1-18.7 s, 1497-1510 MiB).
   if (set_start_environment()) execv("/proc/self/exe", argv);  // returns only on failure: then run as we are
   install_signal_handlers();
   CLI::App app{"cubist: cubic stylization of triangle meshes (Liu & Jacobson 2019)", "cubist"};

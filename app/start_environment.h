@@ -13,7 +13,8 @@ static inline int set_start_environment(void) {
     set = 1;
   }
   if (!getenv("GLIBC_TUNABLES")) {
-    setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1:glibc.malloc.arena_max=1", 1);
+    setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1:glibc.malloc.arena_max=1:glibc.malloc.top_pad=16777216:"
+           "glibc.malloc.mmap_threshold=33554432", 1);
     set = 1;
   }
   return set;
