@@ -322,7 +322,7 @@ int main(int argc, char** argv) {
   //   heap already has, in huge pages, instead of each being mapped fresh and faulted in one
   //   4 KiB page at a time (glibc starts at 128 KiB and raises its threshold only as blocks are
   //   freed). Spot with --max-iters 0: 19-21 ms instead of 26-27, 250-650 page faults instead
-  //   of 930-1490; a million vertices unchanged (18.1-18.7 s, 1497-1510 MiB).
+  //   of 930-960; a million vertices unchanged (18.1-18.7 s, 1497-1510 MiB).
   if (set_start_environment()) execv("/proc/self/exe", argv);  // returns only on failure: then run as we are
   install_signal_handlers();
   CLI::App app{"cubist: cubic stylization of triangle meshes (Liu & Jacobson 2019)", "cubist"};
