@@ -119,6 +119,15 @@ TEST_CASE("the batched local step computes exactly what the one-vertex kernel co
                                                     data.normals.row(i).transpose(), data.style_weight(i),
                                                     single[i], p, outcome, data.style);
         CHECK(R == batched.rotations[i]);
+        // The kernel's lanes form the energy's terms by the one-vertex formulas, bit for bit.
+        const double arap = arap_vertex_energy(gather_covariance(data.edges, static_cast<int>(i), U), R);
+        const double style_term = style_energy(data, static_cast<int>(i), R);
+        CHECK(batched.arap(i) == arap);
+        CHECK(narrow.arap(i) == arap);
+        CHECK(four.arap(i) == arap);
+        CHECK(batched.style_term(i) == style_term);
+        CHECK(narrow.style_term(i) == style_term);
+        CHECK(four.style_term(i) == style_term);
         CHECK(single[i].z == batched.admm[i].z);
         CHECK(single[i].rho == batched.admm[i].rho);
         iterations += outcome.iterations;

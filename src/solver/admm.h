@@ -43,6 +43,7 @@ struct AdmmResult {
   Mat3<T> R;
   T iterations, primal, dual;  // last residuals r and s
   MaskOf<T> converged;
+  Vec3<T> frame_normal{};  // A^T R n at R: what the style term of the energy measures
 };
 
 // Soft thresholding, the proximal operator of k |x|_1: sign(x) max(|x| - k, 0) per component.
@@ -91,6 +92,16 @@ StyleFrameOf<T> broadcast_axes(const StyleFrame& style) {
   return out;
 }
 
+// lambda_i a_i |W y|_1 for the cube's axis weights W, or lambda_i a_i h_P(y) for a polyhedral
+// style, at y = A^T R n. One formula for the kernel's lanes and the one-vertex evaluation, so both
+// give the same bits.
+template <class T>
+[[gnu::always_inline]] inline T style_term_of(const StyleFrameOf<T>& style, T style_weight, const Vec3<T>& y) {
+  if (style.polyhedron) return style_weight * support(*style.polyhedron, y);
+  return style_weight *
+         (style.weights.e[0] * abs(y.e[0]) + style.weights.e[1] * abs(y.e[1]) + style.weights.e[2] * abs(y.e[2]));
+}
+
 // One ADMM iteration for the lanes in `active` (the others are left as they are): updates
 // `state` and out.R, out.iterations and the residuals, and returns the lanes that met the
 // stopping test. `style_weight` is lambda_i a_i; `eps_abs` and `rho_max` (the bound on rho) are
@@ -123,6 +134,7 @@ template <class T>
   const T eps_dual = 1.7320508075688772 * eps_abs + p.eps_rel * norm(scaled_u);  // sqrt 3
   // Commit this iteration where the lane was still running.
   out.R = select(active, R, out.R);
+  out.frame_normal = select(active, Rn, out.frame_normal);
   basis = select(active, new_basis, basis);
   z = select(active, z_new, z);
   u = select(active, u_new, u);

@@ -23,9 +23,9 @@ LocalStepData local_step_data(const Vertices& V, const Faces& F, const Eigen::Sp
 }
 
 double style_energy(const LocalStepData& data, int i, const Eigen::Matrix3d& R) {
-  const Eigen::Vector3d y = data.axes(i).transpose() * (R * data.normals.row(i).transpose());
-  if (data.style.polyhedron) return data.style_weight(i) * data.style.polyhedron->support(y);
-  return data.style_weight(i) * data.style.weights.dot(y.cwiseAbs());
+  const Eigen::Vector3d n = data.normals.row(i).transpose();
+  const Vec3<double> y = transpose_times(from_eigen(data.axes(i)), from_eigen(R) * from_eigen(n));
+  return style_term_of(broadcast_axes<double>(data.style), data.style_weight(i), y);
 }
 
 std::vector<AdmmState> initial_admm_states(const LocalStepData& data, const AdmmParameters& p) {
@@ -130,13 +130,16 @@ struct Chunk {
   int* iterations;
   bool* capped;
   double *primal, *dual;
+  double *arap, *style_term;  // the energy's terms at the rotation
   bool absolute;  // p's eps_abs and rho_max as they are, not scaled per vertex (the evaluator)
 };
 
 // ADMM for the chunk's vertices, `width` at a time, one per lane of L. A lane whose vertex stops
-// (converged or at the iteration cap) stores its results and takes the chunk's next vertex, so
-// a few slow vertices do not hold idle lanes: where most vertices stop after one iteration and a
-// few run tens, that is most of the work. A lane's arithmetic depends on its own vertex only, so
+// (converged or at the iteration cap) stores its results and takes the chunk's next vertex, so a
+// few slow vertices do not hold idle lanes: where most vertices stop after one iteration and a
+// few run tens, that is most of the work. The results include the energy's two terms at the
+// rotation, the style term from the A^T R n that the last iteration formed (a second pass over
+// the vertices for them was 5% of an iteration). A lane's arithmetic depends on its own vertex only, so
 // every vertex's result is the same bit for bit as the one-vertex kernel's, in whatever lane and
 // order it runs. A lane with no vertex left solves S = 0, n = 0 and is never committed.
 template <class L>
@@ -148,8 +151,9 @@ template <class L>
   L style_weight{}, eps_abs{}, rho_max{};
   AdmmVariables<L> state{};
   StyleFrameOf<L> style = broadcast_axes<L>(data.style);
+  const StyleFrameOf<double> scalar_style = broadcast_axes<double>(data.style);
   const L zero = constant<L>(0.0);
-  AdmmResult<L> result{identity3<L>(), zero, zero, zero, zero < zero};
+  AdmmResult<L> result{identity3<L>(), zero, zero, zero, zero < zero, {}};
   int vertex[width];
   int next = chunk.first;
   auto load = [&](int k) {
@@ -172,6 +176,7 @@ template <class L>
     eps_abs[k] = chunk.p.eps_abs * scale;
     rho_max[k] = chunk.p.rho_growth * chunk.p.rho0 * scale;
     result.iterations[k] = result.primal[k] = result.dual[k] = 0.0;
+    for (int r = 0; r < 3; ++r) result.frame_normal.e[r][k] = 0.0;
     if (i >= 0 && !data.vertex_axes.empty())  // each lane its own vertex's axes
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) style.axes.e[r][c][k] = data.vertex_axes[i](r, c);
@@ -189,6 +194,9 @@ template <class L>
       st.u(r) = state.u.e[r][k];
     }
     st.rho = state.rho[k];
+    chunk.arap[i] = arap_vertex_energy(chunk.covariance[i], R);
+    const Vec3<double> y{{result.frame_normal.e[0][k], result.frame_normal.e[1][k], result.frame_normal.e[2][k]}};
+    chunk.style_term[i] = style_term_of(scalar_style, style_weight[k], y);
     chunk.iterations[i] = static_cast<int>(result.iterations[k]);
     chunk.capped[i] = !converged;
     chunk.primal[i] = result.primal[k];
@@ -231,18 +239,6 @@ ChunkKernel kernel_for(LaneWidth lanes) {
   return fit_chunk_avx512;
 }
 
-// One chunk's rotations by the kernel of the lane width chosen, then each vertex's ARAP and
-// style terms at its rotation (arap[i], style_term[i] by vertex index): what the local step and
-// the energy evaluation do per chunk.
-void fit_chunk_and_terms(const Chunk& chunk, ChunkKernel kernel, double* arap, double* style_term) {
-  kernel(chunk);
-  for (int i = chunk.first; i < chunk.last; ++i) {
-    const Eigen::Matrix3d& R = chunk.rotation[i - chunk.first];
-    arap[i] = arap_vertex_energy(chunk.covariance[i - chunk.first], R);
-    style_term[i] = style_energy(chunk.data, i, R);
-  }
-}
-
 }  // namespace
 
 LocalStepSums local_step(const LocalStepData& data, const Vertices& U, const AdmmParameters& p,
@@ -260,9 +256,10 @@ LocalStepSums local_step(const LocalStepData& data, const Vertices& U, const Adm
     bool capped[chunk_size];
     double primal[chunk_size], dual[chunk_size];
     for (int i = first; i < last; ++i) covariance[i - first] = gather_covariance(data.edges, i, U);
-    const Chunk chunk{data,   p,      first,  last,  covariance, buffers.admm.data() + first,
-                      buffers.rotations.data() + first, iterations, capped, primal, dual, false};
-    fit_chunk_and_terms(chunk, kernel, buffers.arap.data(), buffers.style_term.data());
+    const Chunk chunk{data,       p,         first,  last,   covariance, buffers.admm.data() + first,
+                      buffers.rotations.data() + first,      iterations, capped, primal, dual,
+                      buffers.arap.data() + first, buffers.style_term.data() + first, false};
+    kernel(chunk);
     AdmmStatistics& s = buffers.admm_statistics[static_cast<std::size_t>(c)];
     s = {};
     for (int k = 0; k < last - first; ++k)  // in vertex order, whatever order the lanes finished in
@@ -299,9 +296,9 @@ void evaluation_fit(const LocalStepData& data, const Vertices& U, const AdmmPara
       state[i - first] = {data.axes(i).transpose() * (R0 * data.normals.row(i).transpose()),
                           Eigen::Vector3d::Zero(), p.rho0, basis};
     }
-    const Chunk chunk{data,     p,          first,  last,   covariance, state,
-                      rotation, iterations, capped, primal, dual,       true};
-    fit_chunk_and_terms(chunk, kernel, arap.data(), style_term.data());
+    const Chunk chunk{data,   p,    first, last, covariance, state, rotation, iterations, capped, primal,
+                      dual,   arap.data() + first, style_term.data() + first, true};
+    kernel(chunk);
   }
 }
 
