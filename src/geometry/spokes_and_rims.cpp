@@ -33,20 +33,26 @@ IncidentFaces incident_faces(int vertex_count, const Faces& F) {
 }
 
 // Per-vertex term lists, vertex v's at [offsets[v], offsets[v+1]): `fill(v, out)` appends vertex
-// v's terms to `out`. Blocks of vertices are filled side by side, each into a list of its own,
-// and joined in vertex order, so the result is the same on any thread count: `resize(total)`
-// sizes the caller's arrays, then `place(first, part)` stores a block's terms from index `first`
-// (the blocks side by side; `place` is told the block too, whose vertices' terms `part` holds).
+// v's terms to `out`, at most three for each face at v. Blocks of vertices are filled side by
+// side, each into a list of its own, and joined in vertex order, so the result is the same on any
+// thread count: `resize(total)` sizes the caller's arrays, then `place(first, part)` stores a
+// block's terms from index `first` (the blocks side by side; `place` is told the block too,
+// whose vertices' terms `part` holds).
 template <class Term, class Fill, class Resize, class Place>
-void fill_per_vertex(int vertex_count, std::vector<int>& offsets, Fill&& fill, Resize&& resize, Place&& place) {
+void fill_per_vertex(const IncidentFaces& inc, std::vector<int>& offsets, Fill&& fill, Resize&& resize,
+                     Place&& place) {
   constexpr int block = 512;
+  const int vertex_count = static_cast<int>(inc.offsets.size()) - 1;
   const int blocks = (vertex_count + block - 1) / block;
   std::vector<std::vector<Term>> parts(static_cast<std::size_t>(blocks));
   offsets.assign(static_cast<std::size_t>(vertex_count) + 1, 0);
 #pragma omp parallel for schedule(dynamic, 1) if (blocks > 1)
   for (int b = 0; b < blocks; ++b) {
     std::vector<Term>& part = parts[static_cast<std::size_t>(b)];
-    for (int v = b * block; v < std::min(vertex_count, (b + 1) * block); ++v) {
+    const int last = std::min(vertex_count, (b + 1) * block);
+    // Grown as it fills, the list was copied over and over: a tenth of the set-up's time.
+    part.reserve(3 * static_cast<std::size_t>(inc.offsets[last] - inc.offsets[b * block]));
+    for (int v = b * block; v < last; ++v) {
       const std::size_t before = part.size();
       fill(v, part);
       offsets[static_cast<std::size_t>(v) + 1] = static_cast<int>(part.size() - before);
@@ -71,7 +77,7 @@ VertexRings vertex_rings(int vertex_count, const Faces& F) {
     const std::size_t first = static_cast<std::size_t>(rings.offsets[static_cast<std::size_t>(first_vertex)]);
     std::copy(part.begin(), part.end(), rings.vertex.begin() + static_cast<std::ptrdiff_t>(first));
   };
-  fill_per_vertex<int>(vertex_count, rings.offsets, [&](int v, std::vector<int>& out) {
+  fill_per_vertex<int>(inc, rings.offsets, [&](int v, std::vector<int>& out) {
     const std::size_t begin = out.size();
     for (int slot = inc.offsets[v]; slot < inc.offsets[v + 1]; ++slot)
       for (int corner = 0; corner < 3; ++corner) out.push_back(F(inc.face[slot], corner));
@@ -96,6 +102,15 @@ EdgeTerm SpokesAndRims::term(int i, int t) const {
   return {ring[ends[t][0]], ring[ends[t][1]], weight[t]};
 }
 
+namespace {
+// An edge-set term with the places of its ends in the vertex's ring, found once where the term is.
+struct PlacedTerm {
+  int a, b;
+  double weight;
+  int place_a, place_b;
+};
+}  // namespace
+
 SpokesAndRims spokes_and_rims(Vertices V, const Faces& F, const Eigen::SparseMatrix<double>& L,
                               std::shared_ptr<const VertexRings> rings) {
   const int n = static_cast<int>(V.rows());
@@ -115,35 +130,39 @@ SpokesAndRims spokes_and_rims(Vertices V, const Faces& F, const Eigen::SparseMat
       }
     sr.wide_ends.resize(wide_terms);
   };
-  auto place = [&](int first_vertex, int last_vertex, const std::vector<EdgeTerm>& part) {
+  auto place = [&](int first_vertex, int last_vertex, const std::vector<PlacedTerm>& part) {
     const int base = sr.offsets[static_cast<std::size_t>(first_vertex)];
     for (int i = first_vertex; i < last_vertex; ++i) {
-      const int* ring = sr.rings->of(i);
-      const int ring_size = sr.rings->size(i);
-      auto place_in_ring = [&](int vertex) {
-        const int at = static_cast<int>(std::lower_bound(ring, ring + ring_size, vertex) - ring);
-        check(at < ring_size && ring[at] == vertex, "an edge set's ends are in the vertex's ring");
-        return at;
-      };
       const bool wide = sr.is_wide(i);
       std::array<int, 2>* wide_ends = wide ? sr.wide_ends.data() + sr.wide_first(i) : nullptr;
       for (int t = sr.offsets[i]; t < sr.offsets[i + 1]; ++t) {
-        const EdgeTerm& term = part[static_cast<std::size_t>(t - base)];
+        const PlacedTerm& term = part[static_cast<std::size_t>(t - base)];
         sr.weight[t] = term.weight;
-        const int a = place_in_ring(term.a), b = place_in_ring(term.b);
-        sr.ends[t] = {static_cast<std::uint8_t>(wide ? 0 : a), static_cast<std::uint8_t>(wide ? 0 : b)};
+        sr.ends[t] = {static_cast<std::uint8_t>(wide ? 0 : term.place_a), static_cast<std::uint8_t>(wide ? 0 : term.place_b)};
         if (wide) wide_ends[t - sr.offsets[i]] = {term.a, term.b};
       }
     }
   };
-  fill_per_vertex<EdgeTerm>(n, sr.offsets, [&](int i, std::vector<EdgeTerm>& out) {
-    thread_local std::vector<std::pair<int, int>> edges;
+  fill_per_vertex<PlacedTerm>(inc, sr.offsets, [&](int i, std::vector<PlacedTerm>& out) {
+    const int* ring = sr.rings->of(i);
+    const int ring_size = sr.rings->size(i);
+    auto place_in_ring = [&](int vertex) {
+      const int at = static_cast<int>(std::lower_bound(ring, ring + ring_size, vertex) - ring);
+      check(at < ring_size && ring[at] == vertex, "an edge set's ends are in the vertex's ring");
+      return at;
+    };
+    // Each edge as the places of its ends, the lower one in the high half. The ring ascends, so
+    // the keys sort as the edges' (lower, higher) vertex pairs do.
+    thread_local std::vector<std::uint64_t> edges;
     edges.clear();
+    const int own_place = place_in_ring(i);
     for (int slot = inc.offsets[i]; slot < inc.offsets[i + 1]; ++slot) {
-      const int f = inc.face[slot];
+      const int f = inc.face[slot], corner = inc.corner[slot];
+      int places[3];
+      for (int k = 0; k < 3; ++k) places[k] = k == corner ? own_place : place_in_ring(F(f, k));
       for (int k = 0; k < 3; ++k) {
-        const int a = F(f, k), b = F(f, (k + 1) % 3);
-        edges.emplace_back(std::min(a, b), std::max(a, b));
+        const std::uint64_t a = static_cast<std::uint64_t>(places[k]), b = static_cast<std::uint64_t>(places[(k + 1) % 3]);
+        edges.push_back(std::min(a, b) << 32 | std::max(a, b));
       }
     }
     // Equal undirected edges become one term with the copies' weights added (see header).
@@ -151,11 +170,13 @@ SpokesAndRims spokes_and_rims(Vertices V, const Faces& F, const Eigen::SparseMat
     for (size_t e = 0; e < edges.size();) {
       size_t copies = 1;
       while (e + copies < edges.size() && edges[e + copies] == edges[e]) ++copies;
-      const auto [a, b] = edges[e];
-      const double w = a == b ? 0.0 : -L.coeff(a, b) * static_cast<double>(copies);
+      const int place_a = static_cast<int>(edges[e] >> 32), place_b = static_cast<int>(edges[e] & 0xffffffffu);
       e += copies;
+      if (place_a == place_b) continue;  // a face with a repeated corner
+      const int a = ring[place_a], b = ring[place_b];
+      const double w = -L.coeff(a, b) * static_cast<double>(copies);
       if (w == 0.0) continue;
-      out.push_back(EdgeTerm{a, b, w});
+      out.push_back(PlacedTerm{a, b, w, place_a, place_b});
     }
   }, resize, place);
   return sr;
@@ -178,7 +199,7 @@ RhsGather rhs_gather(const Vertices& V, const Faces& F, const FaceWeights& C) {
       g.rest[first + t] = part[t].second;
     }
   };
-  fill_per_vertex<Term>(n, rings.offsets, [&](int v, std::vector<Term>& out) {
+  fill_per_vertex<Term>(inc, rings.offsets, [&](int v, std::vector<Term>& out) {
     thread_local std::vector<std::pair<int, Eigen::Vector3d>> contributions;
     contributions.clear();
     for (int slot = inc.offsets[v]; slot < inc.offsets[v + 1]; ++slot) {
