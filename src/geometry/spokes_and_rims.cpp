@@ -33,14 +33,16 @@ IncidentFaces incident_faces(int vertex_count, const Faces& F) {
 }
 
 // Per-vertex term lists, vertex v's at [offsets[v], offsets[v+1]): `fill(v, out)` appends vertex
-// v's terms to `out`, at most three for each face at v. Blocks of vertices are filled side by
-// side, each into a list of its own, and joined in vertex order, so the result is the same on any
-// thread count: `resize(total)` sizes the caller's arrays, then `place(first, part)` stores a
-// block's terms from index `first` (the blocks side by side; `place` is told the block too,
-// whose vertices' terms `part` holds).
+// v's terms to `out`. Blocks of vertices are filled side by side, each into a list of its own,
+// and joined in vertex order, so the result is the same on any thread count: `resize(total)`
+// sizes the caller's arrays, then `place(first, part)` stores a block's terms from index `first`
+// (the blocks side by side; `place` is told the block too, whose vertices' terms `part` holds).
+// A vertex of a manifold mesh has at most `per_face` terms per face at it plus `per_vertex`:
+// each block's list is reserved for that many (grown, it was copied over and over, a tenth of
+// the set-up's time; reserved for the most any mesh can have, it took twice the memory).
 template <class Term, class Fill, class Resize, class Place>
-void fill_per_vertex(const IncidentFaces& inc, std::vector<int>& offsets, Fill&& fill, Resize&& resize,
-                     Place&& place) {
+void fill_per_vertex(const IncidentFaces& inc, int per_face, int per_vertex, std::vector<int>& offsets,
+                     Fill&& fill, Resize&& resize, Place&& place) {
   constexpr int block = 512;
   const int vertex_count = static_cast<int>(inc.offsets.size()) - 1;
   const int blocks = (vertex_count + block - 1) / block;
@@ -50,8 +52,8 @@ void fill_per_vertex(const IncidentFaces& inc, std::vector<int>& offsets, Fill&&
   for (int b = 0; b < blocks; ++b) {
     std::vector<Term>& part = parts[static_cast<std::size_t>(b)];
     const int last = std::min(vertex_count, (b + 1) * block);
-    // Grown as it fills, the list was copied over and over: a tenth of the set-up's time.
-    part.reserve(3 * static_cast<std::size_t>(inc.offsets[last] - inc.offsets[b * block]));
+    part.reserve(static_cast<std::size_t>(per_face) * static_cast<std::size_t>(inc.offsets[last] - inc.offsets[b * block]) +
+                 static_cast<std::size_t>(per_vertex) * static_cast<std::size_t>(last - b * block));
     for (int v = b * block; v < last; ++v) {
       const std::size_t before = part.size();
       fill(v, part);
@@ -77,7 +79,7 @@ VertexRings vertex_rings(int vertex_count, const Faces& F) {
     const std::size_t first = static_cast<std::size_t>(rings.offsets[static_cast<std::size_t>(first_vertex)]);
     std::copy(part.begin(), part.end(), rings.vertex.begin() + static_cast<std::ptrdiff_t>(first));
   };
-  fill_per_vertex<int>(inc, rings.offsets, [&](int v, std::vector<int>& out) {
+  fill_per_vertex<int>(inc, 1, 2, rings.offsets, [&](int v, std::vector<int>& out) {
     const std::size_t begin = out.size();
     for (int slot = inc.offsets[v]; slot < inc.offsets[v + 1]; ++slot)
       for (int corner = 0; corner < 3; ++corner) out.push_back(F(inc.face[slot], corner));
@@ -143,7 +145,7 @@ SpokesAndRims spokes_and_rims(Vertices V, const Faces& F, const Eigen::SparseMat
       }
     }
   };
-  fill_per_vertex<PlacedTerm>(inc, sr.offsets, [&](int i, std::vector<PlacedTerm>& out) {
+  fill_per_vertex<PlacedTerm>(inc, 2, 1, sr.offsets, [&](int i, std::vector<PlacedTerm>& out) {
     const int* ring = sr.rings->of(i);
     const int ring_size = sr.rings->size(i);
     auto place_in_ring = [&](int vertex) {
@@ -199,8 +201,14 @@ RhsGather rhs_gather(const Vertices& V, const Faces& F, const FaceWeights& C) {
       g.rest[first + t] = part[t].second;
     }
   };
-  fill_per_vertex<Term>(inc, rings.offsets, [&](int v, std::vector<Term>& out) {
-    thread_local std::vector<std::pair<int, Eigen::Vector3d>> contributions;
+  fill_per_vertex<Term>(inc, 1, 2, rings.offsets, [&](int v, std::vector<Term>& out) {
+    // Each face at v gives its three corners the same h: a vector per face, and per corner the
+    // corner's vertex with the face's index, sorted by the vertex alone. std::sort's order of
+    // equal keys depends on the keys alone, not on what they carry, so the sums run in the order
+    // they did when each entry carried its vector (the same bits, a quarter of the bytes moved).
+    thread_local std::vector<Eigen::Vector3d> face_share;
+    thread_local std::vector<std::pair<int, int>> contributions;  // x, index in face_share
+    face_share.clear();
     contributions.clear();
     for (int slot = inc.offsets[v]; slot < inc.offsets[v + 1]; ++slot) {
       const int f = inc.face[slot], k = inc.corner[slot];
@@ -209,14 +217,16 @@ RhsGather rhs_gather(const Vertices& V, const Faces& F, const FaceWeights& C) {
       // is opposite corner k+2.
       const Eigen::Vector3d d_in = V.row(v) - V.row(prev), d_out = V.row(next) - V.row(v);
       const Eigen::Vector3d rest = C(f, (k + 1) % 3) * d_in - C(f, (k + 2) % 3) * d_out;
-      for (int corner = 0; corner < 3; ++corner) contributions.emplace_back(F(f, corner), rest / 3.0);
+      const int share = static_cast<int>(face_share.size());
+      face_share.push_back(rest / 3.0);
+      for (int corner = 0; corner < 3; ++corner) contributions.emplace_back(F(f, corner), share);
     }
     std::sort(contributions.begin(), contributions.end(),
               [](const auto& a, const auto& b) { return a.first < b.first; });
     for (size_t c = 0; c < contributions.size();) {
       Eigen::Vector3d h = Eigen::Vector3d::Zero();
       const int x = contributions[c].first;
-      for (; c < contributions.size() && contributions[c].first == x; ++c) h += contributions[c].second;
+      for (; c < contributions.size() && contributions[c].first == x; ++c) h += face_share[contributions[c].second];
       out.push_back(Term{x, {h.x(), h.y(), h.z()}});
     }
   }, resize, place);
