@@ -215,9 +215,13 @@ void GlobalSolver::build(const Eigen::SparseMatrix<double>& L, Eigen::SparseMatr
   ordered.makeCompressed();
   factor_ = SupernodalFactor(std::move(ordered));  // freed as soon as it is read
   y_.resize(nf, 3);
-  // Threads pay for waking above some 20k unknowns; the solve's parts are the same either way,
-  // so the result does not change.
-  parallel_ = nf > 20000;
+  // A second thread takes some 15 us to wake for each parallel region (threads wait passively,
+  // app/start_environment.h). The solve's parts pay for that above some 2,000 unknowns (blob of
+  // 2,562 vertices: 267-333 us a solve on one thread, 249-258 on two; of 642: 62-70 against
+  // 92-103), the passes before and after it, one read and write a row, above some 20,000. The
+  // solve's parts are the same either way, so the result does not change.
+  parallel_passes_ = nf > 20000;
+  parallel_solve_ = nf > 2000;
   threads_ = omp_get_max_threads();
   set_targets(targets);
 }
@@ -236,14 +240,14 @@ GlobalSolver::Movement GlobalSolver::solve(Eigen::Ref<const Vertices> b, const V
   // The passes before and after the solve run on every thread too (a maximum is the same in any
   // order), so that nothing of an iteration stays serial as the cores grow.
   const Eigen::VectorXi& P = permutation_;
-  const int threads = parallel_ ? threads_ : 1;
+  const int threads = parallel_passes_ ? threads_ : 1;
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
   for (int k = 0; k < nf; ++k) y_.row(P(k)) = b.row(free_[k]);
   // As many rows as the pins have free neighbours: a pin file can name most of the mesh.
   const int pulled = static_cast<int>(pinned_rhs_rows_.size());
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1 && pulled > 4096)
   for (int r = 0; r < pulled; ++r) y_.row(P(pinned_rhs_rows_[r])) -= pinned_rhs_.row(r);
-  factor_.solve(y_.data(), threads);
+  factor_.solve(y_.data(), parallel_solve_ ? threads_ : 1);
   // One pass writes the new positions and measures the step, so that they may overwrite the old.
   double change = 0.0, displacement = 0.0;
   auto place = [&](int v, const Eigen::RowVector3d& position, double& most_change, double& most_displacement) {

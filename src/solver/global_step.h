@@ -73,7 +73,7 @@ private:
   Eigen::VectorXi restricted_ordering(const VertexOrder& order) const;
 
   int threads_ = 1;  // the solve's: OpenMP's count where the solver was built
-  bool parallel_ = true;
+  bool parallel_passes_ = true, parallel_solve_ = true;
   std::vector<int> pinned_;
   std::vector<int> free_;  // reduced index -> vertex
   // L_fp and L_fp * targets on the free vertices that share an edge with a pin (reduced indices,
