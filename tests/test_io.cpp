@@ -10,6 +10,7 @@
 #include "cubist/mesh_io.h"
 #include "io/obj_io.h"
 #include "io/ply_io.h"
+#include "io/text_reader.h"
 #include "test_files.h"
 
 using namespace cubist;
@@ -239,6 +240,19 @@ TEST_CASE(
         std::string::npos);
   CHECK(error_of("c.off", "OFF\n9223372036854775000 9223372036854775000 0\n0 0 0\n")
             .find("the header promises") != std::string::npos);
+}
+
+TEST_CASE("lines end at LF, CR LF or a lone CR, after an optional byte order mark") {
+  using Lines = std::vector<std::string_view>;
+  CHECK(line_views("") == Lines{});
+  CHECK(line_views("a") == Lines{"a"});
+  CHECK(line_views("a\n") == Lines{"a"});
+  CHECK(line_views("\xEF\xBB\xBF" "a\nb") == Lines{"a", "b"});
+  CHECK(line_views("a\r\nb\rc\n\nd\r") == Lines{"a", "b", "c", "", "d"});
+  CHECK(line_views("a\n\rb") == Lines{"a", "", "b"});  // LF then CR: two endings
+  CHECK(line_views("\r\r\n\n") == Lines{"", "", ""});
+  CHECK(line_views("x\r") == Lines{"x"});
+  CHECK(line_views("x y\tz\r\n") == Lines{"x y\tz"});
 }
 
 TEST_CASE("inputs the fuzzers and the hostile-input audit found are read or refused, never crash") {
