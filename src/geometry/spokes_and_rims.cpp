@@ -155,6 +155,7 @@ SpokesAndRims spokes_and_rims(Vertices V, const Faces& F, const Eigen::SparseMat
     };
     // Each edge as the places of its ends, the lower one in the high half. The ring ascends, so
     // the keys sort as the edges' (lower, higher) vertex pairs do.
+    if (inc.offsets[i] == inc.offsets[i + 1]) return;  // on no face: no ring, no terms
     thread_local std::vector<std::uint64_t> edges;
     edges.clear();
     const int own_place = place_in_ring(i);
