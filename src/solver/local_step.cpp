@@ -53,13 +53,16 @@ void LocalStepBuffers::reset(const LocalStepData& data, std::vector<AdmmState> w
 }
 
 namespace {
-// S by columns, rows (0, 1) in one pair of lanes and row 2 in another's first: a column's update
-// is two SSE2 multiplies and adds instead of three scalar ones, and each element still sums
-// w d_r e_c in term order (the same bits). `ends(t)` gives term t's two vertices.
-template <class Ends>
+// S by columns, each column's three rows side by side in the lanes of `Column`: Lanes2 for rows
+// (0, 1) and another for row 2 where the code is compiled for SSE2 (`split`), one Lanes4 where it
+// is compiled for AVX2. A column's update is then one or two multiplies and adds instead of three
+// scalar ones, and each element still sums w d_r e_c in term order (the same bits either way).
+// `ends(t)` gives term t's two vertices.
+template <class Column, class Ends>
 [[gnu::always_inline]] inline VertexCovariance gather_terms(const SpokesAndRims& edges, int first, int last,
                                                             const Vertices& U, Ends&& ends) {
-  Lanes2 top[3] = {}, bottom[3] = {};
+  constexpr bool split = width_of<Column> == 2;
+  Column top[3] = {}, bottom[3] = {};  // bottom: row 2, where a column is split
   double squares = 0.0;
   const double* u = U.data();
   const double* v = edges.rest.data();
@@ -69,33 +72,64 @@ template <class Ends>
     const double *ua = u + 3 * a, *ub = u + 3 * b;
     const double *va = v + 3 * a, *vb = v + 3 * b;
     const double e[3] = {ub[0] - ua[0], ub[1] - ua[1], ub[2] - ua[2]};
-    const Lanes2 d01 = Lanes2{vb[0], vb[1]} - Lanes2{va[0], va[1]};
-    const double d2 = vb[2] - va[2];
-    const Lanes2 wd01 = weight * d01, wd2 = Lanes2{weight * d2, 0.0};
-    for (int c = 0; c < 3; ++c) {
-      top[c] += wd01 * e[c];
-      bottom[c] += wd2 * e[c];
+    const double d[3] = {vb[0] - va[0], vb[1] - va[1], vb[2] - va[2]};
+    if constexpr (split) {
+      const Column wd01 = weight * Column{d[0], d[1]}, wd2 = Column{weight * d[2], 0.0};
+      for (int c = 0; c < 3; ++c) {
+        top[c] += wd01 * e[c];
+        bottom[c] += wd2 * e[c];
+      }
+    } else {
+      const Column wd = weight * Column{d[0], d[1], d[2], 0.0};
+      for (int c = 0; c < 3; ++c) top[c] += wd * e[c];
     }
-    squares += weight * (d01[0] * d01[0] + d01[1] * d01[1] + d2 * d2 + e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+    squares += weight * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] + e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
   }
   Eigen::Matrix3d S;
-  for (int c = 0; c < 3; ++c) S.col(c) << top[c][0], top[c][1], bottom[c][0];
+  for (int c = 0; c < 3; ++c) {
+    if constexpr (split)
+      S.col(c) << top[c][0], top[c][1], bottom[c][0];
+    else
+      S.col(c) << top[c][0], top[c][1], top[c][2];
+  }
   return {S, 0.5 * squares};
 }
-}  // namespace
 
-VertexCovariance gather_covariance(const SpokesAndRims& edges, int i, const Vertices& U) {
+template <class Column>
+[[gnu::always_inline]] inline VertexCovariance gather_vertex(const SpokesAndRims& edges, int i, const Vertices& U) {
   const int first = edges.offsets[i], last = edges.offsets[i + 1];
   if (edges.is_wide(i)) {
     const std::array<int, 2>* ends = edges.wide_ends_of(i);
-    return gather_terms(edges, first, last, U, [ends, first](int t) {
+    return gather_terms<Column>(edges, first, last, U, [ends, first](int t) {
       return std::pair<int, int>(ends[t - first][0], ends[t - first][1]);
     });
   }
   const int* ring = edges.rings->of(i);
   const std::array<std::uint8_t, 2>* ends = edges.ends.data();
-  return gather_terms(edges, first, last, U,
-                      [ring, ends](int t) { return std::pair<int, int>(ring[ends[t][0]], ring[ends[t][1]]); });
+  return gather_terms<Column>(edges, first, last, U,
+                              [ring, ends](int t) { return std::pair<int, int>(ring[ends[t][0]], ring[ends[t][1]]); });
+}
+
+// A chunk's covariances at once, so that the processor's widest form is chosen once a chunk.
+void gather_chunk_sse2(const SpokesAndRims& edges, int first, int last, const Vertices& U, VertexCovariance* out) {
+  for (int i = first; i < last; ++i) out[i - first] = gather_vertex<Lanes2>(edges, i, U);
+}
+__attribute__((target("avx2"))) void gather_chunk_avx2(const SpokesAndRims& edges, int first, int last,
+                                                      const Vertices& U, VertexCovariance* out) {
+  for (int i = first; i < last; ++i) out[i - first] = gather_vertex<Lanes4>(edges, i, U);
+}
+
+using GatherKernel = void (*)(const SpokesAndRims&, int, int, const Vertices&, VertexCovariance*);
+GatherKernel gather_kernel() {
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  return avx2 ? gather_chunk_avx2 : gather_chunk_sse2;
+}
+}  // namespace
+
+VertexCovariance gather_covariance(const SpokesAndRims& edges, int i, const Vertices& U) {
+  VertexCovariance covariance;
+  gather_kernel()(edges, i, i + 1, U, &covariance);
+  return covariance;
 }
 
 double arap_vertex_energy(const VertexCovariance& covariance, const Eigen::Matrix3d& R) {
@@ -245,6 +279,7 @@ LocalStepSums local_step(const LocalStepData& data, const Vertices& U, const Adm
                          LocalStepBuffers& buffers, LaneWidth lanes) {
   const int n = static_cast<int>(data.normals.rows());
   const ChunkKernel kernel = kernel_for(lanes);
+  const GatherKernel gather = gather_kernel();
   // Fixed chunks: each lane computes exactly what the one-vertex kernel would, so neither the
   // lane width nor the thread count changes a bit of the result.
   const int chunks = (n + chunk_size - 1) / chunk_size;
@@ -255,7 +290,7 @@ LocalStepSums local_step(const LocalStepData& data, const Vertices& U, const Adm
     int iterations[chunk_size];
     bool capped[chunk_size];
     double primal[chunk_size], dual[chunk_size];
-    for (int i = first; i < last; ++i) covariance[i - first] = gather_covariance(data.edges, i, U);
+    gather(data.edges, first, last, U, covariance);
     const Chunk chunk{data,       p,         first,  last,   covariance, buffers.admm.data() + first,
                       buffers.rotations.data() + first,      iterations, capped, primal, dual,
                       buffers.arap.data() + first, buffers.style_term.data() + first, false};
