@@ -119,8 +119,13 @@ TEST_CASE("the batched local step computes exactly what the one-vertex kernel co
                                                     data.normals.row(i).transpose(), data.style_weight(i),
                                                     single[i], p, outcome, data.style);
         CHECK(R == batched.rotations[i]);
+        // Both forms of the gather give the same bits.
+        const VertexCovariance covariance = gather_covariance(data.edges, static_cast<int>(i), U);
+        const VertexCovariance sse2 = gather_covariance(data.edges, static_cast<int>(i), U, LaneWidth::two);
+        CHECK(covariance.S == sse2.S);
+        CHECK(covariance.half_squares == sse2.half_squares);
         // The kernel's lanes form the energy's terms by the one-vertex formulas, bit for bit.
-        const double arap = arap_vertex_energy(gather_covariance(data.edges, static_cast<int>(i), U), R);
+        const double arap = arap_vertex_energy(covariance, R);
         const double style_term = style_energy(data, static_cast<int>(i), R);
         CHECK(batched.arap(i) == arap);
         CHECK(narrow.arap(i) == arap);

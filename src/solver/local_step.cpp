@@ -120,15 +120,15 @@ __attribute__((target("avx2"))) void gather_chunk_avx2(const SpokesAndRims& edge
 }
 
 using GatherKernel = void (*)(const SpokesAndRims&, int, int, const Vertices&, VertexCovariance*);
-GatherKernel gather_kernel() {
+GatherKernel gather_kernel(LaneWidth lanes) {
   static const bool avx2 = __builtin_cpu_supports("avx2");
-  return avx2 ? gather_chunk_avx2 : gather_chunk_sse2;
+  return avx2 && lanes != LaneWidth::two ? gather_chunk_avx2 : gather_chunk_sse2;
 }
 }  // namespace
 
-VertexCovariance gather_covariance(const SpokesAndRims& edges, int i, const Vertices& U) {
+VertexCovariance gather_covariance(const SpokesAndRims& edges, int i, const Vertices& U, LaneWidth lanes) {
   VertexCovariance covariance;
-  gather_kernel()(edges, i, i + 1, U, &covariance);
+  gather_kernel(lanes)(edges, i, i + 1, U, &covariance);
   return covariance;
 }
 
@@ -279,7 +279,7 @@ LocalStepSums local_step(const LocalStepData& data, const Vertices& U, const Adm
                          LocalStepBuffers& buffers, LaneWidth lanes) {
   const int n = static_cast<int>(data.normals.rows());
   const ChunkKernel kernel = kernel_for(lanes);
-  const GatherKernel gather = gather_kernel();
+  const GatherKernel gather = gather_kernel(lanes);
   // Fixed chunks: each lane computes exactly what the one-vertex kernel would, so neither the
   // lane width nor the thread count changes a bit of the result.
   const int chunks = (n + chunk_size - 1) / chunk_size;

@@ -65,7 +65,6 @@ struct VertexCovariance {
   Eigen::Matrix3d S;
   double half_squares;  // 1/2 sum over E_i of w (|d|^2 + |e|^2)
 };
-VertexCovariance gather_covariance(const SpokesAndRims& edges, int i, const Vertices& U);
 
 // ARAP_i = 1/2 sum over E_i of w |R d - e|^2 = half_squares - tr(R S_pre), so that the edges are
 // read once a step, not twice. The expansion loses the digits of the vertex's own scale,
@@ -77,8 +76,13 @@ double arap_vertex_energy(const VertexCovariance& covariance, const Eigen::Matri
 
 // How many vertices the kernel fits side by side: eight where the processor has AVX-512F, four
 // where it has AVX2, else two. The results are the same bit for bit; `two` and `four` are there
-// to test that.
+// to test that (`two` takes the SSE2 covariance gather too).
 enum class LaneWidth { automatic, two, four };
+
+// Vertex i's S_pre and squares at positions U. `lanes`: two takes the SSE2 form of the gather,
+// any other width the AVX2 one where the processor has it (the same bits).
+VertexCovariance gather_covariance(const SpokesAndRims& edges, int i, const Vertices& U,
+                                   LaneWidth lanes = LaneWidth::automatic);
 
 // Vertices a task of the local step fits: a multiple of every lane width.
 constexpr int local_step_block = 64;
