@@ -52,7 +52,8 @@ void fill_per_vertex(const IncidentFaces& inc, int per_face, int per_vertex, std
   for (int b = 0; b < blocks; ++b) {
     std::vector<Term>& part = parts[static_cast<std::size_t>(b)];
     const int last = std::min(vertex_count, (b + 1) * block);
-    part.reserve(static_cast<std::size_t>(per_face) * static_cast<std::size_t>(inc.offsets[last] - inc.offsets[b * block]) +
+    const std::size_t faces = static_cast<std::size_t>(inc.offsets[last] - inc.offsets[b * block]);
+    part.reserve(static_cast<std::size_t>(per_face) * faces +
                  static_cast<std::size_t>(per_vertex) * static_cast<std::size_t>(last - b * block));
     for (int v = b * block; v < last; ++v) {
       const std::size_t before = part.size();
@@ -140,7 +141,8 @@ SpokesAndRims spokes_and_rims(Vertices V, const Faces& F, const Eigen::SparseMat
       for (int t = sr.offsets[i]; t < sr.offsets[i + 1]; ++t) {
         const PlacedTerm& term = part[static_cast<std::size_t>(t - base)];
         sr.weight[t] = term.weight;
-        sr.ends[t] = {static_cast<std::uint8_t>(wide ? 0 : term.place_a), static_cast<std::uint8_t>(wide ? 0 : term.place_b)};
+        sr.ends[t] = {static_cast<std::uint8_t>(wide ? 0 : term.place_a),
+                      static_cast<std::uint8_t>(wide ? 0 : term.place_b)};
         if (wide) wide_ends[t - sr.offsets[i]] = {term.a, term.b};
       }
     }
@@ -153,9 +155,9 @@ SpokesAndRims spokes_and_rims(Vertices V, const Faces& F, const Eigen::SparseMat
       check(at < ring_size && ring[at] == vertex, "an edge set's ends are in the vertex's ring");
       return at;
     };
+    if (inc.offsets[i] == inc.offsets[i + 1]) return;  // on no face: no ring, no terms
     // Each edge as the places of its ends, the lower one in the high half. The ring ascends, so
     // the keys sort as the edges' (lower, higher) vertex pairs do.
-    if (inc.offsets[i] == inc.offsets[i + 1]) return;  // on no face: no ring, no terms
     thread_local std::vector<std::uint64_t> edges;
     edges.clear();
     const int own_place = place_in_ring(i);
@@ -164,7 +166,8 @@ SpokesAndRims spokes_and_rims(Vertices V, const Faces& F, const Eigen::SparseMat
       int places[3];
       for (int k = 0; k < 3; ++k) places[k] = k == corner ? own_place : place_in_ring(F(f, k));
       for (int k = 0; k < 3; ++k) {
-        const std::uint64_t a = static_cast<std::uint64_t>(places[k]), b = static_cast<std::uint64_t>(places[(k + 1) % 3]);
+        const auto a = static_cast<std::uint64_t>(places[k]);
+        const auto b = static_cast<std::uint64_t>(places[(k + 1) % 3]);
         edges.push_back(std::min(a, b) << 32 | std::max(a, b));
       }
     }
@@ -173,7 +176,8 @@ SpokesAndRims spokes_and_rims(Vertices V, const Faces& F, const Eigen::SparseMat
     for (size_t e = 0; e < edges.size();) {
       size_t copies = 1;
       while (e + copies < edges.size() && edges[e + copies] == edges[e]) ++copies;
-      const int place_a = static_cast<int>(edges[e] >> 32), place_b = static_cast<int>(edges[e] & 0xffffffffu);
+      const int place_a = static_cast<int>(edges[e] >> 32);
+      const int place_b = static_cast<int>(edges[e] & 0xffffffffu);
       e += copies;
       if (place_a == place_b) continue;  // a face with a repeated corner
       const int a = ring[place_a], b = ring[place_b];
@@ -227,7 +231,8 @@ RhsGather rhs_gather(const Vertices& V, const Faces& F, const FaceWeights& C) {
     for (size_t c = 0; c < contributions.size();) {
       Eigen::Vector3d h = Eigen::Vector3d::Zero();
       const int x = contributions[c].first;
-      for (; c < contributions.size() && contributions[c].first == x; ++c) h += face_share[contributions[c].second];
+      for (; c < contributions.size() && contributions[c].first == x; ++c)
+        h += face_share[contributions[c].second];
       out.push_back(Term{x, {h.x(), h.y(), h.z()}});
     }
   }, resize, place);

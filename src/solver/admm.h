@@ -96,10 +96,11 @@ StyleFrameOf<T> broadcast_axes(const StyleFrame& style) {
 // style, at y = A^T R n. One formula for the kernel's lanes and the one-vertex evaluation, so both
 // give the same bits.
 template <class T>
-[[gnu::always_inline]] inline T style_term_of(const StyleFrameOf<T>& style, T style_weight, const Vec3<T>& y) {
+[[gnu::always_inline]] inline T style_term_of(const StyleFrameOf<T>& style, T style_weight,
+                                              const Vec3<T>& y) {
   if (style.polyhedron) return style_weight * support(*style.polyhedron, y);
-  return style_weight *
-         (style.weights.e[0] * abs(y.e[0]) + style.weights.e[1] * abs(y.e[1]) + style.weights.e[2] * abs(y.e[2]));
+  const Vec3<T>& w = style.weights;
+  return style_weight * (w.e[0] * abs(y.e[0]) + w.e[1] * abs(y.e[1]) + w.e[2] * abs(y.e[2]));
 }
 
 // One ADMM iteration for the lanes in `active` (the others are left as they are): updates

@@ -96,7 +96,8 @@ template <class Column, class Ends>
 }
 
 template <class Column>
-[[gnu::always_inline]] inline VertexCovariance gather_vertex(const SpokesAndRims& edges, int i, const Vertices& U) {
+[[gnu::always_inline]] inline VertexCovariance gather_vertex(const SpokesAndRims& edges, int i,
+                                                             const Vertices& U) {
   const int first = edges.offsets[i], last = edges.offsets[i + 1];
   if (edges.is_wide(i)) {
     const std::array<int, 2>* ends = edges.wide_ends_of(i);
@@ -106,12 +107,14 @@ template <class Column>
   }
   const int* ring = edges.rings->of(i);
   const std::array<std::uint8_t, 2>* ends = edges.ends.data();
-  return gather_terms<Column>(edges, first, last, U,
-                              [ring, ends](int t) { return std::pair<int, int>(ring[ends[t][0]], ring[ends[t][1]]); });
+  return gather_terms<Column>(edges, first, last, U, [ring, ends](int t) {
+    return std::pair<int, int>(ring[ends[t][0]], ring[ends[t][1]]);
+  });
 }
 
 // A chunk's covariances at once, so that the processor's widest form is chosen once a chunk.
-void gather_chunk_sse2(const SpokesAndRims& edges, int first, int last, const Vertices& U, VertexCovariance* out) {
+void gather_chunk_sse2(const SpokesAndRims& edges, int first, int last, const Vertices& U,
+                       VertexCovariance* out) {
   for (int i = first; i < last; ++i) out[i - first] = gather_vertex<Lanes2>(edges, i, U);
 }
 __attribute__((target("avx2"))) void gather_chunk_avx2(const SpokesAndRims& edges, int first, int last,
@@ -173,9 +176,9 @@ struct Chunk {
 // few slow vertices do not hold idle lanes: where most vertices stop after one iteration and a
 // few run tens, that is most of the work. The results include the energy's two terms at the
 // rotation, the style term from the A^T R n that the last iteration formed (a second pass over
-// the vertices for them was 5% of an iteration). A lane's arithmetic depends on its own vertex only, so
-// every vertex's result is the same bit for bit as the one-vertex kernel's, in whatever lane and
-// order it runs. A lane with no vertex left solves S = 0, n = 0 and is never committed.
+// the vertices for them was 5% of an iteration). A lane's arithmetic depends on its own vertex
+// only, so every vertex's result is the same bit for bit as the one-vertex kernel's, in whatever
+// lane and order it runs. A lane with no vertex left solves S = 0, n = 0 and is never committed.
 template <class L>
 [[gnu::always_inline]] inline void fit_chunk(const Chunk& chunk) {
   constexpr int width = width_of<L>;
@@ -229,7 +232,8 @@ template <class L>
     }
     st.rho = state.rho[k];
     chunk.arap[i] = arap_vertex_energy(chunk.covariance[i], R);
-    const Vec3<double> y{{result.frame_normal.e[0][k], result.frame_normal.e[1][k], result.frame_normal.e[2][k]}};
+    const Vec3<L>& frame_normal = result.frame_normal;
+    const Vec3<double> y{{frame_normal.e[0][k], frame_normal.e[1][k], frame_normal.e[2][k]}};
     chunk.style_term[i] = style_term_of(scalar_style, style_weight[k], y);
     chunk.iterations[i] = static_cast<int>(result.iterations[k]);
     chunk.capped[i] = !converged;
