@@ -38,8 +38,9 @@ IncidentFaces incident_faces(int vertex_count, const Faces& F) {
 // sizes the caller's arrays, then `place(first, part)` stores a block's terms from index `first`
 // (the blocks side by side; `place` is told the block too, whose vertices' terms `part` holds).
 // A vertex of a manifold mesh has at most `per_face` terms per face at it plus `per_vertex`:
-// each block's list is reserved for that many (grown, it was copied over and over, a tenth of
-// the set-up's time; reserved for the most any mesh can have, it took twice the memory).
+// each block's list is reserved for that many (grown, it was copied each time it doubled; the
+// most any mesh can have, three a face, is up to twice what a manifold vertex has). A block of
+// other vertices grows past it as before.
 template <class Term, class Fill, class Resize, class Place>
 void fill_per_vertex(const IncidentFaces& inc, int per_face, int per_vertex, std::vector<int>& offsets,
                      Fill&& fill, Resize&& resize, Place&& place) {

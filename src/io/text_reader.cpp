@@ -84,7 +84,7 @@ std::vector<std::string_view> line_views(const std::string& text) {
   const size_t size = text.size();
   size_t start = text.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0;
   // A line ends at its first CR or LF. Two memchr scans of the line, one for each: find_first_of
-  // with a set of two looked each byte up in the set with a call of its own (a fifth of the time
+  // with a set of two looked each byte up in the set with a call of its own (a third of the time
   // an OBJ of 128 MB took to read).
   while (start < size) {
     const void* feed = std::memchr(bytes + start, '\n', size - start);
