@@ -262,8 +262,12 @@ def modal_runs():
     V, F = arrays(obj.data)
     solve.warm_start.keep(None, None, None)
     window = bpy.context.window_manager.windows[0]
+    # The run to cancel must outlast the time the Esc takes to reach the operator. At lambda 0.2
+    # on all cores that was 70 of the 243 iterations on a loaded 2-core machine, and all of them
+    # with two test suites on it (the run finished first). At lambda 1 (more iterations) on one
+    # thread (each slower), Blender's own thread keeps a core: the Esc came at iteration 18.
     with bpy.context.temp_override(window=window, area=None):
-        assert bpy.ops.object.cubist_stylize("INVOKE_DEFAULT", lam=0.2) == {"RUNNING_MODAL"}
+        assert bpy.ops.object.cubist_stylize("INVOKE_DEFAULT", lam=1.0, threads=1) == {"RUNNING_MODAL"}
     while solve.running is None or solve.running.iteration < 2:
         yield 0.02
     job = solve.running
