@@ -51,6 +51,9 @@ TEST_CASE("PLY (ASCII): polygons, attributes, other elements kept, normals recom
   CHECK(mesh.F.rows() == 6);  // the quad became two triangles
   CHECK(mesh.vertex_attributes.at("quality")(3) == doctest::Approx(0.4));
   CHECK(mesh.vertex_attributes.at("green")(1) == 255.0);
+  // Kept for writing back: the colours as uchar and the quality as a double (as its text was,
+  // more digits than a float may be); the positions and normals are written anew.
+  CHECK(mesh.ply->elements[0].values.size() == 5 * (3 + 8));
   Vertices U = mesh.V;
   U(4, 2) = 2.0;
   write_mesh(dir.file("out.ply"), mesh, U);
@@ -58,6 +61,7 @@ TEST_CASE("PLY (ASCII): polygons, attributes, other elements kept, normals recom
   CHECK(text.find("comment a tetrahedron with a quad base\n") != std::string::npos);
   CHECK(text.find("element camera 1\nproperty float view_px\nend_header\n") != std::string::npos);
   CHECK(text.find("\n42.5\n") != std::string::npos);
+  CHECK(text.find(" 255 0 0 0.1\n") != std::string::npos);
   CHECK(text.find("\n4 0 3 2 1\n") != std::string::npos);  // the quad stays a quad
   const MeshFile back = read_mesh(dir.file("out.ply"));
   CHECK(back.V == U);
@@ -90,6 +94,10 @@ TEST_CASE("PLY (binary little-endian) round trip, and bad PLY files") {
   const MeshFile mesh = read_mesh(dir.file("tri.ply"));
   CHECK(mesh.V(1, 0) == 1.0);
   CHECK(mesh.vertex_attributes.at("red")(2) == 200.0);
+  // What is kept for writing back is the file's own bytes, less the positions written anew: a
+  // uchar a vertex, 13 bytes the face (a vector per record cost tens of bytes more).
+  CHECK(mesh.ply->elements[0].values.size() == 3);
+  CHECK(mesh.ply->elements[1].values.size() == 13);
   Vertices U = mesh.V * 2.0;
   write_mesh(dir.file("out.ply"), mesh, U);
   const std::string out = read_text(dir.file("out.ply"));

@@ -76,33 +76,37 @@ void read_off(const std::string& path, const ReadOptions&, MeshFile& mesh) {
 }
 
 void write_off(const std::string& path, const MeshFile& source, const Vertices& U) {
-  std::string text = "OFF\n";
-  text.append(std::to_string(U.rows())).append(" ").append(std::to_string(source.polygon_count())).append(" 0\n");
-  write_file_atomically(path, text.append(vertex_and_polygon_lines(source, U)));
+  write_file_atomically(path, [&](const ContentSink& sink) {
+    PieceBuffer out(sink);
+    out.text = "OFF\n" + std::to_string(U.rows()) + " " + std::to_string(source.polygon_count()) + " 0\n";
+    write_vertex_and_polygon_lines(source, U, Eigen::MatrixXd(), out);
+    out.finish();
+  });
 }
 
 }  // namespace
 
-std::string vertex_and_polygon_lines(const MeshFile& mesh, const Vertices& U, const Eigen::MatrixXd& more) {
-  std::string out;
+void write_vertex_and_polygon_lines(const MeshFile& mesh, const Vertices& U, const Eigen::MatrixXd& more,
+                                    PieceBuffer& out) {
   for (Eigen::Index i = 0; i < U.rows(); ++i) {
     for (int c = 0; c < 3; ++c) {
-      if (c > 0) out += ' ';
-      append_number(out, U(i, c));
+      if (c > 0) out.text += ' ';
+      append_number(out.text, U(i, c));
     }
     for (Eigen::Index c = 0; c < more.cols(); ++c) {
-      out += ' ';
-      append_number(out, more(i, c));
+      out.text += ' ';
+      append_number(out.text, more(i, c));
     }
-    out += '\n';
+    out.text += '\n';
+    out.pass_on();
   }
   for (int p = 0; p < mesh.polygon_count(); ++p) {
-    out += std::to_string(mesh.polygon_offsets[p + 1] - mesh.polygon_offsets[p]);
+    out.text += std::to_string(mesh.polygon_offsets[p + 1] - mesh.polygon_offsets[p]);
     for (int k = mesh.polygon_offsets[p]; k < mesh.polygon_offsets[p + 1]; ++k)
-      out += ' ' + std::to_string(mesh.polygon_corners[k]);
-    out += '\n';
+      out.text += ' ' + std::to_string(mesh.polygon_corners[k]);
+    out.text += '\n';
+    out.pass_on();
   }
-  return out;
 }
 
 extern const MeshFormatCodec off_format{

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <sstream>
+#include <string_view>
 
 #include "cubist/error.h"
 #include "cubist/mesh_io.h"
@@ -20,74 +21,12 @@ using ply::type_index;
 
 namespace {
 
-double read_scalar(const char*& p, const char* end, int type, bool big_endian) {
-  if (end - p < kTypes[type].bytes) throw std::out_of_range("truncated");
-  char scratch[8];
-  const char* const start = p;
-  p = ply::host_order(p, kTypes[type].bytes, big_endian, scratch);
-  double v = 0.0;
-  switch (type) {
-    case 0: {
-      int8_t x;
-      std::memcpy(&x, p, 1);
-      v = x;
-      break;
-    }
-    case 1: {
-      uint8_t x;
-      std::memcpy(&x, p, 1);
-      v = x;
-      break;
-    }
-    case 2: {
-      int16_t x;
-      std::memcpy(&x, p, 2);
-      v = x;
-      break;
-    }
-    case 3: {
-      uint16_t x;
-      std::memcpy(&x, p, 2);
-      v = x;
-      break;
-    }
-    case 4: {
-      int32_t x;
-      std::memcpy(&x, p, 4);
-      v = x;
-      break;
-    }
-    case 5: {
-      uint32_t x;
-      std::memcpy(&x, p, 4);
-      v = x;
-      break;
-    }
-    case 6: {
-      float x;
-      std::memcpy(&x, p, 4);
-      v = x;
-      break;
-    }
-    case 7: {
-      std::memcpy(&v, p, 8);
-      break;
-    }
-  }
-  p = start + kTypes[type].bytes;
-  return v;
-}
-
 // A value as a message shows it: 7, 1.9, nan, -1e+30.
 std::string number_text(double v) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.10g", v);
   return buffer;
 }
-
-}  // namespace
-
-namespace {
 
 // The attributes every format gives in one form (mesh_io.h), from the usual property names.
 void neutral_attributes(MeshFile& mesh, const PlyData& data) {
@@ -180,31 +119,14 @@ size_t read_header(const std::string& bytes, const std::string& path, PlyData& d
   return pos;
 }
 
-// Every element's records from `pos` on, each value checked against its type.
+// Bytes that separate ASCII values (what `>>` skips).
+bool is_space(char c) { return c == ' ' || c == '\n' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
+
+// Every element's records from `pos` on, each value checked against its type and kept in
+// element.values.
 void read_body(const std::string& bytes, size_t pos, const std::string& path, PlyData& data) {
   const char* p = bytes.data() + pos;
-  const char* end = bytes.data() + bytes.size();
-  std::istringstream ascii(data.binary ? std::string() : bytes.substr(pos));
-  auto value_of = [&](int type, const std::string& element) -> double {
-    if (data.binary) {
-      try {
-        return read_scalar(p, end, type, data.big_endian);
-      } catch (const std::out_of_range&) {
-        throw InputError(path + ": the file ends inside the " + element + " data");
-      }
-    }
-    std::string token;
-    if (!(ascii >> token)) throw InputError(path + ": the file ends inside the " + element + " data");
-    double v = 0.0;
-    const auto [ptr, error] = std::from_chars(token.data(), token.data() + token.size(), v);
-    if (error != std::errc() || ptr != token.data() + token.size() || !std::isfinite(v))
-      throw InputError(path + ": cannot read a finite number from '" + token + "' in the " + element +
-                       " data");
-    if (v < kTypes[type].lowest || v > kTypes[type].highest || (kTypes[type].integer && v != std::floor(v)))
-      throw InputError(path + ": '" + token + "' in the " + element + " data is not a " + kTypes[type].name +
-                       " (the type the header gives it)");
-    return v;
-  };
+  const char* const end = bytes.data() + bytes.size();
   // Counts are capped by what the rest of the file can hold before anything is allocated: a
   // record takes at least its fixed-size properties' bytes (binary) or a character a value
   // (ASCII), and at least one byte even when it has no properties.
@@ -220,20 +142,53 @@ void read_body(const std::string& bytes, size_t pos, const std::string& path, Pl
                        std::to_string(body_bytes / least));
   }
   for (PlyElement& element : data.elements) {
-    element.records.resize(element.count);
-    for (auto& record : element.records)
+    std::vector<unsigned char>& kept = element.values;
+    // Appends the next value, read as `type`, and returns it.
+    auto keep = [&](int type) -> double {
+      const int size = kTypes[type].bytes;
+      if (data.binary) {
+        if (end - p < size) throw InputError(path + ": the file ends inside the " + element.name + " data");
+        char scratch[8];
+        const char* host = ply::host_order(p, size, data.big_endian, scratch);
+        p += size;
+        kept.insert(kept.end(), host, host + size);
+        return ply::load_scalar(kept.data() + kept.size() - size, type);
+      }
+      while (p != end && is_space(*p)) ++p;
+      const char* token_end = p;
+      while (token_end != end && !is_space(*token_end)) ++token_end;
+      if (p == token_end) throw InputError(path + ": the file ends inside the " + element.name + " data");
+      const std::string_view token(p, static_cast<size_t>(token_end - p));
+      p = token_end;
+      double v = 0.0;
+      const auto [ptr, error] = std::from_chars(token.data(), token.data() + token.size(), v);
+      if (error != std::errc() || ptr != token.data() + token.size() || !std::isfinite(v))
+        throw InputError(path + ": cannot read a finite number from '" + std::string(token) + "' in the " +
+                         element.name + " data");
+      if (v < kTypes[type].lowest || v > kTypes[type].highest || (kTypes[type].integer && v != std::floor(v)))
+        throw InputError(path + ": '" + std::string(token) + "' in the " + element.name + " data is not a " +
+                         kTypes[type].name + " (the type the header gives it)");
+      ply::append_scalar(kept, v, ply::stored_type(data, type));
+      return v;
+    };
+    size_t fixed = 0;  // a record's bytes without its lists' items
+    for (const PlyProperty& property : element.properties)
+      fixed += kTypes[ply::stored_type(data, property.count_type >= 0 ? property.count_type : property.type)].bytes;
+    kept.reserve(element.count * fixed);
+    bool lists = false;
+    for (size_t r = 0; r < element.count; ++r)
       for (const PlyProperty& property : element.properties) {
         if (property.count_type < 0) {
-          record.push_back(value_of(property.type, element.name));
+          keep(property.type);
           continue;
         }
-        const double count = value_of(property.count_type, element.name);
+        lists = true;
+        const double count = keep(property.count_type);
         if (!(count >= 0 && count <= 1e6) || count != std::floor(count))
           throw InputError(path + ": bad list length in the " + element.name + " data");
-        record.push_back(count);
-        for (int k = 0; k < static_cast<int>(count); ++k)
-          record.push_back(value_of(property.type, element.name));
+        for (int k = 0; k < static_cast<int>(count); ++k) keep(property.type);
       }
+    if (lists) kept.shrink_to_fit();  // grown by doubling past the reserve
   }
 }
 
@@ -244,7 +199,7 @@ int read_vertices(const std::string& path, PlyData& data, MeshFile& mesh) {
     if (data.elements[e].name == "vertex") data.vertex_element = e;
   }
   if (data.vertex_element < 0) throw InputError(path + ": no vertex element");
-  const PlyElement& vertices = data.elements[data.vertex_element];
+  PlyElement& vertices = data.elements[data.vertex_element];
   for (int k = 0; k < static_cast<int>(vertices.properties.size()); ++k) {
     const PlyProperty& property = vertices.properties[k];
     if (property.count_type >= 0) throw InputError(path + ": list properties on vertices are not supported");
@@ -257,18 +212,38 @@ int read_vertices(const std::string& path, PlyData& data, MeshFile& mesh) {
   }
   if (data.x < 0 || data.y < 0 || data.z < 0) throw InputError(path + ": vertices lack x, y or z");
   const int n = static_cast<int>(vertices.count);
+  // Without lists a vertex's values have a fixed size and place.
+  std::vector<size_t> offset;
+  size_t stride = 0;
+  for (const PlyProperty& property : vertices.properties) {
+    offset.push_back(stride);
+    stride += static_cast<size_t>(kTypes[ply::stored_type(data, property.type)].bytes);
+  }
+  auto value = [&](int i, int k) {
+    return ply::load_scalar(vertices.values.data() + static_cast<size_t>(i) * stride + offset[k],
+                            ply::stored_type(data, vertices.properties[k].type));
+  };
   mesh.V.resize(n, 3);
   for (int i = 0; i < n; ++i) {
-    mesh.V.row(i) << vertices.records[i][data.x], vertices.records[i][data.y], vertices.records[i][data.z];
+    mesh.V.row(i) << value(i, data.x), value(i, data.y), value(i, data.z);
     // ASCII numbers are checked as they are read; binary floats can hold NaN and infinity.
     if (!mesh.V.row(i).allFinite())
       throw InputError(path + ": vertex " + std::to_string(i) + " has a non-finite coordinate");
   }
   for (int k = 0; k < static_cast<int>(vertices.properties.size()); ++k) {
     Eigen::VectorXd values(n);
-    for (int i = 0; i < n; ++i) values(i) = vertices.records[i][k];
+    for (int i = 0; i < n; ++i) values(i) = value(i, k);
     mesh.vertex_attributes[vertices.properties[k].name] = values;
   }
+  // What the writer takes from elsewhere is not kept: at a million vertices 24 MB or more.
+  std::vector<unsigned char> kept;
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < static_cast<int>(vertices.properties.size()); ++k)
+      if (!ply::rewritten(data, k)) {
+        const unsigned char* at = vertices.values.data() + static_cast<size_t>(i) * stride + offset[k];
+        kept.insert(kept.end(), at, at + kTypes[ply::stored_type(data, vertices.properties[k].type)].bytes);
+      }
+  vertices.values.swap(kept);
   neutral_attributes(mesh, data);
   return n;
 }
@@ -287,25 +262,33 @@ void read_faces(const std::string& path, const PlyData& data, int n, MeshFile& m
         (faces.properties[k].name == "vertex_indices" || faces.properties[k].name == "vertex_index"))
       list = k;
   if (list < 0) throw InputError(path + ": faces have no vertex_indices list");
+  PlyValues values(data, faces);
   for (size_t f = 0; f < faces.count; ++f) {
-    const auto& record = faces.records[f];
-    size_t at = 0;  // the list's position in the record: after the properties before it
-    for (int k = 0; k < list; ++k)
-      at += faces.properties[k].count_type >= 0 ? 1 + static_cast<size_t>(record[at]) : 1;
-    const int corners = static_cast<int>(record[at]);
-    if (corners < 3)
-      throw InputError(path + ": face " + std::to_string(f) + " has " + std::to_string(corners) +
-                       " vertices, a face needs at least 3");
-    for (int c = 0; c < corners; ++c) {
-      const double v = record[at + 1 + c];
-      // Written so that NaN fails too: it compares false with everything.
-      if (!(v >= 0 && v < n))
-        throw InputError(path + ": face " + std::to_string(f) + " has vertex index " + number_text(v) +
-                         " out of range (" + std::to_string(n) + " vertices)");
-      if (v != std::floor(v))
-        throw InputError(path + ": face " + std::to_string(f) + " has vertex index " + number_text(v) +
-                         ", not a whole number");
-      mesh.polygon_corners.push_back(static_cast<int>(v));
+    for (int k = 0; k < static_cast<int>(faces.properties.size()); ++k) {
+      const PlyProperty& property = faces.properties[k];
+      if (property.count_type < 0) {
+        values.skip(property.type, 1);
+        continue;
+      }
+      const int corners = static_cast<int>(values.next(property.count_type));
+      if (k != list) {
+        values.skip(property.type, static_cast<size_t>(corners));
+        continue;
+      }
+      if (corners < 3)
+        throw InputError(path + ": face " + std::to_string(f) + " has " + std::to_string(corners) +
+                         " vertices, a face needs at least 3");
+      for (int c = 0; c < corners; ++c) {
+        const double v = values.next(property.type);
+        // Written so that NaN fails too: it compares false with everything.
+        if (!(v >= 0 && v < n))
+          throw InputError(path + ": face " + std::to_string(f) + " has vertex index " + number_text(v) +
+                           " out of range (" + std::to_string(n) + " vertices)");
+        if (v != std::floor(v))
+          throw InputError(path + ": face " + std::to_string(f) + " has vertex index " + number_text(v) +
+                           ", not a whole number");
+        mesh.polygon_corners.push_back(static_cast<int>(v));
+      }
     }
     mesh.polygon_offsets.push_back(static_cast<int>(mesh.polygon_corners.size()));
   }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cubist/mesh.h"
+#include "io/atomic_file.h"
 
 namespace cubist {
 
@@ -22,8 +23,13 @@ struct PlyElement {
   std::string name;
   size_t count = 0;
   std::vector<PlyProperty> properties;
-  // Each record's values in file order (a list as its count then its items), as doubles.
-  std::vector<std::vector<double>> records;
+  // Every record's values back to back in file order (a list as its count then its items), each
+  // in the type ply::stored_type gives it, in this host's byte order: a binary triangle with a
+  // uchar count and int indices keeps its 13 bytes (one vector per record cost 60-80 bytes more,
+  // a quarter of a gigabyte at a million vertices). A record with a list has no fixed size, so
+  // records are read in order (PlyValues). The vertex element, once read, keeps no values for
+  // the properties that are written anew (ply::rewritten).
+  std::vector<unsigned char> values;
 };
 
 struct PlyData {
@@ -40,12 +46,12 @@ struct PlyData {
 // Throws InputError naming the file (and header line) for anything it cannot read.
 void read_ply(const std::string& path, MeshFile& mesh);
 
-// The PLY text (or bytes) of `source` with positions U: in the source's own PLY form when it
-// was read from PLY, else a plain ASCII PLY of vertices and faces.
-std::string ply_bytes(const MeshFile& source, const Vertices& U);
+// The PLY text (or bytes) of `source` with positions U, handed to `sink` a piece at a time: in the
+// source's own PLY form when it was read from PLY, else a plain ASCII PLY of vertices and faces.
+void write_ply_contents(const MeshFile& source, const Vertices& U, const ContentSink& sink);
 
 // The vertex properties among x, y, z, nx, ny, nz whose integer type cannot hold new positions:
-// ply_bytes writes them as double.
+// write_ply_contents writes them as double.
 std::vector<std::string> ply_widened_properties(const PlyData& data);
 
 }  // namespace cubist

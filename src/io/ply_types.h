@@ -2,7 +2,12 @@
 #pragma once
 
 #include <bit>
+#include <cstdint>
+#include <cstring>
 #include <string>
+#include <vector>
+
+#include "io/ply_io.h"
 
 namespace cubist::ply {
 
@@ -23,6 +28,9 @@ inline constexpr ScalarType kTypes[] = {
     {"float", "float32", 4, false, -3.4028234663852886e38, 3.4028234663852886e38},
     {"double", "float64", 8, false, -1.7976931348623157e308, 1.7976931348623157e308}};
 
+inline constexpr int kDouble = 7;
+static_assert(kTypes[kDouble].bytes == 8 && !kTypes[kDouble].integer);
+
 inline int type_index(const std::string& name) {
   for (int t = 0; t < 8; ++t)
     if (name == kTypes[t].name || name == kTypes[t].alias) return t;
@@ -38,4 +46,77 @@ inline const char* host_order(const char* p, int bytes, bool big_endian, char* s
   return scratch;
 }
 
+// The type a value of `type` is kept in (PlyElement::values): its own, but for a floating-point
+// value in an ASCII file a double: its text may hold more digits than its type, and is written
+// back so.
+inline int stored_type(const PlyData& data, int type) {
+  return data.binary || kTypes[type].integer ? type : kDouble;
+}
+
+// Whether vertex property k is one that is written anew (the positions, and the normals where
+// all three are there): the vertex element keeps no values for those.
+inline bool rewritten(const PlyData& data, int k) {
+  const bool normals = data.nx >= 0 && data.ny >= 0 && data.nz >= 0;
+  return k == data.x || k == data.y || k == data.z || (normals && (k == data.nx || k == data.ny || k == data.nz));
+}
+
+// The value of `type` at p, in this host's byte order.
+inline double load_scalar(const unsigned char* p, int type) {
+  auto load = [p](auto x) {
+    std::memcpy(&x, p, sizeof x);
+    return static_cast<double>(x);
+  };
+  switch (type) {
+    case 0: return load(std::int8_t{});
+    case 1: return load(std::uint8_t{});
+    case 2: return load(std::int16_t{});
+    case 3: return load(std::uint16_t{});
+    case 4: return load(std::int32_t{});
+    case 5: return load(std::uint32_t{});
+    case 6: return load(float{});
+    default: return load(double{});
+  }
+}
+
+// v, which `type` holds exactly, appended in `type` in this host's byte order.
+inline void append_scalar(std::vector<unsigned char>& out, double v, int type) {
+  auto append = [&out](auto x) {
+    unsigned char bytes[sizeof x];
+    std::memcpy(bytes, &x, sizeof x);
+    out.insert(out.end(), bytes, bytes + sizeof x);
+  };
+  switch (type) {
+    case 0: return append(static_cast<std::int8_t>(v));
+    case 1: return append(static_cast<std::uint8_t>(v));
+    case 2: return append(static_cast<std::int16_t>(v));
+    case 3: return append(static_cast<std::uint16_t>(v));
+    case 4: return append(static_cast<std::int32_t>(v));
+    case 5: return append(static_cast<std::uint32_t>(v));
+    case 6: return append(static_cast<float>(v));
+    default: return append(v);
+  }
+}
+
 }  // namespace cubist::ply
+
+namespace cubist {
+
+// An element's kept values (PlyElement::values), read in file order.
+class PlyValues {
+public:
+  PlyValues(const PlyData& data, const PlyElement& element) : data_(data), at_(element.values.data()) {}
+  // The next value, of the type the header gives it.
+  double next(int type) {
+    const int stored = ply::stored_type(data_, type);
+    const double v = ply::load_scalar(at_, stored);
+    at_ += ply::kTypes[stored].bytes;
+    return v;
+  }
+  void skip(int type, size_t count) { at_ += count * static_cast<size_t>(ply::kTypes[ply::stored_type(data_, type)].bytes); }
+
+private:
+  const PlyData& data_;
+  const unsigned char* at_;
+};
+
+}  // namespace cubist

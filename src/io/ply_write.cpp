@@ -99,54 +99,33 @@ namespace {
 
 // An ASCII PLY of what another format gave: positions, and the normals (recomputed), colours and
 // texture coordinates it had.
-std::string plain_ply(const MeshFile& source, const Vertices& U) {
-  std::string header = "format ascii 1.0\ncomment written by cubist\nelement vertex " +
-                       std::to_string(U.rows()) +
-                       "\nproperty double x\nproperty double y\nproperty double z\n";
-  std::vector<Eigen::MatrixXd> columns;
+void write_plain_ply(const MeshFile& source, const Vertices& U, PieceBuffer& out) {
+  out.text += "format ascii 1.0\ncomment written by cubist\nelement vertex " + std::to_string(U.rows()) +
+              "\nproperty double x\nproperty double y\nproperty double z\n";
+  const bool colours = source.colours.rows() == U.rows(), texcoords = source.texcoords.rows() == U.rows();
+  Eigen::MatrixXd more(U.rows(), (source.normals ? 3 : 0) + (colours ? 3 : 0) + (texcoords ? 2 : 0));
+  Eigen::Index column = 0;
   if (source.normals) {
-    header += "property double nx\nproperty double ny\nproperty double nz\n";
-    columns.emplace_back(area_weighted_vertex_normals(U, source.F, source.seam_copy_of));
+    out.text += "property double nx\nproperty double ny\nproperty double nz\n";
+    more.middleCols(column, 3) = area_weighted_vertex_normals(U, source.F, source.seam_copy_of);
+    column += 3;
   }
-  if (source.colours.rows() == U.rows()) {
-    header += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
-    columns.emplace_back((source.colours.array().max(0.0).min(1.0) * 255.0).round().matrix());
+  if (colours) {
+    out.text += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+    more.middleCols(column, 3) = (source.colours.array().max(0.0).min(1.0) * 255.0).round().matrix();
+    column += 3;
   }
-  if (source.texcoords.rows() == U.rows()) {
-    header += "property double s\nproperty double t\n";
-    columns.emplace_back(source.texcoords);
+  if (texcoords) {
+    out.text += "property double s\nproperty double t\n";
+    more.middleCols(column, 2) = source.texcoords;
   }
-  Eigen::Index width = 0;
-  for (const Eigen::MatrixXd& c : columns) width += c.cols();
-  Eigen::MatrixXd more(U.rows(), width);
-  width = 0;
-  for (const Eigen::MatrixXd& c : columns) {
-    more.middleCols(width, c.cols()) = c;
-    width += c.cols();
-  }
-  return header + "element face " + std::to_string(source.polygon_count()) +
-         "\nproperty list uchar int vertex_indices\nend_header\n" + vertex_and_polygon_lines(source, U, more);
+  out.text += "element face " + std::to_string(source.polygon_count()) +
+              "\nproperty list uchar int vertex_indices\nend_header\n";
+  write_vertex_and_polygon_lines(source, U, more, out);
 }
 
-}  // namespace
-
-std::string ply_bytes(const MeshFile& source, const Vertices& U) {
-  std::string out = "ply\n";
-  if (!source.ply) return out + plain_ply(source, U);
-  const PlyData& data = *source.ply;
-  // Positions and normals of an integer type cannot hold the new values: those properties are
-  // written as double, their header lines changed to say so (ply_widened_properties).
-  std::vector<int> type_of_vertex_property;
-  const int double_type = type_index("double");
-  if (data.vertex_element >= 0)
-    for (const PlyProperty& property : data.elements[data.vertex_element].properties)
-      type_of_vertex_property.push_back(property.type);
-  std::vector<bool> widened(type_of_vertex_property.size(), false);
-  for (int index : {data.x, data.y, data.z, data.nx, data.ny, data.nz})
-    if (index >= 0 && kTypes[type_of_vertex_property[index]].integer) {
-      widened[index] = true;
-      type_of_vertex_property[index] = double_type;
-    }
+// The header as read, with the widened properties' lines saying double.
+void write_header(const PlyData& data, const std::vector<bool>& widened, std::string& out) {
   int header_element = -1, header_property = 0;
   for (const std::string& line : data.header_lines) {
     std::istringstream words(line);
@@ -163,48 +142,74 @@ std::string ply_bytes(const MeshFile& source, const Vertices& U) {
     out += line + '\n';
   }
   out += "end_header\n";
+}
+
+}  // namespace
+
+void write_ply_contents(const MeshFile& source, const Vertices& U, const ContentSink& sink) {
+  PieceBuffer out(sink);
+  out.text = "ply\n";
+  if (!source.ply) {
+    write_plain_ply(source, U, out);
+    out.finish();
+    return;
+  }
+  const PlyData& data = *source.ply;
+  // Positions and normals of an integer type cannot hold the new values: those properties are
+  // written as double, their header lines changed to say so (ply_widened_properties).
+  std::vector<int> type_of_vertex_property;
+  const int double_type = type_index("double");
+  if (data.vertex_element >= 0)
+    for (const PlyProperty& property : data.elements[data.vertex_element].properties)
+      type_of_vertex_property.push_back(property.type);
+  std::vector<bool> widened(type_of_vertex_property.size(), false);
+  for (int index : {data.x, data.y, data.z, data.nx, data.ny, data.nz})
+    if (index >= 0 && kTypes[type_of_vertex_property[index]].integer) {
+      widened[index] = true;
+      type_of_vertex_property[index] = double_type;
+    }
+  write_header(data, widened, out.text);
   const bool normals = data.nx >= 0 && data.ny >= 0 && data.nz >= 0;
   const Vertices N = normals ? polygon_vertex_normals(source, U) : Vertices();
   for (int e = 0; e < static_cast<int>(data.elements.size()); ++e) {
     const PlyElement& element = data.elements[e];
+    const bool vertices = e == data.vertex_element;
+    PlyValues values(data, element);
     for (size_t r = 0; r < element.count; ++r) {
-      std::vector<double> record = element.records[r];
-      if (e == data.vertex_element) {
-        const Eigen::Index i = static_cast<Eigen::Index>(r);
-        record[data.x] = U(i, 0);
-        record[data.y] = U(i, 1);
-        record[data.z] = U(i, 2);
-        if (normals) {
-          record[data.nx] = N(i, 0);
-          record[data.ny] = N(i, 1);
-          record[data.nz] = N(i, 2);
-        }
-      }
-      size_t at = 0;
+      const Eigen::Index i = static_cast<Eigen::Index>(r);
       bool first = true;
       auto put = [&](double v, int type) {
         if (data.binary) {
-          write_scalar(out, v, type, data.big_endian);
+          write_scalar(out.text, v, type, data.big_endian);
         } else {
-          if (!first) out += ' ';
-          append_ascii(out, v, type);
+          if (!first) out.text += ' ';
+          append_ascii(out.text, v, type);
           first = false;
         }
       };
       for (size_t p = 0; p < element.properties.size(); ++p) {
         const PlyProperty& property = element.properties[p];
-        if (property.count_type < 0) {
-          put(record[at++], e == data.vertex_element ? type_of_vertex_property[p] : property.type);
+        if (property.count_type >= 0) {  // not on vertices (read_ply refuses those)
+          const double count = values.next(property.count_type);
+          put(count, property.count_type);
+          for (int k = 0; k < static_cast<int>(count); ++k) put(values.next(property.type), property.type);
           continue;
         }
-        const int count = static_cast<int>(record[at]);
-        put(record[at++], property.count_type);
-        for (int k = 0; k < count; ++k) put(record[at++], property.type);
+        const int k = static_cast<int>(p);
+        if (!vertices) {
+          put(values.next(property.type), property.type);
+        } else if (!ply::rewritten(data, k)) {
+          put(values.next(property.type), type_of_vertex_property[p]);
+        } else {
+          const Eigen::Index c = k == data.x || k == data.nx ? 0 : k == data.y || k == data.ny ? 1 : 2;
+          put(k == data.x || k == data.y || k == data.z ? U(i, c) : N(i, c), type_of_vertex_property[p]);
+        }
       }
-      if (!data.binary) out += '\n';
+      if (!data.binary) out.text += '\n';
+      out.pass_on();
     }
   }
-  return out;
+  out.finish();
 }
 
 namespace {
@@ -212,7 +217,7 @@ namespace {
 void read_ply_file(const std::string& path, const ReadOptions&, MeshFile& mesh) { read_ply(path, mesh); }
 
 void write_ply(const std::string& path, const MeshFile& source, const Vertices& U) {
-  write_file_atomically(path, ply_bytes(source, U));
+  write_file_atomically(path, [&](const ContentSink& sink) { write_ply_contents(source, U, sink); });
 }
 
 // The properties and elements with no counterpart in the target.
