@@ -208,6 +208,9 @@ int run_stylize(const StylizeArgs& args) {
   report.final_reldV = solver.iterations() > 0 ? solver.history().back().reldV : 0.0;
 
   start = Clock::now();
+  // Nothing steps again: the factorisation would otherwise be held while the output is made
+  // (a GLB or STL of a million vertices is written from a copy of some 100 MB).
+  stylizer.release_factorisation();
   mesh.F = fan_triangles(mesh);
   const Vertices U = stylizer.positions();
   write_result(args, mesh, U);

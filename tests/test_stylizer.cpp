@@ -44,6 +44,14 @@ TEST_CASE("Stylizer: stepping equals running, lambda can change, lambda 0 keeps 
   CHECK(a.positions() == b.positions());
   CHECK(b.iterations() == a.iterations());
 
+  // A factorisation released midway is made again by the next step, to the same bits.
+  Stylizer released(m.V, m.F, options);
+  for (int k = 0; k < 10; ++k) released.step();
+  released.release_factorisation();
+  released.run();
+  CHECK(released.positions() == a.positions());
+  CHECK(released.iterations() == a.iterations());
+
   // A larger lambda from here on cubifies further.
   const double cube_before = cubeness(b.positions(), m.F);
   b.set_lambda(1.0);

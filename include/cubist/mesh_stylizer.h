@@ -93,6 +93,7 @@ public:
   const Stylizer& solver() const { return solver_; }
   const IterationRecord& step() { return solver_.step(); }
   void run() { solver_.run(); }
+  void release_factorisation() { solver_.release_factorisation(); }  // as Stylizer's
   bool finished() const { return solver_.finished(); }
   const InputSummary& summary() const { return prepared_.summary_; }
 

@@ -33,6 +33,10 @@ public:
   const IterationRecord& step();
   // Steps until finished().
   void run();
+  // Frees the global step's factorisation (at a million vertices a few hundred MB) for a caller
+  // done stepping, so that writing the result does not hold it too; a later step() makes it
+  // again.
+  void release_factorisation();
 
   // The input mesh's level met the reldV or the energy rule.
   bool converged() const;

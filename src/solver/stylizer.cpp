@@ -41,6 +41,8 @@ void Stylizer::run() {
   engine_->run();
 }
 
+void Stylizer::release_factorisation() { engine_->release_factorisation(); }
+
 bool Stylizer::converged() const { return engine_->converged(); }
 bool Stylizer::finished() const { return engine_->finished(); }
 StopReason Stylizer::stop_reason() const { return engine_->stop_reason(); }

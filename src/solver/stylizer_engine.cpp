@@ -262,6 +262,16 @@ void StylizerEngine::run() {
   while (!finished()) step();
 }
 
+// solver() builds it again, from the weights (the set-up's Laplacian went to the first build).
+void StylizerEngine::release_factorisation() {
+  if (solver_build_.valid()) solver_build_.wait();
+  solver_build_ = {};
+  solver_.reset();
+  if (coarse_) coarse_->release_factorisation();
+  if (proxy_) proxy_->release_factorisation();
+  return_free_memory();
+}
+
 void StylizerEngine::set_vertex_axes(const std::vector<Eigen::Matrix3d>& axes) {
   data_.vertex_axes = axes;
   backend_->vertex_axes_changed();

@@ -39,6 +39,7 @@ public:
 
   const IterationRecord& step();
   void run();
+  void release_factorisation();
 
   bool converged() const { return stop_ == StopReason::reldV || stop_ == StopReason::energy; }
   bool finished() const {
