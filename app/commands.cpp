@@ -21,6 +21,7 @@
 #include "cubist/subdivide.h"
 #include "material_files.h"
 #include "io/ply_io.h"
+#include "io/surface_stash.h"
 #include "png_writer.h"
 #include "progress.h"
 #include "render_command.h"
@@ -193,8 +194,10 @@ int run_stylize(const StylizeArgs& args) {
   report.user_pins = static_cast<int>(controls.pins.size());
   report.seconds.setup = seconds_since(start);
   // The solver has the triangles now: the file's are made again for the writing and the final
-  // measures, rather than kept through the iterations.
+  // measures, rather than kept through the iterations, and its positions and polygons are held
+  // in less room where they can be given back exactly (an STL soup: floats, and no corner list).
   mesh.F = Faces();
+  SurfaceStash stash = stash_surface(mesh);
 
   start = Clock::now();
   Progress progress(!args.quiet && isatty(fileno(stdout)), report.options);
@@ -211,6 +214,7 @@ int run_stylize(const StylizeArgs& args) {
   // Nothing steps again: the factorisation would otherwise be held while the output is made
   // (a GLB or STL of a million vertices is written from a copy of some 100 MB).
   stylizer.release_factorisation();
+  restore_surface(mesh, stash);
   mesh.F = fan_triangles(mesh);
   const Vertices U = stylizer.positions();
   write_result(args, mesh, U);

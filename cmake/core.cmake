@@ -66,6 +66,7 @@ add_library(cubist_core
   src/geometry/sample_meshes.cpp
   src/geometry/spokes_and_rims.cpp
   src/io/stl_io.cpp
+  src/io/surface_stash.cpp
   src/solver/step_backend.cpp
   src/solver/stylize_options.cpp
   src/solver/stylizer.cpp

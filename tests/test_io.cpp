@@ -10,6 +10,7 @@
 #include "cubist/mesh_io.h"
 #include "io/obj_io.h"
 #include "io/ply_io.h"
+#include "io/surface_stash.h"
 #include "io/text_reader.h"
 #include "test_files.h"
 
@@ -358,4 +359,35 @@ TEST_CASE("formats that hold triangles only say the polygons are split") {
     const bool split = std::find(lost.begin(), lost.end(), "polygons (split into triangles)") != lost.end();
     CHECK(split == !format_info(format).holds_polygons);
   }
+}
+
+TEST_CASE("a surface stashed while the solver runs comes back exactly") {
+  MeshFile soup;  // as an STL reads: float positions, three corners of their own a triangle
+  soup.V.resize(6, 3);
+  soup.V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 0, 0, 1, 1, 0, 0.1f, 1, 0;
+  soup.polygon_offsets = {0, 3, 6};
+  soup.polygon_corners = {0, 1, 2, 3, 4, 5};
+  const MeshFile copy = soup;
+  SurfaceStash stash = stash_surface(soup);
+  CHECK(soup.V.size() == 0);
+  CHECK(soup.polygon_offsets.empty());
+  CHECK(soup.polygon_corners.empty());
+  restore_surface(soup, stash);
+  CHECK(soup.V == copy.V);
+  CHECK(soup.polygon_offsets == copy.polygon_offsets);
+  CHECK(soup.polygon_corners == copy.polygon_corners);
+
+  MeshFile quad;  // doubles that no float holds, a quad, shared corners: kept as they are
+  quad.V.resize(4, 3);
+  quad.V << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0.1;
+  quad.polygon_offsets = {0, 4};
+  quad.polygon_corners = {0, 1, 2, 3};
+  const MeshFile before = quad;
+  stash = stash_surface(quad);
+  CHECK(quad.V == before.V);
+  CHECK(quad.polygon_offsets == before.polygon_offsets);
+  CHECK(quad.polygon_corners.empty());  // 0, 1, 2, 3 is the identity too
+  restore_surface(quad, stash);
+  CHECK(quad.V == before.V);
+  CHECK(quad.polygon_corners == before.polygon_corners);
 }
