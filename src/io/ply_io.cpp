@@ -172,8 +172,10 @@ void read_body(const std::string& bytes, size_t pos, const std::string& path, Pl
       return v;
     };
     size_t fixed = 0;  // a record's bytes without its lists' items
-    for (const PlyProperty& property : element.properties)
-      fixed += kTypes[ply::stored_type(data, property.count_type >= 0 ? property.count_type : property.type)].bytes;
+    for (const PlyProperty& property : element.properties) {
+      const int type = property.count_type >= 0 ? property.count_type : property.type;
+      fixed += kTypes[ply::stored_type(data, type)].bytes;
+    }
     kept.reserve(element.count * fixed);
     bool lists = false;
     for (size_t r = 0; r < element.count; ++r)

@@ -57,7 +57,8 @@ inline int stored_type(const PlyData& data, int type) {
 // all three are there): the vertex element keeps no values for those.
 inline bool rewritten(const PlyData& data, int k) {
   const bool normals = data.nx >= 0 && data.ny >= 0 && data.nz >= 0;
-  return k == data.x || k == data.y || k == data.z || (normals && (k == data.nx || k == data.ny || k == data.nz));
+  return k == data.x || k == data.y || k == data.z ||
+         (normals && (k == data.nx || k == data.ny || k == data.nz));
 }
 
 // The value of `type` at p, in this host's byte order.
@@ -67,34 +68,53 @@ inline double load_scalar(const unsigned char* p, int type) {
     return static_cast<double>(x);
   };
   switch (type) {
-    case 0: return load(std::int8_t{});
-    case 1: return load(std::uint8_t{});
-    case 2: return load(std::int16_t{});
-    case 3: return load(std::uint16_t{});
-    case 4: return load(std::int32_t{});
-    case 5: return load(std::uint32_t{});
-    case 6: return load(float{});
-    default: return load(double{});
+    case 0:
+      return load(std::int8_t{});
+    case 1:
+      return load(std::uint8_t{});
+    case 2:
+      return load(std::int16_t{});
+    case 3:
+      return load(std::uint16_t{});
+    case 4:
+      return load(std::int32_t{});
+    case 5:
+      return load(std::uint32_t{});
+    case 6:
+      return load(float{});
+    default:
+      return load(double{});
   }
 }
 
-// v, which `type` holds exactly, appended in `type` in this host's byte order.
-inline void append_scalar(std::vector<unsigned char>& out, double v, int type) {
-  auto append = [&out](auto x) {
-    unsigned char bytes[sizeof x];
-    std::memcpy(bytes, &x, sizeof x);
-    out.insert(out.end(), bytes, bytes + sizeof x);
-  };
+// v, which `type` holds exactly, as `type`'s kTypes[type].bytes bytes in this host's order.
+inline void scalar_bytes(double v, int type, char* out) {
+  auto put = [out](auto x) { std::memcpy(out, &x, sizeof x); };
   switch (type) {
-    case 0: return append(static_cast<std::int8_t>(v));
-    case 1: return append(static_cast<std::uint8_t>(v));
-    case 2: return append(static_cast<std::int16_t>(v));
-    case 3: return append(static_cast<std::uint16_t>(v));
-    case 4: return append(static_cast<std::int32_t>(v));
-    case 5: return append(static_cast<std::uint32_t>(v));
-    case 6: return append(static_cast<float>(v));
-    default: return append(v);
+    case 0:
+      return put(static_cast<std::int8_t>(v));
+    case 1:
+      return put(static_cast<std::uint8_t>(v));
+    case 2:
+      return put(static_cast<std::int16_t>(v));
+    case 3:
+      return put(static_cast<std::uint16_t>(v));
+    case 4:
+      return put(static_cast<std::int32_t>(v));
+    case 5:
+      return put(static_cast<std::uint32_t>(v));
+    case 6:
+      return put(static_cast<float>(v));
+    default:
+      return put(v);
   }
+}
+
+// The same appended to `out`.
+inline void append_scalar(std::vector<unsigned char>& out, double v, int type) {
+  char bytes[8];
+  scalar_bytes(v, type, bytes);
+  out.insert(out.end(), bytes, bytes + kTypes[type].bytes);
 }
 
 }  // namespace cubist::ply
@@ -112,7 +132,9 @@ public:
     at_ += ply::kTypes[stored].bytes;
     return v;
   }
-  void skip(int type, size_t count) { at_ += count * static_cast<size_t>(ply::kTypes[ply::stored_type(data_, type)].bytes); }
+  void skip(int type, size_t count) {
+    at_ += count * static_cast<size_t>(ply::kTypes[ply::stored_type(data_, type)].bytes);
+  }
 
 private:
   const PlyData& data_;

@@ -18,7 +18,6 @@
 namespace cubist {
 
 using ply::kTypes;
-using ply::type_index;
 
 namespace {
 
@@ -26,46 +25,7 @@ void write_scalar(std::string& out, double v, int type, bool big_endian) {
   char bytes[8];
   if (type == 6 && std::abs(v) > kTypes[6].highest)
     throw InputError("a position of " + std::to_string(v) + " does not fit the file's float coordinates");
-  switch (type) {
-    case 0: {
-      const auto x = static_cast<int8_t>(v);
-      std::memcpy(bytes, &x, 1);
-      break;
-    }
-    case 1: {
-      const auto x = static_cast<uint8_t>(v);
-      std::memcpy(bytes, &x, 1);
-      break;
-    }
-    case 2: {
-      const auto x = static_cast<int16_t>(v);
-      std::memcpy(bytes, &x, 2);
-      break;
-    }
-    case 3: {
-      const auto x = static_cast<uint16_t>(v);
-      std::memcpy(bytes, &x, 2);
-      break;
-    }
-    case 4: {
-      const auto x = static_cast<int32_t>(v);
-      std::memcpy(bytes, &x, 4);
-      break;
-    }
-    case 5: {
-      const auto x = static_cast<uint32_t>(v);
-      std::memcpy(bytes, &x, 4);
-      break;
-    }
-    case 6: {
-      const auto x = static_cast<float>(v);
-      std::memcpy(bytes, &x, 4);
-      break;
-    }
-    case 7:
-      std::memcpy(bytes, &v, 8);
-      break;
-  }
+  ply::scalar_bytes(v, type, bytes);
   char scratch[8];
   out.append(ply::host_order(bytes, kTypes[type].bytes, big_endian, scratch), kTypes[type].bytes);
 }
@@ -158,7 +118,6 @@ void write_ply_contents(const MeshFile& source, const Vertices& U, const Content
   // Positions and normals of an integer type cannot hold the new values: those properties are
   // written as double, their header lines changed to say so (ply_widened_properties).
   std::vector<int> type_of_vertex_property;
-  const int double_type = type_index("double");
   if (data.vertex_element >= 0)
     for (const PlyProperty& property : data.elements[data.vertex_element].properties)
       type_of_vertex_property.push_back(property.type);
@@ -166,7 +125,7 @@ void write_ply_contents(const MeshFile& source, const Vertices& U, const Content
   for (int index : {data.x, data.y, data.z, data.nx, data.ny, data.nz})
     if (index >= 0 && kTypes[type_of_vertex_property[index]].integer) {
       widened[index] = true;
-      type_of_vertex_property[index] = double_type;
+      type_of_vertex_property[index] = ply::kDouble;
     }
   write_header(data, widened, out.text);
   const bool normals = data.nx >= 0 && data.ny >= 0 && data.nz >= 0;

@@ -18,7 +18,8 @@ SurfaceStash stash_surface(MeshFile& mesh) {
   }
   const std::vector<int>& offsets = mesh.polygon_offsets;
   bool triangles = !offsets.empty();
-  for (std::size_t p = 0; triangles && p < offsets.size(); ++p) triangles = offsets[p] == static_cast<int>(3 * p);
+  for (std::size_t p = 0; triangles && p < offsets.size(); ++p)
+    triangles = offsets[p] == static_cast<int>(3 * p);
   if (triangles) {
     stash.triangle_offsets = true;
     stash.polygons = offsets.size() - 1;
@@ -43,7 +44,8 @@ void restore_surface(MeshFile& mesh, SurfaceStash& stash) {
   }
   if (stash.triangle_offsets) {
     mesh.polygon_offsets.resize(stash.polygons + 1);
-    for (std::size_t p = 0; p < mesh.polygon_offsets.size(); ++p) mesh.polygon_offsets[p] = static_cast<int>(3 * p);
+    for (std::size_t p = 0; p < mesh.polygon_offsets.size(); ++p)
+      mesh.polygon_offsets[p] = static_cast<int>(3 * p);
   }
   if (stash.identity_corners) {
     mesh.polygon_corners.resize(stash.corners);
