@@ -61,53 +61,43 @@ inline bool rewritten(const PlyData& data, int k) {
          (normals && (k == data.nx || k == data.ny || k == data.nz));
 }
 
-// The value of `type` at p, in this host's byte order.
-inline double load_scalar(const unsigned char* p, int type) {
-  auto load = [p](auto x) {
-    std::memcpy(&x, p, sizeof x);
-    return static_cast<double>(x);
-  };
+// f(T{}) for the C++ type T of PLY type `type` (kTypes' order): the one place that maps the two.
+template <class F>
+decltype(auto) with_scalar_type(int type, F&& f) {
   switch (type) {
     case 0:
-      return load(std::int8_t{});
+      return f(std::int8_t{});
     case 1:
-      return load(std::uint8_t{});
+      return f(std::uint8_t{});
     case 2:
-      return load(std::int16_t{});
+      return f(std::int16_t{});
     case 3:
-      return load(std::uint16_t{});
+      return f(std::uint16_t{});
     case 4:
-      return load(std::int32_t{});
+      return f(std::int32_t{});
     case 5:
-      return load(std::uint32_t{});
+      return f(std::uint32_t{});
     case 6:
-      return load(float{});
+      return f(float{});
     default:
-      return load(double{});
+      return f(double{});
   }
+}
+
+// The value of `type` at p, in this host's byte order.
+inline double load_scalar(const unsigned char* p, int type) {
+  return with_scalar_type(type, [p](auto x) {
+    std::memcpy(&x, p, sizeof x);
+    return static_cast<double>(x);
+  });
 }
 
 // v, which `type` holds exactly, as `type`'s kTypes[type].bytes bytes in this host's order.
 inline void scalar_bytes(double v, int type, char* out) {
-  auto put = [out](auto x) { std::memcpy(out, &x, sizeof x); };
-  switch (type) {
-    case 0:
-      return put(static_cast<std::int8_t>(v));
-    case 1:
-      return put(static_cast<std::uint8_t>(v));
-    case 2:
-      return put(static_cast<std::int16_t>(v));
-    case 3:
-      return put(static_cast<std::uint16_t>(v));
-    case 4:
-      return put(static_cast<std::int32_t>(v));
-    case 5:
-      return put(static_cast<std::uint32_t>(v));
-    case 6:
-      return put(static_cast<float>(v));
-    default:
-      return put(v);
-  }
+  with_scalar_type(type, [v, out](auto x) {
+    x = static_cast<decltype(x)>(v);
+    std::memcpy(out, &x, sizeof x);
+  });
 }
 
 // The same appended to `out`.
