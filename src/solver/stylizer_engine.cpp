@@ -262,11 +262,16 @@ void StylizerEngine::run() {
   while (!finished()) step();
 }
 
-// solver() builds it again, from the weights (the set-up's Laplacian went to the first build).
-void StylizerEngine::release_factorisation() {
-  if (solver_build_.valid()) solver_build_.wait();
+// The factorisation, built or being built, let go; solver() builds it again, from the weights
+// (the set-up's Laplacian went to the first build).
+void StylizerEngine::drop_solver() {
+  if (solver_build_.valid()) solver_build_.wait();  // it reads pinned_
   solver_build_ = {};
   solver_.reset();
+}
+
+void StylizerEngine::release_factorisation() {
+  drop_solver();
   if (coarse_) coarse_->release_factorisation();
   if (proxy_) proxy_->release_factorisation();
   return_free_memory();
@@ -293,9 +298,7 @@ void StylizerEngine::set_pins(const std::vector<int>& vertices, const Vertices& 
   check_pin_targets(targets);
   user_pins_ = vertices;
   user_targets_ = targets;
-  if (solver_build_.valid()) solver_build_.wait();  // it reads pinned_
-  solver_build_ = {};
-  solver_.reset();
+  drop_solver();
   FaceWeights made;
   pinned_ = pinned_vertices(n, weight_faces(), face_weights(made), user_pins_);
   if (coarse_) pin_coarse_level();

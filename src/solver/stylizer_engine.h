@@ -147,6 +147,7 @@ private:
   double solver_build_s_ = 0.0;
   GlobalSolver& solver();
   void start_solver_build();
+  void drop_solver();
   std::unique_ptr<StepBackend> backend_;
   std::optional<AndersonAcceleration> anderson_;
   bool extrapolated_ = false;     // U_ came from Anderson, not yet checked against the energy
